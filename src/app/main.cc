@@ -1,0 +1,58 @@
+// The adaptbench command-line entry point: dispatches to one subcommand.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "common/config_error.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(adb::app::Args);
+};
+
+constexpr Command kCommands[] = {
+    {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
+};
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out, "usage: adaptbench <command> [options]\n\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+  std::fprintf(out, "\n'adaptbench <command> --help' describes one command.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return 0;
+  }
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const Command& c : kCommands) {
+    if (name != c.name) continue;
+    // the per-command boundary: bad input exits 2, anything else 1
+    try {
+      return c.run(args);
+    } catch (const adb::ConfigError& e) {
+      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name, e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name, e.what());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "adaptbench: unknown command '%s'\n\n", name.c_str());
+  PrintUsage(stderr);
+  return 2;
+}

@@ -1,0 +1,28 @@
+#pragma once
+
+/// @file
+/// Reading JSON documents with errors that name the file, and writing files atomically.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+namespace adb {
+
+/// Reads and parses the JSON file at `path`.
+/// @throws std::exception (ConfigError) naming the file when it is missing, unreadable or
+///         malformed (with the byte offset of the parse error).
+nlohmann::json ReadJsonFile(const std::filesystem::path& path);
+
+/// Reads the whole file at `path` as text.
+/// @throws std::exception (ConfigError) naming the file when it is missing or unreadable.
+std::string ReadTextFile(const std::filesystem::path& path);
+
+/// Writes `contents` to `path` atomically: a temporary file in the same directory is written,
+/// flushed to disk and renamed over `path`, so a reader sees either the old file or the whole
+/// new one, never a partial file.
+/// @throws std::exception if the file cannot be written.
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
+
+}  // namespace adb

@@ -1,0 +1,69 @@
+// Tests for common/json_io.cc.
+
+#include "common/json_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/config_error.h"
+
+namespace adb {
+namespace {
+
+namespace fs = std::filesystem;
+
+class JsonIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("adb_json_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(JsonIoTest, MissingFileNamesTheFile) {
+  const fs::path p = dir_ / "nope.json";
+  try {
+    ReadJsonFile(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos);
+  }
+}
+
+TEST_F(JsonIoTest, MalformedJsonGivesLineAndColumn) {
+  const fs::path p = dir_ / "bad.json";
+  std::ofstream(p) << "{\n  \"a\": 1,\n  \"b\": ]\n}\n";
+  try {
+    ReadJsonFile(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.json"), std::string::npos) << what;
+    EXPECT_NE(what.find("line 3"), std::string::npos) << what;
+  }
+}
+
+TEST_F(JsonIoTest, AtomicWriteReplacesAndLeavesNoTemporary) {
+  const fs::path p = dir_ / "out.json";
+  WriteFileAtomic(p, "{\"v\": 1}");
+  WriteFileAtomic(p, "{\"v\": 2}");
+  EXPECT_EQ(ReadJsonFile(p).at("v"), 2);
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 1);
+}
+
+TEST_F(JsonIoTest, AtomicWriteIntoMissingDirectoryThrows) {
+  EXPECT_THROW(WriteFileAtomic(dir_ / "no" / "such" / "dir.json", "{}"), std::exception);
+}
+
+}  // namespace
+}  // namespace adb
