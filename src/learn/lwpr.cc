@@ -1,0 +1,954 @@
+#include "learn/lwpr.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "common/check.h"
+#include "common/config_error.h"
+#include "common/json_io.h"
+
+namespace adb::learn {
+namespace {
+
+using Eigen::Index;
+using Eigen::Map;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using RowMajorMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// smallest denominators the update and the confidence bounds divide by
+constexpr double kTinySs2 = 1e-300;
+constexpr double kTinyOneMinusH = 1e-10;
+constexpr double kTinyDof = 1e-10;
+
+// ---------------------------------------------------------------------------------------------
+// field layout: one contiguous buffer per field, sections in this order
+
+enum Section {
+  kMeanX, kVarX, kFieldMetric, kAlpha, kB, kHm,                   // fixed part
+  kU, kP, kSXresYres, kSSXres,                                    // n_in x n_reg each
+  kBeta, kSSs2, kSSYres, kH, kR, kSumW, kSumECv2, kNData, kLambda, kS,  // n_reg each
+  kNumSections
+};
+
+constexpr const char* kSectionNames[kNumSections] = {
+    "mean_x", "var_x", "metric_field", "alpha", "b", "h", "U", "P", "SXresYres", "SSXres",
+    "beta", "SSs2", "SSYres", "H", "r", "sum_w", "sum_e_cv2", "n_data", "lambda", "s"};
+
+struct Layout {
+  Index offset[kNumSections + 1];
+  Index size(int s) const { return offset[s + 1] - offset[s]; }
+  Index total() const { return offset[kNumSections]; }
+};
+
+Layout MakeLayout(int n, int r, bool diag) {
+  const Index m = diag ? n : static_cast<Index>(n) * n;
+  Layout l{};
+  Index sizes[kNumSections];
+  sizes[kMeanX] = n;
+  sizes[kVarX] = n;
+  sizes[kFieldMetric] = m;  // M's diagonal (diag_only) or D (full)
+  sizes[kAlpha] = m;
+  sizes[kB] = m;
+  sizes[kHm] = m;
+  for (int s = kU; s <= kSSXres; ++s) sizes[s] = static_cast<Index>(n) * r;
+  for (int s = kBeta; s <= kS; ++s) sizes[s] = r;
+  l.offset[0] = 0;
+  for (int s = 0; s < kNumSections; ++s) l.offset[s + 1] = l.offset[s] + sizes[s];
+  return l;
+}
+
+// mutable views of a field's sections
+struct FieldView {
+  FieldView(LwprField* f, int n, bool diag)
+      : FieldView(f->data.data(), MakeLayout(n, f->n_reg, diag), n, f->n_reg) {}
+  FieldView(double* p, const Layout& l, int n, int r)
+      : mean_x(p + l.offset[kMeanX], n),
+        var_x(p + l.offset[kVarX], n),
+        fmetric(p + l.offset[kFieldMetric]),
+        alpha(p + l.offset[kAlpha]),
+        b(p + l.offset[kB]),
+        hm(p + l.offset[kHm]),
+        U(p + l.offset[kU], n, r),
+        P(p + l.offset[kP], n, r),
+        SXresYres(p + l.offset[kSXresYres], n, r),
+        SSXres(p + l.offset[kSSXres], n, r),
+        beta(p + l.offset[kBeta], r),
+        SSs2(p + l.offset[kSSs2], r),
+        SSYres(p + l.offset[kSSYres], r),
+        H(p + l.offset[kH], r),
+        r_(p + l.offset[kR], r),
+        sum_w(p + l.offset[kSumW], r),
+        sum_e_cv2(p + l.offset[kSumECv2], r),
+        n_data(p + l.offset[kNData], r),
+        lambda(p + l.offset[kLambda], r),
+        s(p + l.offset[kS], r) {}
+  Map<VectorXd> mean_x, var_x;
+  double* fmetric;  // M's diagonal (diag_only) or D column-major (full)
+  double* alpha;
+  double* b;
+  double* hm;
+  Map<MatrixXd> U, P, SXresYres, SSXres;
+  Map<VectorXd> beta, SSs2, SSYres, H, r_, sum_w, sum_e_cv2, n_data, lambda, s;
+};
+
+// the guarded reciprocal of a projection's SSs2
+inline double InvSs2(double ss2) { return ss2 > kTinySs2 ? 1.0 / ss2 : 0.0; }
+
+// ---------------------------------------------------------------------------------------------
+// kernels
+
+inline double KernelW(LwprKernel k, double q) {
+  if (k == LwprKernel::kGaussian) return std::exp(-0.5 * q);
+  const double a = 1.0 - 0.25 * q;
+  return a > 0.0 ? a * a : 0.0;
+}
+
+// w with its first and second derivative in q
+inline void KernelDerivs(LwprKernel k, double q, double* w, double* dwdq, double* ddwdqdq) {
+  if (k == LwprKernel::kGaussian) {
+    *w = std::exp(-0.5 * q);
+    *dwdq = -0.5 * *w;
+    *ddwdqdq = 0.25 * *w;
+    return;
+  }
+  const double a = 1.0 - 0.25 * q;
+  if (a <= 0.0) {
+    *w = *dwdq = *ddwdqdq = 0.0;
+    return;
+  }
+  *w = a * a;
+  *dwdq = -0.5 * a;
+  *ddwdqdq = 0.125;
+}
+
+// the squared distance beyond which w <= t for sure (with margin for rounding in exp)
+double StopDistance(LwprKernel k, double t) {
+  const double q = k == LwprKernel::kGaussian ? -2.0 * std::log(t) : 4.0 * (1.0 - std::sqrt(t));
+  return q * (1.0 + 1e-9) + 1e-12;
+}
+
+// ---------------------------------------------------------------------------------------------
+// the activation scan: the one loop over every field
+
+// squared distance of x to field k; stops (returning a value >= q_stop) once the partial sum
+// of nonnegative terms reaches q_stop, so a completed sum is computed in the same order either
+// way and the result does not depend on q_stop
+inline double SquaredDistance(const LwprSubModel& sub, int k, int n, bool diag, const double* x,
+                              double* dx, double q_stop) {
+  const double* c = sub.centre.data() + static_cast<std::size_t>(k) * n;
+  double q = 0.0;
+  if (diag) {
+    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
+    for (int j = 0; j < n; ++j) {
+      const double dj = x[j] - c[j];
+      q += d[j] * dj * dj;
+      if (q >= q_stop) return q;
+    }
+    return q;
+  }
+  const double* m = sub.metric.data() + static_cast<std::size_t>(k) * n * n;
+  for (int j = 0; j < n; ++j) dx[j] = x[j] - c[j];
+  for (int i = 0; i < n; ++i) {
+    const double* row = m + static_cast<std::size_t>(i) * n;
+    double v = 0.0;
+    for (int j = i; j < n; ++j) v += row[j] * dx[j];
+    q += v * v;
+    if (q >= q_stop) return q;
+  }
+  return q;
+}
+
+// collects the fields with w > w_cutoff in ascending index order
+void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, double* dx,
+          std::vector<LwprActive>* active) {
+  active->clear();
+  const double q_stop = cfg.scan_bound ? StopDistance(cfg.kernel, cfg.w_cutoff)
+                                       : std::numeric_limits<double>::infinity();
+  const int n = cfg.n_in;
+  const int n_rf = sub.n_rf();
+  for (int k = 0; k < n_rf; ++k) {
+    const double q = SquaredDistance(sub, k, n, cfg.diag_only, x, dx, q_stop);
+    if (q >= q_stop) continue;
+    const double w = KernelW(cfg.kernel, q);
+    if (w > cfg.w_cutoff) active->push_back({k, w, q});
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// creating, growing and removing fields
+
+#ifdef ADB_CHECK_MALLOC
+// structural changes (a new field or projection) may allocate even inside a no-malloc test
+class AllowMallocHere {
+ public:
+  AllowMallocHere() : previous_(Eigen::internal::set_is_malloc_allowed(true)) {}
+  ~AllowMallocHere() { Eigen::internal::set_is_malloc_allowed(previous_); }
+  AllowMallocHere(const AllowMallocHere&) = delete;
+  AllowMallocHere& operator=(const AllowMallocHere&) = delete;
+
+ private:
+  bool previous_;
+};
+#else
+struct AllowMallocHere {};
+#endif
+
+// sets the activation metric of field k from the field's own metric section
+void SyncScanMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, const FieldView& v) {
+  const int n = cfg.n_in;
+  if (cfg.diag_only) {
+    double* d = sub->metric.data() + static_cast<std::size_t>(k) * n;
+    for (int j = 0; j < n; ++j) d[j] = v.fmetric[j] * v.fmetric[j];
+  }
+  // full D: the scan metric M is the primary copy, updated in place
+}
+
+// a new field centred at c with target y; metric and rates from `tmpl` or from the config
+void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double y,
+              const LwprField* tmpl, const LwprSubModel* tmpl_sub, int tmpl_index) {
+  [[maybe_unused]] AllowMallocHere allow;
+  const int n = cfg.n_in;
+  const int r = cfg.effective_n_reg();
+  const bool diag = cfg.diag_only;
+  const Index m = diag ? n : static_cast<Index>(n) * n;
+  LwprField f;
+  f.n_reg = r;
+  f.beta0 = y;
+  f.data.setZero(MakeLayout(n, r, diag).total());
+  FieldView v(&f, n, diag);
+  // metric, learning rates and their memory terms
+  std::vector<double> scan_metric(static_cast<std::size_t>(diag ? n : n * n), 0.0);
+  if (tmpl != nullptr) {
+    LwprField* t = const_cast<LwprField*>(tmpl);
+    FieldView tv(t, n, diag);
+    std::copy(tv.fmetric, tv.fmetric + m, v.fmetric);
+    std::copy(tv.alpha, tv.alpha + m, v.alpha);
+    std::copy(tv.b, tv.b + m, v.b);
+    std::copy(tv.hm, tv.hm + m, v.hm);
+    const double* src = tmpl_sub->metric.data() + static_cast<std::size_t>(tmpl_index) * (diag ? n : n * n);
+    std::copy(src, src + scan_metric.size(), scan_metric.begin());
+  } else if (diag) {
+    for (int j = 0; j < n; ++j) {
+      v.fmetric[j] = std::sqrt(cfg.init_D(j, j));
+      scan_metric[static_cast<std::size_t>(j)] = cfg.init_D(j, j);
+      v.alpha[j] = cfg.init_alpha(j, j);
+      v.b[j] = std::log(v.alpha[j] + 1e-10);
+    }
+  } else {
+    // M = upper Cholesky factor of init_D, so that MᵀM = init_D
+    const MatrixXd u = cfg.init_D.llt().matrixU();
+    Map<MatrixXd>(v.fmetric, n, n) = cfg.init_D;
+    Map<RowMajorMatrixXd>(scan_metric.data(), n, n) = u;
+    Map<MatrixXd> alpha(v.alpha, n, n), b(v.b, n, n);
+    alpha = cfg.init_alpha.triangularView<Eigen::Upper>();
+    for (int col = 0; col < n; ++col) {
+      for (int row = 0; row <= col; ++row) b(row, col) = std::log(alpha(row, col) + 1e-10);
+    }
+  }
+  // PLS statistics
+  v.U.setIdentity();
+  v.P.setIdentity();
+  v.SSs2.setConstant(cfg.init_S2);
+  v.sum_w.setConstant(1e-10);
+  v.n_data.setConstant(1e-10);
+  v.lambda.setConstant(cfg.init_lambda);
+  sub->rfs.push_back(std::move(f));
+  sub->centre.insert(sub->centre.end(), c, c + n);
+  sub->metric.insert(sub->metric.end(), scan_metric.begin(), scan_metric.end());
+}
+
+// one more projection for a field whose residual error keeps falling
+void AddProjection(const LwprConfig& cfg, LwprField* f) {
+  [[maybe_unused]] AllowMallocHere allow;
+  const int n = cfg.n_in;
+  const bool diag = cfg.diag_only;
+  const int r = f->n_reg;
+  const Layout lo = MakeLayout(n, r, diag);
+  const Layout ln = MakeLayout(n, r + 1, diag);
+  VectorXd data = VectorXd::Zero(ln.total());
+  for (int s = 0; s < kNumSections; ++s) {
+    data.segment(ln.offset[s], lo.size(s)) = f->data.segment(lo.offset[s], lo.size(s));
+  }
+  f->data.swap(data);
+  f->n_reg = r + 1;
+  FieldView v(f, n, diag);
+  if (r < n) {
+    v.U(r, r) = 1.0;
+    v.P(r, r) = 1.0;
+  }
+  v.SSs2(r) = cfg.init_S2;
+  v.sum_w(r) = 1e-10;
+  v.n_data(r) = 0.0;
+  v.lambda(r) = cfg.init_lambda;
+  f->SSp = 0.0;
+}
+
+void RemoveField(const LwprConfig& cfg, LwprSubModel* sub, int k) {
+  const std::size_t n = static_cast<std::size_t>(cfg.n_in);
+  const std::size_t mk = cfg.diag_only ? n : n * n;
+  const std::size_t uk = static_cast<std::size_t>(k);
+  sub->rfs.erase(sub->rfs.begin() + k);
+  sub->centre.erase(sub->centre.begin() + static_cast<long>(uk * n),
+                    sub->centre.begin() + static_cast<long>((uk + 1) * n));
+  sub->metric.erase(sub->metric.begin() + static_cast<long>(uk * mk),
+                    sub->metric.begin() + static_cast<long>((uk + 1) * mk));
+}
+
+// trace of a field's D: the measure of narrowness used by pruning
+double TraceD(const LwprConfig& cfg, const LwprSubModel& sub, int k) {
+  const int n = cfg.n_in;
+  double t = 0.0;
+  if (cfg.diag_only) {
+    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
+    for (int j = 0; j < n; ++j) t += d[j];
+    return t;
+  }
+  const double* m = sub.metric.data() + static_cast<std::size_t>(k) * n * n;
+  for (int i = 0; i < n * n; ++i) t += m[i] * m[i];  // trace(MᵀM) = ‖M‖²_F
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// the learning of one field
+
+struct RegressionResult {
+  double yp;    // prediction after the update, with beta0 (normalised)
+  double e_cv;  // last stage's residual before the update
+  double e;     // residual after the update, without beta0
+};
+
+// weighted means and the incremental PLS step with sufficient statistics and forgetting
+RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f, FieldView& v,
+                                  LwprWorkspace* ws, const double* x, double y, double w) {
+  const int n = cfg.n_in;
+  const int r = f->n_reg;
+  Map<const VectorXd> xv(x, n);
+  // update the weighted means and centre the sample
+  const double swl = v.sum_w(0) * v.lambda(0);
+  const double inv = 1.0 / (swl + w);
+  v.mean_x = (swl * v.mean_x + w * xv) * inv;
+  v.var_x = (swl * v.var_x + w * (xv - v.mean_x).cwiseAbs2()) * inv;
+  f->beta0 = (swl * f->beta0 + w * y) * inv;
+  ws->xmz.noalias() = xv - v.mean_x;
+  const double ymz = y - f->beta0;
+  // project with the current U and P, keeping each stage's input residual
+  auto xres = ws->xres.leftCols(r);
+  auto s = ws->s.head(r);
+  auto e_cv = ws->e_cv.head(r);
+  auto ytarget = ws->ytarget.head(r);
+  ws->dx = ws->xmz;  // running residual
+  for (int i = 0; i < r; ++i) {
+    xres.col(i) = ws->dx;
+    s(i) = v.U.col(i).dot(ws->dx);
+    ws->dx.noalias() -= v.P.col(i) * s(i);
+  }
+  // residual targets at every stage
+  double acc = 0.0;
+  for (int i = 0; i < r; ++i) {
+    acc += v.beta(i) * s(i);
+    e_cv(i) = ymz - acc;
+    ytarget(i) = i == 0 ? ymz : e_cv(i - 1);
+  }
+  // the projection directions
+  bool norms_ok = true;
+  for (int i = 0; i < r; ++i) {
+    const double lambda_slow = 0.9 + 0.1 * v.lambda(i);
+    v.SXresYres.col(i) = lambda_slow * v.SXresYres.col(i) + (w * ytarget(i)) * xres.col(i);
+    if (!(v.SXresYres.col(i).norm() > 1e-12)) norms_ok = false;
+  }
+  if (norms_ok) {
+    for (int i = 0; i < r; ++i) v.U.col(i) = v.SXresYres.col(i) / v.SXresYres.col(i).norm();
+  }
+  // sufficient statistics, regression and input reduction
+  double h_sum = 0.0;
+  for (int i = 0; i < r; ++i) {
+    v.SSs2(i) = v.lambda(i) * v.SSs2(i) + w * s(i) * s(i);
+    v.SSYres(i) = v.lambda(i) * v.SSYres(i) + w * ytarget(i) * s(i);
+    v.SSXres.col(i) = v.lambda(i) * v.SSXres.col(i) + (w * s(i)) * xres.col(i);
+    const double inv_ss2 = InvSs2(v.SSs2(i));
+    v.beta(i) = v.SSYres(i) * inv_ss2;
+    v.P.col(i) = v.SSXres.col(i) * inv_ss2;
+    h_sum += s(i) * s(i) * inv_ss2;
+  }
+  f->SSp = v.lambda(r - 1) * f->SSp + w * w * h_sum;
+  // the projections and prediction after the update
+  ws->dx = ws->xmz;
+  for (int i = 0; i < r; ++i) {
+    v.s(i) = v.U.col(i).dot(ws->dx);
+    if (i + 1 < r) ws->dx.noalias() -= v.P.col(i) * v.s(i);
+  }
+  if (v.n_data(r - 1) <= 2.0 * n) v.s(r - 1) = 0.0;  // a new projection does not predict yet
+  RegressionResult out;
+  const double yp = v.beta.dot(v.s);
+  out.e = ymz - yp;
+  out.yp = yp + f->beta0;
+  // error statistics once the forgetting has settled
+  if (v.n_data(0) * (1.0 - v.lambda(0)) > 0.1) {
+    v.sum_e_cv2 = v.lambda.cwiseProduct(v.sum_e_cv2) + w * e_cv.cwiseAbs2();
+    f->sum_e2 = f->sum_e2 * v.lambda(r - 1) + w * out.e * out.e;
+  }
+  out.e_cv = e_cv(r - 1);
+  if (v.n_data(0) > 2.0 * n) f->trustworthy = true;
+  return out;
+}
+
+// the derivatives of w and of the penalty with respect to M (diagonal or upper triangle)
+void DistanceDerivatives(const LwprConfig& cfg, const LwprSubModel& sub, int k,
+                         const FieldView& v, LwprWorkspace* ws, double dwdq, double ddwdqdq,
+                         double penalty) {
+  const int n = cfg.n_in;
+  const double* c = sub.centre.data() + static_cast<std::size_t>(k) * n;
+  for (int j = 0; j < n; ++j) ws->dx(j) = ws->xn(j) - c[j];
+  if (cfg.diag_only) {
+    const double* mdiag = v.fmetric;
+    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
+    for (int j = 0; j < n; ++j) {
+      const double dq = 2.0 * mdiag[j] * ws->dx(j) * ws->dx(j);
+      ws->dwdM(j, 0) = dwdq * dq;
+      ws->dJ2dM(j, 0) = 4.0 * penalty * mdiag[j] * d[j];
+      if (cfg.meta) {
+        ws->ddJ2dMdM(j, 0) = 2.0 * penalty * (2.0 * d[j] + 4.0 * mdiag[j] * mdiag[j]);
+        ws->ddwdMdM(j, 0) = ddwdqdq * dq * dq + 2.0 * dwdq * ws->dx(j) * ws->dx(j);
+      }
+    }
+    return;
+  }
+  Map<const RowMajorMatrixXd> M(sub.metric.data() + static_cast<std::size_t>(k) * n * n, n, n);
+  Map<const MatrixXd> D(v.fmetric, n, n);
+  ws->mdx.noalias() = M.triangularView<Eigen::Upper>() * ws->dx;
+  ws->md.noalias() = M.triangularView<Eigen::Upper>() * D;
+  for (int col = 0; col < n; ++col) {
+    for (int row = 0; row <= col; ++row) {
+      const double dq = 2.0 * ws->mdx(row) * ws->dx(col);
+      ws->dwdM(row, col) = dwdq * dq;
+      ws->dJ2dM(row, col) = 4.0 * penalty * ws->md(row, col);
+      if (cfg.meta) {
+        const double row_sq = M.row(row).tail(n - row).squaredNorm();
+        const double sum_aux1 = 2.0 * row_sq + 2.0 * M(row, col) * M(row, col);
+        ws->ddJ2dMdM(row, col) = 2.0 * penalty * (2.0 * D(col, col) + sum_aux1);
+        ws->ddwdMdM(row, col) = ddwdqdq * dq * dq + 2.0 * dwdq * ws->dx(col) * ws->dx(col);
+      }
+    }
+  }
+}
+
+// gradient descent on the penalised leave-one-out cost, with optional meta learning
+void UpdateDistanceMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, LwprField* f,
+                          FieldView& v, LwprWorkspace* ws, double w, double dwdq,
+                          double ddwdqdq, double e_cv, double e) {
+  const int n = cfg.n_in;
+  const int r = f->n_reg;
+  // which projections have seen enough data to contribute to the derivative
+  if (!(v.n_data(0) * (1.0 - v.lambda(0)) > 0.1)) return;
+  auto ps = ws->ps.head(r);
+  double h = 0.0;
+  for (int i = 0; i < r; ++i) {
+    const bool ok = v.n_data(i) * (1.0 - v.lambda(i)) > 0.1;
+    ps(i) = ok ? v.s(i) * InvSs2(v.SSs2(i)) : 0.0;
+    h += w * v.s(i) * ps(i);
+  }
+  const double e2 = e * e;
+  const double e_cv2 = e_cv * e_cv;
+  const double W = v.sum_w(0) * v.lambda(0) + w;
+  const double E = v.sum_e_cv2(r - 1);
+  const double ratio = f->sum_e2 / (E + 1e-10);
+  const double tm = std::min(1.0, ratio * ratio * ratio * ratio);
+  // dJ1/dw
+  double pse_h = 0.0, ps2_r = 0.0, s_pse = 0.0;
+  for (int i = 0; i < r; ++i) {
+    pse_h += ps(i) * e * v.H(i);
+    ps2_r += ps(i) * ps(i) * v.r_(i);
+    s_pse += v.s(i) * ps(i) * e;
+  }
+  const double dJ1dw = -E / (W * W) + (e_cv2 - 2.0 * pse_h - 2.0 * ps2_r) / W;
+  // dw/dM, dJ2/dM and second derivatives
+  const double penalty = cfg.penalty / n;
+  DistanceDerivatives(cfg, *sub, k, v, ws, dwdq, ddwdqdq, penalty);
+  const bool diag = cfg.diag_only;
+  const int cols = diag ? 1 : n;
+  ws->dJdM.leftCols(cols) = ws->dwdM.leftCols(cols) * dJ1dw + (w / W) * ws->dJ2dM.leftCols(cols);
+  Map<MatrixXd> alpha(v.alpha, n, cols), b(v.b, n, cols), hm(v.hm, n, cols);
+  // visit the free entries of M: the diagonal, or the upper triangle
+  const auto for_each_entry = [&](auto&& fn) {
+    for (int col = 0; col < cols; ++col) {
+      const int rows = diag ? n : col + 1;
+      for (int row = 0; row < rows; ++row) fn(row, col);
+    }
+  };
+  if (cfg.meta) {
+    double sum_h1 = 0.0;
+    for (int i = 0; i < r; ++i) sum_h1 += (-ps(i) * e / W - 2.0 * ps(i) * s_pse) * v.H(i);
+    const double dJ1J1dwdw = -e_cv2 / (W * W) - 2.0 / W * sum_h1 + 2.0 / W * e2 * h / w -
+                             (e_cv2 - 2.0 * pse_h) / (W * W) + E / (W * W * W);
+    for_each_entry([&](int row, int col) {
+      const double dwdM = ws->dwdM(row, col);
+      const double dJJ = ws->ddwdMdM(row, col) * dJ1dw + dwdM * dwdM * dJ1J1dwdw +
+                         (w / W) * ws->ddJ2dMdM(row, col);
+      const double aux = std::clamp(cfg.meta_rate * tm * ws->dJdM(row, col) * hm(row, col), -0.1, 0.1);
+      b(row, col) = std::clamp(b(row, col) - aux, -10.0, 10.0);
+      alpha(row, col) = std::exp(b(row, col));
+      const double aux2 = std::max(0.0, 1.0 - alpha(row, col) * dJJ * tm);
+      hm(row, col) = hm(row, col) * aux2 - alpha(row, col) * ws->dJdM(row, col) * tm;
+    });
+  }
+  // the gradient step on M, halving rates whose step would be too large
+  double* scan = sub->metric.data() + static_cast<std::size_t>(k) * (diag ? n : n * n);
+  double max_m = 0.0;
+  if (diag) {
+    for (int j = 0; j < n; ++j) max_m = std::max(max_m, std::abs(v.fmetric[j]));
+  } else {
+    for (int i = 0; i < n * n; ++i) max_m = std::max(max_m, std::abs(scan[i]));
+  }
+  for_each_entry([&](int row, int col) {
+    double delta = alpha(row, col) * ws->dJdM(row, col) * tm;
+    if (delta > 0.1 * max_m) {
+      alpha(row, col) *= 0.5;
+      delta = 0.0;
+    }
+    if (diag) {
+      v.fmetric[row] -= delta;
+    } else {
+      scan[static_cast<std::size_t>(row) * n + col] -= delta;  // M row-major
+    }
+  });
+  // D = MᵀM
+  if (diag) {
+    SyncScanMetric(cfg, sub, k, v);
+  } else {
+    Map<const RowMajorMatrixXd> M(scan, n, n);
+    Map<MatrixXd> D(v.fmetric, n, n);
+    D.noalias() = M.transpose() * M;
+  }
+  // traces of the leave-one-out statistics, guarded against h -> 1
+  const double one_minus_h = 1.0 - h;
+  if (one_minus_h > kTinyOneMinusH) {
+    for (int i = 0; i < r; ++i) {
+      if (!(v.n_data(i) * (1.0 - v.lambda(i)) > 0.1)) continue;
+      v.H(i) = v.lambda(i) * v.H(i) + (w / one_minus_h) * v.s(i) * e_cv * tm;
+      v.r_(i) = v.lambda(i) * v.r_(i) + (w * w * e_cv2 / one_minus_h) * v.s(i) * v.s(i) * tm;
+    }
+  }
+}
+
+// adds a projection when the last one reduced the residual error enough
+bool CheckAddProjection(const LwprConfig& cfg, LwprField* f, const FieldView& v) {
+  const int r = f->n_reg;
+  if (r >= cfg.effective_max_reg() || r < 2) return false;
+  const double mse_r = v.sum_e_cv2(r - 1) / v.sum_w(r - 1) + 1e-10;
+  const double mse_r1 = v.sum_e_cv2(r - 2) / v.sum_w(r - 2) + 1e-10;
+  if (mse_r / mse_r1 < cfg.add_threshold && v.n_data(r - 1) / v.n_data(0) > 0.99 &&
+      v.n_data(r - 1) * (1.0 - v.lambda(r - 1)) > 0.5) {
+    AddProjection(cfg, f);
+    return true;
+  }
+  return false;
+}
+
+// one output: scan, update the active fields, then add or prune
+void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, int out) {
+  const int n = cfg.n_in;
+  const double* x = ws->xn.data();
+  const double y = ws->yn(out);
+  if (sub->n_rf() == 0) {
+    AddField(cfg, sub, x, y, nullptr, nullptr, -1);
+    ws->yp(out) = 0.0;
+    ws->max_w(out) = 0.0;
+    return;
+  }
+  Scan(cfg, *sub, x, ws->dx.data(), &ws->active);
+  int best = -1, second = -1;
+  double best_w = 0.0, second_w = 0.0;
+  double yp = 0.0, sum_w = 0.0;
+  for (const LwprActive& a : ws->active) {
+    // the two largest activations
+    if (a.w > best_w) {
+      second = best;
+      second_w = best_w;
+      best = a.index;
+      best_w = a.w;
+    } else if (a.w > second_w) {
+      second = a.index;
+      second_w = a.w;
+    }
+    LwprField* f = &sub->rfs[static_cast<std::size_t>(a.index)];
+    FieldView v(f, n, cfg.diag_only);
+    double w, dwdq, ddwdqdq;
+    KernelDerivs(cfg.kernel, a.q, &w, &dwdq, &ddwdqdq);
+    const RegressionResult reg = UpdateRegression(cfg, f, v, ws, x, y, w);
+    if (f->trustworthy) {
+      yp += w * reg.yp;
+      sum_w += w;
+    }
+    if (cfg.update_D) {
+      UpdateDistanceMetric(cfg, sub, a.index, f, v, ws, w, dwdq, ddwdqdq, reg.e_cv, reg.e);
+    }
+    // (adding a projection moves the field's buffer: take a fresh view)
+    CheckAddProjection(cfg, f, v);
+    FieldView v2(f, n, cfg.diag_only);
+    v2.sum_w = v2.sum_w.cwiseProduct(v2.lambda).array() + w;
+    v2.n_data = v2.n_data.cwiseProduct(v2.lambda).array() + 1.0;
+    v2.lambda = cfg.tau_lambda * v2.lambda.array() + cfg.final_lambda * (1.0 - cfg.tau_lambda);
+  }
+  // a new field where no field is active enough
+  if (best_w <= cfg.w_gen) {
+    if (sub->n_rf() < cfg.max_fields) {
+      const bool use_template =
+          best >= 0 && best_w > 0.1 * cfg.w_gen && sub->rfs[static_cast<std::size_t>(best)].trustworthy;
+      if (use_template) {
+        AddField(cfg, sub, x, y, &sub->rfs[static_cast<std::size_t>(best)], sub, best);
+      } else {
+        AddField(cfg, sub, x, y, nullptr, nullptr, -1);
+      }
+    } else {
+      ++sub->n_capped;
+    }
+  }
+  // prune the narrower of two fields that overlap too much
+  if (second >= 0 && second_w > cfg.w_prune) {
+    const double t_best = TraceD(cfg, *sub, best);
+    const double t_second = TraceD(cfg, *sub, second);
+    int victim = t_second >= t_best ? second : best;
+    if (t_second == t_best) {
+      // equal width: drop the one with less data
+      const LwprField& fb = sub->rfs[static_cast<std::size_t>(best)];
+      const LwprField& fs = sub->rfs[static_cast<std::size_t>(second)];
+      const double nb = fb.data(MakeLayout(n, fb.n_reg, cfg.diag_only).offset[kNData]);
+      const double ns = fs.data(MakeLayout(n, fs.n_reg, cfg.diag_only).offset[kNData]);
+      victim = ns <= nb ? second : best;
+    }
+    RemoveField(cfg, sub, victim);
+    ++sub->n_pruned;
+  }
+  ws->yp(out) = sum_w > 0.0 ? yp / sum_w : 0.0;
+  ws->max_w(out) = best_w;
+}
+
+void CheckStructure(const LwprConfig& a, const LwprConfig& b) {
+  ADB_THROW_UNLESS_MSG(a.n_in == b.n_in && a.n_out == b.n_out && a.diag_only == b.diag_only &&
+                           a.kernel == b.kernel && a.w_cutoff == b.w_cutoff &&
+                           a.norm_in == b.norm_in && a.norm_out == b.norm_out,
+                       "LWPR Update: the config's structural part (n_in, n_out, diag_only, "
+                       "kernel, w_cutoff, norm_in, norm_out) differs from the model's");
+}
+
+// the first non-finite entry as text, or empty
+std::string FirstNonFinite(const Eigen::Ref<const VectorXd>& v, const char* name) {
+  for (Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v(i))) return std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(v(i));
+  }
+  return {};
+}
+
+// one output's prediction in normalised units
+void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspace* ws,
+                   bool want_conf, double* yp_out, double* conf_out) {
+  const LwprConfig& cfg = model.config;
+  const int n = cfg.n_in;
+  Scan(cfg, sub, ws->xn.data(), ws->dx.data(), &ws->active);
+  double sw = 0.0, swy = 0.0, swyy = 0.0, swv = 0.0;
+  for (const LwprActive& a : ws->active) {
+    const LwprField& f = sub.rfs[static_cast<std::size_t>(a.index)];
+    if (!f.trustworthy) continue;
+    const int r = f.n_reg;
+    const Layout l = MakeLayout(n, r, cfg.diag_only);
+    const double* p = f.data.data();
+    Map<const VectorXd> mean_x(p + l.offset[kMeanX], n);
+    Map<const MatrixXd> U(p + l.offset[kU], n, r), P(p + l.offset[kP], n, r);
+    Map<const VectorXd> beta(p + l.offset[kBeta], r), ss2(p + l.offset[kSSs2], r);
+    const double* n_data = p + l.offset[kNData];
+    // project the centred input
+    ws->xmz.noalias() = ws->xn - mean_x;
+    double yi = f.beta0, h = 0.0;
+    for (int i = 0; i < r; ++i) {
+      double s = U.col(i).dot(ws->xmz);
+      if (i + 1 < r) ws->xmz.noalias() -= P.col(i) * s;
+      if (i == r - 1 && n_data[r - 1] <= 2.0 * n) s = 0.0;
+      yi += beta(i) * s;
+      h += s * s * InvSs2(ss2(i));
+    }
+    sw += a.w;
+    swy += a.w * yi;
+    if (want_conf) {
+      const double sum_e_cv2 = p[l.offset[kSumECv2] + r - 1];
+      const double dof = std::max(p[l.offset[kSumW] + r - 1] - f.SSp, kTinyDof);
+      swv += a.w * (sum_e_cv2 / dof) * (1.0 + a.w * h);
+      swyy += a.w * yi * yi;
+    }
+  }
+  if (sw > 0.0) {
+    const double yp = swy / sw;
+    *yp_out = yp;
+    if (want_conf) *conf_out = std::sqrt(std::max(0.0, (swv + swyy - sw * yp * yp) / sw));
+  } else {
+    *yp_out = 0.0;
+    if (want_conf) *conf_out = std::numeric_limits<double>::infinity();
+  }
+}
+
+void PredictImpl(const LwprModel& model, LwprWorkspace* ws,
+                 const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> y, double* conf) {
+  ADB_DEMAND(ws->n_in() == model.n_in() && ws->n_out() == model.n_out());
+  ADB_CHECK_SIZE(x.size(), model.n_in());
+  ADB_CHECK_SIZE(y.size(), model.n_out());
+  const LwprConfig& cfg = model.config;
+  ws->xn = x.cwiseQuotient(cfg.norm_in);
+  for (int out = 0; out < model.n_out(); ++out) {
+    double yp = 0.0, c = 0.0;
+    PredictOutput(model, model.sub[static_cast<std::size_t>(out)], ws, conf != nullptr, &yp, &c);
+    y(out) = yp * cfg.norm_out(out);
+    if (conf != nullptr) conf[out] = c * cfg.norm_out(out);
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+LwprModel::LwprModel(const LwprConfig& c) : config(c) {
+  ValidateLwprConfig(c);
+  sub.resize(static_cast<std::size_t>(c.n_out));
+  mean_x = VectorXd::Zero(c.n_in);
+  var_x = VectorXd::Zero(c.n_in);
+}
+
+LwprWorkspace::LwprWorkspace(const LwprModel& model) {
+  const LwprConfig& c = model.config;
+  const int n = c.n_in;
+  const int r = c.effective_max_reg();
+  const int cols = c.diag_only ? 1 : n;
+  yp = VectorXd::Zero(c.n_out);
+  max_w = VectorXd::Zero(c.n_out);
+  xn = VectorXd::Zero(n);
+  yn = VectorXd::Zero(c.n_out);
+  dx = VectorXd::Zero(n);
+  xmz = VectorXd::Zero(n);
+  mdx = VectorXd::Zero(n);
+  xres = MatrixXd::Zero(n, r);
+  s = VectorXd::Zero(r);
+  e_cv = VectorXd::Zero(r);
+  ytarget = VectorXd::Zero(r);
+  ps = VectorXd::Zero(r);
+  dwdM = MatrixXd::Zero(n, cols);
+  dJ2dM = MatrixXd::Zero(n, cols);
+  ddwdMdM = MatrixXd::Zero(n, cols);
+  ddJ2dMdM = MatrixXd::Zero(n, cols);
+  dJdM = MatrixXd::Zero(n, cols);
+  md = MatrixXd::Zero(c.diag_only ? 0 : n, c.diag_only ? 0 : n);
+  active.reserve(static_cast<std::size_t>(c.max_fields) + 1);
+}
+
+bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
+            const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y) {
+  ADB_DEMAND(model != nullptr && ws != nullptr);
+  ADB_DEMAND(ws->n_in() == model->n_in() && ws->n_out() == model->n_out());
+  ADB_CHECK_SIZE(x.size(), model->n_in());
+  ADB_CHECK_SIZE(y.size(), model->n_out());
+  CheckStructure(config, model->config);
+  // reject non-finite samples before anything changes
+  if (!x.allFinite() || !y.allFinite()) {
+    if (config.nonfinite == LwprNonFinite::kSkip) {
+      ++model->n_rejected;
+      return false;
+    }
+    std::string what = FirstNonFinite(x, "x");
+    if (what.empty()) what = FirstNonFinite(y, "y");
+    throw std::invalid_argument("LWPR Update: non-finite sample rejected (" + what +
+                                "); the model is unchanged");
+  }
+  // running statistics of the raw inputs
+  const double nd = static_cast<double>(model->n_data);
+  model->mean_x = (model->mean_x * nd + x) / (nd + 1.0);
+  model->var_x = (model->var_x * nd + (x - model->mean_x).cwiseAbs2()) / (nd + 1.0);
+  ++model->n_data;
+  // normalise, then learn each output
+  ws->xn = x.cwiseQuotient(config.norm_in);
+  ws->yn = y.cwiseQuotient(config.norm_out);
+  for (int out = 0; out < model->n_out(); ++out) {
+    UpdateOutput(config, &model->sub[static_cast<std::size_t>(out)], ws, out);
+    ws->yp(out) *= config.norm_out(out);
+  }
+  return true;
+}
+
+void Predict(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
+             Eigen::Ref<VectorXd> y) {
+  PredictImpl(model, ws, x, y, nullptr);
+}
+
+void Predict(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
+             Eigen::Ref<VectorXd> y, Eigen::Ref<VectorXd> conf) {
+  ADB_CHECK_SIZE(conf.size(), model.n_out());
+  PredictImpl(model, ws, x, y, conf.data());
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON
+
+namespace {
+
+using nlohmann::json;
+
+json ArrayOf(const double* p, Index n) {
+  json a = json::array();
+  for (Index i = 0; i < n; ++i) a.push_back(p[i]);
+  return a;
+}
+
+// reads an array of exactly n finite numbers into p
+void ReadArray(const json& j, const std::string& file, const std::string& key, double* p, Index n) {
+  if (!j.is_array() || static_cast<Index>(j.size()) != n) {
+    throw ConfigError(file, key, "must be an array of " + std::to_string(n) + " numbers");
+  }
+  for (Index i = 0; i < n; ++i) {
+    const json& v = j[static_cast<std::size_t>(i)];
+    if (!v.is_number()) throw ConfigError(file, key + "[" + std::to_string(i) + "]", "must be a number");
+    p[i] = v.get<double>();
+    if (!std::isfinite(p[i])) {
+      throw ConfigError(file, key + "[" + std::to_string(i) + "]", "must be finite");
+    }
+  }
+}
+
+const json& Need(const json& j, const char* k, const std::string& file, const std::string& path) {
+  if (!j.is_object() || !j.contains(k)) throw ConfigError(file, path, std::string("missing key \"") + k + "\"");
+  return j.at(k);
+}
+
+}  // namespace
+
+json LwprModelToJson(const LwprModel& model) {
+  const LwprConfig& c = model.config;
+  const int n = c.n_in;
+  const std::size_t mk = c.diag_only ? static_cast<std::size_t>(n) : static_cast<std::size_t>(n) * n;
+  json j;
+  j["format"] = "adaptbench-lwpr";
+  j["format_version"] = kLwprFormatVersion;
+  j["config"] = LwprConfigToJson(c);
+  j["n_data"] = model.n_data;
+  j["n_rejected"] = model.n_rejected;
+  j["mean_x"] = ArrayOf(model.mean_x.data(), n);
+  j["var_x"] = ArrayOf(model.var_x.data(), n);
+  json outs = json::array();
+  for (const LwprSubModel& sub : model.sub) {
+    json o;
+    o["n_pruned"] = sub.n_pruned;
+    o["n_capped"] = sub.n_capped;
+    json fields = json::array();
+    for (int k = 0; k < sub.n_rf(); ++k) {
+      const LwprField& f = sub.rfs[static_cast<std::size_t>(k)];
+      const Layout l = MakeLayout(n, f.n_reg, c.diag_only);
+      json jf;
+      jf["n_reg"] = f.n_reg;
+      jf["trustworthy"] = f.trustworthy;
+      jf["beta0"] = f.beta0;
+      jf["sum_e2"] = f.sum_e2;
+      jf["SSp"] = f.SSp;
+      jf["centre"] = ArrayOf(sub.centre.data() + static_cast<std::size_t>(k) * n, n);
+      jf["metric_scan"] = ArrayOf(sub.metric.data() + static_cast<std::size_t>(k) * mk, static_cast<Index>(mk));
+      for (int s = 0; s < kNumSections; ++s) {
+        jf[kSectionNames[s]] = ArrayOf(f.data.data() + l.offset[s], l.size(s));
+      }
+      fields.push_back(std::move(jf));
+    }
+    o["fields"] = std::move(fields);
+    outs.push_back(std::move(o));
+  }
+  j["outputs"] = std::move(outs);
+  return j;
+}
+
+LwprModel LwprModelFromJson(const json& j, const std::string& file) {
+  if (!j.is_object()) throw ConfigError(file, "", "an LWPR model must be a JSON object");
+  if (Need(j, "format", file, "") != "adaptbench-lwpr") {
+    throw ConfigError(file, "format", "must be \"adaptbench-lwpr\"");
+  }
+  const json& ver = Need(j, "format_version", file, "");
+  if (!ver.is_number_integer() || ver.get<int>() != kLwprFormatVersion) {
+    throw ConfigError(file, "format_version",
+                      "unsupported version " + ver.dump() + "; this build reads " +
+                          std::to_string(kLwprFormatVersion));
+  }
+  const json& jc = Need(j, "config", file, "");
+  const json& jn_in = Need(jc, "n_in", file, "config");
+  const json& jn_out = Need(jc, "n_out", file, "config");
+  if (!jn_in.is_number_integer() || !jn_out.is_number_integer()) {
+    throw ConfigError(file, "config", "n_in and n_out must be integers");
+  }
+  LwprModel model(ParseLwprConfig(jc, jn_in.get<int>(), jn_out.get<int>(), file, "config"));
+  const LwprConfig& c = model.config;
+  const int n = c.n_in;
+  const Index mk = c.diag_only ? n : static_cast<Index>(n) * n;
+  const json& jnd = Need(j, "n_data", file, "");
+  const json& jnr = Need(j, "n_rejected", file, "");
+  if (!jnd.is_number_integer() || !jnr.is_number_integer()) {
+    throw ConfigError(file, "n_data", "n_data and n_rejected must be integers");
+  }
+  model.n_data = jnd.get<long>();
+  model.n_rejected = jnr.get<long>();
+  ReadArray(Need(j, "mean_x", file, ""), file, "mean_x", model.mean_x.data(), n);
+  ReadArray(Need(j, "var_x", file, ""), file, "var_x", model.var_x.data(), n);
+  const json& outs = Need(j, "outputs", file, "");
+  if (!outs.is_array() || static_cast<int>(outs.size()) != c.n_out) {
+    throw ConfigError(file, "outputs", "must be an array of n_out = " + std::to_string(c.n_out) + " entries");
+  }
+  for (int o = 0; o < c.n_out; ++o) {
+    const std::string po = "outputs[" + std::to_string(o) + "]";
+    const json& jo = outs[static_cast<std::size_t>(o)];
+    LwprSubModel& sub = model.sub[static_cast<std::size_t>(o)];
+    sub.n_pruned = Need(jo, "n_pruned", file, po).get<long>();
+    sub.n_capped = Need(jo, "n_capped", file, po).get<long>();
+    const json& fields = Need(jo, "fields", file, po);
+    if (!fields.is_array() || static_cast<int>(fields.size()) > c.max_fields) {
+      throw ConfigError(file, po + ".fields", "must be an array of at most max_fields entries");
+    }
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::string pf = po + ".fields[" + std::to_string(k) + "]";
+      const json& jf = fields[k];
+      const json& jr = Need(jf, "n_reg", file, pf);
+      if (!jr.is_number_integer() || jr.get<int>() < 1 || jr.get<int>() > c.effective_max_reg()) {
+        throw ConfigError(file, pf + ".n_reg", "must be an integer in [1, max_reg]");
+      }
+      LwprField f;
+      f.n_reg = jr.get<int>();
+      const json& jt = Need(jf, "trustworthy", file, pf);
+      if (!jt.is_boolean()) throw ConfigError(file, pf + ".trustworthy", "must be true or false");
+      f.trustworthy = jt.get<bool>();
+      double tmp[3];
+      ReadArray(json::array({Need(jf, "beta0", file, pf), Need(jf, "sum_e2", file, pf),
+                             Need(jf, "SSp", file, pf)}),
+                file, pf + ".{beta0,sum_e2,SSp}", tmp, 3);
+      f.beta0 = tmp[0];
+      f.sum_e2 = tmp[1];
+      f.SSp = tmp[2];
+      const Layout l = MakeLayout(n, f.n_reg, c.diag_only);
+      f.data.resize(l.total());
+      for (int s = 0; s < kNumSections; ++s) {
+        ReadArray(Need(jf, kSectionNames[s], file, pf), file, pf + "." + kSectionNames[s],
+                  f.data.data() + l.offset[s], l.size(s));
+      }
+      const std::size_t old_c = sub.centre.size(), old_m = sub.metric.size();
+      sub.centre.resize(old_c + static_cast<std::size_t>(n));
+      sub.metric.resize(old_m + static_cast<std::size_t>(mk));
+      ReadArray(Need(jf, "centre", file, pf), file, pf + ".centre", sub.centre.data() + old_c, n);
+      ReadArray(Need(jf, "metric_scan", file, pf), file, pf + ".metric_scan", sub.metric.data() + old_m, mk);
+      sub.rfs.push_back(std::move(f));
+    }
+  }
+  return model;
+}
+
+void SaveLwprModel(const LwprModel& model, const std::filesystem::path& path) {
+  WriteFileAtomic(path, LwprModelToJson(model).dump() + "\n");
+}
+
+LwprModel LoadLwprModel(const std::filesystem::path& path) {
+  return LwprModelFromJson(ReadJsonFile(path), path.string());
+}
+
+}  // namespace adb::learn

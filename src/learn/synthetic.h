@@ -1,0 +1,35 @@
+#pragma once
+
+/// @file
+/// Synthetic regression problems for LWPR's tests, benchmarks and instruction counts: the 2-D
+/// "cross" function of the LWPR papers and a 21-input, 7-output inverse-dynamics-like problem.
+
+#include <Eigen/Core>
+#include <cstdint>
+
+namespace adb::learn {
+
+/// Samples as columns: inputs (n_in x n) and targets (n_out x n).
+struct Dataset {
+  Eigen::MatrixXd x;
+  Eigen::MatrixXd y;
+  long size() const { return static_cast<long>(x.cols()); }
+};
+
+/// The cross function max(exp(-10 x1²), exp(-50 x2²), 1.25 exp(-5 (x1² + x2²))).
+double Cross(double x1, double x2);
+
+/// `n` points uniform in [-1, 1]² with cross targets plus N(0, noise_sd²) noise.
+Dataset MakeCrossData(long n, double noise_sd, std::uint64_t seed);
+
+/// The noiseless cross function on the 41 x 41 grid over [-1, 1]².
+Dataset MakeCrossGrid();
+
+/// A 7-joint arm-like inverse-dynamics problem: inputs (q, qd, qdd) (21) sampled along smooth
+/// random multi-sine joint trajectories at 100 Hz, targets the torques (7) of a fixed smooth
+/// nonlinear model (configuration-dependent inertia, Coriolis-like, gravity-like and viscous
+/// terms) plus N(0, noise_sd²) noise. Not a physical robot: a stand-in with the structure and
+/// dimensions of SARCOS-style data.
+Dataset MakeArm21Data(long n, double noise_sd, std::uint64_t seed);
+
+}  // namespace adb::learn

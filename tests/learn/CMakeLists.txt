@@ -1,0 +1,4 @@
+adb_add_test(learn_test
+  SOURCES lwpr_test.cc lwpr_config_test.cc
+  DEPS adb::learn Threads::Threads
+  LABELS learn)
