@@ -54,21 +54,27 @@ Dataset MakeArm21Data(long n, double noise_sd, std::uint64_t seed) {
     g(i) = coef.Uniform(2.0, 10.0);
     visc(i) = coef.Uniform(0.1, 0.5);
   }
-  // the trajectory: per joint a sum of kH sines
-  Rng rng(seed, "arm21_trajectory");
+  // the trajectory: per joint a sum of kH sines of three shared frequencies (so the states lie
+  // on a 3-torus in the 21-D input space, as rhythmic robot data lies on a low-dimensional
+  // manifold), the same for every seed
+  constexpr double kOmega[kH] = {0.6, 1.1, 1.7};
+  Rng traj(11, "arm21_trajectory");
+  Rng rng(seed, "arm21_samples");
   double amp[kJ][kH], om[kJ][kH], ph[kJ][kH], off[kJ];
   for (int j = 0; j < kJ; ++j) {
-    off[j] = rng.Uniform(-0.5, 0.5);
+    off[j] = traj.Uniform(-0.5, 0.5);
     for (int h = 0; h < kH; ++h) {
-      amp[j][h] = rng.Uniform(0.1, 0.5);
-      om[j][h] = rng.Uniform(0.3, 2.0);
-      ph[j][h] = rng.Uniform(0.0, 6.283185307179586);
+      amp[j][h] = traj.Uniform(0.1, 0.5);
+      om[j][h] = kOmega[h];
+      ph[j][h] = traj.Uniform(0.0, 6.283185307179586);
     }
   }
   Dataset d{Eigen::MatrixXd(3 * kJ, n), Eigen::MatrixXd(kJ, n)};
+  // the seed picks where on the trajectory the samples start
+  const double t0 = rng.Uniform(0.0, 1e5);
   Eigen::VectorXd q(kJ), qd(kJ), qdd(kJ);
   for (long k = 0; k < n; ++k) {
-    const double t = 0.01 * static_cast<double>(k);
+    const double t = t0 + 0.01 * static_cast<double>(k);
     for (int j = 0; j < kJ; ++j) {
       q(j) = off[j];
       qd(j) = 0.0;

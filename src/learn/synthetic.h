@@ -25,8 +25,9 @@ Dataset MakeCrossData(long n, double noise_sd, std::uint64_t seed);
 /// The noiseless cross function on the 41 x 41 grid over [-1, 1]².
 Dataset MakeCrossGrid();
 
-/// A 7-joint arm-like inverse-dynamics problem: inputs (q, qd, qdd) (21) sampled along smooth
-/// random multi-sine joint trajectories at 100 Hz, targets the torques (7) of a fixed smooth
+/// A 7-joint arm-like inverse-dynamics problem: inputs (q, qd, qdd) (21) sampled at 100 Hz along
+/// one fixed smooth joint trajectory (three shared frequencies, so the inputs lie on a 3-torus),
+/// starting at a time the seed picks, targets the torques (7) of a fixed smooth
 /// nonlinear model (configuration-dependent inertia, Coriolis-like, gravity-like and viscous
 /// terms) plus N(0, noise_sd²) noise. Not a physical robot: a stand-in with the structure and
 /// dimensions of SARCOS-style data.

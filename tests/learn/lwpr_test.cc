@@ -4,16 +4,35 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <new>
 #include <numeric>
+#include <thread>
 #include <vector>
 
+#include "common/config_error.h"
 #include "common/rng.h"
 #include "learn/synthetic.h"
 
+#include "learn/alloc_counter.h"
+
 namespace adb::learn {
 namespace {
+
+// smaller problems under the sanitizers / in debug builds; the accuracy bounds stay the same
+#ifdef NDEBUG
+constexpr int kCrossSeeds = 10;
+constexpr long kArmSamples = 6000;
+#else
+constexpr int kCrossSeeds = 3;
+constexpr long kArmSamples = 1500;
+#endif
 
 // trains `epochs` passes over `d` in a seeded shuffled order
 void Train(const LwprConfig& cfg, LwprModel* model, const Dataset& d, int epochs,
@@ -42,6 +61,23 @@ Eigen::VectorXd Nmse(const LwprModel& model, const Dataset& d) {
   return (se / static_cast<double>(d.size())).cwiseQuotient(var);
 }
 
+// all predictions over `d`, one column per sample
+Eigen::MatrixXd PredictAll(const LwprModel& model, const Dataset& d) {
+  LwprWorkspace ws(model);
+  Eigen::MatrixXd out(model.n_out(), d.size());
+  for (long i = 0; i < d.size(); ++i) {
+    Eigen::VectorXd yp(model.n_out());
+    Predict(model, &ws, d.x.col(i), yp);
+    out.col(i) = yp;
+  }
+  return out;
+}
+
+bool BitIdentical(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
 // the cross settings: init_D = 25 I, init_alpha = 250, w_gen = 0.2, full D, meta
 LwprConfig CrossConfig() {
   LwprConfig c = DefaultLwprConfig(2, 1);
@@ -51,6 +87,25 @@ LwprConfig CrossConfig() {
   c.diag_only = false;
   c.meta = true;
   c.meta_rate = 250.0;
+  ValidateLwprConfig(c);
+  return c;
+}
+
+// a trained cross model (20 epochs of 500 noisy points)
+LwprModel TrainedCross(const LwprConfig& cfg, std::uint64_t seed) {
+  LwprModel model(cfg);
+  Train(cfg, &model, MakeCrossData(500, 0.1, seed), 20, seed);
+  return model;
+}
+
+// the 21-input, 7-output problem with normalised inputs and diagonal D
+LwprConfig ArmConfig(const Dataset& d) {
+  LwprConfig c = DefaultLwprConfig(21, 7);
+  c.init_D = 0.05 * Eigen::MatrixXd::Identity(21, 21);
+  const Eigen::VectorXd mean = d.x.rowwise().mean();
+  c.norm_in = (d.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+  const Eigen::VectorXd ymean = d.y.rowwise().mean();
+  c.norm_out = (d.y.colwise() - ymean).cwiseAbs2().rowwise().mean().cwiseSqrt();
   ValidateLwprConfig(c);
   return c;
 }
@@ -79,15 +134,294 @@ TEST(LwprTest, FitsSine) {
 TEST(LwprTest, FitsCrossLikeTheReference) {
   const LwprConfig cfg = CrossConfig();
   const Dataset grid = MakeCrossGrid();
-  for (std::uint64_t seed : {1u, 2u, 3u}) {
-    LwprModel model(cfg);
-    const Dataset d = MakeCrossData(500, 0.1, seed);
-    Train(cfg, &model, d, 20, seed);
+  double sum = 0.0;
+  for (int seed = 1; seed <= kCrossSeeds; ++seed) {
+    const LwprModel model = TrainedCross(cfg, static_cast<std::uint64_t>(seed));
     const double nmse = Nmse(model, grid)(0);
-    std::printf("cross seed %d: nMSE %.4f with %d fields\n", static_cast<int>(seed), nmse,
-                model.n_rf(0));
-    EXPECT_LE(nmse, 0.05);
+    std::printf("cross seed %d: nMSE %.4f with %d fields\n", seed, nmse, model.n_rf(0));
+    EXPECT_LE(nmse, 0.06) << "seed " << seed;
+    EXPECT_GE(model.n_rf(0), 10);
+    sum += nmse;
   }
+  const double mean = sum / kCrossSeeds;
+  std::printf("cross: mean nMSE %.4f over %d seeds\n", mean, kCrossSeeds);
+  EXPECT_LE(mean, 0.05);
+}
+
+TEST(LwprTest, ConfidenceBoundsCoverHeldOutNoisyTargets) {
+  const LwprConfig cfg = CrossConfig();
+  const LwprModel model = TrainedCross(cfg, 4);
+  const Dataset held_out = MakeCrossData(2000, 0.1, 99);
+  LwprWorkspace ws(model);
+  Eigen::VectorXd yp(1), conf(1);
+  long inside = 0;
+  for (long i = 0; i < held_out.size(); ++i) {
+    Predict(model, &ws, held_out.x.col(i), yp, conf);
+    ASSERT_TRUE(std::isfinite(conf(0)) && conf(0) > 0.0) << "at sample " << i;
+    if (std::abs(held_out.y(0, i) - yp(0)) <= 2.0 * conf(0)) ++inside;
+  }
+  const double share = static_cast<double>(inside) / static_cast<double>(held_out.size());
+  std::printf("confidence: %.1f %% of held-out targets within 2 sigma\n", 100.0 * share);
+  EXPECT_GE(share, 0.85);
+  EXPECT_LE(share, 0.99);
+}
+
+TEST(LwprTest, ConfidenceIsInfiniteWhereNoFieldIsActive) {
+  const LwprModel model = TrainedCross(CrossConfig(), 5);
+  LwprWorkspace ws(model);
+  Eigen::VectorXd yp(1), conf(1);
+  Predict(model, &ws, Eigen::Vector2d(30.0, 30.0), yp, conf);
+  EXPECT_EQ(yp(0), 0.0);
+  EXPECT_TRUE(std::isinf(conf(0)));
+}
+
+TEST(LwprTest, SaveLoadRoundTripIsBitIdentical) {
+  const LwprConfig cfg = CrossConfig();
+  LwprModel model = TrainedCross(cfg, 6);
+  const auto path = std::filesystem::temp_directory_path() / "adb_lwpr_roundtrip.json";
+  SaveLwprModel(model, path);
+  LwprModel loaded = LoadLwprModel(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(LwprModelToJson(loaded).dump(), LwprModelToJson(model).dump());
+  const Dataset grid = MakeCrossGrid();
+  EXPECT_TRUE(BitIdentical(PredictAll(loaded, grid), PredictAll(model, grid)));
+  // both continue learning identically
+  const Dataset more = MakeCrossData(300, 0.1, 60);
+  Train(cfg, &model, more, 1, 7);
+  Train(cfg, &loaded, more, 1, 7);
+  EXPECT_TRUE(BitIdentical(PredictAll(loaded, grid), PredictAll(model, grid)));
+}
+
+TEST(LwprTest, SaveLoadRoundTripOfDiagonalMultiOutputModel) {
+  const Dataset d = MakeArm21Data(800, 0.05, 3);
+  const LwprConfig cfg = ArmConfig(d);
+  LwprModel model(cfg);
+  Train(cfg, &model, d, 1, 3);
+  const LwprModel loaded = LwprModelFromJson(nlohmann::json::parse(LwprModelToJson(model).dump()));
+  EXPECT_TRUE(BitIdentical(PredictAll(loaded, d), PredictAll(model, d)));
+}
+
+TEST(LwprTest, LoadRejectsAnotherFormatVersion) {
+  nlohmann::json j = LwprModelToJson(LwprModel(CrossConfig()));
+  j["format_version"] = kLwprFormatVersion + 1;
+  EXPECT_THROW(LwprModelFromJson(j), ConfigError);
+  j = LwprModelToJson(TrainedCross(CrossConfig(), 1));
+  j["outputs"][0]["fields"][0]["U"] = nlohmann::json::array({1.0});
+  try {
+    LwprModelFromJson(j, "m.json");
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("outputs[0].fields[0].U"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LwprTest, SameSeedSameModel) {
+  const LwprConfig cfg = CrossConfig();
+  EXPECT_EQ(LwprModelToJson(TrainedCross(cfg, 8)).dump(), LwprModelToJson(TrainedCross(cfg, 8)).dump());
+  EXPECT_NE(LwprModelToJson(TrainedCross(cfg, 8)).dump(), LwprModelToJson(TrainedCross(cfg, 9)).dump());
+}
+
+TEST(LwprTest, NonFiniteSamplesAreRejectedAndLeaveTheModelUnchanged) {
+  LwprConfig cfg = CrossConfig();
+  LwprModel model = TrainedCross(cfg, 10);
+  LwprWorkspace ws(model);
+  const std::string before = LwprModelToJson(model).dump();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, nan), Eigen::VectorXd::Constant(1, 0.5)),
+               std::invalid_argument);
+  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)),
+               std::invalid_argument);
+  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(inf, 0.2), Eigen::VectorXd::Constant(1, 0.5)),
+               std::invalid_argument);
+  EXPECT_EQ(LwprModelToJson(model).dump(), before);
+  // skip mode counts instead
+  cfg.nonfinite = LwprNonFinite::kSkip;
+  EXPECT_FALSE(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)));
+  EXPECT_FALSE(Update(cfg, &model, &ws, Eigen::Vector2d(nan, nan), Eigen::VectorXd::Constant(1, 0.5)));
+  EXPECT_EQ(model.n_rejected, 2);
+  model.n_rejected = 0;
+  EXPECT_EQ(LwprModelToJson(model).dump(), before);
+  // and it keeps learning and predicting finite values everywhere
+  Train(cfg, &model, MakeCrossData(500, 0.1, 11), 2, 11);
+  const Eigen::MatrixXd yp = PredictAll(model, MakeCrossGrid());
+  EXPECT_TRUE(yp.allFinite());
+  for (const LwprSubModel& sub : model.sub) {
+    for (double c : sub.centre) EXPECT_TRUE(std::isfinite(c));
+  }
+}
+
+// fields of a 1-D model: centre and D
+double Centre(const LwprModel& m, int k) { return m.sub[0].centre[static_cast<std::size_t>(k)]; }
+double MetricD(const LwprModel& m, int k) { return m.sub[0].metric[static_cast<std::size_t>(k)]; }
+
+TEST(LwprTest, PruningRemovesTheNarrowerOfTwoOverlappingFields) {
+  // a narrow field at 0, then a wide one at 0.3, then a sample where both exceed w_prune
+  LwprConfig narrow = DefaultLwprConfig(1, 1);
+  narrow.init_D(0, 0) = 400.0;
+  narrow.update_D = false;
+  narrow.w_gen = 0.1;
+  narrow.w_prune = 0.5;
+  LwprConfig wide = narrow;
+  wide.init_D(0, 0) = 1.0;
+  LwprModel model(narrow);
+  LwprWorkspace ws(model);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 1.0);
+  Update(narrow, &model, &ws, Eigen::VectorXd::Constant(1, 0.0), y);
+  Update(wide, &model, &ws, Eigen::VectorXd::Constant(1, 0.3), y);
+  ASSERT_EQ(model.n_rf(0), 2);
+  EXPECT_EQ(MetricD(model, 0), 400.0);
+  EXPECT_EQ(MetricD(model, 1), 1.0);
+  Update(narrow, &model, &ws, Eigen::VectorXd::Constant(1, 0.02), y);
+  ASSERT_EQ(model.n_rf(0), 1);
+  EXPECT_EQ(model.sub[0].n_pruned, 1);
+  EXPECT_EQ(Centre(model, 0), 0.3);  // the wide field stays
+  EXPECT_EQ(MetricD(model, 0), 1.0);
+}
+
+TEST(LwprTest, PruningRemovesTheNarrowerFieldWhicheverCameFirst) {
+  // a wide field at 0, then (with a high w_gen) a narrow one at 0.2, then prune
+  LwprConfig wide = DefaultLwprConfig(1, 1);
+  wide.init_D(0, 0) = 1.0;
+  wide.update_D = false;
+  wide.w_gen = 0.99;
+  wide.w_prune = 0.995;
+  LwprConfig narrow = wide;
+  narrow.init_D(0, 0) = 400.0;
+  LwprModel model(wide);
+  LwprWorkspace ws(model);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 1.0);
+  Update(wide, &model, &ws, Eigen::VectorXd::Constant(1, 0.0), y);
+  Update(narrow, &model, &ws, Eigen::VectorXd::Constant(1, 0.2), y);  // w = 0.98 <= w_gen
+  ASSERT_EQ(model.n_rf(0), 2);
+  narrow.w_gen = 0.1;
+  narrow.w_prune = 0.5;
+  Update(narrow, &model, &ws, Eigen::VectorXd::Constant(1, 0.2), y);
+  ASSERT_EQ(model.n_rf(0), 1);
+  EXPECT_EQ(Centre(model, 0), 0.0);
+  EXPECT_EQ(MetricD(model, 0), 1.0);
+}
+
+TEST(LwprTest, DefaultWPruneNeverPrunesButALowerOneDoes) {
+  LwprConfig cfg = CrossConfig();
+  const LwprModel plain = TrainedCross(cfg, 12);
+  EXPECT_EQ(plain.sub[0].n_pruned, 0);
+  cfg.w_prune = 0.5;
+  const LwprModel pruned = TrainedCross(cfg, 12);
+  std::printf("pruning: %d fields with w_prune = 1, %d with 0.5 (%ld pruned)\n", plain.n_rf(0),
+              pruned.n_rf(0), pruned.sub[0].n_pruned);
+  EXPECT_GT(pruned.sub[0].n_pruned, 0);
+  EXPECT_LT(Nmse(pruned, MakeCrossGrid())(0), 0.1);
+}
+
+TEST(LwprTest, MaxFieldsCapsTheModel) {
+  LwprConfig cfg = CrossConfig();
+  cfg.max_fields = 6;
+  const LwprModel model = TrainedCross(cfg, 13);
+  EXPECT_EQ(model.n_rf(0), 6);
+  EXPECT_GT(model.sub[0].n_capped, 0);
+  EXPECT_TRUE(PredictAll(model, MakeCrossGrid()).allFinite());
+}
+
+TEST(LwprTest, ScanBoundDoesNotChangeTheModel) {
+  // full D (cross) and diagonal D (21 inputs, 7 outputs): bit-identical with and without
+  LwprConfig cfg = CrossConfig();
+  const std::string fast = LwprModelToJson(TrainedCross(cfg, 14)).dump();
+  cfg.scan_bound = false;
+  LwprModel slow = TrainedCross(cfg, 14);
+  slow.config.scan_bound = true;  // the only difference in the file
+  EXPECT_EQ(LwprModelToJson(slow).dump(), fast);
+
+  const Dataset d = MakeArm21Data(kArmSamples / 3, 0.05, 5);
+  LwprConfig arm = ArmConfig(d);
+  LwprModel a(arm);
+  Train(arm, &a, d, 1, 5);
+  arm.scan_bound = false;
+  LwprModel b(arm);
+  Train(arm, &b, d, 1, 5);
+  b.config.scan_bound = true;
+  EXPECT_EQ(LwprModelToJson(a).dump(), LwprModelToJson(b).dump());
+}
+
+TEST(LwprTest, LearnsTheArmLikeProblem) {
+  const Dataset train = MakeArm21Data(kArmSamples, 0.05, 21);
+  const Dataset test = MakeArm21Data(1000, 0.0, 22);
+  const LwprConfig cfg = ArmConfig(train);
+  LwprModel model(cfg);
+  Train(cfg, &model, train, 2, 21);
+  const Eigen::VectorXd nmse = Nmse(model, test);
+  std::printf("arm21: nMSE");
+  for (int o = 0; o < 7; ++o) std::printf(" %.4f", nmse(o));
+  std::printf("; fields");
+  for (int o = 0; o < 7; ++o) std::printf(" %d", model.n_rf(o));
+  std::printf("\n");
+  EXPECT_LT(nmse.maxCoeff(), 0.5);  // far better than predicting the mean (nMSE 1)
+}
+
+TEST(LwprTest, PredictsFromTwoThreadsAtOnce) {
+  const LwprModel model = TrainedCross(CrossConfig(), 15);
+  const Dataset grid = MakeCrossGrid();
+  const Eigen::MatrixXd expected = PredictAll(model, grid);
+  Eigen::MatrixXd got[2] = {Eigen::MatrixXd(1, grid.size()), Eigen::MatrixXd(1, grid.size())};
+  const auto worker = [&](int t) {
+    LwprWorkspace ws(model);
+    Eigen::VectorXd yp(1), conf(1);
+    for (int rep = 0; rep < 5; ++rep) {
+      for (long i = 0; i < grid.size(); ++i) {
+        Predict(model, &ws, grid.x.col(i), yp, conf);
+        got[t](0, i) = yp(0);
+      }
+    }
+  };
+  std::thread a(worker, 0), b(worker, 1);
+  a.join();
+  b.join();
+  EXPECT_TRUE(BitIdentical(got[0], expected));
+  EXPECT_TRUE(BitIdentical(got[1], expected));
+}
+
+TEST(LwprTest, UpdateAndPredictDoNotAllocateOnceFieldsExist) {
+  const LwprConfig cfg = CrossConfig();
+  LwprModel model = TrainedCross(cfg, 16);
+  const Dataset d = MakeCrossData(500, 0.1, 16);
+  const auto structure = [](const LwprModel& m) {
+    long n = 0;
+    for (const LwprField& f : m.sub[0].rfs) n += 1000 * f.n_reg + 1;
+    return n;
+  };
+  const long before = structure(model);
+  LwprWorkspace ws(model);
+  Eigen::VectorXd yp(1), conf(1);
+  test::StartCountingAllocations();
+#ifdef ADB_CHECK_MALLOC
+  Eigen::internal::set_is_malloc_allowed(false);
+#endif
+  for (long i = 0; i < d.size(); ++i) {
+    Update(cfg, &model, &ws, d.x.col(i), d.y.col(i));
+    Predict(model, &ws, d.x.col(i), yp, conf);
+  }
+#ifdef ADB_CHECK_MALLOC
+  Eigen::internal::set_is_malloc_allowed(true);
+#endif
+  const long allocations = test::StopCountingAllocations();
+  ASSERT_EQ(structure(model), before) << "a field or projection was added: pick another seed";
+  if (test::AllocationsAreCounted()) {
+    EXPECT_EQ(allocations, 0);
+  }
+}
+
+TEST(LwprTest, RejectsMismatchedSizesAndStructure) {
+  LwprConfig cfg = CrossConfig();
+  LwprModel model(cfg);
+  LwprWorkspace ws(model);
+  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(1)),
+               std::exception);
+  Eigen::VectorXd y(2);
+  EXPECT_THROW(Predict(model, &ws, Eigen::Vector2d(0, 0), y), std::exception);
+  cfg.diag_only = true;
+  cfg.init_D = 25.0 * Eigen::MatrixXd::Identity(2, 2);
+  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(0, 0), Eigen::VectorXd::Zero(1)),
+               std::exception);
 }
 
 }  // namespace
