@@ -1,3 +1,6 @@
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(learn)
+add_subdirectory(harness)
+add_subdirectory(methods)
+add_subdirectory(app)

@@ -3,3 +3,4 @@ adb_add_test(common_test
   DEPS adb::common)
 add_subdirectory(sim)
 add_subdirectory(learn)
+add_subdirectory(harness)

@@ -1,0 +1,19 @@
+# The experiment harness: episodes, methods' interface, metrics (the physics half) and the
+# sweep (parse, run, results, merge).
+adb_add_library(harness
+  SOURCES
+    # the physics half: method registry, episodes, metrics (add files here)
+    method.cc episode_config.cc trajectory.cc load_schedule.cc metrics.cc episode.cc
+    # the sweep: parse + validate, run in parallel, results and merge
+    sweep_config.cc sweep_resolvers.cc sweep.cc
+  DEPS adb::common adb::sim adb::learn Threads::Threads)
+
+# build metadata recorded in every cell file (meta.cxx_flags, meta.adaptbench_version)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _adb_build_type)
+set(_adb_cxx_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_adb_build_type}}")
+if(ADB_SANITIZE)
+  string(REPLACE ";" "," _adb_san "${ADB_SANITIZE}")
+  string(APPEND _adb_cxx_flags " -fsanitize=${_adb_san}")
+endif()
+set_property(SOURCE sweep.cc APPEND PROPERTY COMPILE_DEFINITIONS
+  "ADB_CXX_FLAGS=\"${_adb_cxx_flags}\"" "ADB_VERSION=\"${PROJECT_VERSION}\"")

@@ -1,0 +1,618 @@
+#include "harness/sweep.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+
+#ifndef ADB_CXX_FLAGS
+#define ADB_CXX_FLAGS ""
+#endif
+#ifndef ADB_VERSION
+#define ADB_VERSION "unknown"
+#endif
+
+namespace adb::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// the output of a shell command, or nullopt when it fails
+std::optional<std::string> CommandOutput(const std::string& command) {
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return std::nullopt;
+  std::string out;
+  std::array<char, 256> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  if (::pclose(pipe) != 0) return std::nullopt;
+  return out;
+}
+
+// a path in single quotes for the shell
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+std::string Trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\r')) s.pop_back();
+  std::size_t b = 0;
+  while (b < s.size() && s[b] == ' ') ++b;
+  return s.substr(b);
+}
+
+// the first "model name" of /proc/cpuinfo
+json CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const std::size_t colon = line.find(':');
+      if (colon != std::string::npos) return Trim(line.substr(colon + 1));
+    }
+  }
+  return nullptr;
+}
+
+// UTC wall-clock time, ISO 8601 with milliseconds
+std::string NowIso8601() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+std::string Pretty(const json& j) { return j.dump(1) + "\n"; }
+
+// a temporary file left by an interrupted WriteFileAtomic: ".<name>.tmp.XXXXXX"
+bool IsStaleTemp(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos;
+}
+
+void RemoveStaleTemps(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && IsStaleTemp(e.path())) fs::remove(e.path());
+  }
+}
+
+// a cell file kept by --resume: readable, this schema, this id and configuration, finished
+std::optional<json> ReadFinishedCell(const fs::path& path, const SweepCell& cell) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return std::nullopt;
+  json doc;
+  try {
+    doc = ReadJsonFile(path);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (!doc.is_object() || doc.value("schema_version", json()) != json(kSchemaVersion) ||
+      doc.value("id", json()) != json(cell.spec.id) ||
+      doc.value("config", json()) != cell.spec.config) {
+    return std::nullopt;
+  }
+  const json status = doc.value("status", json());
+  if (status != "ok" && status != "diverged") return std::nullopt;
+  return doc;
+}
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  if (s < 60) {
+    std::snprintf(buf, sizeof buf, "%.1fs", s);
+  } else if (s < 3600) {
+    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600,
+                  (static_cast<int>(s) / 60) % 60);
+  }
+  return buf;
+}
+
+// progress on a stream: counts, elapsed, ETA; one line per cell or one refreshing line
+class Progress {
+ public:
+  Progress(std::FILE* out, ProgressMode mode, int total, int resumed)
+      : out_(out), total_(total), done_(resumed), to_run_(total - resumed), start_(Clock::now()) {
+    if (mode == ProgressMode::kAuto) {
+      mode = (out != nullptr && ::isatty(::fileno(out))) ? ProgressMode::kRefresh
+                                                         : ProgressMode::kLines;
+    }
+    mode_ = out == nullptr ? ProgressMode::kOff : mode;
+    if (mode_ != ProgressMode::kOff) {
+      std::fprintf(out_, "sweep: %d cells to run, %d kept from an earlier run\n", to_run_, resumed);
+      std::fflush(out_);
+    }
+  }
+
+  void CellDone(const SweepCell& cell, CellStatus status, const std::string& error, double wall_s) {
+    const std::lock_guard lock(mu_);
+    ++done_;
+    ++ran_;
+    if (status == CellStatus::kFailed) ++failed_;
+    if (mode_ == ProgressMode::kOff) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double eta = elapsed / ran_ * (to_run_ - ran_);
+    const std::string counts = "[" + std::to_string(done_) + "/" + std::to_string(total_) + "]";
+    const std::string times = "failed " + std::to_string(failed_) + " | elapsed " +
+                              FormatDuration(elapsed) + " | ETA " + FormatDuration(eta);
+    const std::string what = cell.spec.id + " " + cell.labels.robot + " " + cell.labels.method +
+                             " " + cell.labels.load + " " + cell.labels.noise + " seed " +
+                             std::to_string(cell.seed);
+    if (mode_ == ProgressMode::kLines) {
+      std::fprintf(out_, "%s %-8s %s (%s) | %s\n", counts.c_str(), ToString(status),
+                   what.c_str(), FormatDuration(wall_s).c_str(), times.c_str());
+      if (status != CellStatus::kOk && !error.empty()) std::fprintf(out_, "    %s\n", error.c_str());
+    } else {
+      if (status != CellStatus::kOk) {
+        std::fprintf(out_, "\r\x1b[K%s %s: %s\n", ToString(status), what.c_str(), error.c_str());
+      }
+      std::fprintf(out_, "\r\x1b[K%s %s", counts.c_str(), times.c_str());
+    }
+    std::fflush(out_);
+  }
+
+  void Finish() {
+    if (mode_ == ProgressMode::kRefresh) std::fprintf(out_, "\n");
+  }
+
+ private:
+  std::FILE* out_;
+  ProgressMode mode_ = ProgressMode::kOff;
+  std::mutex mu_;
+  int total_, done_, to_run_, ran_ = 0, failed_ = 0;
+  Clock::time_point start_;
+};
+
+// runs one cell, turning an exception into a failed outcome
+CellOutcome RunOneCell(const CellRunner& runner, const SweepCell& cell) {
+  try {
+    return runner(cell.spec);
+  } catch (const std::exception& e) {
+    CellOutcome failed;
+    failed.status = CellStatus::kFailed;
+    failed.error = e.what();
+    return failed;
+  } catch (...) {
+    CellOutcome failed;
+    failed.status = CellStatus::kFailed;
+    failed.error = "unknown exception";
+    return failed;
+  }
+}
+
+json GridEntry(const SweepCell& c) {
+  return json{{"id", c.spec.id},          {"index", c.index},        {"seed", c.seed},
+              {"robot", c.labels.robot},  {"method", c.labels.method},
+              {"load", c.labels.load},    {"noise", c.labels.noise}};
+}
+
+void Tally(const json& doc, SweepResult* result) {
+  const std::string status = doc.at("status").get<std::string>();
+  if (status == "ok") ++result->ok;
+  if (status == "diverged") ++result->diverged;
+  if (status == "failed") ++result->failed;
+}
+
+json CellBrief(const json& doc) {
+  const json& labels = doc.at("labels");
+  return json{{"id", doc.at("id")},          {"robot", labels.at("robot")},
+              {"method", labels.at("method")}, {"load", labels.at("load")},
+              {"noise", labels.at("noise")},   {"seed", doc.at("seed")},
+              {"error", doc.value("error", json())}};
+}
+
+}  // namespace
+
+json CollectRunMeta() {
+  const std::string src = ShellQuote(ADB_SOURCE_DIR);
+  json git = {{"commit", nullptr}, {"dirty", nullptr}};
+  if (const auto head = CommandOutput("git -C " + src + " rev-parse HEAD 2>/dev/null")) {
+    git["commit"] = Trim(*head);
+    if (const auto status = CommandOutput("git -C " + src +
+                                          " status --porcelain --untracked-files=no 2>/dev/null")) {
+      git["dirty"] = !Trim(*status).empty();
+    }
+  }
+  char host[256] = {};
+  json host_name = nullptr;
+  if (::gethostname(host, sizeof host - 1) == 0) host_name = std::string(host);
+  return json{{"adaptbench_version", ADB_VERSION},
+              {"schema_version", kSchemaVersion},
+              {"git", git},
+              {"compiler", ADB_CXX_COMPILER},
+              {"cxx_flags", Trim(ADB_CXX_FLAGS)},
+              {"build_type", ADB_BUILD_TYPE},
+              {"host", host_name},
+              {"cpu", CpuModel()},
+              {"hardware_threads", std::thread::hardware_concurrency()}};
+}
+
+json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome, const json& run_meta,
+                      const std::string& start_time, double wall_s) {
+  json meta = run_meta;
+  meta["start_time"] = start_time;
+  meta["duration_s"] = wall_s;
+  return json{{"schema_version", kSchemaVersion},
+              {"id", cell.spec.id},
+              {"labels",
+               {{"robot", cell.labels.robot},
+                {"method", cell.labels.method},
+                {"load", cell.labels.load},
+                {"noise", cell.labels.noise}}},
+              {"seed", cell.seed},
+              {"config", cell.spec.config},
+              {"status", ToString(outcome.status)},
+              {"error", outcome.status == CellStatus::kOk ? json(nullptr) : json(outcome.error)},
+              {"metrics", outcome.metrics},
+              {"series", outcome.series},
+              {"timing", outcome.timing},
+              {"meta", meta}};
+}
+
+double StudentT975(int df) {
+  static constexpr double kTable[30] = {
+      12.706204736, 4.302652730, 3.182446305, 2.776445105, 2.570581836, 2.446911851,
+      2.364624252,  2.306004135, 2.262157163, 2.228138852, 2.200985160, 2.178812830,
+      2.160368656,  2.144786688, 2.131449546, 2.119905299, 2.109815578, 2.100922040,
+      2.093024054,  2.085963447, 2.079613845, 2.073873068, 2.068657610, 2.063898562,
+      2.059538553,  2.055529439, 2.051830516, 2.048407142, 2.045229642, 2.042272456};
+  if (df < 1) throw std::invalid_argument("StudentT975: df must be >= 1");
+  if (df <= 30) return kTable[df - 1];
+  // Cornish-Fisher expansion about the normal quantile (Abramowitz & Stegun 26.7.5)
+  const double z = 1.959963984540054, v = df;
+  const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z, z9 = z7 * z * z;
+  const double g1 = (z3 + z) / 4.0;
+  const double g2 = (5 * z5 + 16 * z3 + 3 * z) / 96.0;
+  const double g3 = (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / 384.0;
+  const double g4 = (79 * z9 + 776 * z7 + 1482 * z5 - 1920 * z3 - 945 * z) / 92160.0;
+  return z + g1 / v + g2 / (v * v) + g3 / (v * v * v) + g4 / (v * v * v * v);
+}
+
+SampleStats ComputeStats(const std::vector<double>& values) {
+  SampleStats s;
+  s.n = static_cast<int>(values.size());
+  if (s.n == 0) return s;
+  double sum = 0.0;
+  for (const double v : values) sum += v;
+  s.mean = sum / s.n;
+  if (s.n == 1) {
+    s.ci_lo = s.ci_hi = s.mean;
+    return s;
+  }
+  double ss = 0.0;
+  for (const double v : values) ss += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(ss / (s.n - 1));
+  const double half = StudentT975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
+  s.ci_lo = s.mean - half;
+  s.ci_hi = s.mean + half;
+  return s;
+}
+
+json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const json& sweep_id) {
+  struct Group {
+    json labels;
+    int ok = 0, diverged = 0, failed = 0;
+    std::vector<std::uint64_t> seeds;
+    std::map<std::string, std::vector<double>> values;
+  };
+  std::vector<Group> groups;
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::size_t> index;
+  json failed = json::array(), diverged = json::array();
+  int n_ok = 0, n_diverged = 0, n_failed = 0;
+  for (const json& doc : cell_docs) {
+    // the group of this cell
+    const json& l = doc.at("labels");
+    const auto key = std::make_tuple(l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
+                                     l.at("load").get<std::string>(), l.at("noise").get<std::string>());
+    auto it = index.find(key);
+    if (it == index.end()) {
+      it = index.emplace(key, groups.size()).first;
+      groups.push_back(Group{l, 0, 0, 0, {}, {}});
+    }
+    Group& g = groups[it->second];
+    g.seeds.push_back(doc.at("seed").get<std::uint64_t>());
+    const std::string status = doc.at("status").get<std::string>();
+    if (status == "failed") {
+      ++g.failed;
+      ++n_failed;
+      failed.push_back(CellBrief(doc));
+      continue;
+    }
+    if (status == "diverged") {
+      ++g.diverged;
+      ++n_diverged;
+      diverged.push_back(CellBrief(doc));
+      continue;
+    }
+    // the scalar metrics of a finished cell
+    ++g.ok;
+    ++n_ok;
+    const json* summary = nullptr;
+    if (doc.contains("metrics") && doc.at("metrics").is_object() &&
+        doc.at("metrics").contains("summary") && doc.at("metrics").at("summary").is_object()) {
+      summary = &doc.at("metrics").at("summary");
+    }
+    if (summary == nullptr) continue;
+    for (const auto& [name, value] : summary->items()) {
+      if (value.is_number() && std::isfinite(value.get<double>())) {
+        g.values[name].push_back(value.get<double>());
+      }
+    }
+  }
+  json out_groups = json::array();
+  for (const Group& g : groups) {
+    json metrics = json::object();
+    for (const auto& [name, values] : g.values) {
+      const SampleStats s = ComputeStats(values);
+      metrics[name] = {{"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_lo, s.ci_hi}}, {"n", s.n}};
+    }
+    out_groups.push_back({{"robot", g.labels.at("robot")},
+                          {"method", g.labels.at("method")},
+                          {"load", g.labels.at("load")},
+                          {"noise", g.labels.at("noise")},
+                          {"cells", {{"ok", g.ok}, {"diverged", g.diverged}, {"failed", g.failed}}},
+                          {"seeds", g.seeds},
+                          {"metrics", metrics}});
+  }
+  return json{{"schema_version", kSchemaVersion},
+              {"sweep", sweep_name},
+              {"sweep_id", sweep_id},
+              {"counts",
+               {{"total", static_cast<int>(cell_docs.size())},
+                {"ok", n_ok},
+                {"diverged", n_diverged},
+                {"failed", n_failed}}},
+              {"failed", failed},
+              {"diverged", diverged},
+              {"groups", out_groups}};
+}
+
+SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options) {
+  const std::vector<SweepCell> cells = SelectShard(sweep.cells, options.shard);
+  const fs::path cells_dir = options.out_dir / "cells";
+  fs::create_directories(cells_dir);
+  RemoveStaleTemps(options.out_dir);
+  RemoveStaleTemps(cells_dir);
+
+  // keep the finished cells of an earlier run
+  SweepResult result;
+  result.total = static_cast<int>(cells.size());
+  std::vector<json> docs(cells.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    std::optional<json> kept;
+    if (options.resume) kept = ReadFinishedCell(cells_dir / (cells[i].spec.id + ".json"), cells[i]);
+    if (kept) {
+      docs[i] = std::move(*kept);
+      ++result.resumed;
+    } else {
+      todo.push_back(i);
+    }
+  }
+
+  // sweep.json: what this directory holds
+  json grid = json::array(), selected = json::array();
+  for (const SweepCell& c : sweep.cells) grid.push_back(GridEntry(c));
+  for (const SweepCell& c : cells) selected.push_back(c.spec.id);
+  const json run_meta = CollectRunMeta();
+  const std::string sweep_start = NowIso8601();
+  WriteFileAtomic(options.out_dir / "sweep.json",
+                  Pretty({{"schema_version", kSchemaVersion},
+                          {"adaptbench_version", run_meta.at("adaptbench_version")},
+                          {"file", sweep.file},
+                          {"sweep_id", sweep.id},
+                          {"sweep", sweep.resolved},
+                          {"grid", grid},
+                          {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
+                          {"cells", selected},
+                          {"start_time", sweep_start},
+                          {"meta", run_meta}}));
+
+  // the pool: each worker takes the next cell until none is left or a write failed
+  int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  jobs = std::clamp(jobs, 1, std::max(1, static_cast<int>(todo.size())));
+  Progress progress(options.progress, options.progress_mode, result.total, result.resumed);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex error_mu;
+  std::exception_ptr error;
+  auto worker = [&] {
+    while (!stop.load()) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      const std::size_t i = todo[k];
+      const SweepCell& cell = cells[i];
+      try {
+        const std::string start = NowIso8601();
+        const Clock::time_point t0 = Clock::now();
+        const CellOutcome outcome = RunOneCell(runner, cell);
+        const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+        json doc = MakeCellDocument(cell, outcome, run_meta, start, wall_s);
+        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc));
+        docs[i] = std::move(doc);
+        progress.CellDone(cell, outcome.status, outcome.error, wall_s);
+      } catch (...) {
+        const std::lock_guard lock(error_mu);
+        if (!error) error = std::current_exception();
+        stop.store(true);
+      }
+    }
+  };
+  std::vector<std::jthread> threads;
+  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::jthread& t : threads) t.join();
+  progress.Finish();
+  if (error) std::rethrow_exception(error);
+
+  // the summary over seeds
+  for (const json& doc : docs) Tally(doc, &result);
+  WriteFileAtomic(options.out_dir / "summary.json", Pretty(Summarize(docs, sweep.name, sweep.id)));
+  return result;
+}
+
+SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& out) {
+  if (inputs.empty()) throw ConfigError("", "", "merge needs at least one result directory");
+  struct Kept {
+    json doc;
+    std::string text;
+    fs::path file;
+    std::string sweep_id;
+  };
+  std::map<std::string, Kept> cells;
+  std::vector<std::string> order;       // ids in merged grid order
+  std::map<std::string, int> position;  // id -> position in `order`
+  json grid = json::array(), merged_from = json::array();
+  std::set<std::string> sweep_ids;
+  json first_sweep, first_name;
+
+  for (const fs::path& dir : inputs) {
+    // the directory's sweep.json
+    const fs::path sweep_file = dir / "sweep.json";
+    const json sweep = ReadJsonFile(sweep_file);
+    if (!sweep.is_object() || sweep.value("schema_version", json()) != json(kSchemaVersion)) {
+      throw ConfigError(sweep_file.string(), "schema_version",
+                        "expected " + std::to_string(kSchemaVersion) + ", got " +
+                            (sweep.is_object() ? sweep.value("schema_version", json()).dump()
+                                               : std::string("no object")));
+    }
+    for (const char* key : {"grid", "cells"}) {
+      if (!sweep.contains(key) || !sweep.at(key).is_array()) {
+        throw ConfigError(sweep_file.string(), key, "missing or not an array");
+      }
+    }
+    const std::string sweep_id = sweep.value("sweep_id", json()).is_string()
+                                     ? sweep.at("sweep_id").get<std::string>()
+                                     : std::string();
+    sweep_ids.insert(sweep_id);
+    if (first_sweep.is_null()) {
+      first_sweep = sweep.value("sweep", json());
+      if (first_sweep.is_object()) first_name = first_sweep.value("name", json());
+    }
+    merged_from.push_back({{"dir", dir.string()},
+                           {"sweep_id", sweep.value("sweep_id", json())},
+                           {"shard", sweep.value("shard", json())}});
+    for (const json& g : sweep.at("grid")) {
+      const std::string id = g.at("id").get<std::string>();
+      if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
+    }
+    // its cells
+    for (const json& id_json : sweep.at("cells")) {
+      const std::string id = id_json.get<std::string>();
+      const fs::path file = dir / "cells" / (id + ".json");
+      std::error_code ec;
+      if (!fs::is_regular_file(file, ec)) {
+        throw ConfigError(file.string(), "",
+                          "missing: the run of " + dir.string() +
+                              " did not finish (run it again with --resume)");
+      }
+      Kept k{json(), ReadTextFile(file), file, sweep_id};
+      k.doc = ReadJsonFile(file);
+      if (!k.doc.is_object() || k.doc.value("id", json()) != json(id) ||
+          !k.doc.contains("config") || ConfigId(k.doc.at("config")) != id ||
+          !k.doc.contains("status") || !k.doc.contains("labels") || !k.doc.contains("seed")) {
+        throw ConfigError(file.string(), "",
+                          "not a valid cell file for id " + id + " (id, config, status, labels)");
+      }
+      auto it = cells.find(id);
+      if (it == cells.end()) {
+        cells.emplace(id, std::move(k));
+        continue;
+      }
+      // a cell twice: a finished copy wins over a failed one, finished copies must agree
+      Kept& have = it->second;
+      const bool have_failed = have.doc.at("status") == "failed";
+      const bool new_failed = k.doc.at("status") == "failed";
+      if (have_failed && !new_failed) {
+        have = std::move(k);
+      } else if (!have_failed && !new_failed &&
+                 (have.doc.at("status") != k.doc.at("status") ||
+                  have.doc.value("metrics", json()) != k.doc.value("metrics", json()) ||
+                  have.doc.value("series", json()) != k.doc.value("series", json()))) {
+        throw ConfigError(k.file.string(), "",
+                          "conflicts with " + have.file.string() +
+                              ": the same cell with different results (sweeps " +
+                              (have.sweep_id.empty() ? "?" : have.sweep_id) + " and " +
+                              (k.sweep_id.empty() ? "?" : k.sweep_id) + ")");
+      }
+    }
+  }
+  for (const auto& [id, k] : cells) {
+    if (position.count(id) == 0) {
+      position.emplace(id, static_cast<int>(grid.size()));
+      grid.push_back({{"id", id}});
+    }
+    order.push_back(id);
+  }
+  std::sort(order.begin(), order.end(),
+            [&](const std::string& a, const std::string& b) { return position[a] < position[b]; });
+
+  // write the union
+  const bool one_sweep = sweep_ids.size() == 1 && !sweep_ids.begin()->empty();
+  const fs::path cells_dir = out / "cells";
+  fs::create_directories(cells_dir);
+  RemoveStaleTemps(out);
+  RemoveStaleTemps(cells_dir);
+  SweepResult result;
+  std::vector<json> docs;
+  json selected = json::array();
+  for (const std::string& id : order) {
+    const Kept& k = cells.at(id);
+    WriteFileAtomic(cells_dir / (id + ".json"), k.text);
+    docs.push_back(k.doc);
+    selected.push_back(id);
+    Tally(k.doc, &result);
+  }
+  result.total = static_cast<int>(docs.size());
+  const json sweep_id = one_sweep ? json(*sweep_ids.begin()) : json(nullptr);
+  const json name = one_sweep ? first_name : json(nullptr);
+  WriteFileAtomic(out / "sweep.json",
+                  Pretty({{"schema_version", kSchemaVersion},
+                          {"adaptbench_version", ADB_VERSION},
+                          {"file", nullptr},
+                          {"sweep_id", sweep_id},
+                          {"sweep", one_sweep ? first_sweep : json(nullptr)},
+                          {"grid", grid},
+                          {"shard", nullptr},
+                          {"cells", selected},
+                          {"merged_from", merged_from}}));
+  WriteFileAtomic(out / "summary.json", Pretty(Summarize(docs, name, sweep_id)));
+  return result;
+}
+
+}  // namespace adb::harness

@@ -1,0 +1,102 @@
+#pragma once
+
+/// @file
+/// Running a sweep: the cells of a grid on a pool of threads, one JSON file per cell written
+/// atomically, resumption of an interrupted run, shards, the summary over seeds, and the merge
+/// of several result directories into one.
+///
+/// A result directory holds
+/// - `cells/<id>.json`: one cell (assets/schema/cell.schema.json);
+/// - `summary.json`: the aggregate over seeds (assets/schema/summary.schema.json);
+/// - `sweep.json`: the resolved sweep, its grid and which cells this directory holds.
+/// Every file carries `"schema_version": kSchemaVersion`.
+
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "harness/cell.h"
+#include "harness/sweep_config.h"
+
+namespace adb::harness {
+
+/// The version of the cell, summary and sweep.json formats (and of their JSON schemas).
+inline constexpr int kSchemaVersion = 1;
+
+/// How progress is shown.
+enum class ProgressMode {
+  kAuto,     // kRefresh when the stream is a terminal, else kLines
+  kLines,    // one line per finished cell
+  kRefresh,  // one line rewritten in place
+  kOff,
+};
+
+struct SweepOptions {
+  std::filesystem::path out_dir;  // created if missing
+  int jobs = 0;                   // worker threads; 0: std::thread::hardware_concurrency()
+  Shard shard;                    // the 1/N of the grid to run
+  bool resume = false;            // keep valid finished cell files, run the others
+  std::FILE* progress = stderr;   // where progress goes
+  ProgressMode progress_mode = ProgressMode::kAuto;
+};
+
+/// What a sweep run did.
+struct SweepResult {
+  int total = 0;     // cells of the shard
+  int resumed = 0;   // kept from an earlier run (--resume)
+  int ok = 0;        // including resumed ones
+  int diverged = 0;  // including resumed ones
+  int failed = 0;
+  /// 0 when every cell finished (ok or diverged), 1 when some failed.
+  int ExitCode() const { return failed > 0 ? 1 : 0; }
+};
+
+/// Metadata of this build and host, collected once per run: {"adaptbench_version",
+/// "schema_version", "git": {"commit", "dirty"}, "compiler", "cxx_flags", "build_type", "host",
+/// "cpu"}. Git is asked about the source tree (ADB_SOURCE_DIR) at run time; unknown values are
+/// null.
+nlohmann::json CollectRunMeta();
+
+/// Runs the cells of `options.shard` of `sweep` with `runner` and writes the result directory.
+/// A runner exception marks its cell failed; the sweep goes on. Stale temporary files in the
+/// directory are removed first. With `resume`, a cell whose file parses, has this schema version,
+/// the cell's id and exactly its configuration, and status ok or diverged, is kept; every other
+/// cell is (re)run.
+/// @throws std::exception if the directory or a file cannot be written.
+SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options);
+
+/// The cell document as written to `cells/<id>.json`.
+nlohmann::json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
+                                const nlohmann::json& run_meta, const std::string& start_time,
+                                double wall_s);
+
+/// Mean, sample standard deviation and a two-sided 95 % Student t interval of the mean.
+/// n = 1: std 0 and ci95 [mean, mean]. n = 0: all zero.
+struct SampleStats {
+  double mean = 0.0, std = 0.0, ci_lo = 0.0, ci_hi = 0.0;
+  int n = 0;
+};
+SampleStats ComputeStats(const std::vector<double>& values);
+
+/// The 0.975 quantile of Student's t distribution with `df` >= 1 degrees of freedom.
+double StudentT975(int df);
+
+/// The summary of cell documents (in the order given): counts, the failed and diverged cells, and
+/// per (robot, method, load, noise) group the statistics over seeds of every metric in the ok
+/// cells' `metrics.summary` (null and non-numeric values skipped; a metric without any value is
+/// left out of its group). `sweep_name` and `sweep_id` label it (null allowed).
+nlohmann::json Summarize(const std::vector<nlohmann::json>& cell_docs,
+                         const nlohmann::json& sweep_name, const nlohmann::json& sweep_id);
+
+/// Combines result directories (each with sweep.json and cells/) into `out`: the union of their
+/// cells, a merged sweep.json and a fresh summary.json. A cell present in several inputs is kept
+/// once: a finished copy wins over a failed one; two finished copies must agree in status,
+/// metrics and series.
+/// @throws std::exception (ConfigError) for a missing or invalid input directory or conflicting
+///         copies of a cell, before anything is written.
+SweepResult MergeResults(const std::vector<std::filesystem::path>& inputs,
+                         const std::filesystem::path& out);
+
+}  // namespace adb::harness

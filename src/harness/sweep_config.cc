@@ -1,0 +1,350 @@
+#include "harness/sweep_config.h"
+
+#include <charconv>
+#include <cinttypes>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <utility>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+
+namespace adb::harness {
+namespace {
+
+using nlohmann::json;
+
+// the path of element i of an axis: "robots[2]"
+std::string Elem(const std::string& axis, std::size_t i) {
+  return axis + "[" + std::to_string(i) + "]";
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) {
+    if (!out.empty()) out += ", ";
+    out += n;
+  }
+  return out;
+}
+
+// the value as compact JSON, shortened for messages
+std::string Show(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// a top-level axis: a non-empty array
+const json& RequireAxis(const json& doc, const std::string& key, const std::string& file) {
+  if (!doc.contains(key)) throw ConfigError(file, key, "missing; the sweep must list its " + key);
+  const json& axis = doc.at(key);
+  if (!axis.is_array()) {
+    throw ConfigError(file, key, std::string("must be an array, got ") + axis.type_name());
+  }
+  if (axis.empty()) throw ConfigError(file, key, "must list at least one entry, got []");
+  return axis;
+}
+
+// a string field of the top level
+std::string OptionalString(const json& doc, const std::string& key, const std::string& file,
+                           std::string fallback) {
+  if (!doc.contains(key)) return fallback;
+  const json& v = doc.at(key);
+  if (!v.is_string()) {
+    throw ConfigError(file, key, std::string("must be a string, got ") + v.type_name());
+  }
+  return v.get<std::string>();
+}
+
+// a non-negative integer seed value
+std::uint64_t SeedValue(const json& v, const std::string& file, const std::string& path) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>();
+  throw ConfigError(file, path, "must be a non-negative integer, got " + Show(v));
+}
+
+// the seeds axis: [s0, s1, ...] or {"first": f, "count": n}
+std::vector<std::uint64_t> ParseSeeds(const json& doc, const std::string& file) {
+  constexpr std::uint64_t kMaxSeeds = 1000000;
+  if (!doc.contains("seeds")) throw ConfigError(file, "seeds", "missing; the sweep must list its seeds");
+  const json& seeds = doc.at("seeds");
+  std::vector<std::uint64_t> out;
+  if (seeds.is_object()) {
+    for (const auto& [key, value] : seeds.items()) {
+      if (key != "first" && key != "count") {
+        throw ConfigError(file, "seeds." + key, "unknown key; allowed: count, first");
+      }
+    }
+    for (const char* key : {"first", "count"}) {
+      if (!seeds.contains(key)) {
+        throw ConfigError(file, std::string("seeds.") + key,
+                          "missing; a seed range is {\"first\": f, \"count\": n}");
+      }
+    }
+    const std::uint64_t first = SeedValue(seeds.at("first"), file, "seeds.first");
+    const std::uint64_t count = SeedValue(seeds.at("count"), file, "seeds.count");
+    if (count == 0 || count > kMaxSeeds) {
+      throw ConfigError(file, "seeds.count",
+                        "must be in [1, " + std::to_string(kMaxSeeds) + "], got " +
+                            std::to_string(count));
+    }
+    if (first > UINT64_MAX - (count - 1)) {
+      throw ConfigError(file, "seeds", "the range overflows 64-bit seeds");
+    }
+    for (std::uint64_t k = 0; k < count; ++k) out.push_back(first + k);
+    return out;
+  }
+  if (!seeds.is_array()) {
+    throw ConfigError(file, "seeds",
+                      std::string("must be an array of integers or {\"first\", \"count\"}, got ") +
+                          seeds.type_name());
+  }
+  if (seeds.empty()) throw ConfigError(file, "seeds", "must list at least one entry, got []");
+  std::map<std::uint64_t, std::size_t> seen;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    const std::uint64_t s = SeedValue(seeds[i], file, Elem("seeds", i));
+    const auto [it, inserted] = seen.emplace(s, i);
+    if (!inserted) {
+      throw ConfigError(file, Elem("seeds", i),
+                        "duplicate seed " + std::to_string(s) + " (also seeds[" +
+                            std::to_string(it->second) + "])");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+// one method entry: "name" or {"name": ..., "params": {...}} -> {"name", "params", "label"}
+json ParseMethodEntry(const json& entry, const std::string& file, const std::string& path,
+                      const MethodRegistry& registry) {
+  std::string name;
+  std::string name_path = path;
+  json given = json::object();
+  if (entry.is_string()) {
+    name = entry.get<std::string>();
+  } else if (entry.is_object()) {
+    for (const auto& [key, value] : entry.items()) {
+      if (key != "name" && key != "params") {
+        throw ConfigError(file, path + "." + key, "unknown key; allowed: name, params");
+      }
+    }
+    if (!entry.contains("name")) throw ConfigError(file, path + ".name", "missing");
+    name_path = path + ".name";
+    if (!entry.at("name").is_string()) {
+      throw ConfigError(file, name_path,
+                        std::string("must be a string, got ") + entry.at("name").type_name());
+    }
+    name = entry.at("name").get<std::string>();
+    if (entry.contains("params")) {
+      given = entry.at("params");
+      if (!given.is_object()) {
+        throw ConfigError(file, path + ".params",
+                          std::string("must be an object, got ") + given.type_name());
+      }
+    }
+  } else {
+    throw ConfigError(file, path,
+                      std::string("must be a method name or {\"name\", \"params\"}, got ") +
+                          entry.type_name());
+  }
+  const MethodInfo* info = registry.Find(name);
+  if (info == nullptr) {
+    throw ConfigError(file, name_path,
+                      "unknown method '" + name + "'; known methods: " + JoinNames(registry.Names()));
+  }
+  json params = registry.ValidateParams(*info, given, file, path);
+  return json{{"name", name}, {"params", std::move(params)}, {"label", MethodLabel(name, given)}};
+}
+
+// a negative number in a noise entry, caught before the resolver sees it
+void CheckNoiseSigns(const json& entry, const std::string& file, const std::string& path) {
+  if (entry.is_number() && entry.get<double>() < 0.0) {
+    throw ConfigError(file, path, "must be >= 0, got " + Show(entry));
+  }
+  if (entry.is_object()) {
+    for (const char* key : {"q", "qd", "tau", "qdd_cutoff_hz"}) {
+      if (entry.contains(key) && entry.at(key).is_number() && entry.at(key).get<double>() < 0.0) {
+        throw ConfigError(file, path + "." + key, "must be >= 0, got " + Show(entry.at(key)));
+      }
+    }
+  }
+}
+
+// duplicates and label clashes within one resolved axis
+void CheckDistinct(const std::vector<json>& canonical, const std::vector<std::string>& labels,
+                   const std::string& axis, const std::string& file) {
+  for (std::size_t i = 0; i < canonical.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (canonical[i] == canonical[j]) {
+        throw ConfigError(file, Elem(axis, i), "duplicates " + Elem(axis, j));
+      }
+      if (labels[i] == labels[j]) {
+        throw ConfigError(file, Elem(axis, i),
+                          "its label '" + labels[i] + "' is also that of " + Elem(axis, j) +
+                              "; results could not tell them apart (give one another name)");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::uint64_t Fnv1a64(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string ConfigId(const nlohmann::json& config) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, Fnv1a64(config.dump()));
+  return buf;
+}
+
+Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
+                 const MethodRegistry& registry, const SweepResolvers& resolvers,
+                 const std::filesystem::path& assets_dir) {
+  if (!doc.is_object()) {
+    throw ConfigError(file, "", std::string("a sweep must be a JSON object, got ") + doc.type_name());
+  }
+  // top-level keys
+  static const std::set<std::string> kKeys = {"name",  "description", "robots",  "methods",
+                                              "loads", "noise",       "seeds",   "episode",
+                                              "snapshots"};
+  for (const auto& [key, value] : doc.items()) {
+    if (kKeys.count(key) == 0) {
+      throw ConfigError(file, key,
+                        "unknown key; allowed: description, episode, loads, methods, name, noise, "
+                        "robots, seeds, snapshots");
+    }
+  }
+  Sweep sweep;
+  sweep.file = file;
+  const std::string stem = file.empty() ? "sweep" : std::filesystem::path(file).stem().string();
+  sweep.name = OptionalString(doc, "name", file, stem);
+  sweep.description = OptionalString(doc, "description", file, "");
+  const json& robots_in = RequireAxis(doc, "robots", file);
+  const json& methods_in = RequireAxis(doc, "methods", file);
+  const json& loads_in = RequireAxis(doc, "loads", file);
+  const json& noise_in = RequireAxis(doc, "noise", file);
+  const std::vector<std::uint64_t> seeds = ParseSeeds(doc, file);
+
+  // robots
+  std::vector<json> robots;
+  std::vector<std::string> robot_labels;
+  for (std::size_t i = 0; i < robots_in.size(); ++i) {
+    robots.push_back(resolvers.robot(robots_in[i], file, Elem("robots", i), assets_dir));
+    robot_labels.push_back(resolvers.label(robots.back()));
+  }
+  CheckDistinct(robots, robot_labels, "robots", file);
+
+  // methods
+  std::vector<json> methods;
+  std::vector<json> method_keys;
+  std::vector<std::string> method_labels;
+  for (std::size_t i = 0; i < methods_in.size(); ++i) {
+    methods.push_back(ParseMethodEntry(methods_in[i], file, Elem("methods", i), registry));
+    method_keys.push_back(json{{"name", methods.back()["name"]}, {"params", methods.back()["params"]}});
+    method_labels.push_back(methods.back()["label"].get<std::string>());
+  }
+  CheckDistinct(method_keys, method_labels, "methods", file);
+
+  // loads, checked against every robot
+  std::vector<json> loads;
+  std::vector<std::string> load_labels;
+  for (std::size_t i = 0; i < loads_in.size(); ++i) {
+    loads.push_back(resolvers.load(loads_in[i], file, Elem("loads", i), assets_dir, robots));
+    load_labels.push_back(resolvers.label(loads.back()));
+  }
+  CheckDistinct(loads, load_labels, "loads", file);
+
+  // noise levels
+  std::vector<json> noise;
+  std::vector<std::string> noise_labels;
+  for (std::size_t i = 0; i < noise_in.size(); ++i) {
+    CheckNoiseSigns(noise_in[i], file, Elem("noise", i));
+    noise.push_back(resolvers.noise(noise_in[i], file, Elem("noise", i)));
+    noise_labels.push_back(resolvers.label(noise.back()));
+  }
+  CheckDistinct(noise, noise_labels, "noise", file);
+
+  // episode settings
+  const json episode =
+      resolvers.episode(doc.contains("episode") ? doc.at("episode") : json(nullptr), file, "episode");
+  sweep.snapshots = doc.contains("snapshots") ? doc.at("snapshots") : json(nullptr);
+
+  sweep.resolved = json{{"name", sweep.name},     {"description", sweep.description},
+                        {"robots", robots},       {"methods", methods},
+                        {"loads", loads},         {"noise", noise},
+                        {"seeds", seeds},         {"episode", episode},
+                        {"snapshots", sweep.snapshots}};
+  sweep.id = ConfigId(sweep.resolved);
+
+  // the grid: robot-major, seed fastest
+  std::map<std::string, int> ids;
+  int index = 0;
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      for (std::size_t l = 0; l < loads.size(); ++l) {
+        for (std::size_t n = 0; n < noise.size(); ++n) {
+          for (const std::uint64_t seed : seeds) {
+            SweepCell cell;
+            cell.spec.config = json{{"robot", robots[r]}, {"method", methods[m]},
+                                    {"load", loads[l]},   {"noise", noise[n]},
+                                    {"seed", seed},       {"episode", episode}};
+            cell.spec.id = ConfigId(cell.spec.config);
+            cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
+            cell.seed = seed;
+            cell.index = index;
+            const auto [it, inserted] = ids.emplace(cell.spec.id, index);
+            if (!inserted) {
+              throw ConfigError(file, "",
+                                "cells " + std::to_string(it->second) + " and " +
+                                    std::to_string(index) + " have the same id " + cell.spec.id);
+            }
+            sweep.cells.push_back(std::move(cell));
+            ++index;
+          }
+        }
+      }
+    }
+  }
+  return sweep;
+}
+
+Sweep LoadSweepFile(const std::filesystem::path& file, const MethodRegistry& registry,
+                    const SweepResolvers& resolvers, const std::filesystem::path& assets_dir) {
+  const json doc = ReadJsonFile(file);
+  return ParseSweep(doc, file.string(), registry, resolvers, assets_dir);
+}
+
+Shard ParseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  auto parse = [&](std::string_view s, int* out) {
+    if (s.empty()) return false;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
+    return ec == std::errc() && ptr == s.data() + s.size();
+  };
+  Shard shard;
+  if (slash == std::string::npos ||
+      !parse(std::string_view(text).substr(0, slash), &shard.index) ||
+      !parse(std::string_view(text).substr(slash + 1), &shard.count) || shard.count < 1 ||
+      shard.index < 0 || shard.index >= shard.count) {
+    throw ConfigError("", "--shard", "must be i/N with 0 <= i < N, got '" + text + "'");
+  }
+  return shard;
+}
+
+std::vector<SweepCell> SelectShard(const std::vector<SweepCell>& cells, Shard shard) {
+  std::vector<SweepCell> out;
+  for (const SweepCell& c : cells) {
+    if (c.index % shard.count == shard.index) out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace adb::harness

@@ -1,0 +1,287 @@
+// Tests for harness/sweep_config.cc.
+
+#include "harness/sweep_config.h"
+
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <set>
+
+#include "common/config_error.h"
+#include "sweep_fakes.h"
+
+namespace adb::harness {
+namespace {
+
+using test::FakeRegistry;
+using test::FakeResolvers;
+using test::SmallSweepDoc;
+using nlohmann::json;
+
+Sweep Parse(const json& doc) {
+  return ParseSweep(doc, "sweep.json", FakeRegistry(), FakeResolvers(), "/assets");
+}
+
+// the message of the ConfigError that parsing `doc` throws
+std::string ErrorOf(const json& doc) {
+  try {
+    Parse(doc);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(Fnv1aTest, KnownVectors) {
+  // the published FNV-1a 64 test vectors
+  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ULL);
+}
+
+TEST(ConfigIdTest, HashOfTheSortedCompactDump) {
+  // keys written out of order hash like the sorted compact text
+  const json j = json::parse(R"({"b": 1, "a": [1, 2.5, "x"]})");
+  char expected[17];
+  std::snprintf(expected, sizeof expected, "%016llx",
+                static_cast<unsigned long long>(Fnv1a64(R"({"a":[1,2.5,"x"],"b":1})")));
+  EXPECT_EQ(ConfigId(j), expected);
+  EXPECT_TRUE(std::regex_match(ConfigId(j), std::regex("[0-9a-f]{16}")));
+  EXPECT_NE(ConfigId(j), ConfigId(json::parse(R"({"b": 2, "a": [1, 2.5, "x"]})")));
+}
+
+TEST(SweepConfigTest, ExpandsTheGridRobotMajorSeedFastest) {
+  const Sweep s = Parse(SmallSweepDoc());
+  ASSERT_EQ(s.cells.size(), 2u * 2 * 2 * 2 * 3);
+  EXPECT_EQ(s.name, "small");
+  EXPECT_EQ(s.description, "fake sweep");
+  for (std::size_t i = 0; i < s.cells.size(); ++i) EXPECT_EQ(s.cells[i].index, static_cast<int>(i));
+  const auto label = [](const SweepCell& c) {
+    return c.labels.robot + "|" + c.labels.method + "|" + c.labels.load + "|" + c.labels.noise +
+           "|" + std::to_string(c.seed);
+  };
+  EXPECT_EQ(label(s.cells[0]), "arm3|pd|static_1kg|0|1");
+  EXPECT_EQ(label(s.cells[1]), "arm3|pd|static_1kg|0|2");
+  EXPECT_EQ(label(s.cells[3]), "arm3|pd|static_1kg|0.01|1");
+  EXPECT_EQ(label(s.cells[6]), "arm3|pd|switch_2|0|1");
+  EXPECT_EQ(label(s.cells[12]), "arm3|lwpr[w_gen=0.1]|static_1kg|0|1");
+  EXPECT_EQ(label(s.cells[24]), "iiwa14|pd|static_1kg|0|1");
+  EXPECT_EQ(label(s.cells[47]), "iiwa14|lwpr[w_gen=0.1]|switch_2|0.01|3");
+
+  // the canonical configuration of one cell
+  const json& c = s.cells[12].spec.config;
+  EXPECT_EQ(c.at("robot"), json::parse(R"({"name": "arm3", "urdf": "/assets/robots/arm3.urdf"})"));
+  EXPECT_EQ(c.at("method"), json::parse(R"({"name": "lwpr", "label": "lwpr[w_gen=0.1]",
+                                           "params": {"w_gen": 0.1, "init_D": 25.0}})"));
+  EXPECT_EQ(c.at("load"), json::parse(R"({"name": "static_1kg", "type": "static"})"));
+  EXPECT_EQ(c.at("noise").at("q"), 0);
+  EXPECT_EQ(c.at("seed"), 1);
+  EXPECT_EQ(c.at("episode"), json::parse(R"({"duration": 2.0})"));
+  EXPECT_EQ(c.size(), 6u);
+  EXPECT_EQ(s.cells[12].spec.id, ConfigId(c));
+
+  // the resolved sweep lists the canonical axes
+  EXPECT_EQ(s.resolved.at("methods").size(), 2u);
+  EXPECT_EQ(s.resolved.at("seeds"), json::parse("[1, 2, 3]"));
+  EXPECT_EQ(s.id, ConfigId(s.resolved));
+}
+
+TEST(SweepConfigTest, IdsAreStableUniqueAndIndependentOfKeyOrder) {
+  const Sweep a = Parse(SmallSweepDoc());
+  const Sweep b = Parse(SmallSweepDoc());
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < a.cells.size(); ++i) {
+    EXPECT_EQ(a.cells[i].spec.id, b.cells[i].spec.id);
+    EXPECT_EQ(a.cells[i].spec.config.dump(), b.cells[i].spec.config.dump());
+    ids.insert(a.cells[i].spec.id);
+  }
+  EXPECT_EQ(ids.size(), a.cells.size());
+
+  // the same sweep written with other key orders and equivalent spellings
+  const json reordered = json::parse(R"({
+    "episode": {"duration": 2.0}, "seeds": [1, 2, 3], "noise": [0, 0.01],
+    "loads": ["static_1kg", "switch_2"],
+    "methods": [{"name": "pd"}, {"params": {"w_gen": 0.1}, "name": "lwpr"}],
+    "robots": ["arm3", "iiwa14"], "description": "fake sweep", "name": "small"})");
+  const Sweep c = Parse(reordered);
+  ASSERT_EQ(c.cells.size(), a.cells.size());
+  for (std::size_t i = 0; i < a.cells.size(); ++i) EXPECT_EQ(c.cells[i].spec.id, a.cells[i].spec.id);
+
+  // any change of the configuration changes the ids
+  json other = SmallSweepDoc();
+  other["episode"]["duration"] = 3.0;
+  const Sweep d = Parse(other);
+  for (std::size_t i = 0; i < a.cells.size(); ++i) EXPECT_NE(d.cells[i].spec.id, a.cells[i].spec.id);
+  // cells that differ only in the seed differ in id
+  EXPECT_NE(a.cells[0].spec.id, a.cells[1].spec.id);
+}
+
+TEST(SweepConfigTest, SeedRangeAndDefaults) {
+  json doc = SmallSweepDoc();
+  doc["seeds"] = json::parse(R"({"first": 5, "count": 3})");
+  doc.erase("name");
+  doc.erase("description");
+  doc.erase("episode");
+  const Sweep s = Parse(doc);
+  EXPECT_EQ(s.resolved.at("seeds"), json::parse("[5, 6, 7]"));
+  EXPECT_EQ(s.name, "sweep");  // the file's stem
+  EXPECT_EQ(s.cells[0].spec.config.at("episode"), json::parse(R"({"duration": 1.0})"));
+}
+
+TEST(SweepConfigTest, SnapshotsAreOpaqueAndOutsideTheCells) {
+  json doc = SmallSweepDoc();
+  const Sweep without = Parse(doc);
+  doc["snapshots"] = json::parse(R"({"anything": [1, {"goes": true}]})");
+  const Sweep with = Parse(doc);
+  EXPECT_EQ(with.snapshots, doc["snapshots"]);
+  EXPECT_EQ(with.resolved.at("snapshots"), doc["snapshots"]);
+  EXPECT_TRUE(without.snapshots.is_null());
+  for (std::size_t i = 0; i < with.cells.size(); ++i) {
+    EXPECT_EQ(with.cells[i].spec.id, without.cells[i].spec.id);
+  }
+}
+
+struct BadCase {
+  const char* what;
+  const char* patch;  // JSON merge patch on SmallSweepDoc()
+  const char* message;
+};
+
+TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
+  const BadCase cases[] = {
+      {"unknown top-level key", R"({"robot": ["arm3"]})",
+       "sweep.json: robot: unknown key; allowed: description, episode, loads, methods, name, "
+       "noise, robots, seeds, snapshots"},
+      {"unknown method", R"({"methods": ["pd", "lwpr2"]})",
+       "sweep.json: methods[1]: unknown method 'lwpr2'; known methods: pd, lwpr, unstable, broken"},
+      {"unknown method object", R"({"methods": ["pd", {"name": "mm"}]})",
+       "sweep.json: methods[1].name: unknown method 'mm'; known methods: pd, lwpr, unstable, broken"},
+      {"bad method param", R"({"methods": ["pd", "lwpr", {"name": "lwpr", "params": {"w_gen": 1.5}}]})",
+       "sweep.json: methods[2].params.w_gen: must be in (0, 1), got 1.5"},
+      {"unknown method param", R"({"methods": [{"name": "lwpr", "params": {"wgen": 0.5}}]})",
+       "sweep.json: methods[0].params.wgen: unknown parameter of method 'lwpr' (allowed: w_gen, "
+       "init_D)"},
+      {"unknown method entry key", R"({"methods": [{"name": "lwpr", "parms": {}}]})",
+       "sweep.json: methods[0].parms: unknown key; allowed: name, params"},
+      {"method params not an object", R"({"methods": [{"name": "lwpr", "params": [1]}]})",
+       "sweep.json: methods[0].params: must be an object, got array"},
+      {"method entry a number", R"({"methods": [3]})",
+       "sweep.json: methods[0]: must be a method name or {\"name\", \"params\"}, got number"},
+      {"duplicate method", R"({"methods": ["pd", {"name": "pd", "params": {}}]})",
+       "sweep.json: methods[1]: duplicates methods[0]"},
+      {"negative noise", R"({"noise": [0, -0.01]})", "sweep.json: noise[1]: must be >= 0, got -0.01"},
+      {"negative noise field", R"({"noise": [{"name": "x", "q": 0.1, "qd": -1}]})",
+       "sweep.json: noise[0].qd: must be >= 0, got -1"},
+      {"empty robots", R"({"robots": []})", "sweep.json: robots: must list at least one entry, got []"},
+      {"empty methods", R"({"methods": []})",
+       "sweep.json: methods: must list at least one entry, got []"},
+      {"empty loads", R"({"loads": []})", "sweep.json: loads: must list at least one entry, got []"},
+      {"empty noise", R"({"noise": []})", "sweep.json: noise: must list at least one entry, got []"},
+      {"empty seeds", R"({"seeds": []})", "sweep.json: seeds: must list at least one entry, got []"},
+      {"missing axis", R"({"loads": null})", "sweep.json: loads: missing; the sweep must list its loads"},
+      {"missing seeds", R"({"seeds": null})", "sweep.json: seeds: missing; the sweep must list its seeds"},
+      {"axis not an array", R"({"robots": "arm3"})", "sweep.json: robots: must be an array, got string"},
+      {"fractional seed", R"({"seeds": [1, 2.5]})",
+       "sweep.json: seeds[1]: must be a non-negative integer, got 2.5"},
+      {"negative seed", R"({"seeds": [1, -2]})",
+       "sweep.json: seeds[1]: must be a non-negative integer, got -2"},
+      {"string seed", R"({"seeds": ["1"]})",
+       "sweep.json: seeds[0]: must be a non-negative integer, got \"1\""},
+      {"duplicate seed", R"({"seeds": [1, 2, 1]})",
+       "sweep.json: seeds[2]: duplicate seed 1 (also seeds[0])"},
+      {"seed range without count", R"({"seeds": {"first": 1}})",
+       "sweep.json: seeds.count: missing; a seed range is {\"first\": f, \"count\": n}"},
+      {"seed range of zero", R"({"seeds": {"first": 1, "count": 0}})",
+       "sweep.json: seeds.count: must be in [1, 1000000], got 0"},
+      {"seed range unknown key", R"({"seeds": {"first": 1, "count": 2, "step": 2}})",
+       "sweep.json: seeds.step: unknown key; allowed: count, first"},
+      {"seeds a string", R"({"seeds": "1-3"})",
+       "sweep.json: seeds: must be an array of integers or {\"first\", \"count\"}, got string"},
+      {"unknown robot", R"({"robots": ["arm3", "ur5"]})",
+       "sweep.json: robots[1]: unknown robot 'ur5'; known robots: arm3, iiwa14"},
+      {"duplicate robot", R"({"robots": ["arm3", "iiwa14", "arm3"]})",
+       "sweep.json: robots[2]: duplicates robots[0]"},
+      {"label clash", R"({"loads": ["a", {"name": "a", "type": "sudden"}]})",
+       "sweep.json: loads[1]: its label 'a' is also that of loads[0]; results could not tell them "
+       "apart (give one another name)"},
+      {"name not a string", R"({"name": 7})", "sweep.json: name: must be a string, got number"},
+      {"bad episode key", R"({"episode": {"durration": 1}})", "sweep.json: episode.durration: unknown key"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.what);
+    json doc = SmallSweepDoc();
+    doc.merge_patch(json::parse(c.patch));
+    EXPECT_EQ(ErrorOf(doc), c.message);
+  }
+  EXPECT_EQ(ErrorOf(json::parse("[1, 2]")), "sweep.json: a sweep must be a JSON object, got array");
+}
+
+TEST(SweepConfigTest, MissingAndMalformedFiles) {
+  const auto registry = FakeRegistry();
+  const auto resolvers = FakeResolvers();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("adb_sweep_config_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  try {
+    LoadSweepFile(dir / "nope.json", registry, resolvers, "/assets");
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), (dir / "nope.json").string());
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
+  }
+  WriteFileAtomic(dir / "bad.json", "{\"robots\": [\"arm3\"],\n  \"methods\": [pd]}\n");
+  try {
+    LoadSweepFile(dir / "bad.json", registry, resolvers, "/assets");
+    ADD_FAILURE() << "no error for malformed JSON";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), (dir / "bad.json").string());
+    EXPECT_NE(std::string(e.what()).find("malformed JSON at line 2"), std::string::npos) << e.what();
+  }
+  // a valid file names its errors by the file
+  json doc = SmallSweepDoc();
+  doc["noise"] = json::parse("[-1]");
+  WriteFileAtomic(dir / "neg.json", doc.dump());
+  try {
+    LoadSweepFile(dir / "neg.json", registry, resolvers, "/assets");
+    ADD_FAILURE() << "no error for negative noise";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "neg.json").string() + ": noise[0]: must be >= 0, got -1");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ShardTest, ParsesOnlyValidShards) {
+  const Shard s = ParseShard("1/3");
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 3);
+  EXPECT_EQ(ParseShard("0/1").count, 1);
+  for (const char* bad : {"3/3", "-1/3", "a/b", "1", "1/0", "1/3x", "/3", "1/", ""}) {
+    SCOPED_TRACE(bad);
+    try {
+      ParseShard(bad);
+      ADD_FAILURE() << "accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.path(), "--shard");
+    }
+  }
+}
+
+TEST(ShardTest, ShardsPartitionTheGrid) {
+  const Sweep s = Parse(SmallSweepDoc());
+  std::multiset<std::string> seen;
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<SweepCell> part = SelectShard(s.cells, {i, 3});
+    EXPECT_EQ(part.size(), s.cells.size() / 3);
+    for (const SweepCell& c : part) seen.insert(c.spec.id);
+    // deterministic
+    const std::vector<SweepCell> again = SelectShard(s.cells, {i, 3});
+    ASSERT_EQ(again.size(), part.size());
+    for (std::size_t k = 0; k < part.size(); ++k) EXPECT_EQ(again[k].spec.id, part[k].spec.id);
+  }
+  EXPECT_EQ(seen.size(), s.cells.size());
+  for (const SweepCell& c : s.cells) EXPECT_EQ(seen.count(c.spec.id), 1u);
+  EXPECT_EQ(SelectShard(s.cells, {0, 1}).size(), s.cells.size());
+}
+
+}  // namespace
+}  // namespace adb::harness
