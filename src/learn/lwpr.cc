@@ -63,42 +63,77 @@ Layout MakeLayout(int n, int r, bool diag) {
   return l;
 }
 
-// mutable views of a field's sections
-struct FieldView {
-  FieldView(LwprField* f, int n, bool diag)
-      : FieldView(f->data.data(), MakeLayout(n, f->n_reg, diag), n, f->n_reg) {}
-  FieldView(double* p, const Layout& l, int n, int r)
-      : mean_x(p + l.offset[kMeanX], n),
-        var_x(p + l.offset[kVarX], n),
-        fmetric(p + l.offset[kFieldMetric]),
-        alpha(p + l.offset[kAlpha]),
-        b(p + l.offset[kB]),
-        hm(p + l.offset[kHm]),
-        U(p + l.offset[kU], n, r),
-        P(p + l.offset[kP], n, r),
-        SXresYres(p + l.offset[kSXresYres], n, r),
-        SSXres(p + l.offset[kSSXres], n, r),
-        beta(p + l.offset[kBeta], r),
-        SSs2(p + l.offset[kSSs2], r),
-        SSYres(p + l.offset[kSSYres], r),
-        H(p + l.offset[kH], r),
-        r_(p + l.offset[kR], r),
-        sum_w(p + l.offset[kSumW], r),
-        sum_e_cv2(p + l.offset[kSumECv2], r),
-        n_data(p + l.offset[kNData], r),
-        lambda(p + l.offset[kLambda], r),
-        s(p + l.offset[kS], r) {}
-  Map<VectorXd> mean_x, var_x;
-  double* fmetric;  // M's diagonal (diag_only) or D column-major (full)
-  double* alpha;
-  double* b;
-  double* hm;
-  Map<MatrixXd> U, P, SXresYres, SSXres;
-  Map<VectorXd> beta, SSs2, SSYres, H, r_, sum_w, sum_e_cv2, n_data, lambda, s;
+// raw views of a field's sections (the same layout as MakeLayout, without the table)
+template <typename T>
+struct FieldPtrT {
+  FieldPtrT(T* p, int n, int r, bool diag) {
+    const std::size_t un = static_cast<std::size_t>(n);
+    const std::size_t m = diag ? un : un * un;
+    const std::size_t nr = un * static_cast<std::size_t>(r);
+    const std::size_t ur = static_cast<std::size_t>(r);
+    mean_x = p;
+    var_x = mean_x + un;
+    fmetric = var_x + un;
+    alpha = fmetric + m;
+    b = alpha + m;
+    hm = b + m;
+    U = hm + m;
+    P = U + nr;
+    SXY = P + nr;
+    SSX = SXY + nr;
+    beta = SSX + nr;
+    SSs2 = beta + ur;
+    SSYres = SSs2 + ur;
+    H = SSYres + ur;
+    r_ = H + ur;
+    sum_w = r_ + ur;
+    sum_e_cv2 = sum_w + ur;
+    n_data = sum_e_cv2 + ur;
+    lambda = n_data + ur;
+    s = lambda + ur;
+  }
+  T* mean_x;
+  T* var_x;
+  T* fmetric;  // M's diagonal (diag_only) or D column-major (full)
+  T* alpha;
+  T* b;
+  T* hm;
+  T* U;  // n_in x n_reg column-major, likewise P, SXY (SXresYres), SSX (SSXres)
+  T* P;
+  T* SXY;
+  T* SSX;
+  T* beta;
+  T* SSs2;
+  T* SSYres;
+  T* H;
+  T* r_;
+  T* sum_w;
+  T* sum_e_cv2;
+  T* n_data;
+  T* lambda;
+  T* s;
 };
+using FieldPtr = FieldPtrT<double>;
+using ConstFieldPtr = FieldPtrT<const double>;
+
+inline FieldPtr Ptr(LwprField* f, int n, bool diag) {
+  return FieldPtr(f->data.data(), n, f->n_reg, diag);
+}
+inline ConstFieldPtr Ptr(const LwprField& f, int n, bool diag) {
+  return ConstFieldPtr(f.data.data(), n, f.n_reg, diag);
+}
+
+inline double Dot(const double* a, const double* b, int n) {
+  double s = 0.0;
+  for (int j = 0; j < n; ++j) s += a[j] * b[j];
+  return s;
+}
 
 // the guarded reciprocal of a projection's SSs2
 inline double InvSs2(double ss2) { return ss2 > kTinySs2 ? 1.0 / ss2 : 0.0; }
+
+// a projection has seen enough data for its derivative terms
+inline bool DerivativeOk(double n_data, double lambda) { return n_data * (1.0 - lambda) > 0.1; }
 
 // ---------------------------------------------------------------------------------------------
 // kernels
@@ -109,22 +144,16 @@ inline double KernelW(LwprKernel k, double q) {
   return a > 0.0 ? a * a : 0.0;
 }
 
-// w with its first and second derivative in q
-inline void KernelDerivs(LwprKernel k, double q, double* w, double* dwdq, double* ddwdqdq) {
+// the first and second derivative of w in q, given w and q
+inline void KernelDerivs(LwprKernel k, double w, double q, double* dwdq, double* ddwdqdq) {
   if (k == LwprKernel::kGaussian) {
-    *w = std::exp(-0.5 * q);
-    *dwdq = -0.5 * *w;
-    *ddwdqdq = 0.25 * *w;
+    *dwdq = -0.5 * w;
+    *ddwdqdq = 0.25 * w;
     return;
   }
   const double a = 1.0 - 0.25 * q;
-  if (a <= 0.0) {
-    *w = *dwdq = *ddwdqdq = 0.0;
-    return;
-  }
-  *w = a * a;
-  *dwdq = -0.5 * a;
-  *ddwdqdq = 0.125;
+  *dwdq = a > 0.0 ? -0.5 * a : 0.0;
+  *ddwdqdq = a > 0.0 ? 0.125 : 0.0;
 }
 
 // the squared distance beyond which w <= t for sure (with margin for rounding in exp)
@@ -136,45 +165,49 @@ double StopDistance(LwprKernel k, double t) {
 // ---------------------------------------------------------------------------------------------
 // the activation scan: the one loop over every field
 
-// squared distance of x to field k; stops (returning a value >= q_stop) once the partial sum
-// of nonnegative terms reaches q_stop, so a completed sum is computed in the same order either
-// way and the result does not depend on q_stop
-inline double SquaredDistance(const LwprSubModel& sub, int k, int n, bool diag, const double* x,
-                              double* dx, double q_stop) {
-  const double* c = sub.centre.data() + static_cast<std::size_t>(k) * n;
-  double q = 0.0;
-  if (diag) {
-    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
-    for (int j = 0; j < n; ++j) {
-      const double dj = x[j] - c[j];
-      q += d[j] * dj * dj;
-      if (q >= q_stop) return q;
-    }
-    return q;
-  }
-  const double* m = sub.metric.data() + static_cast<std::size_t>(k) * n * n;
-  for (int j = 0; j < n; ++j) dx[j] = x[j] - c[j];
-  for (int i = 0; i < n; ++i) {
-    const double* row = m + static_cast<std::size_t>(i) * n;
-    double v = 0.0;
-    for (int j = i; j < n; ++j) v += row[j] * dx[j];
-    q += v * v;
-    if (q >= q_stop) return q;
-  }
-  return q;
-}
-
-// collects the fields with w > w_cutoff in ascending index order
+// collects the fields with w > w_cutoff in ascending index order. A field's squared distance
+// is a sum of nonnegative terms (D_jj dx_j² with diagonal D, (M dx)_i² with D = MᵀM), so the
+// partial sum is a lower bound: once it reaches the distance at which w <= w_cutoff the field
+// is skipped. A completed sum is computed in the same order either way, so the bound changes
+// which fields are visited to the end, never a result.
+template <int kN>
 void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, double* dx,
           std::vector<LwprActive>* active) {
   active->clear();
   const double q_stop = cfg.scan_bound ? StopDistance(cfg.kernel, cfg.w_cutoff)
                                        : std::numeric_limits<double>::infinity();
-  const int n = cfg.n_in;
+  const int n = kN > 0 ? kN : cfg.n_in;
   const int n_rf = sub.n_rf();
-  for (int k = 0; k < n_rf; ++k) {
-    const double q = SquaredDistance(sub, k, n, cfg.diag_only, x, dx, q_stop);
-    if (q >= q_stop) continue;
+  const double* c = sub.centre.data();
+  const double* met = sub.metric.data();
+  if (cfg.diag_only) {
+    for (int k = 0; k < n_rf; ++k, c += n, met += n) {
+      double q = 0.0;
+      int j = 0;
+      for (; j < n; ++j) {
+        const double dj = x[j] - c[j];
+        q += met[j] * dj * dj;
+        if (q >= q_stop) break;
+      }
+      if (j < n) continue;
+      const double w = KernelW(cfg.kernel, q);
+      if (w > cfg.w_cutoff) active->push_back({k, w, q});
+    }
+    return;
+  }
+  const std::size_t nn = static_cast<std::size_t>(n) * n;
+  for (int k = 0; k < n_rf; ++k, c += n, met += nn) {
+    for (int j = 0; j < n; ++j) dx[j] = x[j] - c[j];
+    double q = 0.0;
+    int i = 0;
+    for (; i < n; ++i) {
+      const double* row = met + static_cast<std::size_t>(i) * n;
+      double v = 0.0;
+      for (int j = i; j < n; ++j) v += row[j] * dx[j];
+      q += v * v;
+      if (q >= q_stop) break;
+    }
+    if (i < n) continue;
     const double w = KernelW(cfg.kernel, q);
     if (w > cfg.w_cutoff) active->push_back({k, w, q});
   }
@@ -199,40 +232,28 @@ class AllowMallocHere {
 struct AllowMallocHere {};
 #endif
 
-// sets the activation metric of field k from the field's own metric section
-void SyncScanMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, const FieldView& v) {
-  const int n = cfg.n_in;
-  if (cfg.diag_only) {
-    double* d = sub->metric.data() + static_cast<std::size_t>(k) * n;
-    for (int j = 0; j < n; ++j) d[j] = v.fmetric[j] * v.fmetric[j];
-  }
-  // full D: the scan metric M is the primary copy, updated in place
-}
-
-// a new field centred at c with target y; metric and rates from `tmpl` or from the config
-void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double y,
-              const LwprField* tmpl, const LwprSubModel* tmpl_sub, int tmpl_index) {
+// a new field centred at c with target y; metric and rates from field `tmpl` or the config
+void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double y, int tmpl) {
   [[maybe_unused]] AllowMallocHere allow;
   const int n = cfg.n_in;
   const int r = cfg.effective_n_reg();
   const bool diag = cfg.diag_only;
-  const Index m = diag ? n : static_cast<Index>(n) * n;
+  const std::size_t m = diag ? static_cast<std::size_t>(n) : static_cast<std::size_t>(n) * n;
   LwprField f;
   f.n_reg = r;
   f.beta0 = y;
   f.data.setZero(MakeLayout(n, r, diag).total());
-  FieldView v(&f, n, diag);
+  FieldPtr v = Ptr(&f, n, diag);
   // metric, learning rates and their memory terms
-  std::vector<double> scan_metric(static_cast<std::size_t>(diag ? n : n * n), 0.0);
-  if (tmpl != nullptr) {
-    LwprField* t = const_cast<LwprField*>(tmpl);
-    FieldView tv(t, n, diag);
+  std::vector<double> scan_metric(m, 0.0);
+  if (tmpl >= 0) {
+    const ConstFieldPtr tv = Ptr(sub->rfs[static_cast<std::size_t>(tmpl)], n, diag);
     std::copy(tv.fmetric, tv.fmetric + m, v.fmetric);
     std::copy(tv.alpha, tv.alpha + m, v.alpha);
     std::copy(tv.b, tv.b + m, v.b);
     std::copy(tv.hm, tv.hm + m, v.hm);
-    const double* src = tmpl_sub->metric.data() + static_cast<std::size_t>(tmpl_index) * (diag ? n : n * n);
-    std::copy(src, src + scan_metric.size(), scan_metric.begin());
+    const double* src = sub->metric.data() + static_cast<std::size_t>(tmpl) * m;
+    std::copy(src, src + m, scan_metric.begin());
   } else if (diag) {
     for (int j = 0; j < n; ++j) {
       v.fmetric[j] = std::sqrt(cfg.init_D(j, j));
@@ -251,13 +272,15 @@ void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double 
       for (int row = 0; row <= col; ++row) b(row, col) = std::log(alpha(row, col) + 1e-10);
     }
   }
-  // PLS statistics
-  v.U.setIdentity();
-  v.P.setIdentity();
-  v.SSs2.setConstant(cfg.init_S2);
-  v.sum_w.setConstant(1e-10);
-  v.n_data.setConstant(1e-10);
-  v.lambda.setConstant(cfg.init_lambda);
+  // PLS statistics: U = P = the first r unit vectors
+  for (int i = 0; i < r; ++i) {
+    v.U[static_cast<std::size_t>(i) * n + i] = 1.0;
+    v.P[static_cast<std::size_t>(i) * n + i] = 1.0;
+    v.SSs2[i] = cfg.init_S2;
+    v.sum_w[i] = 1e-10;
+    v.n_data[i] = 1e-10;
+    v.lambda[i] = cfg.init_lambda;
+  }
   sub->rfs.push_back(std::move(f));
   sub->centre.insert(sub->centre.end(), c, c + n);
   sub->metric.insert(sub->metric.end(), scan_metric.begin(), scan_metric.end());
@@ -277,15 +300,15 @@ void AddProjection(const LwprConfig& cfg, LwprField* f) {
   }
   f->data.swap(data);
   f->n_reg = r + 1;
-  FieldView v(f, n, diag);
+  FieldPtr v = Ptr(f, n, diag);
   if (r < n) {
-    v.U(r, r) = 1.0;
-    v.P(r, r) = 1.0;
+    v.U[static_cast<std::size_t>(r) * n + r] = 1.0;
+    v.P[static_cast<std::size_t>(r) * n + r] = 1.0;
   }
-  v.SSs2(r) = cfg.init_S2;
-  v.sum_w(r) = 1e-10;
-  v.n_data(r) = 0.0;
-  v.lambda(r) = cfg.init_lambda;
+  v.SSs2[r] = cfg.init_S2;
+  v.sum_w[r] = 1e-10;
+  v.n_data[r] = 0.0;
+  v.lambda[r] = cfg.init_lambda;
   f->SSp = 0.0;
 }
 
@@ -324,244 +347,288 @@ struct RegressionResult {
 };
 
 // weighted means and the incremental PLS step with sufficient statistics and forgetting
-RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f, FieldView& v,
+template <int kN>
+RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f, const FieldPtr& v,
                                   LwprWorkspace* ws, const double* x, double y, double w) {
-  const int n = cfg.n_in;
+  const int n = kN > 0 ? kN : cfg.n_in;
   const int r = f->n_reg;
-  Map<const VectorXd> xv(x, n);
+  double* xmz = ws->xmz.data();
+  double* xr = ws->dx.data();  // running residual
+  double* xres = ws->xres.data();
+  double* s = ws->s.data();
+  double* e_cv = ws->e_cv.data();
+  double* ytarget = ws->ytarget.data();
   // update the weighted means and centre the sample
-  const double swl = v.sum_w(0) * v.lambda(0);
+  const double swl = v.sum_w[0] * v.lambda[0];
   const double inv = 1.0 / (swl + w);
-  v.mean_x = (swl * v.mean_x + w * xv) * inv;
-  v.var_x = (swl * v.var_x + w * (xv - v.mean_x).cwiseAbs2()) * inv;
-  f->beta0 = (swl * f->beta0 + w * y) * inv;
-  ws->xmz.noalias() = xv - v.mean_x;
-  const double ymz = y - f->beta0;
-  // project with the current U and P, keeping each stage's input residual
-  auto xres = ws->xres.leftCols(r);
-  auto s = ws->s.head(r);
-  auto e_cv = ws->e_cv.head(r);
-  auto ytarget = ws->ytarget.head(r);
-  ws->dx = ws->xmz;  // running residual
-  for (int i = 0; i < r; ++i) {
-    xres.col(i) = ws->dx;
-    s(i) = v.U.col(i).dot(ws->dx);
-    ws->dx.noalias() -= v.P.col(i) * s(i);
+  for (int j = 0; j < n; ++j) {
+    v.mean_x[j] = (swl * v.mean_x[j] + w * x[j]) * inv;
+    const double d = x[j] - v.mean_x[j];
+    v.var_x[j] = (swl * v.var_x[j] + w * d * d) * inv;
+    xmz[j] = d;
+    xr[j] = d;
   }
-  // residual targets at every stage
+  f->beta0 = (swl * f->beta0 + w * y) * inv;
+  const double ymz = y - f->beta0;
+  // project with the current U and P, keeping each stage's input residual, and the residual
+  // targets at every stage
   double acc = 0.0;
   for (int i = 0; i < r; ++i) {
-    acc += v.beta(i) * s(i);
-    e_cv(i) = ymz - acc;
-    ytarget(i) = i == 0 ? ymz : e_cv(i - 1);
+    double* xi = xres + static_cast<std::size_t>(i) * n;
+    const double* u = v.U + static_cast<std::size_t>(i) * n;
+    const double* p = v.P + static_cast<std::size_t>(i) * n;
+    double si = 0.0;
+    for (int j = 0; j < n; ++j) {
+      xi[j] = xr[j];
+      si += u[j] * xr[j];
+    }
+    for (int j = 0; j < n; ++j) xr[j] -= p[j] * si;
+    s[i] = si;
+    ytarget[i] = i == 0 ? ymz : e_cv[i - 1];
+    acc += v.beta[i] * si;
+    e_cv[i] = ymz - acc;
   }
   // the projection directions
   bool norms_ok = true;
+  double* norms = ws->ps.data();
   for (int i = 0; i < r; ++i) {
-    const double lambda_slow = 0.9 + 0.1 * v.lambda(i);
-    v.SXresYres.col(i) = lambda_slow * v.SXresYres.col(i) + (w * ytarget(i)) * xres.col(i);
-    if (!(v.SXresYres.col(i).norm() > 1e-12)) norms_ok = false;
+    const double lambda_slow = 0.9 + 0.1 * v.lambda[i];
+    const double wy = w * ytarget[i];
+    double* sxy = v.SXY + static_cast<std::size_t>(i) * n;
+    const double* xi = xres + static_cast<std::size_t>(i) * n;
+    double nrm2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      sxy[j] = lambda_slow * sxy[j] + wy * xi[j];
+      nrm2 += sxy[j] * sxy[j];
+    }
+    norms[i] = std::sqrt(nrm2);
+    if (!(norms[i] > 1e-12)) norms_ok = false;
   }
   if (norms_ok) {
-    for (int i = 0; i < r; ++i) v.U.col(i) = v.SXresYres.col(i) / v.SXresYres.col(i).norm();
+    for (int i = 0; i < r; ++i) {
+      const double inv_norm = 1.0 / norms[i];
+      const double* sxy = v.SXY + static_cast<std::size_t>(i) * n;
+      double* u = v.U + static_cast<std::size_t>(i) * n;
+      for (int j = 0; j < n; ++j) u[j] = sxy[j] * inv_norm;
+    }
   }
   // sufficient statistics, regression and input reduction
   double h_sum = 0.0;
   for (int i = 0; i < r; ++i) {
-    v.SSs2(i) = v.lambda(i) * v.SSs2(i) + w * s(i) * s(i);
-    v.SSYres(i) = v.lambda(i) * v.SSYres(i) + w * ytarget(i) * s(i);
-    v.SSXres.col(i) = v.lambda(i) * v.SSXres.col(i) + (w * s(i)) * xres.col(i);
-    const double inv_ss2 = InvSs2(v.SSs2(i));
-    v.beta(i) = v.SSYres(i) * inv_ss2;
-    v.P.col(i) = v.SSXres.col(i) * inv_ss2;
-    h_sum += s(i) * s(i) * inv_ss2;
+    const double li = v.lambda[i];
+    v.SSs2[i] = li * v.SSs2[i] + w * s[i] * s[i];
+    v.SSYres[i] = li * v.SSYres[i] + w * ytarget[i] * s[i];
+    const double inv_ss2 = InvSs2(v.SSs2[i]);
+    v.beta[i] = v.SSYres[i] * inv_ss2;
+    const double ws_i = w * s[i];
+    double* ssx = v.SSX + static_cast<std::size_t>(i) * n;
+    double* p = v.P + static_cast<std::size_t>(i) * n;
+    const double* xi = xres + static_cast<std::size_t>(i) * n;
+    for (int j = 0; j < n; ++j) {
+      ssx[j] = li * ssx[j] + ws_i * xi[j];
+      p[j] = ssx[j] * inv_ss2;
+    }
+    h_sum += s[i] * s[i] * inv_ss2;
   }
-  f->SSp = v.lambda(r - 1) * f->SSp + w * w * h_sum;
+  f->SSp = v.lambda[r - 1] * f->SSp + w * w * h_sum;
   // the projections and prediction after the update
-  ws->dx = ws->xmz;
+  for (int j = 0; j < n; ++j) xr[j] = xmz[j];
+  double yp = 0.0;
   for (int i = 0; i < r; ++i) {
-    v.s(i) = v.U.col(i).dot(ws->dx);
-    if (i + 1 < r) ws->dx.noalias() -= v.P.col(i) * v.s(i);
+    const double si = Dot(v.U + static_cast<std::size_t>(i) * n, xr, n);
+    if (i + 1 < r) {
+      const double* p = v.P + static_cast<std::size_t>(i) * n;
+      for (int j = 0; j < n; ++j) xr[j] -= p[j] * si;
+    }
+    v.s[i] = si;
   }
-  if (v.n_data(r - 1) <= 2.0 * n) v.s(r - 1) = 0.0;  // a new projection does not predict yet
+  if (v.n_data[r - 1] <= 2.0 * n) v.s[r - 1] = 0.0;  // a new projection does not predict yet
+  for (int i = 0; i < r; ++i) yp += v.beta[i] * v.s[i];
   RegressionResult out;
-  const double yp = v.beta.dot(v.s);
   out.e = ymz - yp;
   out.yp = yp + f->beta0;
   // error statistics once the forgetting has settled
-  if (v.n_data(0) * (1.0 - v.lambda(0)) > 0.1) {
-    v.sum_e_cv2 = v.lambda.cwiseProduct(v.sum_e_cv2) + w * e_cv.cwiseAbs2();
-    f->sum_e2 = f->sum_e2 * v.lambda(r - 1) + w * out.e * out.e;
+  if (v.n_data[0] * (1.0 - v.lambda[0]) > 0.1) {
+    for (int i = 0; i < r; ++i) v.sum_e_cv2[i] = v.lambda[i] * v.sum_e_cv2[i] + w * e_cv[i] * e_cv[i];
+    f->sum_e2 = f->sum_e2 * v.lambda[r - 1] + w * out.e * out.e;
   }
-  out.e_cv = e_cv(r - 1);
-  if (v.n_data(0) > 2.0 * n) f->trustworthy = true;
+  out.e_cv = e_cv[r - 1];
+  if (v.n_data[0] > 2.0 * n) f->trustworthy = true;
   return out;
 }
 
-// the derivatives of w and of the penalty with respect to M (diagonal or upper triangle)
-void DistanceDerivatives(const LwprConfig& cfg, const LwprSubModel& sub, int k,
-                         const FieldView& v, LwprWorkspace* ws, double dwdq, double ddwdqdq,
-                         double penalty) {
-  const int n = cfg.n_in;
-  const double* c = sub.centre.data() + static_cast<std::size_t>(k) * n;
-  for (int j = 0; j < n; ++j) ws->dx(j) = ws->xn(j) - c[j];
-  if (cfg.diag_only) {
-    const double* mdiag = v.fmetric;
-    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
-    for (int j = 0; j < n; ++j) {
-      const double dq = 2.0 * mdiag[j] * ws->dx(j) * ws->dx(j);
-      ws->dwdM(j, 0) = dwdq * dq;
-      ws->dJ2dM(j, 0) = 4.0 * penalty * mdiag[j] * d[j];
-      if (cfg.meta) {
-        ws->ddJ2dMdM(j, 0) = 2.0 * penalty * (2.0 * d[j] + 4.0 * mdiag[j] * mdiag[j]);
-        ws->ddwdMdM(j, 0) = ddwdqdq * dq * dq + 2.0 * dwdq * ws->dx(j) * ws->dx(j);
-      }
-    }
-    return;
-  }
-  Map<const RowMajorMatrixXd> M(sub.metric.data() + static_cast<std::size_t>(k) * n * n, n, n);
-  Map<const MatrixXd> D(v.fmetric, n, n);
-  ws->mdx.noalias() = M.triangularView<Eigen::Upper>() * ws->dx;
-  ws->md.noalias() = M.triangularView<Eigen::Upper>() * D;
-  for (int col = 0; col < n; ++col) {
-    for (int row = 0; row <= col; ++row) {
-      const double dq = 2.0 * ws->mdx(row) * ws->dx(col);
-      ws->dwdM(row, col) = dwdq * dq;
-      ws->dJ2dM(row, col) = 4.0 * penalty * ws->md(row, col);
-      if (cfg.meta) {
-        const double row_sq = M.row(row).tail(n - row).squaredNorm();
-        const double sum_aux1 = 2.0 * row_sq + 2.0 * M(row, col) * M(row, col);
-        ws->ddJ2dMdM(row, col) = 2.0 * penalty * (2.0 * D(col, col) + sum_aux1);
-        ws->ddwdMdM(row, col) = ddwdqdq * dq * dq + 2.0 * dwdq * ws->dx(col) * ws->dx(col);
-      }
-    }
-  }
-}
-
 // gradient descent on the penalised leave-one-out cost, with optional meta learning
+template <int kN>
 void UpdateDistanceMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, LwprField* f,
-                          FieldView& v, LwprWorkspace* ws, double w, double dwdq,
+                          const FieldPtr& v, LwprWorkspace* ws, double w, double dwdq,
                           double ddwdqdq, double e_cv, double e) {
-  const int n = cfg.n_in;
+  const int n = kN > 0 ? kN : cfg.n_in;
   const int r = f->n_reg;
+  const bool diag = cfg.diag_only;
   // which projections have seen enough data to contribute to the derivative
-  if (!(v.n_data(0) * (1.0 - v.lambda(0)) > 0.1)) return;
-  auto ps = ws->ps.head(r);
+  if (!DerivativeOk(v.n_data[0], v.lambda[0])) return;
+  double* ps = ws->ps.data();
   double h = 0.0;
   for (int i = 0; i < r; ++i) {
-    const bool ok = v.n_data(i) * (1.0 - v.lambda(i)) > 0.1;
-    ps(i) = ok ? v.s(i) * InvSs2(v.SSs2(i)) : 0.0;
-    h += w * v.s(i) * ps(i);
+    ps[i] = DerivativeOk(v.n_data[i], v.lambda[i]) ? v.s[i] * InvSs2(v.SSs2[i]) : 0.0;
+    h += w * v.s[i] * ps[i];
   }
   const double e2 = e * e;
   const double e_cv2 = e_cv * e_cv;
-  const double W = v.sum_w(0) * v.lambda(0) + w;
-  const double E = v.sum_e_cv2(r - 1);
+  const double W = v.sum_w[0] * v.lambda[0] + w;
+  const double E = v.sum_e_cv2[r - 1];
   const double ratio = f->sum_e2 / (E + 1e-10);
   const double tm = std::min(1.0, ratio * ratio * ratio * ratio);
   // dJ1/dw
   double pse_h = 0.0, ps2_r = 0.0, s_pse = 0.0;
   for (int i = 0; i < r; ++i) {
-    pse_h += ps(i) * e * v.H(i);
-    ps2_r += ps(i) * ps(i) * v.r_(i);
-    s_pse += v.s(i) * ps(i) * e;
+    pse_h += ps[i] * e * v.H[i];
+    ps2_r += ps[i] * ps[i] * v.r_[i];
+    s_pse += v.s[i] * ps[i] * e;
   }
   const double dJ1dw = -E / (W * W) + (e_cv2 - 2.0 * pse_h - 2.0 * ps2_r) / W;
-  // dw/dM, dJ2/dM and second derivatives
-  const double penalty = cfg.penalty / n;
-  DistanceDerivatives(cfg, *sub, k, v, ws, dwdq, ddwdqdq, penalty);
-  const bool diag = cfg.diag_only;
-  const int cols = diag ? 1 : n;
-  ws->dJdM.leftCols(cols) = ws->dwdM.leftCols(cols) * dJ1dw + (w / W) * ws->dJ2dM.leftCols(cols);
-  Map<MatrixXd> alpha(v.alpha, n, cols), b(v.b, n, cols), hm(v.hm, n, cols);
-  // visit the free entries of M: the diagonal, or the upper triangle
-  const auto for_each_entry = [&](auto&& fn) {
-    for (int col = 0; col < cols; ++col) {
-      const int rows = diag ? n : col + 1;
-      for (int row = 0; row < rows; ++row) fn(row, col);
-    }
-  };
+  double dJ1J1dwdw = 0.0;
   if (cfg.meta) {
     double sum_h1 = 0.0;
-    for (int i = 0; i < r; ++i) sum_h1 += (-ps(i) * e / W - 2.0 * ps(i) * s_pse) * v.H(i);
-    const double dJ1J1dwdw = -e_cv2 / (W * W) - 2.0 / W * sum_h1 + 2.0 / W * e2 * h / w -
-                             (e_cv2 - 2.0 * pse_h) / (W * W) + E / (W * W * W);
-    for_each_entry([&](int row, int col) {
-      const double dwdM = ws->dwdM(row, col);
-      const double dJJ = ws->ddwdMdM(row, col) * dJ1dw + dwdM * dwdM * dJ1J1dwdw +
-                         (w / W) * ws->ddJ2dMdM(row, col);
-      const double aux = std::clamp(cfg.meta_rate * tm * ws->dJdM(row, col) * hm(row, col), -0.1, 0.1);
-      b(row, col) = std::clamp(b(row, col) - aux, -10.0, 10.0);
-      alpha(row, col) = std::exp(b(row, col));
-      const double aux2 = std::max(0.0, 1.0 - alpha(row, col) * dJJ * tm);
-      hm(row, col) = hm(row, col) * aux2 - alpha(row, col) * ws->dJdM(row, col) * tm;
-    });
+    for (int i = 0; i < r; ++i) sum_h1 += (-ps[i] * e / W - 2.0 * ps[i] * s_pse) * v.H[i];
+    dJ1J1dwdw = -e_cv2 / (W * W) - 2.0 / W * sum_h1 + 2.0 / W * e2 * h / w -
+                (e_cv2 - 2.0 * pse_h) / (W * W) + E / (W * W * W);
   }
-  // the gradient step on M, halving rates whose step would be too large
-  double* scan = sub->metric.data() + static_cast<std::size_t>(k) * (diag ? n : n * n);
-  double max_m = 0.0;
-  if (diag) {
-    for (int j = 0; j < n; ++j) max_m = std::max(max_m, std::abs(v.fmetric[j]));
-  } else {
-    for (int i = 0; i < n * n; ++i) max_m = std::max(max_m, std::abs(scan[i]));
-  }
-  for_each_entry([&](int row, int col) {
-    double delta = alpha(row, col) * ws->dJdM(row, col) * tm;
+  const double penalty = cfg.penalty / n;
+  const double w_over_W = w / W;
+  const double* c = sub->centre.data() + static_cast<std::size_t>(k) * n;
+  double* dx = ws->dx.data();
+  for (int j = 0; j < n; ++j) dx[j] = ws->xn(j) - c[j];
+  // one free entry of M: its derivatives, the meta step on its rate, and the gradient step
+  // (halving the rate instead when the step would be too large)
+  const auto step = [&](double* m_entry, double* alpha, double* b, double* hm, double dq,
+                        double dJ2dM, double ddJ2dMdM, double ddwdMdM, double max_m) {
+    const double dwdM = dwdq * dq;
+    const double dJdM = dwdM * dJ1dw + w_over_W * dJ2dM;
+    if (cfg.meta) {
+      const double dJJ = ddwdMdM * dJ1dw + dwdM * dwdM * dJ1J1dwdw + w_over_W * ddJ2dMdM;
+      const double aux = std::clamp(cfg.meta_rate * tm * dJdM * *hm, -0.1, 0.1);
+      *b = std::clamp(*b - aux, -10.0, 10.0);
+      *alpha = std::exp(*b);
+      const double aux2 = std::max(0.0, 1.0 - *alpha * dJJ * tm);
+      *hm = *hm * aux2 - *alpha * dJdM * tm;
+    }
+    double delta = *alpha * dJdM * tm;
     if (delta > 0.1 * max_m) {
-      alpha(row, col) *= 0.5;
+      *alpha *= 0.5;
       delta = 0.0;
     }
-    if (diag) {
-      v.fmetric[row] -= delta;
-    } else {
-      scan[static_cast<std::size_t>(row) * n + col] -= delta;  // M row-major
-    }
-  });
-  // D = MᵀM
+    *m_entry -= delta;
+  };
   if (diag) {
-    SyncScanMetric(cfg, sub, k, v);
+    // D = diag(M_jj²): the scan metric holds D, the field M's diagonal
+    double* d = sub->metric.data() + static_cast<std::size_t>(k) * n;
+    double* mdiag = v.fmetric;
+    double max_m = 0.0;
+    for (int j = 0; j < n; ++j) max_m = std::max(max_m, std::abs(mdiag[j]));
+    for (int j = 0; j < n; ++j) {
+      const double dx2 = dx[j] * dx[j];
+      const double dq = 2.0 * mdiag[j] * dx2;
+      const double dJ2dM = 4.0 * penalty * mdiag[j] * d[j];
+      const double ddJ2 = cfg.meta ? 2.0 * penalty * (2.0 * d[j] + 4.0 * mdiag[j] * mdiag[j]) : 0.0;
+      const double ddw = cfg.meta ? ddwdqdq * dq * dq + 2.0 * dwdq * dx2 : 0.0;
+      step(&mdiag[j], &v.alpha[j], &v.b[j], &v.hm[j], dq, dJ2dM, ddJ2, ddw, max_m);
+    }
+    for (int j = 0; j < n; ++j) d[j] = mdiag[j] * mdiag[j];
   } else {
-    Map<const RowMajorMatrixXd> M(scan, n, n);
-    Map<MatrixXd> D(v.fmetric, n, n);
-    D.noalias() = M.transpose() * M;
+    // full D: the scan metric holds M (upper triangular, row-major), the field D
+    double* M = sub->metric.data() + static_cast<std::size_t>(k) * n * n;
+    double* D = v.fmetric;
+    double* mdx = ws->mdx.data();
+    double* md = ws->md.data();      // M D, column-major
+    double* row_sq = ws->row_sq.data();
+    double max_m = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double* row = M + static_cast<std::size_t>(i) * n;
+      double v_i = 0.0, sq = 0.0;
+      for (int j = i; j < n; ++j) {
+        v_i += row[j] * dx[j];
+        sq += row[j] * row[j];
+        max_m = std::max(max_m, std::abs(row[j]));
+      }
+      mdx[i] = v_i;
+      row_sq[i] = sq;
+    }
+    for (int col = 0; col < n; ++col) {
+      for (int row = 0; row <= col; ++row) {
+        const double* mrow = M + static_cast<std::size_t>(row) * n;
+        const double* dcol = D + static_cast<std::size_t>(col) * n;
+        double acc = 0.0;
+        for (int i = row; i < n; ++i) acc += mrow[i] * dcol[i];
+        md[static_cast<std::size_t>(col) * n + row] = acc;
+      }
+    }
+    for (int col = 0; col < n; ++col) {
+      for (int row = 0; row <= col; ++row) {
+        const std::size_t e_idx = static_cast<std::size_t>(col) * n + row;  // alpha, b, h
+        double* m_entry = M + static_cast<std::size_t>(row) * n + col;
+        const double dq = 2.0 * mdx[row] * dx[col];
+        const double dJ2dM = 4.0 * penalty * md[e_idx];
+        double ddJ2 = 0.0, ddw = 0.0;
+        if (cfg.meta) {
+          const double sum_aux1 = 2.0 * row_sq[row] + 2.0 * *m_entry * *m_entry;
+          ddJ2 = 2.0 * penalty * (2.0 * D[static_cast<std::size_t>(col) * n + col] + sum_aux1);
+          ddw = ddwdqdq * dq * dq + 2.0 * dwdq * dx[col] * dx[col];
+        }
+        step(m_entry, &v.alpha[e_idx], &v.b[e_idx], &v.hm[e_idx], dq, dJ2dM, ddJ2, ddw, max_m);
+      }
+    }
+    // D = MᵀM
+    for (int a = 0; a < n; ++a) {
+      for (int bb = a; bb < n; ++bb) {
+        double acc = 0.0;
+        for (int i = 0; i <= a; ++i) acc += M[static_cast<std::size_t>(i) * n + a] * M[static_cast<std::size_t>(i) * n + bb];
+        D[static_cast<std::size_t>(bb) * n + a] = acc;
+        D[static_cast<std::size_t>(a) * n + bb] = acc;
+      }
+    }
   }
   // traces of the leave-one-out statistics, guarded against h -> 1
   const double one_minus_h = 1.0 - h;
   if (one_minus_h > kTinyOneMinusH) {
+    const double a1 = w / one_minus_h * e_cv * tm;
+    const double a2 = w * w * e_cv2 / one_minus_h * tm;
     for (int i = 0; i < r; ++i) {
-      if (!(v.n_data(i) * (1.0 - v.lambda(i)) > 0.1)) continue;
-      v.H(i) = v.lambda(i) * v.H(i) + (w / one_minus_h) * v.s(i) * e_cv * tm;
-      v.r_(i) = v.lambda(i) * v.r_(i) + (w * w * e_cv2 / one_minus_h) * v.s(i) * v.s(i) * tm;
+      if (!DerivativeOk(v.n_data[i], v.lambda[i])) continue;
+      v.H[i] = v.lambda[i] * v.H[i] + a1 * v.s[i];
+      v.r_[i] = v.lambda[i] * v.r_[i] + a2 * v.s[i] * v.s[i];
     }
   }
 }
 
 // adds a projection when the last one reduced the residual error enough
-bool CheckAddProjection(const LwprConfig& cfg, LwprField* f, const FieldView& v) {
+void CheckAddProjection(const LwprConfig& cfg, LwprField* f, const FieldPtr& v) {
   const int r = f->n_reg;
-  if (r >= cfg.effective_max_reg() || r < 2) return false;
-  const double mse_r = v.sum_e_cv2(r - 1) / v.sum_w(r - 1) + 1e-10;
-  const double mse_r1 = v.sum_e_cv2(r - 2) / v.sum_w(r - 2) + 1e-10;
-  if (mse_r / mse_r1 < cfg.add_threshold && v.n_data(r - 1) / v.n_data(0) > 0.99 &&
-      v.n_data(r - 1) * (1.0 - v.lambda(r - 1)) > 0.5) {
+  if (r >= cfg.effective_max_reg() || r < 2) return;
+  const double mse_r = v.sum_e_cv2[r - 1] / v.sum_w[r - 1] + 1e-10;
+  const double mse_r1 = v.sum_e_cv2[r - 2] / v.sum_w[r - 2] + 1e-10;
+  if (mse_r / mse_r1 < cfg.add_threshold && v.n_data[r - 1] / v.n_data[0] > 0.99 &&
+      v.n_data[r - 1] * (1.0 - v.lambda[r - 1]) > 0.5) {
     AddProjection(cfg, f);
-    return true;
   }
-  return false;
 }
 
 // one output: scan, update the active fields, then add or prune
+template <int kN>
 void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, int out) {
-  const int n = cfg.n_in;
+  const int n = kN > 0 ? kN : cfg.n_in;
+  const bool diag = cfg.diag_only;
   const double* x = ws->xn.data();
   const double y = ws->yn(out);
   if (sub->n_rf() == 0) {
-    AddField(cfg, sub, x, y, nullptr, nullptr, -1);
+    AddField(cfg, sub, x, y, -1);
     ws->yp(out) = 0.0;
     ws->max_w(out) = 0.0;
     return;
   }
-  Scan(cfg, *sub, x, ws->dx.data(), &ws->active);
+  Scan<kN>(cfg, *sub, x, ws->dx.data(), &ws->active);
+  const double tau = cfg.tau_lambda;
+  const double lambda_inf = cfg.final_lambda * (1.0 - cfg.tau_lambda);
   int best = -1, second = -1;
   double best_w = 0.0, second_w = 0.0;
   double yp = 0.0, sum_w = 0.0;
@@ -577,34 +644,34 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
       second_w = a.w;
     }
     LwprField* f = &sub->rfs[static_cast<std::size_t>(a.index)];
-    FieldView v(f, n, cfg.diag_only);
-    double w, dwdq, ddwdqdq;
-    KernelDerivs(cfg.kernel, a.q, &w, &dwdq, &ddwdqdq);
-    const RegressionResult reg = UpdateRegression(cfg, f, v, ws, x, y, w);
+    const FieldPtr v = Ptr(f, n, diag);
+    double dwdq, ddwdqdq;
+    KernelDerivs(cfg.kernel, a.w, a.q, &dwdq, &ddwdqdq);
+    const RegressionResult reg = UpdateRegression<kN>(cfg, f, v, ws, x, y, a.w);
     if (f->trustworthy) {
-      yp += w * reg.yp;
-      sum_w += w;
+      yp += a.w * reg.yp;
+      sum_w += a.w;
     }
     if (cfg.update_D) {
-      UpdateDistanceMetric(cfg, sub, a.index, f, v, ws, w, dwdq, ddwdqdq, reg.e_cv, reg.e);
+      UpdateDistanceMetric<kN>(cfg, sub, a.index, f, v, ws, a.w, dwdq, ddwdqdq, reg.e_cv, reg.e);
     }
     // (adding a projection moves the field's buffer: take a fresh view)
     CheckAddProjection(cfg, f, v);
-    FieldView v2(f, n, cfg.diag_only);
-    v2.sum_w = v2.sum_w.cwiseProduct(v2.lambda).array() + w;
-    v2.n_data = v2.n_data.cwiseProduct(v2.lambda).array() + 1.0;
-    v2.lambda = cfg.tau_lambda * v2.lambda.array() + cfg.final_lambda * (1.0 - cfg.tau_lambda);
+    const FieldPtr v2 = Ptr(f, n, diag);
+    const int r = f->n_reg;
+    for (int i = 0; i < r; ++i) {
+      const double li = v2.lambda[i];
+      v2.sum_w[i] = v2.sum_w[i] * li + a.w;
+      v2.n_data[i] = v2.n_data[i] * li + 1.0;
+      v2.lambda[i] = tau * li + lambda_inf;
+    }
   }
   // a new field where no field is active enough
   if (best_w <= cfg.w_gen) {
     if (sub->n_rf() < cfg.max_fields) {
-      const bool use_template =
-          best >= 0 && best_w > 0.1 * cfg.w_gen && sub->rfs[static_cast<std::size_t>(best)].trustworthy;
-      if (use_template) {
-        AddField(cfg, sub, x, y, &sub->rfs[static_cast<std::size_t>(best)], sub, best);
-      } else {
-        AddField(cfg, sub, x, y, nullptr, nullptr, -1);
-      }
+      const bool use_template = best >= 0 && best_w > 0.1 * cfg.w_gen &&
+                                sub->rfs[static_cast<std::size_t>(best)].trustworthy;
+      AddField(cfg, sub, x, y, use_template ? best : -1);
     } else {
       ++sub->n_capped;
     }
@@ -613,13 +680,11 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
   if (second >= 0 && second_w > cfg.w_prune) {
     const double t_best = TraceD(cfg, *sub, best);
     const double t_second = TraceD(cfg, *sub, second);
-    int victim = t_second >= t_best ? second : best;
+    int victim = t_second > t_best ? second : best;
     if (t_second == t_best) {
       // equal width: drop the one with less data
-      const LwprField& fb = sub->rfs[static_cast<std::size_t>(best)];
-      const LwprField& fs = sub->rfs[static_cast<std::size_t>(second)];
-      const double nb = fb.data(MakeLayout(n, fb.n_reg, cfg.diag_only).offset[kNData]);
-      const double ns = fs.data(MakeLayout(n, fs.n_reg, cfg.diag_only).offset[kNData]);
+      const double nb = Ptr(sub->rfs[static_cast<std::size_t>(best)], n, diag).n_data[0];
+      const double ns = Ptr(sub->rfs[static_cast<std::size_t>(second)], n, diag).n_data[0];
       victim = ns <= nb ? second : best;
     }
     RemoveField(cfg, sub, victim);
@@ -627,6 +692,53 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
   }
   ws->yp(out) = sum_w > 0.0 ? yp / sum_w : 0.0;
   ws->max_w(out) = best_w;
+}
+
+// one output's prediction in normalised units
+template <int kN>
+void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspace* ws,
+                   bool want_conf, double* yp_out, double* conf_out) {
+  const LwprConfig& cfg = model.config;
+  const int n = kN > 0 ? kN : cfg.n_in;
+  const double* x = ws->xn.data();
+  Scan<kN>(cfg, sub, x, ws->dx.data(), &ws->active);
+  double* xr = ws->xmz.data();
+  double sw = 0.0, swy = 0.0, swyy = 0.0, swv = 0.0;
+  for (const LwprActive& a : ws->active) {
+    const LwprField& f = sub.rfs[static_cast<std::size_t>(a.index)];
+    if (!f.trustworthy) continue;
+    const int r = f.n_reg;
+    const ConstFieldPtr v = Ptr(f, n, cfg.diag_only);
+    // project the centred input
+    for (int j = 0; j < n; ++j) xr[j] = x[j] - v.mean_x[j];
+    double yi = f.beta0, h = 0.0;
+    for (int i = 0; i < r; ++i) {
+      double s = Dot(v.U + static_cast<std::size_t>(i) * n, xr, n);
+      if (i + 1 < r) {
+        const double* p = v.P + static_cast<std::size_t>(i) * n;
+        for (int j = 0; j < n; ++j) xr[j] -= p[j] * s;
+      } else if (v.n_data[r - 1] <= 2.0 * n) {
+        s = 0.0;
+      }
+      yi += v.beta[i] * s;
+      h += s * s * InvSs2(v.SSs2[i]);
+    }
+    sw += a.w;
+    swy += a.w * yi;
+    if (want_conf) {
+      const double dof = std::max(v.sum_w[r - 1] - f.SSp, kTinyDof);
+      swv += a.w * (v.sum_e_cv2[r - 1] / dof) * (1.0 + a.w * h);
+      swyy += a.w * yi * yi;
+    }
+  }
+  if (sw > 0.0) {
+    const double yp = swy / sw;
+    *yp_out = yp;
+    if (want_conf) *conf_out = std::sqrt(std::max(0.0, (swv + swyy - sw * yp * yp) / sw));
+  } else {
+    *yp_out = 0.0;
+    if (want_conf) *conf_out = std::numeric_limits<double>::infinity();
+  }
 }
 
 void CheckStructure(const LwprConfig& a, const LwprConfig& b) {
@@ -646,51 +758,6 @@ std::string FirstNonFinite(const Eigen::Ref<const VectorXd>& v, const char* name
 }
 
 // one output's prediction in normalised units
-void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspace* ws,
-                   bool want_conf, double* yp_out, double* conf_out) {
-  const LwprConfig& cfg = model.config;
-  const int n = cfg.n_in;
-  Scan(cfg, sub, ws->xn.data(), ws->dx.data(), &ws->active);
-  double sw = 0.0, swy = 0.0, swyy = 0.0, swv = 0.0;
-  for (const LwprActive& a : ws->active) {
-    const LwprField& f = sub.rfs[static_cast<std::size_t>(a.index)];
-    if (!f.trustworthy) continue;
-    const int r = f.n_reg;
-    const Layout l = MakeLayout(n, r, cfg.diag_only);
-    const double* p = f.data.data();
-    Map<const VectorXd> mean_x(p + l.offset[kMeanX], n);
-    Map<const MatrixXd> U(p + l.offset[kU], n, r), P(p + l.offset[kP], n, r);
-    Map<const VectorXd> beta(p + l.offset[kBeta], r), ss2(p + l.offset[kSSs2], r);
-    const double* n_data = p + l.offset[kNData];
-    // project the centred input
-    ws->xmz.noalias() = ws->xn - mean_x;
-    double yi = f.beta0, h = 0.0;
-    for (int i = 0; i < r; ++i) {
-      double s = U.col(i).dot(ws->xmz);
-      if (i + 1 < r) ws->xmz.noalias() -= P.col(i) * s;
-      if (i == r - 1 && n_data[r - 1] <= 2.0 * n) s = 0.0;
-      yi += beta(i) * s;
-      h += s * s * InvSs2(ss2(i));
-    }
-    sw += a.w;
-    swy += a.w * yi;
-    if (want_conf) {
-      const double sum_e_cv2 = p[l.offset[kSumECv2] + r - 1];
-      const double dof = std::max(p[l.offset[kSumW] + r - 1] - f.SSp, kTinyDof);
-      swv += a.w * (sum_e_cv2 / dof) * (1.0 + a.w * h);
-      swyy += a.w * yi * yi;
-    }
-  }
-  if (sw > 0.0) {
-    const double yp = swy / sw;
-    *yp_out = yp;
-    if (want_conf) *conf_out = std::sqrt(std::max(0.0, (swv + swyy - sw * yp * yp) / sw));
-  } else {
-    *yp_out = 0.0;
-    if (want_conf) *conf_out = std::numeric_limits<double>::infinity();
-  }
-}
-
 void PredictImpl(const LwprModel& model, LwprWorkspace* ws,
                  const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> y, double* conf) {
   ADB_DEMAND(ws->n_in() == model.n_in() && ws->n_out() == model.n_out());
@@ -700,7 +767,17 @@ void PredictImpl(const LwprModel& model, LwprWorkspace* ws,
   ws->xn = x.cwiseQuotient(cfg.norm_in);
   for (int out = 0; out < model.n_out(); ++out) {
     double yp = 0.0, c = 0.0;
-    PredictOutput(model, model.sub[static_cast<std::size_t>(out)], ws, conf != nullptr, &yp, &c);
+    const LwprSubModel& sub = model.sub[static_cast<std::size_t>(out)];
+    const bool want = conf != nullptr;
+    // compile-time input dimensions for the common cases, so the small loops unroll
+    switch (cfg.n_in) {
+      case 1: PredictOutput<1>(model, sub, ws, want, &yp, &c); break;
+      case 2: PredictOutput<2>(model, sub, ws, want, &yp, &c); break;
+      case 3: PredictOutput<3>(model, sub, ws, want, &yp, &c); break;
+      case 9: PredictOutput<9>(model, sub, ws, want, &yp, &c); break;
+      case 21: PredictOutput<21>(model, sub, ws, want, &yp, &c); break;
+      default: PredictOutput<0>(model, sub, ws, want, &yp, &c); break;
+    }
     y(out) = yp * cfg.norm_out(out);
     if (conf != nullptr) conf[out] = c * cfg.norm_out(out);
   }
@@ -721,7 +798,6 @@ LwprWorkspace::LwprWorkspace(const LwprModel& model) {
   const LwprConfig& c = model.config;
   const int n = c.n_in;
   const int r = c.effective_max_reg();
-  const int cols = c.diag_only ? 1 : n;
   yp = VectorXd::Zero(c.n_out);
   max_w = VectorXd::Zero(c.n_out);
   xn = VectorXd::Zero(n);
@@ -734,12 +810,8 @@ LwprWorkspace::LwprWorkspace(const LwprModel& model) {
   e_cv = VectorXd::Zero(r);
   ytarget = VectorXd::Zero(r);
   ps = VectorXd::Zero(r);
-  dwdM = MatrixXd::Zero(n, cols);
-  dJ2dM = MatrixXd::Zero(n, cols);
-  ddwdMdM = MatrixXd::Zero(n, cols);
-  ddJ2dMdM = MatrixXd::Zero(n, cols);
-  dJdM = MatrixXd::Zero(n, cols);
   md = MatrixXd::Zero(c.diag_only ? 0 : n, c.diag_only ? 0 : n);
+  row_sq = VectorXd::Zero(n);
   active.reserve(static_cast<std::size_t>(c.max_fields) + 1);
 }
 
@@ -770,7 +842,16 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
   ws->xn = x.cwiseQuotient(config.norm_in);
   ws->yn = y.cwiseQuotient(config.norm_out);
   for (int out = 0; out < model->n_out(); ++out) {
-    UpdateOutput(config, &model->sub[static_cast<std::size_t>(out)], ws, out);
+    LwprSubModel* sub = &model->sub[static_cast<std::size_t>(out)];
+    // compile-time input dimensions for the common cases, so the small loops unroll
+    switch (config.n_in) {
+      case 1: UpdateOutput<1>(config, sub, ws, out); break;
+      case 2: UpdateOutput<2>(config, sub, ws, out); break;
+      case 3: UpdateOutput<3>(config, sub, ws, out); break;
+      case 9: UpdateOutput<9>(config, sub, ws, out); break;
+      case 21: UpdateOutput<21>(config, sub, ws, out); break;
+      default: UpdateOutput<0>(config, sub, ws, out); break;
+    }
     ws->yp(out) *= config.norm_out(out);
   }
   return true;

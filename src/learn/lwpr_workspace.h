@@ -43,13 +43,8 @@ class LwprWorkspace {
   Eigen::VectorXd e_cv;      ///< residuals per stage before the update (max_reg)
   Eigen::VectorXd ytarget;   ///< PLS targets per stage (max_reg)
   Eigen::VectorXd ps;        ///< s ./ SSs2 where the projection has enough data (max_reg)
-  Eigen::MatrixXd dwdM;      ///< dw/dM (n_in x 1 diag, n_in x n_in full)
-  Eigen::MatrixXd dJ2dM;     ///< d penalty / dM
-  Eigen::MatrixXd ddwdMdM;   ///< d²w/dM²
-  Eigen::MatrixXd ddJ2dMdM;  ///< d² penalty / dM²
-  Eigen::MatrixXd dJdM;      ///< dJ/dM
   Eigen::MatrixXd md;        ///< M D (full D only)
-  Eigen::MatrixXd minv;      ///< scratch n_in x n_in
+  Eigen::VectorXd row_sq;    ///< squared norms of M's rows (full D only)
   std::vector<LwprActive> active;  ///< fields above the cutoff (capacity max_fields)
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/check.h"
 #include "common/rng.h"
 
 namespace adb::learn {
@@ -39,8 +40,14 @@ Dataset MakeCrossGrid() {
 }
 
 Dataset MakeArm21Data(long n, double noise_sd, std::uint64_t seed) {
-  constexpr int kJ = 7;
+  return MakeArmLikeData(7, n, noise_sd, seed);
+}
+
+Dataset MakeArmLikeData(int n_joints, long n, double noise_sd, std::uint64_t seed) {
+  const int kJ = n_joints;
   constexpr int kH = 3;
+  constexpr int kMaxJ = 16;
+  ADB_THROW_UNLESS(n_joints >= 1 && n_joints <= kMaxJ);
   // the fixed "robot": deterministic coefficients, independent of the trajectory seed
   Rng coef(7, "arm21_model");
   Eigen::MatrixXd a(kJ, kJ), b(kJ, kJ), c(kJ, kJ);
@@ -60,7 +67,7 @@ Dataset MakeArm21Data(long n, double noise_sd, std::uint64_t seed) {
   constexpr double kOmega[kH] = {0.6, 1.1, 1.7};
   Rng traj(11, "arm21_trajectory");
   Rng rng(seed, "arm21_samples");
-  double amp[kJ][kH], om[kJ][kH], ph[kJ][kH], off[kJ];
+  double amp[kMaxJ][kH], om[kMaxJ][kH], ph[kMaxJ][kH], off[kMaxJ];
   for (int j = 0; j < kJ; ++j) {
     off[j] = traj.Uniform(-0.5, 0.5);
     for (int h = 0; h < kH; ++h) {

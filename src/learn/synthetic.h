@@ -33,4 +33,9 @@ Dataset MakeCrossGrid();
 /// dimensions of SARCOS-style data.
 Dataset MakeArm21Data(long n, double noise_sd, std::uint64_t seed);
 
+/// The same construction for `n_joints` joints (3 n_joints inputs, n_joints outputs), e.g. 3
+/// for a 9-input problem. MakeArm21Data(n, sd, seed) is MakeArmLikeData(7, n, sd, seed).
+/// @throws std::exception unless 1 <= n_joints <= 16.
+Dataset MakeArmLikeData(int n_joints, long n, double noise_sd, std::uint64_t seed);
+
 }  // namespace adb::learn
