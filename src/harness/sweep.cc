@@ -236,6 +236,15 @@ json CellBrief(const json& doc) {
               {"error", doc.value("error", json())}};
 }
 
+// an output directory: absent or a directory
+void CheckOutDir(const fs::path& dir) {
+  if (dir.empty()) throw ConfigError("", "--out", "no output directory given");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw ConfigError("", "--out", dir.string() + " exists and is not a directory");
+  }
+}
+
 }  // namespace
 
 json CollectRunMeta() {
@@ -403,6 +412,7 @@ json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const
 }
 
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options) {
+  CheckOutDir(options.out_dir);
   const std::vector<SweepCell> cells = SelectShard(sweep.cells, options.shard);
   const fs::path cells_dir = options.out_dir / "cells";
   fs::create_directories(cells_dir);
@@ -486,8 +496,17 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   return result;
 }
 
+SweepResult RunSweepFile(const fs::path& sweep_file, const MethodRegistry& registry,
+                         const SweepResolvers& resolvers, const fs::path& assets_dir,
+                         const CellRunner& runner, const SweepOptions& options) {
+  const Sweep sweep = LoadSweepFile(sweep_file, registry, resolvers, assets_dir);
+  CheckOutDir(options.out_dir);
+  return RunSweep(sweep, runner, options);
+}
+
 SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& out) {
   if (inputs.empty()) throw ConfigError("", "", "merge needs at least one result directory");
+  CheckOutDir(out);
   struct Kept {
     json doc;
     std::string text;

@@ -67,6 +67,14 @@ nlohmann::json CollectRunMeta();
 /// @throws std::exception if the directory or a file cannot be written.
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options);
 
+/// Loads and validates `sweep_file` completely (LoadSweepFile) and checks `options` before
+/// anything is created, then runs it with RunSweep: bad input writes nothing.
+/// @throws std::exception (ConfigError) for a bad sweep file or an `out_dir` that is not a
+///         directory.
+SweepResult RunSweepFile(const std::filesystem::path& sweep_file, const MethodRegistry& registry,
+                         const SweepResolvers& resolvers, const std::filesystem::path& assets_dir,
+                         const CellRunner& runner, const SweepOptions& options);
+
 /// The cell document as written to `cells/<id>.json`.
 nlohmann::json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
                                 const nlohmann::json& run_meta, const std::string& start_time,

@@ -1,0 +1,648 @@
+// Tests for harness/sweep.cc.
+
+#include "harness/sweep.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "sweep_fakes.h"
+
+namespace adb::harness {
+namespace {
+
+using test::FakeOutcome;
+using test::FakeRegistry;
+using test::FakeResolvers;
+using test::SmallSweepDoc;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Sweep ParseDoc(const json& doc) {
+  return ParseSweep(doc, "sweep.json", FakeRegistry(), FakeResolvers(), "/assets");
+}
+
+SweepOptions Options(const fs::path& dir, int jobs = 2) {
+  SweepOptions o;
+  o.out_dir = dir;
+  o.jobs = jobs;
+  o.progress = nullptr;
+  return o;
+}
+
+// the temporary files WriteFileAtomic leaves when interrupted
+std::vector<fs::path> TempFiles(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const fs::path& d : {dir, dir / "cells"}) {
+    if (!fs::is_directory(d)) continue;
+    for (const auto& e : fs::directory_iterator(d)) {
+      if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path());
+    }
+  }
+  return out;
+}
+
+// the deterministic part of every cell file, by id: config, status, error, metrics, series
+std::map<std::string, json> ResultSet(const fs::path& dir) {
+  std::map<std::string, json> out;
+  for (const auto& e : fs::directory_iterator(dir / "cells")) {
+    const std::string name = e.path().filename().string();
+    if (name[0] == '.') continue;
+    const json doc = ReadJsonFile(e.path());
+    EXPECT_EQ(name, doc.at("id").get<std::string>() + ".json");
+    out[doc.at("id")] = {{"config", doc.at("config")}, {"status", doc.at("status")},
+                         {"error", doc.at("error")},   {"metrics", doc.at("metrics")},
+                         {"series", doc.at("series")}};
+  }
+  return out;
+}
+
+// a sweep with ok, diverged and failed cells: 1 × 3 × 1 × 1 × 2
+json MixedSweepDoc(bool with_broken) {
+  json doc = json::parse(R"({"robots": ["arm3"], "methods": ["pd", "unstable"],
+                             "loads": ["a"], "noise": [0], "seeds": [1, 2]})");
+  if (with_broken) doc["methods"].push_back("broken");
+  return doc;
+}
+
+class SweepTest : public test::ScratchDirTest {};
+
+TEST_F(SweepTest, WritesOneCompleteFilePerCell) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  const SweepResult r = RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
+  EXPECT_EQ(r.total, 48);
+  EXPECT_EQ(r.ok, 48);
+  EXPECT_EQ(r.failed + r.diverged + r.resumed, 0);
+  EXPECT_EQ(r.ExitCode(), 0);
+  EXPECT_TRUE(TempFiles(dir_ / "out").empty());
+  for (const SweepCell& c : sweep.cells) {
+    const json doc = ReadJsonFile(dir_ / "out" / "cells" / (c.spec.id + ".json"));
+    EXPECT_EQ(doc.at("schema_version"), kSchemaVersion);
+    EXPECT_EQ(doc.at("id"), c.spec.id);
+    EXPECT_EQ(doc.at("config"), c.spec.config);
+    EXPECT_EQ(doc.at("seed"), c.seed);
+    EXPECT_EQ(doc.at("labels").at("method"), c.labels.method);
+    EXPECT_EQ(doc.at("status"), "ok");
+    EXPECT_TRUE(doc.at("error").is_null());
+    const CellOutcome expected = FakeOutcome(c.spec);
+    EXPECT_EQ(doc.at("metrics"), expected.metrics);
+    EXPECT_EQ(doc.at("series"), expected.series);
+    EXPECT_EQ(doc.at("timing"), expected.timing);
+    const json& meta = doc.at("meta");
+    EXPECT_EQ(meta.at("schema_version"), kSchemaVersion);
+    EXPECT_TRUE(meta.at("git").contains("commit"));
+    EXPECT_TRUE(meta.at("git").contains("dirty"));
+    for (const char* key : {"compiler", "cxx_flags", "build_type", "host", "cpu", "start_time",
+                            "duration_s", "adaptbench_version"}) {
+      EXPECT_TRUE(meta.contains(key)) << key;
+    }
+    EXPECT_TRUE(std::regex_match(meta.at("start_time").get<std::string>(),
+                                 std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")));
+  }
+  // the source tree is a git checkout: the commit is known
+  const json doc = ReadJsonFile(dir_ / "out" / "cells" / (sweep.cells[0].spec.id + ".json"));
+  EXPECT_TRUE(std::regex_match(doc.at("meta").at("git").at("commit").get<std::string>(),
+                               std::regex("[0-9a-f]{40}")));
+  EXPECT_TRUE(doc.at("meta").at("git").at("dirty").is_boolean());
+
+  // sweep.json and summary.json
+  const json s = ReadJsonFile(dir_ / "out" / "sweep.json");
+  EXPECT_EQ(s.at("sweep"), sweep.resolved);
+  EXPECT_EQ(s.at("sweep_id"), sweep.id);
+  EXPECT_EQ(s.at("grid").size(), 48u);
+  EXPECT_EQ(s.at("cells").size(), 48u);
+  const json summary = ReadJsonFile(dir_ / "out" / "summary.json");
+  EXPECT_EQ(summary.at("counts").at("ok"), 48);
+  EXPECT_EQ(summary.at("groups").size(), 16u);  // 48 cells / 3 seeds
+}
+
+TEST_F(SweepTest, SameConfigGivesByteIdenticalResults) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "a", 1));
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "b", 2));
+  const auto a = ResultSet(dir_ / "a");
+  const auto b = ResultSet(dir_ / "b");
+  ASSERT_EQ(a.size(), 48u);
+  for (const auto& [id, doc] : a) {
+    ASSERT_TRUE(b.count(id)) << id;
+    EXPECT_EQ(doc.at("metrics").dump(), b.at(id).at("metrics").dump());
+    EXPECT_EQ(doc.at("series").dump(), b.at(id).at("series").dump());
+  }
+  EXPECT_EQ(ReadTextFile(dir_ / "a" / "summary.json"), ReadTextFile(dir_ / "b" / "summary.json"));
+}
+
+TEST_F(SweepTest, DivergedCountsAsFinishedFailedExitsOne) {
+  const SweepResult r = RunSweep(ParseDoc(MixedSweepDoc(true)), FakeOutcome, Options(dir_ / "m"));
+  EXPECT_EQ(r.total, 6);
+  EXPECT_EQ(r.ok, 2);
+  EXPECT_EQ(r.diverged, 2);
+  EXPECT_EQ(r.failed, 2);
+  EXPECT_EQ(r.ExitCode(), 1);
+  const json summary = ReadJsonFile(dir_ / "m" / "summary.json");
+  EXPECT_EQ(summary.at("counts"), json::parse(R"({"total": 6, "ok": 2, "diverged": 2, "failed": 2})"));
+  ASSERT_EQ(summary.at("failed").size(), 2u);
+  EXPECT_EQ(summary.at("failed")[0].at("method"), "broken");
+  EXPECT_EQ(summary.at("failed")[0].at("error"), "broken method exploded");
+  ASSERT_EQ(summary.at("diverged").size(), 2u);
+  EXPECT_EQ(summary.at("diverged")[1].at("seed"), 2);
+  // the failed cell's file says why
+  const std::string failed_id = summary.at("failed")[0].at("id");
+  const json doc = ReadJsonFile(dir_ / "m" / "cells" / (failed_id + ".json"));
+  EXPECT_EQ(doc.at("status"), "failed");
+  EXPECT_EQ(doc.at("error"), "broken method exploded");
+  // statistics only over ok cells; diverged and failed groups are counted
+  for (const json& g : summary.at("groups")) {
+    if (g.at("method") == "pd") {
+      EXPECT_EQ(g.at("metrics").at("nmse").at("n"), 2);
+    } else {
+      EXPECT_TRUE(g.at("metrics").empty()) << g.dump();
+    }
+  }
+
+  const SweepResult r2 = RunSweep(ParseDoc(MixedSweepDoc(false)), FakeOutcome, Options(dir_ / "n"));
+  EXPECT_EQ(r2.diverged, 2);
+  EXPECT_EQ(r2.ExitCode(), 0);
+}
+
+TEST_F(SweepTest, ResumeAfterAKillEndsWithTheUninterruptedResultSet) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "full"));
+
+  // a child process runs the sweep and dies abruptly in its 20th cell
+  constexpr int kKillAt = 20;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::atomic<int> started{0};
+    const CellRunner dying = [&](const CellSpec& c) {
+      if (++started == kKillAt) ::_exit(137);
+      return FakeOutcome(c);
+    };
+    try {
+      RunSweep(sweep, dying, Options(dir_ / "killed"));
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 137);
+  const std::size_t finished = ResultSet(dir_ / "killed").size();
+  EXPECT_GE(finished, 1u);
+  EXPECT_LT(finished, 48u);
+  EXPECT_FALSE(fs::exists(dir_ / "killed" / "summary.json"));
+
+  // resumed: only the unfinished cells run
+  std::atomic<int> ran{0};
+  SweepOptions o = Options(dir_ / "killed");
+  o.resume = true;
+  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
+    ++ran;
+    return FakeOutcome(c);
+  }, o);
+  EXPECT_EQ(r.resumed, static_cast<int>(finished));
+  EXPECT_EQ(ran.load(), 48 - static_cast<int>(finished));
+  EXPECT_EQ(r.ok, 48);
+  EXPECT_EQ(ResultSet(dir_ / "killed"), ResultSet(dir_ / "full"));
+  EXPECT_EQ(ReadTextFile(dir_ / "killed" / "summary.json"),
+            ReadTextFile(dir_ / "full" / "summary.json"));
+}
+
+TEST_F(SweepTest, SigkillDuringWritesLeavesNoPartialCellFile) {
+  // big cell files, so that the kill is likely to land in the middle of a write
+  const json doc = json::parse(R"({"robots": ["arm3"], "methods": ["pd", "lwpr"],
+                                   "loads": ["a", "b"], "noise": [0], "seeds": [1, 2, 3]})");
+  const Sweep sweep = ParseDoc(doc);
+  const CellRunner big = [](const CellSpec& c) {
+    CellOutcome out = FakeOutcome(c);
+    std::vector<double> v(40000);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(0.001 * i) * c.config.at("seed").get<double>();
+    out.series["big"] = v;
+    return out;
+  };
+  RunSweep(sweep, big, Options(dir_ / "full"));
+
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    try {
+      RunSweep(sweep, big, Options(dir_ / "killed"));
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  // kill it shortly after the first cell file appears
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  bool any = false;
+  while (!any && std::chrono::steady_clock::now() < deadline) {
+    if (fs::is_directory(dir_ / "killed" / "cells")) {
+      for (const auto& e : fs::directory_iterator(dir_ / "killed" / "cells")) {
+        if (e.path().filename().string()[0] != '.') any = true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(15));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(any);
+
+  // every visible cell file is complete; temporary files may remain
+  const auto partial = ResultSet(dir_ / "killed");
+  RecordProperty("cells_before_kill", static_cast<int>(partial.size()));
+  RecordProperty("temp_files_after_kill", static_cast<int>(TempFiles(dir_ / "killed").size()));
+  const auto full = ResultSet(dir_ / "full");
+  for (const auto& [id, d] : partial) EXPECT_EQ(d, full.at(id)) << id;
+
+  SweepOptions o = Options(dir_ / "killed");
+  o.resume = true;
+  const SweepResult r = RunSweep(sweep, big, o);
+  EXPECT_EQ(r.resumed, static_cast<int>(partial.size()));
+  EXPECT_EQ(r.ok, 12);
+  EXPECT_TRUE(TempFiles(dir_ / "killed").empty());
+  EXPECT_EQ(ResultSet(dir_ / "killed"), full);
+}
+
+TEST_F(SweepTest, ResumeKeepsOnlyValidFinishedCells) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
+  const auto reference = ResultSet(dir_ / "out");
+  const fs::path cells = dir_ / "out" / "cells";
+  auto file = [&](int k) { return cells / (sweep.cells[k].spec.id + ".json"); };
+
+  // damage four cells in four ways, plant stale temporary files
+  const std::string text = ReadTextFile(file(3));
+  { std::ofstream(file(3), std::ios::trunc) << text.substr(0, text.size() / 2); }  // truncated
+  json edited = ReadJsonFile(file(7));
+  edited["config"]["episode"]["duration"] = 99.0;  // not this cell's configuration
+  WriteFileAtomic(file(7), edited.dump());
+  json failed = ReadJsonFile(file(11));
+  failed["status"] = "failed";
+  failed["error"] = "an earlier failure";
+  WriteFileAtomic(file(11), failed.dump());
+  fs::remove(file(40));
+  { std::ofstream(cells / ("." + sweep.cells[5].spec.id + ".json.tmp.AbC123")) << "{\"partial"; }
+  { std::ofstream(dir_ / "out" / ".summary.json.tmp.XyZ789") << "{"; }
+  ASSERT_EQ(TempFiles(dir_ / "out").size(), 2u);
+
+  std::mutex mu;
+  std::set<int> ran;
+  SweepOptions o = Options(dir_ / "out");
+  o.resume = true;
+  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
+    const std::lock_guard lock(mu);
+    for (const SweepCell& s : sweep.cells) {
+      if (s.spec.id == c.id) ran.insert(s.index);
+    }
+    return FakeOutcome(c);
+  }, o);
+  EXPECT_EQ(ran, (std::set<int>{3, 7, 11, 40}));
+  EXPECT_EQ(r.resumed, 44);
+  EXPECT_EQ(r.ok, 48);
+  EXPECT_TRUE(TempFiles(dir_ / "out").empty());
+  EXPECT_EQ(ResultSet(dir_ / "out"), reference);
+}
+
+TEST_F(SweepTest, WithoutResumeEveryCellRunsAgain) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
+  std::atomic<int> ran{0};
+  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
+    ++ran;
+    return FakeOutcome(c);
+  }, Options(dir_ / "out"));
+  EXPECT_EQ(ran.load(), 48);
+  EXPECT_EQ(r.resumed, 0);
+}
+
+TEST_F(SweepTest, ShardUnionEqualsTheFullSweepAndMergeRebuildsIt) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "full"));
+  std::vector<fs::path> shards;
+  std::multiset<std::string> listed;
+  std::map<std::string, json> files;
+  for (int i = 0; i < 3; ++i) {
+    SweepOptions o = Options(dir_ / ("shard" + std::to_string(i)));
+    o.shard = {i, 3};
+    const SweepResult r = RunSweep(sweep, FakeOutcome, o);
+    EXPECT_EQ(r.total, 16);
+    shards.push_back(o.out_dir);
+    const json shard_sweep = ReadJsonFile(o.out_dir / "sweep.json");
+    for (const json& id : shard_sweep.at("cells")) listed.insert(id.get<std::string>());
+    for (const auto& [id, d] : ResultSet(o.out_dir)) {
+      EXPECT_EQ(files.count(id), 0u) << "cell " << id << " in two shards";
+      files[id] = d;
+    }
+  }
+  const auto full = ResultSet(dir_ / "full");
+  EXPECT_EQ(files, full);
+  EXPECT_EQ(listed.size(), 48u);
+  for (const SweepCell& c : sweep.cells) EXPECT_EQ(listed.count(c.spec.id), 1u);
+
+  // the merge: the union, and the full sweep's summary
+  const SweepResult m = MergeResults(shards, dir_ / "merged");
+  EXPECT_EQ(m.total, 48);
+  EXPECT_EQ(m.ok, 48);
+  EXPECT_EQ(ResultSet(dir_ / "merged"), full);
+  EXPECT_EQ(ReadTextFile(dir_ / "merged" / "summary.json"),
+            ReadTextFile(dir_ / "full" / "summary.json"));
+  const json merged = ReadJsonFile(dir_ / "merged" / "sweep.json");
+  EXPECT_EQ(merged.at("sweep"), sweep.resolved);
+  EXPECT_EQ(merged.at("cells"), ReadJsonFile(dir_ / "full" / "sweep.json").at("cells"));
+  EXPECT_EQ(merged.at("merged_from").size(), 3u);
+}
+
+TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
+  const Sweep sweep = ParseDoc(MixedSweepDoc(false));
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "a"));
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "b"));
+  const fs::path cell_b = dir_ / "b" / "cells" / (sweep.cells[0].spec.id + ".json");
+
+  // identical duplicates: kept once
+  EXPECT_EQ(MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "ab").total, 4);
+
+  // a failed copy loses against a finished one, in either order
+  json doc = ReadJsonFile(cell_b);
+  doc["status"] = "failed";
+  doc["metrics"] = json::object();
+  WriteFileAtomic(cell_b, doc.dump());
+  for (const auto& inputs : {std::vector<fs::path>{dir_ / "a", dir_ / "b"},
+                             std::vector<fs::path>{dir_ / "b", dir_ / "a"}}) {
+    fs::remove_all(dir_ / "out");
+    const SweepResult r = MergeResults(inputs, dir_ / "out");
+    EXPECT_EQ(r.failed, 0);
+    EXPECT_EQ(r.ok, 2);
+  }
+
+  // finished copies that differ: an error naming both, nothing written
+  doc["status"] = "ok";
+  doc["metrics"] = FakeOutcome(sweep.cells[0].spec).metrics;
+  doc["metrics"]["summary"]["nmse"] = 123.0;
+  WriteFileAtomic(cell_b, doc.dump());
+  try {
+    MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "conflict");
+    ADD_FAILURE() << "no conflict reported";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("conflicts with"), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), cell_b.string());
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "conflict"));
+
+  // a listed cell that is missing, or a directory that is no result set
+  fs::remove(cell_b);
+  EXPECT_THROW(MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "missing"), ConfigError);
+  EXPECT_THROW(MergeResults({dir_ / "a", dir_ / "nowhere"}, dir_ / "missing"), ConfigError);
+  EXPECT_FALSE(fs::exists(dir_ / "missing"));
+}
+
+TEST_F(SweepTest, MergeOfDifferentSweepsIsTheirUnion) {
+  RunSweep(ParseDoc(MixedSweepDoc(false)), FakeOutcome, Options(dir_ / "a"));
+  RunSweep(ParseDoc(SmallSweepDoc()), FakeOutcome, Options(dir_ / "b"));
+  const SweepResult r = MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "out");
+  EXPECT_EQ(r.total, 4 + 48);
+  EXPECT_EQ(r.diverged, 2);
+  const json merged = ReadJsonFile(dir_ / "out" / "sweep.json");
+  EXPECT_TRUE(merged.at("sweep").is_null());
+  EXPECT_TRUE(merged.at("sweep_id").is_null());
+  EXPECT_EQ(merged.at("cells").size(), 52u);
+}
+
+TEST_F(SweepTest, BadInputWritesNothing) {
+  const auto registry = FakeRegistry();
+  const auto resolvers = FakeResolvers();
+  std::atomic<int> ran{0};
+  const CellRunner counting = [&](const CellSpec& c) {
+    ++ran;
+    return FakeOutcome(c);
+  };
+  const std::pair<const char*, const char*> cases[] = {
+      {"unknown key", R"({"robots": ["arm3"], "methods": ["pd"], "loads": ["a"], "noise": [0],
+                          "seeds": [1], "extra": 1})"},
+      {"unknown method", R"({"robots": ["arm3"], "methods": ["nope"], "loads": ["a"],
+                             "noise": [0], "seeds": [1]})"},
+      {"negative noise", R"({"robots": ["arm3"], "methods": ["pd"], "loads": ["a"],
+                             "noise": [-1], "seeds": [1]})"},
+      {"empty axis", R"({"robots": [], "methods": ["pd"], "loads": ["a"], "noise": [0],
+                         "seeds": [1]})"},
+      {"bad seeds", R"({"robots": ["arm3"], "methods": ["pd"], "loads": ["a"], "noise": [0],
+                        "seeds": [1, 1]})"},
+      {"malformed JSON", R"({"robots": ["arm3"],)"},
+  };
+  for (const auto& [what, text] : cases) {
+    SCOPED_TRACE(what);
+    const fs::path file = dir_ / "bad.json";
+    { std::ofstream(file, std::ios::trunc) << text; }
+    EXPECT_THROW(RunSweepFile(file, registry, resolvers, "/assets", counting, Options(dir_ / "out")),
+                 ConfigError);
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
+  EXPECT_THROW(RunSweepFile(dir_ / "missing.json", registry, resolvers, "/assets", counting,
+                            Options(dir_ / "out")),
+               ConfigError);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  EXPECT_EQ(ran.load(), 0);
+
+  // an output path that is a file
+  const fs::path good = WriteDoc("good.json", MixedSweepDoc(false));
+  { std::ofstream(dir_ / "afile") << "x"; }
+  try {
+    RunSweepFile(good, registry, resolvers, "/assets", counting, Options(dir_ / "afile"));
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "--out");
+  }
+  EXPECT_EQ(ran.load(), 0);
+  // and a good one runs
+  EXPECT_EQ(RunSweepFile(good, registry, resolvers, "/assets", counting, Options(dir_ / "out")).total, 4);
+  EXPECT_EQ(ran.load(), 4);
+}
+
+TEST_F(SweepTest, ProgressPrintsOneLinePerCellWhenNotATerminal) {
+  const fs::path log = dir_ / "progress.txt";
+  std::FILE* f = std::fopen(log.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  SweepOptions o = Options(dir_ / "out");
+  o.progress = f;
+  o.progress_mode = ProgressMode::kAuto;  // a file is not a terminal
+  RunSweep(ParseDoc(MixedSweepDoc(true)), FakeOutcome, o);
+  std::fclose(f);
+  std::istringstream in(ReadTextFile(log));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "sweep: 6 cells to run, 0 kept from an earlier run");
+  const std::regex cell_line(
+      R"(\[(\d)/6\] (ok|diverged|failed) +[0-9a-f]{16} arm3 (pd|unstable|broken) a 0 seed [12] )"
+      R"(\(\d+\.\ds\) \| failed \d \| elapsed \d+\.\ds \| ETA \d+\.\ds)");
+  int cells = 0, errors = 0;
+  std::set<int> done;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, cell_line)) {
+      ++cells;
+      done.insert(std::stoi(m[1]));
+    } else {
+      EXPECT_TRUE(line == "    broken method exploded" ||
+                  line == "    joint 2 velocity beyond limit at t = 0.4 s")
+          << line;
+      ++errors;
+    }
+  }
+  EXPECT_EQ(cells, 6);
+  EXPECT_EQ(errors, 4);
+  EXPECT_EQ(done, (std::set<int>{1, 2, 3, 4, 5, 6}));
+}
+
+// runs the schema validator on result directories (stdout and stderr into `log`); its exit status
+int ValidateSchema(const std::vector<fs::path>& dirs, const fs::path& log, bool per_dir = false) {
+  std::string cmd = std::string("python3 ") + ADB_SOURCE_DIR + "/tests/harness/validate_schema.py";
+  if (per_dir) cmd += " --per-dir";
+  for (const fs::path& d : dirs) cmd += " '" + d.string() + "'";
+  cmd += " >'" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST_F(SweepTest, OutputsValidateAgainstTheJsonSchemas) {
+  const Sweep sweep = ParseDoc(MixedSweepDoc(true));
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "run"));
+  SweepOptions o = Options(dir_ / "shard");
+  o.shard = {1, 2};
+  RunSweep(ParseDoc(SmallSweepDoc()), FakeOutcome, o);
+  MergeResults({dir_ / "run", dir_ / "shard"}, dir_ / "merged");
+  const fs::path log = dir_ / "validate.log";
+
+  // copies of the mixed run, each broken in one way the schemas forbid
+  const std::string cell_name = sweep.cells[0].spec.id + ".json";
+  const std::pair<const char*, std::function<void(json*)>> cell_breakages[] = {
+      {"unknown status", [](json* d) { (*d)["status"] = "weird"; }},
+      {"error on an ok cell", [](json* d) { (*d)["error"] = "oops"; }},
+      {"a string metric", [](json* d) { (*d)["metrics"]["summary"]["nmse"] = "low"; }},
+      {"an unknown key", [](json* d) { (*d)["extra"] = 1; }},
+      {"another schema version", [](json* d) { (*d)["schema_version"] = 2; }},
+      {"no meta", [](json* d) { d->erase("meta"); }},
+      {"a short id", [](json* d) { (*d)["id"] = "abc"; }},
+  };
+  std::vector<fs::path> dirs = {dir_ / "run", dir_ / "shard", dir_ / "merged"};
+  std::vector<std::string> expected = {"valid", "valid", "valid"};
+  int k = 0;
+  for (const auto& [what, breakage] : cell_breakages) {
+    const fs::path bad_dir = dir_ / ("bad" + std::to_string(k++));
+    fs::copy(dir_ / "run", bad_dir, fs::copy_options::recursive);
+    json doc = ReadJsonFile(bad_dir / "cells" / cell_name);
+    breakage(&doc);
+    WriteFileAtomic(bad_dir / "cells" / cell_name, doc.dump());
+    dirs.push_back(bad_dir);
+    expected.push_back(std::string("invalid: ") + what);
+  }
+  const fs::path bad_summary = dir_ / "bad_summary";
+  fs::copy(dir_ / "run", bad_summary, fs::copy_options::recursive);
+  json summary = ReadJsonFile(bad_summary / "summary.json");
+  summary["groups"][0]["metrics"]["nmse"]["ci95"] = {1.0};
+  WriteFileAtomic(bad_summary / "summary.json", summary.dump());
+  dirs.push_back(bad_summary);
+  expected.push_back("invalid: a one-sided ci95");
+
+  EXPECT_EQ(ValidateSchema(dirs, log, true), 1);
+  std::istringstream in(ReadTextFile(log));
+  std::map<std::string, std::string> verdict;
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t space = line.find(' ');
+    if (line.rfind("valid ", 0) == 0 || line.rfind("invalid ", 0) == 0) {
+      verdict[line.substr(space + 1)] = line.substr(0, space);
+    }
+  }
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const std::string want = expected[i].substr(0, expected[i].find(':'));
+    EXPECT_EQ(verdict[dirs[i].string()], want) << expected[i] << "\n" << ReadTextFile(log);
+  }
+}
+
+// a cell document with the given labels, status and summary metrics
+json Doc(const std::string& method, int seed, const std::string& status, const json& summary) {
+  return {{"id", method + std::to_string(seed)},
+          {"labels", {{"robot", "arm3"}, {"method", method}, {"load", "a"}, {"noise", "0"}}},
+          {"seed", seed},
+          {"status", status},
+          {"error", status == "ok" ? json(nullptr) : json("why")},
+          {"metrics", {{"summary", summary}}}};
+}
+
+TEST(SummaryTest, StatisticsAgainstHandComputedValues) {
+  const std::vector<json> docs = {
+      Doc("a", 1, "ok", {{"nmse", 1.0}, {"tracking_error", 5.0}, {"task_space_error", nullptr}}),
+      Doc("a", 2, "ok", {{"nmse", 2.0}, {"tracking_error", nullptr}}),
+      Doc("a", 3, "ok", {{"nmse", 3.0}, {"tracking_error", 3.0}}),
+      Doc("a", 4, "ok", {{"nmse", 4.0}}),
+      Doc("a", 5, "diverged", {{"nmse", 1000.0}}),
+      Doc("a", 6, "failed", json::object()),
+      Doc("b", 1, "ok", {{"nmse", 0.5}}),
+  };
+  const json s = Summarize(docs, "name", "0123456789abcdef");
+  EXPECT_EQ(s.at("counts"), json::parse(R"({"total": 7, "ok": 5, "diverged": 1, "failed": 1})"));
+  ASSERT_EQ(s.at("groups").size(), 2u);
+  const json& a = s.at("groups")[0];
+  EXPECT_EQ(a.at("method"), "a");
+  EXPECT_EQ(a.at("cells"), json::parse(R"({"ok": 4, "diverged": 1, "failed": 1})"));
+  EXPECT_EQ(a.at("seeds"), json::parse("[1, 2, 3, 4, 5, 6]"));
+  // nmse over 1, 2, 3, 4: mean 2.5, s = sqrt(5/3), t(0.975, 3) = 3.182446305
+  const json& nmse = a.at("metrics").at("nmse");
+  EXPECT_EQ(nmse.at("n"), 4);
+  EXPECT_DOUBLE_EQ(nmse.at("mean").get<double>(), 2.5);
+  EXPECT_NEAR(nmse.at("std").get<double>(), 1.2909944487358056, 1e-12);
+  EXPECT_NEAR(nmse.at("ci95")[0].get<double>(), 0.4457397434226116, 1e-9);
+  EXPECT_NEAR(nmse.at("ci95")[1].get<double>(), 4.554260256577388, 1e-9);
+  // tracking_error over 5, 3 (the null skipped): mean 4, s = sqrt(2), half = t(1) s / sqrt(2)
+  const json& te = a.at("metrics").at("tracking_error");
+  EXPECT_EQ(te.at("n"), 2);
+  EXPECT_DOUBLE_EQ(te.at("mean").get<double>(), 4.0);
+  EXPECT_NEAR(te.at("std").get<double>(), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(te.at("ci95")[0].get<double>(), 4.0 - 12.706204736, 1e-9);
+  EXPECT_NEAR(te.at("ci95")[1].get<double>(), 4.0 + 12.706204736, 1e-9);
+  // a metric without any value is left out
+  EXPECT_FALSE(a.at("metrics").contains("task_space_error"));
+  // n = 1: std 0, ci95 [mean, mean]
+  const json& b = s.at("groups")[1].at("metrics").at("nmse");
+  EXPECT_EQ(b, json::parse(R"({"mean": 0.5, "std": 0.0, "ci95": [0.5, 0.5], "n": 1})"));
+  // the failed and diverged cells are listed
+  EXPECT_EQ(s.at("failed").size(), 1u);
+  EXPECT_EQ(s.at("failed")[0].at("seed"), 6);
+  EXPECT_EQ(s.at("diverged")[0].at("seed"), 5);
+}
+
+TEST(SummaryTest, StudentQuantiles) {
+  // reference values of t(0.975, df)
+  EXPECT_NEAR(StudentT975(1), 12.7062047, 1e-6);
+  EXPECT_NEAR(StudentT975(2), 4.3026527, 1e-6);
+  EXPECT_NEAR(StudentT975(10), 2.2281389, 1e-6);
+  EXPECT_NEAR(StudentT975(30), 2.0422725, 1e-6);
+  EXPECT_NEAR(StudentT975(31), 2.0395134, 1e-5);
+  EXPECT_NEAR(StudentT975(40), 2.0210754, 1e-5);
+  EXPECT_NEAR(StudentT975(60), 2.0002978, 1e-5);
+  EXPECT_NEAR(StudentT975(100), 1.9839715, 1e-5);
+  EXPECT_NEAR(StudentT975(1000), 1.9623391, 1e-5);
+  EXPECT_THROW(StudentT975(0), std::exception);
+  const SampleStats none = ComputeStats({});
+  EXPECT_EQ(none.n, 0);
+}
+
+}  // namespace
+}  // namespace adb::harness
