@@ -1,0 +1,256 @@
+#include "learn/learn_command.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "common/rng.h"
+#include "learn/lwpr.h"
+
+namespace adb::learn {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: adaptbench learn --train TRAIN.csv --test TEST.csv --inputs N [--config lwpr.json]\n"
+    "                        [--epochs E] [--seed S] [--save model.json]\n"
+    "Trains LWPR on TRAIN.csv (first N columns inputs, the rest outputs; optional header line)\n"
+    "and prints test nMSE, field counts and timings as JSON.\n";
+
+struct Options {
+  std::string train, test, config, save;
+  int inputs = -1;
+  long epochs = 1;
+  unsigned long long seed = 0;
+};
+
+// a whole-string integer, or a ConfigError naming the flag
+long long ParseInteger(const std::string& flag, const std::string& text, long long lo, long long hi) {
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno != 0 || v < lo || v > hi) {
+    throw ConfigError("", flag,
+                      "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                          "], got '" + text + "'");
+  }
+  return v;
+}
+
+Options ParseOptions(std::span<const std::string> args, bool* help) {
+  Options o;
+  *help = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      *help = true;
+      return o;
+    }
+    if (a.rfind("--", 0) != 0) throw ConfigError("", a, "unexpected argument");
+    if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
+    const std::string& v = args[++i];
+    if (a == "--train") {
+      o.train = v;
+    } else if (a == "--test") {
+      o.test = v;
+    } else if (a == "--config") {
+      o.config = v;
+    } else if (a == "--save") {
+      o.save = v;
+    } else if (a == "--inputs") {
+      o.inputs = static_cast<int>(ParseInteger(a, v, 1, 100000));
+    } else if (a == "--epochs") {
+      o.epochs = static_cast<long>(ParseInteger(a, v, 1, 1000000));
+    } else if (a == "--seed") {
+      o.seed = static_cast<unsigned long long>(ParseInteger(a, v, 0, 9223372036854775807LL));
+    } else {
+      throw ConfigError("", a,
+                        "unknown flag; allowed: --train --test --inputs --config --epochs --seed "
+                        "--save");
+    }
+  }
+  if (o.train.empty()) throw ConfigError("", "--train", "is required");
+  if (o.test.empty()) throw ConfigError("", "--test", "is required");
+  if (o.inputs < 0) throw ConfigError("", "--inputs", "is required");
+  return o;
+}
+
+// a finite number spanning the whole cell (surrounding blanks allowed), or nothing
+std::optional<double> ParseCell(const std::string& cell) {
+  std::size_t b = 0, e = cell.size();
+  while (b < e && (cell[b] == ' ' || cell[b] == '\t')) ++b;
+  while (e > b && (cell[e - 1] == ' ' || cell[e - 1] == '\t' || cell[e - 1] == '\r')) --e;
+  if (b == e) return std::nullopt;
+  const std::string t = cell.substr(b, e - b);
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (*end != '\0' || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::vector<std::string> SplitCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+// rows of a numeric CSV with exactly `cols` columns (> n_in), as one column per sample
+struct Table {
+  Eigen::MatrixXd x, y;
+};
+
+Table ReadCsv(const std::string& path, int n_in, int expected_cols) {
+  const std::string text = ReadTextFile(path);
+  std::vector<double> values;
+  int cols = expected_cols;
+  long rows = 0;
+  std::size_t pos = 0;
+  long line_no = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;  // blank line
+    const std::vector<std::string> cells = SplitCells(line);
+    std::vector<std::optional<double>> parsed;
+    parsed.reserve(cells.size());
+    bool any_numeric = false;
+    for (const std::string& c : cells) {
+      parsed.push_back(ParseCell(c));
+      any_numeric = any_numeric || parsed.back().has_value();
+    }
+    // a first line without numbers is a header
+    if (rows == 0 && values.empty() && !any_numeric && line_no == 1) {
+      if (cols < 0) cols = static_cast<int>(cells.size());
+      continue;
+    }
+    if (cols < 0) cols = static_cast<int>(cells.size());
+    const std::string where = "line " + std::to_string(line_no);
+    if (static_cast<int>(cells.size()) != cols) {
+      throw ConfigError(path, where,
+                        "has " + std::to_string(cells.size()) + " columns, expected " +
+                            std::to_string(cols) + " (ragged rows)");
+    }
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      if (!parsed[k]) {
+        throw ConfigError(path, where + ", column " + std::to_string(k + 1),
+                          "not a finite number: '" + cells[k] + "'");
+      }
+      values.push_back(*parsed[k]);
+    }
+    ++rows;
+  }
+  if (rows == 0) throw ConfigError(path, "", "has no data rows");
+  if (cols <= n_in) {
+    throw ConfigError(path, "line 1",
+                      "has " + std::to_string(cols) + " columns; --inputs " + std::to_string(n_in) +
+                          " needs at least " + std::to_string(n_in + 1) + " (inputs, then outputs)");
+  }
+  Eigen::Map<const Eigen::MatrixXd> all(values.data(), cols, rows);
+  return Table{all.topRows(n_in), all.bottomRows(cols - n_in)};
+}
+
+// per-row standard deviation, 1 where a row is constant
+Eigen::VectorXd Scales(const Eigen::MatrixXd& m) {
+  const Eigen::VectorXd mean = m.rowwise().mean();
+  Eigen::VectorXd sd = (m.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+  for (Eigen::Index i = 0; i < sd.size(); ++i) {
+    if (!(sd(i) > 0.0) || !std::isfinite(sd(i))) sd(i) = 1.0;
+  }
+  return sd;
+}
+
+}  // namespace
+
+int RunLearnCommand(std::span<const std::string> args) {
+  bool help = false;
+  const Options o = ParseOptions(args, &help);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  const Table train = ReadCsv(o.train, o.inputs, -1);
+  const int n_out = static_cast<int>(train.y.rows());
+  const Table test = ReadCsv(o.test, o.inputs, o.inputs + n_out);
+  // the configuration, with data-derived normalisation unless it sets its own
+  nlohmann::json jc = nlohmann::json::object();
+  if (!o.config.empty()) jc = ReadJsonFile(o.config);
+  LwprConfig cfg = ParseLwprConfig(jc, o.inputs, n_out, o.config, "");
+  if (!jc.is_object() || !jc.contains("norm_in")) cfg.norm_in = Scales(train.x);
+  if (!jc.is_object() || !jc.contains("norm_out")) cfg.norm_out = Scales(train.y);
+  ValidateLwprConfig(cfg, o.config, "");
+  // train in a seeded shuffled order
+  LwprModel model(cfg);
+  LwprWorkspace ws(model);
+  std::vector<long> order(static_cast<std::size_t>(train.x.cols()));
+  std::iota(order.begin(), order.end(), 0L);
+  Rng rng(o.seed, "learn_order");
+  long updates = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long e = 0; e < o.epochs; ++e) {
+    std::shuffle(order.begin(), order.end(), rng.engine());
+    for (long i : order) {
+      Update(cfg, &model, &ws, train.x.col(i), train.y.col(i));
+      ++updates;
+    }
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  // predict the test rows
+  Eigen::VectorXd yp(n_out);
+  Eigen::VectorXd se = Eigen::VectorXd::Zero(n_out);
+  for (Eigen::Index i = 0; i < test.x.cols(); ++i) {
+    Predict(model, &ws, test.x.col(i), yp);
+    se += (yp - test.y.col(i)).cwiseAbs2();
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  const double n_test = static_cast<double>(test.x.cols());
+  const Eigen::VectorXd mean = test.y.rowwise().mean();
+  const Eigen::VectorXd var = (test.y.colwise() - mean).cwiseAbs2().rowwise().mean();
+  if (!o.save.empty()) SaveLwprModel(model, o.save);
+  // report
+  nlohmann::json out;
+  out["nmse"] = nlohmann::json::array();
+  out["fields"] = nlohmann::json::array();
+  for (int k = 0; k < n_out; ++k) {
+    const double mse = se(k) / n_test;
+    // a constant test target has no variance: report the MSE itself as null nMSE
+    if (var(k) > 0.0) {
+      out["nmse"].push_back(mse / var(k));
+    } else {
+      out["nmse"].push_back(nullptr);
+    }
+    out["fields"].push_back(model.n_rf(k));
+  }
+  const double train_s = std::chrono::duration<double>(t1 - t0).count();
+  const double test_s = std::chrono::duration<double>(t2 - t1).count();
+  out["updates"] = updates;
+  out["wall_s"] = std::chrono::duration<double>(t2 - t0).count();
+  out["us_per_update"] = updates > 0 ? 1e6 * train_s / static_cast<double>(updates) : 0.0;
+  out["us_per_predict"] = 1e6 * test_s / n_test;
+  out["n_train"] = train.x.cols();
+  out["n_test"] = test.x.cols();
+  out["n_in"] = o.inputs;
+  out["n_out"] = n_out;
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
+
+}  // namespace adb::learn

@@ -1,0 +1,151 @@
+// Tests for learn/learn_command.cc.
+
+#include "learn/learn_command.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/config_error.h"
+#include "learn/lwpr.h"
+#include "learn/synthetic.h"
+
+namespace adb::learn {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TestData(const std::string& name) {
+  return std::string(ADB_SOURCE_DIR) + "/tests/testdata/learn/" + name;
+}
+
+class LearnCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("adb_learn_cmd_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // writes `d` as CSV (inputs then outputs), with a header line if asked
+  std::string WriteCsv(const std::string& name, const Dataset& d, bool header) {
+    const fs::path p = dir_ / name;
+    std::ofstream out(p);
+    if (header) out << "x1,x2,y\n";
+    out.precision(17);
+    for (long i = 0; i < d.size(); ++i) {
+      out << d.x(0, i) << "," << d.x(1, i) << "," << d.y(0, i) << "\n";
+    }
+    return p.string();
+  }
+
+  // runs the command, returning its stdout parsed as JSON
+  nlohmann::json Run(const std::vector<std::string>& args, int* rc) {
+    ::testing::internal::CaptureStdout();
+    *rc = RunLearnCommand(args);
+    return nlohmann::json::parse(::testing::internal::GetCapturedStdout());
+  }
+
+  // the ConfigError message of running the command with `args`
+  std::string ErrorOf(const std::vector<std::string>& args) {
+    try {
+      RunLearnCommand(args);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(LearnCommandTest, TrainsAndReportsTheCrossFunction) {
+  const std::string train = WriteCsv("train.csv", MakeCrossData(500, 0.1, 1), true);
+  const std::string test = WriteCsv("test.csv", MakeCrossGrid(), false);
+  const fs::path cfg = dir_ / "lwpr.json";
+  std::ofstream(cfg) << R"({"init_D": [[25, 0], [0, 25]], "init_alpha": 250, "w_gen": 0.2,
+                           "diag_only": false, "meta": true, "meta_rate": 250,
+                           "norm_in": 1, "norm_out": 1})";
+  const std::string model = (dir_ / "model.json").string();
+  int rc = -1;
+  const nlohmann::json out = Run({"--train", train, "--test", test, "--inputs", "2", "--config",
+                                  cfg.string(), "--epochs", "20", "--seed", "1", "--save", model},
+                                 &rc);
+  EXPECT_EQ(rc, 0);
+  ASSERT_EQ(out["nmse"].size(), 1u);
+  EXPECT_LE(out["nmse"][0].get<double>(), 0.06);
+  EXPECT_GT(out["fields"][0].get<int>(), 10);
+  EXPECT_EQ(out["updates"].get<long>(), 20 * 500);
+  EXPECT_GT(out["wall_s"].get<double>(), 0.0);
+  EXPECT_GT(out["us_per_update"].get<double>(), 0.0);
+  EXPECT_GT(out["us_per_predict"].get<double>(), 0.0);
+  EXPECT_EQ(out["n_test"].get<long>(), 41 * 41);
+  // the saved model predicts what the command measured
+  const LwprModel m = LoadLwprModel(model);
+  EXPECT_EQ(m.n_rf(0), out["fields"][0].get<int>());
+  // the same seed gives the same result
+  int rc2 = -1;
+  const nlohmann::json again = Run({"--train", train, "--test", test, "--inputs", "2", "--config",
+                                    cfg.string(), "--epochs", "20", "--seed", "1"},
+                                   &rc2);
+  EXPECT_EQ(again["nmse"], out["nmse"]);
+  EXPECT_EQ(again["fields"], out["fields"]);
+}
+
+TEST_F(LearnCommandTest, NormalisesFromTheTrainingDataByDefault) {
+  const std::string train = WriteCsv("train.csv", MakeCrossData(300, 0.1, 2), false);
+  int rc = -1;
+  const nlohmann::json out = Run({"--train", train, "--test", train, "--inputs", "2"}, &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(out["updates"].get<long>(), 300);
+  EXPECT_LT(out["nmse"][0].get<double>(), 1.0);
+}
+
+TEST_F(LearnCommandTest, BadCsvNamesLineAndColumn) {
+  const std::string good = WriteCsv("good.csv", MakeCrossData(20, 0.1, 3), false);
+  std::string e = ErrorOf({"--train", TestData("ragged.csv"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("ragged.csv: line 3: has 2 columns, expected 3"), std::string::npos) << e;
+  e = ErrorOf({"--train", TestData("nonnumeric.csv"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("nonnumeric.csv: line 2, column 2: not a finite number: 'abc'"), std::string::npos) << e;
+  e = ErrorOf({"--train", TestData("nan_cell.csv"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("nan_cell.csv: line 2, column 2"), std::string::npos) << e;
+  e = ErrorOf({"--train", TestData("two_columns.csv"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("needs at least 3"), std::string::npos) << e;
+  // the test file must have the training file's columns
+  e = ErrorOf({"--train", good, "--test", TestData("two_columns.csv"), "--inputs", "2"});
+  EXPECT_NE(e.find("two_columns.csv: line 1: has 2 columns, expected 3"), std::string::npos) << e;
+  e = ErrorOf({"--train", (dir_ / "missing.csv").string(), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("no such file"), std::string::npos) << e;
+}
+
+TEST_F(LearnCommandTest, BadFlagsAndConfigAreConfigErrors) {
+  const std::string good = WriteCsv("good.csv", MakeCrossData(20, 0.1, 4), false);
+  EXPECT_NE(ErrorOf({"--train", good, "--inputs", "2"}).find("--test: is required"), std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good}).find("--inputs: is required"), std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "two"}).find("--inputs: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--epochs", "0"}).find("--epochs"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--bogus", "1"}).find("--bogus: unknown flag"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs"}).find("--inputs: needs a value"),
+            std::string::npos);
+  const std::string e = ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--config",
+                                 TestData("bad_config.json")});
+  EXPECT_NE(e.find("bad_config.json: wgen: unknown key"), std::string::npos) << e;
+}
+
+TEST_F(LearnCommandTest, HelpPrintsUsage) {
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(RunLearnCommand(std::vector<std::string>{"--help"}), 0);
+  EXPECT_NE(::testing::internal::GetCapturedStdout().find("usage: adaptbench learn"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace adb::learn
