@@ -37,7 +37,11 @@ LwprConfig BenchConfig(const Dataset& d, int fields) {
   const Eigen::VectorXd mean = d.x.rowwise().mean();
   c.norm_in = (d.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
   // fields per unit volume grow like D^(manifold dim / 2)
-  const double d0 = n_in == 2 ? 3.0 * fields : (fields <= 10 ? 0.5 : fields <= 100 ? 4.0 : 40.0);
+  const double d0 = n_in == 2 ? 3.0 * fields
+                    : fields <= 10 ? 0.5
+                    : fields <= 100 ? 4.0
+                    : n_in == 9 ? 150.0
+                    : 40.0;
   c.init_D = d0 * Eigen::MatrixXd::Identity(n_in, n_in);
   c.max_fields = fields;
   return c;
@@ -181,6 +185,17 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
   std::printf("%s scan_bound=%d: 2000 updates, %.3f us/update, fields before/after", spec.c_str(),
               scan_bound ? 1 : 0, 1e6 * s / 2000.0);
   for (int o = 0; o < model.n_out(); ++o) std::printf(" %d/%d", fields_before[static_cast<std::size_t>(o)], model.n_rf(o));
+  // accuracy after the measured updates
+  const Dataset test = problem == "cross" ? MakeCrossGrid() : MakeArm21Data(2000, 0.0, 3);
+  Eigen::VectorXd yp(model.n_out()), se = Eigen::VectorXd::Zero(model.n_out());
+  for (long i = 0; i < test.size(); ++i) {
+    Predict(model, &ws, test.x.col(i), yp);
+    se += (yp - test.y.col(i)).cwiseAbs2();
+  }
+  const Eigen::VectorXd mean = test.y.rowwise().mean();
+  const Eigen::VectorXd var = (test.y.colwise() - mean).cwiseAbs2().rowwise().mean();
+  std::printf("; test nMSE");
+  for (int o = 0; o < model.n_out(); ++o) std::printf(" %.4f", se(o) / static_cast<double>(test.size()) / var(o));
   std::printf("\n");
   return 0;
 }

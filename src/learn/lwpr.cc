@@ -742,9 +742,12 @@ void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspac
 }
 
 void CheckStructure(const LwprConfig& a, const LwprConfig& b) {
-  ADB_THROW_UNLESS_MSG(a.n_in == b.n_in && a.n_out == b.n_out && a.diag_only == b.diag_only &&
-                           a.kernel == b.kernel && a.w_cutoff == b.w_cutoff &&
-                           a.norm_in == b.norm_in && a.norm_out == b.norm_out,
+  bool same = a.n_in == b.n_in && a.n_out == b.n_out && a.diag_only == b.diag_only &&
+              a.kernel == b.kernel && a.w_cutoff == b.w_cutoff &&
+              a.norm_in.size() == b.norm_in.size() && a.norm_out.size() == b.norm_out.size();
+  for (Index j = 0; same && j < a.norm_in.size(); ++j) same = a.norm_in(j) == b.norm_in(j);
+  for (Index k = 0; same && k < a.norm_out.size(); ++k) same = a.norm_out(k) == b.norm_out(k);
+  ADB_THROW_UNLESS_MSG(same,
                        "LWPR Update: the config's structural part (n_in, n_out, diag_only, "
                        "kernel, w_cutoff, norm_in, norm_out) differs from the model's");
 }
@@ -823,7 +826,12 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
   ADB_CHECK_SIZE(y.size(), model->n_out());
   CheckStructure(config, model->config);
   // reject non-finite samples before anything changes
-  if (!x.allFinite() || !y.allFinite()) {
+  const int n = model->n_in();
+  const int n_out = model->n_out();
+  bool finite = true;
+  for (int j = 0; j < n; ++j) finite = finite && std::isfinite(x(j));
+  for (int k = 0; k < n_out; ++k) finite = finite && std::isfinite(y(k));
+  if (!finite) {
     if (config.nonfinite == LwprNonFinite::kSkip) {
       ++model->n_rejected;
       return false;
@@ -833,14 +841,20 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
     throw std::invalid_argument("LWPR Update: non-finite sample rejected (" + what +
                                 "); the model is unchanged");
   }
-  // running statistics of the raw inputs
+  // running statistics of the raw inputs, then the normalised sample
   const double nd = static_cast<double>(model->n_data);
-  model->mean_x = (model->mean_x * nd + x) / (nd + 1.0);
-  model->var_x = (model->var_x * nd + (x - model->mean_x).cwiseAbs2()) / (nd + 1.0);
+  const double inv_n1 = 1.0 / (nd + 1.0);
+  double* mean_x = model->mean_x.data();
+  double* var_x = model->var_x.data();
+  const double* norm_in = config.norm_in.data();
+  for (int j = 0; j < n; ++j) {
+    mean_x[j] = (mean_x[j] * nd + x(j)) * inv_n1;
+    const double d = x(j) - mean_x[j];
+    var_x[j] = (var_x[j] * nd + d * d) * inv_n1;
+    ws->xn(j) = x(j) / norm_in[j];
+  }
+  for (int k = 0; k < n_out; ++k) ws->yn(k) = y(k) / config.norm_out(k);
   ++model->n_data;
-  // normalise, then learn each output
-  ws->xn = x.cwiseQuotient(config.norm_in);
-  ws->yn = y.cwiseQuotient(config.norm_out);
   for (int out = 0; out < model->n_out(); ++out) {
     LwprSubModel* sub = &model->sub[static_cast<std::size_t>(out)];
     // compile-time input dimensions for the common cases, so the small loops unroll
