@@ -77,7 +77,7 @@
     <origin xyz="0 0.1845 0" rpy="-1.570796327 3.141592654 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.967" upper="2.967" effort="110" velocity="2.269"/>
-    <dynamics damping="0.2" friction="0.2"/>
+    <dynamics damping="0.05" friction="0.05"/>
   </joint>
   <link name="iiwa_link_5">
     <inertial>
@@ -92,7 +92,7 @@
     <origin xyz="0 0 0.2155" rpy="1.570796327 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.094" upper="2.094" effort="40" velocity="2.356"/>
-    <dynamics damping="0.1" friction="0.1"/>
+    <dynamics damping="0.02" friction="0.02"/>
   </joint>
   <link name="iiwa_link_6">
     <inertial>
@@ -107,7 +107,7 @@
     <origin xyz="0 0.081 0" rpy="-1.570796327 3.141592654 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.054" upper="3.054" effort="40" velocity="2.356"/>
-    <dynamics damping="0.1" friction="0.1"/>
+    <dynamics damping="0.01" friction="0.01"/>
   </joint>
   <link name="iiwa_link_7">
     <inertial>

@@ -59,7 +59,7 @@ struct ArmModel {
   Isometry3d X_LE = Isometry3d::Identity();  // end effector in the last link's frame
   Vector3d gravity = Vector3d(0.0, 0.0, -9.81);  // in the base frame [m/s^2]
   /// Velocity scale of the smoothed Coulomb term: friction * tanh(qd / scale) [rad/s].
-  double coulomb_velocity_scale = 0.01;
+  double coulomb_velocity_scale = 0.1;
 
   /// Index into `frames` of the frame called `name`, or -1.
   int FindFrame(const std::string& frame_name) const;

@@ -1,0 +1,443 @@
+#include "harness/episode_config.h"
+
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "sim/dynamics.h"
+#include "sim/payload.h"
+#include "sim/urdf_loader.h"
+
+namespace adb::harness {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// gain derivation: kp = w^2 (M_ii(q0) + floor), kd = 2 zeta w (M_ii(q0) + floor)
+constexpr double kDefaultNaturalFrequency = 20.0;  // [rad/s]  // [rad/s]  // [rad/s]  // [rad/s]
+constexpr double kDefaultDampingRatio = 1.0;
+constexpr double kGainInertiaFloor = 0.05;  // [kg m^2], keeps distal gains above friction
+
+void CheckKeys(const json& j, const std::set<std::string>& allowed, const std::string& file,
+               const std::string& path) {
+  for (const auto& [key, v] : j.items()) {
+    if (!allowed.count(key)) {
+      std::string names;
+      for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
+      throw ConfigError(file, path + "." + key, "unknown key (allowed: " + names + ")");
+    }
+  }
+}
+
+double Number(const json& j, const std::string& file, const std::string& path) {
+  if (!j.is_number()) throw ConfigError(file, path, "must be a number, got " + j.dump());
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw ConfigError(file, path, "must be finite");
+  return v;
+}
+
+double Positive(const json& j, const std::string& file, const std::string& path) {
+  const double v = Number(j, file, path);
+  if (!(v > 0.0)) throw ConfigError(file, path, "must be > 0, got " + j.dump());
+  return v;
+}
+
+double NonNegative(const json& j, const std::string& file, const std::string& path) {
+  const double v = Number(j, file, path);
+  if (v < 0.0) throw ConfigError(file, path, "must be >= 0, got " + j.dump());
+  return v;
+}
+
+int Integer(const json& j, int lo, const std::string& file, const std::string& path) {
+  if (!j.is_number_integer() && !j.is_number_unsigned()) {
+    throw ConfigError(file, path, "must be an integer, got " + j.dump());
+  }
+  const long long v = j.get<long long>();
+  if (v < lo || v > 1000000000LL) {
+    throw ConfigError(file, path, "must be >= " + std::to_string(lo) + ", got " + j.dump());
+  }
+  return static_cast<int>(v);
+}
+
+json Vector(const json& j, int n, const std::string& file, const std::string& path,
+            bool positive) {
+  if (!j.is_array() || static_cast<int>(j.size()) != n) {
+    throw ConfigError(file, path,
+                      "must be an array of " + std::to_string(n) + " numbers (one per joint), got " +
+                          j.dump());
+  }
+  json out = json::array();
+  for (int i = 0; i < n; ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    out.push_back(positive ? Positive(j[i], file, p) : Number(j[i], file, p));
+  }
+  return out;
+}
+
+std::string Str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// a payload reference: asset name, path, inline object, "none" or null -> canonical or null
+json ResolvePayload(const json& p, const std::string& file, const std::string& path,
+                    const fs::path& assets_dir, const std::vector<json>& robots,
+                    const std::vector<sim::ArmModel>& arms) {
+  if (p.is_null() || (p.is_string() && p.get<std::string>() == "none")) return nullptr;
+  sim::PayloadSpec spec;
+  std::string where_file = file;
+  if (p.is_string()) {
+    try {
+      spec = sim::LoadPayloadSpec(p.get<std::string>(), assets_dir);
+    } catch (const ConfigError& e) {
+      // name the sweep field that pointed at the bad payload
+      throw ConfigError(file, path, e.what());
+    }
+  } else if (p.is_object()) {
+    spec = sim::ParsePayloadSpec(p, file, path);
+    if (spec.name.empty()) spec.name = "inline";
+  } else {
+    throw ConfigError(file, path,
+                      "must be a payload name, a payload object, \"none\" or null, got " + p.dump());
+  }
+  // the payload must fit every robot of the sweep
+  for (std::size_t r = 0; r < arms.size(); ++r) {
+    try {
+      sim::AttachPayload(arms[r], spec, file, path);
+    } catch (const ConfigError& e) {
+      throw ConfigError("", "", std::string(e.what()) + " (robot " + robots[r]["name"].get<std::string>() + ")");
+    }
+  }
+  const Matrix3d& I = spec.inertia.inertia;
+  return json{{"name", spec.name},
+              {"link", spec.frame},
+              {"mass", spec.inertia.mass},
+              {"com", {spec.inertia.com.x(), spec.inertia.com.y(), spec.inertia.com.z()}},
+              {"inertia", {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)}}};
+}
+
+}  // namespace
+
+json ResolveRobotEntry(const json& entry, const std::string& file, const std::string& path,
+                       const fs::path& assets_dir) {
+  json in = entry;
+  if (entry.is_string()) {
+    in = json{{"name", entry}};
+  } else if (!entry.is_object()) {
+    throw ConfigError(file, path, "must be a robot name, a URDF path or an object, got " + entry.dump());
+  }
+  CheckKeys(in, {"name", "urdf", "label", "kp", "kd", "q0", "amplitude", "trajectory", "period",
+                 "natural_frequency", "damping_ratio", "figure_eight"},
+            file, path);
+  if (in.contains("name") == in.contains("urdf")) {
+    throw ConfigError(file, path, "give exactly one of name (a robot of assets/robots) or urdf (a path)");
+  }
+  fs::path urdf;
+  std::string label;
+  try {
+    if (in.contains("name")) {
+      if (!in["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
+      label = in["name"].get<std::string>();
+      urdf = sim::ResolveRobotPath(label, assets_dir);
+    } else {
+      if (!in["urdf"].is_string()) throw ConfigError(file, path + ".urdf", "must be a string");
+      urdf = in["urdf"].get<std::string>();
+      if (urdf.is_relative() && !fs::exists(urdf) && fs::exists(fs::path(file).parent_path() / urdf)) {
+        urdf = fs::path(file).parent_path() / urdf;
+      }
+      std::error_code ec;
+      if (!fs::exists(urdf, ec)) throw ConfigError(file, path + ".urdf", "no such file " + urdf.string());
+      label = urdf.stem().string();
+    }
+  } catch (const ConfigError& e) {
+    if (!e.file().empty() || e.path().rfind(path, 0) == 0) throw;
+    throw ConfigError(file, path, e.what());
+  }
+  if (in.contains("label")) {
+    if (!in["label"].is_string()) throw ConfigError(file, path + ".label", "must be a string");
+    label = in["label"].get<std::string>();
+  }
+  const sim::ArmModel arm = sim::LoadArmModel(urdf);
+  const int n = arm.nq;
+
+  json out;
+  out["name"] = label;
+  out["urdf"] = fs::absolute(urdf).lexically_normal().string();
+  out["nq"] = n;
+  // default pose: mid-range, every second joint bent by 30 % of its half range (away from the
+  // straight, singular configuration)
+  json q0 = json::array();
+  for (int i = 0; i < n; ++i) {
+    const sim::JointModel& j = arm.joints[i];
+    double mid = 0.0, half = std::numbers::pi;
+    if (std::isfinite(j.lower) && std::isfinite(j.upper)) {
+      mid = 0.5 * (j.lower + j.upper);
+      half = 0.5 * (j.upper - j.lower);
+    }
+    const double bend = (i % 2 == 1) ? 0.3 * half * (((i / 2) % 2 == 0) ? 1.0 : -1.0) : 0.0;
+    q0.push_back(mid + bend);
+  }
+  if (in.contains("q0")) q0 = Vector(in["q0"], n, file, path + ".q0", false);
+  for (int i = 0; i < n; ++i) {
+    const double v = q0[i].get<double>();
+    if (v < arm.joints[i].lower || v > arm.joints[i].upper) {
+      throw ConfigError(file, path + ".q0[" + std::to_string(i) + "]",
+                        "outside the joint limits [" + Str(arm.joints[i].lower) + ", " +
+                            Str(arm.joints[i].upper) + "]");
+    }
+  }
+  out["q0"] = q0;
+  // trajectory: joint-space sines for short arms, a task-space figure-eight for 6+ joints
+  std::string trajectory = n >= 6 ? "figure_eight" : "joint_sines";
+  if (in.contains("trajectory")) {
+    if (!in["trajectory"].is_string() ||
+        (in["trajectory"] != "joint_sines" && in["trajectory"] != "figure_eight")) {
+      throw ConfigError(file, path + ".trajectory",
+                        "must be \"joint_sines\" or \"figure_eight\", got " + in["trajectory"].dump());
+    }
+    trajectory = in["trajectory"].get<std::string>();
+  }
+  out["trajectory"] = trajectory;
+  out["period"] = in.contains("period") ? Positive(in["period"], file, path + ".period")
+                                        : (trajectory == "figure_eight" ? 8.0 : 4.0);
+  // amplitudes of the joint sines: a quarter of the half range, at most 0.6 rad
+  json amplitude = json::array();
+  for (int i = 0; i < n; ++i) {
+    const sim::JointModel& j = arm.joints[i];
+    const double half = std::isfinite(j.upper - j.lower) ? 0.5 * (j.upper - j.lower) : std::numbers::pi;
+    amplitude.push_back(std::min(0.6, 0.25 * half));
+  }
+  if (in.contains("amplitude")) amplitude = Vector(in["amplitude"], n, file, path + ".amplitude", true);
+  out["amplitude"] = amplitude;
+  json eight = {{"center", nullptr}, {"size", {0.15, 0.1}}};
+  if (in.contains("figure_eight")) {
+    const json& f = in["figure_eight"];
+    if (!f.is_object()) throw ConfigError(file, path + ".figure_eight", "must be an object");
+    CheckKeys(f, {"center", "size"}, file, path + ".figure_eight");
+    if (f.contains("center")) {
+      if (!f["center"].is_array() || f["center"].size() != 3) {
+        throw ConfigError(file, path + ".figure_eight.center", "must be [x, y, z] in metres");
+      }
+      eight["center"] = Vector(f["center"], 3, file, path + ".figure_eight.center", false);
+    }
+    if (f.contains("size")) eight["size"] = Vector(f["size"], 2, file, path + ".figure_eight.size", true);
+  }
+  out["figure_eight"] = eight;
+  // PD gains from the mass matrix at q0
+  // explicit integration of stiff feedback: keep 2 zeta w dt well below 1
+  const double w = in.contains("natural_frequency")
+                       ? Positive(in["natural_frequency"], file, path + ".natural_frequency")
+                       : kDefaultNaturalFrequency;
+  const double zeta = in.contains("damping_ratio")
+                          ? Positive(in["damping_ratio"], file, path + ".damping_ratio")
+                          : kDefaultDampingRatio;
+  sim::DynamicsData dyn(arm);
+  MatrixUpTo7d M;
+  Eigen::VectorXd q0v(n);
+  for (int i = 0; i < n; ++i) q0v[i] = q0[i].get<double>();
+  sim::MassMatrix(arm, &dyn, q0v, &M);
+  json kp = json::array(), kd = json::array();
+  for (int i = 0; i < n; ++i) {
+    const double m = M(i, i);
+    kp.push_back(w * w * m);
+    kd.push_back(2.0 * zeta * w * m);
+  }
+  if (in.contains("kp")) kp = Vector(in["kp"], n, file, path + ".kp", true);
+  if (in.contains("kd")) kd = Vector(in["kd"], n, file, path + ".kd", true);
+  out["kp"] = kp;
+  out["kd"] = kd;
+  return out;
+}
+
+json ResolveLoadEntry(const json& entry, const std::string& file, const std::string& path,
+                      const fs::path& assets_dir, const std::vector<json>& robots) {
+  json in = entry;
+  std::string in_file = file;
+  std::string in_path = path;
+  if (entry.is_string()) {
+    const std::string name = entry.get<std::string>();
+    fs::path p = name;
+    if (name.find('/') == std::string::npos && name.find(".json") == std::string::npos) {
+      p = assets_dir / "loads" / (name + ".json");
+    }
+    std::error_code ec;
+    if (!fs::exists(p, ec)) {
+      throw ConfigError(file, path, "unknown load schedule '" + name + "': no file " + p.string());
+    }
+    in = ReadJsonFile(p);
+    in_file = p.string();
+    in_path = "load";
+    if (in.is_object() && !in.contains("name")) in["name"] = p.stem().string();
+  }
+  if (!in.is_object()) throw ConfigError(in_file, in_path, "must be a load schedule object, got " + in.dump());
+  std::vector<sim::ArmModel> arms;
+  for (const json& r : robots) arms.push_back(sim::LoadArmModel(r["urdf"].get<std::string>()));
+  if (!in.contains("type") || !in["type"].is_string()) {
+    throw ConfigError(in_file, in_path + ".type",
+                      "missing or not a string (static, random_switch, sudden, continuous)");
+  }
+  const std::string type = in["type"].get<std::string>();
+  json out;
+  out["type"] = type;
+  auto payload = [&](const json& p, const std::string& key) {
+    return ResolvePayload(p, in_file, in_path + "." + key, assets_dir, robots, arms);
+  };
+  if (type == "static") {
+    CheckKeys(in, {"name", "type", "description", "payload"}, in_file, in_path);
+    out["payload"] = payload(in.value("payload", json(nullptr)), "payload");
+  } else if (type == "random_switch") {
+    CheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "initial", "min_dwell"},
+              in_file, in_path);
+    if (!in.contains("payloads") || !in["payloads"].is_array() || in["payloads"].size() < 2) {
+      throw ConfigError(in_file, in_path + ".payloads", "must be an array of at least 2 payloads");
+    }
+    json ps = json::array();
+    for (std::size_t k = 0; k < in["payloads"].size(); ++k) {
+      ps.push_back(payload(in["payloads"][k], "payloads[" + std::to_string(k) + "]"));
+    }
+    out["payloads"] = ps;
+    if (!in.contains("switch_probability")) throw ConfigError(in_file, in_path + ".switch_probability", "missing");
+    const double p = Number(in["switch_probability"], in_file, in_path + ".switch_probability");
+    if (!(p > 0.0 && p < 1.0)) {
+      throw ConfigError(in_file, in_path + ".switch_probability", "must be in (0, 1), got " + Str(p));
+    }
+    out["switch_probability"] = p;
+    const int initial = in.contains("initial") ? Integer(in["initial"], 0, in_file, in_path + ".initial") : 0;
+    if (initial >= static_cast<int>(ps.size())) {
+      throw ConfigError(in_file, in_path + ".initial", "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");
+    }
+    out["initial"] = initial;
+    out["min_dwell"] = in.contains("min_dwell") ? NonNegative(in["min_dwell"], in_file, in_path + ".min_dwell") : 0.0;
+  } else if (type == "sudden") {
+    CheckKeys(in, {"name", "type", "description", "before", "after", "time"}, in_file, in_path);
+    out["before"] = payload(in.value("before", json(nullptr)), "before");
+    if (!in.contains("after")) throw ConfigError(in_file, in_path + ".after", "missing");
+    out["after"] = payload(in["after"], "after");
+    if (!in.contains("time")) throw ConfigError(in_file, in_path + ".time", "missing (seconds into the test episode)");
+    out["time"] = Positive(in["time"], in_file, in_path + ".time");
+  } else if (type == "continuous") {
+    CheckKeys(in, {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",
+                   "initial_mass", "update_period"},
+              in_file, in_path);
+    if (!in.contains("payload")) throw ConfigError(in_file, in_path + ".payload", "missing");
+    out["payload"] = payload(in["payload"], "payload");
+    if (out["payload"].is_null()) throw ConfigError(in_file, in_path + ".payload", "must be a payload, not none");
+    const double lo = in.contains("mass_min") ? NonNegative(in["mass_min"], in_file, in_path + ".mass_min") : 0.0;
+    if (!in.contains("mass_max")) throw ConfigError(in_file, in_path + ".mass_max", "missing");
+    const double hi = Positive(in["mass_max"], in_file, in_path + ".mass_max");
+    if (!(hi > lo)) throw ConfigError(in_file, in_path + ".mass_max", "must exceed mass_min");
+    out["mass_min"] = lo;
+    out["mass_max"] = hi;
+    out["mass_rate"] = in.contains("mass_rate") ? Positive(in["mass_rate"], in_file, in_path + ".mass_rate") : 0.5;
+    const double m0 = in.contains("initial_mass") ? NonNegative(in["initial_mass"], in_file, in_path + ".initial_mass")
+                                                  : 0.5 * (lo + hi);
+    if (m0 < lo || m0 > hi) throw ConfigError(in_file, in_path + ".initial_mass", "must lie in [mass_min, mass_max]");
+    out["initial_mass"] = m0;
+    out["update_period"] = in.contains("update_period")
+                               ? Positive(in["update_period"], in_file, in_path + ".update_period")
+                               : 0.01;
+  } else {
+    throw ConfigError(in_file, in_path + ".type",
+                      "unknown load schedule type '" + type + "' (static, random_switch, sudden, continuous)");
+  }
+  // the label: the given name, else one made from the payloads
+  if (in.contains("name")) {
+    if (!in["name"].is_string()) throw ConfigError(in_file, in_path + ".name", "must be a string");
+    out["name"] = in["name"];
+  } else if (type == "static") {
+    out["name"] = out["payload"].is_null() ? "none" : out["payload"]["name"];
+  } else {
+    out["name"] = type;
+  }
+  return out;
+}
+
+json ResolveNoiseEntry(const json& entry, const std::string& file, const std::string& path) {
+  json out;
+  if (entry.is_number()) {
+    const double s = Number(entry, file, path);
+    if (s < 0.0) throw ConfigError(file, path, "noise level must be >= 0, got " + entry.dump());
+    out = {{"name", entry.dump()}, {"q", s}, {"qd", s}, {"tau", 0.0}, {"qdd_cutoff_hz", s > 0 ? 20.0 : 0.0}};
+    return out;
+  }
+  if (!entry.is_object()) {
+    throw ConfigError(file, path, "must be a number (a noise level) or an object, got " + entry.dump());
+  }
+  CheckKeys(entry, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
+  out["q"] = entry.contains("q") ? NonNegative(entry["q"], file, path + ".q") : 0.0;
+  out["qd"] = entry.contains("qd") ? NonNegative(entry["qd"], file, path + ".qd") : 0.0;
+  out["tau"] = entry.contains("tau") ? NonNegative(entry["tau"], file, path + ".tau") : 0.0;
+  out["qdd_cutoff_hz"] =
+      entry.contains("qdd_cutoff_hz") ? NonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz") : 0.0;
+  if (entry.contains("name")) {
+    if (!entry["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
+    out["name"] = entry["name"];
+  } else {
+    out["name"] = "q" + Str(out["q"].get<double>()) + "_qd" + Str(out["qd"].get<double>()) + "_tau" +
+                  Str(out["tau"].get<double>());
+  }
+  return out;
+}
+
+json ResolveEpisodeSettings(const json& episode, const std::string& file, const std::string& path) {
+  json out = {{"dt", 0.001},
+              {"iterations", 20},
+              {"pd_iterations", 3},
+              {"final_gain_scale", 0.5},
+              {"rk4", false},
+              {"training_iterations", 3},
+              {"series_points", 1500},
+              {"divergence_velocity_factor", 3.0},
+              {"adaptation_window", 0.1},
+              {"adaptation_delta", 0.001},
+              {"adaptation_factor", 1.2}};
+  if (episode.is_null()) return out;
+  if (!episode.is_object()) throw ConfigError(file, path, "must be an object, got " + episode.dump());
+  std::set<std::string> allowed;
+  for (const auto& [key, v] : out.items()) allowed.insert(key);
+  CheckKeys(episode, allowed, file, path);
+  for (const auto& [key, v] : episode.items()) {
+    const std::string p = path + "." + key;
+    if (key == "rk4") {
+      if (!v.is_boolean()) throw ConfigError(file, p, "must be true or false");
+      out[key] = v;
+    } else if (key == "iterations" || key == "series_points") {
+      out[key] = Integer(v, 1, file, p);
+    } else if (key == "pd_iterations" || key == "training_iterations") {
+      out[key] = Integer(v, 0, file, p);
+    } else if (key == "final_gain_scale") {
+      const double s = Positive(v, file, p);
+      if (s > 1.0) throw ConfigError(file, p, "must be in (0, 1], got " + v.dump());
+      out[key] = s;
+    } else if (key == "dt") {
+      const double dt = Positive(v, file, p);
+      if (dt > 0.01) throw ConfigError(file, p, "must be at most 0.01 s, got " + v.dump());
+      out[key] = dt;
+    } else if (key == "adaptation_delta") {
+      out[key] = NonNegative(v, file, p);
+    } else {
+      out[key] = Positive(v, file, p);
+    }
+  }
+  if (out["pd_iterations"].get<int>() > out["iterations"].get<int>()) {
+    throw ConfigError(file, path + ".pd_iterations", "must not exceed iterations");
+  }
+  return out;
+}
+
+std::string EntryLabel(const json& canonical) {
+  if (canonical.is_object() && canonical.contains("label") && canonical["label"].is_string()) {
+    return canonical["label"].get<std::string>();
+  }
+  if (canonical.is_object() && canonical.contains("name") && canonical["name"].is_string()) {
+    return canonical["name"].get<std::string>();
+  }
+  return canonical.dump();
+}
+
+}  // namespace adb::harness

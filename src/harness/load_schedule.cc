@@ -1,0 +1,122 @@
+#include "harness/load_schedule.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/check.h"
+
+namespace adb::harness {
+
+using nlohmann::json;
+
+std::vector<sim::Payload> AttachCanonicalPayload(const sim::ArmModel& arm, const json& p) {
+  if (p.is_null()) return {};
+  sim::PayloadSpec spec;
+  spec.name = p.at("name").get<std::string>();
+  spec.frame = p.at("link").get<std::string>();
+  spec.inertia.mass = p.at("mass").get<double>();
+  const json& c = p.at("com");
+  spec.inertia.com = Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+  const json& I = p.at("inertia");
+  spec.inertia.inertia << I[0].get<double>(), I[1].get<double>(), I[2].get<double>(), I[1].get<double>(),
+      I[3].get<double>(), I[4].get<double>(), I[2].get<double>(), I[4].get<double>(), I[5].get<double>();
+  return {sim::AttachPayload(arm, spec, "", "payload")};
+}
+
+LoadSchedule::LoadSchedule(const json& canonical, const sim::ArmModel& arm, std::uint64_t seed)
+    : type_(canonical.at("type").get<std::string>()), rng_(seed, "load_schedule") {
+  auto add = [&](const json& p) {
+    contexts_.push_back(AttachCanonicalPayload(arm, p));
+    names_.push_back(p.is_null() ? "none" : p.at("name").get<std::string>());
+  };
+  if (type_ == "static") {
+    add(canonical.at("payload"));
+  } else if (type_ == "random_switch") {
+    for (const json& p : canonical.at("payloads")) add(p);
+    switch_probability_ = canonical.at("switch_probability").get<double>();
+    min_dwell_ = canonical.at("min_dwell").get<double>();
+    context_ = canonical.at("initial").get<int>();
+  } else if (type_ == "sudden") {
+    add(canonical.at("before"));
+    add(canonical.at("after"));
+    switch_time_ = canonical.at("time").get<double>();
+  } else if (type_ == "continuous") {
+    const std::vector<sim::Payload> b = AttachCanonicalPayload(arm, canonical.at("payload"));
+    ADB_THROW_UNLESS(b.size() == 1);
+    base_ = b[0];
+    mass_min_ = canonical.at("mass_min").get<double>();
+    mass_max_ = canonical.at("mass_max").get<double>();
+    rate_ = canonical.at("mass_rate").get<double>();
+    mass_ = canonical.at("initial_mass").get<double>();
+    update_period_ = canonical.at("update_period").get<double>();
+  } else {
+    throw std::invalid_argument("unknown load schedule type '" + type_ + "'");
+  }
+  if (context_ < 0 && type_ != "continuous") context_ = 0;
+}
+
+bool LoadSchedule::Advance(double t, double /*dt*/) {
+  bool changed = !started_;
+  if (type_ == "random_switch" && started_) {
+    // one draw per step, so the sequence depends only on the seed and the step count
+    const double u = rng_.Uniform(0.0, 1.0);
+    if (u < switch_probability_ && t - last_switch_ >= min_dwell_) {
+      const int k = num_contexts();
+      int next = static_cast<int>(rng_.Index(k - 1));
+      if (next >= context_) ++next;
+      context_ = next;
+      last_switch_ = t;
+      changed = true;
+    }
+  } else if (type_ == "sudden") {
+    const int want = t >= switch_time_ ? 1 : 0;
+    if (want != context_) {
+      context_ = want;
+      changed = true;
+    }
+  } else if (type_ == "continuous") {
+    if (t >= next_update_) {
+      if (started_) {
+        mass_ += rate_ * std::sqrt(update_period_) * rng_.Gaussian();
+        // reflect into [mass_min, mass_max]
+        for (int k = 0; k < 4 && (mass_ < mass_min_ || mass_ > mass_max_); ++k) {
+          if (mass_ < mass_min_) mass_ = 2 * mass_min_ - mass_;
+          if (mass_ > mass_max_) mass_ = 2 * mass_max_ - mass_;
+        }
+        mass_ = std::clamp(mass_, mass_min_, mass_max_);
+      }
+      next_update_ += update_period_;
+      sim::Payload p = base_;
+      const double ratio = base_.inertia.mass > 0.0 ? mass_ / base_.inertia.mass : 0.0;
+      p.inertia.mass = mass_;
+      p.inertia.inertia = base_.inertia.inertia * ratio;
+      current_ = {p};
+      started_ = true;
+      return true;
+    }
+    return changed;
+  }
+  started_ = true;
+  if (changed) current_ = contexts_[context_];
+  return changed;
+}
+
+double LoadSchedule::mass() const {
+  double m = 0.0;
+  for (const sim::Payload& p : current_) m += p.inertia.mass;
+  return m;
+}
+
+std::vector<int> LoadSchedule::links() const {
+  std::vector<int> out;
+  auto add = [&](int l) {
+    if (std::find(out.begin(), out.end(), l) == out.end()) out.push_back(l);
+  };
+  for (const auto& c : contexts_) {
+    for (const sim::Payload& p : c) add(p.link);
+  }
+  if (type_ == "continuous") add(base_.link);
+  return out;
+}
+
+}  // namespace adb::harness

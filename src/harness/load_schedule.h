@@ -1,0 +1,59 @@
+#pragma once
+
+/// @file
+/// The true payload over time, from a canonical load schedule (episode_config.h): static, random
+/// switching among K payloads with a per-step probability, a single sudden switch, or a mass
+/// that random-walks continuously. Randomness comes from the cell's seed.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/rng.h"
+#include "sim/arm_model.h"
+#include "sim/payload.h"
+
+namespace adb::harness {
+
+/// A canonical payload object (or null) attached to `arm`; null gives an empty list.
+std::vector<sim::Payload> AttachCanonicalPayload(const sim::ArmModel& arm, const nlohmann::json& p);
+
+class LoadSchedule {
+ public:
+  LoadSchedule(const nlohmann::json& canonical, const sim::ArmModel& arm, std::uint64_t seed);
+
+  /// Advances to time t (one call per control step, t increasing). Returns true when the
+  /// payloads changed (and on the first call).
+  bool Advance(double t, double dt);
+
+  const std::vector<sim::Payload>& payloads() const { return current_; }
+  /// The discrete context index (position in the schedule's payload list), or -1 for
+  /// continuous schedules.
+  int context() const { return context_; }
+  /// Number of discrete contexts (1 for static, 2 for sudden, K for switching, 0 continuous).
+  int num_contexts() const { return static_cast<int>(contexts_.size()); }
+  const std::string& context_name(int k) const { return names_[k]; }
+  const std::vector<sim::Payload>& context_payloads(int k) const { return contexts_[k]; }
+  /// Total mass currently mounted [kg].
+  double mass() const;
+  /// Every link any payload of this schedule can sit on.
+  std::vector<int> links() const;
+  bool switches() const { return type_ == "random_switch" || type_ == "sudden"; }
+  const std::string& type() const { return type_; }
+
+ private:
+  std::string type_;
+  std::vector<std::vector<sim::Payload>> contexts_;
+  std::vector<std::string> names_;
+  std::vector<sim::Payload> current_;
+  int context_ = -1;
+  bool started_ = false;
+  double switch_probability_ = 0.0, min_dwell_ = 0.0, last_switch_ = 0.0, switch_time_ = 0.0;
+  // continuous
+  sim::Payload base_;
+  double mass_ = 0.0, mass_min_ = 0.0, mass_max_ = 0.0, rate_ = 0.0, update_period_ = 0.01,
+         next_update_ = 0.0;
+  Rng rng_;
+};
+
+}  // namespace adb::harness

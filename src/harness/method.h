@@ -1,0 +1,166 @@
+#pragma once
+
+/// @file
+/// The method plug-in interface and the registry of methods. A method is one controller with
+/// its learners and estimators: it gets the measured state and the desired trajectory every
+/// step and returns the torque, split into feed-forward and feedback; it is told each measured
+/// sample afterwards, to learn from it or (on held-out samples) to predict it for the nMSE.
+/// Adding a method means writing a class and one registration line in methods/builtin.cc;
+/// the harness never changes.
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/eigen_types.h"
+#include "sim/arm_model.h"
+#include "sim/payload.h"
+
+namespace adb::harness {
+
+/// What a method may know about the episode when it is created.
+struct MethodContext {
+  const sim::ArmModel* arm = nullptr;  // the robot (immutable)
+  nlohmann::json params;               // the method's validated parameters, defaults filled in
+  VectorUpTo7d kp, kd;                 // the robot's PD gains (nq)
+  double dt = 1e-3;                    // control period [s]
+  std::uint64_t seed = 0;              // the cell's seed, for any randomness of the method
+  /// Typical spread of the learner inputs (q, qd, qdd) along the desired trajectory, for
+  /// normalisation (3 nq).
+  Eigen::VectorXd state_scale;
+  /// Typical spread of the joint torques along the trajectory (nominal robot), for
+  /// normalisation (nq) [N m].
+  Eigen::VectorXd torque_scale;
+  /// The discrete contexts of the cell's load schedule (payload sets, with their names), for
+  /// methods trained on labeled data per context. Empty for continuous schedules.
+  std::vector<std::vector<sim::Payload>> contexts;
+  std::vector<std::string> context_names;
+  /// Episode settings: the number of periods a training phase runs by default.
+  int training_iterations = 3;
+};
+
+/// One control step's inputs. Everything measured is what the sensors report (noisy).
+struct ControlInput {
+  double t = 0.0;               // time since the start of the phase [s]
+  int iteration = 0;            // trajectory period index, from 0
+  VectorUpTo7d q, qd, qdd;      // measured state (nq)
+  VectorUpTo7d q_des, qd_des, qdd_des;  // desired trajectory (nq)
+  double gain_scale = 1.0;      // the gain schedule's factor on kp, kd this iteration
+  bool feedforward_enabled = true;  // false in the pure-PD opening iterations
+};
+
+/// One control step's outputs; tau = tau_ff + tau_fb is applied.
+struct ControlOutput {
+  VectorUpTo7d tau_ff;  // feed-forward (model) torque [N m] (nq)
+  VectorUpTo7d tau_fb;  // feedback (error-correcting) torque [N m] (nq)
+};
+
+/// A measured sample after a step: the state and the torque that produced its acceleration.
+struct Sample {
+  VectorUpTo7d q, qd, qdd, tau;  // measured (nq)
+};
+
+/// Per-step estimates a method may expose for the report (context index, load parameters).
+struct Estimates {
+  int context = -1;                   // most probable discrete context, -1 if none
+  std::vector<double> posterior;      // over contexts, if any
+  std::vector<double> load;           // estimated load parameters, if any
+};
+
+/// A labeled training phase the harness runs before the test episode: `iterations` periods of
+/// the trajectory under `payloads`, controlled by the method itself with feed-forward off
+/// (pure PD), recording the measured samples for Train().
+struct TrainingRequest {
+  std::string label;                  // e.g. the context's name
+  std::vector<sim::Payload> payloads;  // mounted during the phase
+  int context = -1;                   // index into MethodContext::contexts, if it is one
+  int iterations = 1;
+};
+
+/// Samples recorded in one training phase.
+struct TrainingSet {
+  TrainingRequest request;
+  std::vector<Sample> samples;
+};
+
+/// A learning controller. One instance per cell; not shared between threads.
+class Method {
+ public:
+  virtual ~Method() = default;
+
+  /// Labeled phases the method wants before the test episode (none by default).
+  virtual std::vector<TrainingRequest> TrainingPhases() const { return {}; }
+  /// Called once with the data of every requested phase, before the episode.
+  virtual void Train(const std::vector<TrainingSet>& /*sets*/) {}
+
+  /// The torque for this step.
+  virtual void Control(const ControlInput& in, ControlOutput* out) = 0;
+
+  /// The sample measured after the step. If `train`, the method may learn from it; otherwise it
+  /// is held out: the method must not learn from it, and writes its model's prediction of
+  /// `sample.tau` from (q, qd, qdd) into `predicted` and returns true — or returns false when it
+  /// has no torque model (pd).
+  virtual bool Observe(const Sample& sample, bool train, Eigen::Ref<Eigen::VectorXd> predicted) = 0;
+
+  /// Privileged information: the harness calls this whenever the plant's true payloads change
+  /// (and once before the first step). Only oracle baselines may use it; every other method
+  /// must ignore it.
+  virtual void SetTruePayloads(const std::vector<sim::Payload>& /*payloads*/) {}
+
+  /// Estimates for the report (none by default).
+  virtual Estimates CurrentEstimates() const { return {}; }
+
+  /// Method-specific figures for the cell file (e.g. a learner's number of receptive fields),
+  /// read once at the end of the episode.
+  virtual nlohmann::json Diagnostics() const { return nlohmann::json::object(); }
+
+  /// Warnings counted by the method's numerics (non-finite predictions...). A non-zero count
+  /// marks the cell diverged.
+  virtual int warnings() const { return 0; }
+};
+
+/// A method's parameter: name, default and a check that returns an error message or "".
+struct ParamSpec {
+  std::string name;
+  nlohmann::json default_value;
+  std::string description;
+  std::function<std::string(const nlohmann::json&)> check;  // may be empty
+};
+
+/// A registered method.
+struct MethodInfo {
+  std::string name;
+  std::string description;
+  std::vector<ParamSpec> params;
+  /// Parameters checked together (e.g. an embedded learner configuration), after the per-key
+  /// checks; returns "" or a message naming the key. May be empty.
+  std::function<std::string(const nlohmann::json&)> check_all;
+  std::function<std::unique_ptr<Method>(const MethodContext&)> make;
+};
+
+/// A registry of methods. The built-in one is methods::BuiltinMethods() (methods/builtin.h);
+/// the harness takes a registry as a parameter, so tests can register their own.
+class MethodRegistry {
+ public:
+  void Register(MethodInfo info);
+  /// nullptr if no method has that name.
+  const MethodInfo* Find(const std::string& name) const;
+  std::vector<std::string> Names() const;
+
+  /// Fills defaults and validates `params` against the method's ParamSpecs: unknown keys, a
+  /// type different from the default's, or a failed check throw ConfigError with
+  /// `file` and `path + ".params." + key`.
+  nlohmann::json ValidateParams(const MethodInfo& info, const nlohmann::json& params,
+                                const std::string& file, const std::string& path) const;
+
+ private:
+  std::vector<MethodInfo> methods_;
+};
+
+/// The results label of a method entry: `name[key=value,...]` over the parameters the sweep
+/// file gives (sorted by key, values as compact JSON, strings unquoted); just `name` when none.
+std::string MethodLabel(const std::string& name, const nlohmann::json& given_params);
+
+}  // namespace adb::harness

@@ -1,0 +1,170 @@
+#include "harness/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/check.h"
+
+namespace adb::harness {
+
+using nlohmann::json;
+
+IterationAccumulator::IterationAccumulator(int nq)
+    : nq_(nq),
+      err2_(nq),
+      ff_abs_(nq),
+      fb_abs_(nq),
+      pred_err2_(nq),
+      y_sum_(nq),
+      y_sum2_(nq) {
+  Reset();
+}
+
+void IterationAccumulator::Reset() {
+  steps_ = held_out_ = task_steps_ = 0;
+  task_err_sum_ = 0.0;
+  err2_.setZero();
+  ff_abs_.setZero();
+  fb_abs_.setZero();
+  pred_err2_.setZero();
+  y_sum_.setZero();
+  y_sum2_.setZero();
+}
+
+void IterationAccumulator::AddStep(const Eigen::Ref<const Eigen::VectorXd>& joint_error,
+                                   const Eigen::Ref<const Eigen::VectorXd>& tau_ff,
+                                   const Eigen::Ref<const Eigen::VectorXd>& tau_fb,
+                                   double task_error) {
+  err2_.array() += joint_error.array().square();
+  ff_abs_.array() += tau_ff.array().abs();
+  fb_abs_.array() += tau_fb.array().abs();
+  if (task_error >= 0.0) {
+    task_err_sum_ += task_error;
+    ++task_steps_;
+  }
+  ++steps_;
+}
+
+void IterationAccumulator::AddHeldOut(const Eigen::Ref<const Eigen::VectorXd>& predicted,
+                                      const Eigen::Ref<const Eigen::VectorXd>& truth) {
+  pred_err2_.array() += (predicted - truth).array().square();
+  y_sum_ += truth;
+  y_sum2_.array() += truth.array().square();
+  ++held_out_;
+}
+
+json IterationAccumulator::Finish(int iteration) const {
+  json r;
+  r["iteration"] = iteration;
+  r["steps"] = steps_;
+  r["held_out"] = held_out_;
+  json fb = json::array(), te = json::array();
+  for (int i = 0; i < nq_; ++i) {
+    const double total = ff_abs_[i] + fb_abs_[i];
+    fb.push_back(total > 0.0 ? json(fb_abs_[i] / total) : json(nullptr));
+    te.push_back(steps_ > 0 ? json(err2_[i] / steps_) : json(nullptr));
+  }
+  r["feedback_ratio"] = fb;
+  r["tracking_error"] = te;
+  if (held_out_ > 1) {
+    json nmse = json::array();
+    for (int i = 0; i < nq_; ++i) {
+      const double n = static_cast<double>(held_out_);
+      const double mean = y_sum_[i] / n;
+      const double var = y_sum2_[i] / n - mean * mean;
+      nmse.push_back(var > 1e-12 ? json((pred_err2_[i] / n) / var) : json(nullptr));
+    }
+    r["nmse"] = nmse;
+  } else {
+    r["nmse"] = nullptr;
+  }
+  r["task_space_error"] = task_steps_ > 0 ? json(task_err_sum_ / task_steps_) : json(nullptr);
+  return r;
+}
+
+std::vector<double> WindowedRms(const std::vector<double>& bin_mse, int window_bins) {
+  ADB_THROW_UNLESS(window_bins >= 1);
+  std::vector<double> out(bin_mse.size());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < bin_mse.size(); ++k) {
+    sum += bin_mse[k];
+    if (k >= static_cast<std::size_t>(window_bins)) sum -= bin_mse[k - window_bins];
+    const double n = static_cast<double>(std::min<std::size_t>(k + 1, window_bins));
+    out[k] = std::sqrt(std::max(0.0, sum / n));
+  }
+  return out;
+}
+
+AdaptationResult AdaptationTime(const std::vector<double>& e, double step, double window,
+                                double factor, double delta) {
+  AdaptationResult r;
+  const double length = e.size() * step;
+  r.time = length;
+  if (e.empty() || length < 4.0 * window) return r;
+  // the settled level: median over the last quarter
+  const std::size_t q = e.size() - std::max<std::size_t>(1, e.size() / 4);
+  std::vector<double> tail(e.begin() + static_cast<long>(q), e.end());
+  std::nth_element(tail.begin(), tail.begin() + static_cast<long>(tail.size() / 2), tail.end());
+  r.e_inf = tail[tail.size() / 2];
+  const double threshold = factor * r.e_inf + delta;
+  // the first time after which the error stays below the threshold
+  long last_above = -1;
+  for (long k = static_cast<long>(e.size()) - 1; k >= 0; --k) {
+    if (e[k] >= threshold) {
+      last_above = k;
+      break;
+    }
+  }
+  if (last_above == static_cast<long>(e.size()) - 1) return r;  // never settles
+  r.time = (last_above + 1) * step;
+  r.censored = false;
+  return r;
+}
+
+namespace {
+
+std::optional<double> MeanOf(const json& arr) {
+  if (!arr.is_array()) return std::nullopt;
+  double s = 0.0;
+  int n = 0;
+  for (const json& v : arr) {
+    if (v.is_number()) {
+      s += v.get<double>();
+      ++n;
+    }
+  }
+  if (n == 0) return std::nullopt;
+  return s / n;
+}
+
+}  // namespace
+
+json SummaryScalars(const json& per_iteration, const json& segments) {
+  json s = {{"nmse", nullptr}, {"feedback_ratio", nullptr}, {"tracking_error", nullptr},
+            {"task_space_error", nullptr}, {"adaptation_time", nullptr}};
+  if (per_iteration.is_array() && !per_iteration.empty()) {
+    const json& last = per_iteration.back();
+    for (const char* key : {"nmse", "feedback_ratio", "tracking_error"}) {
+      if (const auto m = MeanOf(last[key])) s[key] = *m;
+    }
+    if (last["task_space_error"].is_number()) s["task_space_error"] = last["task_space_error"];
+  }
+  double sum = 0.0;
+  int n = 0, censored = 0;
+  if (segments.is_array()) {
+    for (const json& seg : segments) {
+      if (!seg.contains("adaptation_time") || seg["adaptation_time"].is_null()) continue;
+      if (seg.value("censored", false)) {
+        ++censored;
+        continue;
+      }
+      sum += seg["adaptation_time"].get<double>();
+      ++n;
+    }
+  }
+  if (n > 0) s["adaptation_time"] = sum / n;
+  s["adaptation_censored"] = censored;
+  return s;
+}
+
+}  // namespace adb::harness

@@ -1,0 +1,80 @@
+#pragma once
+
+/// @file
+/// The metrics of an episode, defined once here (the README and the result schema describe the
+/// same definitions):
+///
+/// - **nmse** (per joint, per iteration): mean squared error of the method's predicted torque on
+///   the held-out samples (every second sample; never trained on) over the variance of the true
+///   applied torque on those samples. Dimensionless; 0 is perfect, 1 is as good as predicting the
+///   mean. Null for methods without a torque model.
+/// - **feedback_ratio** (per joint, per iteration): sum |tau_fb| / sum (|tau_ff| + |tau_fb|)
+///   over the iteration: the share of error-correcting feedback in the command (1 under pure PD).
+/// - **tracking_error** (per joint, per iteration): mean squared joint-angle error
+///   (q - q_des)^2 of the true joint angles [rad^2].
+/// - **task_space_error** (per iteration, task-space trajectories): mean end-effector position
+///   error |p - p_des| [m].
+/// - **adaptation_time** (per load switch): the time after the switch from which the windowed
+///   RMS joint tracking error stays below factor * e_inf + delta for the rest of the segment,
+///   e_inf being the median of that error over the segment's last quarter [s]; censored (and
+///   flagged) when it never does or the segment is too short to tell.
+///
+/// Summary scalars per cell (what summary.json aggregates over seeds): the last iteration's value
+/// averaged over joints; adaptation time averaged over the uncensored switches.
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+namespace adb::harness {
+
+/// Accumulates one iteration's sums; allocation-free per step.
+class IterationAccumulator {
+ public:
+  explicit IterationAccumulator(int nq);
+  void Reset();
+
+  /// One control step: joint error q - q_des (true angles), the command split, the task-space
+  /// error norm (or a negative value when there is none).
+  void AddStep(const Eigen::Ref<const Eigen::VectorXd>& joint_error,
+               const Eigen::Ref<const Eigen::VectorXd>& tau_ff,
+               const Eigen::Ref<const Eigen::VectorXd>& tau_fb, double task_error);
+
+  /// One held-out sample: the method's prediction and the true applied torque.
+  void AddHeldOut(const Eigen::Ref<const Eigen::VectorXd>& predicted,
+                  const Eigen::Ref<const Eigen::VectorXd>& truth);
+
+  /// The iteration's record: {"iteration", "steps", "nmse": [..]|null, "feedback_ratio": [..],
+  /// "tracking_error": [..], "task_space_error": x|null, "held_out": n}.
+  nlohmann::json Finish(int iteration) const;
+
+  long steps() const { return steps_; }
+
+ private:
+  int nq_;
+  long steps_ = 0, held_out_ = 0, task_steps_ = 0;
+  Eigen::VectorXd err2_, ff_abs_, fb_abs_;
+  Eigen::VectorXd pred_err2_, y_sum_, y_sum2_;
+  double task_err_sum_ = 0.0;
+};
+
+/// The result of the adaptation-time rule for one segment after a switch.
+struct AdaptationResult {
+  double time = 0.0;     // [s] after the switch (the segment length when censored)
+  bool censored = true;  // never settled, or too short to tell
+  double e_inf = 0.0;    // the settled error level used [rad]
+};
+
+/// Applies the adaptation-time rule to a windowed RMS error series `e` sampled every `step`
+/// seconds from the switch on. Segments shorter than four windows are censored.
+AdaptationResult AdaptationTime(const std::vector<double>& e, double step, double window,
+                                double factor, double delta);
+
+/// A causal moving RMS over `window_bins` bins of per-bin mean squared errors.
+std::vector<double> WindowedRms(const std::vector<double>& bin_mse, int window_bins);
+
+/// The per-cell summary scalars from per-iteration records and segment records.
+nlohmann::json SummaryScalars(const nlohmann::json& per_iteration, const nlohmann::json& segments);
+
+}  // namespace adb::harness

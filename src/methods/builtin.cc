@@ -1,0 +1,20 @@
+#include "methods/builtin.h"
+
+namespace adb::methods {
+
+void RegisterBuiltinMethods(harness::MethodRegistry* registry) {
+  registry->Register(PdMethodInfo());
+  registry->Register(OracleMethodInfo());
+  registry->Register(LwprMethodInfo());
+}
+
+const harness::MethodRegistry& BuiltinMethods() {
+  static const harness::MethodRegistry registry = [] {
+    harness::MethodRegistry r;
+    RegisterBuiltinMethods(&r);
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace adb::methods

@@ -1,0 +1,22 @@
+#pragma once
+
+/// @file
+/// The built-in methods (design.md §5). Adding a method: write it in this directory and add one
+/// line to RegisterBuiltinMethods in builtin.cc; the harness does not change.
+
+#include "harness/method.h"
+
+namespace adb::methods {
+
+/// Registers every built-in method into `registry`.
+void RegisterBuiltinMethods(harness::MethodRegistry* registry);
+
+/// The process-wide registry holding the built-in methods.
+const harness::MethodRegistry& BuiltinMethods();
+
+// the registration entry points of the methods in this directory
+harness::MethodInfo PdMethodInfo();
+harness::MethodInfo OracleMethodInfo();
+harness::MethodInfo LwprMethodInfo();
+
+}  // namespace adb::methods
