@@ -14,4 +14,12 @@ using Args = std::span<const std::string>;
 /// `adaptbench demo`: a short simulation of both arms that prints its figures.
 int RunDemo(Args args);
 
+/// `adaptbench run --sweep SWEEP.json --out DIR [--jobs N] [--shard i/N] [--resume]
+/// [--no-render] [--assets DIR]`: runs a sweep's grid and writes one JSON file per cell, a summary
+/// and the resolved sweep (harness/sweep.h). Exit 0 all cells finished, 1 some failed, 2 bad input.
+int RunSweepCommand(Args args);
+
+/// `adaptbench merge DIR... --out OUT`: combines result directories (shards) into one.
+int RunMergeCommand(Args args);
+
 }  // namespace adb::app

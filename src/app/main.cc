@@ -18,6 +18,8 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
+    {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
+    {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
 };
 
 void PrintUsage(std::FILE* out) {

@@ -1,0 +1,56 @@
+// `adaptbench merge`: combines the result directories of shards (or of several runs) into one.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "common/config_error.h"
+#include "harness/sweep.h"
+
+namespace adb::app {
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "usage: adaptbench merge DIR... --out OUT\n\n"
+      "Combines result directories written by 'adaptbench run' (for instance the shards\n"
+      "--shard 0/N ... N-1/N of one sweep) into OUT: the union of their cells, a merged\n"
+      "sweep.json and a summary.json recomputed over all of them. A cell found in several\n"
+      "directories is kept once; a finished copy wins over a failed one, and two finished\n"
+      "copies with different results are an error. Nothing is written on error.\n\n"
+      "exit status: 0 merged, 2 bad input (a missing or invalid directory, conflicting cells).\n");
+}
+
+}  // namespace
+
+int RunMergeCommand(Args args) {
+  std::vector<std::filesystem::path> inputs;
+  std::string out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      PrintHelp();
+      return 0;
+    } else if (a == "--out") {
+      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
+      out = args[++i];
+    } else if (a.rfind("--out=", 0) == 0) {
+      out = a.substr(6);
+    } else if (a.rfind("-", 0) == 0) {
+      throw ConfigError("", a, "unknown option (see 'adaptbench merge --help')");
+    } else {
+      inputs.emplace_back(a);
+    }
+  }
+  if (inputs.empty()) throw ConfigError("", "", "no result directories to merge");
+  if (out.empty()) throw ConfigError("", "--out", "required: the merged result directory");
+  const harness::SweepResult r = harness::MergeResults(inputs, out);
+  std::printf("merged %zu directories: %d cells (%d ok, %d diverged, %d failed)\n", inputs.size(),
+              r.total, r.ok, r.diverged, r.failed);
+  std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out.c_str(), out.c_str());
+  return 0;
+}
+
+}  // namespace adb::app

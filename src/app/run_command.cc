@@ -1,0 +1,140 @@
+// `adaptbench run`: validates a sweep file, runs its grid on a thread pool and writes the results.
+
+#include <chrono>
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "app/commands.h"
+#include "common/config_error.h"
+#include "harness/episode.h"
+#include "harness/sweep.h"
+#include "harness/sweep_config.h"
+#include "methods/builtin.h"
+
+namespace adb::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+void PrintHelp() {
+  std::printf(
+      "usage: adaptbench run --sweep SWEEP.json --out DIR [--jobs N] [--shard i/N] [--resume]\n"
+      "                      [--no-render] [--assets DIR]\n\n"
+      "Runs every cell of the sweep's grid robot x method x load x noise x seed and writes\n"
+      "  DIR/cells/<id>.json   one file per cell (assets/schema/cell.schema.json)\n"
+      "  DIR/summary.json      mean, std and 95%% CI over seeds per (robot, method, load, noise)\n"
+      "  DIR/sweep.json        the resolved sweep, its grid and the cells of this directory\n"
+      "The sweep file is validated completely first; bad input writes nothing.\n\n"
+      "options:\n"
+      "  --sweep FILE   the sweep file (assets/sweeps/*.json)\n"
+      "  --out DIR      the result directory (created)\n"
+      "  --jobs N       cells run in parallel (default: the number of hardware threads)\n"
+      "  --shard i/N    run only cells k with k mod N = i (0 <= i < N); merge the shards'\n"
+      "                 directories with 'adaptbench merge'\n"
+      "  --resume       keep the finished cells of an earlier run into DIR, run the others\n"
+      "  --no-render    skip the snapshots the sweep asks for\n"
+      "  --assets DIR   robots, loads and payloads (default: $ADB_ASSETS, else the source\n"
+      "                 tree's assets/)\n\n"
+      "exit status: 0 every cell finished (diverged cells count as finished), 1 some cell\n"
+      "failed, 2 bad input.\n");
+}
+
+int ParseJobs(const std::string& text) {
+  int jobs = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), jobs);
+  if (ec != std::errc() || ptr != text.data() + text.size() || jobs < 1) {
+    throw ConfigError("", "--jobs", "must be a positive integer, got '" + text + "'");
+  }
+  return jobs;
+}
+
+// --assets, else $ADB_ASSETS, else the source tree's assets/
+fs::path AssetsDir(const std::string& flag) {
+  std::string dir = flag;
+  std::string origin = "--assets";
+  if (dir.empty()) {
+    if (const char* env = std::getenv("ADB_ASSETS"); env != nullptr && *env != '\0') {
+      dir = env;
+      origin = "ADB_ASSETS";
+    } else {
+      dir = std::string(ADB_SOURCE_DIR) + "/assets";
+      origin = "the source tree";
+    }
+  }
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw ConfigError("", origin == "the source tree" ? "" : origin,
+                      "assets directory " + dir + " (from " + origin + ") does not exist");
+  }
+  return fs::absolute(dir);
+}
+
+}  // namespace
+
+int RunSweepCommand(Args args) {
+  std::string sweep_file, out_dir, assets;
+  harness::SweepOptions options;
+  bool render = true;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string a = args[i];
+    std::string inline_value;
+    bool has_inline = false;
+    if (const std::size_t eq = a.find('='); a.rfind("--", 0) == 0 && eq != std::string::npos) {
+      inline_value = a.substr(eq + 1);
+      a = a.substr(0, eq);
+      has_inline = true;
+    }
+    auto value = [&]() -> std::string {
+      if (has_inline) return inline_value;
+      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      PrintHelp();
+      return 0;
+    } else if (a == "--sweep") {
+      sweep_file = value();
+    } else if (a == "--out") {
+      out_dir = value();
+    } else if (a == "--jobs" || a == "-j") {
+      options.jobs = ParseJobs(value());
+    } else if (a == "--shard") {
+      options.shard = harness::ParseShard(value());
+    } else if (a == "--resume") {
+      options.resume = true;
+    } else if (a == "--no-render") {
+      render = false;
+    } else if (a == "--assets") {
+      assets = value();
+    } else {
+      throw ConfigError("", a, "unknown option (see 'adaptbench run --help')");
+    }
+  }
+  if (sweep_file.empty()) throw ConfigError("", "--sweep", "required: the sweep file to run");
+  if (out_dir.empty()) throw ConfigError("", "--out", "required: the result directory");
+  options.out_dir = out_dir;
+
+  // validate everything before the first file is written
+  const harness::MethodRegistry& registry = methods::BuiltinMethods();
+  const harness::Sweep sweep =
+      harness::LoadSweepFile(sweep_file, registry, harness::BuiltinSweepResolvers(), AssetsDir(assets));
+
+  harness::RunOptions run_options;
+  run_options.render = render && !sweep.snapshots.is_null();
+  const harness::CellRunner runner = [&](const harness::CellSpec& cell) {
+    return harness::RunEpisode(cell, registry, run_options);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const harness::SweepResult r = harness::RunSweep(sweep, runner, options);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::printf("%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s\n",
+              sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall);
+  std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+  return r.ExitCode();
+}
+
+}  // namespace adb::app

@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# Tests for app/run_command.cc and app/merge_command.cc through the real CLI:
+# exit codes, bad input writes nothing, and on a tiny real sweep: schema-valid outputs,
+# determinism, resume, and shards + merge equal to the full run.
+#
+# usage: cli_test.sh ADAPTBENCH SOURCE_DIR WORK_DIR
+set -uo pipefail
+
+bin=$1
+src=$2
+work=$3
+sweeps=$src/tests/testdata/sweeps
+rm -rf "$work"
+mkdir -p "$work"
+failures=0
+
+fail() {
+  echo "FAIL: $*" >&2
+  failures=$((failures + 1))
+}
+
+# expect CODE PATTERN CMD...: CMD exits with CODE and its stderr contains PATTERN (fixed string)
+expect() {
+  local code=$1 pattern=$2
+  shift 2
+  "$@" >"$work/stdout" 2>"$work/stderr"
+  local got=$?
+  if [[ $got -ne $code ]]; then
+    fail "$* exited $got, expected $code; stderr: $(cat "$work/stderr")"
+  elif [[ -n $pattern ]] && ! grep -qF -- "$pattern" "$work/stderr"; then
+    fail "$*: stderr lacks '$pattern': $(cat "$work/stderr")"
+  fi
+}
+
+# --- help
+expect 0 "" "$bin" run --help
+grep -qF -- "--shard i/N" "$work/stdout" || fail "run --help does not describe --shard"
+expect 0 "" "$bin" merge --help
+grep -qF "merge DIR... --out OUT" "$work/stdout" || fail "merge --help has no usage line"
+"$bin" --help | grep -qE "^  run +" || fail "the command list lacks run"
+"$bin" --help | grep -qE "^  merge +" || fail "the command list lacks merge"
+
+# --- bad options and bad sweep files: exit 2, nothing written
+out=$work/never
+expect 2 "--jobs: must be a positive integer, got '0'" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --jobs 0
+expect 2 "--shard: must be i/N with 0 <= i < N, got '2/2'" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --shard 2/2
+expect 2 "--bogus: unknown option" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --bogus
+expect 2 "--out: required" "$bin" run --sweep "$sweeps/tiny.json"
+expect 2 "--sweep: required" "$bin" run --out "$out"
+expect 2 "does not exist" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --assets "$work/no_assets"
+expect 2 "no such file" "$bin" run --sweep "$sweeps/missing.json" --out "$out"
+expect 2 "bad_unknown_key.json: epsiode: unknown key" "$bin" run --sweep "$sweeps/bad_unknown_key.json" --out "$out"
+expect 2 "bad_unknown_method.json: methods[1]: unknown method 'mystery'; known methods: " \
+  "$bin" run --sweep "$sweeps/bad_unknown_method.json" --out "$out"
+grep -qF "lwpr" "$work/stderr" || fail "the unknown-method message does not list lwpr"
+expect 2 "bad_unknown_robot.json: robots[1]" "$bin" run --sweep "$sweeps/bad_unknown_robot.json" --out "$out"
+expect 2 "bad_negative_noise.json: noise[1]: must be >= 0, got -0.01" \
+  "$bin" run --sweep "$sweeps/bad_negative_noise.json" --out "$out"
+expect 2 "bad_empty_axis.json: loads: must list at least one entry, got []" \
+  "$bin" run --sweep "$sweeps/bad_empty_axis.json" --out "$out"
+expect 2 "bad_seeds.json: seeds[2]: duplicate seed 2 (also seeds[1])" \
+  "$bin" run --sweep "$sweeps/bad_seeds.json" --out "$out"
+expect 2 "bad_method_param.json: methods[0].params" "$bin" run --sweep "$sweeps/bad_method_param.json" --out "$out"
+expect 2 "bad_malformed.json: malformed JSON at line 3" "$bin" run --sweep "$sweeps/bad_malformed.json" --out "$out"
+[[ -e $out ]] && fail "bad input created $out"
+expect 2 "no result directories" "$bin" merge --out "$out"
+expect 2 "sweep.json: no such file" "$bin" merge "$work/nowhere" --out "$out"
+[[ -e $out ]] && fail "a failed merge created $out"
+
+# --- a tiny real sweep: full, again, shards, resume, merge
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --jobs 2
+grep -qF "summary: $work/full/summary.json" "$work/stdout" || fail "run does not say where the summary is"
+grep -qE "^\[4/4\] " "$work/stderr" || fail "no per-cell progress lines on a non-terminal stderr"
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
+expect 0 "" "$bin" merge "$work/s0" "$work/s1" --out "$work/merged"
+grep -qF "4 cells (" "$work/stdout" || fail "merge did not report 4 cells: $(cat "$work/stdout")"
+cp -r "$work/full" "$work/resumed"
+rm "$work/resumed/cells/$(ls "$work/resumed/cells" | head -1)"
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/resumed" --resume
+grep -qF "3 kept from an earlier run" "$work/stdout" || fail "resume did not keep 3 cells: $(cat "$work/stdout")"
+
+python3 "$src/tests/harness/validate_schema.py" "$work/full" "$work/merged" "$work/resumed" ||
+  fail "outputs do not validate against assets/schema"
+python3 - "$work" <<'EOF' || fail "result sets differ"
+import json, pathlib, sys
+work = pathlib.Path(sys.argv[1])
+def cells(d):
+    out = {}
+    for p in sorted((work / d / "cells").glob("*.json")):
+        doc = json.loads(p.read_text())
+        out[doc["id"]] = json.dumps({k: doc[k] for k in ("config", "status", "error", "metrics", "series")},
+                                    sort_keys=True)
+    return out
+full = cells("full")
+assert len(full) == 4, f"{len(full)} cells"
+for d in ("again", "merged", "resumed"):
+    assert cells(d) == full, f"{d} differs from full"
+shards = [set(cells(d)) for d in ("s0", "s1")]
+assert not (shards[0] & shards[1]), "a cell in both shards"
+assert shards[0] | shards[1] == set(full), "shards do not cover the sweep"
+for d in ("again", "merged", "resumed"):
+    assert (work / d / "summary.json").read_text() == (work / "full" / "summary.json").read_text(), d
+statuses = {json.loads(v)["status"] for v in full.values()}
+assert statuses <= {"ok", "diverged"}, statuses
+EOF
+
+if ((failures)); then
+  echo "cli_test: $failures failures" >&2
+  exit 1
+fi
+echo "cli_test: all passed" >&2
+rm -rf "$work"
