@@ -194,6 +194,13 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
   }
   const Eigen::VectorXd mean = test.y.rowwise().mean();
   const Eigen::VectorXd var = (test.y.colwise() - mean).cwiseAbs2().rowwise().mean();
+  // how many fields pass the cutoff for a sample (the last output's scan, at predict time)
+  double active = 0.0;
+  for (long i = 0; i < more.size(); ++i) {
+    Predict(model, &ws, more.x.col(i), yp);
+    active += static_cast<double>(ws.active.size());
+  }
+  std::printf("; active fields/sample (last output) %.1f", active / static_cast<double>(more.size()));
   std::printf("; test nMSE");
   for (int o = 0; o < model.n_out(); ++o) std::printf(" %.4f", se(o) / static_cast<double>(test.size()) / var(o));
   std::printf("\n");

@@ -355,7 +355,7 @@ TEST(LwprTest, LearnsTheArmLikeProblem) {
   std::printf("; fields");
   for (int o = 0; o < 7; ++o) std::printf(" %d", model.n_rf(o));
   std::printf("\n");
-  EXPECT_LT(nmse.maxCoeff(), 0.5);  // far better than predicting the mean (nMSE 1)
+  EXPECT_LT(nmse.maxCoeff(), 0.05);
 }
 
 TEST(LwprTest, PredictsFromTwoThreadsAtOnce) {
