@@ -9,6 +9,18 @@ if(TARGET adaptbench)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:adaptbench>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_test_work)
   set_tests_properties(harness_cli PROPERTIES LABELS "harness;cli" TIMEOUT 600)
+
+  # assets/sweeps/smoke.json through the CLI, and its outputs against assets/schema
+  add_test(NAME harness_smoke_run
+           COMMAND $<TARGET_FILE:adaptbench> run --sweep ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.json
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_out)
+  add_test(NAME harness_smoke_schema
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/validate_schema.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/smoke_out)
+  set_tests_properties(harness_smoke_run PROPERTIES LABELS "harness;cli" TIMEOUT 600
+                       FIXTURES_SETUP harness_smoke)
+  set_tests_properties(harness_smoke_schema PROPERTIES LABELS "harness;cli"
+                       FIXTURES_REQUIRED harness_smoke)
 endif()
 
 # the physics half: trajectories, metrics, load schedules, episode settings and real episodes

@@ -70,16 +70,16 @@ expect 2 "sweep.json: no such file" "$bin" merge "$work/nowhere" --out "$out"
 # --- a tiny real sweep: full, again, shards, resume, merge
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --jobs 2
 grep -qF "summary: $work/full/summary.json" "$work/stdout" || fail "run does not say where the summary is"
-grep -qE "^\[4/4\] " "$work/stderr" || fail "no per-cell progress lines on a non-terminal stderr"
+grep -qE "^\[6/6\] " "$work/stderr" || fail "no per-cell progress lines on a non-terminal stderr"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
 expect 0 "" "$bin" merge "$work/s0" "$work/s1" --out "$work/merged"
-grep -qF "4 cells (" "$work/stdout" || fail "merge did not report 4 cells: $(cat "$work/stdout")"
+grep -qF "6 cells (" "$work/stdout" || fail "merge did not report 6 cells: $(cat "$work/stdout")"
 cp -r "$work/full" "$work/resumed"
 rm "$work/resumed/cells/$(ls "$work/resumed/cells" | head -1)"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/resumed" --resume
-grep -qF "3 kept from an earlier run" "$work/stdout" || fail "resume did not keep 3 cells: $(cat "$work/stdout")"
+grep -qF "5 kept from an earlier run" "$work/stdout" || fail "resume did not keep 5 cells: $(cat "$work/stdout")"
 
 python3 "$src/tests/harness/validate_schema.py" "$work/full" "$work/merged" "$work/resumed" ||
   fail "outputs do not validate against assets/schema"
@@ -94,7 +94,7 @@ def cells(d):
                                     sort_keys=True)
     return out
 full = cells("full")
-assert len(full) == 4, f"{len(full)} cells"
+assert len(full) == 6, f"{len(full)} cells"
 for d in ("again", "merged", "resumed"):
     assert cells(d) == full, f"{d} differs from full"
 shards = [set(cells(d)) for d in ("s0", "s1")]
