@@ -25,14 +25,9 @@
 namespace adb::learn {
 namespace {
 
-// smaller problems under the sanitizers / in debug builds; the accuracy bounds stay the same
-#ifdef NDEBUG
+// problem sizes: the same in every build (the sanitizer build runs the suite in about 30 s)
 constexpr int kCrossSeeds = 10;
 constexpr long kArmSamples = 6000;
-#else
-constexpr int kCrossSeeds = 3;
-constexpr long kArmSamples = 1500;
-#endif
 
 // trains `epochs` passes over `d` in a seeded shuffled order
 void Train(const LwprConfig& cfg, LwprModel* model, const Dataset& d, int epochs,
@@ -341,6 +336,55 @@ TEST(LwprTest, ScanBoundDoesNotChangeTheModel) {
   Train(arm, &b, d, 1, 5);
   b.config.scan_bound = true;
   EXPECT_EQ(LwprModelToJson(a).dump(), LwprModelToJson(b).dump());
+}
+
+TEST(LwprTest, ScanBoundDoesNotChangeFullDOrGenericSizeModels) {
+  // full D at 9 inputs (a compile-time size), and 4 inputs (the generic loop), diag and full
+  const Dataset arm9 = MakeArmLikeData(3, kArmSamples / 4, 0.05, 7);
+  const Dataset arm4{arm9.x.topRows(4), arm9.y.topRows(2)};
+  for (const Dataset* d : {&arm9, &arm4}) {
+    for (bool diag : {true, false}) {
+      LwprConfig cfg = DefaultLwprConfig(static_cast<int>(d->x.rows()), static_cast<int>(d->y.rows()));
+      const Eigen::VectorXd mean = d->x.rowwise().mean();
+      cfg.norm_in = (d->x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+      cfg.init_D = 2.0 * Eigen::MatrixXd::Identity(cfg.n_in, cfg.n_in);
+      cfg.diag_only = diag;
+      cfg.meta = !diag;
+      LwprModel a(cfg);
+      Train(cfg, &a, *d, 1, 7);
+      cfg.scan_bound = false;
+      LwprModel b(cfg);
+      Train(cfg, &b, *d, 1, 7);
+      b.config.scan_bound = true;
+      EXPECT_EQ(LwprModelToJson(a).dump(), LwprModelToJson(b).dump())
+          << "n_in " << cfg.n_in << " diag " << diag;
+      EXPECT_TRUE(PredictAll(a, *d).allFinite());
+      EXPECT_GT(a.n_rf(0), 1);
+    }
+  }
+}
+
+TEST(LwprTest, FitsSineWithTheBiSquareKernel) {
+  LwprConfig cfg = DefaultLwprConfig(1, 1);
+  cfg.init_D(0, 0) = 20.0;
+  cfg.kernel = LwprKernel::kBiSquare;
+  cfg.w_cutoff = 0.001;
+  LwprModel model(cfg);
+  Dataset d{Eigen::MatrixXd(1, 400), Eigen::MatrixXd(1, 400)};
+  Rng rng(4, "sin");
+  for (long i = 0; i < d.size(); ++i) {
+    d.x(0, i) = rng.Uniform(-3.0, 3.0);
+    d.y(0, i) = std::sin(d.x(0, i)) + 0.05 * rng.Gaussian();
+  }
+  Train(cfg, &model, d, 20, 2);
+  Dataset test{Eigen::MatrixXd(1, 201), Eigen::MatrixXd(1, 201)};
+  for (long i = 0; i < test.size(); ++i) {
+    test.x(0, i) = -2.9 + 5.8 * static_cast<double>(i) / 200.0;
+    test.y(0, i) = std::sin(test.x(0, i));
+  }
+  const double nmse = Nmse(model, test)(0);
+  std::printf("sin (BiSquare): nMSE %.5f with %d fields\n", nmse, model.n_rf(0));
+  EXPECT_LT(nmse, 0.01);
 }
 
 TEST(LwprTest, LearnsTheArmLikeProblem) {
