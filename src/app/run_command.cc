@@ -1,7 +1,7 @@
 // `adaptbench run`: validates a sweep file, runs its grid on a thread pool and writes the results.
 
-#include <chrono>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -119,8 +119,8 @@ int RunSweepCommand(Args args) {
 
   // validate everything before the first file is written
   const harness::MethodRegistry& registry = methods::BuiltinMethods();
-  const harness::Sweep sweep =
-      harness::LoadSweepFile(sweep_file, registry, harness::BuiltinSweepResolvers(), AssetsDir(assets));
+  const harness::Sweep sweep = harness::LoadSweepFile(
+      sweep_file, registry, harness::BuiltinSweepResolvers(), AssetsDir(assets));
 
   harness::RunOptions run_options;
   run_options.render = render && !sweep.snapshots.is_null();
@@ -131,8 +131,9 @@ int RunSweepCommand(Args args) {
   const harness::SweepResult r = harness::RunSweep(sweep, runner, options);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::printf("%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s\n",
-              sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall);
+  std::printf(
+      "%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s\n",
+      sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall);
   std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   return r.ExitCode();
 }

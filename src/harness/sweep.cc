@@ -174,9 +174,10 @@ class Progress {
                              " " + cell.labels.load + " " + cell.labels.noise + " seed " +
                              std::to_string(cell.seed);
     if (mode_ == ProgressMode::kLines) {
-      std::fprintf(out_, "%s %-8s %s (%s) | %s\n", counts.c_str(), ToString(status),
-                   what.c_str(), FormatDuration(wall_s).c_str(), times.c_str());
-      if (status != CellStatus::kOk && !error.empty()) std::fprintf(out_, "    %s\n", error.c_str());
+      std::fprintf(out_, "%s %-8s %s (%s) | %s\n", counts.c_str(), ToString(status), what.c_str(),
+                   FormatDuration(wall_s).c_str(), times.c_str());
+      if (status != CellStatus::kOk && !error.empty())
+        std::fprintf(out_, "    %s\n", error.c_str());
     } else {
       if (status != CellStatus::kOk) {
         std::fprintf(out_, "\r\x1b[K%s %s: %s\n", ToString(status), what.c_str(), error.c_str());
@@ -216,9 +217,9 @@ CellOutcome RunOneCell(const CellRunner& runner, const SweepCell& cell) {
 }
 
 json GridEntry(const SweepCell& c) {
-  return json{{"id", c.spec.id},          {"index", c.index},        {"seed", c.seed},
-              {"robot", c.labels.robot},  {"method", c.labels.method},
-              {"load", c.labels.load},    {"noise", c.labels.noise}};
+  return json{{"id", c.spec.id},         {"index", c.index},          {"seed", c.seed},
+              {"robot", c.labels.robot}, {"method", c.labels.method}, {"load", c.labels.load},
+              {"noise", c.labels.noise}};
 }
 
 void Tally(const json& doc, SweepResult* result) {
@@ -230,9 +231,12 @@ void Tally(const json& doc, SweepResult* result) {
 
 json CellBrief(const json& doc) {
   const json& labels = doc.at("labels");
-  return json{{"id", doc.at("id")},          {"robot", labels.at("robot")},
-              {"method", labels.at("method")}, {"load", labels.at("load")},
-              {"noise", labels.at("noise")},   {"seed", doc.at("seed")},
+  return json{{"id", doc.at("id")},
+              {"robot", labels.at("robot")},
+              {"method", labels.at("method")},
+              {"load", labels.at("load")},
+              {"noise", labels.at("noise")},
+              {"seed", doc.at("seed")},
               {"error", doc.value("error", json())}};
 }
 
@@ -346,8 +350,9 @@ json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const
   for (const json& doc : cell_docs) {
     // the group of this cell
     const json& l = doc.at("labels");
-    const auto key = std::make_tuple(l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
-                                     l.at("load").get<std::string>(), l.at("noise").get<std::string>());
+    const auto key =
+        std::make_tuple(l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
+                        l.at("load").get<std::string>(), l.at("noise").get<std::string>());
     auto it = index.find(key);
     if (it == index.end()) {
       it = index.emplace(key, groups.size()).first;
@@ -441,20 +446,22 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   for (const SweepCell& c : cells) selected.push_back(c.spec.id);
   const json run_meta = CollectRunMeta();
   const std::string sweep_start = NowIso8601();
-  WriteFileAtomic(options.out_dir / "sweep.json",
-                  Pretty({{"schema_version", kSchemaVersion},
-                          {"adaptbench_version", run_meta.at("adaptbench_version")},
-                          {"file", sweep.file},
-                          {"sweep_id", sweep.id},
-                          {"sweep", sweep.resolved},
-                          {"grid", grid},
-                          {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
-                          {"cells", selected},
-                          {"start_time", sweep_start},
-                          {"meta", run_meta}}));
+  WriteFileAtomic(
+      options.out_dir / "sweep.json",
+      Pretty({{"schema_version", kSchemaVersion},
+              {"adaptbench_version", run_meta.at("adaptbench_version")},
+              {"file", sweep.file},
+              {"sweep_id", sweep.id},
+              {"sweep", sweep.resolved},
+              {"grid", grid},
+              {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
+              {"cells", selected},
+              {"start_time", sweep_start},
+              {"meta", run_meta}}));
 
   // the pool: each worker takes the next cell until none is left or a write failed
-  int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  int jobs =
+      options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
   jobs = std::clamp(jobs, 1, std::max(1, static_cast<int>(todo.size())));
   Progress progress(options.progress, options.progress_mode, result.total, result.resumed);
   std::atomic<std::size_t> next{0};
@@ -556,9 +563,9 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       const fs::path file = dir / "cells" / (id + ".json");
       std::error_code ec;
       if (!fs::is_regular_file(file, ec)) {
-        throw ConfigError(file.string(), "",
-                          "missing: the run of " + dir.string() +
-                              " did not finish (run it again with --resume)");
+        throw ConfigError(
+            file.string(), "",
+            "missing: the run of " + dir.string() + " did not finish (run it again with --resume)");
       }
       Kept k{json(), ReadTextFile(file), file, sweep_id};
       k.doc = ReadJsonFile(file);
@@ -620,16 +627,15 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   result.total = static_cast<int>(docs.size());
   const json sweep_id = one_sweep ? json(*sweep_ids.begin()) : json(nullptr);
   const json name = one_sweep ? first_name : json(nullptr);
-  WriteFileAtomic(out / "sweep.json",
-                  Pretty({{"schema_version", kSchemaVersion},
-                          {"adaptbench_version", ADB_VERSION},
-                          {"file", nullptr},
-                          {"sweep_id", sweep_id},
-                          {"sweep", one_sweep ? first_sweep : json(nullptr)},
-                          {"grid", grid},
-                          {"shard", nullptr},
-                          {"cells", selected},
-                          {"merged_from", merged_from}}));
+  WriteFileAtomic(out / "sweep.json", Pretty({{"schema_version", kSchemaVersion},
+                                              {"adaptbench_version", ADB_VERSION},
+                                              {"file", nullptr},
+                                              {"sweep_id", sweep_id},
+                                              {"sweep", one_sweep ? first_sweep : json(nullptr)},
+                                              {"grid", grid},
+                                              {"shard", nullptr},
+                                              {"cells", selected},
+                                              {"merged_from", merged_from}}));
   WriteFileAtomic(out / "summary.json", Pretty(Summarize(docs, name, sweep_id)));
   return result;
 }

@@ -67,7 +67,8 @@ std::uint64_t SeedValue(const json& v, const std::string& file, const std::strin
 // the seeds axis: [s0, s1, ...] or {"first": f, "count": n}
 std::vector<std::uint64_t> ParseSeeds(const json& doc, const std::string& file) {
   constexpr std::uint64_t kMaxSeeds = 1000000;
-  if (!doc.contains("seeds")) throw ConfigError(file, "seeds", "missing; the sweep must list its seeds");
+  if (!doc.contains("seeds"))
+    throw ConfigError(file, "seeds", "missing; the sweep must list its seeds");
   const json& seeds = doc.at("seeds");
   std::vector<std::uint64_t> out;
   if (seeds.is_object()) {
@@ -85,9 +86,9 @@ std::vector<std::uint64_t> ParseSeeds(const json& doc, const std::string& file) 
     const std::uint64_t first = SeedValue(seeds.at("first"), file, "seeds.first");
     const std::uint64_t count = SeedValue(seeds.at("count"), file, "seeds.count");
     if (count == 0 || count > kMaxSeeds) {
-      throw ConfigError(file, "seeds.count",
-                        "must be in [1, " + std::to_string(kMaxSeeds) + "], got " +
-                            std::to_string(count));
+      throw ConfigError(
+          file, "seeds.count",
+          "must be in [1, " + std::to_string(kMaxSeeds) + "], got " + std::to_string(count));
     }
     if (first > UINT64_MAX - (count - 1)) {
       throw ConfigError(file, "seeds", "the range overflows 64-bit seeds");
@@ -144,14 +145,15 @@ json ParseMethodEntry(const json& entry, const std::string& file, const std::str
       }
     }
   } else {
-    throw ConfigError(file, path,
-                      std::string("must be a method name or {\"name\", \"params\"}, got ") +
-                          entry.type_name());
+    throw ConfigError(
+        file, path,
+        std::string("must be a method name or {\"name\", \"params\"}, got ") + entry.type_name());
   }
   const MethodInfo* info = registry.Find(name);
   if (info == nullptr) {
-    throw ConfigError(file, name_path,
-                      "unknown method '" + name + "'; known methods: " + JoinNames(registry.Names()));
+    throw ConfigError(
+        file, name_path,
+        "unknown method '" + name + "'; known methods: " + JoinNames(registry.Names()));
   }
   json params = registry.ValidateParams(*info, given, file, path);
   return json{{"name", name}, {"params", std::move(params)}, {"label", MethodLabel(name, given)}};
@@ -205,16 +207,16 @@ std::string ConfigId(const nlohmann::json& config) {
   return buf;
 }
 
-Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
-                 const MethodRegistry& registry, const SweepResolvers& resolvers,
-                 const std::filesystem::path& assets_dir) {
+Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const MethodRegistry& registry,
+                 const SweepResolvers& resolvers, const std::filesystem::path& assets_dir) {
   if (!doc.is_object()) {
-    throw ConfigError(file, "", std::string("a sweep must be a JSON object, got ") + doc.type_name());
+    throw ConfigError(file, "",
+                      std::string("a sweep must be a JSON object, got ") + doc.type_name());
   }
   // top-level keys
-  static const std::set<std::string> kKeys = {"name",  "description", "robots",  "methods",
-                                              "loads", "noise",       "seeds",   "episode",
-                                              "snapshots"};
+  static const std::set<std::string> kKeys = {"name",    "description", "robots",
+                                              "methods", "loads",       "noise",
+                                              "seeds",   "episode",     "snapshots"};
   for (const auto& [key, value] : doc.items()) {
     if (kKeys.count(key) == 0) {
       throw ConfigError(file, key,
@@ -248,7 +250,8 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
   std::vector<std::string> method_labels;
   for (std::size_t i = 0; i < methods_in.size(); ++i) {
     methods.push_back(ParseMethodEntry(methods_in[i], file, Elem("methods", i), registry));
-    method_keys.push_back(json{{"name", methods.back()["name"]}, {"params", methods.back()["params"]}});
+    method_keys.push_back(
+        json{{"name", methods.back()["name"]}, {"params", methods.back()["params"]}});
     method_labels.push_back(methods.back()["label"].get<std::string>());
   }
   CheckDistinct(method_keys, method_labels, "methods", file);
@@ -273,14 +276,18 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
   CheckDistinct(noise, noise_labels, "noise", file);
 
   // episode settings
-  const json episode =
-      resolvers.episode(doc.contains("episode") ? doc.at("episode") : json(nullptr), file, "episode");
+  const json episode = resolvers.episode(
+      doc.contains("episode") ? doc.at("episode") : json(nullptr), file, "episode");
   sweep.snapshots = doc.contains("snapshots") ? doc.at("snapshots") : json(nullptr);
 
-  sweep.resolved = json{{"name", sweep.name},     {"description", sweep.description},
-                        {"robots", robots},       {"methods", methods},
-                        {"loads", loads},         {"noise", noise},
-                        {"seeds", seeds},         {"episode", episode},
+  sweep.resolved = json{{"name", sweep.name},
+                        {"description", sweep.description},
+                        {"robots", robots},
+                        {"methods", methods},
+                        {"loads", loads},
+                        {"noise", noise},
+                        {"seeds", seeds},
+                        {"episode", episode},
                         {"snapshots", sweep.snapshots}};
   sweep.id = ConfigId(sweep.resolved);
 
@@ -293,9 +300,9 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
         for (std::size_t n = 0; n < noise.size(); ++n) {
           for (const std::uint64_t seed : seeds) {
             SweepCell cell;
-            cell.spec.config = json{{"robot", robots[r]}, {"method", methods[m]},
-                                    {"load", loads[l]},   {"noise", noise[n]},
-                                    {"seed", seed},       {"episode", episode}};
+            cell.spec.config =
+                json{{"robot", robots[r]}, {"method", methods[m]}, {"load", loads[l]},
+                     {"noise", noise[n]},  {"seed", seed},         {"episode", episode}};
             cell.spec.id = ConfigId(cell.spec.config);
             cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
             cell.seed = seed;
@@ -330,8 +337,7 @@ Shard ParseShard(const std::string& text) {
     return ec == std::errc() && ptr == s.data() + s.size();
   };
   Shard shard;
-  if (slash == std::string::npos ||
-      !parse(std::string_view(text).substr(0, slash), &shard.index) ||
+  if (slash == std::string::npos || !parse(std::string_view(text).substr(0, slash), &shard.index) ||
       !parse(std::string_view(text).substr(slash + 1), &shard.count) || shard.count < 1 ||
       shard.index < 0 || shard.index >= shard.count) {
     throw ConfigError("", "--shard", "must be i/N with 0 <= i < N, got '" + text + "'");

@@ -96,9 +96,8 @@ std::string ConfigId(const nlohmann::json& config);
 /// every method entry against `registry`, every robot, load, noise and episode entry through
 /// `resolvers` (with `assets_dir`), then expands the grid.
 /// @throws std::exception (ConfigError) naming `file` and the JSON path of the first bad field.
-Sweep ParseSweep(const nlohmann::json& doc, const std::string& file,
-                 const MethodRegistry& registry, const SweepResolvers& resolvers,
-                 const std::filesystem::path& assets_dir);
+Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const MethodRegistry& registry,
+                 const SweepResolvers& resolvers, const std::filesystem::path& assets_dir);
 
 /// Reads `file` (ConfigError for a missing or malformed file) and parses it with ParseSweep.
 Sweep LoadSweepFile(const std::filesystem::path& file, const MethodRegistry& registry,

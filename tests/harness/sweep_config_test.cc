@@ -13,10 +13,10 @@
 namespace adb::harness {
 namespace {
 
+using nlohmann::json;
 using test::FakeRegistry;
 using test::FakeResolvers;
 using test::SmallSweepDoc;
-using nlohmann::json;
 
 Sweep Parse(const json& doc) {
   return ParseSweep(doc, "sweep.json", FakeRegistry(), FakeResolvers(), "/assets");
@@ -105,13 +105,15 @@ TEST(SweepConfigTest, IdsAreStableUniqueAndIndependentOfKeyOrder) {
     "robots": ["arm3", "iiwa14"], "description": "fake sweep", "name": "small"})");
   const Sweep c = Parse(reordered);
   ASSERT_EQ(c.cells.size(), a.cells.size());
-  for (std::size_t i = 0; i < a.cells.size(); ++i) EXPECT_EQ(c.cells[i].spec.id, a.cells[i].spec.id);
+  for (std::size_t i = 0; i < a.cells.size(); ++i)
+    EXPECT_EQ(c.cells[i].spec.id, a.cells[i].spec.id);
 
   // any change of the configuration changes the ids
   json other = SmallSweepDoc();
   other["episode"]["duration"] = 3.0;
   const Sweep d = Parse(other);
-  for (std::size_t i = 0; i < a.cells.size(); ++i) EXPECT_NE(d.cells[i].spec.id, a.cells[i].spec.id);
+  for (std::size_t i = 0; i < a.cells.size(); ++i)
+    EXPECT_NE(d.cells[i].spec.id, a.cells[i].spec.id);
   // cells that differ only in the seed differ in id
   EXPECT_NE(a.cells[0].spec.id, a.cells[1].spec.id);
 }
@@ -155,8 +157,10 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
       {"unknown method", R"({"methods": ["pd", "lwpr2"]})",
        "sweep.json: methods[1]: unknown method 'lwpr2'; known methods: pd, lwpr, unstable, broken"},
       {"unknown method object", R"({"methods": ["pd", {"name": "mm"}]})",
-       "sweep.json: methods[1].name: unknown method 'mm'; known methods: pd, lwpr, unstable, broken"},
-      {"bad method param", R"({"methods": ["pd", "lwpr", {"name": "lwpr", "params": {"w_gen": 1.5}}]})",
+       "sweep.json: methods[1].name: unknown method 'mm'; known methods: pd, lwpr, unstable, "
+       "broken"},
+      {"bad method param",
+       R"({"methods": ["pd", "lwpr", {"name": "lwpr", "params": {"w_gen": 1.5}}]})",
        "sweep.json: methods[2].params.w_gen: must be in (0, 1), got 1.5"},
       {"unknown method param", R"({"methods": [{"name": "lwpr", "params": {"wgen": 0.5}}]})",
        "sweep.json: methods[0].params.wgen: unknown parameter of method 'lwpr' (allowed: w_gen, "
@@ -169,18 +173,26 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
        "sweep.json: methods[0]: must be a method name or {\"name\", \"params\"}, got number"},
       {"duplicate method", R"({"methods": ["pd", {"name": "pd", "params": {}}]})",
        "sweep.json: methods[1]: duplicates methods[0]"},
-      {"negative noise", R"({"noise": [0, -0.01]})", "sweep.json: noise[1]: must be >= 0, got -0.01"},
+      {"negative noise", R"({"noise": [0, -0.01]})",
+       "sweep.json: noise[1]: must be >= 0, got -0.01"},
       {"negative noise field", R"({"noise": [{"name": "x", "q": 0.1, "qd": -1}]})",
        "sweep.json: noise[0].qd: must be >= 0, got -1"},
-      {"empty robots", R"({"robots": []})", "sweep.json: robots: must list at least one entry, got []"},
+      {"empty robots", R"({"robots": []})",
+       "sweep.json: robots: must list at least one entry, got []"},
       {"empty methods", R"({"methods": []})",
        "sweep.json: methods: must list at least one entry, got []"},
-      {"empty loads", R"({"loads": []})", "sweep.json: loads: must list at least one entry, got []"},
-      {"empty noise", R"({"noise": []})", "sweep.json: noise: must list at least one entry, got []"},
-      {"empty seeds", R"({"seeds": []})", "sweep.json: seeds: must list at least one entry, got []"},
-      {"missing axis", R"({"loads": null})", "sweep.json: loads: missing; the sweep must list its loads"},
-      {"missing seeds", R"({"seeds": null})", "sweep.json: seeds: missing; the sweep must list its seeds"},
-      {"axis not an array", R"({"robots": "arm3"})", "sweep.json: robots: must be an array, got string"},
+      {"empty loads", R"({"loads": []})",
+       "sweep.json: loads: must list at least one entry, got []"},
+      {"empty noise", R"({"noise": []})",
+       "sweep.json: noise: must list at least one entry, got []"},
+      {"empty seeds", R"({"seeds": []})",
+       "sweep.json: seeds: must list at least one entry, got []"},
+      {"missing axis", R"({"loads": null})",
+       "sweep.json: loads: missing; the sweep must list its loads"},
+      {"missing seeds", R"({"seeds": null})",
+       "sweep.json: seeds: missing; the sweep must list its seeds"},
+      {"axis not an array", R"({"robots": "arm3"})",
+       "sweep.json: robots: must be an array, got string"},
       {"fractional seed", R"({"seeds": [1, 2.5]})",
        "sweep.json: seeds[1]: must be a non-negative integer, got 2.5"},
       {"negative seed", R"({"seeds": [1, -2]})",
@@ -205,7 +217,8 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
        "sweep.json: loads[1]: its label 'a' is also that of loads[0]; results could not tell them "
        "apart (give one another name)"},
       {"name not a string", R"({"name": 7})", "sweep.json: name: must be a string, got number"},
-      {"bad episode key", R"({"episode": {"durration": 1}})", "sweep.json: episode.durration: unknown key"},
+      {"bad episode key", R"({"episode": {"durration": 1}})",
+       "sweep.json: episode.durration: unknown key"},
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);
@@ -219,8 +232,8 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
 TEST(SweepConfigTest, MissingAndMalformedFiles) {
   const auto registry = FakeRegistry();
   const auto resolvers = FakeResolvers();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("adb_sweep_config_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("adb_sweep_config_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   try {
     LoadSweepFile(dir / "nope.json", registry, resolvers, "/assets");
@@ -235,7 +248,8 @@ TEST(SweepConfigTest, MissingAndMalformedFiles) {
     ADD_FAILURE() << "no error for malformed JSON";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.file(), (dir / "bad.json").string());
-    EXPECT_NE(std::string(e.what()).find("malformed JSON at line 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("malformed JSON at line 2"), std::string::npos)
+        << e.what();
   }
   // a valid file names its errors by the file
   json doc = SmallSweepDoc();
@@ -245,7 +259,8 @@ TEST(SweepConfigTest, MissingAndMalformedFiles) {
     LoadSweepFile(dir / "neg.json", registry, resolvers, "/assets");
     ADD_FAILURE() << "no error for negative noise";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), (dir / "neg.json").string() + ": noise[0]: must be >= 0, got -1");
+    EXPECT_EQ(std::string(e.what()),
+              (dir / "neg.json").string() + ": noise[0]: must be >= 0, got -1");
   }
   std::filesystem::remove_all(dir);
 }

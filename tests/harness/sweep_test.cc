@@ -66,8 +66,10 @@ std::map<std::string, json> ResultSet(const fs::path& dir) {
     if (name[0] == '.') continue;
     const json doc = ReadJsonFile(e.path());
     EXPECT_EQ(name, doc.at("id").get<std::string>() + ".json");
-    out[doc.at("id")] = {{"config", doc.at("config")}, {"status", doc.at("status")},
-                         {"error", doc.at("error")},   {"metrics", doc.at("metrics")},
+    out[doc.at("id")] = {{"config", doc.at("config")},
+                         {"status", doc.at("status")},
+                         {"error", doc.at("error")},
+                         {"metrics", doc.at("metrics")},
                          {"series", doc.at("series")}};
   }
   return out;
@@ -155,7 +157,8 @@ TEST_F(SweepTest, DivergedCountsAsFinishedFailedExitsOne) {
   EXPECT_EQ(r.failed, 2);
   EXPECT_EQ(r.ExitCode(), 1);
   const json summary = ReadJsonFile(dir_ / "m" / "summary.json");
-  EXPECT_EQ(summary.at("counts"), json::parse(R"({"total": 6, "ok": 2, "diverged": 2, "failed": 2})"));
+  EXPECT_EQ(summary.at("counts"),
+            json::parse(R"({"total": 6, "ok": 2, "diverged": 2, "failed": 2})"));
   ASSERT_EQ(summary.at("failed").size(), 2u);
   EXPECT_EQ(summary.at("failed")[0].at("method"), "broken");
   EXPECT_EQ(summary.at("failed")[0].at("error"), "broken method exploded");
@@ -213,10 +216,13 @@ TEST_F(SweepTest, ResumeAfterAKillEndsWithTheUninterruptedResultSet) {
   std::atomic<int> ran{0};
   SweepOptions o = Options(dir_ / "killed");
   o.resume = true;
-  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
-    ++ran;
-    return FakeOutcome(c);
-  }, o);
+  const SweepResult r = RunSweep(
+      sweep,
+      [&](const CellSpec& c) {
+        ++ran;
+        return FakeOutcome(c);
+      },
+      o);
   EXPECT_EQ(r.resumed, static_cast<int>(finished));
   EXPECT_EQ(ran.load(), 48 - static_cast<int>(finished));
   EXPECT_EQ(r.ok, 48);
@@ -233,7 +239,8 @@ TEST_F(SweepTest, SigkillDuringWritesLeavesNoPartialCellFile) {
   const CellRunner big = [](const CellSpec& c) {
     CellOutcome out = FakeOutcome(c);
     std::vector<double> v(40000);
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(0.001 * i) * c.config.at("seed").get<double>();
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[i] = std::sin(0.001 * i) * c.config.at("seed").get<double>();
     out.series["big"] = v;
     return out;
   };
@@ -307,13 +314,16 @@ TEST_F(SweepTest, ResumeKeepsOnlyValidFinishedCells) {
   std::set<int> ran;
   SweepOptions o = Options(dir_ / "out");
   o.resume = true;
-  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
-    const std::lock_guard lock(mu);
-    for (const SweepCell& s : sweep.cells) {
-      if (s.spec.id == c.id) ran.insert(s.index);
-    }
-    return FakeOutcome(c);
-  }, o);
+  const SweepResult r = RunSweep(
+      sweep,
+      [&](const CellSpec& c) {
+        const std::lock_guard lock(mu);
+        for (const SweepCell& s : sweep.cells) {
+          if (s.spec.id == c.id) ran.insert(s.index);
+        }
+        return FakeOutcome(c);
+      },
+      o);
   EXPECT_EQ(ran, (std::set<int>{3, 7, 11, 40}));
   EXPECT_EQ(r.resumed, 44);
   EXPECT_EQ(r.ok, 48);
@@ -325,10 +335,13 @@ TEST_F(SweepTest, WithoutResumeEveryCellRunsAgain) {
   const Sweep sweep = ParseDoc(SmallSweepDoc());
   RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
   std::atomic<int> ran{0};
-  const SweepResult r = RunSweep(sweep, [&](const CellSpec& c) {
-    ++ran;
-    return FakeOutcome(c);
-  }, Options(dir_ / "out"));
+  const SweepResult r = RunSweep(
+      sweep,
+      [&](const CellSpec& c) {
+        ++ran;
+        return FakeOutcome(c);
+      },
+      Options(dir_ / "out"));
   EXPECT_EQ(ran.load(), 48);
   EXPECT_EQ(r.resumed, 0);
 }
@@ -450,8 +463,9 @@ TEST_F(SweepTest, BadInputWritesNothing) {
     SCOPED_TRACE(what);
     const fs::path file = dir_ / "bad.json";
     { std::ofstream(file, std::ios::trunc) << text; }
-    EXPECT_THROW(RunSweepFile(file, registry, resolvers, "/assets", counting, Options(dir_ / "out")),
-                 ConfigError);
+    EXPECT_THROW(
+        RunSweepFile(file, registry, resolvers, "/assets", counting, Options(dir_ / "out")),
+        ConfigError);
     EXPECT_FALSE(fs::exists(dir_ / "out"));
   }
   EXPECT_THROW(RunSweepFile(dir_ / "missing.json", registry, resolvers, "/assets", counting,
@@ -471,7 +485,8 @@ TEST_F(SweepTest, BadInputWritesNothing) {
   }
   EXPECT_EQ(ran.load(), 0);
   // and a good one runs
-  EXPECT_EQ(RunSweepFile(good, registry, resolvers, "/assets", counting, Options(dir_ / "out")).total, 4);
+  EXPECT_EQ(
+      RunSweepFile(good, registry, resolvers, "/assets", counting, Options(dir_ / "out")).total, 4);
   EXPECT_EQ(ran.load(), 4);
 }
 
@@ -508,6 +523,40 @@ TEST_F(SweepTest, ProgressPrintsOneLinePerCellWhenNotATerminal) {
   EXPECT_EQ(cells, 6);
   EXPECT_EQ(errors, 4);
   EXPECT_EQ(done, (std::set<int>{1, 2, 3, 4, 5, 6}));
+}
+
+TEST_F(SweepTest, ProgressRefreshesOneLineOnATerminal) {
+  const fs::path log = dir_ / "progress.txt";
+  std::FILE* f = std::fopen(log.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  SweepOptions o = Options(dir_ / "out");
+  o.progress = f;
+  o.progress_mode = ProgressMode::kRefresh;
+  RunSweep(ParseDoc(MixedSweepDoc(true)), FakeOutcome, o);
+  std::fclose(f);
+  const std::string text = ReadTextFile(log);
+  // a header line, then one line rewritten in place; diverged and failed cells keep a line each
+  std::istringstream in(text);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 1u + 4u + 1u) << text;
+  EXPECT_EQ(lines[0], "sweep: 6 cells to run, 0 kept from an earlier run");
+  int kept = 0;
+  for (std::size_t i = 1; i + 1 < lines.size(); ++i) {
+    const std::size_t last = lines[i].rfind("\r\x1b[K");
+    ASSERT_NE(last, std::string::npos) << lines[i];
+    const std::string shown = lines[i].substr(last + 4);
+    EXPECT_TRUE(std::regex_match(shown, std::regex("(diverged|failed) [0-9a-f]{16} arm3 .*")))
+        << shown;
+    ++kept;
+  }
+  EXPECT_EQ(kept, 4);
+  const std::string& final_line = lines.back();
+  EXPECT_TRUE(std::regex_search(
+      final_line, std::regex(R"(\r\x1b\[K\[6/6\] failed 2 \| elapsed [0-9.]+s \| ETA 0\.0s$)")))
+      << final_line;
+  EXPECT_EQ(text.back(), '\n');
 }
 
 // runs the schema validator on result directories (stdout and stderr into `log`); its exit status
