@@ -598,6 +598,21 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       }
     }
   }
+  // two different configurations under the same labels and seed would mix in one summary group
+  std::map<std::string, const Kept*> by_labels;
+  for (const auto& [id, k] : cells) {
+    const std::string key = k.doc.at("labels").dump() + " seed " + k.doc.at("seed").dump();
+    const auto [it, inserted] = by_labels.emplace(key, &k);
+    if (!inserted) {
+      const json patch = json::diff(it->second->doc.at("config"), k.doc.at("config"));
+      const std::string where =
+          patch.empty() ? std::string("?") : patch[0].value("path", std::string("?"));
+      throw ConfigError(k.file.string(), "",
+                        "has the labels and seed of " + it->second->file.string() +
+                            " but another configuration (first difference at config" + where +
+                            "); the summary could not tell them apart");
+    }
+  }
   for (const auto& [id, k] : cells) {
     if (position.count(id) == 0) {
       position.emplace(id, static_cast<int>(grid.size()));

@@ -426,6 +426,23 @@ TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
   EXPECT_FALSE(fs::exists(dir_ / "missing"));
 }
 
+TEST_F(SweepTest, MergeRejectsOneCellUnderTwoConfigurations) {
+  // the same sweep with another episode setting: same labels and seeds, other ids
+  json other = MixedSweepDoc(false);
+  other["episode"] = {{"duration", 5.0}};
+  RunSweep(ParseDoc(MixedSweepDoc(false)), FakeOutcome, Options(dir_ / "a"));
+  RunSweep(ParseDoc(other), FakeOutcome, Options(dir_ / "b"));
+  try {
+    MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "out");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("first difference at config/episode/duration"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 TEST_F(SweepTest, MergeOfDifferentSweepsIsTheirUnion) {
   RunSweep(ParseDoc(MixedSweepDoc(false)), FakeOutcome, Options(dir_ / "a"));
   RunSweep(ParseDoc(SmallSweepDoc()), FakeOutcome, Options(dir_ / "b"));
