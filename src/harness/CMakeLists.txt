@@ -10,10 +10,9 @@ adb_add_library(harness
 
 # build metadata recorded in every cell file (meta.cxx_flags, meta.adaptbench_version)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _adb_build_type)
-set(_adb_cxx_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_adb_build_type}}")
-if(ADB_SANITIZE)
-  string(REPLACE ";" "," _adb_san "${ADB_SANITIZE}")
-  string(APPEND _adb_cxx_flags " -fsanitize=${_adb_san}")
-endif()
+get_target_property(_adb_options adb_options INTERFACE_COMPILE_OPTIONS)
+list(JOIN _adb_options " " _adb_options)
+set(_adb_cxx_flags
+    "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_adb_build_type}} -std=c++${CMAKE_CXX_STANDARD} ${_adb_options}")
 set_property(SOURCE sweep.cc APPEND PROPERTY COMPILE_DEFINITIONS
   "ADB_CXX_FLAGS=\"${_adb_cxx_flags}\"" "ADB_VERSION=\"${PROJECT_VERSION}\"")
