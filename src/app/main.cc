@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "common/config_error.h"
+#include "learn/learn_command.h"
 
 namespace {
 
@@ -20,6 +21,7 @@ constexpr Command kCommands[] = {
     {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
     {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
+    {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
 };
 
 void PrintUsage(std::FILE* out) {

@@ -113,7 +113,7 @@ Eigen::VectorXd Trajectory::StateScale() const {
   const int n = nq();
   Eigen::VectorXd s(3 * n);
   const Eigen::MatrixXd* tables[3] = {&q_, &qd_, &qdd_};
-  const double floors[3] = {0.05, 0.1, 0.2};
+  const double floors[3] = {0.1, 0.3, 2.0};
   for (int b = 0; b < 3; ++b) {
     for (int i = 0; i < n; ++i) {
       const Eigen::RowVectorXd row = tables[b]->row(i);

@@ -13,10 +13,13 @@ namespace {
 using nlohmann::json;
 
 // adaptbench's defaults for inverse dynamics over normalised inputs; anything in the
-// method's "lwpr" parameter overrides them
+// method's "lwpr" parameter overrides them. Distance-metric adaptation is off by default: under
+// sensor noise it shrinks the fields until the 21-input model of the 7-DOF arm runs into
+// max_fields (measured on assets/sweeps/default.json), while fixed fields of width init_D keep
+// nMSE at the same level with a tenth of the fields.
 json DefaultIdConfig() {
-  return json{{"init_D", 1.0},  {"init_alpha", 50.0}, {"w_gen", 0.2},   {"w_prune", 0.95},
-              {"diag_only", true}, {"update_D", true}, {"meta", false}, {"penalty", 1e-6},
+  return json{{"init_D", 0.5},  {"init_alpha", 50.0}, {"w_gen", 0.2},   {"w_prune", 0.95},
+              {"diag_only", true}, {"update_D", false}, {"meta", false}, {"penalty", 1e-6},
               {"init_lambda", 0.999}, {"final_lambda", 0.99999}, {"tau_lambda", 0.9999}};
 }
 
@@ -96,7 +99,7 @@ harness::MethodInfo LwprMethodInfo() {
   info.description = "one LWPR inverse-dynamics model learned online, composite control";
   info.params = {{"lwpr", json::object(),
                   "LWPR configuration overriding adaptbench's inverse-dynamics defaults "
-                  "(init_D 1 over normalised inputs, w_gen 0.2, diagonal D, no meta-learning)",
+                  "(init_D 0.5 over normalised inputs, w_gen 0.2, diagonal D kept fixed)",
                   {}}};
   // the learner configuration is checked once for a 3-joint and a 7-joint arm; a vector-valued
   // entry must fit the robot it runs on

@@ -63,7 +63,8 @@ void ValidateInertia(const SpatialInertia& inertia, const std::string& file,
   if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) {
     throw ConfigError(file, where + ".inertia", "is not symmetric");
   }
-  if (inertia.mass == 0.0 && I.cwiseAbs().maxCoeff() == 0.0) return;
+  // a point mass (no rotational inertia) is fine for a payload
+  if (allow_zero_mass && I.cwiseAbs().maxCoeff() == 0.0) return;
   // principal moments must be positive and satisfy the triangle inequality
   Eigen::SelfAdjointEigenSolver<Matrix3d> eig(I, Eigen::EigenvaluesOnly);
   const Vector3d e = eig.eigenvalues();

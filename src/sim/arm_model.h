@@ -78,8 +78,9 @@ struct ArmModel {
 void ValidateArmModel(const ArmModel& model);
 
 /// Checks one inertia; `where` names the element in messages.
+/// With `allow_zero_mass` (payloads) the mass may be 0 and the tensor may be zero (a point mass).
 /// @throws std::exception (ConfigError) if mass < 0, not finite, or the tensor is not symmetric
-///         positive (semi)definite.
+///         positive definite.
 void ValidateInertia(const SpatialInertia& inertia, const std::string& file,
                      const std::string& where, bool allow_zero_mass);
 
