@@ -134,7 +134,7 @@ BENCHMARK(BM_LwprPredict)
   }
 }
 
-// --lwpr_callgrind=cross|arm21[:init_D] [--lwpr_scan_bound=0]
+// --lwpr_callgrind=cross|arm21[:init_D[:n_out]] [--lwpr_scan_bound=0]
 int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
   const std::string problem = spec.substr(0, spec.find(':'));
   LwprConfig cfg;
@@ -153,10 +153,16 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
     epochs = 20;
   } else if (problem == "arm21") {
     // 44,484 samples once (SARCOS-sized), normalised inputs, diagonal D
+    // arm21[:init_D[:n_out]]: n_out < 7 keeps the first n_out torques
+    const std::size_t c1 = spec.find(':');
+    const std::size_t c2 = c1 == std::string::npos ? c1 : spec.find(':', c1 + 1);
+    const double d0 = c1 == std::string::npos ? 0.05 : std::stod(spec.substr(c1 + 1, c2 - c1 - 1));
+    const int n_out = c2 == std::string::npos ? 7 : std::stoi(spec.substr(c2 + 1));
     train = MakeArm21Data(44484, 0.05, 1);
     more = MakeArm21Data(2000, 0.05, 2);
-    cfg = DefaultLwprConfig(21, 7);
-    const double d0 = spec.find(':') == std::string::npos ? 0.05 : std::stod(spec.substr(spec.find(':') + 1));
+    train.y = Eigen::MatrixXd(train.y.topRows(n_out));
+    more.y = Eigen::MatrixXd(more.y.topRows(n_out));
+    cfg = DefaultLwprConfig(21, n_out);
     cfg.init_D = d0 * Eigen::MatrixXd::Identity(21, 21);
     const Eigen::VectorXd mean = train.x.rowwise().mean();
     cfg.norm_in = (train.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
@@ -186,7 +192,8 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
               scan_bound ? 1 : 0, 1e6 * s / 2000.0);
   for (int o = 0; o < model.n_out(); ++o) std::printf(" %d/%d", fields_before[static_cast<std::size_t>(o)], model.n_rf(o));
   // accuracy after the measured updates
-  const Dataset test = problem == "cross" ? MakeCrossGrid() : MakeArm21Data(2000, 0.0, 3);
+  Dataset test = problem == "cross" ? MakeCrossGrid() : MakeArm21Data(2000, 0.0, 3);
+  test.y = Eigen::MatrixXd(test.y.topRows(model.n_out()));
   Eigen::VectorXd yp(model.n_out()), se = Eigen::VectorXd::Zero(model.n_out());
   for (long i = 0; i < test.size(); ++i) {
     Predict(model, &ws, test.x.col(i), yp);
