@@ -1,5 +1,7 @@
 #include "harness/sweep.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -240,6 +242,29 @@ json CellBrief(const json& doc) {
               {"error", doc.value("error", json())}};
 }
 
+// an exclusive lock on a result directory for the life of a run (released when the process
+// dies), so that a second run into it cannot take another's temporary files for stale ones
+class DirLock {
+ public:
+  explicit DirLock(const fs::path& dir) {
+    const fs::path file = dir / ".adaptbench.lock";
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + file.string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw ConfigError(
+          "", "--out",
+          dir.string() + " is in use by another adaptbench run (" + file.string() + " is locked)");
+    }
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // an output directory: absent or a directory
 void CheckOutDir(const fs::path& dir) {
   if (dir.empty()) throw ConfigError("", "--out", "no output directory given");
@@ -421,6 +446,7 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   const std::vector<SweepCell> cells = SelectShard(sweep.cells, options.shard);
   const fs::path cells_dir = options.out_dir / "cells";
   fs::create_directories(cells_dir);
+  const DirLock dir_lock(options.out_dir);
   RemoveStaleTemps(options.out_dir);
   RemoveStaleTemps(cells_dir);
 
@@ -627,6 +653,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   const bool one_sweep = sweep_ids.size() == 1 && !sweep_ids.begin()->empty();
   const fs::path cells_dir = out / "cells";
   fs::create_directories(cells_dir);
+  const DirLock dir_lock(out);
   RemoveStaleTemps(out);
   RemoveStaleTemps(cells_dir);
   SweepResult result;

@@ -331,6 +331,28 @@ TEST_F(SweepTest, ResumeKeepsOnlyValidFinishedCells) {
   EXPECT_EQ(ResultSet(dir_ / "out"), reference);
 }
 
+TEST_F(SweepTest, ASecondRunIntoALockedDirectoryIsRefused) {
+  const Sweep sweep = ParseDoc(MixedSweepDoc(false));
+  std::string inner_error;
+  std::atomic<bool> tried{false};
+  // while the first run works, a second one into the same directory must not start
+  const CellRunner nested = [&](const CellSpec& c) {
+    if (!tried.exchange(true)) {
+      try {
+        RunSweep(sweep, FakeOutcome, Options(dir_ / "out", 1));
+      } catch (const ConfigError& e) {
+        inner_error = e.what();
+      }
+    }
+    return FakeOutcome(c);
+  };
+  EXPECT_EQ(RunSweep(sweep, nested, Options(dir_ / "out", 1)).ok, 2);
+  EXPECT_NE(inner_error.find("is in use by another adaptbench run"), std::string::npos)
+      << inner_error;
+  // released afterwards
+  EXPECT_EQ(RunSweep(sweep, FakeOutcome, Options(dir_ / "out", 1)).ok, 2);
+}
+
 TEST_F(SweepTest, WithoutResumeEveryCellRunsAgain) {
   const Sweep sweep = ParseDoc(SmallSweepDoc());
   RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
