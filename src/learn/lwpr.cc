@@ -958,7 +958,18 @@ json LwprModelToJson(const LwprModel& model) {
   return j;
 }
 
+static LwprModel LwprModelFromJsonImpl(const json& j, const std::string& file);
+
 LwprModel LwprModelFromJson(const json& j, const std::string& file) {
+  // wrong JSON types deep inside are bad input too
+  try {
+    return LwprModelFromJsonImpl(j, file);
+  } catch (const json::exception& e) {
+    throw ConfigError(file, "", std::string("malformed LWPR model: ") + e.what());
+  }
+}
+
+static LwprModel LwprModelFromJsonImpl(const json& j, const std::string& file) {
   if (!j.is_object()) throw ConfigError(file, "", "an LWPR model must be a JSON object");
   if (Need(j, "format", file, "") != "adaptbench-lwpr") {
     throw ConfigError(file, "format", "must be \"adaptbench-lwpr\"");

@@ -47,8 +47,8 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
             const Eigen::Ref<const Eigen::VectorXd>& y);
 
 /// Predicts y at x: per output, the activation-weighted mean of the trustworthy fields above
-/// w_cutoff, or 0 where no field is active. Const on the model; safe from several threads
-/// with one workspace each. Does not allocate.
+/// w_cutoff, or 0 where no field is active (so also for a non-finite x). Const on the model;
+/// safe from several threads with one workspace each. Does not allocate.
 /// @param x  raw input (n_in)
 /// @param y  prediction (n_out)
 /// @throws std::exception if sizes differ.

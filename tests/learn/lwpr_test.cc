@@ -201,6 +201,9 @@ TEST(LwprTest, LoadRejectsAnotherFormatVersion) {
   j["format_version"] = kLwprFormatVersion + 1;
   EXPECT_THROW(LwprModelFromJson(j), ConfigError);
   j = LwprModelToJson(TrainedCross(CrossConfig(), 1));
+  nlohmann::json wrong_type = j;
+  wrong_type["outputs"][0]["n_pruned"] = "many";
+  EXPECT_THROW(LwprModelFromJson(wrong_type), ConfigError);
   j["outputs"][0]["fields"][0]["U"] = nlohmann::json::array({1.0});
   try {
     LwprModelFromJson(j, "m.json");
@@ -237,6 +240,11 @@ TEST(LwprTest, NonFiniteSamplesAreRejectedAndLeaveTheModelUnchanged) {
   EXPECT_EQ(model.n_rejected, 2);
   model.n_rejected = 0;
   EXPECT_EQ(LwprModelToJson(model).dump(), before);
+  // a non-finite query predicts 0 with an infinite bound
+  Eigen::VectorXd yq(1), cq(1);
+  Predict(model, &ws, Eigen::Vector2d(nan, 0.1), yq, cq);
+  EXPECT_EQ(yq(0), 0.0);
+  EXPECT_TRUE(std::isinf(cq(0)));
   // and it keeps learning and predicting finite values everywhere
   Train(cfg, &model, MakeCrossData(500, 0.1, 11), 2, 11);
   const Eigen::MatrixXd yp = PredictAll(model, MakeCrossGrid());
