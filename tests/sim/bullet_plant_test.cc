@@ -45,9 +45,10 @@ TEST_P(BulletPlantTest, InverseDynamicsTorqueReachesDesiredAcceleration) {
 }
 
 // the comparison above has teeth: a payload the dynamics does not know about is visible
-TEST_P(BulletPlantTest, UnmodelledPayloadIsVisibleInTheAcceleration) {
+class BulletPlantPayloadTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(BulletPlantPayloadTest, UnmodelledPayloadIsVisibleInTheAcceleration) {
   const Case c = GetParam();
-  if (c.payload_link == -1) GTEST_SKIP() << "no payload in this case";
   const ArmModel arm = c.dof == 3 ? test::MakeThreeLinkArm() : test::MakeSevenDofArm();
   BulletPlant plant(arm, PlantOptions{});
   DynamicsData dyn(arm);  // without the payload
@@ -61,6 +62,14 @@ TEST_P(BulletPlantTest, UnmodelledPayloadIsVisibleInTheAcceleration) {
   plant.Step(tau);
   EXPECT_GT((plant.qdd() - s.qdd).cwiseAbs().maxCoeff(), 1e-2);
 }
+
+INSTANTIATE_TEST_SUITE_P(LastAndMiddleLink, BulletPlantPayloadTest,
+                         ::testing::Values(Case{3, -2}, Case{3, 1}, Case{7, -2}, Case{7, 3}),
+                         [](const auto& p) {
+                           return "Dof" + std::to_string(p.param.dof) + "Link" +
+                                  (p.param.payload_link == -2 ? std::string("Last")
+                                                              : std::to_string(p.param.payload_link));
+                         });
 
 INSTANTIATE_TEST_SUITE_P(
     ArmsAndPayloads, BulletPlantTest,
