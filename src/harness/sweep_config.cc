@@ -7,6 +7,7 @@
 #include <set>
 #include <utility>
 
+#include "common/check.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 
@@ -209,6 +210,9 @@ std::string ConfigId(const nlohmann::json& config) {
 
 Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const MethodRegistry& registry,
                  const SweepResolvers& resolvers, const std::filesystem::path& assets_dir) {
+  ADB_THROW_UNLESS_MSG(
+      resolvers.robot && resolvers.load && resolvers.noise && resolvers.episode && resolvers.label,
+      "ParseSweep: every resolver must be set (see BuiltinSweepResolvers)");
   if (!doc.is_object()) {
     throw ConfigError(file, "",
                       std::string("a sweep must be a JSON object, got ") + doc.type_name());

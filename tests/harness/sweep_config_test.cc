@@ -229,6 +229,13 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
   EXPECT_EQ(ErrorOf(json::parse("[1, 2]")), "sweep.json: a sweep must be a JSON object, got array");
 }
 
+TEST(SweepConfigTest, UnsetResolversAreAnError) {
+  SweepResolvers partial = FakeResolvers();
+  partial.noise = nullptr;
+  EXPECT_THROW(ParseSweep(SmallSweepDoc(), "sweep.json", FakeRegistry(), partial, "/assets"),
+               std::logic_error);
+}
+
 TEST(SweepConfigTest, MissingAndMalformedFiles) {
   const auto registry = FakeRegistry();
   const auto resolvers = FakeResolvers();
