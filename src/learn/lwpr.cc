@@ -182,14 +182,21 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, doubl
   const double* met = sub.metric.data();
   if (cfg.diag_only) {
     for (int k = 0; k < n_rf; ++k, c += n, met += n) {
+      // the bound is checked every 2 terms; the sum itself runs in index order regardless
       double q = 0.0;
       int j = 0;
-      for (; j < n; ++j) {
-        const double dj = x[j] - c[j];
-        q += met[j] * dj * dj;
+      for (; j + 2 <= n; j += 2) {
+        const double d0 = x[j] - c[j], d1 = x[j + 1] - c[j + 1];
+        q += met[j] * d0 * d0;
+        q += met[j + 1] * d1 * d1;
         if (q >= q_stop) break;
       }
-      if (j < n) continue;
+      if (j + 2 <= n) continue;
+      if (j < n) {
+        const double dj = x[j] - c[j];
+        q += met[j] * dj * dj;
+      }
+      if (q >= q_stop) continue;
       const double w = KernelW(cfg.kernel, q);
       if (w > cfg.w_cutoff) active->push_back({k, w, q});
     }
