@@ -138,6 +138,8 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   ctx.kd = ToVector(robot.at("kd"));
   ctx.dt = dt;
   ctx.seed = seed;
+  ctx.natural_frequency = robot.at("natural_frequency").get<double>();
+  ctx.damping_ratio = robot.at("damping_ratio").get<double>();
   ctx.state_scale = traj.StateScale();
   {
     // torque scale: spread of the nominal rigid-body torque along the trajectory

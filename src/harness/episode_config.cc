@@ -251,6 +251,9 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   if (in.contains("kd")) kd = Vector(in["kd"], n, file, path + ".kd", true);
   out["kp"] = kp;
   out["kd"] = kd;
+  // the same loop in acceleration units, for computed-torque control
+  out["natural_frequency"] = w;
+  out["damping_ratio"] = zeta;
   return out;
 }
 

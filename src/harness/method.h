@@ -24,7 +24,9 @@ namespace adb::harness {
 struct MethodContext {
   const sim::ArmModel* arm = nullptr;  // the robot (immutable)
   nlohmann::json params;               // the method's validated parameters, defaults filled in
-  VectorUpTo7d kp, kd;                 // the robot's PD gains (nq)
+  VectorUpTo7d kp, kd;                 // the robot's PD gains (nq) [N m/rad], [N m s/rad]
+  double natural_frequency = 20.0;     // of the tracking loop [rad/s]: computed-torque gains
+  double damping_ratio = 1.0;          // are w^2 and 2 zeta w in acceleration units
   double dt = 1e-3;                    // control period [s]
   std::uint64_t seed = 0;              // the cell's seed, for any randomness of the method
   /// Typical spread of the learner inputs (q, qd, qdd) along the desired trajectory, for

@@ -13,4 +13,28 @@ inline void PdFeedback(const VectorUpTo7d& kp, const VectorUpTo7d& kd, double sc
   tau_fb->noalias() = scale * (kp.cwiseProduct(in.q_des - in.q) + kd.cwiseProduct(in.qd_des - in.qd));
 }
 
+/// The reference acceleration of computed-torque control (paper 002, eq. 2):
+/// qdd_ref = qdd_des + s (w^2 (q_des - q) + 2 zeta w (qd_des - qd)).
+inline void ReferenceAcceleration(double w, double zeta, double scale, const harness::ControlInput& in,
+                                  VectorUpTo7d* qdd_ref) {
+  qdd_ref->noalias() = in.qdd_des + scale * (w * w * (in.q_des - in.q) + 2.0 * zeta * w * (in.qd_des - in.qd));
+}
+
+/// The control law a model-based method uses.
+enum class ControlLaw {
+  kComposite,       // tau = f(q_des, qd_des, qdd_des) + PD           (papers 000/001)
+  kComputedTorque,  // tau = f(q, qd, qdd_ref)                         (paper 002)
+};
+
+/// Parses the `controller` parameter ("composite" or "computed_torque").
+inline ControlLaw ParseControlLaw(const std::string& s) {
+  return s == "computed_torque" ? ControlLaw::kComputedTorque : ControlLaw::kComposite;
+}
+
+/// The `controller` parameter's check.
+inline std::string CheckControlLaw(const nlohmann::json& v) {
+  if (v == "composite" || v == "computed_torque") return "";
+  return "must be \"composite\" or \"computed_torque\", got " + v.dump();
+}
+
 }  // namespace adb::methods

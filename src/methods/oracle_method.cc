@@ -12,7 +12,10 @@ class OracleMethod final : public harness::Method {
  public:
   explicit OracleMethod(const harness::MethodContext& ctx)
       : arm_(*ctx.arm), dyn_(arm_), kp_(ctx.kp), kd_(ctx.kd),
-        use_schedule_(ctx.params.at("gain_schedule").get<bool>()) {}
+        use_schedule_(ctx.params.at("gain_schedule").get<bool>()),
+        law_(ParseControlLaw(ctx.params.at("controller").get<std::string>())),
+        w_(ctx.natural_frequency),
+        zeta_(ctx.damping_ratio) {}
 
   void SetTruePayloads(const std::vector<sim::Payload>& payloads) override {
     sim::SetPayloads(arm_, &dyn_, payloads);
@@ -20,9 +23,19 @@ class OracleMethod final : public harness::Method {
 
   // the true model from the first step on; the gain schedule applies if asked
   void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
+    const double scale = use_schedule_ ? in.gain_scale : 1.0;
     out->tau_ff.resize(arm_.nq);
-    sim::InverseDynamics(arm_, &dyn_, in.q_des, in.qd_des, in.qdd_des, out->tau_ff);
-    PdFeedback(kp_, kd_, use_schedule_ ? in.gain_scale : 1.0, in, &out->tau_fb);
+    if (law_ == ControlLaw::kComposite) {
+      sim::InverseDynamics(arm_, &dyn_, in.q_des, in.qd_des, in.qdd_des, out->tau_ff);
+      PdFeedback(kp_, kd_, scale, in, &out->tau_fb);
+      return;
+    }
+    // computed torque: the feedback share is what the error terms add to the model torque
+    ReferenceAcceleration(w_, zeta_, scale, in, &qdd_ref_);
+    out->tau_fb.resize(arm_.nq);
+    sim::InverseDynamics(arm_, &dyn_, in.q, in.qd, in.qdd_des, out->tau_ff);
+    sim::InverseDynamics(arm_, &dyn_, in.q, in.qd, qdd_ref_, out->tau_fb);
+    out->tau_fb -= out->tau_ff;
   }
 
   bool Observe(const harness::Sample& s, bool train, Eigen::Ref<Eigen::VectorXd> predicted) override {
@@ -36,6 +49,9 @@ class OracleMethod final : public harness::Method {
   sim::DynamicsData dyn_;
   VectorUpTo7d kp_, kd_;
   bool use_schedule_;
+  ControlLaw law_;
+  double w_, zeta_;
+  VectorUpTo7d qdd_ref_;
 };
 
 }  // namespace
@@ -44,7 +60,8 @@ harness::MethodInfo OracleMethodInfo() {
   harness::MethodInfo info;
   info.name = "oracle";
   info.description = "composite control with the true inverse dynamics and current payload (lower bound)";
-  info.params = {{"gain_schedule", true, "lower the PD gains over the episode like the learners do", {}}};
+  info.params = {{"gain_schedule", true, "lower the PD gains over the episode like the learners do", {}},
+                 {"controller", "composite", "composite or computed_torque", CheckControlLaw}};
   info.make = [](const harness::MethodContext& ctx) { return std::make_unique<OracleMethod>(ctx); };
   return info;
 }

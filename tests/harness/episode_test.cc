@@ -119,5 +119,66 @@ TEST(EpisodeTest, UnstableGainsAreRecordedAsDivergedNotThrown) {
   EXPECT_FALSE(o.error.empty());
 }
 
+TEST(EpisodeTest, ComputedTorqueOracleTracksLikeTheCompositeOne) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 0}};
+  CellSpec c = MakeCell("arm3", "oracle", "static_1kg", 0, 1, ep);
+  c.config["method"]["params"]["controller"] = "computed_torque";
+  const CellOutcome ct = RunEpisode(c, methods::BuiltinMethods());
+  const CellOutcome pd = RunEpisode(MakeCell("arm3", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  ASSERT_EQ(ct.status, CellStatus::kOk) << ct.error;
+  EXPECT_LT(Summary(ct, "tracking_error"), 1e-3 * Summary(pd, "tracking_error"));
+}
+
+// a method that asks for one labeled phase per context and records what it was given
+class RecordingMethod final : public Method {
+ public:
+  explicit RecordingMethod(const MethodContext& ctx, std::vector<TrainingSet>* sink)
+      : ctx_(ctx), kp_(ctx.kp), kd_(ctx.kd), sink_(sink) {}
+  std::vector<TrainingRequest> TrainingPhases() const override {
+    std::vector<TrainingRequest> r;
+    for (std::size_t k = 0; k < ctx_.contexts.size(); ++k) {
+      r.push_back({ctx_.context_names[k], ctx_.contexts[k], static_cast<int>(k), 1});
+    }
+    return r;
+  }
+  void Train(const std::vector<TrainingSet>& sets) override { *sink_ = sets; }
+  void Control(const ControlInput& in, ControlOutput* out) override {
+    out->tau_ff.setZero(kp_.size());
+    out->tau_fb = kp_.cwiseProduct(in.q_des - in.q) + kd_.cwiseProduct(in.qd_des - in.qd);
+  }
+  bool Observe(const Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
+
+ private:
+  MethodContext ctx_;
+  VectorUpTo7d kp_, kd_;
+  std::vector<TrainingSet>* sink_;
+};
+
+TEST(EpisodeTest, LabeledTrainingPhasesRunUnderEachContextAndAreTimedSeparately) {
+  std::vector<TrainingSet> sets;
+  MethodRegistry registry;
+  MethodInfo info;
+  info.name = "recording";
+  info.make = [&sets](const MethodContext& ctx) { return std::make_unique<RecordingMethod>(ctx, &sets); };
+  registry.Register(info);
+  CellSpec c = MakeCell("arm3", "pd", "switch_3", 0, 1, {{"iterations", 1}, {"pd_iterations", 1}});
+  c.config["method"] = {{"name", "recording"}, {"params", json::object()}};
+  const CellOutcome o = RunEpisode(c, registry);
+  ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
+  ASSERT_EQ(sets.size(), 3u);
+  EXPECT_EQ(sets[0].request.label, "none");
+  EXPECT_EQ(sets[2].request.label, "point_2kg");
+  // one period of 4 s at 1 ms, less the first step that completes no sample
+  EXPECT_EQ(sets[1].samples.size(), 3999u);
+  EXPECT_GT(o.timing["training_wall_s"].get<double>(), 0.0);
+  // the heavier payload needs more torque to follow the same trajectory under PD
+  auto mean_abs_tau = [](const TrainingSet& s) {
+    double sum = 0;
+    for (const Sample& x : s.samples) sum += std::abs(x.tau[0]);
+    return sum / s.samples.size();
+  };
+  EXPECT_GT(mean_abs_tau(sets[2]), mean_abs_tau(sets[0]) + 1.0);
+}
+
 }  // namespace
 }  // namespace adb::harness
