@@ -64,7 +64,9 @@ nlohmann::json CollectRunMeta();
 /// directory are removed first. With `resume`, a cell whose file parses, has this schema version,
 /// the cell's id and exactly its configuration, and status ok or diverged, is kept; every other
 /// cell is (re)run.
-/// @throws std::exception if the directory or a file cannot be written.
+/// The directory is locked (`.adaptbench.lock`, flock) for the life of the run.
+/// @throws std::exception if the directory or a file cannot be written, or (ConfigError) if
+///         another run holds the directory's lock.
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options);
 
 /// Loads and validates `sweep_file` completely (LoadSweepFile) and checks `options` before
@@ -101,9 +103,10 @@ nlohmann::json Summarize(const std::vector<nlohmann::json>& cell_docs,
 /// Combines result directories (each with sweep.json and cells/) into `out`: the union of their
 /// cells, a merged sweep.json and a fresh summary.json. A cell present in several inputs is kept
 /// once: a finished copy wins over a failed one; two finished copies must agree in status,
-/// metrics and series.
+/// metrics and series; two different configurations under the same labels and seed are refused
+/// (they would mix in one summary group).
 /// @throws std::exception (ConfigError) for a missing or invalid input directory or conflicting
-///         copies of a cell, before anything is written.
+///         cells, before anything is written.
 SweepResult MergeResults(const std::vector<std::filesystem::path>& inputs,
                          const std::filesystem::path& out);
 
