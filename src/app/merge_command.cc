@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "common/config_error.h"
+#include "common/json_io.h"
 #include "harness/sweep.h"
 
 namespace adb::app {
@@ -50,6 +51,11 @@ int RunMergeCommand(Args args) {
   std::printf("merged %zu directories: %d cells (%d ok, %d diverged, %d failed)\n", inputs.size(),
               r.total, r.ok, r.diverged, r.failed);
   std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out.c_str(), out.c_str());
+  if (ReadJsonFile(std::filesystem::path(out) / "sweep.json").at("sweep").is_null()) {
+    std::printf(
+        "note: the inputs come from different sweeps; the merged sweep.json lists them "
+        "under merged_from\n");
+  }
   return 0;
 }
 
