@@ -1,5 +1,5 @@
 adb_add_test(common_test
-  SOURCES common/check_test.cc common/json_io_test.cc common/rng_test.cc
+  SOURCES common/check_test.cc common/json_io_test.cc common/json_fields_test.cc common/rng_test.cc
   DEPS adb::common)
 add_subdirectory(sim)
 add_subdirectory(learn)

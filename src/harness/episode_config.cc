@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "common/config_error.h"
+#include "common/json_fields.h"
 #include "common/json_io.h"
 #include "sim/dynamics.h"
 #include "sim/payload.h"
@@ -22,47 +23,6 @@ constexpr double kDefaultNaturalFrequency = 20.0;  // [rad/s]  // [rad/s]  // [r
 constexpr double kDefaultDampingRatio = 1.0;
 constexpr double kGainInertiaFloor = 0.05;  // [kg m^2], keeps distal gains above friction
 
-void CheckKeys(const json& j, const std::set<std::string>& allowed, const std::string& file,
-               const std::string& path) {
-  for (const auto& [key, v] : j.items()) {
-    if (!allowed.count(key)) {
-      std::string names;
-      for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
-      throw ConfigError(file, path + "." + key, "unknown key (allowed: " + names + ")");
-    }
-  }
-}
-
-double Number(const json& j, const std::string& file, const std::string& path) {
-  if (!j.is_number()) throw ConfigError(file, path, "must be a number, got " + j.dump());
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) throw ConfigError(file, path, "must be finite");
-  return v;
-}
-
-double Positive(const json& j, const std::string& file, const std::string& path) {
-  const double v = Number(j, file, path);
-  if (!(v > 0.0)) throw ConfigError(file, path, "must be > 0, got " + j.dump());
-  return v;
-}
-
-double NonNegative(const json& j, const std::string& file, const std::string& path) {
-  const double v = Number(j, file, path);
-  if (v < 0.0) throw ConfigError(file, path, "must be >= 0, got " + j.dump());
-  return v;
-}
-
-int Integer(const json& j, int lo, const std::string& file, const std::string& path) {
-  if (!j.is_number_integer() && !j.is_number_unsigned()) {
-    throw ConfigError(file, path, "must be an integer, got " + j.dump());
-  }
-  const long long v = j.get<long long>();
-  if (v < lo || v > 1000000000LL) {
-    throw ConfigError(file, path, "must be >= " + std::to_string(lo) + ", got " + j.dump());
-  }
-  return static_cast<int>(v);
-}
-
 json Vector(const json& j, int n, const std::string& file, const std::string& path,
             bool positive) {
   if (!j.is_array() || static_cast<int>(j.size()) != n) {
@@ -73,7 +33,7 @@ json Vector(const json& j, int n, const std::string& file, const std::string& pa
   json out = json::array();
   for (int i = 0; i < n; ++i) {
     const std::string p = path + "[" + std::to_string(i) + "]";
-    out.push_back(positive ? Positive(j[i], file, p) : Number(j[i], file, p));
+    out.push_back(positive ? JsonPositive(j[i], file, p) : JsonNumber(j[i], file, p));
   }
   return out;
 }
@@ -131,7 +91,7 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   } else if (!entry.is_object()) {
     throw ConfigError(file, path, "must be a robot name, a URDF path or an object, got " + entry.dump());
   }
-  CheckKeys(in, {"name", "urdf", "label", "kp", "kd", "q0", "amplitude", "trajectory", "period",
+  JsonCheckKeys(in, {"name", "urdf", "label", "kp", "kd", "q0", "amplitude", "trajectory", "period",
                  "natural_frequency", "damping_ratio", "figure_eight"},
             file, path);
   if (in.contains("name") == in.contains("urdf")) {
@@ -203,7 +163,7 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     trajectory = in["trajectory"].get<std::string>();
   }
   out["trajectory"] = trajectory;
-  out["period"] = in.contains("period") ? Positive(in["period"], file, path + ".period")
+  out["period"] = in.contains("period") ? JsonPositive(in["period"], file, path + ".period")
                                         : (trajectory == "figure_eight" ? 8.0 : 4.0);
   // amplitudes of the joint sines: a quarter of the half range, at most 0.6 rad
   json amplitude = json::array();
@@ -218,7 +178,7 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   if (in.contains("figure_eight")) {
     const json& f = in["figure_eight"];
     if (!f.is_object()) throw ConfigError(file, path + ".figure_eight", "must be an object");
-    CheckKeys(f, {"center", "size"}, file, path + ".figure_eight");
+    JsonCheckKeys(f, {"center", "size"}, file, path + ".figure_eight");
     if (f.contains("center")) {
       if (!f["center"].is_array() || f["center"].size() != 3) {
         throw ConfigError(file, path + ".figure_eight.center", "must be [x, y, z] in metres");
@@ -231,10 +191,10 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   // PD gains from the mass matrix at q0
   // explicit integration of stiff feedback: keep 2 zeta w dt well below 1
   const double w = in.contains("natural_frequency")
-                       ? Positive(in["natural_frequency"], file, path + ".natural_frequency")
+                       ? JsonPositive(in["natural_frequency"], file, path + ".natural_frequency")
                        : kDefaultNaturalFrequency;
   const double zeta = in.contains("damping_ratio")
-                          ? Positive(in["damping_ratio"], file, path + ".damping_ratio")
+                          ? JsonPositive(in["damping_ratio"], file, path + ".damping_ratio")
                           : kDefaultDampingRatio;
   sim::DynamicsData dyn(arm);
   MatrixUpTo7d M;
@@ -291,10 +251,10 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     return ResolvePayload(p, in_file, in_path + "." + key, assets_dir, robots, arms);
   };
   if (type == "static") {
-    CheckKeys(in, {"name", "type", "description", "payload"}, in_file, in_path);
+    JsonCheckKeys(in, {"name", "type", "description", "payload"}, in_file, in_path);
     out["payload"] = payload(in.value("payload", json(nullptr)), "payload");
   } else if (type == "random_switch") {
-    CheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "initial", "min_dwell"},
+    JsonCheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "initial", "min_dwell"},
               in_file, in_path);
     if (!in.contains("payloads") || !in["payloads"].is_array() || in["payloads"].size() < 2) {
       throw ConfigError(in_file, in_path + ".payloads", "must be an array of at least 2 payloads");
@@ -305,44 +265,44 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     }
     out["payloads"] = ps;
     if (!in.contains("switch_probability")) throw ConfigError(in_file, in_path + ".switch_probability", "missing");
-    const double p = Number(in["switch_probability"], in_file, in_path + ".switch_probability");
+    const double p = JsonNumber(in["switch_probability"], in_file, in_path + ".switch_probability");
     if (!(p > 0.0 && p < 1.0)) {
       throw ConfigError(in_file, in_path + ".switch_probability", "must be in (0, 1), got " + Str(p));
     }
     out["switch_probability"] = p;
-    const int initial = in.contains("initial") ? Integer(in["initial"], 0, in_file, in_path + ".initial") : 0;
+    const int initial = in.contains("initial") ? JsonInteger(in["initial"], 0, in_file, in_path + ".initial") : 0;
     if (initial >= static_cast<int>(ps.size())) {
       throw ConfigError(in_file, in_path + ".initial", "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");
     }
     out["initial"] = initial;
-    out["min_dwell"] = in.contains("min_dwell") ? NonNegative(in["min_dwell"], in_file, in_path + ".min_dwell") : 0.0;
+    out["min_dwell"] = in.contains("min_dwell") ? JsonNonNegative(in["min_dwell"], in_file, in_path + ".min_dwell") : 0.0;
   } else if (type == "sudden") {
-    CheckKeys(in, {"name", "type", "description", "before", "after", "time"}, in_file, in_path);
+    JsonCheckKeys(in, {"name", "type", "description", "before", "after", "time"}, in_file, in_path);
     out["before"] = payload(in.value("before", json(nullptr)), "before");
     if (!in.contains("after")) throw ConfigError(in_file, in_path + ".after", "missing");
     out["after"] = payload(in["after"], "after");
     if (!in.contains("time")) throw ConfigError(in_file, in_path + ".time", "missing (seconds into the test episode)");
-    out["time"] = Positive(in["time"], in_file, in_path + ".time");
+    out["time"] = JsonPositive(in["time"], in_file, in_path + ".time");
   } else if (type == "continuous") {
-    CheckKeys(in, {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",
+    JsonCheckKeys(in, {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",
                    "initial_mass", "update_period"},
               in_file, in_path);
     if (!in.contains("payload")) throw ConfigError(in_file, in_path + ".payload", "missing");
     out["payload"] = payload(in["payload"], "payload");
     if (out["payload"].is_null()) throw ConfigError(in_file, in_path + ".payload", "must be a payload, not none");
-    const double lo = in.contains("mass_min") ? NonNegative(in["mass_min"], in_file, in_path + ".mass_min") : 0.0;
+    const double lo = in.contains("mass_min") ? JsonNonNegative(in["mass_min"], in_file, in_path + ".mass_min") : 0.0;
     if (!in.contains("mass_max")) throw ConfigError(in_file, in_path + ".mass_max", "missing");
-    const double hi = Positive(in["mass_max"], in_file, in_path + ".mass_max");
+    const double hi = JsonPositive(in["mass_max"], in_file, in_path + ".mass_max");
     if (!(hi > lo)) throw ConfigError(in_file, in_path + ".mass_max", "must exceed mass_min");
     out["mass_min"] = lo;
     out["mass_max"] = hi;
-    out["mass_rate"] = in.contains("mass_rate") ? Positive(in["mass_rate"], in_file, in_path + ".mass_rate") : 0.5;
-    const double m0 = in.contains("initial_mass") ? NonNegative(in["initial_mass"], in_file, in_path + ".initial_mass")
+    out["mass_rate"] = in.contains("mass_rate") ? JsonPositive(in["mass_rate"], in_file, in_path + ".mass_rate") : 0.5;
+    const double m0 = in.contains("initial_mass") ? JsonNonNegative(in["initial_mass"], in_file, in_path + ".initial_mass")
                                                   : 0.5 * (lo + hi);
     if (m0 < lo || m0 > hi) throw ConfigError(in_file, in_path + ".initial_mass", "must lie in [mass_min, mass_max]");
     out["initial_mass"] = m0;
     out["update_period"] = in.contains("update_period")
-                               ? Positive(in["update_period"], in_file, in_path + ".update_period")
+                               ? JsonPositive(in["update_period"], in_file, in_path + ".update_period")
                                : 0.01;
   } else {
     throw ConfigError(in_file, in_path + ".type",
@@ -363,7 +323,7 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
 json ResolveNoiseEntry(const json& entry, const std::string& file, const std::string& path) {
   json out;
   if (entry.is_number()) {
-    const double s = Number(entry, file, path);
+    const double s = JsonNumber(entry, file, path);
     if (s < 0.0) throw ConfigError(file, path, "noise level must be >= 0, got " + entry.dump());
     out = {{"name", entry.dump()}, {"q", s}, {"qd", s}, {"tau", 0.0}, {"qdd_cutoff_hz", s > 0 ? 20.0 : 0.0}};
     return out;
@@ -371,12 +331,12 @@ json ResolveNoiseEntry(const json& entry, const std::string& file, const std::st
   if (!entry.is_object()) {
     throw ConfigError(file, path, "must be a number (a noise level) or an object, got " + entry.dump());
   }
-  CheckKeys(entry, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
-  out["q"] = entry.contains("q") ? NonNegative(entry["q"], file, path + ".q") : 0.0;
-  out["qd"] = entry.contains("qd") ? NonNegative(entry["qd"], file, path + ".qd") : 0.0;
-  out["tau"] = entry.contains("tau") ? NonNegative(entry["tau"], file, path + ".tau") : 0.0;
+  JsonCheckKeys(entry, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
+  out["q"] = entry.contains("q") ? JsonNonNegative(entry["q"], file, path + ".q") : 0.0;
+  out["qd"] = entry.contains("qd") ? JsonNonNegative(entry["qd"], file, path + ".qd") : 0.0;
+  out["tau"] = entry.contains("tau") ? JsonNonNegative(entry["tau"], file, path + ".tau") : 0.0;
   out["qdd_cutoff_hz"] =
-      entry.contains("qdd_cutoff_hz") ? NonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz") : 0.0;
+      entry.contains("qdd_cutoff_hz") ? JsonNonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz") : 0.0;
   if (entry.contains("name")) {
     if (!entry["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
     out["name"] = entry["name"];
@@ -403,28 +363,28 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
   if (!episode.is_object()) throw ConfigError(file, path, "must be an object, got " + episode.dump());
   std::set<std::string> allowed;
   for (const auto& [key, v] : out.items()) allowed.insert(key);
-  CheckKeys(episode, allowed, file, path);
+  JsonCheckKeys(episode, allowed, file, path);
   for (const auto& [key, v] : episode.items()) {
     const std::string p = path + "." + key;
     if (key == "rk4") {
       if (!v.is_boolean()) throw ConfigError(file, p, "must be true or false");
       out[key] = v;
     } else if (key == "iterations" || key == "series_points") {
-      out[key] = Integer(v, 1, file, p);
+      out[key] = JsonInteger(v, 1, file, p);
     } else if (key == "pd_iterations" || key == "training_iterations") {
-      out[key] = Integer(v, 0, file, p);
+      out[key] = JsonInteger(v, 0, file, p);
     } else if (key == "final_gain_scale") {
-      const double s = Positive(v, file, p);
+      const double s = JsonPositive(v, file, p);
       if (s > 1.0) throw ConfigError(file, p, "must be in (0, 1], got " + v.dump());
       out[key] = s;
     } else if (key == "dt") {
-      const double dt = Positive(v, file, p);
+      const double dt = JsonPositive(v, file, p);
       if (dt > 0.01) throw ConfigError(file, p, "must be at most 0.01 s, got " + v.dump());
       out[key] = dt;
     } else if (key == "adaptation_delta") {
-      out[key] = NonNegative(v, file, p);
+      out[key] = JsonNonNegative(v, file, p);
     } else {
-      out[key] = Positive(v, file, p);
+      out[key] = JsonPositive(v, file, p);
     }
   }
   if (out["pd_iterations"].get<int>() > out["iterations"].get<int>()) {

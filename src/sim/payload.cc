@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/config_error.h"
+#include "common/json_fields.h"
 #include "common/json_io.h"
 
 namespace adb::sim {
@@ -10,25 +11,12 @@ namespace {
 
 using nlohmann::json;
 
-double Number(const json& j, const std::string& file, const std::string& path) {
-  if (!j.is_number()) throw ConfigError(file, path, "must be a number, got " + j.dump());
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) throw ConfigError(file, path, "must be finite");
-  return v;
-}
-
 Vector3d Vec3(const json& j, const std::string& file, const std::string& path) {
   if (!j.is_array() || j.size() != 3) {
     throw ConfigError(file, path, "must be an array of 3 numbers, got " + j.dump());
   }
-  return Vector3d(Number(j[0], file, path + "[0]"), Number(j[1], file, path + "[1]"),
-                  Number(j[2], file, path + "[2]"));
-}
-
-double Positive(const json& j, const std::string& file, const std::string& path) {
-  const double v = Number(j, file, path);
-  if (!(v > 0.0)) throw ConfigError(file, path, "must be > 0, got " + j.dump());
-  return v;
+  return Vector3d(JsonNumber(j[0], file, path + "[0]"), JsonNumber(j[1], file, path + "[1]"),
+                  JsonNumber(j[2], file, path + "[2]"));
 }
 
 Matrix3d ShapeInertia(const json& j, double m, const std::string& file, const std::string& path) {
@@ -46,11 +34,11 @@ Matrix3d ShapeInertia(const json& j, double m, const std::string& file, const st
     I.diagonal() << m * (d.y() * d.y() + d.z() * d.z()) / 12.0,
         m * (d.x() * d.x() + d.z() * d.z()) / 12.0, m * (d.x() * d.x() + d.y() * d.y()) / 12.0;
   } else if (key == "sphere") {
-    const double r = Positive(v, file, p);
+    const double r = JsonPositive(v, file, p);
     I.diagonal().setConstant(0.4 * m * r * r);
   } else if (key == "cylinder") {
     if (!v.is_array() || v.size() != 2) throw ConfigError(file, p, "must be [radius, height]");
-    const double r = Positive(v[0], file, p + "[0]"), h = Positive(v[1], file, p + "[1]");
+    const double r = JsonPositive(v[0], file, p + "[0]"), h = JsonPositive(v[1], file, p + "[1]");
     I.diagonal() << m * (3 * r * r + h * h) / 12.0, m * (3 * r * r + h * h) / 12.0, 0.5 * m * r * r;
   } else if (key == "point") {
     if (v != true) throw ConfigError(file, p, "must be true");
@@ -81,7 +69,7 @@ PayloadSpec ParsePayloadSpec(const json& j, const std::string& file, const std::
     spec.frame = j["link"].get<std::string>();
   }
   if (!j.contains("mass")) throw ConfigError(file, path + ".mass", "missing");
-  spec.inertia.mass = Number(j["mass"], file, path + ".mass");
+  spec.inertia.mass = JsonNumber(j["mass"], file, path + ".mass");
   if (spec.inertia.mass < 0.0) {
     throw ConfigError(file, path + ".mass", "must be >= 0, got " + j["mass"].dump());
   }
@@ -95,7 +83,7 @@ PayloadSpec ParsePayloadSpec(const json& j, const std::string& file, const std::
       spec.inertia.inertia.diagonal() = Vec3(in, file, p);
     } else if (in.is_array() && in.size() == 6) {
       double v[6];
-      for (int k = 0; k < 6; ++k) v[k] = Number(in[k], file, p + "[" + std::to_string(k) + "]");
+      for (int k = 0; k < 6; ++k) v[k] = JsonNumber(in[k], file, p + "[" + std::to_string(k) + "]");
       spec.inertia.inertia << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
     } else {
       throw ConfigError(file, p,

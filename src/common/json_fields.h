@@ -1,0 +1,25 @@
+#pragma once
+
+/// @file
+/// Strict reading of fields of a JSON configuration document. Every function names `file` and
+/// the key path `path` in the ConfigError it throws, with the bad value.
+
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+namespace adb {
+
+/// A finite number.
+double JsonNumber(const nlohmann::json& j, const std::string& file, const std::string& path);
+/// A finite number > 0.
+double JsonPositive(const nlohmann::json& j, const std::string& file, const std::string& path);
+/// A finite number >= 0.
+double JsonNonNegative(const nlohmann::json& j, const std::string& file, const std::string& path);
+/// An integer >= lo (and <= 1e9).
+int JsonInteger(const nlohmann::json& j, int lo, const std::string& file, const std::string& path);
+/// Throws for the first key of the object `j` that is not in `allowed`, listing the allowed ones.
+void JsonCheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed,
+                   const std::string& file, const std::string& path);
+
+}  // namespace adb
