@@ -20,7 +20,8 @@ using nlohmann::json;
 json DefaultIdConfig() {
   return json{{"init_D", 0.5},  {"init_alpha", 50.0}, {"w_gen", 0.2},   {"w_prune", 0.95},
               {"diag_only", true}, {"update_D", false}, {"meta", false}, {"penalty", 1e-6},
-              {"init_lambda", 0.999}, {"final_lambda", 0.99999}, {"tau_lambda", 0.9999}};
+              {"init_lambda", 0.999}, {"final_lambda", 0.99999}, {"tau_lambda", 0.9999},
+              {"nonfinite", "skip"}};
 }
 
 learn::LwprConfig MakeConfig(const harness::MethodContext& ctx) {
@@ -69,7 +70,8 @@ class LwprMethod final : public harness::Method {
     return true;
   }
 
-  int warnings() const override { return warnings_; }
+  // non-finite predictions, and non-finite samples the learner skipped
+  int warnings() const override { return warnings_ + static_cast<int>(model_.n_rejected); }
 
   json Diagnostics() const override {
     json fields = json::array(), capped = json::array(), pruned = json::array();
