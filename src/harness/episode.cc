@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/check.h"
+#include "harness/episode_config.h"
 #include "harness/load_schedule.h"
 #include "harness/metrics.h"
 #include "harness/trajectory.h"
@@ -121,7 +122,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   const double vel_factor = ep.at("divergence_velocity_factor").get<double>();
 
   // the robot, its trajectory and its load schedule
-  const sim::ArmModel arm = sim::LoadArmModel(robot.at("urdf").get<std::string>());
+  const sim::ArmModel arm = RobotModel(robot);
   const int n = arm.nq;
   const Trajectory traj = BuildTrajectory(robot, arm, dt);
   const long period_steps = traj.period_steps();

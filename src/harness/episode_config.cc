@@ -122,12 +122,16 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     if (!in["label"].is_string()) throw ConfigError(file, path + ".label", "must be a string");
     label = in["label"].get<std::string>();
   }
-  const sim::ArmModel arm = sim::LoadArmModel(urdf);
+  // the robot travels with the cell as its URDF text, so a cell's id and numbers do not depend
+  // on where the file was (shards run from different checkouts agree) but do change with it
+  const std::string xml = ReadTextFile(urdf);
+  const sim::ArmModel arm = sim::ParseArmModel(xml, urdf.string());
   const int n = arm.nq;
 
   json out;
   out["name"] = label;
-  out["urdf"] = fs::absolute(urdf).lexically_normal().string();
+  out["urdf"] = urdf.filename().string();
+  out["urdf_xml"] = xml;
   out["nq"] = n;
   // default pose: mid-range, every second joint bent by 30 % of its half range (away from the
   // straight, singular configuration)
@@ -239,7 +243,7 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
   }
   if (!in.is_object()) throw ConfigError(in_file, in_path, "must be a load schedule object, got " + in.dump());
   std::vector<sim::ArmModel> arms;
-  for (const json& r : robots) arms.push_back(sim::LoadArmModel(r["urdf"].get<std::string>()));
+  for (const json& r : robots) arms.push_back(RobotModel(r));
   if (!in.contains("type") || !in["type"].is_string()) {
     throw ConfigError(in_file, in_path + ".type",
                       "missing or not a string (static, random_switch, sudden, continuous)");
@@ -391,6 +395,11 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
     throw ConfigError(file, path + ".pd_iterations", "must not exceed iterations");
   }
   return out;
+}
+
+sim::ArmModel RobotModel(const json& canonical_robot) {
+  return sim::ParseArmModel(canonical_robot.at("urdf_xml").get<std::string>(),
+                            canonical_robot.at("urdf").get<std::string>());
 }
 
 std::string EntryLabel(const json& canonical) {

@@ -18,8 +18,9 @@ namespace adb::harness {
 /// A robot entry: `"arm3"` (a name of assets/robots/<name>.urdf), `"path/to/any.urdf"`, or
 /// `{"name"|"urdf": ..., "kp": [...], "kd": [...], "q0": [...], "amplitude": [...],
 ///   "payload_links": [...]}` overriding the derived defaults.
-/// Returns the canonical object {"name", "urdf" (absolute path), "kp", "kd", "q0", "amplitude",
-/// ...} with gains, default pose and trajectory amplitudes derived from the robot's mass matrix
+/// Returns the canonical object {"name", "urdf" (the file's name), "urdf_xml" (its text: the
+/// cell carries its robot, so ids and results do not depend on the file's location), "kp",
+/// "kd", "q0", "amplitude", ...} with gains, default pose and trajectory amplitudes derived from the robot's mass matrix
 /// and joint limits where the entry does not set them.
 nlohmann::json ResolveRobotEntry(const nlohmann::json& entry, const std::string& file,
                                  const std::string& path, const std::filesystem::path& assets_dir);
@@ -43,6 +44,9 @@ nlohmann::json ResolveNoiseEntry(const nlohmann::json& entry, const std::string&
 /// bad values are errors.
 nlohmann::json ResolveEpisodeSettings(const nlohmann::json& episode, const std::string& file,
                                       const std::string& path);
+
+/// The ArmModel of a canonical robot entry (parsed from its embedded URDF text).
+sim::ArmModel RobotModel(const nlohmann::json& canonical_robot);
 
 /// The label of a canonical robot, load or noise entry in results and summaries.
 std::string EntryLabel(const nlohmann::json& canonical);
