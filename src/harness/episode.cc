@@ -361,7 +361,10 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   const double test_wall = Seconds(t_test, Clock::now());
 
   // adaptation time after every switch
-  const double window = ep.at("adaptation_window").get<double>();
+  // the window of the adaptation rule: given, or one trajectory period, over which the RMS
+  // error of a settled run is constant (a shorter window ripples with the trajectory's phase)
+  const double window = ep.at("adaptation_window").is_null() ? period_steps * dt
+                                                              : ep.at("adaptation_window").get<double>();
   const int window_bins = std::max(1, static_cast<int>(std::lround(window / bin)));
   const std::vector<double> rms = WindowedRms(bin_mse, window_bins);
   json seg_json = json::array();

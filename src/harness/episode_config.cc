@@ -360,7 +360,7 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
               {"training_iterations", 3},
               {"series_points", 1500},
               {"divergence_velocity_factor", 3.0},
-              {"adaptation_window", 0.1},
+              {"adaptation_window", nullptr},
               {"adaptation_delta", 0.001},
               {"adaptation_factor", 1.2}};
   if (episode.is_null()) return out;
@@ -385,6 +385,8 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
       const double dt = JsonPositive(v, file, p);
       if (dt > 0.01) throw ConfigError(file, p, "must be at most 0.01 s, got " + v.dump());
       out[key] = dt;
+    } else if (key == "adaptation_window") {
+      out[key] = v.is_null() ? json(nullptr) : json(JsonPositive(v, file, p));
     } else if (key == "adaptation_delta") {
       out[key] = JsonNonNegative(v, file, p);
     } else {

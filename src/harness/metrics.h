@@ -17,7 +17,10 @@
 /// - **adaptation_time** (per load switch): the time after the switch from which the windowed
 ///   RMS joint tracking error stays below factor * e_inf + delta for the rest of the segment,
 ///   e_inf being the median of that error over the segment's last quarter [s]; censored (and
-///   flagged) when it never does or the segment is too short to tell.
+///   flagged) when it never does or the segment is shorter than four windows. The window is one
+///   trajectory period unless the episode sets `adaptation_window`: over a period the RMS error
+///   of a settled run is constant, while a shorter window ripples with the trajectory's phase
+///   and crosses any median-based threshold every period.
 ///
 /// Summary scalars per cell (what summary.json aggregates over seeds): the last iteration's value
 /// averaged over joints; adaptation time averaged over the uncensored switches.
