@@ -143,6 +143,19 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   ctx.damping_ratio = robot.at("damping_ratio").get<double>();
   ctx.state_scale = traj.StateScale();
   {
+    // a measured input varies by at least its sensor noise: floor each scale at three standard
+    // deviations of it (the acceleration's noise after differentiation and the low-pass)
+    const double sq = noise.at("q").get<double>(), sqd = noise.at("qd").get<double>();
+    const double fc = noise.at("qdd_cutoff_hz").get<double>();
+    const double alpha = fc > 0.0 ? dt / (dt + 1.0 / (2.0 * 3.141592653589793 * fc)) : 1.0;
+    const double sqdd = std::sqrt(2.0) * sqd / dt * std::sqrt(alpha / (2.0 - alpha));
+    for (int i = 0; i < n; ++i) {
+      ctx.state_scale[i] = std::max(ctx.state_scale[i], 3.0 * sq);
+      ctx.state_scale[n + i] = std::max(ctx.state_scale[n + i], 3.0 * sqd);
+      ctx.state_scale[2 * n + i] = std::max(ctx.state_scale[2 * n + i], 3.0 * sqdd);
+    }
+  }
+  {
     // torque scale: spread of the nominal rigid-body torque along the trajectory
     sim::DynamicsData dyn(arm);
     Eigen::VectorXd q(n), qd(n), qdd(n), tau(n), sum = Eigen::VectorXd::Zero(n), sum2 = Eigen::VectorXd::Zero(n);

@@ -29,8 +29,8 @@ struct MethodContext {
   double damping_ratio = 1.0;          // are w^2 and 2 zeta w in acceleration units
   double dt = 1e-3;                    // control period [s]
   std::uint64_t seed = 0;              // the cell's seed, for any randomness of the method
-  /// Typical spread of the learner inputs (q, qd, qdd) along the desired trajectory, for
-  /// normalisation (3 nq).
+  /// Typical spread of the learner inputs (q, qd, qdd) along the desired trajectory, floored
+  /// at three standard deviations of each input's sensor noise, for normalisation (3 nq).
   Eigen::VectorXd state_scale;
   /// Typical spread of the joint torques along the trajectory (nominal robot), for
   /// normalisation (nq) [N m].
