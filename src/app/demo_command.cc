@@ -23,6 +23,22 @@ void PrintHelp() {
       "load static_1kg, noise 0, 6 iterations, seed 1.\n");
 }
 
+// a whole option value as a number, or a ConfigError naming the option (exit 2)
+template <typename T>
+T ParseNumber(const std::string& option, const std::string& text, T (*parse)(const std::string&, std::size_t*)) {
+  std::size_t used = 0;
+  try {
+    const T v = parse(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw ConfigError("", option, "must be a number, got '" + text + "'");
+}
+
+double ToDouble(const std::string& s, std::size_t* used) { return std::stod(s, used); }
+int ToInt(const std::string& s, std::size_t* used) { return std::stoi(s, used); }
+unsigned long long ToU64(const std::string& s, std::size_t* used) { return std::stoull(s, used); }
+
 std::string Fmt(const json& v, const char* fmt) {
   if (!v.is_number()) return "-";
   char buf[64];
@@ -55,13 +71,13 @@ int RunDemo(Args args) {
     } else if (a == "--load") {
       load = value();
     } else if (a == "--noise") {
-      noise = std::stod(value());
+      noise = ParseNumber(a, value(), ToDouble);
     } else if (a == "--iterations") {
-      iterations = std::stoi(value());
+      iterations = ParseNumber(a, value(), ToInt);
     } else if (a == "--verbose" || a == "-v") {
       verbose = true;
     } else if (a == "--seed") {
-      seed = std::stoull(value());
+      seed = ParseNumber(a, value(), ToU64);
     } else {
       throw ConfigError("", a, "unknown option (see adaptbench demo --help)");
     }

@@ -127,6 +127,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   const Trajectory traj = BuildTrajectory(robot, arm, dt);
   const long period_steps = traj.period_steps();
   LoadSchedule schedule(cfg.at("load"), arm, seed);
+  sim::DynamicsData dyn(arm);  // nominal arm: torque scale, task-space error
 
   // the method
   const std::string method_name = cfg.at("method").at("name").get<std::string>();
@@ -157,7 +158,6 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   }
   {
     // torque scale: spread of the nominal rigid-body torque along the trajectory
-    sim::DynamicsData dyn(arm);
     Eigen::VectorXd q(n), qd(n), qdd(n), tau(n), sum = Eigen::VectorXd::Zero(n), sum2 = Eigen::VectorXd::Zero(n);
     const long stride = std::max<long>(1, period_steps / 200);
     long count = 0;
@@ -190,7 +190,6 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   sim::SensorConfig sensor_config{noise.at("q").get<double>(), noise.at("qd").get<double>(),
                                   noise.at("tau").get<double>(), noise.at("qdd_cutoff_hz").get<double>()};
   sim::SensorState sensors(sensor_config, n, seed);
-  sim::DynamicsData dyn(arm);
 
   Eigen::VectorXd q_des(n), qd_des(n), qdd_des(n), tau(n), tau_prev(n), pred(n), err(n);
   Eigen::VectorXd vel_limit(n);
