@@ -4,3 +4,6 @@ adb_add_test(common_test
 add_subdirectory(sim)
 add_subdirectory(learn)
 add_subdirectory(harness)
+if(TARGET adb_render)
+  add_subdirectory(render)
+endif()

@@ -4,6 +4,7 @@
 /// The subcommands of the adaptbench CLI. Each takes the arguments after its name and returns
 /// the process exit code: 0 success, 1 a run failed, 2 bad input (printed on stderr).
 
+#include <filesystem>
 #include <span>
 #include <string>
 
@@ -21,5 +22,13 @@ int RunSweepCommand(Args args);
 
 /// `adaptbench merge DIR... --out OUT`: combines result directories (shards) into one.
 int RunMergeCommand(Args args);
+
+/// `adaptbench snapshot --robot NAME --out FILE.png [--q ...] [--payload ...]`: draws one pose
+/// of a robot with the offscreen renderer.
+int RunSnapshotCommand(Args args);
+
+/// The assets directory: `flag` (--assets) when given, else $ADB_ASSETS, else the source tree's
+/// assets/. @throws ConfigError if it does not exist.
+std::filesystem::path AssetsDir(const std::string& flag);
 
 }  // namespace adb::app

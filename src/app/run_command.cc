@@ -5,14 +5,20 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "app/commands.h"
 #include "common/config_error.h"
 #include "harness/episode.h"
+#include "harness/snapshots.h"
 #include "harness/sweep.h"
 #include "harness/sweep_config.h"
 #include "methods/builtin.h"
+#ifdef ADB_HAVE_RENDER
+#include "render/cell_snapshots.h"
+#include "render/renderer.h"
+#endif
 
 namespace adb::app {
 namespace {
@@ -51,7 +57,8 @@ int ParseJobs(const std::string& text) {
   return jobs;
 }
 
-// --assets, else $ADB_ASSETS, else the source tree's assets/
+}  // namespace
+
 fs::path AssetsDir(const std::string& flag) {
   std::string dir = flag;
   std::string origin = "--assets";
@@ -71,8 +78,6 @@ fs::path AssetsDir(const std::string& flag) {
   }
   return fs::absolute(dir);
 }
-
-}  // namespace
 
 int RunSweepCommand(Args args) {
   std::string sweep_file, out_dir, assets;
@@ -122,10 +127,34 @@ int RunSweepCommand(Args args) {
   const harness::Sweep sweep = harness::LoadSweepFile(
       sweep_file, registry, harness::BuiltinSweepResolvers(), AssetsDir(assets));
 
+  // snapshots of the cells the sweep selects, when rendering is built in and not turned off
+  harness::SnapshotSettings snapshot_settings;
+  std::set<std::string> snapshot_cells;
   harness::RunOptions run_options;
-  run_options.render = render && !sweep.snapshots.is_null();
+  if (render && !sweep.snapshots.is_null()) {
+#ifdef ADB_HAVE_RENDER
+    if (render::RenderingAvailable()) {
+      snapshot_settings =
+          harness::ParseSnapshotSettings(sweep.snapshots, sweep.file, "snapshots", sweep.cells);
+      for (const harness::SweepCell& c : sweep.cells) {
+        if (harness::SnapshotSelects(snapshot_settings, c)) snapshot_cells.insert(c.spec.id);
+      }
+      run_options.render = true;
+      run_options.snapshots = &snapshot_settings;
+      run_options.write_snapshots = render::MakeSnapshotWriter(snapshot_settings, options.out_dir);
+    } else {
+      std::fprintf(stderr, "adaptbench run: rendering is unavailable (no OSMesa context could be "
+                           "created); the sweep's snapshots are skipped\n");
+    }
+#else
+    std::fprintf(stderr, "adaptbench run: rendering is unavailable (built without OSMesa or "
+                         "libpng); the sweep's snapshots are skipped\n");
+#endif
+  }
   const harness::CellRunner runner = [&](const harness::CellSpec& cell) {
-    return harness::RunEpisode(cell, registry, run_options);
+    harness::RunOptions o = run_options;
+    o.render = run_options.render && snapshot_cells.count(cell.id) > 0;
+    return harness::RunEpisode(cell, registry, o);
   };
   const auto t0 = std::chrono::steady_clock::now();
   const harness::SweepResult r = harness::RunSweep(sweep, runner, options);

@@ -55,6 +55,11 @@ struct CellOutcome {
   /// Durations and rates measured by the runner: {"wall_s", "sim_s", "sim_per_wall",
   /// "training_wall_s", ...}.
   nlohmann::json timing = nlohmann::json::object();
+  /// The snapshots written for this cell (snapshots.h): [{"file", "t", "label", "iteration"}],
+  /// files relative to the result directory; empty when none were taken.
+  nlohmann::json snapshots = nlohmann::json::array();
+  /// "snapshots/<cell-id>/filmstrip.png", or empty.
+  std::string filmstrip;
 };
 
 /// Runs one cell. Must not throw for a diverging simulation (return kDiverged); may throw for

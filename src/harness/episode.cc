@@ -108,7 +108,7 @@ struct TrainingResult {
 }  // namespace
 
 CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
-                       const RunOptions& /*options*/) {
+                       const RunOptions& options) {
   const auto t_start = Clock::now();
   const json& cfg = cell.config;
   const json& robot = cfg.at("robot");
@@ -292,6 +292,36 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   }
   if (!requests.empty()) method->Train(training.sets);
 
+  // snapshots: states captured at chosen moments and drawn after the episode; capturing only
+  // reads the plant, so the episode's numbers are the same with and without it
+  const bool capture = options.render && options.snapshots != nullptr && options.write_snapshots;
+  std::vector<SnapshotFrame> frames;
+  std::vector<Eigen::Vector3d> desired_path, actual_path;
+  std::vector<long> actual_steps;
+  const long trail_every = std::max<long>(1, period_steps / 240);
+  int switch_shots = 0;
+  if (capture) {
+    Eigen::VectorXd q(n), qd(n), qdd(n);
+    for (long k = 0; k <= period_steps; k += trail_every) {
+      traj.At(k % period_steps, q, qd, qdd);
+      desired_path.push_back(sim::EndEffectorPose(arm, &dyn, q).translation());
+    }
+  }
+  auto take = [&](const char* label, long k, int iteration) {
+    if (!capture || !options.snapshots->Takes(label) || !plant.q().allFinite()) return;
+    SnapshotFrame f;
+    f.label = label;
+    f.t = k * dt;
+    f.iteration = iteration;
+    f.q = plant.q();
+    f.payloads = schedule.payloads();
+    f.desired_path = desired_path;
+    for (std::size_t i = 0; i < actual_steps.size(); ++i) {
+      if (actual_steps[i] >= k - period_steps) f.actual_path.push_back(actual_path[i]);
+    }
+    frames.push_back(std::move(f));
+  };
+
   // the test episode
   const auto t_test = Clock::now();
   traj.At(0, q_des, qd_des, qdd_des);
@@ -320,9 +350,11 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   std::string why;
   double diverged_at = -1.0;
   bool have_prev = false;
+  long steps_run = total_steps;
   for (long k = 0; k < total_steps; ++k) {
     const double t = k * dt;
     const int iteration = static_cast<int>(k / period_steps);
+    bool switched = false;
     if (schedule.Advance(t, dt)) {
       plant.SetPayloads(schedule.payloads());
       method->SetTruePayloads(schedule.payloads());
@@ -330,6 +362,19 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
         segments.push_back(Segment{t, schedule.context(),
                                    schedule.context() >= 0 ? schedule.context_name(schedule.context()) : "continuous",
                                    static_cast<long>(bin_mse.size())});
+        switched = segments.size() > 1;
+      }
+    }
+    if (capture) {
+      if (k % trail_every == 0) {
+        actual_path.push_back(sim::EndEffectorPose(arm, &dyn, plant.q()).translation());
+        actual_steps.push_back(k);
+      }
+      if (k == 0) take("start", k, iteration);
+      if (k > 0 && k == static_cast<long>(pd_iterations) * period_steps) take("end_of_learning", k, iteration);
+      if (switched && switch_shots < options.snapshots->max_switches) {
+        take("switch", k, iteration);
+        ++switch_shots;
       }
     }
     const bool ff = iteration >= pd_iterations;
@@ -363,6 +408,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
     tau_prev = tau;
     if (diverged(&why)) {
       diverged_at = t + dt;
+      steps_run = k + 1;
       break;
     }
     if ((k + 1) % period_steps == 0) {
@@ -371,6 +417,13 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
     }
   }
   const double test_wall = Seconds(t_test, Clock::now());
+  if (capture && steps_run > 0) {
+    if (plant.q().allFinite()) {
+      actual_path.push_back(sim::EndEffectorPose(arm, &dyn, plant.q()).translation());
+      actual_steps.push_back(steps_run);
+    }
+    take("end", steps_run, static_cast<int>((steps_run - 1) / period_steps));
+  }
 
   // adaptation time after every switch
   // the window of the adaptation rule: given, or one trajectory period, over which the RMS
@@ -416,6 +469,12 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   if (diverged_at >= 0) {
     outcome.status = CellStatus::kDiverged;
     outcome.error = why;
+  }
+  if (!frames.empty()) {
+    SnapshotFiles files = options.write_snapshots(cell, arm, frames);
+    outcome.snapshots = std::move(files.snapshots);
+    outcome.filmstrip = files.filmstrip;
+    outcome.timing["render_wall_s"] = files.wall_s;
   }
   return outcome;
 }

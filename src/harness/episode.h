@@ -7,6 +7,7 @@
 
 #include "harness/cell.h"
 #include "harness/method.h"
+#include "harness/snapshots.h"
 
 namespace adb::harness {
 
@@ -14,6 +15,9 @@ namespace adb::harness {
 /// numbers).
 struct RunOptions {
   bool render = false;  // take the snapshots the sweep asks for
+  /// With `render`: the moments to capture (snapshots.h) and what draws them; both must be set.
+  const SnapshotSettings* snapshots = nullptr;
+  SnapshotWriter write_snapshots;
 };
 
 /// Runs `cell` with the methods of `registry`. Returns kDiverged for a simulation that blew up;

@@ -112,7 +112,26 @@ void RemoveStaleTemps(const fs::path& dir) {
   }
 }
 
-// a cell file kept by --resume: readable, this schema, this id and configuration, finished
+// the files a cell document lists under "snapshots" and "filmstrip", relative to its result
+// directory; a path that leaves snapshots/ is refused
+std::vector<std::string> SnapshotFilesOf(const json& doc, const std::string& where) {
+  std::vector<std::string> files;
+  auto add = [&](const json& f) {
+    const std::string rel = f.is_string() ? f.get<std::string>() : std::string();
+    if (rel.rfind("snapshots/", 0) != 0 || rel.find("..") != std::string::npos) {
+      throw ConfigError(where, "snapshots", "not a file under snapshots/: " + f.dump());
+    }
+    files.push_back(rel);
+  };
+  if (doc.contains("snapshots") && doc.at("snapshots").is_array()) {
+    for (const json& s : doc.at("snapshots")) add(s.is_object() ? s.value("file", json()) : s);
+  }
+  if (doc.contains("filmstrip")) add(doc.at("filmstrip"));
+  return files;
+}
+
+// a cell file kept by --resume: readable, this schema, this id and configuration, finished,
+// and every snapshot it lists still present
 std::optional<json> ReadFinishedCell(const fs::path& path, const SweepCell& cell) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
@@ -129,6 +148,13 @@ std::optional<json> ReadFinishedCell(const fs::path& path, const SweepCell& cell
   }
   const json status = doc.value("status", json());
   if (status != "ok" && status != "diverged") return std::nullopt;
+  try {
+    for (const std::string& rel : SnapshotFilesOf(doc, path.string())) {
+      if (!fs::is_regular_file(path.parent_path().parent_path() / rel, ec)) return std::nullopt;
+    }
+  } catch (const ConfigError&) {
+    return std::nullopt;
+  }
   return doc;
 }
 
@@ -305,7 +331,7 @@ json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome, const j
   json meta = run_meta;
   meta["start_time"] = start_time;
   meta["duration_s"] = wall_s;
-  return json{{"schema_version", kSchemaVersion},
+  json doc{{"schema_version", kSchemaVersion},
               {"id", cell.spec.id},
               {"labels",
                {{"robot", cell.labels.robot},
@@ -320,6 +346,9 @@ json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome, const j
               {"series", outcome.series},
               {"timing", outcome.timing},
               {"meta", meta}};
+  if (!outcome.snapshots.empty()) doc["snapshots"] = outcome.snapshots;
+  if (!outcome.filmstrip.empty()) doc["filmstrip"] = outcome.filmstrip;
+  return doc;
 }
 
 double StudentT975(int df) {
@@ -601,6 +630,12 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
         throw ConfigError(file.string(), "",
                           "not a valid cell file for id " + id + " (id, config, status, labels)");
       }
+      for (const std::string& rel : SnapshotFilesOf(k.doc, file.string())) {
+        if (!fs::is_regular_file(dir / rel, ec)) {
+          throw ConfigError(file.string(), "snapshots",
+                            "lists " + rel + ", which is missing from " + dir.string());
+        }
+      }
       auto it = cells.find(id);
       if (it == cells.end()) {
         cells.emplace(id, std::move(k));
@@ -661,6 +696,14 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   json selected = json::array();
   for (const std::string& id : order) {
     const Kept& k = cells.at(id);
+    // the cell's snapshots go along (files first, so that a listed file is always present)
+    const fs::path from = k.file.parent_path().parent_path();
+    for (const std::string& rel : SnapshotFilesOf(k.doc, k.file.string())) {
+      std::error_code ec;
+      if (fs::exists(out / rel, ec) && fs::equivalent(from / rel, out / rel, ec)) continue;
+      fs::create_directories((out / rel).parent_path());
+      WriteFileAtomic(out / rel, ReadTextFile(from / rel));
+    }
     WriteFileAtomic(cells_dir / (id + ".json"), k.text);
     docs.push_back(k.doc);
     selected.push_back(id);

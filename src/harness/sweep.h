@@ -8,7 +8,8 @@
 /// A result directory holds
 /// - `cells/<id>.json`: one cell (assets/schema/cell.schema.json);
 /// - `summary.json`: the aggregate over seeds (assets/schema/summary.schema.json);
-/// - `sweep.json`: the resolved sweep, its grid and which cells this directory holds.
+/// - `sweep.json`: the resolved sweep, its grid and which cells this directory holds;
+/// - `snapshots/<id>/`: the pictures of the cells the sweep's `snapshots` select (snapshots.h).
 /// Every file carries `"schema_version": kSchemaVersion`.
 
 #include <cstdio>
@@ -62,8 +63,8 @@ nlohmann::json CollectRunMeta();
 /// Runs the cells of `options.shard` of `sweep` with `runner` and writes the result directory.
 /// A runner exception marks its cell failed; the sweep goes on. Stale temporary files in the
 /// directory are removed first. With `resume`, a cell whose file parses, has this schema version,
-/// the cell's id and exactly its configuration, and status ok or diverged, is kept; every other
-/// cell is (re)run.
+/// the cell's id and exactly its configuration, status ok or diverged, and whose listed snapshot
+/// files are all present, is kept (not re-run, not re-drawn); every other cell is (re)run.
 /// The directory is locked (`.adaptbench.lock`, flock) for the life of the run.
 /// @throws std::exception if the directory or a file cannot be written, or (ConfigError) if
 ///         another run holds the directory's lock.
@@ -101,7 +102,8 @@ nlohmann::json Summarize(const std::vector<nlohmann::json>& cell_docs,
                          const nlohmann::json& sweep_name, const nlohmann::json& sweep_id);
 
 /// Combines result directories (each with sweep.json and cells/) into `out`: the union of their
-/// cells, a merged sweep.json and a fresh summary.json. A cell present in several inputs is kept
+/// cells with the snapshot files they list (`snapshots/<cell-id>/`), a merged sweep.json and a
+/// fresh summary.json. A cell present in several inputs is kept
 /// once: a finished copy wins over a failed one; two finished copies must agree in status,
 /// metrics and series; two different configurations under the same labels and seed are refused
 /// (they would mix in one summary group).

@@ -10,6 +10,7 @@
 #include "common/check.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "harness/snapshots.h"
 
 namespace adb::harness {
 namespace {
@@ -324,6 +325,7 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
       }
     }
   }
+  if (!sweep.snapshots.is_null()) ParseSnapshotSettings(sweep.snapshots, file, "snapshots", sweep.cells);
   return sweep;
 }
 

@@ -12,7 +12,7 @@
 ///  "noise":   [0, 0.01, {"name": "...", "q": ..., ...}],
 ///  "seeds":   [1, 2, 3] | {"first": 1, "count": 5},
 ///  "episode": {...},            // optional; defaults filled in by ResolveEpisodeSettings
-///  "snapshots": ...}            // optional, reserved; kept as opaque JSON, not part of cells
+///  "snapshots": {...}}          // optional (snapshots.h): validated, not part of any cell
 /// ```
 /// Every error throws ConfigError(file, "<json path>", message), e.g.
 /// `sweep.json: methods[2].params.w_gen: must be in (0, 1), got 1.5`.
@@ -77,8 +77,8 @@ struct Sweep {
   nlohmann::json resolved;
   /// Hash of `resolved` (like a cell id): tells results of different sweeps apart.
   std::string id;
-  /// The reserved `snapshots` entry, as given (null when absent). Not part of any cell's
-  /// configuration, so it never changes a cell id.
+  /// The `snapshots` entry as given (null when absent; validated, see snapshots.h). Not part of
+  /// any cell's configuration, so it never changes a cell id.
   nlohmann::json snapshots;
   /// The full grid in its deterministic order.
   std::vector<SweepCell> cells;

@@ -26,5 +26,6 @@ endif()
 # the physics half: trajectories, metrics, load schedules, episode settings and real episodes
 adb_add_test(harness_physics_test
   SOURCES trajectory_test.cc metrics_test.cc load_schedule_test.cc episode_config_test.cc episode_test.cc
+          snapshots_test.cc
   DEPS adb::harness adb::methods
   LABELS harness)

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "common/config_error.h"
+#include "harness/snapshots.h"
 #include "sweep_fakes.h"
 
 namespace adb::harness {
@@ -130,16 +131,80 @@ TEST(SweepConfigTest, SeedRangeAndDefaults) {
   EXPECT_EQ(s.cells[0].spec.config.at("episode"), json::parse(R"({"duration": 1.0})"));
 }
 
-TEST(SweepConfigTest, SnapshotsAreOpaqueAndOutsideTheCells) {
+TEST(SweepConfigTest, SnapshotsAreValidatedAndOutsideTheCells) {
   json doc = SmallSweepDoc();
   const Sweep without = Parse(doc);
-  doc["snapshots"] = json::parse(R"({"anything": [1, {"goes": true}]})");
+  doc["snapshots"] = json::parse(R"({"methods": ["lwpr"], "robots": ["arm3"], "seeds": [2],
+      "at": ["start", "end"], "width": 320, "height": 200, "supersample": 2, "max_switches": 3,
+      "cameras": {"iiwa14": {"eye": [3, -3, 2], "fov": 35}}})");
   const Sweep with = Parse(doc);
   EXPECT_EQ(with.snapshots, doc["snapshots"]);
   EXPECT_EQ(with.resolved.at("snapshots"), doc["snapshots"]);
   EXPECT_TRUE(without.snapshots.is_null());
   for (std::size_t i = 0; i < with.cells.size(); ++i) {
     EXPECT_EQ(with.cells[i].spec.id, without.cells[i].spec.id);
+  }
+  const SnapshotSettings s = ParseSnapshotSettings(with.snapshots, "sweep.json", "snapshots", with.cells);
+  EXPECT_EQ(s.width, 320);
+  EXPECT_EQ(s.height, 200);
+  EXPECT_EQ(s.supersample, 2);
+  EXPECT_EQ(s.max_switches, 3);
+  EXPECT_TRUE(s.Takes("start"));
+  EXPECT_FALSE(s.Takes("switch"));
+  ASSERT_NE(s.CameraFor("iiwa14"), nullptr);
+  EXPECT_EQ(*s.CameraFor("iiwa14")->fov_deg, 35.0);
+  EXPECT_FALSE(s.CameraFor("iiwa14")->target.has_value());
+  EXPECT_EQ(s.CameraFor("arm3"), nullptr);
+  // the method by name selects it under any label; every other filter must match too
+  int selected = 0;
+  for (const SweepCell& c : with.cells) {
+    const bool expect = c.labels.robot == "arm3" && c.seed == 2 &&
+                        c.spec.config.at("method").at("name") == "lwpr";
+    EXPECT_EQ(SnapshotSelects(s, c), expect) << c.spec.id;
+    selected += expect ? 1 : 0;
+  }
+  EXPECT_EQ(selected, 2 * 2);  // loads x noise
+  // no filter: every cell; the defaults
+  const SnapshotSettings all = ParseSnapshotSettings(json::object(), "sweep.json", "snapshots", with.cells);
+  for (const SweepCell& c : with.cells) EXPECT_TRUE(SnapshotSelects(all, c));
+  EXPECT_EQ(all.at, (std::vector<std::string>{"start", "end_of_learning", "switch", "end"}));
+  EXPECT_EQ(all.width, 640);
+}
+
+TEST(SweepConfigTest, BadSnapshotsNameFileAndPath) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"snapshots": [1]})", "sweep.json: snapshots: must be an object, got array"},
+      {R"({"snapshots": {"method": ["pd"]}})", "sweep.json: snapshots.method: unknown key"},
+      {R"({"snapshots": {"methods": ["mm"]}})",
+       "sweep.json: snapshots.methods[0]: 'mm' is not one of the sweep's methods"},
+      {R"({"snapshots": {"methods": "pd"}})", "sweep.json: snapshots.methods: must be a non-empty array"},
+      {R"({"snapshots": {"at": ["start", "middle"]}})",
+       "sweep.json: snapshots.at[1]: 'middle' is not one of the sweep's moments: end, "
+       "end_of_learning, start, switch"},
+      {R"({"snapshots": {"at": ["end", "end"]}})", "sweep.json: snapshots.at[1]: 'end' is listed twice"},
+      {R"({"snapshots": {"seeds": [9]}})", "sweep.json: snapshots.seeds[0]: 9 is not a seed of the sweep"},
+      {R"({"snapshots": {"seeds": [-1]}})", "sweep.json: snapshots.seeds[0]: must be a non-negative integer"},
+      {R"({"snapshots": {"width": 8}})", "sweep.json: snapshots.width: "},
+      {R"({"snapshots": {"height": 5000}})", "sweep.json: snapshots.height: must be at most 4096, got 5000"},
+      {R"({"snapshots": {"supersample": 1.5}})", "sweep.json: snapshots.supersample: "},
+      {R"({"snapshots": {"cells": ["0123456789abcdef"]}})",
+       "sweep.json: snapshots.cells[0]: '0123456789abcdef' is not one of the sweep's cell ids"},
+      {R"({"snapshots": {"cameras": {"ur5": {}}}})",
+       "sweep.json: snapshots.cameras.ur5: 'ur5' is not one of the sweep's robots: arm3, iiwa14"},
+      {R"({"snapshots": {"cameras": {"arm3": {"eye": [1, 2]}}}})",
+       "sweep.json: snapshots.cameras.arm3.eye: must be an array [x, y, z] of 3 numbers"},
+      {R"({"snapshots": {"cameras": {"arm3": {"fov": 200}}}})",
+       "sweep.json: snapshots.cameras.arm3.fov: must be below 170 degrees"},
+      {R"({"snapshots": {"cameras": {"arm3": {"eye": [1, 1, 1], "target": [1, 1, 1]}}}})",
+       "sweep.json: snapshots.cameras.arm3: eye and target must differ"},
+      {R"({"snapshots": {"cameras": {"arm3": {"up": [0, 0, 1]}}}})",
+       "sweep.json: snapshots.cameras.arm3.up: unknown key"},
+  };
+  for (const auto& [patch, message] : cases) {
+    json doc = SmallSweepDoc();
+    doc.merge_patch(json::parse(patch));
+    const std::string error = ErrorOf(doc);
+    EXPECT_EQ(error.rfind(message, 0), 0u) << patch << "\n  got: " << error;
   }
 }
 
