@@ -1,4 +1,5 @@
 add_subdirectory(common)
+add_subdirectory(stats)
 add_subdirectory(sim)
 add_subdirectory(learn)
 add_subdirectory(harness)

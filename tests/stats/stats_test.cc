@@ -1,0 +1,138 @@
+// Tests for stats/stats.cc: the Mann–Whitney U test against hand-computed and published values
+// and against brute-force enumeration of the permutation distribution.
+
+#include "stats/stats.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace adb::stats {
+namespace {
+
+TEST(MannWhitneyTest, CompleteSeparationGivesTheSmallestExactP) {
+  const std::vector<double> a{1, 2, 3}, b{4, 5, 6};
+  const MannWhitney r = MannWhitneyU(a, b);
+  EXPECT_TRUE(r.exact);
+  EXPECT_EQ(r.u1, 0.0);
+  EXPECT_EQ(r.effect, -1.0);
+  EXPECT_DOUBLE_EQ(r.p_value, 0.1);  // 2 / C(6, 3)
+  EXPECT_DOUBLE_EQ(MinimumPValue(3, 3), 0.1);
+  const std::vector<double> c{1, 2, 3, 4, 5}, d{6, 7, 8, 9, 10};
+  EXPECT_DOUBLE_EQ(MannWhitneyU(d, c).p_value, 2.0 / 252.0);
+  EXPECT_DOUBLE_EQ(MannWhitneyU(d, c).effect, 1.0);
+  EXPECT_DOUBLE_EQ(MinimumPValue(5, 5), 2.0 / 252.0);
+}
+
+// The worked example of the SciPy documentation of mannwhitneyu (5 vs 4 values, no ties):
+// U1 = 17, exact p = 0.1111..., asymptotic (continuity-corrected) p = 0.11134688653314041.
+TEST(MannWhitneyTest, MatchesPublishedExample) {
+  const std::vector<double> a{19, 22, 16, 29, 24}, b{20, 11, 17, 12};
+  const MannWhitney exact = MannWhitneyU(a, b);
+  EXPECT_TRUE(exact.exact);
+  EXPECT_EQ(exact.u1, 17.0);
+  EXPECT_NEAR(exact.p_value, 1.0 / 9.0, 1e-15);
+  const MannWhitney normal = MannWhitneyU(a, b, PMethod::kAsymptotic);
+  EXPECT_FALSE(normal.exact);
+  EXPECT_NEAR(normal.p_value, 0.11134688653314041, 1e-12);
+}
+
+TEST(MannWhitneyTest, IsSymmetricInItsArguments) {
+  const std::vector<double> a{0.3, 1.2, 0.7, 2.5}, b{0.1, 0.2, 0.9, 0.4, 0.5};
+  const MannWhitney ab = MannWhitneyU(a, b), ba = MannWhitneyU(b, a);
+  EXPECT_DOUBLE_EQ(ab.p_value, ba.p_value);
+  EXPECT_DOUBLE_EQ(ab.u1 + ba.u1, 20.0);
+  EXPECT_DOUBLE_EQ(ab.effect, -ba.effect);
+}
+
+// Exact p with ties equals the share of all relabellings whose rank sum is at least as extreme,
+// counted by enumeration of every subset.
+TEST(MannWhitneyTest, ExactPWithTiesMatchesEnumeration) {
+  std::mt19937 gen(7);
+  std::uniform_int_distribution<int> value(0, 4);  // few distinct values: many ties
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n1 = 2 + trial % 5, n2 = 3 + trial % 4;
+    std::vector<double> pooled(n1 + n2);
+    for (double& v : pooled) v = value(gen);
+    const std::vector<double> a(pooled.begin(), pooled.begin() + n1), b(pooled.begin() + n1, pooled.end());
+    const MannWhitney r = MannWhitneyU(a, b);
+    // reference: U of every subset of size n1 by direct pair counting
+    const auto u_of = [&](unsigned mask) {
+      double u = 0.0;
+      for (int i = 0; i < n1 + n2; ++i) {
+        if (!(mask >> i & 1u)) continue;
+        for (int j = 0; j < n1 + n2; ++j) {
+          if (mask >> j & 1u) continue;
+          u += pooled[i] > pooled[j] ? 1.0 : pooled[i] == pooled[j] ? 0.5 : 0.0;
+        }
+      }
+      return u;
+    };
+    const double u_obs = u_of((1u << n1) - 1u);
+    EXPECT_DOUBLE_EQ(r.u1, u_obs);
+    double all = 0, lower = 0, upper = 0;
+    for (unsigned mask = 0; mask < (1u << (n1 + n2)); ++mask) {
+      if (__builtin_popcount(mask) != n1) continue;
+      const double u = u_of(mask);
+      all += 1;
+      lower += u <= u_obs + 1e-12;
+      upper += u >= u_obs - 1e-12;
+    }
+    const bool all_tied = std::all_of(pooled.begin(), pooled.end(), [&](double v) { return v == pooled[0]; });
+    const double expected = all_tied ? 1.0 : std::min(1.0, 2.0 * std::min(lower, upper) / all);
+    EXPECT_NEAR(r.p_value, expected, 1e-12) << "trial " << trial;
+  }
+}
+
+TEST(MannWhitneyTest, LargeSamplesUseTheNormalApproximation) {
+  std::mt19937 gen(3);
+  std::normal_distribution<double> noise;
+  std::vector<double> a(30), b(30);
+  for (double& v : a) v = noise(gen);
+  for (double& v : b) v = noise(gen) + 1.0;
+  const MannWhitney r = MannWhitneyU(a, b);
+  EXPECT_FALSE(r.exact);
+  EXPECT_LT(r.p_value, 1e-3);
+  EXPECT_LT(r.effect, -0.5);
+  // exact and asymptotic agree closely at this size away from the far tail
+  std::vector<double> c(18), d(18);
+  for (double& v : c) v = noise(gen);
+  for (double& v : d) v = noise(gen) + 0.5;
+  const double exact = MannWhitneyU(c, d, PMethod::kExact).p_value;
+  EXPECT_GT(exact, 1e-3);
+  EXPECT_NEAR(MannWhitneyU(c, d, PMethod::kAsymptotic).p_value, exact, 0.05 * exact);
+}
+
+// Under the null (both sides from one distribution), p < 0.05 happens at most about 5 % of the
+// time: the test is not anti-conservative.
+TEST(MannWhitneyTest, FalseAlarmRateUnderTheNullIsAtMostAlpha) {
+  std::mt19937 gen(11);
+  std::normal_distribution<double> noise;
+  int alarms = 0;
+  const int trials = 2000;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> a(6), b(6);
+    for (double& v : a) v = noise(gen);
+    for (double& v : b) v = noise(gen);
+    alarms += MannWhitneyU(a, b).p_value < 0.05;
+  }
+  EXPECT_LE(alarms, 0.06 * trials);
+  EXPECT_GE(alarms, 0.01 * trials);  // and it does reject sometimes (exact level here is 0.041)
+}
+
+TEST(MannWhitneyTest, DegenerateInputs) {
+  const std::vector<double> empty, one{1.0}, tied{2.0, 2.0, 2.0};
+  EXPECT_EQ(MannWhitneyU(empty, one).p_value, 1.0);
+  EXPECT_EQ(MannWhitneyU(tied, tied).p_value, 1.0);
+  EXPECT_EQ(MannWhitneyU(tied, tied).effect, 0.0);
+  const std::vector<double> bad{1.0, std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_THROW(MannWhitneyU(bad, one), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace adb::stats
