@@ -22,4 +22,9 @@ int RunSweepCommand(Args args);
 /// `adaptbench merge DIR... --out OUT`: combines result directories (shards) into one.
 int RunMergeCommand(Args args);
 
+/// `adaptbench compare BASE NEW [--alpha A] [--min-effect E] [--format F] [--bench]`: the
+/// statistical comparison of two result sets or benchmark files (compare/compare.h). Exit 0
+/// nothing regressed, 1 something regressed, 2 bad input.
+int RunCompareCommand(Args args);
+
 }  // namespace adb::app

@@ -21,6 +21,8 @@ constexpr Command kCommands[] = {
     {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
     {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
+    {"compare", "compare two result sets or benchmark files (regression gate)",
+     adb::app::RunCompareCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
 };
 

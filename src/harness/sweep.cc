@@ -361,6 +361,19 @@ SampleStats ComputeStats(const std::vector<double>& values) {
   return s;
 }
 
+std::map<std::string, double> CellScalars(const json& cell_doc) {
+  std::map<std::string, double> out;
+  if (!cell_doc.is_object() || !cell_doc.contains("metrics")) return out;
+  const json& metrics = cell_doc.at("metrics");
+  if (!metrics.is_object() || !metrics.contains("summary") || !metrics.at("summary").is_object()) {
+    return out;
+  }
+  for (const auto& [name, value] : metrics.at("summary").items()) {
+    if (value.is_number() && std::isfinite(value.get<double>())) out[name] = value.get<double>();
+  }
+  return out;
+}
+
 json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const json& sweep_id) {
   struct Group {
     json labels;
@@ -401,17 +414,7 @@ json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const
     // the scalar metrics of a finished cell
     ++g.ok;
     ++n_ok;
-    const json* summary = nullptr;
-    if (doc.contains("metrics") && doc.at("metrics").is_object() &&
-        doc.at("metrics").contains("summary") && doc.at("metrics").at("summary").is_object()) {
-      summary = &doc.at("metrics").at("summary");
-    }
-    if (summary == nullptr) continue;
-    for (const auto& [name, value] : summary->items()) {
-      if (value.is_number() && std::isfinite(value.get<double>())) {
-        g.values[name].push_back(value.get<double>());
-      }
-    }
+    for (const auto& [name, value] : CellScalars(doc)) g.values[name].push_back(value);
   }
   json out_groups = json::array();
   for (const Group& g : groups) {

@@ -13,6 +13,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -92,6 +93,11 @@ SampleStats ComputeStats(const std::vector<double>& values);
 
 /// The 0.975 quantile of Student's t distribution with `df` >= 1 degrees of freedom.
 double StudentT975(int df);
+
+/// The summary scalars of one cell document: the finite numbers in its `metrics.summary` (null
+/// and non-numeric values skipped), by metric name. Empty when the cell has no such object.
+/// Summarize aggregates exactly these over seeds; `adaptbench compare` tests them.
+std::map<std::string, double> CellScalars(const nlohmann::json& cell_doc);
 
 /// The summary of cell documents (in the order given): counts, the failed and diverged cells, and
 /// per (robot, method, load, noise) group the statistics over seeds of every metric in the ok

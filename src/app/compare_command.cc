@@ -1,0 +1,137 @@
+// `adaptbench compare`: two result sets, or two Google Benchmark JSON files, with a statistical
+// gate (compare/compare.h).
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "compare/compare.h"
+
+namespace adb::app {
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "usage: adaptbench compare BASE NEW [--alpha 0.05] [--min-effect 0.05]\n"
+      "                          [--format text|markdown|json] [--all] [--strict] [--out FILE]\n"
+      "       adaptbench compare --bench BASE.json NEW.json [--counter NAME[:higher|:lower]]...\n\n"
+      "Compares two result directories of 'adaptbench run' (or 'adaptbench merge'): for every\n"
+      "(robot, method, load, noise) group and summary metric, the seeds' values of NEW against\n"
+      "BASE by a two-sided Mann-Whitney U test. A metric regressed or improved when p < alpha\n"
+      "and the medians differ by more than min-effect (relative); lower is better for nmse,\n"
+      "feedback_ratio, tracking_error, task_space_error, adaptation_time, higher for the\n"
+      "context and separation accuracies. With too few seeds for p < alpha (3 per side give at\n"
+      "best p = 0.1) the verdict is 'insufficient data'. A cell finished in BASE that diverged or\n"
+      "failed in NEW is a regression. Groups, seeds and metrics on one side only are listed.\n"
+      "The overall verdict is the geometric mean of the cost ratios (new/base, or base/new when\n"
+      "higher is better).\n\n"
+      "With --bench, BASE and NEW are Google Benchmark JSON files (--benchmark_format=json\n"
+      "--benchmark_repetitions=N): per benchmark, the repetitions' real_time and cpu_time, and\n"
+      "every --counter (rates, *_per_second, are higher-better unless :lower is given).\n\n"
+      "options:\n"
+      "  --alpha A        significance level of the two-sided test (default 0.05)\n"
+      "  --min-effect E   smallest relative change of the medians that counts (default 0.05)\n"
+      "  --format F       text (default), markdown or json\n"
+      "  --all            list every comparison, not only the conclusive ones\n"
+      "  --strict         items (groups, seeds, benchmarks) missing in NEW count as regressions\n"
+      "  --out FILE       also write the report in --format to FILE (atomically)\n\n"
+      "exit status: 0 nothing regressed, 1 something regressed, 2 bad input.\n");
+}
+
+double ParseNumber(const std::string& option, const std::string& text) {
+  double x = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(x)) {
+    throw ConfigError("", option, "must be a number, got '" + text + "'");
+  }
+  return x;
+}
+
+}  // namespace
+
+int RunCompareCommand(Args args) {
+  compare::CompareOptions options;
+  std::string format = "text", out_file;
+  bool bench = false, all = false, strict = false;
+  std::vector<compare::CounterSpec> counters;
+  std::vector<std::string> inputs;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      PrintHelp();
+      return 0;
+    } else if (a == "--alpha") {
+      options.alpha = ParseNumber(a, value());
+    } else if (a == "--min-effect") {
+      options.min_effect = ParseNumber(a, value());
+    } else if (a == "--format") {
+      format = value();
+      if (format != "text" && format != "markdown" && format != "json") {
+        throw ConfigError("", "--format", "must be text, markdown or json, got '" + format + "'");
+      }
+    } else if (a == "--counter") {
+      counters.push_back(compare::ParseCounterSpec(value()));
+    } else if (a == "--out") {
+      out_file = value();
+    } else if (a == "--bench") {
+      bench = true;
+    } else if (a == "--all") {
+      all = true;
+    } else if (a == "--strict") {
+      strict = true;
+    } else if (a.rfind("-", 0) == 0 && a.size() > 1) {
+      throw ConfigError("", a, "unknown option (see 'adaptbench compare --help')");
+    } else {
+      inputs.push_back(a);
+    }
+  }
+  if (inputs.size() != 2) {
+    throw ConfigError("", "", "needs exactly two inputs, BASE and NEW, got " +
+                                  std::to_string(inputs.size()));
+  }
+  if (!counters.empty() && !bench) throw ConfigError("", "--counter", "only with --bench");
+  compare::ValidateOptions(options);
+
+  // load both sides completely before comparing
+  compare::Report report;
+  if (bench) {
+    const compare::BenchSet base = compare::LoadBenchSet(inputs[0]);
+    const compare::BenchSet next = compare::LoadBenchSet(inputs[1]);
+    report = compare::CompareBenchSets(base, next, counters, options);
+  } else {
+    const compare::ResultSet base = compare::LoadResultSet(inputs[0]);
+    const compare::ResultSet next = compare::LoadResultSet(inputs[1]);
+    report = compare::CompareResultSets(base, next, options);
+  }
+  std::string text;
+  if (format == "json") {
+    text = compare::ToJson(report).dump(1) + "\n";
+  } else if (format == "markdown") {
+    text = compare::FormatMarkdown(report, all);
+  } else {
+    text = compare::FormatText(report, all);
+  }
+  std::fputs(text.c_str(), stdout);
+  if (!out_file.empty()) WriteFileAtomic(out_file, text);
+
+  // missing in NEW: a regression only with --strict
+  bool missing = !report.only_base.empty();
+  for (const compare::Item& item : report.items) missing = missing || !item.only_base.empty();
+  if (strict && missing) {
+    std::fprintf(stderr, "adaptbench compare: items missing in %s (--strict)\n", inputs[1].c_str());
+    return 1;
+  }
+  return compare::ExitCode(report);
+}
+
+}  // namespace adb::app

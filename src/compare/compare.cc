@@ -1,0 +1,776 @@
+#include "compare/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "harness/sweep.h"
+
+namespace adb::compare {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string Fmt(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
+
+// "+12.3%", "-inf", "n/a"
+std::string Percent(double rel) {
+  if (std::isnan(rel)) return "n/a";
+  if (std::isinf(rel)) return rel > 0 ? "+inf" : "-inf";
+  return Fmt("%+.1f%%", 100.0 * rel);
+}
+
+std::string Number(double x) {
+  if (std::isnan(x)) return "n/a";
+  return Fmt("%.4g", x);
+}
+
+// the cost ratio of a comparison (> 1 is worse), or nullopt when it has none
+std::optional<double> CostRatio(const Comparison& c) {
+  if (c.verdict == Verdict::kInsufficientData || c.direction == Direction::kUnknown) {
+    return std::nullopt;
+  }
+  if (!(c.base_median > 0.0) || !(c.new_median > 0.0)) return std::nullopt;
+  return c.direction == Direction::kLowerBetter ? c.new_median / c.base_median
+                                                : c.base_median / c.new_median;
+}
+
+void Count(Verdict v, Report* r) {
+  switch (v) {
+    case Verdict::kImproved: ++r->improved; break;
+    case Verdict::kRegressed: ++r->regressed; break;
+    case Verdict::kUnchanged: ++r->unchanged; break;
+    case Verdict::kInsufficientData: ++r->insufficient; break;
+    case Verdict::kChanged: ++r->changed; break;
+  }
+}
+
+// totals, the geometric mean and the overall verdict
+void Finish(Report* r) {
+  double log_sum = 0.0;
+  int n = 0;
+  for (const Item& item : r->items) {
+    for (const Comparison& c : item.comparisons) {
+      Count(c.verdict, r);
+      if (const auto ratio = CostRatio(c)) {
+        log_sum += std::log(*ratio);
+        ++n;
+      }
+    }
+    for (const StatusChange& s : item.status_changes) Count(s.verdict, r);
+  }
+  r->geomean_n = n;
+  r->geomean = n > 0 ? std::exp(log_sum / n) : 1.0;
+  const double bound = std::log1p(r->options.min_effect);
+  if (n == 0) {
+    r->overall = Verdict::kInsufficientData;
+  } else if (std::log(r->geomean) > bound) {
+    r->overall = Verdict::kRegressed;
+  } else if (std::log(r->geomean) < -bound) {
+    r->overall = Verdict::kImproved;
+  } else {
+    r->overall = Verdict::kUnchanged;
+  }
+}
+
+const json& Field(const json& j, const char* key, const std::string& file,
+                  const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw ConfigError(file, path.empty() ? key : path + "." + key, "missing");
+  }
+  return j.at(key);
+}
+
+std::string StringField(const json& j, const char* key, const std::string& file,
+                        const std::string& path) {
+  const json& v = Field(j, key, file, path);
+  if (!v.is_string()) {
+    throw ConfigError(file, path.empty() ? key : path + "." + key,
+                      "must be a string, got " + v.dump());
+  }
+  return v.get<std::string>();
+}
+
+// the commit and start time of a result set, from its first cell file that has them
+json ResultMeta(const fs::path& dir, const std::vector<CellRecord>& cells) {
+  json meta = {{"commit", nullptr}, {"dirty", nullptr}, {"start_time", nullptr}};
+  for (const CellRecord& c : cells) {
+    const json doc = ReadJsonFile(c.file);
+    const json m = doc.value("meta", json::object());
+    if (!m.is_object()) continue;
+    const json git = m.value("git", json::object());
+    if (git.is_object() && git.value("commit", json()).is_string()) {
+      meta["commit"] = git.at("commit");
+      meta["dirty"] = git.value("dirty", json());
+      meta["start_time"] = m.value("start_time", json());
+      break;
+    }
+  }
+  (void)dir;
+  return meta;
+}
+
+}  // namespace
+
+const char* ToString(Direction d) {
+  switch (d) {
+    case Direction::kLowerBetter: return "lower";
+    case Direction::kHigherBetter: return "higher";
+    case Direction::kUnknown: return "unknown";
+  }
+  return "unknown";
+}
+
+const char* ToString(Verdict v) {
+  switch (v) {
+    case Verdict::kImproved: return "improved";
+    case Verdict::kRegressed: return "regressed";
+    case Verdict::kUnchanged: return "unchanged";
+    case Verdict::kInsufficientData: return "insufficient data";
+    case Verdict::kChanged: return "changed";
+  }
+  return "unknown";
+}
+
+Direction MetricDirection(std::string_view metric) {
+  static const std::set<std::string_view> lower = {"nmse", "feedback_ratio", "tracking_error",
+                                                   "task_space_error", "adaptation_time"};
+  static const std::set<std::string_view> higher = {
+      "context_accuracy", "context_accuracy_smoothed", "context_accuracy_viterbi",
+      "separation_accuracy"};
+  if (lower.count(metric)) return Direction::kLowerBetter;
+  if (higher.count(metric)) return Direction::kHigherBetter;
+  return Direction::kUnknown;
+}
+
+void ValidateOptions(const CompareOptions& options) {
+  if (!(options.alpha > 0.0 && options.alpha < 1.0)) {
+    throw ConfigError("", "--alpha", "must be in (0, 1), got " + Number(options.alpha));
+  }
+  if (!(options.min_effect >= 0.0) || !std::isfinite(options.min_effect)) {
+    throw ConfigError("", "--min-effect", "must be >= 0, got " + Number(options.min_effect));
+  }
+}
+
+Comparison CompareSamples(std::string quantity, Direction direction, std::vector<double> base,
+                          std::vector<double> next, const CompareOptions& options) {
+  Comparison c;
+  c.quantity = std::move(quantity);
+  c.direction = direction;
+  c.base = std::move(base);
+  c.next = std::move(next);
+  const int n1 = static_cast<int>(c.next.size()), n2 = static_cast<int>(c.base.size());
+  c.base_median = Median(c.base);
+  c.new_median = Median(c.next);
+  if (n1 == 0 || n2 == 0) {
+    c.rel_change = std::numeric_limits<double>::quiet_NaN();
+    c.verdict = Verdict::kInsufficientData;
+    c.note = n2 == 0 ? "no base values" : "no new values";
+    return c;
+  }
+  // the relative change of the medians
+  const double diff = c.new_median - c.base_median;
+  if (c.base_median != 0.0) {
+    c.rel_change = diff / std::abs(c.base_median);
+  } else {
+    c.rel_change = diff == 0.0 ? 0.0 : std::copysign(std::numeric_limits<double>::infinity(), diff);
+  }
+  // the test, and whether these sample sizes can reach alpha at all
+  c.test = stats::MannWhitneyU(c.next, c.base);
+  c.min_p = stats::MinimumPValue(n1, n2);
+  if (!(c.min_p < options.alpha)) {
+    c.verdict = Verdict::kInsufficientData;
+    c.note = std::to_string(n2) + " base vs " + std::to_string(n1) +
+             " new values: the smallest attainable p is " + Number(c.min_p) + ", not below alpha " +
+             Number(options.alpha);
+    return c;
+  }
+  const bool significant = c.test.p_value < options.alpha;
+  const bool large = std::abs(c.rel_change) > options.min_effect;
+  // the rank effect and the median change must point the same way
+  const bool consistent = (c.rel_change > 0) == (c.test.effect > 0) && c.test.effect != 0.0;
+  if (!significant || !large || !consistent) {
+    c.verdict = Verdict::kUnchanged;
+    return c;
+  }
+  if (direction == Direction::kUnknown) {
+    c.verdict = Verdict::kChanged;
+  } else {
+    const bool worse = (direction == Direction::kLowerBetter) == (c.rel_change > 0);
+    c.verdict = worse ? Verdict::kRegressed : Verdict::kImproved;
+  }
+  return c;
+}
+
+// --- result sets ------------------------------------------------------------------------
+
+ResultSet LoadResultSet(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw ConfigError(dir.string(), "", "no such result directory");
+  }
+  const fs::path cells_dir = dir / "cells";
+  if (!fs::is_directory(cells_dir, ec)) {
+    throw ConfigError(cells_dir.string(), "",
+                      "missing: not a result directory of 'adaptbench run' or 'adaptbench merge'");
+  }
+  // summary.json must be there and well-formed
+  const fs::path summary_file = dir / "summary.json";
+  const json summary = ReadJsonFile(summary_file);
+  if (!summary.is_object() || !summary.contains("groups") || !summary.at("groups").is_array()) {
+    throw ConfigError(summary_file.string(), "groups", "missing or not an array");
+  }
+
+  ResultSet set;
+  set.dir = dir;
+  std::vector<fs::path> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && e.path().extension() == ".json" && name[0] != '.') {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::set<std::string> seen;
+  for (const fs::path& path : files) {
+    const std::string file = path.string();
+    const json doc = ReadJsonFile(path);
+    if (!doc.is_object()) throw ConfigError(file, "", "must be a JSON object (a cell)");
+    CellRecord c;
+    c.file = file;
+    c.id = StringField(doc, "id", file, "");
+    const json& labels = Field(doc, "labels", file, "");
+    c.robot = StringField(labels, "robot", file, "labels");
+    c.method = StringField(labels, "method", file, "labels");
+    c.load = StringField(labels, "load", file, "labels");
+    c.noise = StringField(labels, "noise", file, "labels");
+    const json& seed = Field(doc, "seed", file, "");
+    if (!seed.is_number_unsigned()) {
+      throw ConfigError(file, "seed", "must be a non-negative integer, got " + seed.dump());
+    }
+    c.seed = seed.get<std::uint64_t>();
+    c.status = StringField(doc, "status", file, "");
+    if (c.status != "ok" && c.status != "diverged" && c.status != "failed") {
+      throw ConfigError(file, "status", "must be ok, diverged or failed, got '" + c.status + "'");
+    }
+    if (doc.value("error", json()).is_string()) c.error = doc.at("error").get<std::string>();
+    if (c.status == "ok") {
+      const json& summary_scalars = Field(Field(doc, "metrics", file, ""), "summary", file, "metrics");
+      if (!summary_scalars.is_object()) {
+        throw ConfigError(file, "metrics.summary", "must be an object, got " + summary_scalars.dump());
+      }
+      for (const auto& [name, value] : summary_scalars.items()) {
+        if (!value.is_null() && !value.is_number()) {
+          throw ConfigError(file, "metrics.summary." + name,
+                            "must be a number or null, got " + value.dump());
+        }
+      }
+      c.scalars = harness::CellScalars(doc);
+    }
+    const std::string key = c.robot + "\n" + c.method + "\n" + c.load + "\n" + c.noise + "\n" +
+                            std::to_string(c.seed);
+    if (!seen.insert(key).second) {
+      throw ConfigError(file, "seed",
+                        "a second cell with the labels and seed " + std::to_string(c.seed) +
+                            " of another cell in " + cells_dir.string());
+    }
+    set.cells.push_back(std::move(c));
+  }
+  set.meta = ResultMeta(dir, set.cells);
+  return set;
+}
+
+Report CompareResultSets(const ResultSet& base, const ResultSet& next,
+                         const CompareOptions& options) {
+  ValidateOptions(options);
+  using Key = std::tuple<std::string, std::string, std::string, std::string>;
+  struct Side {
+    std::map<std::uint64_t, const CellRecord*> by_seed;
+  };
+  // groups in first-seen order (base first)
+  std::vector<Key> order;
+  std::map<Key, std::pair<Side, Side>> groups;
+  auto add = [&](const ResultSet& set, bool is_base) {
+    for (const CellRecord& c : set.cells) {
+      const Key key{c.robot, c.method, c.load, c.noise};
+      auto it = groups.find(key);
+      if (it == groups.end()) {
+        it = groups.emplace(key, std::pair<Side, Side>{}).first;
+        order.push_back(key);
+      }
+      (is_base ? it->second.first : it->second.second).by_seed[c.seed] = &c;
+    }
+  };
+  add(base, true);
+  add(next, false);
+
+  Report r;
+  r.kind = "results";
+  r.base_label = base.dir.string();
+  r.new_label = next.dir.string();
+  r.options = options;
+  r.base_meta = base.meta;
+  r.new_meta = next.meta;
+  if (base.cells.empty()) r.notes.push_back("the base result set has no cells");
+  if (next.cells.empty()) r.notes.push_back("the new result set has no cells");
+  for (const Key& key : order) {
+    const auto& [b, n] = groups.at(key);
+    const std::string name = std::get<0>(key) + " " + std::get<1>(key) + " " + std::get<2>(key) +
+                             " " + std::get<3>(key);
+    if (b.by_seed.empty()) {
+      r.only_new.push_back(name);
+      continue;
+    }
+    if (n.by_seed.empty()) {
+      r.only_base.push_back(name);
+      continue;
+    }
+    Item item;
+    item.name = name;
+    item.key = {{"robot", std::get<0>(key)},
+                {"method", std::get<1>(key)},
+                {"load", std::get<2>(key)},
+                {"noise", std::get<3>(key)}};
+    // cell counts, seeds on one side, status changes
+    auto counts = [](const Side& s) {
+      int ok = 0, diverged = 0, failed = 0;
+      for (const auto& [seed, c] : s.by_seed) {
+        ok += c->status == "ok";
+        diverged += c->status == "diverged";
+        failed += c->status == "failed";
+      }
+      return json{{"ok", ok}, {"diverged", diverged}, {"failed", failed}};
+    };
+    item.base_counts = counts(b);
+    item.new_counts = counts(n);
+    for (const auto& [seed, bc] : b.by_seed) {
+      const auto it = n.by_seed.find(seed);
+      if (it == n.by_seed.end()) {
+        item.only_base.push_back("seed " + std::to_string(seed));
+        continue;
+      }
+      const CellRecord* nc = it->second;
+      if (bc->status == nc->status) continue;
+      StatusChange s;
+      s.what = "seed " + std::to_string(seed);
+      s.base_status = bc->status;
+      s.new_status = nc->status;
+      s.error = nc->status == "ok" ? bc->error : nc->error;
+      // ok beats diverged beats failed
+      auto rank = [](const std::string& st) { return st == "ok" ? 2 : st == "diverged" ? 1 : 0; };
+      s.verdict = rank(nc->status) < rank(bc->status) ? Verdict::kRegressed : Verdict::kImproved;
+      item.status_changes.push_back(std::move(s));
+    }
+    for (const auto& [seed, nc] : n.by_seed) {
+      if (b.by_seed.count(seed) == 0) item.only_new.push_back("seed " + std::to_string(seed));
+    }
+    // the metrics over the finished cells of each side
+    std::map<std::string, std::vector<double>> bv, nv;
+    for (const auto& [seed, c] : b.by_seed)
+      for (const auto& [m, v] : c->scalars) bv[m].push_back(v);
+    for (const auto& [seed, c] : n.by_seed)
+      for (const auto& [m, v] : c->scalars) nv[m].push_back(v);
+    std::set<std::string> metrics;
+    for (const auto& [m, v] : bv) metrics.insert(m);
+    for (const auto& [m, v] : nv) metrics.insert(m);
+    for (const std::string& m : metrics) {
+      const bool in_b = bv.count(m) > 0, in_n = nv.count(m) > 0;
+      if (!in_b && item.base_counts.at("ok").get<int>() > 0) {
+        item.only_new.push_back(m);
+      } else if (!in_n && item.new_counts.at("ok").get<int>() > 0) {
+        item.only_base.push_back(m);
+      }
+      if (in_b && in_n) {
+        item.comparisons.push_back(
+            CompareSamples(m, MetricDirection(m), bv[m], nv[m], options));
+      }
+    }
+    r.items.push_back(std::move(item));
+  }
+  Finish(&r);
+  return r;
+}
+
+// --- Google Benchmark files ---------------------------------------------------------------
+
+CounterSpec ParseCounterSpec(const std::string& text) {
+  CounterSpec spec;
+  const std::size_t colon = text.rfind(':');
+  spec.name = colon == std::string::npos ? text : text.substr(0, colon);
+  if (spec.name.empty()) throw ConfigError("", "--counter", "needs a counter name, got '" + text + "'");
+  if (colon == std::string::npos) {
+    const std::string rate = "_per_second";
+    const bool is_rate = spec.name.size() >= rate.size() &&
+                         spec.name.compare(spec.name.size() - rate.size(), rate.size(), rate) == 0;
+    spec.direction = is_rate ? Direction::kHigherBetter : Direction::kLowerBetter;
+    return spec;
+  }
+  const std::string dir = text.substr(colon + 1);
+  if (dir == "higher") {
+    spec.direction = Direction::kHigherBetter;
+  } else if (dir == "lower") {
+    spec.direction = Direction::kLowerBetter;
+  } else {
+    throw ConfigError("", "--counter",
+                      "direction must be 'higher' or 'lower' (NAME:higher), got '" + dir + "'");
+  }
+  return spec;
+}
+
+BenchSet LoadBenchSet(const fs::path& path) {
+  const std::string file = path.string();
+  const json doc = ReadJsonFile(path);
+  if (!doc.is_object()) throw ConfigError(file, "", "must be a Google Benchmark JSON object");
+  const json& list = Field(doc, "benchmarks", file, "");
+  if (!list.is_array()) throw ConfigError(file, "benchmarks", "must be an array");
+  BenchSet set;
+  set.file = path;
+  set.context = doc.value("context", json::object());
+  std::map<std::string, std::size_t> index;
+  static const std::set<std::string> kNotCounters = {
+      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads",
+      "iterations", "real_time", "cpu_time", "time_unit", "family_index",
+      "per_family_instance_index", "aggregate_name", "aggregate_unit", "error_occurred",
+      "error_message", "label", "big_o", "rms", "complexity_n"};
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const json& e = list[i];
+    const std::string where = "benchmarks[" + std::to_string(i) + "]";
+    if (!e.is_object()) throw ConfigError(file, where, "must be an object");
+    if (e.value("run_type", std::string("iteration")) == "aggregate") continue;
+    const std::string name = e.contains("run_name") ? StringField(e, "run_name", file, where)
+                                                    : StringField(e, "name", file, where);
+    auto it = index.find(name);
+    if (it == index.end()) {
+      it = index.emplace(name, set.benchmarks.size()).first;
+      set.benchmarks.push_back(BenchRecord{name, {}, 0, {}});
+    }
+    BenchRecord& b = set.benchmarks[it->second];
+    ++b.repetitions;
+    if (e.value("error_occurred", false)) {
+      b.error = e.value("error_message", std::string("error"));
+      continue;
+    }
+    // the times in ns
+    const std::string unit = e.value("time_unit", std::string("ns"));
+    double scale = 1.0;
+    if (unit == "ns") {
+      scale = 1.0;
+    } else if (unit == "us") {
+      scale = 1e3;
+    } else if (unit == "ms") {
+      scale = 1e6;
+    } else if (unit == "s") {
+      scale = 1e9;
+    } else {
+      throw ConfigError(file, where + ".time_unit", "must be ns, us, ms or s, got '" + unit + "'");
+    }
+    for (const char* key : {"real_time", "cpu_time"}) {
+      const json& v = Field(e, key, file, where);
+      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+        throw ConfigError(file, where + "." + key, "must be a finite number, got " + v.dump());
+      }
+      b.values[key].push_back(v.get<double>() * scale);
+    }
+    // user counters: every other number
+    for (const auto& [k, v] : e.items()) {
+      if (kNotCounters.count(k) || !v.is_number()) continue;
+      if (std::isfinite(v.get<double>())) b.values[k].push_back(v.get<double>());
+    }
+  }
+  return set;
+}
+
+Report CompareBenchSets(const BenchSet& base, const BenchSet& next,
+                        const std::vector<CounterSpec>& counters, const CompareOptions& options) {
+  ValidateOptions(options);
+  Report r;
+  r.kind = "bench";
+  r.base_label = base.file.string();
+  r.new_label = next.file.string();
+  r.options = options;
+  auto meta = [](const BenchSet& s) {
+    return json{{"commit", s.context.value("commit", json())},
+                {"date", s.context.value("date", json())},
+                {"host", s.context.value("host_name", json())}};
+  };
+  r.base_meta = meta(base);
+  r.new_meta = meta(next);
+  std::map<std::string, const BenchRecord*> nb;
+  for (const BenchRecord& b : next.benchmarks) nb[b.name] = &b;
+  std::set<std::string> in_base;
+  for (const BenchRecord& b : base.benchmarks) {
+    in_base.insert(b.name);
+    const auto it = nb.find(b.name);
+    if (it == nb.end()) {
+      r.only_base.push_back(b.name);
+      continue;
+    }
+    const BenchRecord& n = *it->second;
+    Item item;
+    item.name = b.name;
+    item.key = {{"benchmark", b.name}};
+    item.base_counts = {{"repetitions", b.repetitions}};
+    item.new_counts = {{"repetitions", n.repetitions}};
+    if (b.error.empty() != n.error.empty()) {
+      StatusChange s;
+      s.what = b.name;
+      s.base_status = b.error.empty() ? "ok" : "error";
+      s.new_status = n.error.empty() ? "ok" : "error";
+      s.error = n.error.empty() ? b.error : n.error;
+      s.verdict = n.error.empty() ? Verdict::kImproved : Verdict::kRegressed;
+      item.status_changes.push_back(std::move(s));
+    }
+    auto get = [](const BenchRecord& rec, const std::string& k) {
+      const auto v = rec.values.find(k);
+      return v == rec.values.end() ? std::vector<double>() : v->second;
+    };
+    std::vector<std::pair<std::string, Direction>> quantities = {
+        {"real_time", Direction::kLowerBetter}, {"cpu_time", Direction::kLowerBetter}};
+    for (const CounterSpec& c : counters) quantities.emplace_back(c.name, c.direction);
+    for (const auto& [q, dir] : quantities) {
+      const std::vector<double> bv = get(b, q), nv = get(n, q);
+      if (bv.empty() && nv.empty()) {
+        if (q != "real_time" && q != "cpu_time" && b.error.empty() && n.error.empty()) {
+          item.notes.push_back("no counter " + q + " on either side");
+        }
+        continue;
+      }
+      if (bv.empty()) {
+        item.only_new.push_back(q);
+        continue;
+      }
+      if (nv.empty()) {
+        item.only_base.push_back(q);
+        continue;
+      }
+      Comparison c = CompareSamples(q, dir, bv, nv, options);
+      if (q == "real_time" || q == "cpu_time") c.unit = "ns";
+      item.comparisons.push_back(std::move(c));
+    }
+    r.items.push_back(std::move(item));
+  }
+  for (const BenchRecord& n : next.benchmarks) {
+    if (in_base.count(n.name) == 0) r.only_new.push_back(n.name);
+  }
+  Finish(&r);
+  return r;
+}
+
+// --- output ------------------------------------------------------------------------------
+
+namespace {
+
+std::string Label(const Report& r, bool base) {
+  const std::string& label = base ? r.base_label : r.new_label;
+  const json& meta = base ? r.base_meta : r.new_meta;
+  std::string out = label;
+  if (meta.is_object() && meta.value("commit", json()).is_string()) {
+    out += " (commit " + meta.at("commit").get<std::string>().substr(0, 12);
+    if (meta.value("dirty", json()) == json(true)) out += ", dirty";
+    out += ")";
+  }
+  return out;
+}
+
+bool Conclusive(Verdict v) {
+  return v == Verdict::kImproved || v == Verdict::kRegressed || v == Verdict::kChanged;
+}
+
+std::string Values(const Comparison& c) {
+  return Number(c.base_median) + " -> " + Number(c.new_median) + (c.unit.empty() ? "" : " " + c.unit);
+}
+
+// how many comparisons had insufficient data, by reason
+std::map<std::string, int> InsufficientReasons(const Report& r) {
+  std::map<std::string, int> reasons;
+  for (const Item& item : r.items)
+    for (const Comparison& c : item.comparisons)
+      if (c.verdict == Verdict::kInsufficientData) ++reasons[c.note];
+  return reasons;
+}
+
+std::string Totals(const Report& r) {
+  std::string s = std::to_string(r.regressed) + " regressed, " + std::to_string(r.improved) +
+                  " improved, " + std::to_string(r.unchanged) + " unchanged, " +
+                  std::to_string(r.insufficient) + " insufficient data";
+  if (r.changed > 0) s += ", " + std::to_string(r.changed) + " changed (no direction)";
+  return s;
+}
+
+std::string Overall(const Report& r) {
+  if (r.geomean_n == 0) {
+    return std::string("overall: insufficient data (no conclusive comparison)");
+  }
+  return std::string("overall: ") + ToString(r.overall) + " (geometric-mean cost ratio " +
+         Fmt("%.4f", r.geomean) + " over " + std::to_string(r.geomean_n) +
+         " comparisons; > 1 is worse)";
+}
+
+}  // namespace
+
+std::string FormatText(const Report& r, bool all) {
+  std::ostringstream out;
+  out << "compare " << (r.kind == "bench" ? "benchmarks" : "results") << "\n  base: "
+      << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha " << Number(r.options.alpha)
+      << " (two-sided Mann-Whitney U), min effect " << Percent(r.options.min_effect).substr(1)
+      << "\n\n";
+  const char* unit = r.kind == "bench" ? "repetitions" : "seeds";
+  for (const Item& item : r.items) {
+    std::vector<std::string> lines;
+    for (const StatusChange& s : item.status_changes) {
+      lines.push_back(std::string(ToString(s.verdict)) + "  " + s.what + ": " + s.base_status +
+                      " -> " + s.new_status + (s.error.empty() ? "" : " (" + s.error + ")"));
+    }
+    for (const Comparison& c : item.comparisons) {
+      if (!all && !Conclusive(c.verdict)) continue;
+      std::string line = std::string(ToString(c.verdict)) + "  " + c.quantity + " " + Values(c) +
+                         " (" + Percent(c.rel_change) + ", p " + Fmt("%.3g", c.test.p_value) +
+                         ", " + std::to_string(c.base.size()) + "/" +
+                         std::to_string(c.next.size()) + " " + unit + ", " +
+                         ToString(c.direction) + " is better)";
+      lines.push_back(line);
+    }
+    for (const std::string& s : item.only_base) lines.push_back("missing in new: " + s);
+    for (const std::string& s : item.only_new) lines.push_back("missing in base: " + s);
+    for (const std::string& s : item.notes) lines.push_back("note: " + s);
+    if (lines.empty()) continue;
+    out << item.name << "\n";
+    for (const std::string& l : lines) out << "  " << l << "\n";
+  }
+  for (const std::string& s : r.only_base) out << "missing in new: " << s << "\n";
+  for (const std::string& s : r.only_new) out << "missing in base: " << s << "\n";
+  for (const std::string& s : r.notes) out << "note: " << s << "\n";
+  for (const auto& [reason, n] : InsufficientReasons(r)) {
+    out << "insufficient data: " << n << " comparison" << (n == 1 ? "" : "s") << " (" << reason
+        << ")\n";
+  }
+  out << "\n" << Totals(r) << "\n" << Overall(r) << "\n";
+  if (r.AnyRegression()) out << "result: REGRESSION\n";
+  return out.str();
+}
+
+std::string FormatMarkdown(const Report& r, bool all) {
+  std::ostringstream out;
+  out << "## adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"
+      << "- base: `" << Label(r, true) << "`\n- new: `" << Label(r, false) << "`\n- alpha "
+      << Number(r.options.alpha) << " (two-sided Mann–Whitney U), min effect "
+      << Percent(r.options.min_effect).substr(1) << "\n- **" << Totals(r) << "**\n- " << Overall(r)
+      << "\n\n";
+  const char* unit = r.kind == "bench" ? "reps" : "seeds";
+  out << "| " << (r.kind == "bench" ? "benchmark" : "group") << " | quantity | verdict | base | new | change | p | " << unit << " |\n"
+      << "|---|---|---|---|---|---|---|---|\n";
+  int rows = 0;
+  for (const Item& item : r.items) {
+    for (const StatusChange& s : item.status_changes) {
+      out << "| " << item.name << " | status " << s.what << " | " << ToString(s.verdict) << " | "
+          << s.base_status << " | " << s.new_status << " | | | |\n";
+      ++rows;
+    }
+    for (const Comparison& c : item.comparisons) {
+      if (!all && !Conclusive(c.verdict)) continue;
+      out << "| " << item.name << " | " << c.quantity << " | " << ToString(c.verdict) << " | "
+          << Number(c.base_median) << " | " << Number(c.new_median) << " | "
+          << Percent(c.rel_change) << " | " << Fmt("%.3g", c.test.p_value) << " | "
+          << c.base.size() << "/" << c.next.size() << " |\n";
+      ++rows;
+    }
+  }
+  if (rows == 0) out << "| (no conclusive change) | | | | | | | |\n";
+  out << "\n";
+  std::vector<std::string> missing;
+  for (const std::string& s : r.only_base) missing.push_back("missing in new: " + s);
+  for (const std::string& s : r.only_new) missing.push_back("missing in base: " + s);
+  for (const Item& item : r.items) {
+    for (const std::string& s : item.only_base) missing.push_back(item.name + ": missing in new: " + s);
+    for (const std::string& s : item.only_new) missing.push_back(item.name + ": missing in base: " + s);
+  }
+  for (const std::string& s : missing) out << "- " << s << "\n";
+  for (const auto& [reason, n] : InsufficientReasons(r)) {
+    out << "- insufficient data: " << n << " comparisons (" << reason << ")\n";
+  }
+  for (const std::string& s : r.notes) out << "- note: " << s << "\n";
+  return out.str();
+}
+
+json ToJson(const Report& r) {
+  auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  json items = json::array();
+  for (const Item& item : r.items) {
+    json comparisons = json::array();
+    for (const Comparison& c : item.comparisons) {
+      comparisons.push_back({{"quantity", c.quantity},
+                             {"unit", c.unit},
+                             {"direction", ToString(c.direction)},
+                             {"verdict", ToString(c.verdict)},
+                             {"base", c.base},
+                             {"new", c.next},
+                             {"base_median", num(c.base_median)},
+                             {"new_median", num(c.new_median)},
+                             {"rel_change", num(c.rel_change)},
+                             {"rel_change_text", Percent(c.rel_change)},
+                             {"p_value", c.test.p_value},
+                             {"exact", c.test.exact},
+                             {"effect", c.test.effect},
+                             {"min_p", c.min_p},
+                             {"note", c.note}});
+    }
+    json status = json::array();
+    for (const StatusChange& s : item.status_changes) {
+      status.push_back({{"what", s.what},
+                        {"base", s.base_status},
+                        {"new", s.new_status},
+                        {"error", s.error},
+                        {"verdict", ToString(s.verdict)}});
+    }
+    items.push_back({{"name", item.name},
+                     {"key", item.key},
+                     {"base_counts", item.base_counts},
+                     {"new_counts", item.new_counts},
+                     {"comparisons", comparisons},
+                     {"status_changes", status},
+                     {"only_base", item.only_base},
+                     {"only_new", item.only_new},
+                     {"notes", item.notes}});
+  }
+  return json{{"kind", r.kind},
+              {"base", r.base_label},
+              {"new", r.new_label},
+              {"base_meta", r.base_meta},
+              {"new_meta", r.new_meta},
+              {"alpha", r.options.alpha},
+              {"min_effect", r.options.min_effect},
+              {"items", items},
+              {"only_base", r.only_base},
+              {"only_new", r.only_new},
+              {"notes", r.notes},
+              {"counts",
+               {{"regressed", r.regressed},
+                {"improved", r.improved},
+                {"unchanged", r.unchanged},
+                {"insufficient_data", r.insufficient},
+                {"changed", r.changed}}},
+              {"geomean", r.geomean},
+              {"geomean_n", r.geomean_n},
+              {"overall", ToString(r.overall)},
+              {"regression", r.AnyRegression()}};
+}
+
+}  // namespace adb::compare

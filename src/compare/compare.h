@@ -1,0 +1,201 @@
+#pragma once
+
+/// @file
+/// Comparing two result sets, or two Google Benchmark JSON files, with a statistical gate.
+///
+/// Every compared quantity (a metric of one (robot, method, load, noise) group over its seeds,
+/// or a time or counter of one benchmark over its repetitions) gets
+/// - its direction (lower or higher is better; unknown metrics get none),
+/// - the relative change of the medians, (median_new - median_base) / |median_base|,
+/// - a two-sided Mann–Whitney U test of the new values against the base values (stats.h),
+/// - a verdict: *regressed* or *improved* when p < alpha AND |relative change| > min_effect,
+///   *unchanged* otherwise, *insufficient data* when the sample sizes cannot reach p < alpha at
+///   all (the exact test's smallest p, 2 / C(n1 + n2, n1), is 0.1 with 3 values per side and
+///   0.33 with 2) or a side has no value.
+/// Cells that finished on one side and diverged or failed on the other (same labels and seed),
+/// and benchmarks that report an error on one side, are status changes: a regression when the
+/// new side is the broken one. Groups, seeds, metrics and benchmarks present on one side only
+/// are listed. The overall verdict is the geometric mean over the conclusive comparisons of the
+/// cost ratio (new / base when lower is better, base / new when higher is better): regressed
+/// when above 1 + min_effect, improved when below 1 / (1 + min_effect).
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stats/stats.h"
+
+namespace adb::compare {
+
+/// Which way is better for a quantity.
+enum class Direction { kLowerBetter, kHigherBetter, kUnknown };
+
+/// "lower", "higher" or "unknown".
+const char* ToString(Direction d);
+
+/// The direction of a result metric (summary.json names): lower is better for nmse,
+/// feedback_ratio, tracking_error, task_space_error and adaptation_time; higher for
+/// context_accuracy, context_accuracy_smoothed, context_accuracy_viterbi and
+/// separation_accuracy; kUnknown for any other name.
+Direction MetricDirection(std::string_view metric);
+
+/// The verdict of one comparison (or of a status change, or overall).
+enum class Verdict { kImproved, kRegressed, kUnchanged, kInsufficientData, kChanged };
+
+/// "improved", "regressed", "unchanged", "insufficient data", "changed" (significant and large,
+/// but the quantity has no known direction).
+const char* ToString(Verdict v);
+
+struct CompareOptions {
+  double alpha = 0.05;       // two-sided significance level of the U test
+  double min_effect = 0.05;  // smallest relative change of the medians that counts
+};
+
+/// Checks alpha in (0, 1) and min_effect >= 0.
+/// @throws std::exception (ConfigError naming the option) otherwise.
+void ValidateOptions(const CompareOptions& options);
+
+/// One quantity compared over two samples.
+struct Comparison {
+  std::string quantity;  // metric, "real_time", "cpu_time" or a counter name
+  std::string unit;      // "" for result metrics, "ns" for benchmark times
+  Direction direction = Direction::kUnknown;
+  std::vector<double> base, next;  // the values of each side (seeds or repetitions)
+  double base_median = 0.0, new_median = 0.0;
+  /// (new_median - base_median) / |base_median|; +-inf when the base median is 0 and the new
+  /// one not, 0 when both are 0.
+  double rel_change = 0.0;
+  stats::MannWhitney test;   // a = new values, b = base values: effect > 0 when new is larger
+  double min_p = 1.0;        // the smallest p the sample sizes allow
+  Verdict verdict = Verdict::kInsufficientData;
+  std::string note;          // why, when insufficient data
+};
+
+/// Compares two samples of one quantity (values must be finite).
+Comparison CompareSamples(std::string quantity, Direction direction, std::vector<double> base,
+                          std::vector<double> next, const CompareOptions& options);
+
+/// A change of status of one cell (same labels and seed) or benchmark.
+struct StatusChange {
+  std::string what;  // "seed 3" or the benchmark name
+  std::string base_status, new_status;
+  std::string error;  // the new side's error message, if any
+  Verdict verdict = Verdict::kUnchanged;  // kRegressed when the new side broke, else kImproved
+};
+
+/// One compared item: a (robot, method, load, noise) group or a benchmark.
+struct Item {
+  std::string name;  // "arm3 lwpr static_1kg 0" or the benchmark's name
+  nlohmann::json key = nlohmann::json::object();  // {"robot", "method", "load", "noise"} or {"benchmark"}
+  nlohmann::json base_counts, new_counts;  // cells {"ok", "diverged", "failed"} or repetitions
+  std::vector<Comparison> comparisons;
+  std::vector<StatusChange> status_changes;
+  std::vector<std::string> only_base, only_new;  // seeds or quantities present on one side
+  std::vector<std::string> notes;
+};
+
+/// The outcome of a comparison of two result sets or benchmark files.
+struct Report {
+  std::string kind;  // "results" or "bench"
+  std::string base_label, new_label;
+  CompareOptions options;
+  nlohmann::json base_meta, new_meta;  // commit and date when known
+  std::vector<Item> items;             // present on both sides
+  std::vector<std::string> only_base, only_new;  // items present on one side only
+  std::vector<std::string> notes;
+  // totals over comparisons and status changes
+  int improved = 0, regressed = 0, unchanged = 0, insufficient = 0, changed = 0;
+  double geomean = 1.0;  // the geometric-mean cost ratio
+  int geomean_n = 0;     // comparisons in it
+  Verdict overall = Verdict::kInsufficientData;
+
+  /// True when any comparison or status change regressed, or the overall verdict did.
+  bool AnyRegression() const { return regressed > 0 || overall == Verdict::kRegressed; }
+};
+
+// --- result sets ------------------------------------------------------------------------
+
+/// One cell of a result set, as compare needs it.
+struct CellRecord {
+  std::string id, file;
+  std::string robot, method, load, noise;
+  std::uint64_t seed = 0;
+  std::string status;  // "ok", "diverged" or "failed"
+  std::string error;
+  std::map<std::string, double> scalars;  // harness::CellScalars (ok cells only)
+};
+
+/// A result directory written by `adaptbench run` or `adaptbench merge`.
+struct ResultSet {
+  std::filesystem::path dir;
+  std::vector<CellRecord> cells;  // in file-name order
+  nlohmann::json meta;            // {"commit", "dirty", "start_time"} from the cells, when known
+};
+
+/// Reads DIR/cells/*.json and DIR/summary.json.
+/// @throws std::exception (ConfigError naming the file and the field) for a missing directory,
+///         malformed JSON or a cell without valid labels, seed, status or metrics.summary.
+ResultSet LoadResultSet(const std::filesystem::path& dir);
+
+/// Compares result sets group by group and metric by metric.
+Report CompareResultSets(const ResultSet& base, const ResultSet& next,
+                         const CompareOptions& options);
+
+// --- Google Benchmark files ---------------------------------------------------------------
+
+/// A counter to compare besides real_time and cpu_time.
+struct CounterSpec {
+  std::string name;
+  Direction direction = Direction::kHigherBetter;
+};
+
+/// Parses `NAME`, `NAME:higher` or `NAME:lower`; without a suffix, names ending in
+/// "_per_second" (rates) are higher-better and others lower-better.
+/// @throws std::exception (ConfigError) for an empty name or an unknown suffix.
+CounterSpec ParseCounterSpec(const std::string& text);
+
+/// The iterations of one benchmark over its repetitions.
+struct BenchRecord {
+  std::string name;  // run_name (the benchmark without aggregate suffixes)
+  std::map<std::string, std::vector<double>> values;  // real_time, cpu_time [ns], counters
+  int repetitions = 0;
+  std::string error;  // error_message of a repetition that reported one
+};
+
+/// A Google Benchmark JSON file (--benchmark_format=json or --benchmark_out).
+struct BenchSet {
+  std::filesystem::path file;
+  nlohmann::json context;
+  std::vector<BenchRecord> benchmarks;  // in file order
+};
+
+/// Reads a benchmark JSON file; aggregate entries (mean, median, stddev, cv) are skipped, the
+/// times are converted to ns.
+/// @throws std::exception (ConfigError naming the file and the field) for a missing file,
+///         malformed JSON or an entry without name, real_time, cpu_time or a valid time_unit.
+BenchSet LoadBenchSet(const std::filesystem::path& file);
+
+/// Compares benchmark files benchmark by benchmark on real_time, cpu_time and `counters`.
+Report CompareBenchSets(const BenchSet& base, const BenchSet& next,
+                        const std::vector<CounterSpec>& counters, const CompareOptions& options);
+
+// --- output ------------------------------------------------------------------------------
+
+/// Human-readable text: the regressions, improvements and status changes, then the missing
+/// items, the insufficient-data summary and the overall verdict. `all` lists every comparison.
+std::string FormatText(const Report& report, bool all);
+
+/// The same as a Markdown document (tables), e.g. for a CI job summary.
+std::string FormatMarkdown(const Report& report, bool all);
+
+/// Everything, as JSON (the format `adaptbench history` reads back).
+nlohmann::json ToJson(const Report& report);
+
+/// Exit code of `adaptbench compare`: 1 when anything regressed, else 0.
+inline int ExitCode(const Report& report) { return report.AnyRegression() ? 1 : 0; }
+
+}  // namespace adb::compare

@@ -1,0 +1,155 @@
+#!/usr/bin/env bash
+# Tests for app/compare_command.cc through the real CLI: exit codes and messages on synthetic
+# result sets (planted regression, planted improvement, noise, divergence, missing groups,
+# too few seeds, bad input) and on real Google Benchmark JSON files from sim_bench.
+#
+# usage: cli_test.sh ADAPTBENCH SOURCE_DIR WORK_DIR [SIM_BENCH]
+set -uo pipefail
+
+bin=$1
+src=$2
+work=$3
+sim_bench=${4:-}
+make_results="python3 $src/tests/compare/make_results.py"
+rm -rf "$work"
+mkdir -p "$work"
+failures=0
+
+fail() {
+  echo "FAIL: $*" >&2
+  failures=$((failures + 1))
+}
+
+# expect CODE PATTERN CMD...: CMD exits with CODE and its stdout+stderr contain PATTERN
+expect() {
+  local code=$1 pattern=$2
+  shift 2
+  "$@" >"$work/stdout" 2>"$work/stderr"
+  local got=$?
+  if [[ $got -ne $code ]]; then
+    fail "$* exited $got, expected $code; stdout: $(cat "$work/stdout") stderr: $(cat "$work/stderr")"
+  elif [[ -n $pattern ]] && ! grep -qF -- "$pattern" "$work/stdout" "$work/stderr"; then
+    fail "$*: output lacks '$pattern': $(cat "$work/stdout" "$work/stderr")"
+  fi
+}
+
+# --- help and the command list
+expect 0 "adaptbench compare BASE NEW" "$bin" compare --help
+"$bin" --help | grep -qE "^  compare +" || fail "the command list lacks compare"
+
+# --- synthetic result sets with 6 seeds per side and 5 % noise
+$make_results "$work/base" --seeds 6 --noise-seed 1
+$make_results "$work/noise" --seeds 6 --noise-seed 2
+$make_results "$work/regressed" --seeds 6 --noise-seed 3 --scale "arm3 lwpr sudden_1kg 0:nmse:1.5"
+$make_results "$work/improved" --seeds 6 --noise-seed 4 --scale "arm3 pd static_1kg 0:tracking_error:0.6" \
+  --scale "arm3 lwpr static_1kg 0:context_accuracy:1.2"
+$make_results "$work/diverged" --seeds 6 --noise-seed 1 --status "arm3 lwpr static_1kg 0:3:diverged"
+$make_results "$work/dropped" --seeds 6 --noise-seed 1 --drop "arm3 pd sudden_1kg 0"
+$make_results "$work/three_a" --seeds 3 --noise-seed 5
+$make_results "$work/three_b" --seeds 3 --noise-seed 6 --scale "arm3 lwpr sudden_1kg 0:nmse:2"
+
+expect 0 "0 regressed, 0 improved, 12 unchanged" "$bin" compare "$work/base" "$work/base"
+expect 0 "0 regressed" "$bin" compare "$work/base" "$work/noise"
+expect 1 "regressed  nmse 0.09645 -> 0.1484 (+53.8%" "$bin" compare "$work/base" "$work/regressed"
+grep -qF "arm3 lwpr sudden_1kg 0" "$work/stdout" || fail "the regressed group is not named"
+grep -qF "1 regressed, 0 improved" "$work/stdout" || fail "not exactly one regression: $(cat "$work/stdout")"
+grep -qF "result: REGRESSION" "$work/stdout" || fail "no REGRESSION line"
+expect 0 "0 regressed, 2 improved" "$bin" compare "$work/base" "$work/improved"
+grep -qF "improved  tracking_error" "$work/stdout" || fail "the tracking_error improvement is not listed"
+grep -qF "improved  context_accuracy" "$work/stdout" || fail "the context_accuracy improvement is not listed"
+expect 0 "improved" "$bin" compare "$work/regressed" "$work/base"
+expect 1 "regressed  seed 3: ok -> diverged (synthetic diverged)" "$bin" compare "$work/base" "$work/diverged"
+expect 0 "missing in new: arm3 pd sudden_1kg 0" "$bin" compare "$work/base" "$work/dropped"
+expect 1 "(--strict)" "$bin" compare "$work/base" "$work/dropped" --strict
+expect 0 "missing in base: arm3 pd sudden_1kg 0" "$bin" compare "$work/dropped" "$work/base"
+# 3 seeds per side: a doubled nmse cannot be significant at 0.05; said, not hidden
+expect 0 "smallest attainable p is 0.1, not below alpha 0.05" "$bin" compare "$work/three_a" "$work/three_b"
+grep -qF "12 insufficient data" "$work/stdout" || fail "3 seeds are not reported as insufficient data"
+expect 1 "regressed  nmse" "$bin" compare "$work/three_a" "$work/three_b" --alpha 0.2
+# a larger minimum effect hides the 50 % regression
+expect 0 "0 regressed" "$bin" compare "$work/base" "$work/regressed" --min-effect 0.6
+
+# --- formats
+expect 1 "" "$bin" compare "$work/base" "$work/regressed" --format json --out "$work/report.json"
+python3 - "$work/report.json" <<'EOF' || fail "the JSON report is wrong"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["regression"] is True and r["counts"]["regressed"] == 1, r["counts"]
+bad = [c for i in r["items"] for c in i["comparisons"] if c["verdict"] == "regressed"]
+assert len(bad) == 1 and bad[0]["quantity"] == "nmse" and bad[0]["direction"] == "lower", bad
+assert bad[0]["p_value"] < 0.05 and bad[0]["rel_change"] > 0.3 and len(bad[0]["base"]) == 6
+EOF
+cmp -s "$work/report.json" "$work/stdout" || fail "--out differs from stdout"
+expect 1 "| arm3 lwpr sudden_1kg 0 | nmse | regressed |" "$bin" compare "$work/base" "$work/regressed" --format markdown
+
+# --- bad input: exit 2, the file and the field named
+expect 2 "no such result directory" "$bin" compare "$work/base" "$work/nowhere"
+expect 2 "needs exactly two inputs" "$bin" compare "$work/base"
+expect 2 "--alpha: must be in (0, 1), got 1.5" "$bin" compare "$work/base" "$work/noise" --alpha 1.5
+expect 2 "--alpha: must be a number, got 'x'" "$bin" compare "$work/base" "$work/noise" --alpha x
+expect 2 "--format: must be text, markdown or json" "$bin" compare "$work/base" "$work/noise" --format pdf
+expect 2 "--bogus: unknown option" "$bin" compare "$work/base" "$work/noise" --bogus
+cp -r "$work/base" "$work/broken"
+cell=$(ls "$work/broken/cells" | head -1)
+echo '{"id": "x", ' >"$work/broken/cells/$cell"
+expect 2 "$cell: malformed JSON" "$bin" compare "$work/base" "$work/broken"
+python3 - "$work/base/cells/$cell" "$work/broken/cells/$cell" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["metrics"]["summary"]["nmse"] = "fast"
+json.dump(d, open(sys.argv[2], "w"))
+EOF
+expect 2 "$cell: metrics.summary.nmse: must be a number or null" "$bin" compare "$work/base" "$work/broken"
+rm "$work/broken/summary.json"
+expect 2 "summary.json" "$bin" compare "$work/base" "$work/broken"
+
+# --- real benchmark files
+if [[ -n $sim_bench ]]; then
+  "$sim_bench" --benchmark_filter='BM_SimForwardKinematics/3' --benchmark_min_time=0.002 \
+    --benchmark_repetitions=6 --benchmark_format=json --benchmark_context=commit=abc123 \
+    >"$work/bench_a.json" 2>"$work/bench_stderr" || fail "sim_bench failed: $(cat "$work/bench_stderr")"
+  # the same file: no difference at all
+  expect 0 "0 regressed, 0 improved, 3 unchanged" "$bin" compare --bench "$work/bench_a.json" "$work/bench_a.json" \
+    --counter items_per_second
+  grep -qF "commit abc123" "$work/stdout" || fail "the benchmark context's commit is not shown"
+  # a second real run: whatever the machine's noise says, a well-formed answer (0 or 1)
+  "$sim_bench" --benchmark_filter='BM_SimForwardKinematics/3' --benchmark_min_time=0.002 \
+    --benchmark_repetitions=6 --benchmark_format=json >"$work/bench_b.json" 2>/dev/null
+  "$bin" compare --bench "$work/bench_a.json" "$work/bench_b.json" --counter items_per_second --all \
+    >"$work/stdout" 2>"$work/stderr"
+  code=$?
+  [[ $code -le 1 ]] || fail "two real benchmark runs: exit $code: $(cat "$work/stderr")"
+  grep -qF "SimFixture/BM_SimForwardKinematics/3" "$work/stdout" || fail "the benchmark is not named"
+  # every repetition slowed by twice the slowest base time (separated from the base whatever
+  # the noise) and the rate divided by 3: a regression on all three
+  python3 - "$work/bench_a.json" "$work/bench_slow.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+runs = [b for b in d["benchmarks"] if b.get("run_type") == "iteration"]
+for key in ["real_time", "cpu_time"]:
+    worst = max(b[key] for b in runs)
+    for b in runs:
+        b[key] += 2 * worst
+for b in runs:
+    b["items_per_second"] /= 3
+json.dump(d, open(sys.argv[2], "w"))
+EOF
+  expect 1 "3 regressed" "$bin" compare --bench "$work/bench_a.json" "$work/bench_slow.json" --counter items_per_second
+  grep -qF "regressed  real_time" "$work/stdout" || fail "real_time regression not listed"
+  grep -qF "regressed  items_per_second" "$work/stdout" || fail "items_per_second regression not listed"
+  expect 0 "3 improved" "$bin" compare --bench "$work/bench_slow.json" "$work/bench_a.json" --counter items_per_second
+  # a counter named lower-better flips its verdict
+  expect 1 "improved  items_per_second" "$bin" compare --bench "$work/bench_a.json" "$work/bench_slow.json" \
+    --counter items_per_second:lower
+  expect 2 "--counter: only with --bench" "$bin" compare "$work/base" "$work/noise" --counter x
+  echo '{"benchmarks": [{"name": "BM_X"}]}' >"$work/bench_bad.json"
+  expect 2 "bench_bad.json: benchmarks[0].real_time: missing" "$bin" compare --bench "$work/bench_a.json" "$work/bench_bad.json"
+else
+  echo "note: no sim_bench given; the benchmark-file checks are skipped"
+fi
+
+if ((failures)); then
+  echo "$failures failure(s)" >&2
+  exit 1
+fi
+echo "compare CLI: all checks passed"

@@ -1,0 +1,361 @@
+// Tests for compare/compare.cc: verdicts on synthetic result sets with a planted regression, a
+// planted improvement and pure noise (power and false-alarm rate over repeated trials), status
+// changes, missing items, and the loaders' errors.
+
+#include "compare/compare.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/config_error.h"
+
+namespace adb::compare {
+namespace {
+
+namespace fs = std::filesystem;
+
+// n log-normal values around `median` with coefficient of variation about `cv`
+std::vector<double> Noisy(std::mt19937_64& rng, int n, double median, double cv) {
+  std::normal_distribution<double> normal(0.0, cv);
+  std::vector<double> v(n);
+  for (double& x : v) x = median * std::exp(normal(rng));
+  return v;
+}
+
+// an ok arm3 lwpr cell at noise 0 (out of line: GCC 12 warns falsely, -Wrestrict, on short
+// string assignments inlined into the template below)
+[[gnu::noinline]] CellRecord Proto() {
+  CellRecord c;
+  c.robot = "arm3";
+  c.method = "lwpr";
+  c.noise = "0";
+  c.status = "ok";
+  return c;
+}
+
+// a result set of `groups` groups (load "l<g>") x `seeds` seeds with two metrics, nmse and
+// context_accuracy; `shift(g, metric)` multiplies the median of a group's metric
+template <typename Shift>
+ResultSet MakeSet(std::mt19937_64& rng, int groups, int seeds, double cv, Shift shift) {
+  ResultSet set;
+  set.dir = "synthetic";
+  std::vector<std::vector<double>> nmse(groups), acc(groups);
+  for (int g = 0; g < groups; ++g) {
+    nmse[g] = Noisy(rng, seeds, 0.1 * shift(g, "nmse"), cv);
+    acc[g] = Noisy(rng, seeds, 0.8 * shift(g, "context_accuracy"), cv);
+  }
+  for (int g = 0; g < groups; ++g) {
+    for (int s = 0; s < seeds; ++s) {
+      CellRecord c = Proto();
+      c.id = std::string("g").append(std::to_string(g)).append("s").append(std::to_string(s));
+      c.load = std::string("l").append(std::to_string(g));
+      c.seed = static_cast<std::uint64_t>(s + 1);
+      c.scalars = {{"nmse", nmse[g][s]}, {"context_accuracy", acc[g][s]}};
+      set.cells.push_back(c);
+    }
+  }
+  return set;
+}
+
+const Comparison* Find(const Report& r, const std::string& group, const std::string& metric) {
+  for (const Item& item : r.items) {
+    if (item.name != group) continue;
+    for (const Comparison& c : item.comparisons)
+      if (c.quantity == metric) return &c;
+  }
+  return nullptr;
+}
+
+TEST(CompareTest, DirectionsOfTheMetrics) {
+  EXPECT_EQ(MetricDirection("nmse"), Direction::kLowerBetter);
+  EXPECT_EQ(MetricDirection("adaptation_time"), Direction::kLowerBetter);
+  EXPECT_EQ(MetricDirection("task_space_error"), Direction::kLowerBetter);
+  EXPECT_EQ(MetricDirection("context_accuracy_viterbi"), Direction::kHigherBetter);
+  EXPECT_EQ(MetricDirection("separation_accuracy"), Direction::kHigherBetter);
+  EXPECT_EQ(MetricDirection("something_else"), Direction::kUnknown);
+}
+
+TEST(CompareTest, SeparatedSamplesRegressOrImproveByDirection) {
+  const CompareOptions o;
+  const std::vector<double> base{1.0, 1.01, 0.99, 1.02, 0.98}, worse{1.2, 1.21, 1.19, 1.22, 1.18};
+  const Comparison up = CompareSamples("nmse", Direction::kLowerBetter, base, worse, o);
+  EXPECT_EQ(up.verdict, Verdict::kRegressed);
+  EXPECT_NEAR(up.rel_change, 0.2, 1e-12);
+  EXPECT_DOUBLE_EQ(up.test.p_value, 2.0 / 252.0);
+  EXPECT_GT(up.test.effect, 0.0);
+  EXPECT_EQ(CompareSamples("acc", Direction::kHigherBetter, base, worse, o).verdict,
+            Verdict::kImproved);
+  EXPECT_EQ(CompareSamples("x", Direction::kUnknown, base, worse, o).verdict, Verdict::kChanged);
+  EXPECT_EQ(CompareSamples("nmse", Direction::kLowerBetter, worse, base, o).verdict,
+            Verdict::kImproved);
+}
+
+TEST(CompareTest, SignificantButSmallIsUnchanged) {
+  // completely separated, but only 2 % apart: below the 5 % minimum effect
+  const std::vector<double> base{1.0, 1.001, 1.002, 1.003, 1.004},
+      next{1.02, 1.021, 1.022, 1.023, 1.024};
+  const Comparison c = CompareSamples("nmse", Direction::kLowerBetter, base, next, {});
+  EXPECT_LT(c.test.p_value, 0.05);
+  EXPECT_EQ(c.verdict, Verdict::kUnchanged);
+  EXPECT_EQ(CompareSamples("nmse", Direction::kLowerBetter, base, next, {0.05, 0.01}).verdict,
+            Verdict::kRegressed);
+}
+
+TEST(CompareTest, ThreeSeedsPerSideAreInsufficientData) {
+  const std::vector<double> base{1, 1.01, 1.02}, next{2, 2.01, 2.02};
+  const Comparison c = CompareSamples("nmse", Direction::kLowerBetter, base, next, {});
+  EXPECT_EQ(c.verdict, Verdict::kInsufficientData);
+  EXPECT_DOUBLE_EQ(c.min_p, 0.1);
+  EXPECT_NE(c.note.find("smallest attainable p is 0.1"), std::string::npos) << c.note;
+  // at alpha 0.2 the same data is conclusive
+  EXPECT_EQ(CompareSamples("nmse", Direction::kLowerBetter, base, next, {0.2, 0.05}).verdict,
+            Verdict::kRegressed);
+  EXPECT_EQ(CompareSamples("nmse", Direction::kLowerBetter, {}, next, {}).verdict,
+            Verdict::kInsufficientData);
+}
+
+TEST(CompareTest, IdenticalDeterministicResultsAreUnchanged) {
+  const std::vector<double> v{0.1, 0.2, 0.3, 0.4, 0.5};
+  const Comparison c = CompareSamples("nmse", Direction::kLowerBetter, v, v, {});
+  EXPECT_EQ(c.verdict, Verdict::kUnchanged);
+  EXPECT_EQ(c.rel_change, 0.0);
+  EXPECT_DOUBLE_EQ(c.test.p_value, 1.0);
+}
+
+TEST(CompareTest, PlantedRegressionAndImprovementAreFoundNoiseIsNot) {
+  // 8 groups x 5 seeds, 3 % noise; group 2's nmse is 40 % worse, group 5's context accuracy
+  // 30 % better (higher)
+  std::mt19937_64 rng(7);
+  const ResultSet base = MakeSet(rng, 8, 5, 0.03, [](int, const char*) { return 1.0; });
+  const ResultSet next = MakeSet(rng, 8, 5, 0.03, [](int g, const std::string& m) {
+    if (g == 2 && m == "nmse") return 1.4;
+    if (g == 5 && m == "context_accuracy") return 1.3;
+    return 1.0;
+  });
+  const Report r = CompareResultSets(base, next, {});
+  ASSERT_EQ(r.items.size(), 8u);
+  const Comparison* reg = Find(r, "arm3 lwpr l2 0", "nmse");
+  const Comparison* imp = Find(r, "arm3 lwpr l5 0", "context_accuracy");
+  ASSERT_NE(reg, nullptr);
+  ASSERT_NE(imp, nullptr);
+  EXPECT_EQ(reg->verdict, Verdict::kRegressed);
+  EXPECT_EQ(imp->verdict, Verdict::kImproved);
+  EXPECT_EQ(r.regressed, 1);
+  EXPECT_EQ(r.improved, 1);
+  EXPECT_EQ(r.unchanged, 14);
+  EXPECT_EQ(ExitCode(r), 1);
+  EXPECT_EQ(r.geomean_n, 16);
+  const std::string text = FormatText(r, false);
+  EXPECT_NE(text.find("regressed  nmse"), std::string::npos) << text;
+  EXPECT_NE(text.find("improved  context_accuracy"), std::string::npos) << text;
+  EXPECT_NE(text.find("result: REGRESSION"), std::string::npos) << text;
+}
+
+TEST(CompareTest, PowerAndFalseAlarmRateOverRepeatedTrials) {
+  // 2000 trials of 5 vs 5 seeds (the nightly sweep's count) at 10 % noise
+  std::mt19937_64 rng(11);
+  const CompareOptions o;
+  const int trials = 2000;
+  int false_alarms = 0, detected = 0;
+  for (int t = 0; t < trials; ++t) {
+    const Comparison noise = CompareSamples("nmse", Direction::kLowerBetter, Noisy(rng, 5, 1, 0.1),
+                                            Noisy(rng, 5, 1, 0.1), o);
+    false_alarms += noise.verdict != Verdict::kUnchanged;
+    const Comparison planted = CompareSamples(
+        "nmse", Direction::kLowerBetter, Noisy(rng, 5, 1, 0.1), Noisy(rng, 5, 1.5, 0.1), o);
+    detected += planted.verdict == Verdict::kRegressed;
+  }
+  const double rate = static_cast<double>(false_alarms) / trials;
+  const double power = static_cast<double>(detected) / trials;
+  std::printf("per-comparison false-alarm rate %.4f, power at +50 %% %.4f (%d trials)\n", rate,
+              power, trials);
+  RecordProperty("false_alarm_rate", std::to_string(rate));
+  RecordProperty("power", std::to_string(power));
+  // the exact test keeps the rate at or below alpha (binomial sd ~0.005 at 2000 trials)
+  EXPECT_LE(rate, 0.05 + 0.015);
+  EXPECT_GE(power, 0.9);
+}
+
+// the share of comparisons flagged and of runs that exit 1 over `trials` pairs of noise-only
+// result sets of 24 groups x 2 metrics x 5 seeds with noise `cv`
+std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  int runs_flagged = 0, comparisons = 0, flagged = 0;
+  for (int t = 0; t < trials; ++t) {
+    const ResultSet a = MakeSet(rng, 24, 5, cv, [](int, const char*) { return 1.0; });
+    const ResultSet b = MakeSet(rng, 24, 5, cv, [](int, const char*) { return 1.0; });
+    const Report r = CompareResultSets(a, b, {});
+    runs_flagged += ExitCode(r);
+    flagged += r.regressed + r.improved;
+    comparisons += r.regressed + r.improved + r.unchanged + r.insufficient;
+    EXPECT_NE(r.overall, Verdict::kRegressed);
+  }
+  return {static_cast<double>(flagged) / comparisons, static_cast<double>(runs_flagged) / trials};
+}
+
+TEST(CompareTest, FalseAlarmRateOfWholeNoiseResultSets) {
+  // noise well below the minimum effect (2 %): almost never a false alarm, per comparison or
+  // per run of 48 comparisons; noise at twice the minimum effect (10 %): at most alpha per
+  // comparison, but a run of 48 comparisons then often has one
+  const int trials = 300;
+  const auto [low_c, low_r] = NoiseRates(0.02, trials, 13);
+  const auto [high_c, high_r] = NoiseRates(0.10, trials, 17);
+  std::printf("noise 2 %%: %.4f of comparisons flagged, %.3f of runs exit 1 (%d trials)\n", low_c,
+              low_r, trials);
+  std::printf("noise 10 %%: %.4f of comparisons flagged, %.3f of runs exit 1 (%d trials)\n", high_c,
+              high_r, trials);
+  RecordProperty("noise2_run_exit1_rate", std::to_string(low_r));
+  RecordProperty("noise10_per_comparison_rate", std::to_string(high_c));
+  RecordProperty("noise10_run_exit1_rate", std::to_string(high_r));
+  EXPECT_LE(low_c, 0.002);
+  EXPECT_LE(low_r, 0.05);
+  EXPECT_LE(high_c, 0.05 + 0.01);
+}
+
+TEST(CompareTest, StatusChangesAndMissingItemsAreReported) {
+  std::mt19937_64 rng(3);
+  ResultSet base = MakeSet(rng, 3, 5, 0.01, [](int, const char*) { return 1.0; });
+  ResultSet next = base;
+  // seed 2 of group 0 diverges in NEW; seed 4 of group 1 was failed in BASE and is ok now
+  for (CellRecord& c : next.cells) {
+    if (c.load == "l0" && c.seed == 2) {
+      c.status = "diverged";
+      c.error = "qdd not finite";
+      c.scalars.clear();
+    }
+  }
+  for (CellRecord& c : base.cells) {
+    if (c.load == "l1" && c.seed == 4) {
+      c.status = "failed";
+      c.scalars.clear();
+    }
+  }
+  // group 2 only in BASE, seed 5 of group 1 only in BASE, a new group only in NEW
+  std::erase_if(next.cells, [](const CellRecord& c) {
+    return c.load == "l2" || (c.load == "l1" && c.seed == 5);
+  });
+  CellRecord extra = next.cells.front();
+  extra.load = "l9";
+  next.cells.push_back(extra);
+  const Report r = CompareResultSets(base, next, {});
+  ASSERT_EQ(r.items.size(), 2u);
+  ASSERT_EQ(r.items[0].status_changes.size(), 1u);
+  EXPECT_EQ(r.items[0].status_changes[0].verdict, Verdict::kRegressed);
+  EXPECT_EQ(r.items[0].status_changes[0].new_status, "diverged");
+  ASSERT_EQ(r.items[1].status_changes.size(), 1u);
+  EXPECT_EQ(r.items[1].status_changes[0].verdict, Verdict::kImproved);
+  EXPECT_EQ(r.items[1].only_base, std::vector<std::string>{"seed 5"});
+  EXPECT_EQ(r.only_base, std::vector<std::string>{"arm3 lwpr l2 0"});
+  EXPECT_EQ(r.only_new, std::vector<std::string>{"arm3 lwpr l9 0"});
+  EXPECT_EQ(ExitCode(r), 1);
+  const std::string text = FormatText(r, false);
+  EXPECT_NE(text.find("regressed  seed 2: ok -> diverged (qdd not finite)"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("missing in new: arm3 lwpr l2 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("missing in base: arm3 lwpr l9 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("missing in new: seed 5"), std::string::npos) << text;
+  const nlohmann::json j = ToJson(r);
+  EXPECT_EQ(j.at("regression"), true);
+  EXPECT_EQ(j.at("only_base").size(), 1u);
+}
+
+class CompareFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("adb_compare_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "cells");
+    Write(dir_ / "summary.json", R"({"schema_version": 1, "groups": []})");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+  static std::string Cell(const std::string& labels, const std::string& rest) {
+    return R"({"id": "0123456789abcdef", "labels": )" + labels + R"(, "seed": 1, )" + rest + "}";
+  }
+  // the message of the ConfigError LoadResultSet throws
+  std::string LoadError() {
+    try {
+      LoadResultSet(dir_);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  fs::path dir_;
+};
+
+const char* kLabels = R"({"robot": "arm3", "method": "pd", "load": "none", "noise": "0"})";
+
+TEST_F(CompareFilesTest, LoadsACell) {
+  Write(dir_ / "cells/a.json",
+        Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": null, "tracking_error": 0.5}})"));
+  const ResultSet s = LoadResultSet(dir_);
+  ASSERT_EQ(s.cells.size(), 1u);
+  EXPECT_EQ(s.cells[0].scalars.size(), 1u);
+  EXPECT_EQ(s.cells[0].scalars.at("tracking_error"), 0.5);
+}
+
+TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
+  Write(dir_ / "cells/a.json", "{\"id\": ");
+  EXPECT_NE(LoadError().find("a.json"), std::string::npos) << LoadError();
+  Write(dir_ / "cells/a.json", Cell(R"({"robot": "arm3", "method": "pd", "load": "none"})",
+                                     R"("status": "ok", "metrics": {"summary": {}})"));
+  EXPECT_NE(LoadError().find("a.json: labels.noise: missing"), std::string::npos) << LoadError();
+  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "done", "metrics": {"summary": {}})"));
+  EXPECT_NE(LoadError().find("a.json: status: must be ok, diverged or failed"), std::string::npos)
+      << LoadError();
+  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": "x"}})"));
+  EXPECT_NE(LoadError().find("a.json: metrics.summary.nmse: must be a number or null"),
+            std::string::npos)
+      << LoadError();
+  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "ok", "metrics": {})"));
+  EXPECT_NE(LoadError().find("a.json: metrics.summary: missing"), std::string::npos) << LoadError();
+  fs::remove(dir_ / "summary.json");
+  EXPECT_NE(LoadError().find("summary.json"), std::string::npos) << LoadError();
+  fs::remove_all(dir_ / "cells");
+  EXPECT_NE(LoadError().find("cells: missing"), std::string::npos) << LoadError();
+  fs::remove_all(dir_);
+  EXPECT_NE(LoadError().find("no such result directory"), std::string::npos) << LoadError();
+}
+
+TEST_F(CompareFilesTest, BenchmarkFilesSkipAggregatesAndConvertUnits) {
+  const std::string entries =
+      R"({"name": "BM_A/repeats:3", "run_name": "BM_A", "run_type": "iteration", "real_time": 1.0,
+          "cpu_time": 1.5, "time_unit": "us", "items_per_second": 1000.0, "iterations": 10},
+         {"name": "BM_A/repeats:3", "run_name": "BM_A", "run_type": "iteration", "real_time": 2.0,
+          "cpu_time": 2.5, "time_unit": "us", "items_per_second": 900.0, "iterations": 10},
+         {"name": "BM_A_mean", "run_name": "BM_A", "run_type": "aggregate", "real_time": 1.5,
+          "cpu_time": 2.0, "time_unit": "us", "aggregate_name": "mean"},
+         {"name": "BM_B", "run_name": "BM_B", "run_type": "iteration", "real_time": 3.0,
+          "cpu_time": 3.0, "time_unit": "ms", "error_occurred": true, "error_message": "boom"})";
+  Write(dir_ / "b.json", R"({"context": {"commit": "abc"}, "benchmarks": [)" + entries + "]}");
+  const BenchSet s = LoadBenchSet(dir_ / "b.json");
+  ASSERT_EQ(s.benchmarks.size(), 2u);
+  EXPECT_EQ(s.benchmarks[0].repetitions, 2);
+  EXPECT_EQ(s.benchmarks[0].values.at("real_time"), (std::vector<double>{1000.0, 2000.0}));
+  EXPECT_EQ(s.benchmarks[0].values.at("items_per_second"), (std::vector<double>{1000.0, 900.0}));
+  EXPECT_EQ(s.benchmarks[1].error, "boom");
+  Write(dir_ / "c.json", R"({"benchmarks": [{"name": "BM_A", "real_time": 1, "cpu_time": 1, "time_unit": "fortnight"}]})");
+  try {
+    LoadBenchSet(dir_ / "c.json");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.json: benchmarks[0].time_unit"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(ParseCounterSpec("items_per_second").direction, Direction::kHigherBetter);
+  EXPECT_EQ(ParseCounterSpec("fields").direction, Direction::kLowerBetter);
+  EXPECT_EQ(ParseCounterSpec("fields:higher").direction, Direction::kHigherBetter);
+  EXPECT_THROW(ParseCounterSpec("fields:up"), ConfigError);
+}
+
+}  // namespace
+}  // namespace adb::compare
