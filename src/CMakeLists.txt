@@ -1,6 +1,7 @@
 add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(learn)
+add_subdirectory(estimate)
 add_subdirectory(harness)
 add_subdirectory(methods)
 add_subdirectory(app)

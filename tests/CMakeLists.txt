@@ -3,4 +3,5 @@ adb_add_test(common_test
   DEPS adb::common)
 add_subdirectory(sim)
 add_subdirectory(learn)
+add_subdirectory(estimate)
 add_subdirectory(harness)
