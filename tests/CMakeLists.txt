@@ -4,3 +4,4 @@ adb_add_test(common_test
 add_subdirectory(sim)
 add_subdirectory(learn)
 add_subdirectory(harness)
+add_subdirectory(report)
