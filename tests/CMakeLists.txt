@@ -4,5 +4,7 @@ adb_add_test(common_test
 adb_add_test(stats_test SOURCES stats/stats_test.cc DEPS adb::stats)
 add_subdirectory(sim)
 add_subdirectory(learn)
+add_subdirectory(estimate)
 add_subdirectory(harness)
 add_subdirectory(compare)
+add_subdirectory(report)
