@@ -3,5 +3,5 @@ add_executable(adaptbench main.cc demo_command.cc run_command.cc merge_command.c
 target_include_directories(adaptbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(adaptbench PRIVATE adb::options adb::common adb::sim adb::learn adb::harness adb::methods)
 # compare (and history): the regression gate over result sets and benchmark files
-target_sources(adaptbench PRIVATE compare_command.cc)
+target_sources(adaptbench PRIVATE compare_command.cc history_command.cc)
 target_link_libraries(adaptbench PRIVATE adb::compare)

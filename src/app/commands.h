@@ -27,4 +27,8 @@ int RunMergeCommand(Args args);
 /// nothing regressed, 1 something regressed, 2 bad input.
 int RunCompareCommand(Args args);
 
+/// `adaptbench history HISTORY_DIR --out DIR`: the page of the nightlies' metrics and
+/// benchmarks over commits (compare/history.h). Exit 0 written, 2 bad input.
+int RunHistoryCommand(Args args);
+
 }  // namespace adb::app

@@ -23,6 +23,8 @@ constexpr Command kCommands[] = {
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
     {"compare", "compare two result sets or benchmark files (regression gate)",
      adb::app::RunCompareCommand},
+    {"history", "the page of the nightlies' metrics and benchmarks over commits",
+     adb::app::RunHistoryCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
 };
 

@@ -1,5 +1,5 @@
 adb_add_test(compare_test
-  SOURCES compare_test.cc
+  SOURCES compare_test.cc history_test.cc
   DEPS adb::compare
   LABELS compare)
 
@@ -33,4 +33,17 @@ if(TARGET adaptbench AND ADB_BUILD_BENCH AND CMAKE_BUILD_TYPE STREQUAL "Release"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nightly_test.sh ${PROJECT_SOURCE_DIR}
                    ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/nightly_test)
   set_tests_properties(nightly_script PROPERTIES LABELS "compare;cli" TIMEOUT 600)
+endif()
+
+# adaptbench history on a synthetic history, and its page in headless Chromium
+if(TARGET adaptbench)
+  set(_adb_history_work ${CMAKE_CURRENT_BINARY_DIR}/history_test)
+  add_test(NAME history_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/history_cli_test.sh $<TARGET_FILE:adaptbench>
+                   ${PROJECT_SOURCE_DIR} ${_adb_history_work})
+  set_tests_properties(history_cli PROPERTIES LABELS "compare;cli" TIMEOUT 300
+                       FIXTURES_SETUP history_page)
+  include(AdbBrowserTest)
+  adb_add_browser_test(history_page_browser PAGE ${_adb_history_work}/page/index.html CHARTS 6
+                       FIXTURES history_page)
 endif()
