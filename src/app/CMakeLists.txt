@@ -6,3 +6,6 @@ if(TARGET adb_render)
   target_link_libraries(adaptbench PRIVATE adb::render)
   target_compile_definitions(adaptbench PRIVATE ADB_HAVE_RENDER)
 endif()
+# compare (and history): the regression gate over result sets and benchmark files
+target_sources(adaptbench PRIVATE compare_command.cc history_command.cc)
+target_link_libraries(adaptbench PRIVATE adb::compare)
