@@ -59,7 +59,7 @@ double GainScale(int iteration, int pd_iterations, int iterations, double final_
 // decimated time series for the report, struct-of-arrays by joint
 class SeriesRecorder {
  public:
-  SeriesRecorder(int nq, bool task) : nq_(nq), task_(task) {
+  SeriesRecorder(int nq, bool task, double dt) : nq_(nq), task_(task), dt_(dt) {
     for (auto* v : {&q_, &q_des_, &ff_, &fb_}) v->assign(nq, {});
   }
   void Add(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& q_des, const Eigen::VectorXd& ff,
@@ -78,6 +78,19 @@ class SeriesRecorder {
     context_.push_back(context);
     est_context_.push_back(est.context);
     if (!est.load.empty()) est_load_.push_back(est.load);
+    if (!est.posterior.empty()) posterior_.push_back(est.posterior);
+    step_.push_back(std::lround(t / dt_));
+  }
+  // offline estimates at the recorded points: the estimate of the sample completed at step k
+  // is entry k - 1 (the first step completes none)
+  void AddOffline(const std::vector<OfflineContextEstimate>& offline) {
+    for (const OfflineContextEstimate& o : offline) {
+      std::vector<int> v;
+      for (const long k : step_) {
+        v.push_back(k >= 1 && k - 1 < static_cast<long>(o.context.size()) ? o.context[k - 1] : -1);
+      }
+      offline_.emplace_back(o.name + "_context", v);
+    }
   }
   json ToJson() const {
     json s = {{"t", t_}, {"q", q_}, {"q_des", q_des_}, {"tau_ff", ff_}, {"tau_fb", fb_},
@@ -87,6 +100,8 @@ class SeriesRecorder {
     for (const int c : est_context_) any_est |= c >= 0;
     if (any_est) s["estimated_context"] = est_context_;
     if (!est_load_.empty()) s["estimated_load"] = est_load_;
+    if (!posterior_.empty() && posterior_.size() == t_.size()) s["posterior"] = posterior_;
+    for (const auto& [name, v] : offline_) s[name] = v;
     return s;
   }
 
@@ -95,7 +110,10 @@ class SeriesRecorder {
   bool task_;
   std::vector<double> t_, err_, task_err_, mass_;
   std::vector<int> context_, est_context_;
-  std::vector<std::vector<double>> q_, q_des_, ff_, fb_, est_load_;
+  std::vector<std::vector<double>> q_, q_des_, ff_, fb_, est_load_, posterior_;
+  std::vector<long> step_;
+  std::vector<std::pair<std::string, std::vector<int>>> offline_;
+  double dt_;
 };
 
 struct TrainingResult {
@@ -174,6 +192,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
     ctx.context_names.push_back(schedule.context_name(c));
   }
   ctx.training_iterations = ep.at("training_iterations").get<int>();
+  ctx.episode_steps = static_cast<long>(iterations) * period_steps;
   std::unique_ptr<Method> method = info->make(ctx);
 
   // the plant and the sensors
@@ -257,19 +276,34 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   // labeled training phases: PD control under each requested payload, samples recorded
   const auto t_train = Clock::now();
   TrainingResult training;
+  std::vector<int> separation_truth;  // true context of every unlabeled training sample
   for (std::size_t r = 0; r < requests.size() && !training.diverged; ++r) {
     TrainingSet set;
     set.request = requests[r];
-    plant.SetPayloads(requests[r].payloads);
-    method->SetTruePayloads(requests[r].payloads);
+    // an unlabeled phase runs the cell's schedule with a draw of its own
+    const bool unlabeled = requests[r].unlabeled_schedule;
+    LoadSchedule phase_schedule(cfg.at("load"), arm, DeriveSeed(seed, "unlabeled_training_" + std::to_string(r)));
+    if (!unlabeled) {
+      plant.SetPayloads(requests[r].payloads);
+      method->SetTruePayloads(requests[r].payloads);
+    }
     traj.At(0, q_des, qd_des, qdd_des);
     plant.Reset(q_des, qd_des);
     sensors.Reset();
     tau_prev.setZero();
     const long steps = requests[r].iterations * period_steps;
+    int prev_context = -1;
     for (long k = 0; k < steps; ++k) {
+      if (unlabeled && phase_schedule.Advance(k * dt, dt)) {
+        plant.SetPayloads(phase_schedule.payloads());
+        method->SetTruePayloads(phase_schedule.payloads());
+      }
       control_step(k, k * dt, static_cast<int>(k / period_steps), 1.0, false);
-      if (k > 0) set.samples.push_back(Sample{prev_m.q, prev_m.qd, m.qdd, m.tau});
+      if (k > 0) {
+        set.samples.push_back(Sample{prev_m.q, prev_m.qd, m.qdd, m.tau});
+        if (unlabeled) separation_truth.push_back(prev_context);
+      }
+      prev_context = phase_schedule.context();
       prev_m = m;
       plant.Step(tau);
       tau_prev = tau;
@@ -303,7 +337,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   const long total_steps = static_cast<long>(iterations) * period_steps;
   const int series_points = ep.at("series_points").get<int>();
   const long series_every = std::max<long>(1, total_steps / series_points);
-  SeriesRecorder series(n, traj.has_task_path());
+  SeriesRecorder series(n, traj.has_task_path(), dt);
   // adaptation bookkeeping: per-bin mean squared joint error, and the segments between switches
   const double bin = 0.01;
   const long bin_steps = std::max<long>(1, std::lround(bin / dt));
@@ -320,6 +354,15 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   std::string why;
   double diverged_at = -1.0;
   bool have_prev = false;
+  // context bookkeeping per observed sample: the true context it was measured under, the
+  // method's estimate after it
+  ContextRecord contexts;
+  const bool discrete = schedule.num_contexts() > 0;
+  if (discrete) {
+    contexts.truth.reserve(static_cast<std::size_t>(total_steps));
+    contexts.online.reserve(static_cast<std::size_t>(total_steps));
+  }
+  int prev_context = -1;
   for (long k = 0; k < total_steps; ++k) {
     const double t = k * dt;
     const int iteration = static_cast<int>(k / period_steps);
@@ -340,7 +383,12 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
       const Sample s{prev_m.q, prev_m.qd, m.qdd, m.tau};
       const bool held_out = (k % 2) == 1;
       if (method->Observe(s, !held_out, pred) && held_out) acc.AddHeldOut(pred, tau_prev);
+      if (discrete) {
+        contexts.truth.push_back(prev_context);
+        contexts.online.push_back(method->EstimatedContext());
+      }
     }
+    prev_context = schedule.context();
     err = plant.q() - q_des;
     double task_err = -1.0;
     if (traj.has_task_path()) {
@@ -400,7 +448,19 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
     seg_json.push_back(j);
   }
 
-  outcome.metrics = {{"summary", SummaryScalars(per_iteration, seg_json)},
+  // context estimation and separation
+  json summary = SummaryScalars(per_iteration, seg_json);
+  for (int c = 0; c < schedule.num_contexts(); ++c) contexts.names.push_back(schedule.context_name(c));
+  const std::vector<OfflineContextEstimate> offline = method->OfflineContextEstimates();
+  for (const OfflineContextEstimate& o : offline) contexts.offline.emplace_back(o.name, o.context);
+  contexts.separation_truth = separation_truth;
+  contexts.separation = method->SeparationHistory();
+  const json context_json = ContextMetrics(contexts, &summary);
+  series.AddOffline(offline);
+
+  outcome.metrics = {{"summary", summary},
+                     {"context", context_json["context"]},
+                     {"separation", context_json["separation"]},
                      {"per_iteration", per_iteration},
                      {"segments", seg_json},
                      {"saturated_steps", saturated_steps},

@@ -41,6 +41,8 @@ struct MethodContext {
   std::vector<std::string> context_names;
   /// Episode settings: the number of periods a training phase runs by default.
   int training_iterations = 3;
+  /// Control steps of the test episode (iterations x period), for methods that record it.
+  long episode_steps = 0;
 };
 
 /// One control step's inputs. Everything measured is what the sensors report (noisy).
@@ -79,6 +81,18 @@ struct TrainingRequest {
   std::vector<sim::Payload> payloads;  // mounted during the phase
   int context = -1;                   // index into MethodContext::contexts, if it is one
   int iterations = 1;
+  /// Run under the cell's own load schedule (a draw of its own, e.g. random switching) instead
+  /// of `payloads`: unlabeled data for methods that separate contexts themselves. The true
+  /// contexts stay with the harness (for the separation accuracy); `payloads` and `context`
+  /// are ignored.
+  bool unlabeled_schedule = false;
+};
+
+/// Context estimates of a recorded episode computed after it (e.g. HMM smoothing, Viterbi):
+/// one context index per observed sample of the test episode, in order (-1: no estimate).
+struct OfflineContextEstimate {
+  std::string name;          // "smoothed", "viterbi": the metric is context_accuracy_<name>
+  std::vector<int> context;  // (number of Observe calls)
 };
 
 /// Samples recorded in one training phase.
@@ -113,6 +127,22 @@ class Method {
 
   /// Estimates for the report (none by default).
   virtual Estimates CurrentEstimates() const { return {}; }
+
+  /// The most probable discrete context after the last observed sample, -1 if none. Called
+  /// every step (after Observe), so it must be cheap and allocation-free; the default asks
+  /// CurrentEstimates().
+  virtual int EstimatedContext() const { return CurrentEstimates().context; }
+
+  /// Offline context estimates over the test episode's observed samples, read once at its end
+  /// (none by default).
+  virtual std::vector<OfflineContextEstimate> OfflineContextEstimates() const { return {}; }
+
+  /// For methods that separate unlabeled data into contexts: per separation iteration (the
+  /// initial assignment first), the label given to every sample of the unlabeled training
+  /// phases, in order. Labels are the method's own (0..K-1); the harness matches them to the
+  /// true contexts by the best permutation. Empty by default. When given, the method's online
+  /// and offline context estimates are read through the matching of the last iteration.
+  virtual std::vector<std::vector<int>> SeparationHistory() const { return {}; }
 
   /// Method-specific figures for the cell file (e.g. a learner's number of receptive fields),
   /// read once at the end of the episode.

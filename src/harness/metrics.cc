@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/check.h"
+#include "estimate/labels.h"
 
 namespace adb::harness {
 
@@ -165,6 +166,70 @@ json SummaryScalars(const json& per_iteration, const json& segments) {
   if (n > 0) s["adaptation_time"] = sum / n;
   s["adaptation_censored"] = censored;
   return s;
+}
+
+namespace {
+
+json ToJson(const Eigen::MatrixXi& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json r = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r.push_back(m(i, j));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+int MaxLabel(const std::vector<int>& v) {
+  int m = -1;
+  for (const int x : v) m = std::max(m, x);
+  return m;
+}
+
+}  // namespace
+
+json ContextMetrics(const ContextRecord& r, json* summary) {
+  const int k = static_cast<int>(r.names.size());
+  (*summary)["context_accuracy"] = nullptr;
+  (*summary)["context_accuracy_smoothed"] = nullptr;
+  (*summary)["context_accuracy_viterbi"] = nullptr;
+  (*summary)["separation_accuracy"] = nullptr;
+  json out = {{"context", nullptr}, {"separation", nullptr}};
+  // separation per iteration, each matched by its own best permutation
+  std::vector<int> matching;
+  if (!r.separation.empty() && !r.separation_truth.empty()) {
+    json acc = json::array();
+    Eigen::MatrixXi confusion;
+    for (const std::vector<int>& labels : r.separation) {
+      ADB_CHECK_SIZE(labels.size(), r.separation_truth.size());
+      const int ke = std::max(k, MaxLabel(labels) + 1);
+      const Eigen::MatrixXi c = estimate::ConfusionMatrix(r.separation_truth, labels, k, ke);
+      matching = estimate::BestMatching(c);
+      const std::vector<int> mapped = estimate::Relabel(labels, matching);
+      confusion = estimate::ConfusionMatrix(r.separation_truth, mapped, k, k);
+      acc.push_back(estimate::Accuracy(confusion));
+    }
+    (*summary)["separation_accuracy"] = acc.back();
+    out["separation"] = {{"accuracy", acc}, {"confusion", ToJson(confusion)}, {"matching", matching},
+                         {"samples", r.separation_truth.size()}};
+  }
+  // online and offline context estimates, through the separation's matching if any
+  bool any = false;
+  for (const int c : r.online) any |= c >= 0;
+  if (k == 0 || r.truth.empty() || !any) return out;
+  auto mapped = [&](const std::vector<int>& est) { return matching.empty() ? est : estimate::Relabel(est, matching); };
+  const Eigen::MatrixXi c = estimate::ConfusionMatrix(r.truth, mapped(r.online), k, k);
+  json ctx = {{"names", r.names}, {"matching", matching.empty() ? json(nullptr) : json(matching)},
+              {"samples", r.truth.size()}, {"accuracy", estimate::Accuracy(c)}, {"confusion", ToJson(c)}};
+  (*summary)["context_accuracy"] = ctx["accuracy"];
+  for (const auto& [name, est] : r.offline) {
+    if (est.size() != r.truth.size()) continue;
+    const Eigen::MatrixXi co = estimate::ConfusionMatrix(r.truth, mapped(est), k, k);
+    ctx[name] = {{"accuracy", estimate::Accuracy(co)}, {"confusion", ToJson(co)}};
+    (*summary)["context_accuracy_" + name] = ctx[name]["accuracy"];
+  }
+  out["context"] = ctx;
+  return out;
 }
 
 }  // namespace adb::harness

@@ -22,12 +22,26 @@
 ///   of a settled run is constant, while a shorter window ripples with the trajectory's phase
 ///   and crosses any median-based threshold every period.
 ///
+/// - **context_accuracy** (per cell, discrete load schedules, methods that estimate a context):
+///   the share of the test episode's observed samples whose online context estimate (after the
+///   sample) equals the true context under which the sample was measured. Also
+///   **context_accuracy_smoothed** and **context_accuracy_viterbi** for offline estimates over
+///   the recorded episode (forward-backward smoothing, Viterbi alignment), with a confusion
+///   matrix each (rows: true contexts, columns: estimates).
+/// - **separation_accuracy** (per separation iteration, methods that separate unlabeled data):
+///   the share of the unlabeled training samples whose assigned label, matched to the true
+///   contexts by the best one-to-one permutation, is right. The context estimates of such a
+///   method are read through the last iteration's matching.
+///
 /// Summary scalars per cell (what summary.json aggregates over seeds): the last iteration's value
-/// averaged over joints; adaptation time averaged over the uncensored switches.
+/// averaged over joints; adaptation time averaged over the uncensored switches; the context
+/// accuracies as defined; the separation accuracy of the last iteration.
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace adb::harness {
@@ -79,5 +93,22 @@ std::vector<double> WindowedRms(const std::vector<double>& bin_mse, int window_b
 
 /// The per-cell summary scalars from per-iteration records and segment records.
 nlohmann::json SummaryScalars(const nlohmann::json& per_iteration, const nlohmann::json& segments);
+
+/// What an episode recorded about discrete contexts, for ContextMetrics.
+struct ContextRecord {
+  std::vector<std::string> names;  // the true contexts (K)
+  std::vector<int> truth;          // true context per observed sample of the test episode
+  std::vector<int> online;         // the online estimate after each of them (-1: none)
+  std::vector<std::pair<std::string, std::vector<int>>> offline;  // named offline estimates
+  std::vector<int> separation_truth;          // true context per unlabeled training sample
+  std::vector<std::vector<int>> separation;   // labels per separation iteration
+};
+
+/// The context metrics of `record`: sets summary["context_accuracy"],
+/// ["context_accuracy_<name>"] and ["separation_accuracy"] (null where they do not apply) and
+/// returns {"context": {"names", "matching", "accuracy", "confusion", "<name>": {"accuracy",
+/// "confusion"}} | null, "separation": {"accuracy": [per iteration], "confusion", "matching",
+/// "samples"} | null}.
+nlohmann::json ContextMetrics(const ContextRecord& record, nlohmann::json* summary);
 
 }  // namespace adb::harness

@@ -1,3 +1,3 @@
 adb_add_library(methods
-  SOURCES builtin.cc pd_method.cc oracle_method.cc lwpr_method.cc
-  DEPS adb::harness adb::learn adb::sim)
+  SOURCES builtin.cc pd_method.cc oracle_method.cc lwpr_method.cc multi_model_method.cc
+  DEPS adb::harness adb::learn adb::sim adb::estimate)

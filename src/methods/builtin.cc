@@ -6,6 +6,8 @@ void RegisterBuiltinMethods(harness::MethodRegistry* registry) {
   registry->Register(PdMethodInfo());
   registry->Register(OracleMethodInfo());
   registry->Register(LwprMethodInfo());
+  registry->Register(MultiModelMethodInfo());
+  registry->Register(EmSeparationMethodInfo());
 }
 
 const harness::MethodRegistry& BuiltinMethods() {

@@ -18,5 +18,7 @@ const harness::MethodRegistry& BuiltinMethods();
 harness::MethodInfo PdMethodInfo();
 harness::MethodInfo OracleMethodInfo();
 harness::MethodInfo LwprMethodInfo();
+harness::MethodInfo MultiModelMethodInfo();
+harness::MethodInfo EmSeparationMethodInfo();
 
 }  // namespace adb::methods

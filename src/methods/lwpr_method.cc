@@ -6,9 +6,9 @@
 #include "learn/lwpr.h"
 #include "methods/builtin.h"
 #include "methods/feedback.h"
+#include "methods/lwpr_id.h"
 
 namespace adb::methods {
-namespace {
 
 using nlohmann::json;
 
@@ -17,27 +17,46 @@ using nlohmann::json;
 // sensor noise it shrinks the fields until the 21-input model of the 7-DOF arm runs into
 // max_fields (measured on assets/sweeps/default.json), while fixed fields of width init_D keep
 // nMSE at the same level with a tenth of the fields.
-json DefaultIdConfig() {
+json LwprIdDefaults() {
   return json{{"init_D", 0.5},  {"init_alpha", 50.0}, {"w_gen", 0.2},   {"w_prune", 0.95},
               {"diag_only", true}, {"update_D", false}, {"meta", false}, {"penalty", 1e-6},
               {"init_lambda", 0.999}, {"final_lambda", 0.99999}, {"tau_lambda", 0.9999},
               {"nonfinite", "skip"}};
 }
 
-learn::LwprConfig MakeConfig(const harness::MethodContext& ctx) {
+learn::LwprConfig MakeLwprIdConfig(const harness::MethodContext& ctx, const json& overrides) {
   const int n = ctx.arm->nq;
-  json j = DefaultIdConfig();
-  for (const auto& [k, v] : ctx.params.at("lwpr").items()) j[k] = v;
+  json j = LwprIdDefaults();
+  for (const auto& [k, v] : overrides.items()) j[k] = v;
   if (!j.contains("norm_in")) j["norm_in"] = std::vector<double>(ctx.state_scale.data(), ctx.state_scale.data() + 3 * n);
   if (!j.contains("norm_out")) j["norm_out"] = std::vector<double>(ctx.torque_scale.data(), ctx.torque_scale.data() + n);
   return learn::ParseLwprConfig(j, 3 * n, n, "", "method.params.lwpr");
 }
 
+// the learner configuration is checked once for a 3-joint and a 7-joint arm; a vector-valued
+// entry must fit the robot it runs on
+std::string CheckLwprIdOverrides(const json& overrides) {
+  json j = LwprIdDefaults();
+  for (const auto& [k, v] : overrides.items()) j[k] = v;
+  std::string first_error;
+  for (const int n : {3, 7}) {
+    try {
+      learn::ParseLwprConfig(j, 3 * n, n, "", "lwpr");
+      return "";
+    } catch (const std::exception& e) {
+      if (first_error.empty()) first_error = e.what();
+    }
+  }
+  return first_error;
+}
+
+namespace {
+
 class LwprMethod final : public harness::Method {
  public:
   explicit LwprMethod(const harness::MethodContext& ctx)
       : n_(ctx.arm->nq),
-        config_(MakeConfig(ctx)),
+        config_(MakeLwprIdConfig(ctx, ctx.params.at("lwpr"))),
         model_(config_),
         ws_(model_),
         kp_(ctx.kp),
@@ -103,22 +122,7 @@ harness::MethodInfo LwprMethodInfo() {
                   "LWPR configuration overriding adaptbench's inverse-dynamics defaults "
                   "(init_D 0.5 over normalised inputs, w_gen 0.2, diagonal D kept fixed)",
                   {}}};
-  // the learner configuration is checked once for a 3-joint and a 7-joint arm; a vector-valued
-  // entry must fit the robot it runs on
-  info.check_all = [](const json& params) -> std::string {
-    json j = DefaultIdConfig();
-    for (const auto& [k, v] : params.at("lwpr").items()) j[k] = v;
-    std::string first_error;
-    for (const int n : {3, 7}) {
-      try {
-        learn::ParseLwprConfig(j, 3 * n, n, "", "lwpr");
-        return "";
-      } catch (const std::exception& e) {
-        if (first_error.empty()) first_error = e.what();
-      }
-    }
-    return first_error;
-  };
+  info.check_all = [](const json& params) { return CheckLwprIdOverrides(params.at("lwpr")); };
   info.make = [](const harness::MethodContext& ctx) { return std::make_unique<LwprMethod>(ctx); };
   return info;
 }

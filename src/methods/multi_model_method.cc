@@ -1,0 +1,451 @@
+// `multi-model` and `em-separation` (paper 000 §III): one LWPR inverse model per discrete
+// context; the context is inferred every step from how well each model predicts the measured
+// torque, N(tau; g_i(q, qd, qdd), sigma_i^2) with the joints independent, with or without an HMM
+// over the contexts; the most probable context picks the feed-forward model (or the posterior
+// mixes them) and the model that trains on the sample. `multi-model` learns the models from
+// labeled phases, one per context; `em-separation` separates unlabeled data recorded under the
+// cell's switching schedule by hard-assignment EM first.
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "common/rng.h"
+#include "estimate/hmm.h"
+#include "learn/lwpr.h"
+#include "methods/builtin.h"
+#include "methods/feedback.h"
+#include "methods/lwpr_id.h"
+#include "sim/dynamics.h"
+
+namespace adb::methods {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+std::string CheckOneOf(const json& v, std::initializer_list<const char*> allowed) {
+  std::string list;
+  for (const char* a : allowed) {
+    if (v == a) return "";
+    list += std::string(list.empty() ? "" : " or ") + "\"" + a + "\"";
+  }
+  return "must be " + list + ", got " + v.dump();
+}
+
+std::string CheckProbability(const json& v) {
+  const double p = v.get<double>();
+  return p >= 0.0 && p <= 1.0 ? "" : "must be in [0, 1], got " + v.dump();
+}
+
+std::string CheckPositive(const json& v) {
+  const double x = v.get<double>();
+  return std::isfinite(x) && x > 0.0 ? "" : "must be positive, got " + v.dump();
+}
+
+// the parameters both methods share
+std::vector<harness::ParamSpec> SharedParams() {
+  return {
+      {"models", "lwpr",
+       "\"lwpr\" (learned) or \"true\": each context's model is the simulated arm's true inverse dynamics with "
+       "that context's payloads (a bound for context estimation; nothing is learned; needs variance \"constant\")",
+       [](const json& v) { return CheckOneOf(v, {"lwpr", "true"}); }},
+      {"temporal", "hmm", "context estimate: \"hmm\" (forward filtering) or \"none\" (per-sample posterior)",
+       [](const json& v) { return CheckOneOf(v, {"hmm", "none"}); }},
+      {"variance", "lwpr",
+       "observation variance: \"lwpr\" (each model's predictive confidence bound) or \"constant\" (sigma)",
+       [](const json& v) { return CheckOneOf(v, {"lwpr", "constant"}); }},
+      {"sigma", 1.0, "the constant observation standard deviation of every joint's torque [N m]", CheckPositive},
+      {"stay_probability", 0.999, "HMM: probability of staying in a context per step; the rest is spread evenly",
+       CheckProbability},
+      {"feedforward", "argmax", "feed-forward torque: the most probable context's model or the posterior mixture",
+       [](const json& v) { return CheckOneOf(v, {"argmax", "mixture"}); }},
+      {"train_online", true, "train the estimated context's model on each sample of the episode", {}},
+      {"lwpr", json::object(), "LWPR configuration overriding adaptbench's inverse-dynamics defaults", {}},
+  };
+}
+
+// K LWPR models with the context estimator; the online part of both methods
+class MultiModelMethod : public harness::Method {
+ public:
+  explicit MultiModelMethod(const harness::MethodContext& ctx)
+      : arm_(*ctx.arm),
+        n_(ctx.arm->nq),
+        k_(static_cast<int>(ctx.contexts.size())),
+        ctx_names_(ctx.context_names),
+        ctx_payloads_(ctx.contexts),
+        training_iterations_(ctx.training_iterations),
+        true_models_(ctx.params.at("models") == "true"),
+        hmm_temporal_(ctx.params.at("temporal") == "hmm"),
+        lwpr_variance_(ctx.params.at("variance") == "lwpr"),
+        mixture_(ctx.params.at("feedforward") == "mixture"),
+        train_online_(ctx.params.at("train_online").get<bool>()),
+        sigma_(ctx.params.at("sigma").get<double>()),
+        config_(MakeLwprIdConfig(ctx, ctx.params.at("lwpr"))),
+        hmm_(MakeHmmChecked(k_, ctx.params.at("stay_probability").get<double>())),
+        belief_(hmm_),
+        kp_(ctx.kp),
+        kd_(ctx.kd),
+        x_(3 * n_),
+        y_(n_),
+        yhat_(n_, k_),
+        conf_(n_, k_),
+        log_lik_(k_),
+        log_post_(k_),
+        posterior_(k_),
+        sigma_floor_(1e-6 * ctx.torque_scale.array().max(1e-3).matrix()),
+        record_(k_, std::max<long>(ctx.episode_steps, 0)) {
+    ResetModels();
+    if (true_models_) {
+      for (int i = 0; i < k_; ++i) {
+        dyn_.push_back(std::make_unique<sim::DynamicsData>(arm_));
+        sim::SetPayloads(arm_, dyn_.back().get(), ctx.contexts[i]);
+      }
+    }
+    log_post_ = hmm_.log_prior;
+    posterior_ = log_post_.array().exp();
+  }
+
+  // one labeled phase per context (none for the true models)
+  std::vector<harness::TrainingRequest> TrainingPhases() const override {
+    std::vector<harness::TrainingRequest> r;
+    for (int c = 0; c < k_ && !true_models_; ++c) {
+      r.push_back({ctx_names_[c], ctx_payloads_[c], c, training_iterations_});
+    }
+    return r;
+  }
+
+  // the labeled phases: each context's model learns its phase's samples
+  void Train(const std::vector<harness::TrainingSet>& sets) override {
+    ResetModels();
+    for (const harness::TrainingSet& set : sets) {
+      const int c = set.request.context;
+      if (c < 0 || c >= k_) continue;
+      for (const harness::Sample& s : set.samples) TrainModel(c, s);
+    }
+  }
+
+  void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
+    out->tau_ff.setZero(n_);
+    if (in.feedforward_enabled) {
+      x_ << in.q_des, in.qd_des, in.qdd_des;
+      if (mixture_) {
+        for (int i = 0; i < k_; ++i) {
+          if (posterior_[i] <= 0.0) continue;
+          PredictModel(i, x_, y_);
+          out->tau_ff += posterior_[i] * y_;
+        }
+      } else {
+        PredictModel(context_, x_, y_);
+        out->tau_ff = y_;
+      }
+      if (!out->tau_ff.allFinite()) {
+        out->tau_ff.setZero(n_);
+        ++warnings_;
+      }
+    }
+    PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
+  }
+
+  bool Observe(const harness::Sample& s, bool train, Eigen::Ref<Eigen::VectorXd> predicted) override {
+    x_ << s.q, s.qd, s.qdd;
+    y_ = s.tau;
+    LogLikelihoods(x_, y_);
+    // the record for the offline estimates
+    if (n_recorded_ < record_.cols()) record_.col(n_recorded_) = log_lik_;
+    ++n_observed_;
+    n_recorded_ = std::min<long>(n_observed_, record_.cols());
+    // the online posterior
+    if (hmm_temporal_) {
+      estimate::FilterStep(hmm_, &belief_, log_lik_);
+      log_post_ = belief_.log_posterior();
+    } else {
+      estimate::StaticPosterior(hmm_.log_prior, log_lik_, log_post_);
+    }
+    posterior_ = log_post_.array().exp();
+    context_ = 0;
+    for (int i = 1; i < k_; ++i) {
+      if (log_post_[i] > log_post_[context_]) context_ = i;
+    }
+    if (train) {
+      if (train_online_) {
+        TrainModel(context_, s);
+        ++trained_online_[context_];
+      }
+      return false;
+    }
+    // held out: the estimated context's prediction (or the mixture)
+    if (mixture_) {
+      predicted.setZero();
+      for (int i = 0; i < k_; ++i) {
+        if (posterior_[i] > 0.0) predicted += posterior_[i] * yhat_.col(i);
+      }
+    } else {
+      predicted = yhat_.col(context_);
+    }
+    return true;
+  }
+
+  harness::Estimates CurrentEstimates() const override {
+    harness::Estimates e;
+    e.context = context_;
+    e.posterior.assign(posterior_.data(), posterior_.data() + k_);
+    return e;
+  }
+  int EstimatedContext() const override { return context_; }
+
+  // smoothing and Viterbi over the recorded likelihoods (only when the whole episode fit)
+  std::vector<harness::OfflineContextEstimate> OfflineContextEstimates() const override {
+    if (n_observed_ == 0 || n_observed_ > record_.cols()) return {};
+    const Eigen::MatrixXd lik = record_.leftCols(n_observed_);
+    Eigen::MatrixXd post;
+    estimate::Smooth(hmm_, lik, &post);
+    return {{"smoothed", estimate::ColumnArgmax(post)}, {"viterbi", estimate::Viterbi(hmm_, lik)}};
+  }
+
+  int warnings() const override {
+    int rejected = 0;
+    for (const learn::LwprModel& m : models_) rejected += static_cast<int>(m.n_rejected);
+    return warnings_ + rejected;
+  }
+
+  json Diagnostics() const override {
+    json models = json::array();
+    for (int i = 0; i < k_; ++i) {
+      json fields = json::array();
+      for (int o = 0; o < n_; ++o) fields.push_back(models_[i].n_rf(o));
+      models.push_back({{"context", ctx_names_[i]}, {"fields", fields}, {"updates", models_[i].n_data},
+                        {"trained_online", trained_online_[i]}});
+    }
+    return json{{"models", models}, {"uninformative_steps", belief_.skipped()}, {"observed", n_observed_}};
+  }
+
+ protected:
+  static estimate::HmmModel MakeHmmChecked(int k, double stay) {
+    if (k < 1) {
+      throw std::invalid_argument(
+          "K: the method needs a load schedule with discrete contexts (static, sudden or random_switch), got K = 0");
+    }
+    return estimate::MakeStayHmm(k, stay);
+  }
+
+  // fresh, empty models
+  void ResetModels() {
+    models_.clear();
+    ws_.clear();
+    for (int i = 0; i < k_; ++i) models_.emplace_back(config_);
+    for (int i = 0; i < k_; ++i) ws_.emplace_back(models_[i]);
+    trained_online_.assign(k_, 0);
+  }
+
+  // model i's torque at x = (q, qd, qdd)
+  void PredictModel(int i, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) {
+    if (true_models_) {
+      sim::InverseDynamics(arm_, dyn_[i].get(), x.segment(0, n_), x.segment(n_, n_), x.segment(2 * n_, n_), y);
+    } else {
+      learn::Predict(models_[i], &ws_[i], x, y);
+    }
+  }
+
+  void TrainModel(int c, const harness::Sample& s) {
+    if (true_models_) return;
+    x_ << s.q, s.qd, s.qdd;
+    y_ = s.tau;
+    learn::Update(config_, &models_[c], &ws_[c], x_, y_);
+  }
+
+  // log N(y; yhat_i, sigma_i^2) summed over the joints, per model, into log_lik_ (constants
+  // dropped); yhat_ and conf_ keep every model's prediction
+  void LogLikelihoods(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& y) {
+    for (int i = 0; i < k_; ++i) {
+      if (true_models_) {
+        PredictModel(i, x, yhat_.col(i));
+      } else {
+        learn::Predict(models_[i], &ws_[i], x, yhat_.col(i), conf_.col(i));
+      }
+      double l = 0.0;
+      for (int j = 0; j < n_; ++j) {
+        const double sd = lwpr_variance_ ? std::max(conf_(j, i), sigma_floor_[j]) : sigma_;
+        if (!std::isfinite(sd) || !std::isfinite(yhat_(j, i))) {
+          l = kNegInf;  // no field active: this model cannot explain the sample
+          break;
+        }
+        const double r = (y[j] - yhat_(j, i)) / sd;
+        l += -0.5 * r * r - std::log(sd);
+      }
+      log_lik_[i] = l;
+    }
+
+  }
+
+  const sim::ArmModel& arm_;
+  int n_, k_;
+  std::vector<std::string> ctx_names_;
+  std::vector<std::vector<sim::Payload>> ctx_payloads_;
+  int training_iterations_;
+  bool true_models_, hmm_temporal_, lwpr_variance_, mixture_, train_online_;
+  double sigma_;
+  learn::LwprConfig config_;
+  estimate::HmmModel hmm_;
+  estimate::HmmBelief belief_;
+  std::vector<learn::LwprModel> models_;
+  std::vector<learn::LwprWorkspace> ws_;
+  std::vector<std::unique_ptr<sim::DynamicsData>> dyn_;  // the true models, per context (models "true")
+  std::vector<long> trained_online_;
+  VectorUpTo7d kp_, kd_;
+  Eigen::VectorXd x_, y_;
+  Eigen::MatrixXd yhat_, conf_;           // per model prediction and its bound (nq x K) [N m]
+  Eigen::VectorXd log_lik_, log_post_, posterior_;  // (K)
+  Eigen::VectorXd sigma_floor_;           // smallest standard deviation per joint (nq) [N m]
+  Eigen::MatrixXd record_;                // log-likelihoods of the episode's samples (K x steps)
+  long n_observed_ = 0, n_recorded_ = 0;
+  int context_ = 0;
+  int warnings_ = 0;
+};
+
+// hard-assignment EM over unlabeled data from the cell's switching schedule, then online as
+// multi-model
+class EmSeparationMethod final : public MultiModelMethod {
+ public:
+  explicit EmSeparationMethod(const harness::MethodContext& ctx)
+      : MultiModelMethod(ctx),
+        em_iterations_(ctx.params.at("em_iterations").get<int>()),
+        collect_iterations_(ctx.params.at("collect_iterations").get<int>()),
+        epochs_(ctx.params.at("m_step_epochs").get<int>()),
+        restarts_(ctx.params.at("em_restarts").get<int>()),
+        seed_(ctx.seed) {}
+
+  std::vector<harness::TrainingRequest> TrainingPhases() const override {
+    harness::TrainingRequest r;
+    r.label = "unlabeled";
+    r.iterations = collect_iterations_;
+    r.unlabeled_schedule = true;
+    return {r};
+  }
+
+  void Train(const std::vector<harness::TrainingSet>& sets) override {
+    std::vector<const harness::Sample*> data;
+    for (const harness::TrainingSet& set : sets) {
+      if (!set.request.unlabeled_schedule) continue;
+      for (const harness::Sample& s : set.samples) data.push_back(&s);
+    }
+    const long n = static_cast<long>(data.size());
+    Eigen::MatrixXd lik(k_, n);
+    double best_score = -std::numeric_limits<double>::infinity();
+    std::vector<int> best;
+    for (int r = 0; r < restarts_; ++r) {
+      // random initial responsibilities, hard: a uniform label per sample
+      Rng rng(seed_, r == 0 ? std::string("em-separation-initial")
+                            : "em-separation-initial-" + std::to_string(r));
+      std::vector<int> labels(static_cast<std::size_t>(n));
+      for (int& l : labels) l = static_cast<int>(rng.Index(static_cast<std::uint64_t>(k_)));
+      std::vector<std::vector<int>> history(1, labels);
+      for (int it = 0; it < em_iterations_; ++it) {
+        // M-step: each model learns the samples assigned to it, in time order
+        MStep(data, labels);
+        // E-step: reassign every sample to its most likely model, per sample or by Viterbi
+        for (long t = 0; t < n; ++t) {
+          x_ << data[t]->q, data[t]->qd, data[t]->qdd;
+          y_ = data[t]->tau;
+          LogLikelihoods(x_, y_);
+          lik.col(t) = log_lik_;
+        }
+        labels = hmm_temporal_ ? estimate::Viterbi(hmm_, lik) : estimate::ColumnArgmax(lik);
+        history.push_back(labels);
+      }
+      // a restart is scored by the log-likelihood of its final assignment under its models
+      // (samples that no field of their model covers are left out)
+      double score = 0.0;
+      for (long t = 0; t < n; ++t) {
+        const double l = lik(labels[static_cast<std::size_t>(t)], t);
+        if (std::isfinite(l)) score += l;
+      }
+      scores_.push_back(score);
+      if (r == 0 || score > best_score) {
+        best_score = score;
+        best = labels;
+        history_ = std::move(history);
+      }
+    }
+    // the models for control: trained on the final assignment
+    MStep(data, best);
+  }
+
+  std::vector<std::vector<int>> SeparationHistory() const override { return history_; }
+
+  json Diagnostics() const override {
+    json d = MultiModelMethod::Diagnostics();
+    d["em_iterations"] = em_iterations_;
+    d["em_restart_log_likelihoods"] = scores_;
+    return d;
+  }
+
+ private:
+  void MStep(const std::vector<const harness::Sample*>& data, const std::vector<int>& labels) {
+    ResetModels();
+    for (int e = 0; e < epochs_; ++e) {
+      for (std::size_t t = 0; t < data.size(); ++t) TrainModel(labels[t], *data[t]);
+    }
+  }
+
+  int em_iterations_, collect_iterations_, epochs_, restarts_;
+  std::vector<double> scores_;  // final log-likelihood of every restart
+  std::uint64_t seed_;
+  std::vector<std::vector<int>> history_;
+};
+
+std::string CheckAll(const json& params) {
+  if (params.at("models") == "true" && params.at("variance") != "constant") {
+    return "variance: must be \"constant\" with models \"true\" (the true models give no confidence bound), got " +
+           params.at("variance").dump();
+  }
+  return CheckLwprIdOverrides(params.at("lwpr"));
+}
+
+}  // namespace
+
+harness::MethodInfo MultiModelMethodInfo() {
+  harness::MethodInfo info;
+  info.name = "multi-model";
+  info.description =
+      "one LWPR model per known context trained on labeled phases; the context estimated online from the "
+      "models' likelihoods (optionally HMM-filtered) picks the feed-forward and the trained model";
+  info.params = SharedParams();
+  info.check_all = CheckAll;
+  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<MultiModelMethod>(ctx); };
+  return info;
+}
+
+harness::MethodInfo EmSeparationMethodInfo() {
+  harness::MethodInfo info;
+  info.name = "em-separation";
+  info.description =
+      "contexts unlabeled: hard-assignment EM separates data recorded under the switching schedule into K "
+      "LWPR models (random initial responsibilities), then online control and training as multi-model";
+  info.params = SharedParams();
+  info.params.push_back({"em_iterations", 6, "EM iterations (M-step, then E-step) over the unlabeled data",
+                         [](const json& v) {
+                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
+                         }});
+  info.params.push_back({"collect_iterations", 6, "trajectory periods of unlabeled data under the schedule",
+                         [](const json& v) {
+                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
+                         }});
+  info.params.push_back({"em_restarts", 1,
+                         "EM runs from different random starts; the one whose final assignment is the most "
+                         "likely under its models is kept (its iterations are reported)",
+                         [](const json& v) {
+                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
+                         }});
+  info.params.push_back({"m_step_epochs", 1, "passes of each M-step over the samples assigned to a model",
+                         [](const json& v) {
+                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
+                         }});
+  info.check_all = CheckAll;
+  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<EmSeparationMethod>(ctx); };
+  return info;
+}
+
+}  // namespace adb::methods

@@ -1,0 +1,13 @@
+# multi-model and em-separation through real episodes
+adb_add_test(methods_test
+  SOURCES multi_model_test.cc ${PROJECT_SOURCE_DIR}/tests/learn/alloc_counter.cc
+  DEPS adb::harness adb::methods Threads::Threads
+  LABELS methods)
+
+# bad method parameters in a sweep file: exit 2, the file and the JSON path in the message
+if(TARGET adaptbench)
+  add_test(NAME methods_bad_params_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_params_cli_test.sh $<TARGET_FILE:adaptbench>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bad_params_work)
+  set_tests_properties(methods_bad_params_cli PROPERTIES LABELS "methods;cli" TIMEOUT 120)
+endif()
