@@ -7,9 +7,10 @@
 # metrics. Stops the daemons it started. Needs root (the daemons run as root here).
 #
 # usage: ci/slurm_local_test.sh [--sweep FILE] [--shards N] [--work DIR] [--bin ADAPTBENCH]
-#                               [--keep] [--no-install]
+#                               [--keep] [--no-install] [--with-nightly]
 #   defaults: assets/sweeps/smoke.json, 3 shards, work directory out/slurm_test, the release
-#   build's adaptbench; --no-install skips (exit 77) instead of installing missing packages
+#   build's adaptbench; --no-install skips (exit 77) instead of installing missing packages;
+#   --with-nightly also runs ci/nightly.sh --slurm on the cluster (the sweep, one benchmark)
 # exit 0 equal, 1 different or a job failed, 2 the cluster could not be set up, 77 skipped
 # (not root, or packages missing with --no-install). Runs one at a time on a machine (a lock
 # in /tmp): the test cluster's ports are fixed.
@@ -24,6 +25,7 @@ shards=3
 work=out/slurm_test
 keep=0
 install=1
+with_nightly=0
 bin=$root/build/release/src/app/adaptbench
 while (($#)); do
   case $1 in
@@ -33,6 +35,7 @@ while (($#)); do
     --keep) keep=1; shift ;;
     --bin) bin=$(rel "$2"); shift 2 ;;
     --no-install) install=0; shift ;;
+    --with-nightly) with_nightly=1; shift ;;
     *) echo "slurm_local_test.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -168,4 +171,22 @@ if problems:
     sys.exit(1)
 print(f"slurm_local_test: {len(a)} cells of the merged {shards}-shard Slurm run equal the local run (status, metrics, labels, seed, config)")
 PY
+
+# the nightly with its sweep on the cluster
+if ((with_nightly)); then
+  build=$(dirname "$(dirname "$(dirname "$bin")")")
+  set +e
+  SWEEP=$sweep HISTORY=$work/history SKIP_BUILD=1 BUILD_DIR=$build BENCH_REPS=2 BENCH_MIN_TIME=0.005 \
+    BENCH_FILTER='BM_SimForwardKinematics/3' ci/nightly.sh --slurm "$shards" >"$work/nightly.log" 2>&1
+  code=$?
+  set -e
+  entry=$(ls -1d "$work"/history/*_*/ | head -1)
+  if ((code != 0)) || [[ ! -f $entry/nightly.json ]] ||
+     [[ $(ls "$entry/results/cells" | wc -l) -ne $(ls "$work/local/cells" | wc -l) ]]; then
+    echo "slurm_local_test: FAIL: ci/nightly.sh --slurm $shards exited $code" >&2
+    tail -20 "$work/nightly.log" >&2
+    exit 1
+  fi
+  echo "slurm_local_test: ci/nightly.sh --slurm $shards wrote $entry with $(ls "$entry/results/cells" | wc -l) cells"
+fi
 echo "slurm_local_test: passed in $(($(date +%s) - start)) s"
