@@ -1,3 +1,3 @@
 
-adb_add_bench(learn_bench SOURCES learn_bench.cc DEPS adb::learn)
+adb_add_bench(learn_bench SOURCES learn_bench.cc DEPS adb::learn adb::sim)
 adb_add_bench(sim_bench SOURCES sim_bench.cc DEPS adb::sim)

@@ -16,6 +16,8 @@
 #include "common/rng.h"
 #include "learn/lwpr.h"
 #include "learn/synthetic.h"
+#include "sim/dynamics.h"
+#include "sim/urdf_loader.h"
 
 namespace adb::learn {
 namespace {
@@ -123,6 +125,86 @@ BENCHMARK(BM_LwprPredict)
     ->ArgsProduct({{2, 9, 21}, {10, 100, 1000}});
 
 // ---------------------------------------------------------------------------------------------
+// a SARCOS-like inverse-dynamics dataset from the simulated iiwa14
+
+// SARCOS's sizes: 44,484 training and 4,449 test samples
+constexpr long kIiwaTrain = 44484;
+constexpr long kIiwaTest = 4449;
+
+// Inputs (q, qd, qdd) (21) and the torques (7) of the iiwa14 (KDL inverse dynamics with joint
+// friction, assets/robots/iiwa14.urdf) sampled at 100 Hz along one rich smooth trajectory: per
+// joint a sum of four sinusoids of its own frequencies (0.05-0.5 Hz, none shared between joints,
+// so the states fill the 21-D input space rather than a low-dimensional manifold), centred in
+// the joint range, with amplitudes scaled to stay within 80 % of the position and velocity
+// limits. Torques carry Gaussian sensor noise of 5 % of each joint's torque standard deviation
+// (a noise floor of nMSE 0.0025 on noisy test targets). The samples are then split at
+// random, as SARCOS is, into kIiwaTrain training and kIiwaTest test samples (train first).
+// Everything is fixed by `seed`.
+Dataset MakeIiwa21Data(std::uint64_t seed) {
+  using Eigen::VectorXd;
+  const sim::ArmModel arm = sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/iiwa14.urdf");
+  sim::DynamicsData dyn(arm);
+  constexpr int kJ = 7;
+  constexpr int kH = 8;
+  constexpr double kTwoPi = 6.283185307179586;
+  const long n = kIiwaTrain + kIiwaTest;
+  Rng traj(seed, "iiwa21_trajectory");
+  double amp[kJ][kH], om[kJ][kH], ph[kJ][kH], mid[kJ];
+  for (int j = 0; j < kJ; ++j) {
+    const sim::JointModel& jm = arm.joints[static_cast<std::size_t>(j)];
+    mid[j] = 0.5 * (jm.lower + jm.upper);
+    double sum_a = 0.0, sum_aw = 0.0;
+    for (int h = 0; h < kH; ++h) {
+      amp[j][h] = traj.Uniform(0.2, 1.0);
+      om[j][h] = kTwoPi * traj.Uniform(0.05, 0.5);
+      ph[j][h] = traj.Uniform(0.0, kTwoPi);
+      sum_a += amp[j][h];
+      sum_aw += amp[j][h] * om[j][h];
+    }
+    const double scale = std::min(0.8 * 0.5 * (jm.upper - jm.lower) / sum_a, 0.8 * jm.velocity_limit / sum_aw);
+    for (int h = 0; h < kH; ++h) amp[j][h] *= scale;
+  }
+  Rng noise(seed, "iiwa21_noise");
+  Dataset all{Eigen::MatrixXd(3 * kJ, n), Eigen::MatrixXd(kJ, n)};
+  VectorXd q(kJ), qd(kJ), qdd(kJ), tau(kJ);
+  for (long k = 0; k < n; ++k) {
+    const double t = 0.01 * static_cast<double>(k);
+    for (int j = 0; j < kJ; ++j) {
+      q(j) = mid[j];
+      qd(j) = 0.0;
+      qdd(j) = 0.0;
+      for (int h = 0; h < kH; ++h) {
+        const double arg = om[j][h] * t + ph[j][h];
+        q(j) += amp[j][h] * std::sin(arg);
+        qd(j) += amp[j][h] * om[j][h] * std::cos(arg);
+        qdd(j) -= amp[j][h] * om[j][h] * om[j][h] * std::sin(arg);
+      }
+    }
+    sim::InverseDynamics(arm, &dyn, q, qd, qdd, tau);
+    all.x.block(0, k, kJ, 1) = q;
+    all.x.block(kJ, k, kJ, 1) = qd;
+    all.x.block(2 * kJ, k, kJ, 1) = qdd;
+    all.y.col(k) = tau;
+  }
+  // torque sensor noise: 5 % of each joint's torque standard deviation over the trajectory
+  const VectorXd tau_mean = all.y.rowwise().mean();
+  const VectorXd tau_sd = (all.y.colwise() - tau_mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+  for (long k = 0; k < n; ++k) {
+    for (int j = 0; j < kJ; ++j) all.y(j, k) += 0.05 * tau_sd(j) * noise.Gaussian();
+  }
+  std::vector<long> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0L);
+  Rng split(seed, "iiwa21_split");
+  std::shuffle(order.begin(), order.end(), split.engine());
+  Dataset d{Eigen::MatrixXd(3 * kJ, n), Eigen::MatrixXd(kJ, n)};
+  for (long k = 0; k < n; ++k) {
+    d.x.col(k) = all.x.col(order[static_cast<std::size_t>(k)]);
+    d.y.col(k) = all.y.col(order[static_cast<std::size_t>(k)]);
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
 // fixed workloads for valgrind --tool=callgrind --toggle-collect='*MeasuredUpdates*'
 
 // the measured part: `n` updates cycling over `d`
@@ -134,11 +216,12 @@ BENCHMARK(BM_LwprPredict)
   }
 }
 
-// --lwpr_callgrind=cross|arm21[:init_D[:n_out]] [--lwpr_scan_bound=0]
-int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
+// --lwpr_callgrind=cross|arm21[:init_D[:n_out]]|iiwa21[:init_D[:n_out]] [--lwpr_scan_bound=0]
+// [--lwpr_save=FILE] (the model after the measured updates, to compare builds bit for bit)
+int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::string& save) {
   const std::string problem = spec.substr(0, spec.find(':'));
   LwprConfig cfg;
-  Dataset train, more;
+  Dataset train, more, held_out;
   int epochs = 1;
   if (problem == "cross") {
     // the settings: 20 epochs of 500 points, then 2000 updates on the trained model
@@ -168,8 +251,26 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
     cfg.norm_in = (train.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
     const Eigen::VectorXd ymean = train.y.rowwise().mean();
     cfg.norm_out = (train.y.colwise() - ymean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+  } else if (problem == "iiwa21") {
+    // the simulated iiwa14, SARCOS-sized: 44,484 training samples once (shuffled), normalised
+    // inputs, diagonal D; the measured updates are a second pass over the first 2000 of them.
+    // iiwa21[:init_D[:n_out]]: n_out < 7 keeps the first n_out torques
+    const std::size_t c1 = spec.find(':');
+    const std::size_t c2 = c1 == std::string::npos ? c1 : spec.find(':', c1 + 1);
+    const double d0 = c1 == std::string::npos ? 0.05 : std::stod(spec.substr(c1 + 1, c2 - c1 - 1));
+    const int n_out = c2 == std::string::npos ? 7 : std::stoi(spec.substr(c2 + 1));
+    const Dataset all = MakeIiwa21Data(1);
+    train = Dataset{all.x.leftCols(kIiwaTrain), all.y.topLeftCorner(n_out, kIiwaTrain)};
+    more = Dataset{all.x.leftCols(2000), all.y.topLeftCorner(n_out, 2000)};
+    held_out = Dataset{all.x.rightCols(kIiwaTest), all.y.topRightCorner(n_out, kIiwaTest)};
+    cfg = DefaultLwprConfig(21, n_out);
+    cfg.init_D = d0 * Eigen::MatrixXd::Identity(21, 21);
+    const Eigen::VectorXd mean = train.x.rowwise().mean();
+    cfg.norm_in = (train.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+    const Eigen::VectorXd ymean = train.y.rowwise().mean();
+    cfg.norm_out = (train.y.colwise() - ymean).cwiseAbs2().rowwise().mean().cwiseSqrt();
   } else {
-    std::fprintf(stderr, "unknown workload '%s' (cross, arm21[:init_D])\n", spec.c_str());
+    std::fprintf(stderr, "unknown workload '%s' (cross, arm21[:init_D[:n_out]], iiwa21[:init_D[:n_out]])\n", spec.c_str());
     return 2;
   }
   cfg.scan_bound = scan_bound;
@@ -192,7 +293,9 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
               scan_bound ? 1 : 0, 1e6 * s / 2000.0);
   for (int o = 0; o < model.n_out(); ++o) std::printf(" %d/%d", fields_before[static_cast<std::size_t>(o)], model.n_rf(o));
   // accuracy after the measured updates
-  Dataset test = problem == "cross" ? MakeCrossGrid() : MakeArm21Data(2000, 0.0, 3);
+  Dataset test = problem == "cross"    ? MakeCrossGrid()
+                 : problem == "iiwa21" ? held_out
+                                       : MakeArm21Data(2000, 0.0, 3);
   test.y = Eigen::MatrixXd(test.y.topRows(model.n_out()));
   Eigen::VectorXd yp(model.n_out()), se = Eigen::VectorXd::Zero(model.n_out());
   for (long i = 0; i < test.size(); ++i) {
@@ -211,6 +314,7 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
   std::printf("; test nMSE");
   for (int o = 0; o < model.n_out(); ++o) std::printf(" %.4f", se(o) / static_cast<double>(test.size()) / var(o));
   std::printf("\n");
+  if (!save.empty()) SaveLwprModel(model, save);
   return 0;
 }
 
@@ -218,19 +322,21 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound) {
 }  // namespace adb::learn
 
 int main(int argc, char** argv) {
-  std::string workload;
+  std::string workload, save;
   bool scan_bound = true;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--lwpr_callgrind=", 17) == 0) {
       workload = argv[i] + 17;
+    } else if (std::strncmp(argv[i], "--lwpr_save=", 12) == 0) {
+      save = argv[i] + 12;
     } else if (std::strcmp(argv[i], "--lwpr_scan_bound=0") == 0) {
       scan_bound = false;
     } else {
       rest.push_back(argv[i]);
     }
   }
-  if (!workload.empty()) return adb::learn::RunCallgrindWorkload(workload, scan_bound);
+  if (!workload.empty()) return adb::learn::RunCallgrindWorkload(workload, scan_bound, save);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;

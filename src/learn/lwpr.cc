@@ -354,11 +354,13 @@ struct RegressionResult {
 };
 
 // weighted means and the incremental PLS step with sufficient statistics and forgetting
-template <int kN>
-RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f, const FieldPtr& v,
-                                  LwprWorkspace* ws, const double* x, double y, double w) {
+// (kN, kR: n_in and the field's projection count as constants, or 0 for the run-time values)
+template <int kN, int kR>
+[[gnu::always_inline]] inline RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f,
+                                                                const FieldPtr& v, LwprWorkspace* ws,
+                                                                const double* x, double y, double w) {
   const int n = kN > 0 ? kN : cfg.n_in;
-  const int r = f->n_reg;
+  const int r = kR > 0 ? kR : f->n_reg;
   double* xmz = ws->xmz.data();
   double* xr = ws->dx.data();  // running residual
   double* xres = ws->xres.data();
@@ -465,13 +467,14 @@ RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f, const Fie
 }
 
 // gradient descent on the penalised leave-one-out cost, with optional meta learning
-template <int kN>
-void UpdateDistanceMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, LwprField* f,
-                          const FieldPtr& v, LwprWorkspace* ws, double w, double dwdq,
-                          double ddwdqdq, double e_cv, double e) {
+template <int kN, int kR, bool kDiag>
+[[gnu::always_inline]] inline void UpdateDistanceMetric(const LwprConfig& cfg, LwprSubModel* sub,
+                                                        int k, LwprField* f, const FieldPtr& v,
+                                                        LwprWorkspace* ws, double w, double dwdq,
+                                                        double ddwdqdq, double e_cv, double e) {
   const int n = kN > 0 ? kN : cfg.n_in;
-  const int r = f->n_reg;
-  const bool diag = cfg.diag_only;
+  const int r = kR > 0 ? kR : f->n_reg;
+  constexpr bool diag = kDiag;
   // which projections have seen enough data to contribute to the derivative
   if (!DerivativeOk(v.n_data[0], v.lambda[0])) return;
   double* ps = ws->ps.data();
@@ -527,7 +530,7 @@ void UpdateDistanceMetric(const LwprConfig& cfg, LwprSubModel* sub, int k, LwprF
     }
     *m_entry -= delta;
   };
-  if (diag) {
+  if constexpr (diag) {
     // D = diag(M_jj²): the scan metric holds D, the field M's diagonal
     double* d = sub->metric.data() + static_cast<std::size_t>(k) * n;
     double* mdiag = v.fmetric;
@@ -620,11 +623,67 @@ void CheckAddProjection(const LwprConfig& cfg, LwprField* f, const FieldPtr& v) 
   }
 }
 
+// the learning of one active field: regression, distance metric, a new projection if due, and
+// the forgetting statistics. Adds the field's weighted prediction to *yp and *sum_w when it is
+// trustworthy.
+template <int kN, int kR, bool kDiag>
+void UpdateField(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, const LwprActive& a,
+                 double y, double* yp, double* sum_w) {
+  const int n = kN > 0 ? kN : cfg.n_in;
+  LwprField* f = &sub->rfs[static_cast<std::size_t>(a.index)];
+  const FieldPtr v(f->data.data(), n, kR > 0 ? kR : f->n_reg, kDiag);
+  double dwdq, ddwdqdq;
+  KernelDerivs(cfg.kernel, a.w, a.q, &dwdq, &ddwdqdq);
+  const RegressionResult reg = UpdateRegression<kN, kR>(cfg, f, v, ws, ws->xn.data(), y, a.w);
+  if (f->trustworthy) {
+    *yp += a.w * reg.yp;
+    *sum_w += a.w;
+  }
+  if (cfg.update_D) {
+    UpdateDistanceMetric<kN, kR, kDiag>(cfg, sub, a.index, f, v, ws, a.w, dwdq, ddwdqdq, reg.e_cv, reg.e);
+  }
+  const double tau = cfg.tau_lambda;
+  const double lambda_inf = cfg.final_lambda * (1.0 - cfg.tau_lambda);
+  const auto forget = [&](const FieldPtr& fv, int r) {
+    for (int i = 0; i < r; ++i) {
+      const double li = fv.lambda[i];
+      fv.sum_w[i] = fv.sum_w[i] * li + a.w;
+      fv.n_data[i] = fv.n_data[i] * li + 1.0;
+      fv.lambda[i] = tau * li + lambda_inf;
+    }
+  };
+  const int r_before = f->n_reg;
+  CheckAddProjection(cfg, f, v);
+  if (f->n_reg == r_before) {
+    forget(v, kR > 0 ? kR : r_before);
+  } else {
+    // adding a projection moved the field's buffer: take a fresh view
+    forget(Ptr(f, n, kDiag), f->n_reg);
+  }
+}
+
+// UpdateField with the projection count as a constant for the common counts (1 to 3)
+template <int kN, bool kDiag>
+void UpdateActiveField(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws,
+                       const LwprActive& a, double y, double* yp, double* sum_w) {
+  if constexpr (kN > 0) {
+    const int r = sub->rfs[static_cast<std::size_t>(a.index)].n_reg;
+    if (r == 1) return UpdateField<kN, 1, kDiag>(cfg, sub, ws, a, y, yp, sum_w);
+    if constexpr (kN >= 2) {
+      if (r == 2) return UpdateField<kN, 2, kDiag>(cfg, sub, ws, a, y, yp, sum_w);
+    }
+    if constexpr (kN >= 3) {
+      if (r == 3) return UpdateField<kN, 3, kDiag>(cfg, sub, ws, a, y, yp, sum_w);
+    }
+  }
+  UpdateField<kN, 0, kDiag>(cfg, sub, ws, a, y, yp, sum_w);
+}
+
 // one output: scan, update the active fields, then add or prune
-template <int kN>
+template <int kN, bool kDiag>
 void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, int out) {
   const int n = kN > 0 ? kN : cfg.n_in;
-  const bool diag = cfg.diag_only;
+  constexpr bool diag = kDiag;
   const double* x = ws->xn.data();
   const double y = ws->yn(out);
   if (sub->n_rf() == 0) {
@@ -634,8 +693,6 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
     return;
   }
   Scan<kN>(cfg, *sub, x, ws->dx.data(), &ws->active);
-  const double tau = cfg.tau_lambda;
-  const double lambda_inf = cfg.final_lambda * (1.0 - cfg.tau_lambda);
   int best = -1, second = -1;
   double best_w = 0.0, second_w = 0.0;
   double yp = 0.0, sum_w = 0.0;
@@ -650,28 +707,7 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
       second = a.index;
       second_w = a.w;
     }
-    LwprField* f = &sub->rfs[static_cast<std::size_t>(a.index)];
-    const FieldPtr v = Ptr(f, n, diag);
-    double dwdq, ddwdqdq;
-    KernelDerivs(cfg.kernel, a.w, a.q, &dwdq, &ddwdqdq);
-    const RegressionResult reg = UpdateRegression<kN>(cfg, f, v, ws, x, y, a.w);
-    if (f->trustworthy) {
-      yp += a.w * reg.yp;
-      sum_w += a.w;
-    }
-    if (cfg.update_D) {
-      UpdateDistanceMetric<kN>(cfg, sub, a.index, f, v, ws, a.w, dwdq, ddwdqdq, reg.e_cv, reg.e);
-    }
-    // (adding a projection moves the field's buffer: take a fresh view)
-    CheckAddProjection(cfg, f, v);
-    const FieldPtr v2 = Ptr(f, n, diag);
-    const int r = f->n_reg;
-    for (int i = 0; i < r; ++i) {
-      const double li = v2.lambda[i];
-      v2.sum_w[i] = v2.sum_w[i] * li + a.w;
-      v2.n_data[i] = v2.n_data[i] * li + 1.0;
-      v2.lambda[i] = tau * li + lambda_inf;
-    }
+    UpdateActiveField<kN, kDiag>(cfg, sub, ws, a, y, &yp, &sum_w);
   }
   // a new field where no field is active enough
   if (best_w <= cfg.w_gen) {
@@ -865,13 +901,24 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
   for (int out = 0; out < model->n_out(); ++out) {
     LwprSubModel* sub = &model->sub[static_cast<std::size_t>(out)];
     // compile-time input dimensions for the common cases, so the small loops unroll
-    switch (config.n_in) {
-      case 1: UpdateOutput<1>(config, sub, ws, out); break;
-      case 2: UpdateOutput<2>(config, sub, ws, out); break;
-      case 3: UpdateOutput<3>(config, sub, ws, out); break;
-      case 9: UpdateOutput<9>(config, sub, ws, out); break;
-      case 21: UpdateOutput<21>(config, sub, ws, out); break;
-      default: UpdateOutput<0>(config, sub, ws, out); break;
+    if (config.diag_only) {
+      switch (config.n_in) {
+        case 1: UpdateOutput<1, true>(config, sub, ws, out); break;
+        case 2: UpdateOutput<2, true>(config, sub, ws, out); break;
+        case 3: UpdateOutput<3, true>(config, sub, ws, out); break;
+        case 9: UpdateOutput<9, true>(config, sub, ws, out); break;
+        case 21: UpdateOutput<21, true>(config, sub, ws, out); break;
+        default: UpdateOutput<0, true>(config, sub, ws, out); break;
+      }
+    } else {
+      switch (config.n_in) {
+        case 1: UpdateOutput<1, false>(config, sub, ws, out); break;
+        case 2: UpdateOutput<2, false>(config, sub, ws, out); break;
+        case 3: UpdateOutput<3, false>(config, sub, ws, out); break;
+        case 9: UpdateOutput<9, false>(config, sub, ws, out); break;
+        case 21: UpdateOutput<21, false>(config, sub, ws, out); break;
+        default: UpdateOutput<0, false>(config, sub, ws, out); break;
+      }
     }
     ws->yp(out) *= config.norm_out(out);
   }
