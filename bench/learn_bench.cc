@@ -19,6 +19,13 @@
 #include "sim/dynamics.h"
 #include "sim/urdf_loader.h"
 
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
 namespace adb::learn {
 namespace {
 
@@ -145,7 +152,7 @@ Dataset MakeIiwa21Data(std::uint64_t seed) {
   const sim::ArmModel arm = sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/iiwa14.urdf");
   sim::DynamicsData dyn(arm);
   constexpr int kJ = 7;
-  constexpr int kH = 8;
+  constexpr int kH = 4;
   constexpr double kTwoPi = 6.283185307179586;
   const long n = kIiwaTrain + kIiwaTest;
   Rng traj(seed, "iiwa21_trajectory");
@@ -287,7 +294,11 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::st
   std::vector<int> fields_before;
   for (int o = 0; o < model.n_out(); ++o) fields_before.push_back(model.n_rf(o));
   const auto t0 = std::chrono::steady_clock::now();
+  // under valgrind --instr-atstart=no only the measured updates are instrumented (training the
+  // larger models with instrumentation would take tens of minutes); without valgrind a no-op
+  CALLGRIND_START_INSTRUMENTATION;
   MeasuredUpdates(cfg, &model, &ws, more, 2000);
+  CALLGRIND_STOP_INSTRUMENTATION;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s scan_bound=%d: 2000 updates, %.3f us/update, fields before/after", spec.c_str(),
               scan_bound ? 1 : 0, 1e6 * s / 2000.0);

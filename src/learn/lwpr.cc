@@ -202,6 +202,22 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, doubl
     }
     return;
   }
+  if constexpr (kN == 2) {
+    // full D at two inputs, the loop below written out: the same operations in the same order
+    const double x0 = x[0], x1 = x[1];
+    for (int k = 0; k < n_rf; ++k, c += 2, met += 4) {
+      const double d0 = x0 - c[0], d1 = x1 - c[1];
+      const double v0 = 0.0 + met[0] * d0 + met[1] * d1;
+      double q = 0.0 + v0 * v0;
+      if (q >= q_stop) continue;
+      const double v1 = 0.0 + met[3] * d1;
+      q += v1 * v1;
+      if (q >= q_stop) continue;
+      const double w = KernelW(cfg.kernel, q);
+      if (w > cfg.w_cutoff) active->push_back({k, w, q});
+    }
+    return;
+  }
   const std::size_t nn = static_cast<std::size_t>(n) * n;
   for (int k = 0; k < n_rf; ++k, c += n, met += nn) {
     for (int j = 0; j < n; ++j) dx[j] = x[j] - c[j];
