@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's main job: installs what is missing, builds the release preset, runs the default
-# sweep (assets/sweeps/default.json) into out/default and prints where the results are.
+# sweep (assets/sweeps/default.json) into out/default, writes its HTML report into
+# out/default/report and prints where both are.
 # Extra arguments go to `adaptbench run` (e.g. --jobs 1, --resume).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,5 +9,11 @@ ci/setup.sh
 ci/build.sh release
 out=${ADB_OUT:-out/default}
 mkdir -p "$(dirname "$out")"
-build/release/src/app/adaptbench run --sweep assets/sweeps/default.json --out "$out" "$@"
-echo "main job done: per-cell results in $out/cells/, aggregates in $out/summary.json"
+# a sweep with failed cells (exit 1) still gets its report, which lists them
+rc=0
+build/release/src/app/adaptbench run --sweep assets/sweeps/default.json --out "$out" "$@" || rc=$?
+if ((rc > 1)); then exit "$rc"; fi
+build/release/src/app/adaptbench report "$out" --out "$out/report"
+echo "main job done: per-cell results in $out/cells/, aggregates in $out/summary.json,"
+echo "report in $out/report/index.html (open it in a browser; it needs no network)"
+exit "$rc"

@@ -3,7 +3,7 @@
 // works offline: every chart drawn (an SVG with data marks), the expected number of charts, no
 // console errors, no page errors and no request beyond file://. Saves a full-page screenshot.
 //
-//   node reports/browser_test.js PAGE.html EXPECTED_CHARTS SCREENSHOT.png
+//   node reports/browser_test.js PAGE.html EXPECTED_CHARTS|@FILE SCREENSHOT.png
 //
 // Environment: ADB_CHROMIUM (default /usr/bin/chromium). Exit 0 when every check passes, 1 when
 // one fails (each failure printed), 2 on bad arguments.
@@ -15,7 +15,9 @@ const {chromium} = require('playwright-core');
 
 async function main() {
   const [page_path, expected_arg, shot] = process.argv.slice(2);
-  const expected = Number(expected_arg);
+  // the expected count, or @FILE: a file holding it (written by a test that derived it)
+  const expected = Number(expected_arg && expected_arg.startsWith('@')
+      ? fs.readFileSync(expected_arg.slice(1), 'utf8').trim() : expected_arg);
   if (!page_path || !shot || !Number.isInteger(expected) || expected < 0) {
     console.error('usage: browser_test.js PAGE.html EXPECTED_CHARTS SCREENSHOT.png');
     return 2;

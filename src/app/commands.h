@@ -22,4 +22,8 @@ int RunSweepCommand(Args args);
 /// `adaptbench merge DIR... --out OUT`: combines result directories (shards) into one.
 int RunMergeCommand(Args args);
 
+/// `adaptbench report RESULTS_DIR [--baseline DIR] [--out DIR] [--allow-invalid]`: writes the
+/// HTML report of a result directory (report/html_report.h). Exit 0 written, 2 bad input.
+int RunReportCommand(Args args);
+
 }  // namespace adb::app

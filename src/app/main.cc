@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
+    {"report", "write the HTML report of a result directory", adb::app::RunReportCommand},
 };
 
 void PrintUsage(std::FILE* out) {

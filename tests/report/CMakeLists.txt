@@ -1,5 +1,5 @@
 adb_add_test(report_test
-  SOURCES page_test.cc
+  SOURCES page_test.cc results_test.cc
   DEPS adb::report
   LABELS report)
 
@@ -12,3 +12,16 @@ set_tests_properties(report_page_sample PROPERTIES LABELS "report"
                      ENVIRONMENT "ADB_PAGE_SAMPLE_DIR=${_sample}" FIXTURES_SETUP report_page_sample)
 adb_add_browser_test(report_page_browser PAGE ${_sample}/index.html CHARTS 2
                      FIXTURES report_page_sample)
+
+# `adaptbench report` on the smoke sweep's results (harness_smoke_run): sections, tables and
+# charts against the JSON, the baseline comparison, bad input; then the page in Chromium
+if(TARGET adaptbench)
+  set(_work ${CMAKE_CURRENT_BINARY_DIR}/report_work)
+  add_test(NAME report_cli
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py $<TARGET_FILE:adaptbench>
+                   ${PROJECT_BINARY_DIR}/tests/harness/smoke_out ${_work})
+  set_tests_properties(report_cli PROPERTIES LABELS "report;cli" TIMEOUT 300
+                       FIXTURES_REQUIRED harness_smoke FIXTURES_SETUP report_smoke)
+  adb_add_browser_test(report_browser PAGE ${_work}/report/index.html
+                       CHARTS @${_work}/report/expected_charts FIXTURES report_smoke)
+endif()

@@ -1,0 +1,90 @@
+// `adaptbench report`: the HTML report of a result directory.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "app/commands.h"
+#include "common/config_error.h"
+#include "report/html_report.h"
+#include "report/page.h"
+#include "report/results.h"
+
+namespace adb::app {
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "usage: adaptbench report RESULTS_DIR [--baseline OTHER_RESULTS_DIR] [--out DIR]\n"
+      "                         [--allow-invalid] [--reports DIR]\n\n"
+      "Writes a static HTML report of a result directory of 'adaptbench run' or 'merge' to DIR\n"
+      "(default RESULTS_DIR/report): index.html, which opens from file:// with no network\n"
+      "(the charts' libraries are inlined), and the arm snapshots it shows. It holds summary\n"
+      "tables with 95%% confidence intervals, learning curves, tracking error around context\n"
+      "switches, noise robustness, heatmaps, context and load estimates, snapshots, the papers'\n"
+      "headline figures beside ours, failures and run metadata.\n\n"
+      "  --baseline DIR   compare every metric with another result directory (Mann-Whitney U\n"
+      "                   over seeds; regressions highlighted)\n"
+      "  --out DIR        where to write the report\n"
+      "  --allow-invalid  list unreadable, invalid or missing cell files in the report instead\n"
+      "                   of stopping with an error\n"
+      "  --reports DIR    the report front end (default: $ADB_REPORTS_DIR, else the source\n"
+      "                   tree's reports/, whose node_modules ci/setup.sh installs)\n\n"
+      "exit status: 0 written, 2 bad input (a missing directory, an invalid cell file, mixed\n"
+      "schema versions, a missing front end).\n");
+}
+
+std::string NeedValue(Args args, std::size_t* i) {
+  if (*i + 1 >= args.size()) throw ConfigError("", args[*i], "needs a value");
+  return args[++*i];
+}
+
+}  // namespace
+
+int RunReportCommand(Args args) {
+  std::optional<std::filesystem::path> results_dir, baseline_dir, out, reports;
+  bool allow_invalid = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      PrintHelp();
+      return 0;
+    } else if (a == "--baseline") {
+      baseline_dir = NeedValue(args, &i);
+    } else if (a == "--out") {
+      out = NeedValue(args, &i);
+    } else if (a == "--reports") {
+      reports = NeedValue(args, &i);
+    } else if (a == "--allow-invalid") {
+      allow_invalid = true;
+    } else if (a.rfind("-", 0) == 0) {
+      throw ConfigError("", a, "unknown option (see 'adaptbench report --help')");
+    } else if (results_dir) {
+      throw ConfigError("", a, "one result directory only (compare with --baseline)");
+    } else {
+      results_dir = a;
+    }
+  }
+  if (!results_dir) throw ConfigError("", "", "no result directory (see 'adaptbench report --help')");
+  const auto start = std::chrono::steady_clock::now();
+  const report::Results results = report::ReadResults(*results_dir, allow_invalid);
+  std::optional<report::Results> baseline;
+  if (baseline_dir) baseline = report::ReadResults(*baseline_dir, allow_invalid);
+  const std::filesystem::path out_dir = out ? *out : *results_dir / "report";
+  const report::ReportSummary s =
+      report::WriteReport(results, baseline ? &*baseline : nullptr, out_dir,
+                          reports ? *reports : report::DefaultReportsDir());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("report: %s (%d charts, %d snapshots, %.0f KB, %.2f s)\n", s.index.c_str(), s.charts,
+              s.snapshots, static_cast<double>(s.bytes) / 1024.0, seconds);
+  if (!results.unreadable.empty()) {
+    std::printf("note: %zu unreadable cell files are listed in the report\n",
+                results.unreadable.size());
+  }
+  return 0;
+}
+
+}  // namespace adb::app

@@ -1,0 +1,1291 @@
+// The HTML report of a result directory: tables, Vega-Lite charts, snapshots, comparisons.
+
+#include "report/html_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "common/config_error.h"
+#include "common/json_io.h"
+#include "stats/stats.h"
+
+namespace adb::report {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kVegaLiteSchema = "https://vega.github.io/schema/vega-lite/v6.json";
+constexpr int kMaxSeriesPoints = 400;  // per line in time-series charts (bin maxima beyond)
+
+// ---------------------------------------------------------------------------------------------
+// metrics: display names, units and the order of the table columns
+
+struct MetricInfo {
+  const char* name;
+  const char* title;
+  const char* unit;
+  bool log_scale;
+};
+
+constexpr MetricInfo kKnownMetrics[] = {
+    {"nmse", "nMSE", "", true},
+    {"feedback_ratio", "feedback ratio", "", false},
+    {"tracking_error", "tracking error", "rad\u00b2", true},
+    {"task_space_error", "task-space error", "m", true},
+    {"adaptation_time", "adaptation time", "s", false},
+    {"adaptation_censored", "censored adaptations", "", false},
+    {"context_accuracy", "context accuracy", "", false},
+    {"context_accuracy_smoothed", "context accuracy (smoothed)", "", false},
+    {"context_accuracy_viterbi", "context accuracy (Viterbi)", "", false},
+    {"separation_accuracy", "separation accuracy", "", false},
+    {"load_nmse", "load nMSE", "", true},
+    {"mass_nmse", "mass nMSE", "", true},
+};
+
+// the headline metrics: learning curves, heatmaps and noise curves are drawn for these
+constexpr const char* kCurveMetrics[] = {"nmse", "feedback_ratio", "tracking_error",
+                                         "task_space_error"};
+
+const MetricInfo* FindMetric(const std::string& name) {
+  for (const MetricInfo& m : kKnownMetrics) {
+    if (name == m.name) return &m;
+  }
+  return nullptr;
+}
+
+int MetricRank(const std::string& name) {
+  for (std::size_t i = 0; i < std::size(kKnownMetrics); ++i) {
+    if (name == kKnownMetrics[i].name) return static_cast<int>(i);
+  }
+  return static_cast<int>(std::size(kKnownMetrics));
+}
+
+std::string MetricTitle(const std::string& name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr ? m->title : name;
+}
+
+std::string MetricAxis(const std::string& name) {
+  const MetricInfo* m = FindMetric(name);
+  if (m == nullptr) return name;
+  return std::string(m->title) + (*m->unit != '\0' ? std::string(" [") + m->unit + "]" : "");
+}
+
+bool MetricLogScale(const std::string& name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr && m->log_scale;
+}
+
+void SortMetrics(std::vector<std::string>* names) {
+  std::sort(names->begin(), names->end(), [](const std::string& a, const std::string& b) {
+    const int ra = MetricRank(a), rb = MetricRank(b);
+    return ra != rb ? ra < rb : a < b;
+  });
+}
+
+// ---------------------------------------------------------------------------------------------
+// formatting
+
+std::string Num(double x, const char* fmt = "%.3g") {
+  if (!std::isfinite(x)) return std::isnan(x) ? "NaN" : (x > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+// full precision, for data-* attributes that tests and scripts read back
+std::string Exact(double x) { return Num(x, "%.17g"); }
+
+std::string Esc(const std::string& s) { return EscapeHtml(s); }
+
+std::optional<double> OptNumber(const json& v) {
+  if (v.is_number()) return v.get<double>();
+  return std::nullopt;
+}
+
+// mean of a number or of the numbers in an array (per joint); nullopt when there are none
+std::optional<double> JointMean(const json& v) {
+  if (v.is_number()) return v.get<double>();
+  if (!v.is_array()) return std::nullopt;
+  double sum = 0.0;
+  int n = 0;
+  for (const json& x : v) {
+    if (x.is_number()) {
+      sum += x.get<double>();
+      ++n;
+    }
+  }
+  if (n == 0) return std::nullopt;
+  return sum / n;
+}
+
+std::string Tag(const std::string& status) {
+  return "<span class=\"tag " + Esc(status) + "\">" + Esc(status) + "</span>";
+}
+
+std::string TableOpen(const std::vector<std::string>& heads, const std::string& cls = "sortable") {
+  std::string h = "<div class=\"table-wrap\"><table class=\"" + cls + "\"><thead><tr>";
+  for (const std::string& c : heads) h += c;
+  return h + "</tr></thead><tbody>\n";
+}
+const char* kTableClose = "</tbody></table></div>\n";
+
+std::string Th(const std::string& text, bool left = false) {
+  return std::string("<th") + (left ? " class=\"l\"" : "") + ">" + Esc(text) + "</th>";
+}
+std::string TdL(const std::string& html) { return "<td class=\"l\">" + html + "</td>"; }
+std::string TdW(const std::string& html) { return "<td class=\"l wrap\">" + html + "</td>"; }
+
+// ---------------------------------------------------------------------------------------------
+// groups of cells: (robot, method, load, noise)
+
+struct GroupKey {
+  std::string robot, method, load, noise;
+  auto Tie() const { return std::tie(robot, method, load, noise); }
+  bool operator<(const GroupKey& o) const { return Tie() < o.Tie(); }
+  bool operator==(const GroupKey& o) const { return Tie() == o.Tie(); }
+};
+
+GroupKey KeyOfCell(const json& cell) {
+  const json& l = cell.at("labels");
+  return {l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
+          l.at("load").get<std::string>(), l.at("noise").get<std::string>()};
+}
+
+GroupKey KeyOfGroup(const json& g) {
+  return {g.at("robot").get<std::string>(), g.at("method").get<std::string>(),
+          g.at("load").get<std::string>(), g.at("noise").get<std::string>()};
+}
+
+bool Finished(const json& cell) { return cell.at("status") != "failed"; }
+
+// the order in which the sweep lists robots, methods, loads and noise levels
+struct Axes {
+  std::vector<std::string> robots, methods, loads, noises;
+  std::map<std::string, double> noise_value;  // noise label -> a number for the x axis
+
+  static void Add(std::vector<std::string>* v, const std::string& s) {
+    if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
+  }
+  static int Index(const std::vector<std::string>& v, const std::string& s) {
+    return static_cast<int>(std::find(v.begin(), v.end(), s) - v.begin());
+  }
+  bool Less(const GroupKey& a, const GroupKey& b) const {
+    auto k = [&](const GroupKey& g) {
+      return std::make_tuple(Index(robots, g.robot), Index(loads, g.load), Index(noises, g.noise),
+                             Index(methods, g.method));
+    };
+    return k(a) < k(b);
+  }
+};
+
+Axes AxesOf(const Results& r) {
+  Axes a;
+  for (const json& c : r.cells) {
+    const GroupKey k = KeyOfCell(c);
+    Axes::Add(&a.robots, k.robot);
+    Axes::Add(&a.methods, k.method);
+    Axes::Add(&a.loads, k.load);
+    Axes::Add(&a.noises, k.noise);
+    // the noise level as a number: its label when numeric, else the joint-angle noise
+    char* end = nullptr;
+    const double v = std::strtod(k.noise.c_str(), &end);
+    if (end != nullptr && *end == '\0' && !k.noise.empty()) {
+      a.noise_value[k.noise] = v;
+    } else if (c.at("config").at("noise").contains("q") &&
+               c.at("config").at("noise").at("q").is_number()) {
+      a.noise_value[k.noise] = c.at("config").at("noise").at("q").get<double>();
+    }
+  }
+  for (const json& g : r.summary.at("groups")) {
+    const GroupKey k = KeyOfGroup(g);
+    Axes::Add(&a.robots, k.robot);
+    Axes::Add(&a.methods, k.method);
+    Axes::Add(&a.loads, k.load);
+    Axes::Add(&a.noises, k.noise);
+  }
+  std::stable_sort(a.noises.begin(), a.noises.end(), [&](const std::string& x, const std::string& y) {
+    const bool hx = a.noise_value.count(x) != 0, hy = a.noise_value.count(y) != 0;
+    if (hx && hy) return a.noise_value.at(x) < a.noise_value.at(y);
+    return hx && !hy;
+  });
+  return a;
+}
+
+// summary.json groups by key
+std::map<GroupKey, const json*> GroupsOf(const Results& r) {
+  std::map<GroupKey, const json*> m;
+  for (const json& g : r.summary.at("groups")) m[KeyOfGroup(g)] = &g;
+  return m;
+}
+
+// the per-seed values of every metric of every group, from the finished cells
+using Samples = std::map<GroupKey, std::map<std::string, std::vector<double>>>;
+Samples SamplesOf(const Results& r) {
+  Samples s;
+  for (const json& c : r.cells) {
+    if (!Finished(c) || !c.at("metrics").contains("summary")) continue;
+    for (const auto& [name, v] : c.at("metrics").at("summary").items()) {
+      if (v.is_number() && std::isfinite(v.get<double>())) {
+        s[KeyOfCell(c)][name].push_back(v.get<double>());
+      }
+    }
+  }
+  return s;
+}
+
+// a metric's mean and confidence interval from a summary group; nullopt when absent or null
+struct Stat {
+  double mean = 0.0, lo = 0.0, hi = 0.0;
+  int n = 0;
+  bool has_ci = false;
+};
+std::optional<Stat> StatOf(const json* group, const std::string& metric) {
+  if (group == nullptr || !group->at("metrics").contains(metric)) return std::nullopt;
+  const json& m = group->at("metrics").at(metric);
+  if (!m.at("mean").is_number()) return std::nullopt;
+  Stat s;
+  s.mean = m.at("mean").get<double>();
+  s.n = m.at("n").get<int>();
+  if (m.contains("ci95") && m.at("ci95").is_array() && m.at("ci95")[0].is_number() &&
+      m.at("ci95")[1].is_number()) {
+    s.lo = m.at("ci95")[0].get<double>();
+    s.hi = m.at("ci95")[1].get<double>();
+    s.has_ci = true;
+  } else {
+    s.lo = s.hi = s.mean;
+  }
+  return s;
+}
+
+std::string StatHtml(const Stat& s) {
+  std::string h = Num(s.mean);
+  if (s.has_ci && s.n > 1) h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
+  h += " <span class=\"n\">n=" + std::to_string(s.n) + "</span>";
+  return h;
+}
+
+// metrics with at least one mean in the groups of `robot`
+std::vector<std::string> MetricsOfRobot(const Results& r, const std::string& robot) {
+  std::set<std::string> names;
+  for (const json& g : r.summary.at("groups")) {
+    if (g.at("robot") != robot) continue;
+    for (const auto& [name, m] : g.at("metrics").items()) {
+      if (m.is_object() && m.contains("mean") && m.at("mean").is_number()) names.insert(name);
+    }
+  }
+  std::vector<std::string> v(names.begin(), names.end());
+  SortMetrics(&v);
+  return v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Vega-Lite building blocks
+
+json Field(const std::string& field, const std::string& type, const std::string& title = "") {
+  json f = {{"field", field}, {"type", type}};
+  if (!title.empty()) f["title"] = title;
+  return f;
+}
+
+json Tooltip(std::initializer_list<json> fields) {
+  json a = json::array();
+  for (const json& f : fields) a.push_back(f);
+  return a;
+}
+
+json BaseSpec(const std::string& title, json values) {
+  return {{"$schema", kVegaLiteSchema},
+          {"title", title},
+          {"data", {{"values", std::move(values)}}},
+          {"config", {{"view", {{"stroke", "#ccc"}}}, {"axis", {{"labelFontSize", 11}}}}}};
+}
+
+json YScale(const std::string& metric) {
+  if (MetricLogScale(metric)) return {{"type", "log"}};
+  return {{"zero", false}};
+}
+
+json MethodColor(const Axes& axes) {
+  return {{"field", "method"},
+          {"type", "nominal"},
+          {"title", "method"},
+          {"scale", {{"domain", axes.methods}}},
+          {"legend", {{"orient", "bottom"}, {"columns", 2}, {"labelLimit", 400}}}};
+}
+
+json NoLegend(json encoding) {
+  encoding["legend"] = nullptr;
+  return encoding;
+}
+
+// ---------------------------------------------------------------------------------------------
+// the report's sections
+
+struct Builder {
+  const Results& r;
+  const Results* base;
+  fs::path reports_dir;
+  Axes axes;
+  std::map<GroupKey, const json*> groups;
+  Page page;
+
+  Builder(const Results& results, const Results* baseline, fs::path reports)
+      : r(results), base(baseline), reports_dir(std::move(reports)), axes(AxesOf(results)),
+        groups(GroupsOf(results)), page("adaptbench report: " + Title()) {}
+
+  std::string Title() const {
+    std::string t = r.sweep_name.empty() ? r.dir.filename().string() : r.sweep_name;
+    return t.empty() ? r.dir.string() : t;
+  }
+
+  std::vector<const json*> CellsOf(const std::string& robot) const {
+    std::vector<const json*> v;
+    for (const json& c : r.cells) {
+      if (c.at("labels").at("robot") == robot) v.push_back(&c);
+    }
+    return v;
+  }
+
+  // ----- intro
+  void Intro() {
+    int ok = 0, diverged = 0, failed = 0;
+    for (const json& c : r.cells) {
+      const std::string s = c.at("status").get<std::string>();
+      (s == "ok" ? ok : s == "diverged" ? diverged : failed) += 1;
+    }
+    std::string h = "<p class=\"intro\">Results <code>" + Esc(r.dir.string()) + "</code>";
+    if (!r.sweep_name.empty()) h += ", sweep <b>" + Esc(r.sweep_name) + "</b>";
+    h += ": " + std::to_string(r.cells.size()) + " cells (" + std::to_string(ok) + " ok, " +
+         std::to_string(diverged) + " diverged, " + std::to_string(failed) + " failed";
+    if (!r.unreadable.empty()) h += ", <b>" + std::to_string(r.unreadable.size()) + " unreadable</b>";
+    h += ")";
+    if (base != nullptr) h += "; compared with <code>" + Esc(base->dir.string()) + "</code>";
+    h += ".</p>";
+    if (r.sweep.is_object() && r.sweep.contains("sweep") && r.sweep.at("sweep").is_object() &&
+        r.sweep.at("sweep").contains("description") && r.sweep.at("sweep").at("description").is_string()) {
+      h += "<p class=\"intro\">" + Esc(r.sweep.at("sweep").at("description").get<std::string>()) + "</p>";
+    }
+    if (failed + diverged + static_cast<int>(r.unreadable.size()) > 0) {
+      h += "<p class=\"note warn\">Some cells did not finish cleanly: see <a href=\"#failures\">"
+           "failures</a>. Summary statistics are over the finished cells only.</p>";
+    }
+    page.SetIntro(h);
+  }
+
+  // ----- summary tables
+  void SummaryTables() {
+    std::string h =
+        "<p>Mean over seeds \u00b1 half the 95 % confidence interval of the mean (Student t), "
+        "and the number of seeds n, from <code>summary.json</code>. \u2605 marks the best "
+        "method of each load and noise level per column (lower is better, except accuracies). "
+        "Click a column to sort.</p>";
+    for (const std::string& robot : axes.robots) {
+      const std::vector<std::string> metrics = MetricsOfRobot(r, robot);
+      std::vector<GroupKey> keys;
+      for (const auto& [k, g] : groups) {
+        if (k.robot == robot) keys.push_back(k);
+      }
+      std::sort(keys.begin(), keys.end(), [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
+      // the best mean per (load, noise) and metric
+      std::map<std::tuple<std::string, std::string, std::string>, double> best;
+      std::map<std::tuple<std::string, std::string, std::string>, int> count;
+      std::map<std::tuple<std::string, std::string, std::string>, bool> all_equal;
+      std::map<std::tuple<std::string, std::string, std::string>, double> first;
+      for (const GroupKey& k : keys) {
+        for (const std::string& m : metrics) {
+          const auto s = StatOf(groups.at(k), m);
+          if (!s) continue;
+          const auto bk = std::make_tuple(k.load, k.noise, m);
+          count[bk] += 1;
+          if (first.count(bk) == 0) {
+            first[bk] = s->mean;
+            all_equal[bk] = true;
+          } else if (first[bk] != s->mean) {
+            all_equal[bk] = false;
+          }
+          const auto it = best.find(bk);
+          if (it == best.end() || (LowerIsBetter(m) ? s->mean < it->second : s->mean > it->second)) {
+            best[bk] = s->mean;
+          }
+        }
+      }
+      std::vector<std::string> heads = {Th("method", true), Th("load", true), Th("noise", true),
+                                        Th("cells")};
+      for (const std::string& m : metrics) heads.push_back(Th(MetricAxis(m)));
+      h += "<h3>" + Esc(robot) + "</h3>\n" + TableOpen(heads, "sortable summary");
+      for (const GroupKey& k : keys) {
+        const json& g = *groups.at(k);
+        std::string cells = "";
+        if (g.contains("cells") && g.at("cells").is_object()) {
+          const json& c = g.at("cells");
+          cells = std::to_string(c.value("ok", 0));
+          if (c.value("diverged", 0) > 0) cells += " + " + std::to_string(c.value("diverged", 0)) + " div.";
+          if (c.value("failed", 0) > 0) cells += " + " + std::to_string(c.value("failed", 0)) + " failed";
+        }
+        const bool block = &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
+        h += std::string("<tr") + (block ? " class=\"block\"" : "") + " data-robot=\"" + Esc(k.robot) + "\" data-method=\"" + Esc(k.method) +
+             "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) + "\">" +
+             TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + cells + "</td>";
+        for (const std::string& m : metrics) {
+          const auto s = StatOf(&g, m);
+          if (!s) {
+            h += "<td class=\"na\" data-metric=\"" + Esc(m) + "\">\u2013</td>";
+            continue;
+          }
+          const auto bk = std::make_tuple(k.load, k.noise, m);
+          const bool is_best = count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] &&
+                               m != "adaptation_censored";
+          h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" + Esc(m) +
+               "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) + "\">" +
+               StatHtml(*s) + "</td>";
+        }
+        h += "</tr>\n";
+      }
+      h += kTableClose;
+    }
+    page.AddSection("summary", "Summary", h);
+  }
+
+  // ----- learning curves
+  void LearningCurves() {
+    std::string h =
+        "<p>Each metric at the end of every iteration (averaged over joints), against the "
+        "iteration: the line is the mean over seeds, the band spans the seeds' minimum to "
+        "maximum. One panel per load (columns) and noise level (rows).</p>";
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      // (method, load, noise, iteration, metric) -> values over seeds
+      std::map<std::tuple<std::string, std::string, std::string, int, std::string>, std::vector<double>> acc;
+      std::set<std::string> present;
+      for (const json* c : CellsOf(robot)) {
+        if (!Finished(*c) || !c->at("metrics").contains("per_iteration")) continue;
+        const GroupKey k = KeyOfCell(*c);
+        for (const json& it : c->at("metrics").at("per_iteration")) {
+          if (!it.is_object() || !it.contains("iteration")) continue;
+          const int i = it.at("iteration").get<int>();
+          for (const auto& [name, v] : it.items()) {
+            if (MetricRank(name) >= static_cast<int>(std::size(kKnownMetrics))) continue;
+            const auto x = JointMean(v);
+            if (!x || !std::isfinite(*x)) continue;
+            acc[{k.method, k.load, k.noise, i, name}].push_back(*x);
+            present.insert(name);
+          }
+        }
+      }
+      std::vector<std::string> metrics(present.begin(), present.end());
+      SortMetrics(&metrics);
+      if (metrics.empty()) continue;
+      h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
+      for (const std::string& metric : metrics) {
+        json values = json::array();
+        for (const auto& [key, v] : acc) {
+          const auto& [method, load, noise, iteration, name] = key;
+          if (name != metric) continue;
+          double sum = 0.0;
+          for (double x : v) sum += x;
+          values.push_back({{"method", method}, {"load", load}, {"noise", noise},
+                            {"iteration", iteration}, {"mean", sum / v.size()},
+                            {"min", *std::min_element(v.begin(), v.end())},
+                            {"max", *std::max_element(v.begin(), v.end())},
+                            {"seeds", v.size()}});
+        }
+        json spec = BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values);
+        const json x = Field("iteration", "quantitative", "iteration");
+        json y = Field("mean", "quantitative", MetricAxis(metric));
+        y["scale"] = YScale(metric);
+        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"),
+                                  Field("noise", "nominal"), Field("iteration", "quantitative"),
+                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                  {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                  {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                  Field("seeds", "quantitative")});
+        json band_y = Field("min", "quantitative");
+        band_y["scale"] = YScale(metric);
+        spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
+                         {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+        spec["resolve"] = {{"scale", {{"y", "independent"}}}};
+        spec["spec"] = {
+            {"width", 220},
+            {"height", 150},
+            {"layer",
+             {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
+               {"encoding", {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
+              {{"mark", {{"type", "line"}, {"point", true}}},
+               {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+        h += page.Chart(spec);
+        ++charts;
+      }
+      h += "</div>";
+    }
+    if (charts == 0) h += "<p>No per-iteration metrics in these results.</p>";
+    page.AddSection("learning", "Learning curves", h);
+  }
+
+  // ----- tracking error around context switches
+  static json Decimated(const json& t, const json& y, int max_points) {
+    // bins of equal count; each keeps its largest value (errors' peaks stay visible)
+    json out = json::array();
+    const std::size_t n = std::min(t.size(), y.size());
+    const std::size_t bin = std::max<std::size_t>(1, (n + max_points - 1) / max_points);
+    for (std::size_t i = 0; i < n; i += bin) {
+      double best = -std::numeric_limits<double>::infinity();
+      bool any = false;
+      for (std::size_t j = i; j < std::min(n, i + bin); ++j) {
+        if (y[j].is_number() && y[j].get<double>() > best) {
+          best = y[j].get<double>();
+          any = true;
+        }
+      }
+      if (any && t[i].is_number()) out.push_back({t[i].get<double>(), best});
+    }
+    return out;
+  }
+
+  // the lowest-seed finished cell of each method for (robot, load, noise), in method order
+  std::vector<const json*> OnePerMethod(const std::string& robot, const std::string& load,
+                                        const std::string& noise) const {
+    std::map<std::string, const json*> pick;
+    for (const json& c : r.cells) {
+      const GroupKey k = KeyOfCell(c);
+      if (k.robot != robot || k.load != load || k.noise != noise || !Finished(c)) continue;
+      auto& p = pick[k.method];
+      if (p == nullptr || c.at("seed").get<long long>() < p->at("seed").get<long long>()) p = &c;
+    }
+    std::vector<const json*> v;
+    for (const std::string& m : axes.methods) {
+      if (pick.count(m) != 0) v.push_back(pick.at(m));
+    }
+    return v;
+  }
+
+  void Switches() {
+    std::string h =
+        "<p>The windowed RMS tracking error over the episode for the loads that switch, one "
+        "seed (the lowest) per method, at each noise level. Grey rules mark the context "
+        "switches; a method's dots mark where its error settled (switch + adaptation time; a "
+        "hollow dot when censored: the error had not settled by the next switch).</p>";
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      for (const std::string& load : axes.loads) {
+        for (const std::string& noise : axes.noises) {
+          const std::vector<const json*> cells = OnePerMethod(robot, load, noise);
+          bool switching = false;
+          for (const json* c : cells) {
+            const json& m = c->at("metrics");
+            if (m.contains("segments") && m.at("segments").size() > 1) switching = true;
+          }
+          if (!switching) continue;
+          json lines = json::array(), switches = json::array(), settled = json::array();
+          std::set<double> switch_times;
+          for (const json* c : cells) {
+            const std::string method = c->at("labels").at("method").get<std::string>();
+            const json& s = c->at("series");
+            const char* key = s.contains("tracking_error_rms") ? "tracking_error_rms" : nullptr;
+            if (key == nullptr || !s.contains("t")) continue;
+            for (const json& p : Decimated(s.at("t"), s.at(key), kMaxSeriesPoints)) {
+              lines.push_back({{"method", method}, {"t", p[0]}, {"error", p[1]}, {"seed", c->at("seed")}});
+            }
+            const json& segs = c->at("metrics").value("segments", json::array());
+            for (std::size_t i = 1; i < segs.size(); ++i) {
+              const auto start = OptNumber(segs[i].value("start", json()));
+              if (!start) continue;
+              switch_times.insert(*start);
+              const auto at = OptNumber(segs[i].value("adaptation_time", json()));
+              if (at) {
+                settled.push_back({{"method", method}, {"t", *start + *at}, {"adaptation_time", *at},
+                                   {"switch", *start}, {"payload", segs[i].value("payload", json())},
+                                   {"censored", segs[i].value("censored", json(false)) == true}});
+              }
+            }
+          }
+          if (lines.empty()) continue;
+          for (double t : switch_times) switches.push_back({{"t", t}});
+          json spec = BaseSpec(robot + ", " + load + ", noise " + noise + ": tracking error around switches",
+                               json::array());
+          spec.erase("data");
+          const json x = Field("t", "quantitative", "time [s]");
+          json layers = json::array();
+          layers.push_back({{"data", {{"values", switches}}},
+                            {"mark", {{"type", "rule"}, {"color", "#999"}, {"strokeDash", {3, 3}}, {"tooltip", true}}},
+                            {"encoding", {{"x", x}, {"tooltip", Tooltip({{{"field", "t"}, {"type", "quantitative"}, {"title", "switch [s]"}, {"format", ".3f"}}})}}}});
+          json y = Field("error", "quantitative", "RMS tracking error [rad]");
+          y["scale"] = {{"type", "log"}};
+          layers.push_back({{"data", {{"values", lines}}},
+                            {"mark", {{"type", "line"}, {"strokeWidth", 1.2}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}}},
+                            {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)},
+                                          {"tooltip", Tooltip({Field("method", "nominal"), {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}},
+                                                               {{"field", "error"}, {"type", "quantitative"}, {"format", ".4g"}}, Field("seed", "quantitative")})}}}});
+          if (!settled.empty()) {
+            layers.push_back({{"data", {{"values", settled}}},
+                              {"mark", {{"type", "point"}, {"size", 50}, {"strokeWidth", 2}, {"tooltip", true}}},
+                              {"encoding", {{"x", x},
+                                            {"y", {{"value", 8}}},
+                                            {"color", MethodColor(axes)},
+                                            {"fill", {{"condition", {{"test", "datum.censored"}, {"value", "white"}}}, {"field", "method"}, {"type", "nominal"}, {"legend", nullptr}, {"scale", {{"domain", axes.methods}}}}},
+                                            {"shape", {{"value", "triangle-down"}}},
+                                            {"tooltip", Tooltip({Field("method", "nominal"), Field("payload", "nominal"),
+                                                                 {{"field", "switch"}, {"type", "quantitative"}, {"format", ".3f"}},
+                                                                 {{"field", "adaptation_time"}, {"type", "quantitative"}, {"title", "adaptation time [s]"}, {"format", ".3f"}},
+                                                                 Field("censored", "nominal")})}}}});
+          }
+          spec["layer"] = layers;
+          spec["width"] = 880;
+          spec["height"] = 220;
+          h += page.Chart(spec);
+          ++charts;
+        }
+      }
+    }
+    if (charts == 0) h += "<p>No cell in these results switches its load.</p>";
+    page.AddSection("switches", "Tracking error around context switches", h);
+  }
+
+  // ----- noise robustness
+  void NoiseCurves() {
+    std::string h =
+        "<p>Each metric's mean over seeds against the sensor-noise level (joint-angle noise, "
+        "standard deviation [rad]; the noise label when it is not numeric), with its 95 % "
+        "confidence interval; one panel per load.</p>";
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      std::set<std::string> robot_noises;
+      for (const auto& [k, g] : groups) {
+        if (k.robot == robot) robot_noises.insert(k.noise);
+      }
+      if (robot_noises.size() < 2) continue;
+      h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
+      for (const std::string& metric : MetricsOfRobot(r, robot)) {
+        if (std::find(std::begin(kCurveMetrics), std::end(kCurveMetrics), metric) == std::end(kCurveMetrics) &&
+            metric.rfind("context_accuracy", 0) != 0 && metric != "adaptation_time") {
+          continue;
+        }
+        json values = json::array();
+        bool numeric = true;
+        for (const auto& [k, g] : groups) {
+          if (k.robot != robot) continue;
+          const auto s = StatOf(g, metric);
+          if (!s) continue;
+          if (axes.noise_value.count(k.noise) == 0) numeric = false;
+          values.push_back({{"method", k.method}, {"load", k.load}, {"noise", k.noise},
+                            {"level", axes.noise_value.count(k.noise) ? json(axes.noise_value.at(k.noise)) : json(nullptr)},
+                            {"mean", s->mean}, {"lo", s->lo}, {"hi", s->hi}, {"n", s->n}});
+        }
+        if (values.empty()) continue;
+        // on a log axis a lower bound at or below zero is drawn at the smallest positive value
+        if (MetricLogScale(metric)) {
+          double floor = std::numeric_limits<double>::infinity();
+          for (const json& v : values) {
+            for (const char* f : {"mean", "lo", "hi"}) {
+              if (v.at(f).get<double>() > 0) floor = std::min(floor, v.at(f).get<double>());
+            }
+          }
+          for (json& v : values) {
+            const double lo = v.at("lo").get<double>();
+            v["lo_drawn"] = lo > 0 || !std::isfinite(floor) ? lo : floor;
+          }
+        } else {
+          for (json& v : values) v["lo_drawn"] = v.at("lo");
+        }
+        json spec = BaseSpec(robot + ": " + MetricTitle(metric) + " against noise", values);
+        const json x = numeric ? Field("level", "quantitative", "noise level")
+                               : json{{"field", "noise"}, {"type", "ordinal"}, {"sort", axes.noises}, {"title", "noise"}};
+        json y = Field("mean", "quantitative", MetricAxis(metric));
+        y["scale"] = YScale(metric);
+        json lo = Field("lo_drawn", "quantitative");
+        lo["scale"] = YScale(metric);
+        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
+                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                  {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
+                                  {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
+                                  Field("n", "quantitative")});
+        spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}}};
+        spec["resolve"] = {{"scale", {{"y", "independent"}}}};
+        spec["spec"] = {{"width", 200}, {"height", 150},
+                        {"layer", {{{"mark", {{"type", "rule"}, {"tooltip", true}}},
+                                    {"encoding", {{"x", x}, {"y", lo}, {"y2", {{"field", "hi"}}}, {"color", MethodColor(axes)}, {"tooltip", tip}}}},
+                                   {{"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
+                                    {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+        h += page.Chart(spec);
+        ++charts;
+      }
+      h += "</div>";
+    }
+    if (charts == 0) h += "<p>These results have a single noise level per robot.</p>";
+    page.AddSection("noise", "Noise robustness", h);
+  }
+
+  // ----- heatmaps method x load
+  void Heatmaps() {
+    std::string h =
+        "<p>The mean over seeds per method and load, one panel per noise level; the colour "
+        "scale is logarithmic for errors. Hover a cell for its confidence interval.</p>";
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
+      for (const std::string& metric : MetricsOfRobot(r, robot)) {
+        if (metric == "adaptation_censored") continue;
+        json values = json::array();
+        bool positive = true;
+        for (const auto& [k, g] : groups) {
+          if (k.robot != robot) continue;
+          const auto s = StatOf(g, metric);
+          if (!s) continue;
+          if (s->mean <= 0) positive = false;
+          values.push_back({{"method", k.method}, {"load", k.load}, {"noise", k.noise}, {"mean", s->mean},
+                            {"lo", s->lo}, {"hi", s->hi}, {"n", s->n}, {"label", Num(s->mean, "%.2g")}});
+        }
+        if (values.empty()) continue;
+        json spec = BaseSpec(robot + ": " + MetricTitle(metric), values);
+        json color = Field("mean", "quantitative", MetricAxis(metric));
+        color["scale"] = {{"scheme", LowerIsBetter(metric) ? "yelloworangered" : "blues"}};
+        if (positive && MetricLogScale(metric)) color["scale"]["type"] = "log";
+        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
+                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                  {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
+                                  {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
+                                  Field("n", "quantitative")});
+        const json x = {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}, {"title", "load"},
+                        {"axis", {{"labelAngle", -30}, {"labelLimit", 160}}}};
+        const json y = {{"field", "method"}, {"type", "nominal"}, {"sort", axes.methods}, {"title", nullptr}, {"axis", {{"labelLimit", 260}}}};
+        color["legend"] = {{"format", ".2g"}};
+        spec["facet"] = {{"column", {{"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}}}};
+        spec["spec"] = {{"width", {{"step", 64}}}, {"height", {{"step", 24}}},
+                        {"layer", {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
+                                    {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
+                                   {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
+                                    {"encoding", {{"x", x}, {"y", y}, {"text", {{"field", "label"}}}, {"tooltip", tip}}}}}}};
+        h += page.Chart(spec);
+        ++charts;
+      }
+      h += "</div>";
+    }
+    if (charts == 0) h += "<p>No metrics to draw.</p>";
+    page.AddSection("heatmaps", "Heatmaps: method \u00d7 load", h);
+  }
+
+  // ----- estimated vs true context and load
+  void Estimates() {
+    std::string h =
+        "<p>For the methods that estimate the context or the load: the estimate against the "
+        "truth over the episode, one seed (the lowest) per method, robot, load and noise "
+        "level. Context indices are the method's own model indices matched to the true "
+        "contexts where the method reports a matching.</p>";
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      for (const std::string& load : axes.loads) {
+        for (const std::string& noise : axes.noises) {
+          for (const json* c : OnePerMethod(robot, load, noise)) {
+            const json& s = c->at("series");
+            if (!s.contains("t") || !s.at("t").is_array()) continue;
+            const json& t = s.at("t");
+            const std::string method = c->at("labels").at("method").get<std::string>();
+            const std::string where = robot + ", " + method + ", " + load + ", noise " + noise;
+            const json tip_t = {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}};
+            // estimated vs true context
+            if (s.contains("estimated_context") && s.contains("context")) {
+              json values = json::array();
+              const std::size_t n = std::min({t.size(), s.at("context").size(), s.at("estimated_context").size()});
+              const std::size_t step = std::max<std::size_t>(1, n / (2 * kMaxSeriesPoints));
+              for (std::size_t i = 0; i < n; i += step) {
+                values.push_back({{"t", t[i]}, {"which", "true"}, {"context", s.at("context")[i]}});
+                values.push_back({{"t", t[i]}, {"which", "estimated"}, {"context", s.at("estimated_context")[i]}});
+              }
+              json spec = BaseSpec(where + ": context", values);
+              spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}};
+              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
+                                  {"y", Field("context", "quantitative", "context")},
+                                  {"color", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr}, {"scale", {{"domain", {"true", "estimated"}}, {"range", {"#444", "#e45756"}}}}}},
+                                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
+                                  {"tooltip", Tooltip({tip_t, Field("which", "nominal"), Field("context", "quantitative")})}};
+              spec["width"] = 600;
+              spec["height"] = 130;
+              h += page.Chart(spec);
+              ++charts;
+            }
+            // posterior over the models (per time a vector of K probabilities)
+            if (s.contains("posterior") && s.at("posterior").is_array() && s.at("posterior").size() == t.size() &&
+                !t.empty() && s.at("posterior")[0].is_array()) {
+              json values = json::array();
+              const std::size_t step = std::max<std::size_t>(1, t.size() / kMaxSeriesPoints);
+              for (std::size_t i = 0; i < t.size(); i += step) {
+                const json& p = s.at("posterior")[i];
+                for (std::size_t k = 0; k < p.size(); ++k) {
+                  if (p[k].is_number()) values.push_back({{"t", t[i]}, {"model", static_cast<int>(k)}, {"p", p[k]}});
+                }
+              }
+              json spec = BaseSpec(where + ": posterior over the models", values);
+              spec["mark"] = {{"type", "area"}, {"tooltip", true}};
+              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
+                                  {"y", {{"field", "p"}, {"type", "quantitative"}, {"stack", "zero"}, {"title", "probability"}, {"scale", {{"domain", {0, 1}}}}}},
+                                  {"color", Field("model", "nominal", "model")},
+                                  {"tooltip", Tooltip({tip_t, Field("model", "nominal"), {{"field", "p"}, {"type", "quantitative"}, {"format", ".3f"}}})}};
+              spec["width"] = 600;
+              spec["height"] = 110;
+              h += page.Chart(spec);
+              ++charts;
+            }
+            // estimated load parameters (per time a vector, or one number) vs the true mass
+            if (s.contains("estimated_load") && s.at("estimated_load").is_array() && s.at("estimated_load").size() == t.size()) {
+              json values = json::array();
+              const std::size_t step = std::max<std::size_t>(1, t.size() / kMaxSeriesPoints);
+              for (std::size_t i = 0; i < t.size(); i += step) {
+                const json& e = s.at("estimated_load")[i];
+                if (e.is_number()) {
+                  values.push_back({{"t", t[i]}, {"quantity", "estimated"}, {"value", e}});
+                } else if (e.is_array()) {
+                  for (std::size_t k = 0; k < e.size(); ++k) {
+                    if (e[k].is_number()) {
+                      values.push_back({{"t", t[i]}, {"quantity", "estimated[" + std::to_string(k) + "]"}, {"value", e[k]}});
+                    }
+                  }
+                }
+                if (s.contains("payload_mass") && i < s.at("payload_mass").size() && s.at("payload_mass")[i].is_number()) {
+                  values.push_back({{"t", t[i]}, {"quantity", "true mass [kg]"}, {"value", s.at("payload_mass")[i]}});
+                }
+              }
+              json spec = BaseSpec(where + ": estimated load", values);
+              spec["mark"] = {{"type", "line"}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}};
+              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
+                                  {"y", Field("value", "quantitative", "load parameter")},
+                                  {"color", Field("quantity", "nominal", "")},
+                                  {"tooltip", Tooltip({tip_t, Field("quantity", "nominal"), {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
+              spec["width"] = 600;
+              spec["height"] = 130;
+              h += page.Chart(spec);
+              ++charts;
+            }
+          }
+        }
+      }
+    }
+    if (charts == 0) {
+      h += "<p>No method in these results reports a context or load estimate (series "
+           "<code>estimated_context</code>, <code>posterior</code>, <code>estimated_load</code>).</p>";
+    }
+    page.AddSection("estimates", "Estimated vs true context and load", h);
+  }
+
+  // ----- snapshots
+  void Snapshots(std::vector<std::string>* problems) {
+    std::string h;
+    int images = 0;
+    for (const json& c : r.cells) {
+      const bool has = (c.contains("snapshots") && !c.at("snapshots").empty()) ||
+                       (c.contains("filmstrip") && c.at("filmstrip").is_string());
+      if (!has) continue;
+      const GroupKey k = KeyOfCell(c);
+      h += "<h3>" + Esc(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise + ", seed " +
+                        c.at("seed").dump()) + " <span class=\"legend-key\">" + Esc(c.at("id").get<std::string>()) +
+           "</span></h3>\n";
+      if (c.contains("snapshots")) {
+        h += "<div class=\"snapshots\">";
+        for (const json& s : c.at("snapshots")) {
+          const std::string file = s.at("file").get<std::string>();
+          if (!SnapshotUsable(file, problems)) continue;
+          std::string cap = Esc(s.value("label", std::string("")));
+          if (s.contains("t") && s.at("t").is_number()) cap += ", t = " + Num(s.at("t").get<double>(), "%.2f") + " s";
+          if (s.contains("iteration") && s.at("iteration").is_number()) cap += ", iteration " + s.at("iteration").dump();
+          h += "<figure><img src=\"" + Esc(file) + "\" alt=\"" + cap + "\" loading=\"lazy\"><figcaption>" + cap +
+               "</figcaption></figure>";
+          ++images;
+        }
+        h += "</div>\n";
+      }
+      if (c.contains("filmstrip") && c.at("filmstrip").is_string()) {
+        const std::string file = c.at("filmstrip").get<std::string>();
+        if (SnapshotUsable(file, problems)) {
+          h += "<figure class=\"filmstrip\"><img src=\"" + Esc(file) +
+               "\" alt=\"filmstrip\" loading=\"lazy\"><figcaption>filmstrip</figcaption></figure>\n";
+          ++images;
+        }
+      }
+    }
+    if (images == 0) {
+      h = "<p>No snapshots in these results (the sweep selects the cells that are rendered; "
+          "<code>adaptbench run --no-render</code> skips them).</p>" + h;
+    }
+    page.AddSection("snapshots", "Arm snapshots", h);
+  }
+
+  // a snapshot path must stay inside the results directory and exist
+  bool SnapshotUsable(const std::string& file, std::vector<std::string>* problems) const {
+    const fs::path p(file);
+    bool inside = p.is_relative() && !file.empty();
+    for (const fs::path& part : p) {
+      if (part == "..") inside = false;
+    }
+    if (!inside) {
+      problems->push_back(file + ": snapshot path outside the results directory");
+      return false;
+    }
+    if (!fs::is_regular_file(r.dir / p)) {
+      problems->push_back((r.dir / p).string() + ": snapshot file missing");
+      return false;
+    }
+    return true;
+  }
+
+  // ----- failures, diverged and unreadable cells
+  void Failures(const std::vector<std::string>& snapshot_problems) {
+    std::string h;
+    std::vector<const json*> bad;
+    for (const json& c : r.cells) {
+      if (c.at("status") != "ok") bad.push_back(&c);
+    }
+    if (bad.empty() && r.unreadable.empty() && snapshot_problems.empty()) {
+      h += "<p>Every cell finished (status ok); none diverged, failed or was unreadable.</p>";
+    }
+    if (!bad.empty()) {
+      h += "<p>" + std::to_string(bad.size()) +
+           " cells diverged or failed. Diverged cells count as finished in the summary; failed "
+           "cells are left out of it.</p>" +
+           TableOpen({Th("status", true), Th("robot", true), Th("method", true), Th("load", true),
+                      Th("noise", true), Th("seed"), Th("diverged at [s]"), Th("error", true), Th("cell", true)}, "sortable failures");
+      for (const json* c : bad) {
+        const GroupKey k = KeyOfCell(*c);
+        const auto at = OptNumber(c->at("metrics").value("diverged_at", json()));
+        h += "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" + TdL(Tag(c->at("status").get<std::string>())) +
+             TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() +
+             "</td><td>" + (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
+             TdW(Esc(c->at("error").is_string() ? c->at("error").get<std::string>() : "")) +
+             TdL("<code>cells/" + Esc(c->at("id").get<std::string>()) + ".json</code>") + "</tr>\n";
+      }
+      h += kTableClose;
+    }
+    if (!r.unreadable.empty()) {
+      h += "<p class=\"note bad\">" + std::to_string(r.unreadable.size()) +
+           " cell files could not be used (listed here, left out of every table and chart "
+           "above; <code>summary.json</code> may still count them).</p>" +
+           TableOpen({Th("", true), Th("file", true), Th("problem", true)}, "sortable unreadable");
+      for (const UnreadableCell& u : r.unreadable) {
+        h += "<tr>" + TdL(Tag("invalid")) + TdL("<code>" + Esc(u.file) + "</code>") + TdW(Esc(u.error)) + "</tr>\n";
+      }
+      h += kTableClose;
+    }
+    if (!snapshot_problems.empty()) {
+      h += "<p class=\"note warn\">Snapshots that could not be shown:</p><ul>";
+      for (const std::string& p : snapshot_problems) h += "<li><code>" + Esc(p) + "</code></li>";
+      h += "</ul>";
+    }
+    page.AddSection("failures", "Failures, divergences and unreadable cells", h);
+  }
+
+  // ----- run metadata
+  void Metadata() {
+    std::map<std::string, std::map<std::string, int>> seen;  // field -> value -> cells
+    double total = 0.0;
+    std::string first, last;
+    for (const json& c : r.cells) {
+      const json& m = c.at("meta");
+      std::string commit = m.at("git").contains("commit") && m.at("git").at("commit").is_string()
+                               ? m.at("git").at("commit").get<std::string>() : "unknown";
+      if (m.at("git").value("dirty", json(false)) == true) commit += " (with uncommitted changes)";
+      seen["commit"][commit] += 1;
+      seen["adaptbench"][m.at("adaptbench_version").get<std::string>()] += 1;
+      seen["compiler"][m.at("compiler").get<std::string>()] += 1;
+      seen["build type"][m.at("build_type").get<std::string>()] += 1;
+      seen["flags"][m.at("cxx_flags").get<std::string>()] += 1;
+      seen["host"][m.at("host").is_string() ? m.at("host").get<std::string>() : "unknown"] += 1;
+      seen["cpu"][m.contains("cpu") && m.at("cpu").is_string() ? m.at("cpu").get<std::string>() : "unknown"] += 1;
+      if (m.contains("hardware_threads")) seen["hardware threads"][m.at("hardware_threads").dump()] += 1;
+      total += m.at("duration_s").get<double>();
+      const std::string st = m.at("start_time").get<std::string>();
+      if (first.empty() || st < first) first = st;
+      if (last.empty() || st > last) last = st;
+    }
+    std::string h = "<dl class=\"meta\">";
+    for (const char* field : {"commit", "adaptbench", "compiler", "build type", "flags", "host", "cpu", "hardware threads"}) {
+      if (seen.count(field) == 0) continue;
+      std::string v;
+      for (const auto& [value, n] : seen.at(field)) {
+        if (!v.empty()) v += "<br>";
+        v += "<code>" + Esc(value) + "</code>";
+        if (seen.at(field).size() > 1) v += " (" + std::to_string(n) + " cells)";
+      }
+      h += "<dt>" + Esc(field) + "</dt><dd>" + v + "</dd>";
+    }
+    h += "<dt>cells started</dt><dd>" + Esc(first) + " \u2013 " + Esc(last) + " (UTC)</dd>";
+    h += "<dt>cell wall time</dt><dd>" + Num(total, "%.1f") + " s in all</dd>";
+    if (r.sweep.is_object() && r.sweep.contains("file") && r.sweep.at("file").is_string()) {
+      h += "<dt>sweep file</dt><dd><code>" + Esc(r.sweep.at("file").get<std::string>()) + "</code></dd>";
+    }
+    if (r.summary.contains("sweep_id") && r.summary.at("sweep_id").is_string()) {
+      h += "<dt>sweep id</dt><dd><code>" + Esc(r.summary.at("sweep_id").get<std::string>()) + "</code></dd>";
+    }
+    h += "</dl>\n";
+    if (seen.count("commit") && seen.at("commit").size() > 1) {
+      h += "<p class=\"note warn\">The cells come from different commits.</p>";
+    }
+    // durations per robot and method
+    std::map<std::pair<std::string, std::string>, std::vector<double>> dur, rate;
+    for (const json& c : r.cells) {
+      const GroupKey k = KeyOfCell(c);
+      dur[{k.robot, k.method}].push_back(c.at("meta").at("duration_s").get<double>());
+      if (const auto x = OptNumber(c.at("timing").value("sim_per_wall", json()))) rate[{k.robot, k.method}].push_back(*x);
+    }
+    h += TableOpen({Th("robot", true), Th("method", true), Th("cells"), Th("mean wall time [s]"),
+                    Th("max wall time [s]"), Th("total [s]"), Th("simulated s per wall s")}, "sortable durations");
+    for (const std::string& robot : axes.robots) {
+      for (const std::string& method : axes.methods) {
+        const auto it = dur.find({robot, method});
+        if (it == dur.end()) continue;
+        double sum = 0.0;
+        for (double x : it->second) sum += x;
+        double rsum = 0.0;
+        const auto& rv = rate[{robot, method}];
+        for (double x : rv) rsum += x;
+        h += "<tr>" + TdL(Esc(robot)) + TdL(Esc(method)) + "<td>" + std::to_string(it->second.size()) + "</td><td>" +
+             Num(sum / it->second.size()) + "</td><td>" + Num(*std::max_element(it->second.begin(), it->second.end())) +
+             "</td><td>" + Num(sum, "%.1f") + "</td><td>" + (rv.empty() ? "\u2013" : Num(rsum / rv.size())) + "</td></tr>\n";
+      }
+    }
+    h += kTableClose;
+    page.AddSection("metadata", "Run metadata", h);
+  }
+
+  // ----- comparison with a baseline
+  void Baseline() {
+    const Samples ours = SamplesOf(r);
+    const Samples theirs = SamplesOf(*base);
+    const auto base_groups = GroupsOf(*base);
+    std::string h =
+        "<p>Every metric of every group (robot, method, load, noise) present in both result "
+        "sets: this run beside the baseline <code>" + Esc(base->dir.string()) + "</code>" +
+        (base->sweep_name.empty() ? std::string() : " (sweep " + Esc(base->sweep_name) + ")") +
+        ", the difference, and a two-sided <b>Mann\u2013Whitney U test</b> (Wilcoxon rank-sum; "
+        "exact permutation distribution with midranks for ties up to 40 values, normal "
+        "approximation beyond) over the per-seed values of the finished cells. A difference "
+        "is significant at p &lt; " + Num(kAlpha) + "; a significant change for the worse is "
+        "a <b>regression</b> (red), for the better an improvement (green). Lower is better "
+        "except for accuracies. \u201ctoo few seeds\u201d: even completely separated samples "
+        "could not reach p &lt; " + Num(kAlpha) + " with that many seeds.</p>";
+    int regressions = 0, improvements = 0, rows = 0;
+    std::string body;
+    std::set<GroupKey> keys;
+    for (const auto& [k, g] : groups) keys.insert(k);
+    for (const auto& [k, g] : base_groups) keys.insert(k);
+    std::vector<GroupKey> sorted(keys.begin(), keys.end());
+    std::stable_sort(sorted.begin(), sorted.end(), [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
+    std::vector<std::string> only_ours, only_base;
+    for (const GroupKey& k : sorted) {
+      const json* g = groups.count(k) ? groups.at(k) : nullptr;
+      const json* bg = base_groups.count(k) ? base_groups.at(k) : nullptr;
+      const std::string label = k.robot + " " + k.method + " " + k.load + " " + k.noise;
+      if (g == nullptr) {
+        only_base.push_back(label);
+        continue;
+      }
+      if (bg == nullptr) {
+        only_ours.push_back(label);
+        continue;
+      }
+      std::set<std::string> names;
+      for (const auto& [n, m] : g->at("metrics").items()) names.insert(n);
+      for (const auto& [n, m] : bg->at("metrics").items()) names.insert(n);
+      std::vector<std::string> metrics(names.begin(), names.end());
+      SortMetrics(&metrics);
+      for (const std::string& m : metrics) {
+        const auto a = StatOf(g, m), b = StatOf(bg, m);
+        if (!a && !b) continue;
+        const std::vector<double> sa = ours.count(k) && ours.at(k).count(m) ? ours.at(k).at(m) : std::vector<double>();
+        const std::vector<double> sb = theirs.count(k) && theirs.at(k).count(m) ? theirs.at(k).at(m) : std::vector<double>();
+        std::string verdict = "\u2013", cls, p_html = "\u2013";
+        double p = 1.0;
+        if (a && b && !sa.empty() && !sb.empty()) {
+          const stats::MannWhitney t = stats::MannWhitneyU(sa, sb);
+          p = t.p_value;
+          p_html = Num(p, "%.3g") + (t.exact ? "" : " (approx.)");
+          const bool worse = LowerIsBetter(m) ? a->mean > b->mean : a->mean < b->mean;
+          if (p < kAlpha) {
+            verdict = worse ? "<span class=\"tag worse\">regression</span>" : "<span class=\"tag better\">improvement</span>";
+            cls = worse ? "regression" : "improvement";
+            (worse ? regressions : improvements) += 1;
+          } else if (stats::MinimumPValue(static_cast<int>(sa.size()), static_cast<int>(sb.size())) >= kAlpha) {
+            verdict = "too few seeds";
+          } else {
+            verdict = "not significant";
+          }
+        }
+        const std::string delta = a && b ? Num(a->mean - b->mean) : "\u2013";
+        const std::string rel = a && b && b->mean != 0.0 ? Num(100.0 * (a->mean - b->mean) / std::fabs(b->mean), "%+.1f") + " %" : "\u2013";
+        body += "<tr" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " data-robot=\"" + Esc(k.robot) +
+                "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) +
+                "\" data-metric=\"" + Esc(m) + "\" data-p=\"" + Exact(p) + "\">" + TdL(Esc(k.robot)) + TdL(Esc(k.method)) +
+                TdL(Esc(k.load)) + TdL(Esc(k.noise)) + TdL(Esc(MetricTitle(m))) + "<td>" + (a ? StatHtml(*a) : "\u2013") +
+                "</td><td>" + (b ? StatHtml(*b) : "\u2013") + "</td><td>" + delta + "</td><td>" + rel + "</td><td>" + p_html +
+                "</td>" + TdL(verdict) + "</tr>\n";
+        ++rows;
+      }
+    }
+    h += "<p><b>" + std::to_string(regressions) + " regressions</b>, " + std::to_string(improvements) +
+         " improvements in " + std::to_string(rows) + " comparisons.</p>";
+    h += TableOpen({Th("robot", true), Th("method", true), Th("load", true), Th("noise", true), Th("metric", true),
+                    Th("this run"), Th("baseline"), Th("\u0394"), Th("\u0394 %"), Th("p (Mann\u2013Whitney)"), Th("verdict", true)},
+                   "sortable baseline") + body + kTableClose;
+    auto list = [&](const std::vector<std::string>& v, const std::string& what) {
+      if (v.empty()) return;
+      h += "<p class=\"note warn\">" + std::to_string(v.size()) + " groups " + what + ": ";
+      for (std::size_t i = 0; i < v.size(); ++i) h += (i ? ", " : "") + Esc(v[i]);
+      h += ".</p>";
+    };
+    list(only_ours, "only in this run");
+    list(only_base, "only in the baseline");
+    page.AddSection("baseline", "Comparison with the baseline", h);
+  }
+
+  // the method labels of the cells whose method has `want`'s name and parameters
+  std::set<std::string> MatchMethods(const json& want) const {
+    std::set<std::string> labels;
+    for (const json& c : r.cells) {
+      const json& m = c.at("config").at("method");
+      if (!m.contains("name") || m.at("name") != want.at("name")) continue;
+      bool match = true;
+      if (want.contains("params")) {
+        for (const auto& [key, value] : want.at("params").items()) {
+          if (!m.contains("params") || !m.at("params").contains(key) || m.at("params").at(key) != value) match = false;
+        }
+      }
+      if (match) labels.insert(c.at("labels").at("method").get<std::string>());
+    }
+    return labels;
+  }
+
+  // ----- the papers' headline figures beside ours
+  void PaperFigures() {
+    const fs::path file = reports_dir / "paper_figures.json";
+    const json figures = ReadJsonFile(file);
+    std::vector<std::string> names;
+    std::string rest = r.sweep_name;
+    while (!rest.empty()) {
+      const std::size_t plus = rest.find('+');
+      names.push_back(rest.substr(0, plus));
+      rest = plus == std::string::npos ? "" : rest.substr(plus + 1);
+    }
+    std::string h =
+        "<p>For each replication sweep in these results, the headline numbers the papers "
+        "report (design.md \u00a77) beside ours: the matching method's mean over seeds \u00b1 "
+        "half its 95 % confidence interval, per load and noise level. The simulators differ, so "
+        "a replication reproduces orderings and rough magnitudes, not the digits.</p>";
+    int tables = 0;
+    for (const std::string& sweep : names) {
+      if (!figures.contains("sweeps") || !figures.at("sweeps").contains(sweep)) continue;
+      const json& f = figures.at("sweeps").at(sweep);
+      h += "<h3>" + Esc(sweep) + ": " + Esc(f.value("title", std::string())) + "</h3>";
+      if (f.contains("note")) h += "<p>" + Esc(f.at("note").get<std::string>()) + "</p>";
+      h += TableOpen({Th("quantity", true), Th("paper", true), Th("paper value"), Th("our method", true),
+                      Th("robot, load, noise", true), Th("ours")}, "paper");
+      for (const json& e : f.at("figures")) {
+        const std::string metric = e.at("metric").get<std::string>();
+        const std::set<std::string> labels = MatchMethods(e.at("method"));
+        const std::string method = e.at("method").at("name").get<std::string>() +
+                                   (e.at("method").contains("params") ? " " + e.at("method").at("params").dump() : "");
+        bool any = false;
+        for (const auto& [k, g] : groups) {
+          if (labels.count(k.method) == 0) continue;
+          const auto s = StatOf(g, metric);
+          h += "<tr data-metric=\"" + Esc(metric) + "\" data-method=\"" + Esc(method) + "\">" +
+               TdL(Esc(e.at("quantity").get<std::string>())) + TdL(Esc(e.at("source").get<std::string>())) +
+               "<td>" + Num(e.at("value").get<double>(), "%.4g") + "</td>" + TdL("<code>" + Esc(k.method) + "</code>") +
+               TdL(Esc(k.robot + ", " + k.load + ", " + k.noise)) + "<td" +
+               (s ? " data-mean=\"" + Exact(s->mean) + "\">" + StatHtml(*s) : std::string(" class=\"na\">not measured")) +
+               "</td></tr>\n";
+          any = true;
+        }
+        if (!any) {
+          h += "<tr>" + TdL(Esc(e.at("quantity").get<std::string>())) + TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
+               Num(e.at("value").get<double>(), "%.4g") + "</td>" + TdL("<code>" + Esc(method) + "</code>") +
+               "<td class=\"na l\">not in these results</td><td class=\"na\">\u2013</td></tr>\n";
+        }
+      }
+      h += kTableClose;
+      ++tables;
+    }
+    if (tables == 0) {
+      h += "<p>No replication sweep in these results (sweep <b>" + Esc(r.sweep_name.empty() ? "unknown" : r.sweep_name) +
+           "</b>; the replication sweeps are ";
+      bool first = true;
+      if (figures.contains("sweeps")) {
+        for (const auto& [name, f] : figures.at("sweeps").items()) {
+          h += (first ? "" : ", ") + std::string("<code>") + Esc(name) + "</code>";
+          first = false;
+        }
+      }
+      h += ").</p>";
+    }
+    page.AddSection("papers", "Paper figures", h);
+  }
+};
+
+}  // namespace
+
+bool LowerIsBetter(const std::string& name) {
+  return !(name.rfind("context_accuracy", 0) == 0 || name == "separation_accuracy" ||
+           name.find("accuracy") != std::string::npos);
+}
+
+Page BuildReport(const Results& results, const Results* baseline, const fs::path& reports_dir) {
+  Builder b(results, baseline, reports_dir);
+  b.Intro();
+  b.SummaryTables();
+  if (baseline != nullptr) b.Baseline();
+  b.PaperFigures();
+  b.LearningCurves();
+  b.Switches();
+  b.NoiseCurves();
+  b.Heatmaps();
+  b.Estimates();
+  std::vector<std::string> snapshot_problems;
+  b.Snapshots(&snapshot_problems);
+  b.Failures(snapshot_problems);
+  b.Metadata();
+  return std::move(b.page);
+}
+
+ReportSummary WriteReport(const Results& results, const Results* baseline, const fs::path& out,
+                          const fs::path& reports_dir) {
+  // everything that can fail on input first, then the files
+  const PageAssets assets = LoadPageAssets(reports_dir);
+  const Page page = BuildReport(results, baseline, reports_dir);
+  const std::string html = page.Render(assets);
+  ReportSummary s;
+  fs::create_directories(out);
+  for (const json& c : results.cells) {
+    std::vector<std::string> files;
+    if (c.contains("snapshots")) {
+      for (const json& x : c.at("snapshots")) files.push_back(x.at("file").get<std::string>());
+    }
+    if (c.contains("filmstrip") && c.at("filmstrip").is_string()) files.push_back(c.at("filmstrip").get<std::string>());
+    for (const std::string& f : files) {
+      const fs::path rel(f);
+      bool inside = rel.is_relative() && !f.empty();
+      for (const fs::path& part : rel) {
+        if (part == "..") inside = false;
+      }
+      if (!inside || !fs::is_regular_file(results.dir / rel)) continue;  // listed in the page
+      fs::create_directories((out / rel).parent_path());
+      if (fs::exists(out / rel) && fs::equivalent(results.dir / rel, out / rel)) continue;
+      fs::copy_file(results.dir / rel, out / rel, fs::copy_options::overwrite_existing);
+      ++s.snapshots;
+    }
+  }
+  s.index = out / "index.html";
+  WriteFileAtomic(s.index, html);
+  s.charts = page.chart_count();
+  s.bytes = html.size();
+  return s;
+}
+
+}  // namespace adb::report

@@ -1,0 +1,378 @@
+#!/usr/bin/env python3
+"""Tests for report/html_report.cc through `adaptbench report` on a real result set.
+
+    report_test.py ADAPTBENCH RESULTS_DIR WORK_DIR
+
+RESULTS_DIR is a finished run (the smoke sweep). Checks the report's sections, tables and
+charts against the result JSON (values parsed back from the page), the comparison with a
+baseline (a regression made significant over five seeds is flagged), and the bad-input paths
+(exit 2 with the file and the field named; --allow-invalid lists the cell). Writes
+WORK_DIR/report/index.html and WORK_DIR/report/expected_charts for the browser test.
+Exit 0 when every check passes; each failure is printed.
+"""
+import copy
+import glob
+import html.parser
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+FAILURES = []
+
+
+def check(cond, msg):
+    if not cond:
+        FAILURES.append(msg)
+        print("FAIL:", msg)
+    return cond
+
+
+class PageParser(html.parser.HTMLParser):
+    """Collects sections, tables (with each cell's attributes and text) and the specs."""
+
+    def __init__(self):
+        super().__init__()
+        self.sections, self.charts, self.tables, self.images = [], [], [], []
+        self.specs_text, self._in_specs, self._cell, self.specs_count = None, False, None, None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "section":
+            self.sections.append(a.get("id"))
+        elif tag == "div" and "data-chart" in a:
+            self.charts.append((self.sections[-1], int(a["data-chart"])))
+        elif tag == "table":
+            self.tables.append({"section": self.sections[-1] if self.sections else None,
+                                "class": a.get("class", ""), "rows": []})
+        elif tag == "tr" and self.tables:
+            self.tables[-1]["rows"].append({"attrs": a, "cells": []})
+        elif tag in ("td", "th") and self.tables and self.tables[-1]["rows"]:
+            self._cell = {"attrs": a, "text": ""}
+            self.tables[-1]["rows"][-1]["cells"].append(self._cell)
+        elif tag == "script" and a.get("id") == "adb-specs":
+            self._in_specs, self.specs_text = True, ""
+            self.specs_count = int(a["data-count"])
+        elif tag == "img":
+            self.images.append(a.get("src"))
+
+    def handle_endtag(self, tag):
+        if tag == "script":
+            self._in_specs = False
+        if tag in ("td", "th"):
+            self._cell = None
+
+    def handle_data(self, data):
+        if self._in_specs:
+            self.specs_text += data
+        elif self._cell is not None:
+            self._cell["text"] += data
+
+
+def parse_page(path):
+    p = PageParser()
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    p.feed(text)
+    p.specs = json.loads(p.specs_text)
+    p.text = text
+    return p
+
+
+def run(cmd, env=None):
+    e = dict(os.environ)
+    e.update(env or {})
+    return subprocess.run(cmd, capture_output=True, text=True, env=e)
+
+
+def joint_mean(v):
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return float(v)
+    if isinstance(v, list):
+        xs = [x for x in v if isinstance(x, (int, float))]
+        return sum(xs) / len(xs) if xs else None
+    return None
+
+
+def layers(spec):
+    """Every unit spec (one mark) of a Vega-Lite spec: layers, facets' inner specs."""
+    if "layer" in spec:
+        for l in spec["layer"]:
+            yield from layers(l)
+    elif "spec" in spec:
+        yield from layers(spec["spec"])
+    elif "mark" in spec:
+        yield spec
+
+
+def close(a, b):
+    return a == b or abs(a - b) <= 1e-12 * max(abs(a), abs(b))
+
+
+def check_report(adaptbench, results, out):
+    r = run([adaptbench, "report", results, "--out", out])
+    if not check(r.returncode == 0, f"report exit {r.returncode}: {r.stderr}"):
+        return None
+    check("charts" in r.stdout and "index.html" in r.stdout, f"report output: {r.stdout}")
+    page = parse_page(os.path.join(out, "index.html"))
+    summary = json.load(open(os.path.join(results, "summary.json")))
+    cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
+
+    # sections in order
+    want = ["summary", "papers", "learning", "switches", "noise", "heatmaps", "estimates",
+            "snapshots", "failures", "metadata"]
+    check(page.sections == want, f"sections {page.sections}, expected {want}")
+    check("cdn" not in page.text.lower() and "<script src" not in page.text,
+          "the page loads nothing from outside")
+    check(page.text.count("sourceMappingURL") == 0, "no source-map references")
+
+    # charts: placeholders, specs and the page's own count agree
+    check(len(page.charts) == len(page.specs) == page.specs_count,
+          f"{len(page.charts)} placeholders, {len(page.specs)} specs, data-count {page.specs_count}")
+    check(sorted(i for _, i in page.charts) == list(range(len(page.specs))), "chart indices 0..n-1")
+    for i, spec in enumerate(page.specs):
+        check(spec.get("$schema", "").endswith("vega-lite/v6.json"), f"chart {i}: Vega-Lite v6 schema")
+        for unit in layers(spec):
+            mark = unit["mark"]
+            has_tip = (isinstance(mark, dict) and mark.get("tooltip")) or "tooltip" in unit.get("encoding", {})
+            check(has_tip, f"chart {i} ({spec.get('title')}): a mark without tooltip")
+
+    # expected charts from the data: learning curves per robot x metric in per_iteration,
+    # heatmaps per robot x metric with a mean (not the censored count); the smoke sweep has
+    # one noise level and static loads, so no noise or switch charts
+    robots = []
+    for c in cells:
+        if c["labels"]["robot"] not in robots:
+            robots.append(c["labels"]["robot"])
+    known = ["nmse", "feedback_ratio", "tracking_error", "task_space_error", "adaptation_time",
+             "adaptation_censored", "context_accuracy", "context_accuracy_smoothed",
+             "context_accuracy_viterbi", "separation_accuracy", "load_nmse", "mass_nmse"]
+    expected_learning, expected_heat = 0, 0
+    for robot in robots:
+        names = set()
+        for c in cells:
+            if c["labels"]["robot"] != robot or c["status"] == "failed":
+                continue
+            for it in c["metrics"].get("per_iteration", []):
+                for k, v in it.items():
+                    if k in known and joint_mean(v) is not None:
+                        names.add(k)
+        expected_learning += len(names)
+        heat = set()
+        for g in summary["groups"]:
+            if g["robot"] == robot:
+                heat |= {k for k, m in g["metrics"].items()
+                         if isinstance(m.get("mean"), (int, float)) and k != "adaptation_censored"}
+        expected_heat += len(heat)
+    per_section = {}
+    for sec, _ in page.charts:
+        per_section[sec] = per_section.get(sec, 0) + 1
+    check(per_section.get("learning", 0) == expected_learning,
+          f"learning curves: {per_section.get('learning', 0)}, expected {expected_learning}")
+    check(per_section.get("heatmaps", 0) == expected_heat,
+          f"heatmaps: {per_section.get('heatmaps', 0)}, expected {expected_heat}")
+    check(sum(per_section.values()) == expected_learning + expected_heat,
+          f"charts {per_section}, expected {expected_learning + expected_heat} in all")
+
+    # summary tables: one per robot; every mean of summary.json is in its row, exactly
+    tables = [t for t in page.tables if "summary" in t["class"].split()]
+    check(len(tables) == len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
+    shown = {}
+    for t in tables:
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            key = (a.get("data-robot"), a.get("data-method"), a.get("data-load"), a.get("data-noise"))
+            for cell in row["cells"]:
+                if "data-mean" in cell["attrs"]:
+                    shown[key + (cell["attrs"]["data-metric"],)] = float(cell["attrs"]["data-mean"])
+    n_means = 0
+    for g in summary["groups"]:
+        key = (g["robot"], g["method"], g["load"], g["noise"])
+        for name, m in g["metrics"].items():
+            if not isinstance(m.get("mean"), (int, float)):
+                continue
+            n_means += 1
+            got = shown.get(key + (name,))
+            check(got is not None and close(got, m["mean"]),
+                  f"summary table {key} {name}: {got}, summary.json {m['mean']}")
+    check(len(shown) == n_means, f"{len(shown)} means in the tables, {n_means} in summary.json")
+    best = sum(1 for t in tables for row in t["rows"] for c in row["cells"]
+               if "best" in c["attrs"].get("class", ""))
+    check(best > 0, "best values are marked")
+
+    # learning-curve data: each mean equals the mean over seeds of the joint-averaged value
+    acc = {}
+    for c in cells:
+        if c["status"] == "failed":
+            continue
+        l = c["labels"]
+        for it in c["metrics"].get("per_iteration", []):
+            for k, v in it.items():
+                x = joint_mean(v)
+                if k in known and x is not None:
+                    acc.setdefault((l["robot"], l["method"], l["load"], l["noise"], it["iteration"], k), []).append(x)
+    checked = 0
+    for spec in page.specs:
+        title = spec["title"]
+        if not title.endswith(" per iteration"):
+            continue
+        robot = title.split(":")[0]
+        metric = [k for k in known if title == f"{robot}: " + {
+            "nmse": "nMSE", "feedback_ratio": "feedback ratio", "tracking_error": "tracking error",
+            "task_space_error": "task-space error"}.get(k, k) + " per iteration"]
+        if not check(len(metric) == 1, f"learning chart title {title!r}"):
+            continue
+        for p in spec["data"]["values"]:
+            v = acc.get((robot, p["method"], p["load"], p["noise"], p["iteration"], metric[0]))
+            if check(v is not None, f"{title}: point {p} has no cells"):
+                check(close(p["mean"], sum(v) / len(v)) and close(p["min"], min(v)) and close(p["max"], max(v)),
+                      f"{title}: point {p} vs cells {v}")
+                checked += 1
+    check(checked == len(acc), f"{checked} learning-curve points, {len(acc)} in the cells")
+
+    # heatmap data equals summary.json
+    means = {(g["robot"], g["method"], g["load"], g["noise"], k): m["mean"]
+             for g in summary["groups"] for k, m in g["metrics"].items()}
+    for sec, i in page.charts:
+        if sec != "heatmaps":
+            continue
+        spec = page.specs[i]
+        robot = spec["title"].split(":")[0]
+        for p in spec["data"]["values"]:
+            hits = [v for (r_, m_, l_, n_, k), v in means.items()
+                    if (r_, m_, l_, n_) == (robot, p["method"], p["load"], p["noise"]) and v == p["mean"]]
+            check(hits, f"heatmap {spec['title']}: {p} not in summary.json")
+
+    # failures section says all finished for a clean run; metadata names the commit
+    commits = {c["meta"]["git"]["commit"] for c in cells}
+    for commit in commits:
+        check(commit is None or commit in page.text, f"metadata: commit {commit} missing")
+    return page
+
+
+def make_baseline_pair(results, work):
+    """Two result dirs with one group over five seeds; the second 3x worse in tracking_error."""
+    cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
+    proto = next(c for c in cells if c["status"] == "ok" and c["metrics"]["summary"].get("tracking_error"))
+    summary = json.load(open(os.path.join(results, "summary.json")))
+    group = next(g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
+                 tuple(proto["labels"][k] for k in ("robot", "method", "load", "noise")))
+    dirs = []
+    for name, scale in (("better", 1.0), ("worse", 3.0)):
+        d = os.path.join(work, name)
+        shutil.rmtree(d, ignore_errors=True)
+        os.makedirs(os.path.join(d, "cells"))
+        values = []
+        for seed in range(1, 6):
+            c = copy.deepcopy(proto)
+            c["seed"] = seed
+            c["id"] = f"{seed:016x}"
+            v = proto["metrics"]["summary"]["tracking_error"] * scale * (1 + 0.01 * seed)
+            c["metrics"]["summary"]["tracking_error"] = v
+            values.append(v)
+            json.dump(c, open(os.path.join(d, "cells", c["id"] + ".json"), "w"))
+        g = copy.deepcopy(group)
+        mean = sum(values) / len(values)
+        g["metrics"]["tracking_error"] = {"mean": mean, "std": 0.0, "ci95": [mean, mean], "n": 5}
+        s = {"schema_version": 1, "sweep": "synthetic", "groups": [g],
+             "counts": {"ok": 5, "diverged": 0, "failed": 0, "total": 5}, "failed": [], "diverged": []}
+        json.dump(s, open(os.path.join(d, "summary.json"), "w"))
+        dirs.append(d)
+    return dirs, proto
+
+
+def check_baseline(adaptbench, results, work):
+    # a run against itself: every comparison, no regression
+    out = os.path.join(work, "self")
+    r = run([adaptbench, "report", results, "--baseline", results, "--out", out])
+    if check(r.returncode == 0, f"--baseline itself: exit {r.returncode} {r.stderr}"):
+        page = parse_page(os.path.join(out, "index.html"))
+        check("baseline" in page.sections, "baseline section present")
+        check("Mann" in page.text and "Whitney" in page.text, "the page names the test")
+        rows = [row for t in page.tables if "baseline" in t["class"].split() for row in t["rows"][1:]]
+        check(rows and not any("regression" in row["attrs"].get("class", "") for row in rows),
+              "a run compared with itself has comparisons and no regression")
+    # five seeds each, 3x worse baseline: ours is an improvement; reversed, a regression
+    (better, worse), proto = make_baseline_pair(results, work)
+    for ours, base, want in ((worse, better, "regression"), (better, worse, "improvement")):
+        out = os.path.join(work, "cmp_" + want)
+        r = run([adaptbench, "report", ours, "--baseline", base, "--out", out])
+        if not check(r.returncode == 0, f"baseline {want}: exit {r.returncode} {r.stderr}"):
+            continue
+        page = parse_page(os.path.join(out, "index.html"))
+        rows = [row for t in page.tables if "baseline" in t["class"].split() for row in t["rows"][1:]
+                if row["attrs"].get("data-metric") == "tracking_error"]
+        check(len(rows) == 1 and want in rows[0]["attrs"].get("class", ""),
+              f"tracking_error 3x apart over 5 seeds is a {want}: {[r['attrs'] for r in rows]}")
+        if rows:
+            p = float(rows[0]["attrs"]["data-p"])
+            check(close(p, 2 / 252), f"exact Mann-Whitney p for complete separation 5 vs 5: {p}")
+
+
+def check_bad_input(adaptbench, results, work):
+    r = run([adaptbench, "report", os.path.join(work, "no_such_dir")])
+    check(r.returncode == 2 and "no_such_dir" in r.stderr, f"missing dir: {r.returncode} {r.stderr}")
+
+    bad = os.path.join(work, "bad")
+    shutil.rmtree(bad, ignore_errors=True)
+    shutil.copytree(results, bad, ignore=shutil.ignore_patterns("report*"))
+    victim = sorted(glob.glob(os.path.join(bad, "cells", "*.json")))[0]
+    cell = json.load(open(victim))
+    cell["status"] = 3
+    json.dump(cell, open(victim, "w"))
+    r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report")])
+    check(r.returncode == 2 and os.path.basename(victim) in r.stderr and "/status" in r.stderr,
+          f"invalid cell: exit {r.returncode}, {r.stderr}")
+    check(not os.path.exists(os.path.join(work, "bad_report", "index.html")), "no report on error")
+    r = run([adaptbench, "report", bad, "--allow-invalid", "--out", os.path.join(work, "bad_report")])
+    if check(r.returncode == 0, f"--allow-invalid: exit {r.returncode} {r.stderr}"):
+        page = parse_page(os.path.join(work, "bad_report", "index.html"))
+        listed = [row for t in page.tables if "unreadable" in t["class"].split() for row in t["rows"][1:]]
+        check(len(listed) == 1 and any(os.path.basename(victim) in c["text"] for c in listed[0]["cells"]),
+              "--allow-invalid lists the invalid cell")
+
+    # another schema version among version-1 cells
+    cell["status"] = "ok"
+    cell["schema_version"] = 2
+    json.dump(cell, open(victim, "w"))
+    r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report2")])
+    check(r.returncode == 2 and "schema_version" in r.stderr, f"mixed versions: {r.returncode} {r.stderr}")
+
+    # malformed JSON
+    open(victim, "w").write("{\"schema_version\": 1,")
+    r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report3")])
+    check(r.returncode == 2 and os.path.basename(victim) in r.stderr, f"malformed: {r.returncode} {r.stderr}")
+
+    # a cell listed in sweep.json without a file
+    os.remove(victim)
+    r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report4")])
+    check(r.returncode == 2 and "missing" in r.stderr, f"missing cell: {r.returncode} {r.stderr}")
+
+    # the front end missing
+    empty = os.path.join(work, "empty_reports")
+    os.makedirs(empty, exist_ok=True)
+    r = run([adaptbench, "report", results, "--out", os.path.join(work, "x")], {"ADB_REPORTS_DIR": empty})
+    check(r.returncode == 2 and "ci/setup.sh" in r.stderr, f"no node_modules: {r.returncode} {r.stderr}")
+
+    r = run([adaptbench, "report", results, "--bogus"])
+    check(r.returncode == 2, f"unknown option: exit {r.returncode}")
+
+
+def main():
+    adaptbench, results, work = sys.argv[1:4]
+    os.makedirs(work, exist_ok=True)
+    out = os.path.join(work, "report")
+    page = check_report(adaptbench, results, out)
+    if page is not None:
+        with open(os.path.join(out, "expected_charts"), "w") as f:
+            f.write(f"{len(page.specs)}\n")
+    check_baseline(adaptbench, results, work)
+    check_bad_input(adaptbench, results, work)
+    print(f"report_test: {len(FAILURES)} failures")
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
