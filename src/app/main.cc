@@ -21,6 +21,10 @@ constexpr Command kCommands[] = {
     {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
     {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
+    {"compare", "compare two result sets or benchmark files (regression gate)",
+     adb::app::RunCompareCommand},
+    {"history", "the page of the nightlies' metrics and benchmarks over commits",
+     adb::app::RunHistoryCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
     {"report", "write the HTML report of a result directory", adb::app::RunReportCommand},
 };
