@@ -898,7 +898,7 @@ struct Builder {
           std::string cap = Esc(s.value("label", std::string("")));
           if (s.contains("t") && s.at("t").is_number()) cap += ", t = " + Num(s.at("t").get<double>(), "%.2f") + " s";
           if (s.contains("iteration") && s.at("iteration").is_number()) cap += ", iteration " + s.at("iteration").dump();
-          h += "<figure><img src=\"" + Esc(file) + "\" alt=\"" + cap + "\" loading=\"lazy\"><figcaption>" + cap +
+          h += "<figure><img src=\"" + Esc(file) + "\" alt=\"" + cap + "\"><figcaption>" + cap +
                "</figcaption></figure>";
           ++images;
         }
@@ -908,7 +908,7 @@ struct Builder {
         const std::string file = c.at("filmstrip").get<std::string>();
         if (SnapshotUsable(file, problems)) {
           h += "<figure class=\"filmstrip\"><img src=\"" + Esc(file) +
-               "\" alt=\"filmstrip\" loading=\"lazy\"><figcaption>filmstrip</figcaption></figure>\n";
+               "\" alt=\"filmstrip\"><figcaption>filmstrip</figcaption></figure>\n";
           ++images;
         }
       }

@@ -25,3 +25,8 @@ if(TARGET adaptbench)
   adb_add_browser_test(report_browser PAGE ${_work}/report/index.html
                        CHARTS @${_work}/report/expected_charts FIXTURES report_smoke)
 endif()
+if(TARGET adaptbench)
+  # context and load estimates and snapshots (added to a copy of the smoke results)
+  adb_add_browser_test(report_estimates_browser PAGE ${_work}/estimates/report/index.html
+                       CHARTS @${_work}/estimates/report/expected_charts FIXTURES report_smoke)
+endif()

@@ -360,15 +360,78 @@ def check_bad_input(adaptbench, results, work):
     check(r.returncode == 2, f"unknown option: exit {r.returncode}")
 
 
+def png(width, height, rgb):
+    """A valid PNG of one colour (zlib + CRC by hand: no imaging library needed)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+    raw = b"".join(b"\x00" + bytes(rgb) * width for _ in range(height))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+def check_estimates_and_snapshots(adaptbench, results, work):
+    """A copy of the results where one cell reports context and load estimates and snapshots."""
+    d = os.path.join(work, "estimates")
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
+    files = sorted(glob.glob(os.path.join(d, "cells", "*.json")))
+    victim = next(f for f in files if json.load(open(f))["status"] == "ok")
+    cell = json.load(open(victim))
+    t = cell["series"]["t"]
+    n = len(t)
+    cell["series"]["context"] = [0 if i < n // 2 else 1 for i in range(n)]
+    cell["series"]["estimated_context"] = [0 if i < n // 2 + 3 else 1 for i in range(n)]
+    cell["series"]["posterior"] = [[0.9, 0.1] if i < n // 2 else [0.2, 0.8] for i in range(n)]
+    cell["series"]["estimated_load"] = [[1.0 + 0.001 * i, 0.1] for i in range(n)]
+    cid = cell["id"]
+    snaps = []
+    os.makedirs(os.path.join(d, "snapshots", cid))
+    for k, label in enumerate(("start", "end")):
+        rel = f"snapshots/{cid}/{k:02d}_{label}.png"
+        open(os.path.join(d, rel), "wb").write(png(32, 24, (40 + 100 * k, 90, 160)))
+        snaps.append({"file": rel, "t": float(k), "label": label, "iteration": k})
+    cell["snapshots"] = snaps
+    cell["filmstrip"] = f"snapshots/{cid}/filmstrip.png"
+    open(os.path.join(d, cell["filmstrip"]), "wb").write(png(64, 24, (200, 200, 200)))
+    json.dump(cell, open(victim, "w"))
+    out = os.path.join(d, "report")
+    r = run([adaptbench, "report", d, "--out", out])
+    if not check(r.returncode == 0, f"estimates: exit {r.returncode} {r.stderr}"):
+        return
+    page = parse_page(os.path.join(out, "index.html"))
+    est = [page.specs[i] for sec, i in page.charts if sec == "estimates"]
+    check(len(est) == 3, f"estimates: {len(est)} charts (context, posterior, load), expected 3")
+    ctx = [s for s in est if s["title"].endswith(": context")]
+    if check(len(ctx) == 1, "one context chart"):
+        values = ctx[0]["data"]["values"]
+        est_values = [v["context"] for v in values if v["which"] == "estimated"]
+        true_values = [v["context"] for v in values if v["which"] == "true"]
+        check(est_values == cell["series"]["estimated_context"][: len(est_values)] and len(est_values) == n,
+              "estimated context values as in the cell")
+        check(true_values == cell["series"]["context"], "true context values as in the cell")
+    for s_ in snaps + [{"file": cell["filmstrip"]}]:
+        check(s_["file"] in page.images, f"snapshot {s_['file']} shown")
+        copied = os.path.join(out, s_["file"])
+        check(os.path.isfile(copied) and open(copied, "rb").read() == open(os.path.join(d, s_["file"]), "rb").read(),
+              f"snapshot {s_['file']} copied into the report")
+    with open(os.path.join(out, "expected_charts"), "w") as f:
+        f.write(f"{len(page.specs)}\n")
+
+
 def main():
     adaptbench, results, work = sys.argv[1:4]
-    os.makedirs(work, exist_ok=True)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
     out = os.path.join(work, "report")
     page = check_report(adaptbench, results, out)
     if page is not None:
         with open(os.path.join(out, "expected_charts"), "w") as f:
             f.write(f"{len(page.specs)}\n")
     check_baseline(adaptbench, results, work)
+    check_estimates_and_snapshots(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
     print(f"report_test: {len(FAILURES)} failures")
     return 1 if FAILURES else 0
