@@ -31,6 +31,10 @@ int RunSnapshotCommand(Args args);
 /// assets/. @throws ConfigError if it does not exist.
 std::filesystem::path AssetsDir(const std::string& flag);
 
+/// `adaptbench report RESULTS_DIR [--baseline DIR] [--out DIR] [--allow-invalid]`: writes the
+/// HTML report of a result directory (report/html_report.h). Exit 0 written, 2 bad input.
+int RunReportCommand(Args args);
+
 /// `adaptbench compare BASE NEW [--alpha A] [--min-effect E] [--format F] [--bench]`: the
 /// statistical comparison of two result sets or benchmark files (compare/compare.h). Exit 0
 /// nothing regressed, 1 something regressed, 2 bad input.

@@ -27,6 +27,7 @@ constexpr Command kCommands[] = {
      adb::app::RunHistoryCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
     {"snapshot", "draw one pose of a robot offscreen into a PNG file", adb::app::RunSnapshotCommand},
+    {"report", "write the HTML report of a result directory", adb::app::RunReportCommand},
 };
 
 void PrintUsage(std::FILE* out) {
