@@ -781,7 +781,8 @@ struct Builder {
     std::string h =
         "<p>For the methods that estimate the context or the load: the estimate against the "
         "truth over the episode, one seed (the lowest) per method, robot, load and noise "
-        "level. Context indices are the method's own model indices matched to the true "
+        "level: the true context dashed black, the estimate red; the posterior stacked per "
+        "model. Context indices are the method's own model indices matched to the true "
         "contexts where the method reports a matching.</p>";
     int charts = 0;
     for (const std::string& robot : axes.robots) {
