@@ -12,6 +12,10 @@
 
 #include "sim/dynamics.h"
 
+// Mesa keeps a few allocations of OSMesaMakeCurrent for the life of the process; they are not
+// ours, so LeakSanitizer (the dev preset) is told to ignore them.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+
 namespace adb::render {
 namespace {
 
