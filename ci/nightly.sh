@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The nightly job: builds the release preset, runs the nightly sweep and the microbenchmarks,
 # stores everything under a history directory keyed by date and commit, writes the report with
-# the previous nightly as baseline, compares with the previous nightly and updates the history
-# page. Exits 1 on a regression (results or benchmarks), 2 on an error.
+# the previous nightly as baseline, compares with the previous nightly (benchmarks with the
+# false-discovery-rate adjustment, --fdr: many comparisons, many repetitions) and updates the
+# history page. Exits 1 on a regression (results or benchmarks), 2 on an error.
 #
 # usage: ci/nightly.sh [options]        (each option also has an environment variable)
 #   --sweep FILE        SWEEP            the sweep (default assets/sweeps/nightly.json)
@@ -157,7 +158,8 @@ if [[ -n $baseline ]]; then
   for name in "${bench_names[@]}"; do
     [[ -f $baseline/bench/$name.json ]] || { echo "nightly: no $name in the baseline"; continue; }
     set +e
-    bargs=(--bench "$baseline/bench/$name.json" "$entry/bench/$name.json" --counter items_per_second "${compare_opts[@]}")
+    bargs=(--bench "$baseline/bench/$name.json" "$entry/bench/$name.json" --counter items_per_second
+           --fdr "${compare_opts[@]}")
     "$bin" compare "${bargs[@]}" --format json --out "$entry/bench_compare_$name.json" >/dev/null
     "$bin" compare "${bargs[@]}" --format markdown --out "$entry/bench_compare_$name.md" >/dev/null
     "$bin" compare "${bargs[@]}"

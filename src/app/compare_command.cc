@@ -19,7 +19,8 @@ namespace {
 void PrintHelp() {
   std::printf(
       "usage: adaptbench compare BASE NEW [--alpha 0.05] [--min-effect 0.05]\n"
-      "                          [--format text|markdown|json] [--all] [--strict] [--out FILE]\n"
+      "                          [--format text|markdown|json] [--all] [--strict] [--fdr]\n"
+      "                          [--out FILE]\n"
       "       adaptbench compare --bench BASE.json NEW.json [--counter NAME[:higher|:lower]]...\n\n"
       "Compares two result directories of 'adaptbench run' (or 'adaptbench merge'): for every\n"
       "(robot, method, load, noise) group and summary metric, the seeds' values of NEW against\n"
@@ -40,6 +41,8 @@ void PrintHelp() {
       "  --format F       text (default), markdown or json\n"
       "  --all            list every comparison, not only the conclusive ones\n"
       "  --strict         items (groups, seeds, benchmarks) missing in NEW count as regressions\n"
+      "  --fdr            control the false-discovery rate over all comparisons (Benjamini-\n"
+      "                   Hochberg): a change counts when its adjusted p is below alpha\n"
       "  --out FILE       also write the report in --format to FILE (atomically)\n\n"
       "exit status: 0 nothing regressed, 1 something regressed, 2 bad input.\n");
 }
@@ -89,6 +92,8 @@ int RunCompareCommand(Args args) {
       all = true;
     } else if (a == "--strict") {
       strict = true;
+    } else if (a == "--fdr") {
+      options.fdr = true;
     } else if (a.rfind("-", 0) == 0 && a.size() > 1) {
       throw ConfigError("", a, "unknown option (see 'adaptbench compare --help')");
     } else {

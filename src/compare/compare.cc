@@ -63,8 +63,37 @@ void Count(Verdict v, Report* r) {
   }
 }
 
+// with options.fdr: Benjamini–Hochberg adjusted p over the comparisons that could reach alpha;
+// a change whose q is not below alpha is unchanged
+void ApplyFdr(Report* r) {
+  std::vector<Comparison*> tested;
+  for (Item& item : r->items) {
+    for (Comparison& c : item.comparisons) {
+      c.q_value = c.test.p_value;
+      if (c.verdict != Verdict::kInsufficientData) tested.push_back(&c);
+    }
+  }
+  if (!r->options.fdr || tested.empty()) return;
+  std::sort(tested.begin(), tested.end(),
+            [](const Comparison* a, const Comparison* b) { return a->test.p_value < b->test.p_value; });
+  const double m = static_cast<double>(tested.size());
+  double running = 1.0;
+  for (std::size_t i = tested.size(); i-- > 0;) {
+    running = std::min(running, tested[i]->test.p_value * m / static_cast<double>(i + 1));
+    tested[i]->q_value = running;
+  }
+  for (Comparison* c : tested) {
+    if (c->verdict != Verdict::kUnchanged && !(c->q_value < r->options.alpha)) {
+      c->verdict = Verdict::kUnchanged;
+      c->note = "not significant after the false-discovery-rate adjustment (q " +
+                Number(c->q_value) + ")";
+    }
+  }
+}
+
 // totals, the geometric mean and the overall verdict
 void Finish(Report* r) {
+  ApplyFdr(r);
   double log_sum = 0.0;
   int n = 0;
   for (const Item& item : r->items) {
@@ -630,8 +659,8 @@ std::string FormatText(const Report& r, bool all) {
   std::ostringstream out;
   out << "compare " << (r.kind == "bench" ? "benchmarks" : "results") << "\n  base: "
       << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha " << Number(r.options.alpha)
-      << " (two-sided Mann-Whitney U), min effect " << Percent(r.options.min_effect).substr(1)
-      << "\n\n";
+      << " (two-sided Mann-Whitney U" << (r.options.fdr ? ", false-discovery rate controlled" : "")
+      << "), min effect " << Percent(r.options.min_effect).substr(1) << "\n\n";
   const char* unit = r.kind == "bench" ? "repetitions" : "seeds";
   for (const Item& item : r.items) {
     std::vector<std::string> lines;
@@ -643,6 +672,7 @@ std::string FormatText(const Report& r, bool all) {
       if (!all && !Conclusive(c.verdict)) continue;
       std::string line = std::string(ToString(c.verdict)) + "  " + c.quantity + " " + Values(c) +
                          " (" + Percent(c.rel_change) + ", p " + Fmt("%.3g", c.test.p_value) +
+                         (r.options.fdr ? ", q " + Fmt("%.3g", c.q_value) : std::string()) +
                          ", " + std::to_string(c.base.size()) + "/" +
                          std::to_string(c.next.size()) + " " + unit + ", " +
                          ToString(c.direction) + " is better)";
@@ -730,6 +760,7 @@ json ToJson(const Report& r) {
                              {"exact", c.test.exact},
                              {"effect", c.test.effect},
                              {"min_p", c.min_p},
+                             {"q_value", c.q_value},
                              {"note", c.note}});
     }
     json status = json::array();
@@ -757,6 +788,7 @@ json ToJson(const Report& r) {
               {"new_meta", r.new_meta},
               {"alpha", r.options.alpha},
               {"min_effect", r.options.min_effect},
+              {"fdr", r.options.fdr},
               {"items", items},
               {"only_base", r.only_base},
               {"only_new", r.only_new},

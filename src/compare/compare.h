@@ -53,6 +53,11 @@ const char* ToString(Verdict v);
 struct CompareOptions {
   double alpha = 0.05;       // two-sided significance level of the U test
   double min_effect = 0.05;  // smallest relative change of the medians that counts
+  /// Control the false-discovery rate over all comparisons of a report (Benjamini–Hochberg):
+  /// a change counts only when its adjusted p (q) is below alpha. Useful with many comparisons
+  /// and many values per side (benchmark repetitions); with 5 seeds per side the smallest p,
+  /// 0.0079, rarely survives it.
+  bool fdr = false;
 };
 
 /// Checks alpha in (0, 1) and min_effect >= 0.
@@ -71,6 +76,7 @@ struct Comparison {
   double rel_change = 0.0;
   stats::MannWhitney test;   // a = new values, b = base values: effect > 0 when new is larger
   double min_p = 1.0;        // the smallest p the sample sizes allow
+  double q_value = 1.0;      // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
   Verdict verdict = Verdict::kInsufficientData;
   std::string note;          // why, when insufficient data
 };

@@ -66,6 +66,8 @@ expect 0 "missing in base: arm3 pd sudden_1kg 0" "$bin" compare "$work/dropped" 
 expect 0 "smallest attainable p is 0.1, not below alpha 0.05" "$bin" compare "$work/three_a" "$work/three_b"
 grep -qF "12 insufficient data" "$work/stdout" || fail "3 seeds are not reported as insufficient data"
 expect 1 "regressed  nmse" "$bin" compare "$work/three_a" "$work/three_b" --alpha 0.2
+# the false-discovery-rate adjustment over the 12 comparisons keeps it (q = 12 p)
+expect 1 "p 0.00216, q 0.026" "$bin" compare "$work/base" "$work/regressed" --fdr
 # a larger minimum effect hides the 50 % regression
 expect 0 "0 regressed" "$bin" compare "$work/base" "$work/regressed" --min-effect 0.6
 
@@ -121,7 +123,7 @@ if [[ -n $sim_bench ]]; then
   [[ $code -le 1 ]] || fail "two real benchmark runs: exit $code: $(cat "$work/stderr")"
   grep -qF "SimFixture/BM_SimForwardKinematics/3" "$work/stdout" || fail "the benchmark is not named"
   # every repetition slowed by twice the slowest base time (separated from the base whatever
-  # the noise) and the rate divided by 3: a regression on all three
+  # the noise) and the rate scaled below half the base's slowest: a regression on all three
   python3 - "$work/bench_a.json" "$work/bench_slow.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -130,8 +132,10 @@ for key in ["real_time", "cpu_time"]:
     worst = max(b[key] for b in runs)
     for b in runs:
         b[key] += 2 * worst
+low = min(b["items_per_second"] for b in runs)
+high = max(b["items_per_second"] for b in runs)
 for b in runs:
-    b["items_per_second"] /= 3
+    b["items_per_second"] *= low / high / 2  # the fastest now below half the slowest
 json.dump(d, open(sys.argv[2], "w"))
 EOF
   expect 1 "3 regressed" "$bin" compare --bench "$work/bench_a.json" "$work/bench_slow.json" --counter items_per_second

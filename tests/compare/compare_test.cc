@@ -185,13 +185,14 @@ TEST(CompareTest, PowerAndFalseAlarmRateOverRepeatedTrials) {
 
 // the share of comparisons flagged and of runs that exit 1 over `trials` pairs of noise-only
 // result sets of 24 groups x 2 metrics x 5 seeds with noise `cv`
-std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed) {
+std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed, int seeds = 5,
+                                     CompareOptions options = {}) {
   std::mt19937_64 rng(seed);
   int runs_flagged = 0, comparisons = 0, flagged = 0;
   for (int t = 0; t < trials; ++t) {
-    const ResultSet a = MakeSet(rng, 24, 5, cv, [](int, const char*) { return 1.0; });
-    const ResultSet b = MakeSet(rng, 24, 5, cv, [](int, const char*) { return 1.0; });
-    const Report r = CompareResultSets(a, b, {});
+    const ResultSet a = MakeSet(rng, 24, seeds, cv, [](int, const char*) { return 1.0; });
+    const ResultSet b = MakeSet(rng, 24, seeds, cv, [](int, const char*) { return 1.0; });
+    const Report r = CompareResultSets(a, b, options);
     runs_flagged += ExitCode(r);
     flagged += r.regressed + r.improved;
     comparisons += r.regressed + r.improved + r.unchanged + r.insufficient;
@@ -217,6 +218,32 @@ TEST(CompareTest, FalseAlarmRateOfWholeNoiseResultSets) {
   EXPECT_LE(low_c, 0.002);
   EXPECT_LE(low_r, 0.05);
   EXPECT_LE(high_c, 0.05 + 0.01);
+}
+
+TEST(CompareTest, FalseDiscoveryRateControlKeepsWholeRunsQuiet) {
+  // 10 seeds per side at 10 % noise: per comparison ~alpha, so most runs of 48 comparisons flag
+  // something; with the Benjamini–Hochberg adjustment few do, and a planted +40 % is still found
+  CompareOptions fdr;
+  fdr.fdr = true;
+  const int trials = 200;
+  const auto [plain_c, plain_r] = NoiseRates(0.10, trials, 19, 10);
+  const auto [fdr_c, fdr_r] = NoiseRates(0.10, trials, 19, 10, fdr);
+  std::printf("10 seeds, noise 10 %%: runs exit 1: %.3f plain, %.3f with --fdr (%d trials)\n", plain_r,
+              fdr_r, trials);
+  RecordProperty("fdr_run_exit1_rate", std::to_string(fdr_r));
+  EXPECT_GT(plain_r, 0.3);
+  EXPECT_LE(fdr_r, 0.05 + 0.03);
+  std::mt19937_64 rng(23);
+  const ResultSet base = MakeSet(rng, 24, 10, 0.1, [](int, const char*) { return 1.0; });
+  const ResultSet next = MakeSet(rng, 24, 10, 0.1, [](int g, const std::string& m) {
+    return g == 7 && m == "nmse" ? 1.4 : 1.0;
+  });
+  const Report r = CompareResultSets(base, next, fdr);
+  const Comparison* c = Find(r, "arm3 lwpr l7 0", "nmse");
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->verdict, Verdict::kRegressed);
+  EXPECT_LT(c->q_value, 0.05);
+  EXPECT_GE(c->q_value, c->test.p_value);
 }
 
 TEST(CompareTest, StatusChangesAndMissingItemsAreReported) {

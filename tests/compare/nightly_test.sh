@@ -42,17 +42,21 @@ assert sum(1 for x in b["benchmarks"] if x["run_type"] == "iteration") == 3
 PY
 grep -qF "no baseline" "$work/out" || fail "the first nightly does not say it has no baseline"
 
-# the baseline 10 times faster: the next nightly (5 repetitions) must find a regression;
+# the baseline doctored to be absurdly fast: the next nightly (8 repetitions against 3: p >= 0.012, and
+# the false-discovery-rate adjustment over 3 comparisons) must find a regression;
 # an incomplete entry (no nightly.json) that sorts last must not be the baseline
 python3 - "$first/bench/sim_bench.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-for b in d["benchmarks"]:
-    b["real_time"] /= 10; b["cpu_time"] /= 10
+# times of a picosecond and a rate of 1e15/s: any real run is far slower, whatever the load
+for i, b in enumerate(d["benchmarks"]):
+    b["real_time"] = b["cpu_time"] = 1e-3 * (1 + 0.01 * i)
+    b["time_unit"] = "ns"
+    if "items_per_second" in b: b["items_per_second"] = 1e15 * (1 + 0.01 * i)
 json.dump(d, open(sys.argv[1], "w"))
 PY
 mkdir -p "$hist/29991231T000000Z_000000000000/results"
-nightly env BENCH_REPS=5
+nightly env BENCH_REPS=8
 code=$?
 ((code == 1)) || fail "the nightly after a planted regression exited $code, expected 1: $(tail -5 "$work/err")"
 grep -qF "REGRESSION against $(basename "$first")" "$work/err" || fail "no REGRESSION line naming the baseline: $(tail -3 "$work/err")"
