@@ -72,6 +72,10 @@ c = json.load(open(sys.argv[1] + "/bench_compare_sim_bench.json"))
 assert c["counts"]["regressed"] >= 1, c["counts"]
 PY
 [[ -f $second/compare.md ]] || fail "no compare.md in the second entry"
+[[ -s $hist/page/index.html ]] || fail "no history page"
+if "$build/src/app/adaptbench" report --help >/dev/null 2>&1; then
+  [[ -s $second/report/index.html ]] || fail "no report in the second entry"
+fi
 
 # bad input: exit 2, no entry
 nightly env SWEEP=$work/missing.json
