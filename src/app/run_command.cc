@@ -132,8 +132,9 @@ int RunSweepCommand(Args args) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::printf(
-      "%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s\n",
-      sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall);
+      "%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s "
+      "(cells' CPU time %.1f s)\n",
+      sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall, r.cpu_s);
   std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   return r.ExitCode();
 }

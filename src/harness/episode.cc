@@ -1,5 +1,7 @@
 #include "harness/episode.h"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -22,6 +24,14 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// CPU time of the calling thread [s]: an episode runs on one thread, so this is its cost
+// whatever else the machine is doing (wall times on a loaded machine are not).
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 Eigen::VectorXd ToVector(const json& j) {
@@ -110,6 +120,7 @@ struct TrainingResult {
 CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                        const RunOptions& /*options*/) {
   const auto t_start = Clock::now();
+  const double cpu_start = ThreadCpuSeconds();
   const json& cfg = cell.config;
   const json& robot = cfg.at("robot");
   const json& ep = cfg.at("episode");
@@ -287,7 +298,8 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
     outcome.metrics = {{"summary", SummaryScalars(json::array(), json::array())},
                        {"per_iteration", json::array()}, {"segments", json::array()},
                        {"diverged_at", nullptr}, {"diverged_phase", "training"}};
-    outcome.timing = {{"wall_s", Seconds(t_start, Clock::now())}, {"training_wall_s", training.wall_s}};
+    outcome.timing = {{"wall_s", Seconds(t_start, Clock::now())}, {"training_wall_s", training.wall_s},
+                      {"cpu_s", ThreadCpuSeconds() - cpu_start}};
     return outcome;
   }
   if (!requests.empty()) method->Train(training.sets);
@@ -412,7 +424,8 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                     {"training_wall_s", training.wall_s},
                     {"test_wall_s", test_wall},
                     {"sim_s", sim_s},
-                    {"sim_per_wall", test_wall > 0 ? sim_s / test_wall : 0.0}};
+                    {"sim_per_wall", test_wall > 0 ? sim_s / test_wall : 0.0},
+                    {"cpu_s", ThreadCpuSeconds() - cpu_start}};
   if (diverged_at >= 0) {
     outcome.status = CellStatus::kDiverged;
     outcome.error = why;

@@ -229,6 +229,8 @@ void Tally(const json& doc, SweepResult* result) {
   if (status == "ok") ++result->ok;
   if (status == "diverged") ++result->diverged;
   if (status == "failed") ++result->failed;
+  const json& timing = doc.value("timing", json::object());
+  if (timing.contains("cpu_s") && timing["cpu_s"].is_number()) result->cpu_s += timing["cpu_s"].get<double>();
 }
 
 json CellBrief(const json& doc) {

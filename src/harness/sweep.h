@@ -50,6 +50,9 @@ struct SweepResult {
   int ok = 0;        // including resumed ones
   int diverged = 0;  // including resumed ones
   int failed = 0;
+  /// Sum of the cells' CPU time (timing.cpu_s), including resumed ones [s]: divided by the
+  /// number of cores, the wall time the sweep needs on an otherwise idle machine.
+  double cpu_s = 0.0;
   /// 0 when every cell finished (ok or diverged), 1 when some failed.
   int ExitCode() const { return failed > 0 ? 1 : 0; }
 };

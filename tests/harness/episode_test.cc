@@ -171,6 +171,9 @@ TEST(EpisodeTest, LabeledTrainingPhasesRunUnderEachContextAndAreTimedSeparately)
   // one period of 4 s at 1 ms, less the first step that completes no sample
   EXPECT_EQ(sets[1].samples.size(), 3999u);
   EXPECT_GT(o.timing["training_wall_s"].get<double>(), 0.0);
+  // the thread's CPU time: positive, and no more than the wall time the cell took
+  EXPECT_GT(o.timing["cpu_s"].get<double>(), 0.0);
+  EXPECT_LE(o.timing["cpu_s"].get<double>(), o.timing["wall_s"].get<double>() + 0.01);
   // the heavier payload needs more torque to follow the same trajectory under PD
   auto mean_abs_tau = [](const TrainingSet& s) {
     double sum = 0;
