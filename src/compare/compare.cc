@@ -10,6 +10,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "compare/format.h"
 #include "harness/sweep.h"
 
 namespace adb::compare {
@@ -23,19 +24,6 @@ double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string Fmt(const char* format, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, x);
-  return buf;
-}
-
-// "+12.3%", "-inf", "n/a"
-std::string Percent(double rel) {
-  if (std::isnan(rel)) return "n/a";
-  if (std::isinf(rel)) return rel > 0 ? "+inf" : "-inf";
-  return Fmt("%+.1f%%", 100.0 * rel);
 }
 
 std::string Number(double x) {

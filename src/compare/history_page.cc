@@ -8,24 +8,13 @@
 #include <tuple>
 
 #include "common/json_io.h"
+#include "compare/format.h"
 
 namespace adb::compare {
 namespace {
 
 using nlohmann::json;
 using report::EscapeHtml;
-
-std::string Fmt(const char* format, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, x);
-  return buf;
-}
-
-std::string Percent(double rel) {
-  if (std::isnan(rel)) return "n/a";
-  if (std::isinf(rel)) return rel > 0 ? "+inf" : "-inf";
-  return Fmt("%+.1f%%", 100.0 * rel);
-}
 
 std::string Short(const std::string& commit) { return commit.substr(0, 12); }
 
