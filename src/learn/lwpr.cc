@@ -11,6 +11,7 @@
 #include "common/check.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "learn/lwpr_internal.h"
 
 namespace adb::learn {
 namespace {
@@ -819,20 +820,21 @@ std::string FirstNonFinite(const Eigen::Ref<const VectorXd>& v, const char* name
   return {};
 }
 
-// one output's prediction in normalised units
-void PredictImpl(const LwprModel& model, LwprWorkspace* ws,
-                 const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> y, double* conf) {
+// one output's prediction in normalised units; `specialise`: compile-time input dimensions for
+// the common cases (so the small loops unroll), else the generic code for every size
+void PredictImpl(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
+                 Eigen::Ref<VectorXd> y, double* conf, bool specialise) {
   ADB_DEMAND(ws->n_in() == model.n_in() && ws->n_out() == model.n_out());
   ADB_CHECK_SIZE(x.size(), model.n_in());
   ADB_CHECK_SIZE(y.size(), model.n_out());
   const LwprConfig& cfg = model.config;
   ws->xn = x.cwiseQuotient(cfg.norm_in);
+  const int n_special = specialise ? cfg.n_in : 0;
   for (int out = 0; out < model.n_out(); ++out) {
     double yp = 0.0, c = 0.0;
     const LwprSubModel& sub = model.sub[static_cast<std::size_t>(out)];
     const bool want = conf != nullptr;
-    // compile-time input dimensions for the common cases, so the small loops unroll
-    switch (cfg.n_in) {
+    switch (n_special) {
       case 1: PredictOutput<1>(model, sub, ws, want, &yp, &c); break;
       case 2: PredictOutput<2>(model, sub, ws, want, &yp, &c); break;
       case 3: PredictOutput<3>(model, sub, ws, want, &yp, &c); break;
@@ -877,8 +879,13 @@ LwprWorkspace::LwprWorkspace(const LwprModel& model) {
   active.reserve(static_cast<std::size_t>(c.max_fields) + 1);
 }
 
-bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
-            const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y) {
+namespace {
+
+// Update; `specialise`: compile-time input dimensions (and, inside, projection counts) for the
+// common cases, so the small loops unroll; else the generic code for every size
+bool UpdateImpl(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
+                const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y,
+                bool specialise) {
   ADB_DEMAND(model != nullptr && ws != nullptr);
   ADB_DEMAND(ws->n_in() == model->n_in() && ws->n_out() == model->n_out());
   ADB_CHECK_SIZE(x.size(), model->n_in());
@@ -916,9 +923,9 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
   ++model->n_data;
   for (int out = 0; out < model->n_out(); ++out) {
     LwprSubModel* sub = &model->sub[static_cast<std::size_t>(out)];
-    // compile-time input dimensions for the common cases, so the small loops unroll
+    const int n_special = specialise ? config.n_in : 0;
     if (config.diag_only) {
-      switch (config.n_in) {
+      switch (n_special) {
         case 1: UpdateOutput<1, true>(config, sub, ws, out); break;
         case 2: UpdateOutput<2, true>(config, sub, ws, out); break;
         case 3: UpdateOutput<3, true>(config, sub, ws, out); break;
@@ -927,7 +934,7 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
         default: UpdateOutput<0, true>(config, sub, ws, out); break;
       }
     } else {
-      switch (config.n_in) {
+      switch (n_special) {
         case 1: UpdateOutput<1, false>(config, sub, ws, out); break;
         case 2: UpdateOutput<2, false>(config, sub, ws, out); break;
         case 3: UpdateOutput<3, false>(config, sub, ws, out); break;
@@ -941,16 +948,38 @@ bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
   return true;
 }
 
+}  // namespace
+
+bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
+            const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y) {
+  return UpdateImpl(config, model, ws, x, y, true);
+}
+
 void Predict(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
              Eigen::Ref<VectorXd> y) {
-  PredictImpl(model, ws, x, y, nullptr);
+  PredictImpl(model, ws, x, y, nullptr, true);
 }
 
 void Predict(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
              Eigen::Ref<VectorXd> y, Eigen::Ref<VectorXd> conf) {
   ADB_CHECK_SIZE(conf.size(), model.n_out());
-  PredictImpl(model, ws, x, y, conf.data());
+  PredictImpl(model, ws, x, y, conf.data(), true);
 }
+
+namespace internal {
+
+bool UpdateGeneric(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
+                   const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y) {
+  return UpdateImpl(config, model, ws, x, y, false);
+}
+
+void PredictGeneric(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const VectorXd>& x,
+                    Eigen::Ref<VectorXd> y, Eigen::Ref<VectorXd> conf) {
+  ADB_CHECK_SIZE(conf.size(), model.n_out());
+  PredictImpl(model, ws, x, y, conf.data(), false);
+}
+
+}  // namespace internal
 
 // ---------------------------------------------------------------------------------------------
 // JSON

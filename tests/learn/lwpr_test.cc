@@ -18,6 +18,7 @@
 
 #include "common/config_error.h"
 #include "common/rng.h"
+#include "learn/lwpr_internal.h"
 #include "learn/synthetic.h"
 
 #include "learn/alloc_counter.h"
@@ -368,6 +369,77 @@ TEST(LwprTest, ScanBoundDoesNotChangeFullDOrGenericSizeModels) {
           << "n_in " << cfg.n_in << " diag " << diag;
       EXPECT_TRUE(PredictAll(a, *d).allFinite());
       EXPECT_GT(a.n_rf(0), 1);
+    }
+  }
+}
+
+// the data of the specialisation test for `n_in` inputs: sin (1), cross (2), the arm-like
+// problem (3, 9 and 21 inputs; at most two outputs)
+Dataset SpecialisationData(int n_in, long n, std::uint64_t seed) {
+  if (n_in == 1) {
+    Dataset d{Eigen::MatrixXd(1, n), Eigen::MatrixXd(1, n)};
+    Rng rng(seed, "sin");
+    for (long i = 0; i < n; ++i) {
+      d.x(0, i) = rng.Uniform(-3.0, 3.0);
+      d.y(0, i) = std::sin(d.x(0, i)) + 0.05 * rng.Gaussian();
+    }
+    return d;
+  }
+  if (n_in == 2) return MakeCrossData(n, 0.1, seed);
+  const Dataset d = MakeArmLikeData(n_in / 3, n, 0.05, seed);
+  return Dataset{d.x, d.y.topRows(std::min<Eigen::Index>(2, d.y.rows()))};
+}
+
+TEST(LwprTest, SpecialisedCodePathsGiveTheGenericModel) {
+  // every compile-time input dimension x diagonal and full D x initial projection counts 1-3
+  // (fields grow more with the high add_threshold), with meta learning for full D: the
+  // specialised Update and Predict give the generic code's model and predictions bit for bit
+  for (int n_in : {1, 2, 3, 9, 21}) {
+    const long n_samples = n_in == 21 ? 500 : n_in == 9 ? 800 : 1500;
+    const Dataset d = SpecialisationData(n_in, n_samples, static_cast<std::uint64_t>(30 + n_in));
+    for (bool diag : {true, false}) {
+      for (int n_reg = 1; n_reg <= std::min(3, n_in); ++n_reg) {
+        LwprConfig cfg = DefaultLwprConfig(n_in, static_cast<int>(d.y.rows()));
+        const Eigen::VectorXd mean = d.x.rowwise().mean();
+        cfg.norm_in = (d.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
+        cfg.init_D = (n_in <= 2 ? 25.0 : 2.0) * Eigen::MatrixXd::Identity(n_in, n_in);
+        cfg.diag_only = diag;
+        cfg.meta = !diag;
+        cfg.n_reg = n_reg;
+        cfg.add_threshold = 0.9;
+        ValidateLwprConfig(cfg);
+        LwprModel special(cfg), generic(cfg);
+        LwprWorkspace ws_s(special), ws_g(generic);
+        for (long i = 0; i < d.size(); ++i) {
+          Update(cfg, &special, &ws_s, d.x.col(i), d.y.col(i));
+          internal::UpdateGeneric(cfg, &generic, &ws_g, d.x.col(i), d.y.col(i));
+        }
+        const std::string what = "n_in " + std::to_string(n_in) + " diag " +
+                                 std::to_string(diag) + " n_reg " + std::to_string(n_reg);
+        // (compared as strings without printing them: a model is large)
+        EXPECT_TRUE(LwprModelToJson(special).dump() == LwprModelToJson(generic).dump()) << what;
+        // the models learned something with several fields of the intended projection counts
+        int max_reg = 0;
+        for (const LwprField& f : special.sub[0].rfs) max_reg = std::max(max_reg, f.n_reg);
+        std::printf("specialised = generic: %s: %d fields, up to %d projections\n", what.c_str(),
+                    special.n_rf(0), max_reg);
+        EXPECT_GT(special.n_rf(0), 1) << what;
+        EXPECT_GE(max_reg, n_reg) << what;
+        Eigen::MatrixXd ys(d.y.rows(), d.size()), yg(d.y.rows(), d.size());
+        Eigen::MatrixXd cs(d.y.rows(), d.size()), cg(d.y.rows(), d.size());
+        Eigen::VectorXd y(d.y.rows()), c(d.y.rows());
+        for (long i = 0; i < d.size(); ++i) {
+          Predict(special, &ws_s, d.x.col(i), y, c);
+          ys.col(i) = y;
+          cs.col(i) = c;
+          internal::PredictGeneric(special, &ws_g, d.x.col(i), y, c);
+          yg.col(i) = y;
+          cg.col(i) = c;
+        }
+        EXPECT_TRUE(BitIdentical(ys, yg)) << what;
+        EXPECT_TRUE(BitIdentical(cs, cg)) << what;
+        EXPECT_TRUE(ys.allFinite()) << what;
+      }
     }
   }
 }
