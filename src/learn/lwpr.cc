@@ -3,6 +3,10 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,6 +16,7 @@
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "learn/lwpr_internal.h"
+#include "learn/lwpr_scan.h"
 
 namespace adb::learn {
 namespace {
@@ -137,6 +142,56 @@ inline double InvSs2(double ss2) { return ss2 > kTinySs2 ? 1.0 / ss2 : 0.0; }
 inline bool DerivativeOk(double n_data, double lambda) { return n_data * (1.0 - lambda) > 0.1; }
 
 // ---------------------------------------------------------------------------------------------
+// the scan's arrays (LwprSubModel::centre, and LwprSubModel::metric with diag_only) are blocked
+// by kLanes fields: entry j of field k at BlockBase(n, k) + j kLanes, so that the scan computes
+// the quadratic forms of kLanes fields at once. Unused lanes of the last block hold zeros.
+
+constexpr int kLanes = internal::kScanLanes;
+
+inline std::size_t BlockBase(int n, int k) {
+  const std::size_t uk = static_cast<std::size_t>(k);
+  return (uk / kLanes) * kLanes * static_cast<std::size_t>(n) + uk % kLanes;
+}
+
+// appends the scan entries of field k = sub->n_rf() (the next one): centre c, metric (D's
+// diagonal with diag_only, else M row-major)
+void AppendScanEntries(const LwprConfig& cfg, LwprSubModel* sub, const double* c, const double* metric) {
+  const int n = cfg.n_in;
+  const int k = sub->n_rf();
+  const std::size_t block = static_cast<std::size_t>(kLanes) * static_cast<std::size_t>(n);
+  if (k % kLanes == 0) {
+    sub->centre.resize(sub->centre.size() + block, 0.0);
+    if (cfg.diag_only) sub->metric.resize(sub->metric.size() + block, 0.0);
+  }
+  const std::size_t base = BlockBase(n, k);
+  for (int j = 0; j < n; ++j) sub->centre[base + static_cast<std::size_t>(j) * kLanes] = c[j];
+  if (cfg.diag_only) {
+    for (int j = 0; j < n; ++j) sub->metric[base + static_cast<std::size_t>(j) * kLanes] = metric[j];
+  } else {
+    sub->metric.insert(sub->metric.end(), metric, metric + static_cast<std::ptrdiff_t>(n) * n);
+  }
+}
+
+// copies field k's entries of a blocked array into out (n)
+void GatherBlocked(const std::vector<double>& a, int n, int k, double* out) {
+  const std::size_t base = BlockBase(n, k);
+  for (int j = 0; j < n; ++j) out[j] = a[base + static_cast<std::size_t>(j) * kLanes];
+}
+
+// removes field k of n_rf from a blocked array, moving the later fields down one slot
+void RemoveBlocked(std::vector<double>* a, int n, int n_rf, int k) {
+  for (int kk = k; kk + 1 < n_rf; ++kk) {
+    const std::size_t to = BlockBase(n, kk), from = BlockBase(n, kk + 1);
+    for (int j = 0; j < n; ++j) {
+      (*a)[to + static_cast<std::size_t>(j) * kLanes] = (*a)[from + static_cast<std::size_t>(j) * kLanes];
+    }
+  }
+  const std::size_t last = BlockBase(n, n_rf - 1);
+  for (int j = 0; j < n; ++j) (*a)[last + static_cast<std::size_t>(j) * kLanes] = 0.0;
+  if ((n_rf - 1) % kLanes == 0) a->resize(a->size() - static_cast<std::size_t>(kLanes) * n);
+}
+
+// ---------------------------------------------------------------------------------------------
 // kernels
 
 inline double KernelW(LwprKernel k, double q) {
@@ -163,17 +218,115 @@ double StopDistance(LwprKernel k, double t) {
   return q * (1.0 + 1e-9) + 1e-12;
 }
 
+#ifdef ADB_CHECK_MALLOC
+// structural changes (a new field or projection) may allocate even inside a no-malloc test
+class AllowMallocHere {
+ public:
+  AllowMallocHere() : previous_(Eigen::internal::set_is_malloc_allowed(true)) {}
+  ~AllowMallocHere() { Eigen::internal::set_is_malloc_allowed(previous_); }
+  AllowMallocHere(const AllowMallocHere&) = delete;
+  AllowMallocHere& operator=(const AllowMallocHere&) = delete;
+
+ private:
+  bool previous_;
+};
+#else
+struct AllowMallocHere {};
+#endif
+
 // ---------------------------------------------------------------------------------------------
 // the activation scan: the one loop over every field
+
+// two doubles in one SIMD register (SSE2 on x86-64), with elementwise arithmetic
+using Lanes = double __attribute__((vector_size(2 * sizeof(double))));
+
+// true when neither lane of q is below the lane of stop
+inline bool NoneBelow(Lanes q, Lanes stop) {
+#if defined(__SSE2__)
+  return _mm_movemask_pd(reinterpret_cast<__m128d>(q < stop)) == 0;
+#else
+  const auto in = q < stop;
+  return (in[0] | in[1]) == 0;
+#endif
+}
+
+// the diagonal-D scan of lwpr_scan.h (internal::ScanDiagAvx2) for the baseline instruction
+// set: the four lanes of a block in two Lanes registers, with the same operations per lane;
+// xx: scratch for x with every entry twice (2 n)
+template <int kN>
+int ScanDiagBlocks(const double* c, const double* met, const double* x, double* xx, int n_run,
+                   int n_rf, double q_stop, int* index, double* q_out) {
+  static_assert(kLanes == 4, "a block is two Lanes registers");
+  const int n = kN > 0 ? kN : n_run;
+  const std::size_t block = static_cast<std::size_t>(kLanes) * static_cast<std::size_t>(n);
+  const auto load = [](const double* p) {
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  for (int j = 0; j < n; ++j) xx[2 * j] = xx[2 * j + 1] = x[j];
+  const Lanes stop = {q_stop, q_stop};
+  int m = 0;
+  for (int k0 = 0; k0 < n_rf; k0 += kLanes, c += block, met += block) {
+    Lanes qa = {0.0, 0.0}, qb = {0.0, 0.0};  // lanes 0-1 and 2-3
+    int j = 0;
+    bool all_out = false;
+    for (; j + 2 <= n; j += 2) {
+      const Lanes x0 = load(xx + 2 * j), x1 = load(xx + 2 * j + 2);
+      const Lanes da0 = x0 - load(c + 4 * j), db0 = x0 - load(c + 4 * j + 2);
+      const Lanes da1 = x1 - load(c + 4 * j + 4), db1 = x1 - load(c + 4 * j + 6);
+      qa += load(met + 4 * j) * da0 * da0;
+      qb += load(met + 4 * j + 2) * db0 * db0;
+      qa += load(met + 4 * j + 4) * da1 * da1;
+      qb += load(met + 4 * j + 6) * db1 * db1;
+      if (NoneBelow(qa, stop) && NoneBelow(qb, stop)) {
+        all_out = true;
+        break;
+      }
+    }
+    if (all_out) continue;
+    if (j < n) {
+      const Lanes xj = load(xx + 2 * j);
+      const Lanes da = xj - load(c + 4 * j), db = xj - load(c + 4 * j + 2);
+      qa += load(met + 4 * j) * da * da;
+      qb += load(met + 4 * j + 2) * db * db;
+    }
+    const double q4[kLanes] = {qa[0], qa[1], qb[0], qb[1]};
+    const int lanes = std::min(kLanes, n_rf - k0);
+    for (int b = 0; b < lanes; ++b) {
+      if (q4[b] < q_stop) {
+        index[m] = k0 + b;
+        q_out[m] = q4[b];
+        ++m;
+      }
+    }
+  }
+  return m;
+}
+
+#if defined(ADB_LEARN_AVX2)
+const bool kHaveAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
+#else
+constexpr bool kHaveAvx2 = false;
+#endif
 
 // collects the fields with w > w_cutoff in ascending index order. A field's squared distance
 // is a sum of nonnegative terms (D_jj dx_j² with diagonal D, (M dx)_i² with D = MᵀM), so the
 // partial sum is a lower bound: once it reaches the distance at which w <= w_cutoff the field
 // is skipped. A completed sum is computed in the same order either way, so the bound changes
-// which fields are visited to the end, never a result.
+// which fields are visited to the end, never a result. With diagonal D the sums of the kLanes
+// fields of a block are computed side by side (two at a time in one SIMD register), each in
+// index order as alone; the block stops when every lane's partial sum has reached the bound
+// (checked after every second term), and a lane that reached it earlier is skipped at the end,
+// its sum having only grown (the terms are nonnegative).
 template <int kN>
-void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, double* dx,
-          std::vector<LwprActive>* active) {
+void Scan(const LwprConfig& cfg, const LwprSubModel& sub, LwprWorkspace* ws, bool specialise) {
+  const double* x = ws->xn.data();
+  double* dx = ws->dx.data();
+  std::vector<LwprActive>* active = &ws->active;
   active->clear();
   const double q_stop = cfg.scan_bound ? StopDistance(cfg.kernel, cfg.w_cutoff)
                                        : std::numeric_limits<double>::infinity();
@@ -182,32 +335,28 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, doubl
   const double* c = sub.centre.data();
   const double* met = sub.metric.data();
   if (cfg.diag_only) {
-    for (int k = 0; k < n_rf; ++k, c += n, met += n) {
-      // the bound is checked every 2 terms; the sum itself runs in index order regardless
-      double q = 0.0;
-      int j = 0;
-      for (; j + 2 <= n; j += 2) {
-        const double d0 = x[j] - c[j], d1 = x[j + 1] - c[j + 1];
-        q += met[j] * d0 * d0;
-        q += met[j + 1] * d1 * d1;
-        if (q >= q_stop) break;
-      }
-      if (j + 2 <= n) continue;
-      if (j < n) {
-        const double dj = x[j] - c[j];
-        q += met[j] * dj * dj;
-      }
-      if (q >= q_stop) continue;
-      const double w = KernelW(cfg.kernel, q);
-      if (w > cfg.w_cutoff) active->push_back({k, w, q});
+    if (ws->scan_index.size() < static_cast<std::size_t>(n_rf)) {
+      [[maybe_unused]] AllowMallocHere allow;  // only when the model outgrew its max_fields
+      ws->scan_index.resize(static_cast<std::size_t>(n_rf));
+      ws->scan_q.resize(n_rf);
+    }
+    int* index = ws->scan_index.data();
+    double* qs = ws->scan_q.data();
+    const int m = specialise && kHaveAvx2 ? internal::ScanDiagAvx2(c, met, x, n, n_rf, q_stop, index, qs)
+                                          : ScanDiagBlocks<kN>(c, met, x, ws->x_lanes.data(), n, n_rf,
+                                                               q_stop, index, qs);
+    for (int i = 0; i < m; ++i) {
+      const double w = KernelW(cfg.kernel, qs[i]);
+      if (w > cfg.w_cutoff) active->push_back({index[i], w, qs[i]});
     }
     return;
   }
   if constexpr (kN == 2) {
     // full D at two inputs, the loop below written out: the same operations in the same order
     const double x0 = x[0], x1 = x[1];
-    for (int k = 0; k < n_rf; ++k, c += 2, met += 4) {
-      const double d0 = x0 - c[0], d1 = x1 - c[1];
+    for (int k = 0; k < n_rf; ++k, met += 4) {
+      const double* ck = c + BlockBase(2, k);
+      const double d0 = x0 - ck[0], d1 = x1 - ck[kLanes];
       const double v0 = 0.0 + met[0] * d0 + met[1] * d1;
       double q = 0.0 + v0 * v0;
       if (q >= q_stop) continue;
@@ -220,8 +369,9 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, doubl
     return;
   }
   const std::size_t nn = static_cast<std::size_t>(n) * n;
-  for (int k = 0; k < n_rf; ++k, c += n, met += nn) {
-    for (int j = 0; j < n; ++j) dx[j] = x[j] - c[j];
+  for (int k = 0; k < n_rf; ++k, met += nn) {
+    const double* ck = c + BlockBase(n, k);
+    for (int j = 0; j < n; ++j) dx[j] = x[j] - ck[static_cast<std::size_t>(j) * kLanes];
     double q = 0.0;
     int i = 0;
     for (; i < n; ++i) {
@@ -240,21 +390,6 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, const double* x, doubl
 // ---------------------------------------------------------------------------------------------
 // creating, growing and removing fields
 
-#ifdef ADB_CHECK_MALLOC
-// structural changes (a new field or projection) may allocate even inside a no-malloc test
-class AllowMallocHere {
- public:
-  AllowMallocHere() : previous_(Eigen::internal::set_is_malloc_allowed(true)) {}
-  ~AllowMallocHere() { Eigen::internal::set_is_malloc_allowed(previous_); }
-  AllowMallocHere(const AllowMallocHere&) = delete;
-  AllowMallocHere& operator=(const AllowMallocHere&) = delete;
-
- private:
-  bool previous_;
-};
-#else
-struct AllowMallocHere {};
-#endif
 
 // a new field centred at c with target y; metric and rates from field `tmpl` or the config
 void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double y, int tmpl) {
@@ -276,8 +411,12 @@ void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double 
     std::copy(tv.alpha, tv.alpha + m, v.alpha);
     std::copy(tv.b, tv.b + m, v.b);
     std::copy(tv.hm, tv.hm + m, v.hm);
-    const double* src = sub->metric.data() + static_cast<std::size_t>(tmpl) * m;
-    std::copy(src, src + m, scan_metric.begin());
+    if (diag) {
+      GatherBlocked(sub->metric, n, tmpl, scan_metric.data());
+    } else {
+      const double* src = sub->metric.data() + static_cast<std::size_t>(tmpl) * m;
+      std::copy(src, src + m, scan_metric.begin());
+    }
   } else if (diag) {
     for (int j = 0; j < n; ++j) {
       v.fmetric[j] = std::sqrt(cfg.init_D(j, j));
@@ -305,9 +444,8 @@ void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double 
     v.n_data[i] = 1e-10;
     v.lambda[i] = cfg.init_lambda;
   }
+  AppendScanEntries(cfg, sub, c, scan_metric.data());
   sub->rfs.push_back(std::move(f));
-  sub->centre.insert(sub->centre.end(), c, c + n);
-  sub->metric.insert(sub->metric.end(), scan_metric.begin(), scan_metric.end());
 }
 
 // one more projection for a field whose residual error keeps falling
@@ -340,11 +478,15 @@ void RemoveField(const LwprConfig& cfg, LwprSubModel* sub, int k) {
   const std::size_t n = static_cast<std::size_t>(cfg.n_in);
   const std::size_t mk = cfg.diag_only ? n : n * n;
   const std::size_t uk = static_cast<std::size_t>(k);
+  const int n_rf = sub->n_rf();
+  RemoveBlocked(&sub->centre, cfg.n_in, n_rf, k);
+  if (cfg.diag_only) {
+    RemoveBlocked(&sub->metric, cfg.n_in, n_rf, k);
+  } else {
+    sub->metric.erase(sub->metric.begin() + static_cast<long>(uk * mk),
+                      sub->metric.begin() + static_cast<long>((uk + 1) * mk));
+  }
   sub->rfs.erase(sub->rfs.begin() + k);
-  sub->centre.erase(sub->centre.begin() + static_cast<long>(uk * n),
-                    sub->centre.begin() + static_cast<long>((uk + 1) * n));
-  sub->metric.erase(sub->metric.begin() + static_cast<long>(uk * mk),
-                    sub->metric.begin() + static_cast<long>((uk + 1) * mk));
 }
 
 // trace of a field's D: the measure of narrowness used by pruning
@@ -352,8 +494,8 @@ double TraceD(const LwprConfig& cfg, const LwprSubModel& sub, int k) {
   const int n = cfg.n_in;
   double t = 0.0;
   if (cfg.diag_only) {
-    const double* d = sub.metric.data() + static_cast<std::size_t>(k) * n;
-    for (int j = 0; j < n; ++j) t += d[j];
+    const double* d = sub.metric.data() + BlockBase(n, k);
+    for (int j = 0; j < n; ++j) t += d[static_cast<std::size_t>(j) * kLanes];
     return t;
   }
   const double* m = sub.metric.data() + static_cast<std::size_t>(k) * n * n;
@@ -369,6 +511,60 @@ struct RegressionResult {
   double e_cv;  // last stage's residual before the update
   double e;     // residual after the update, without beta0
 };
+
+// elementwise loops over the n_in entries of a field's vectors. The arguments never overlap
+// (`__restrict`), which lets the compiler vectorise them; each entry is computed exactly as by
+// the scalar expression, so the results do not depend on it.
+template <int kN>
+[[gnu::always_inline]] inline void Copy(double* __restrict y, const double* __restrict x, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) y[j] = x[j];
+}
+// y = a y + b x
+template <int kN>
+[[gnu::always_inline]] inline void Blend(double* __restrict y, double a, double b,
+                                         const double* __restrict x, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) y[j] = a * y[j] + b * x[j];
+}
+// y -= x s
+template <int kN>
+[[gnu::always_inline]] inline void SubScaled(double* __restrict y, const double* __restrict x,
+                                             double s, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) y[j] -= x[j] * s;
+}
+// y = x s
+template <int kN>
+[[gnu::always_inline]] inline void Scaled(double* __restrict y, const double* __restrict x,
+                                          double s, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) y[j] = x[j] * s;
+}
+// Σ a_j b_j in index order
+template <int kN>
+[[gnu::always_inline]] inline double DotN(const double* a, const double* b, int n) {
+  if constexpr (kN > 0) n = kN;
+  double s = 0.0;
+  for (int j = 0; j < n; ++j) s += a[j] * b[j];
+  return s;
+}
+
+// the weighted means and variances, and the sample centred on the new mean (twice: xmz, xr)
+template <int kN>
+[[gnu::always_inline]] inline void UpdateMeans(double* __restrict mean, double* __restrict var,
+                                               double* __restrict xmz, double* __restrict xr,
+                                               const double* __restrict x, double swl, double w,
+                                               double inv, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) {
+    mean[j] = (swl * mean[j] + w * x[j]) * inv;
+    const double d = x[j] - mean[j];
+    var[j] = (swl * var[j] + w * d * d) * inv;
+    xmz[j] = d;
+    xr[j] = d;
+  }
+}
 
 // weighted means and the incremental PLS step with sufficient statistics and forgetting
 // (kN, kR: n_in and the field's projection count as constants, or 0 for the run-time values)
@@ -387,13 +583,7 @@ template <int kN, int kR>
   // update the weighted means and centre the sample
   const double swl = v.sum_w[0] * v.lambda[0];
   const double inv = 1.0 / (swl + w);
-  for (int j = 0; j < n; ++j) {
-    v.mean_x[j] = (swl * v.mean_x[j] + w * x[j]) * inv;
-    const double d = x[j] - v.mean_x[j];
-    v.var_x[j] = (swl * v.var_x[j] + w * d * d) * inv;
-    xmz[j] = d;
-    xr[j] = d;
-  }
+  UpdateMeans<kN>(v.mean_x, v.var_x, xmz, xr, x, swl, w, inv, n);
   f->beta0 = (swl * f->beta0 + w * y) * inv;
   const double ymz = y - f->beta0;
   // project with the current U and P, keeping each stage's input residual, and the residual
@@ -403,12 +593,9 @@ template <int kN, int kR>
     double* xi = xres + static_cast<std::size_t>(i) * n;
     const double* u = v.U + static_cast<std::size_t>(i) * n;
     const double* p = v.P + static_cast<std::size_t>(i) * n;
-    double si = 0.0;
-    for (int j = 0; j < n; ++j) {
-      xi[j] = xr[j];
-      si += u[j] * xr[j];
-    }
-    for (int j = 0; j < n; ++j) xr[j] -= p[j] * si;
+    Copy<kN>(xi, xr, n);
+    const double si = DotN<kN>(u, xi, n);
+    SubScaled<kN>(xr, p, si, n);
     s[i] = si;
     ytarget[i] = i == 0 ? ymz : e_cv[i - 1];
     acc += v.beta[i] * si;
@@ -422,20 +609,15 @@ template <int kN, int kR>
     const double wy = w * ytarget[i];
     double* sxy = v.SXY + static_cast<std::size_t>(i) * n;
     const double* xi = xres + static_cast<std::size_t>(i) * n;
-    double nrm2 = 0.0;
-    for (int j = 0; j < n; ++j) {
-      sxy[j] = lambda_slow * sxy[j] + wy * xi[j];
-      nrm2 += sxy[j] * sxy[j];
-    }
-    norms[i] = std::sqrt(nrm2);
+    Blend<kN>(sxy, lambda_slow, wy, xi, n);
+    norms[i] = std::sqrt(DotN<kN>(sxy, sxy, n));
     if (!(norms[i] > 1e-12)) norms_ok = false;
   }
   if (norms_ok) {
     for (int i = 0; i < r; ++i) {
       const double inv_norm = 1.0 / norms[i];
-      const double* sxy = v.SXY + static_cast<std::size_t>(i) * n;
-      double* u = v.U + static_cast<std::size_t>(i) * n;
-      for (int j = 0; j < n; ++j) u[j] = sxy[j] * inv_norm;
+      Scaled<kN>(v.U + static_cast<std::size_t>(i) * n, v.SXY + static_cast<std::size_t>(i) * n,
+                 inv_norm, n);
     }
   }
   // sufficient statistics, regression and input reduction
@@ -448,24 +630,18 @@ template <int kN, int kR>
     v.beta[i] = v.SSYres[i] * inv_ss2;
     const double ws_i = w * s[i];
     double* ssx = v.SSX + static_cast<std::size_t>(i) * n;
-    double* p = v.P + static_cast<std::size_t>(i) * n;
     const double* xi = xres + static_cast<std::size_t>(i) * n;
-    for (int j = 0; j < n; ++j) {
-      ssx[j] = li * ssx[j] + ws_i * xi[j];
-      p[j] = ssx[j] * inv_ss2;
-    }
+    Blend<kN>(ssx, li, ws_i, xi, n);
+    Scaled<kN>(v.P + static_cast<std::size_t>(i) * n, ssx, inv_ss2, n);
     h_sum += s[i] * s[i] * inv_ss2;
   }
   f->SSp = v.lambda[r - 1] * f->SSp + w * w * h_sum;
   // the projections and prediction after the update
-  for (int j = 0; j < n; ++j) xr[j] = xmz[j];
+  Copy<kN>(xr, xmz, n);
   double yp = 0.0;
   for (int i = 0; i < r; ++i) {
-    const double si = Dot(v.U + static_cast<std::size_t>(i) * n, xr, n);
-    if (i + 1 < r) {
-      const double* p = v.P + static_cast<std::size_t>(i) * n;
-      for (int j = 0; j < n; ++j) xr[j] -= p[j] * si;
-    }
+    const double si = DotN<kN>(v.U + static_cast<std::size_t>(i) * n, xr, n);
+    if (i + 1 < r) SubScaled<kN>(xr, v.P + static_cast<std::size_t>(i) * n, si, n);
     v.s[i] = si;
   }
   if (v.n_data[r - 1] <= 2.0 * n) v.s[r - 1] = 0.0;  // a new projection does not predict yet
@@ -481,6 +657,28 @@ template <int kN, int kR>
   out.e_cv = e_cv[r - 1];
   if (v.n_data[0] > 2.0 * n) f->trustworthy = true;
   return out;
+}
+
+// the gradient step on M's diagonal without meta learning: the same arithmetic as the `step`
+// of UpdateDistanceMetric (a step above `limit` halves the rate and is dropped)
+template <int kN>
+[[gnu::always_inline]] inline void DiagMetricStep(double* __restrict m, double* __restrict alpha,
+                                                  const double* __restrict dx,
+                                                  const double* __restrict d, double dwdq,
+                                                  double dJ1dw, double w_over_W, double penalty4,
+                                                  double tm, double limit, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) {
+    const double dx2 = dx[j] * dx[j];
+    const double dq = 2.0 * m[j] * dx2;
+    const double dJ2dM = penalty4 * m[j] * d[j];
+    const double dwdM = dwdq * dq;
+    const double dJdM = dwdM * dJ1dw + w_over_W * dJ2dM;
+    const double delta = alpha[j] * dJdM * tm;
+    const bool too_large = delta > limit;
+    alpha[j] = too_large ? alpha[j] * 0.5 : alpha[j];
+    m[j] -= too_large ? 0.0 : delta;
+  }
 }
 
 // gradient descent on the penalised leave-one-out cost, with optional meta learning
@@ -523,9 +721,10 @@ template <int kN, int kR, bool kDiag>
   }
   const double penalty = cfg.penalty / n;
   const double w_over_W = w / W;
-  const double* c = sub->centre.data() + static_cast<std::size_t>(k) * n;
+  const double* c = sub->centre.data() + BlockBase(n, k);  // entry j at c[j kLanes]
   double* dx = ws->dx.data();
-  for (int j = 0; j < n; ++j) dx[j] = ws->xn(j) - c[j];
+  const double* xn = ws->xn.data();
+  for (int j = 0; j < n; ++j) dx[j] = xn[j] - c[static_cast<std::size_t>(j) * kLanes];
   // one free entry of M: its derivatives, the meta step on its rate, and the gradient step
   // (halving the rate instead when the step would be too large)
   const auto step = [&](double* m_entry, double* alpha, double* b, double* hm, double dq,
@@ -548,20 +747,35 @@ template <int kN, int kR, bool kDiag>
     *m_entry -= delta;
   };
   if constexpr (diag) {
-    // D = diag(M_jj²): the scan metric holds D, the field M's diagonal
-    double* d = sub->metric.data() + static_cast<std::size_t>(k) * n;
+    // D = diag(M_jj²): the scan metric holds D (blocked), the field M's diagonal
+    double* d_scan = sub->metric.data() + BlockBase(n, k);  // entry j at d_scan[j kLanes]
+    double* d = ws->row_sq.data();                         // D's diagonal, contiguous
+    for (int j = 0; j < n; ++j) d[j] = d_scan[static_cast<std::size_t>(j) * kLanes];
     double* mdiag = v.fmetric;
-    double max_m = 0.0;
-    for (int j = 0; j < n; ++j) max_m = std::max(max_m, std::abs(mdiag[j]));
-    for (int j = 0; j < n; ++j) {
-      const double dx2 = dx[j] * dx[j];
-      const double dq = 2.0 * mdiag[j] * dx2;
-      const double dJ2dM = 4.0 * penalty * mdiag[j] * d[j];
-      const double ddJ2 = cfg.meta ? 2.0 * penalty * (2.0 * d[j] + 4.0 * mdiag[j] * mdiag[j]) : 0.0;
-      const double ddw = cfg.meta ? ddwdqdq * dq * dq + 2.0 * dwdq * dx2 : 0.0;
-      step(&mdiag[j], &v.alpha[j], &v.b[j], &v.hm[j], dq, dJ2dM, ddJ2, ddw, max_m);
+    // max |M_jj| (exact in any order: two running maxima, so that it vectorises)
+    double max_a = 0.0, max_b = 0.0;
+    int j0 = 0;
+    for (; j0 + 2 <= n; j0 += 2) {
+      max_a = std::max(max_a, std::abs(mdiag[j0]));
+      max_b = std::max(max_b, std::abs(mdiag[j0 + 1]));
     }
-    for (int j = 0; j < n; ++j) d[j] = mdiag[j] * mdiag[j];
+    if (j0 < n) max_a = std::max(max_a, std::abs(mdiag[j0]));
+    const double max_m = std::max(max_a, max_b);
+    if (cfg.meta) {
+      for (int j = 0; j < n; ++j) {
+        const double dx2 = dx[j] * dx[j];
+        const double dq = 2.0 * mdiag[j] * dx2;
+        const double dJ2dM = 4.0 * penalty * mdiag[j] * d[j];
+        const double ddJ2 = 2.0 * penalty * (2.0 * d[j] + 4.0 * mdiag[j] * mdiag[j]);
+        const double ddw = ddwdqdq * dq * dq + 2.0 * dwdq * dx2;
+        step(&mdiag[j], &v.alpha[j], &v.b[j], &v.hm[j], dq, dJ2dM, ddJ2, ddw, max_m);
+      }
+    } else {
+      // the step above without meta learning, branch-free so that it vectorises
+      DiagMetricStep<kN>(mdiag, v.alpha, dx, d, dwdq, dJ1dw, w_over_W, 4.0 * penalty, tm,
+                         0.1 * max_m, n);
+    }
+    for (int j = 0; j < n; ++j) d_scan[static_cast<std::size_t>(j) * kLanes] = mdiag[j] * mdiag[j];
   } else {
     // full D: the scan metric holds M (upper triangular, row-major), the field D
     double* M = sub->metric.data() + static_cast<std::size_t>(k) * n * n;
@@ -709,7 +923,7 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
     ws->max_w(out) = 0.0;
     return;
   }
-  Scan<kN>(cfg, *sub, x, ws->dx.data(), &ws->active);
+  Scan<kN>(cfg, *sub, ws, kN > 0);
   int best = -1, second = -1;
   double best_w = 0.0, second_w = 0.0;
   double yp = 0.0, sum_w = 0.0;
@@ -761,7 +975,7 @@ void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspac
   const LwprConfig& cfg = model.config;
   const int n = kN > 0 ? kN : cfg.n_in;
   const double* x = ws->xn.data();
-  Scan<kN>(cfg, sub, x, ws->dx.data(), &ws->active);
+  Scan<kN>(cfg, sub, ws, kN > 0);
   double* xr = ws->xmz.data();
   double sw = 0.0, swy = 0.0, swyy = 0.0, swv = 0.0;
   for (const LwprActive& a : ws->active) {
@@ -876,6 +1090,9 @@ LwprWorkspace::LwprWorkspace(const LwprModel& model) {
   ps = VectorXd::Zero(r);
   md = MatrixXd::Zero(c.diag_only ? 0 : n, c.diag_only ? 0 : n);
   row_sq = VectorXd::Zero(n);
+  x_lanes = VectorXd::Zero(2 * n);
+  scan_index.resize(static_cast<std::size_t>(c.max_fields));
+  scan_q = VectorXd::Zero(c.max_fields);
   active.reserve(static_cast<std::size_t>(c.max_fields) + 1);
 }
 
@@ -968,6 +1185,8 @@ void Predict(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<const V
 
 namespace internal {
 
+bool HaveScanDiagAvx2() { return kHaveAvx2; }
+
 bool UpdateGeneric(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
                    const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y) {
   return UpdateImpl(config, model, ws, x, y, false);
@@ -1043,8 +1262,15 @@ json LwprModelToJson(const LwprModel& model) {
       jf["beta0"] = f.beta0;
       jf["sum_e2"] = f.sum_e2;
       jf["SSp"] = f.SSp;
-      jf["centre"] = ArrayOf(sub.centre.data() + static_cast<std::size_t>(k) * n, n);
-      jf["metric_scan"] = ArrayOf(sub.metric.data() + static_cast<std::size_t>(k) * mk, static_cast<Index>(mk));
+      std::vector<double> scan(std::max<std::size_t>(mk, static_cast<std::size_t>(n)));
+      GatherBlocked(sub.centre, n, k, scan.data());
+      jf["centre"] = ArrayOf(scan.data(), n);
+      if (c.diag_only) {
+        GatherBlocked(sub.metric, n, k, scan.data());
+        jf["metric_scan"] = ArrayOf(scan.data(), n);
+      } else {
+        jf["metric_scan"] = ArrayOf(sub.metric.data() + static_cast<std::size_t>(k) * mk, static_cast<Index>(mk));
+      }
       for (int s = 0; s < kNumSections; ++s) {
         jf[kSectionNames[s]] = ArrayOf(f.data.data() + l.offset[s], l.size(s));
       }
@@ -1137,11 +1363,10 @@ static LwprModel LwprModelFromJsonImpl(const json& j, const std::string& file) {
         ReadArray(Need(jf, kSectionNames[s], file, pf), file, pf + "." + kSectionNames[s],
                   f.data.data() + l.offset[s], l.size(s));
       }
-      const std::size_t old_c = sub.centre.size(), old_m = sub.metric.size();
-      sub.centre.resize(old_c + static_cast<std::size_t>(n));
-      sub.metric.resize(old_m + static_cast<std::size_t>(mk));
-      ReadArray(Need(jf, "centre", file, pf), file, pf + ".centre", sub.centre.data() + old_c, n);
-      ReadArray(Need(jf, "metric_scan", file, pf), file, pf + ".metric_scan", sub.metric.data() + old_m, mk);
+      std::vector<double> centre(static_cast<std::size_t>(n)), metric(static_cast<std::size_t>(mk));
+      ReadArray(Need(jf, "centre", file, pf), file, pf + ".centre", centre.data(), n);
+      ReadArray(Need(jf, "metric_scan", file, pf), file, pf + ".metric_scan", metric.data(), mk);
+      AppendScanEntries(c, &sub, centre.data(), metric.data());
       sub.rfs.push_back(std::move(f));
     }
   }

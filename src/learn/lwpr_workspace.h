@@ -44,7 +44,10 @@ class LwprWorkspace {
   Eigen::VectorXd ytarget;   ///< PLS targets per stage (max_reg)
   Eigen::VectorXd ps;        ///< s ./ SSs2 where the projection has enough data (max_reg)
   Eigen::MatrixXd md;        ///< M D (full D only)
-  Eigen::VectorXd row_sq;    ///< squared norms of M's rows (full D only)
+  Eigen::VectorXd row_sq;    ///< squared norms of M's rows (full D); D's diagonal (diag_only)
+  Eigen::VectorXd x_lanes;   ///< xn with every entry twice, for the scan (2 n_in)
+  std::vector<int> scan_index;  ///< fields below the scan's bound (capacity max_fields)
+  Eigen::VectorXd scan_q;       ///< their squared distances (max_fields)
   std::vector<LwprActive> active;  ///< fields above the cutoff (capacity max_fields)
 };
 
