@@ -550,19 +550,34 @@ template <int kN>
   return s;
 }
 
-// the weighted means and variances, and the sample centred on the new mean (twice: xmz, xr)
+// the weighted means and variances, and the sample centred on the new mean (xmz)
 template <int kN>
 [[gnu::always_inline]] inline void UpdateMeans(double* __restrict mean, double* __restrict var,
-                                               double* __restrict xmz, double* __restrict xr,
-                                               const double* __restrict x, double swl, double w,
-                                               double inv, int n) {
+                                               double* __restrict xmz, const double* __restrict x,
+                                               double swl, double w, double inv, int n) {
   if constexpr (kN > 0) n = kN;
   for (int j = 0; j < n; ++j) {
     mean[j] = (swl * mean[j] + w * x[j]) * inv;
     const double d = x[j] - mean[j];
     var[j] = (swl * var[j] + w * d * d) * inv;
     xmz[j] = d;
-    xr[j] = d;
+  }
+}
+// y = z - x s
+template <int kN>
+[[gnu::always_inline]] inline void Residual(double* __restrict y, const double* __restrict z,
+                                            const double* __restrict x, double s, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) y[j] = z[j] - x[j] * s;
+}
+// y = a y + b x and z = y s
+template <int kN>
+[[gnu::always_inline]] inline void BlendScaled(double* __restrict y, double* __restrict z, double a,
+                                               double b, const double* __restrict x, double s, int n) {
+  if constexpr (kN > 0) n = kN;
+  for (int j = 0; j < n; ++j) {
+    y[j] = a * y[j] + b * x[j];
+    z[j] = y[j] * s;
   }
 }
 
@@ -574,28 +589,26 @@ template <int kN, int kR>
                                                                 const double* x, double y, double w) {
   const int n = kN > 0 ? kN : cfg.n_in;
   const int r = kR > 0 ? kR : f->n_reg;
-  double* xmz = ws->xmz.data();
   double* xr = ws->dx.data();  // running residual
-  double* xres = ws->xres.data();
+  double* xres = ws->xres.data();  // column i: the input residual of stage i; column 0: x - mean_x
   double* s = ws->s.data();
   double* e_cv = ws->e_cv.data();
   double* ytarget = ws->ytarget.data();
   // update the weighted means and centre the sample
   const double swl = v.sum_w[0] * v.lambda[0];
   const double inv = 1.0 / (swl + w);
-  UpdateMeans<kN>(v.mean_x, v.var_x, xmz, xr, x, swl, w, inv, n);
+  UpdateMeans<kN>(v.mean_x, v.var_x, xres, x, swl, w, inv, n);
   f->beta0 = (swl * f->beta0 + w * y) * inv;
   const double ymz = y - f->beta0;
   // project with the current U and P, keeping each stage's input residual, and the residual
   // targets at every stage
   double acc = 0.0;
   for (int i = 0; i < r; ++i) {
-    double* xi = xres + static_cast<std::size_t>(i) * n;
+    const double* xi = xres + static_cast<std::size_t>(i) * n;
     const double* u = v.U + static_cast<std::size_t>(i) * n;
     const double* p = v.P + static_cast<std::size_t>(i) * n;
-    Copy<kN>(xi, xr, n);
     const double si = DotN<kN>(u, xi, n);
-    SubScaled<kN>(xr, p, si, n);
+    if (i + 1 < r) Residual<kN>(xres + static_cast<std::size_t>(i + 1) * n, xi, p, si, n);
     s[i] = si;
     ytarget[i] = i == 0 ? ymz : e_cv[i - 1];
     acc += v.beta[i] * si;
@@ -631,17 +644,22 @@ template <int kN, int kR>
     const double ws_i = w * s[i];
     double* ssx = v.SSX + static_cast<std::size_t>(i) * n;
     const double* xi = xres + static_cast<std::size_t>(i) * n;
-    Blend<kN>(ssx, li, ws_i, xi, n);
-    Scaled<kN>(v.P + static_cast<std::size_t>(i) * n, ssx, inv_ss2, n);
+    BlendScaled<kN>(ssx, v.P + static_cast<std::size_t>(i) * n, li, ws_i, xi, inv_ss2, n);
     h_sum += s[i] * s[i] * inv_ss2;
   }
   f->SSp = v.lambda[r - 1] * f->SSp + w * w * h_sum;
   // the projections and prediction after the update
-  Copy<kN>(xr, xmz, n);
   double yp = 0.0;
   for (int i = 0; i < r; ++i) {
-    const double si = DotN<kN>(v.U + static_cast<std::size_t>(i) * n, xr, n);
-    if (i + 1 < r) SubScaled<kN>(xr, v.P + static_cast<std::size_t>(i) * n, si, n);
+    const double* xi = i == 0 ? xres : xr;
+    const double si = DotN<kN>(v.U + static_cast<std::size_t>(i) * n, xi, n);
+    if (i + 1 < r) {
+      if (i == 0) {
+        Residual<kN>(xr, xres, v.P, si, n);
+      } else {
+        SubScaled<kN>(xr, v.P + static_cast<std::size_t>(i) * n, si, n);
+      }
+    }
     v.s[i] = si;
   }
   if (v.n_data[r - 1] <= 2.0 * n) v.s[r - 1] = 0.0;  // a new projection does not predict yet
@@ -668,7 +686,30 @@ template <int kN>
                                                   double dJ1dw, double w_over_W, double penalty4,
                                                   double tm, double limit, int n) {
   if constexpr (kN > 0) n = kN;
-  for (int j = 0; j < n; ++j) {
+  // two entries at a time in Lanes registers (the compiler does not vectorise the selects)
+  const auto load = [](const double* p) {
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const auto store = [](double* p, Lanes v) { std::memcpy(p, &v, sizeof v); };
+  const Lanes two = {2.0, 2.0}, half = {0.5, 0.5}, zero = {0.0, 0.0};
+  const Lanes dwdq2 = {dwdq, dwdq}, dJ1dw2 = {dJ1dw, dJ1dw}, wW2 = {w_over_W, w_over_W};
+  const Lanes pen2 = {penalty4, penalty4}, tm2 = {tm, tm}, limit2 = {limit, limit};
+  int j = 0;
+  for (; j + 2 <= n; j += 2) {
+    const Lanes mj = load(m + j), aj = load(alpha + j), dxj = load(dx + j);
+    const Lanes dx2 = dxj * dxj;
+    const Lanes dq = two * mj * dx2;
+    const Lanes dJ2dM = pen2 * mj * load(d + j);
+    const Lanes dwdM = dwdq2 * dq;
+    const Lanes dJdM = dwdM * dJ1dw2 + wW2 * dJ2dM;
+    const Lanes delta = aj * dJdM * tm2;
+    const auto too_large = delta > limit2;
+    store(alpha + j, too_large ? aj * half : aj);
+    store(m + j, mj - (too_large ? zero : delta));
+  }
+  for (; j < n; ++j) {
     const double dx2 = dx[j] * dx[j];
     const double dq = 2.0 * m[j] * dx2;
     const double dJ2dM = penalty4 * m[j] * d[j];
@@ -724,7 +765,9 @@ template <int kN, int kR, bool kDiag>
   const double* c = sub->centre.data() + BlockBase(n, k);  // entry j at c[j kLanes]
   double* dx = ws->dx.data();
   const double* xn = ws->xn.data();
-  for (int j = 0; j < n; ++j) dx[j] = xn[j] - c[static_cast<std::size_t>(j) * kLanes];
+  if constexpr (!diag) {
+    for (int j = 0; j < n; ++j, c += kLanes) dx[j] = xn[j] - *c;
+  }
   // one free entry of M: its derivatives, the meta step on its rate, and the gradient step
   // (halving the rate instead when the step would be too large)
   const auto step = [&](double* m_entry, double* alpha, double* b, double* hm, double dq,
@@ -750,7 +793,13 @@ template <int kN, int kR, bool kDiag>
     // D = diag(M_jj²): the scan metric holds D (blocked), the field M's diagonal
     double* d_scan = sub->metric.data() + BlockBase(n, k);  // entry j at d_scan[j kLanes]
     double* d = ws->row_sq.data();                         // D's diagonal, contiguous
-    for (int j = 0; j < n; ++j) d[j] = d_scan[static_cast<std::size_t>(j) * kLanes];
+    {
+      const double* p = d_scan;
+      for (int j = 0; j < n; ++j, p += kLanes, c += kLanes) {
+        dx[j] = xn[j] - *c;
+        d[j] = *p;
+      }
+    }
     double* mdiag = v.fmetric;
     // max |M_jj| (exact in any order: two running maxima, so that it vectorises)
     double max_a = 0.0, max_b = 0.0;
@@ -775,7 +824,10 @@ template <int kN, int kR, bool kDiag>
       DiagMetricStep<kN>(mdiag, v.alpha, dx, d, dwdq, dJ1dw, w_over_W, 4.0 * penalty, tm,
                          0.1 * max_m, n);
     }
-    for (int j = 0; j < n; ++j) d_scan[static_cast<std::size_t>(j) * kLanes] = mdiag[j] * mdiag[j];
+    {
+      double* p = d_scan;
+      for (int j = 0; j < n; ++j, p += kLanes) *p = mdiag[j] * mdiag[j];
+    }
   } else {
     // full D: the scan metric holds M (upper triangular, row-major), the field D
     double* M = sub->metric.data() + static_cast<std::size_t>(k) * n * n;
