@@ -129,12 +129,6 @@ inline ConstFieldPtr Ptr(const LwprField& f, int n, bool diag) {
   return ConstFieldPtr(f.data.data(), n, f.n_reg, diag);
 }
 
-inline double Dot(const double* a, const double* b, int n) {
-  double s = 0.0;
-  for (int j = 0; j < n; ++j) s += a[j] * b[j];
-  return s;
-}
-
 // the guarded reciprocal of a projection's SSs2
 inline double InvSs2(double ss2) { return ss2 > kTinySs2 ? 1.0 / ss2 : 0.0; }
 
@@ -541,12 +535,22 @@ template <int kN>
   if constexpr (kN > 0) n = kN;
   for (int j = 0; j < n; ++j) y[j] = x[j] * s;
 }
-// Σ a_j b_j in index order
+// Σ a_j b_j as two interleaved partial sums in one Lanes register (even and odd j, in index
+// order each), then their sum and the last term for odd n: the same order for every n, so
+// the specialised and generic code agree bit for bit
 template <int kN>
 [[gnu::always_inline]] inline double DotN(const double* a, const double* b, int n) {
   if constexpr (kN > 0) n = kN;
-  double s = 0.0;
-  for (int j = 0; j < n; ++j) s += a[j] * b[j];
+  Lanes acc = {0.0, 0.0};
+  int j = 0;
+  for (; j + 2 <= n; j += 2) {
+    Lanes x, y;
+    std::memcpy(&x, a + j, sizeof x);
+    std::memcpy(&y, b + j, sizeof y);
+    acc += x * y;
+  }
+  double s = acc[0] + acc[1];
+  if (j < n) s += a[j] * b[j];
   return s;
 }
 
@@ -1020,6 +1024,18 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
   ws->max_w(out) = best_w;
 }
 
+#if defined(ADB_LEARN_AVX2)
+// UpdateOutput<kN, true> compiled for AVX2 with everything it calls inlined into it, for CPUs
+// that have it (kHaveAvx2): the per-field loops run on four doubles at a time. AVX2 without
+// FMA rounds every operation as the baseline code does, so the model is the same bit for bit
+// (the compiler vectorises only elementwise loops; the sums keep their order).
+template <int kN>
+[[gnu::target("avx2"), gnu::flatten]] void UpdateOutputDiagAvx2(const LwprConfig& cfg, LwprSubModel* sub,
+                                                               LwprWorkspace* ws, int out) {
+  UpdateOutput<kN, true>(cfg, sub, ws, out);
+}
+#endif
+
 // one output's prediction in normalised units
 template <int kN>
 void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspace* ws,
@@ -1039,7 +1055,7 @@ void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspac
     for (int j = 0; j < n; ++j) xr[j] = x[j] - v.mean_x[j];
     double yi = f.beta0, h = 0.0;
     for (int i = 0; i < r; ++i) {
-      double s = Dot(v.U + static_cast<std::size_t>(i) * n, xr, n);
+      double s = DotN<kN>(v.U + static_cast<std::size_t>(i) * n, xr, n);
       if (i + 1 < r) {
         const double* p = v.P + static_cast<std::size_t>(i) * n;
         for (int j = 0; j < n; ++j) xr[j] -= p[j] * s;
@@ -1198,8 +1214,24 @@ bool UpdateImpl(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
         case 1: UpdateOutput<1, true>(config, sub, ws, out); break;
         case 2: UpdateOutput<2, true>(config, sub, ws, out); break;
         case 3: UpdateOutput<3, true>(config, sub, ws, out); break;
-        case 9: UpdateOutput<9, true>(config, sub, ws, out); break;
-        case 21: UpdateOutput<21, true>(config, sub, ws, out); break;
+        case 9:
+#if defined(ADB_LEARN_AVX2)
+          if (kHaveAvx2) {
+            UpdateOutputDiagAvx2<9>(config, sub, ws, out);
+            break;
+          }
+#endif
+          UpdateOutput<9, true>(config, sub, ws, out);
+          break;
+        case 21:
+#if defined(ADB_LEARN_AVX2)
+          if (kHaveAvx2) {
+            UpdateOutputDiagAvx2<21>(config, sub, ws, out);
+            break;
+          }
+#endif
+          UpdateOutput<21, true>(config, sub, ws, out);
+          break;
         default: UpdateOutput<0, true>(config, sub, ws, out); break;
       }
     } else {
