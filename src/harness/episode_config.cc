@@ -258,7 +258,8 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     JsonCheckKeys(in, {"name", "type", "description", "payload"}, in_file, in_path);
     out["payload"] = payload(in.value("payload", json(nullptr)), "payload");
   } else if (type == "random_switch") {
-    JsonCheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "initial", "min_dwell"},
+    JsonCheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "switch_interval", "initial",
+                        "min_dwell"},
               in_file, in_path);
     if (!in.contains("payloads") || !in["payloads"].is_array() || in["payloads"].size() < 2) {
       throw ConfigError(in_file, in_path + ".payloads", "must be an array of at least 2 payloads");
@@ -274,6 +275,10 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
       throw ConfigError(in_file, in_path + ".switch_probability", "must be in (0, 1), got " + Str(p));
     }
     out["switch_probability"] = p;
+    // the switching clock: one draw per interval (null: one per control step)
+    out["switch_interval"] = in.contains("switch_interval") && !in["switch_interval"].is_null()
+                                 ? json(JsonPositive(in["switch_interval"], in_file, in_path + ".switch_interval"))
+                                 : json(nullptr);
     const int initial = in.contains("initial") ? JsonInteger(in["initial"], 0, in_file, in_path + ".initial") : 0;
     if (initial >= static_cast<int>(ps.size())) {
       throw ConfigError(in_file, in_path + ".initial", "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");

@@ -35,6 +35,8 @@ LoadSchedule::LoadSchedule(const json& canonical, const sim::ArmModel& arm, std:
     for (const json& p : canonical.at("payloads")) add(p);
     switch_probability_ = canonical.at("switch_probability").get<double>();
     min_dwell_ = canonical.at("min_dwell").get<double>();
+    const json& interval = canonical.value("switch_interval", json(nullptr));
+    switch_interval_ = interval.is_number() ? interval.get<double>() : 0.0;
     context_ = canonical.at("initial").get<int>();
   } else if (type_ == "sudden") {
     add(canonical.at("before"));
@@ -55,11 +57,17 @@ LoadSchedule::LoadSchedule(const json& canonical, const sim::ArmModel& arm, std:
   if (context_ < 0 && type_ != "continuous") context_ = 0;
 }
 
-bool LoadSchedule::Advance(double t, double /*dt*/) {
+bool LoadSchedule::Advance(double t, double dt) {
   bool changed = !started_;
-  if (type_ == "random_switch" && started_) {
-    // one draw per step, so the sequence depends only on the seed and the step count
-    const double u = rng_.Uniform(0.0, 1.0);
+  if (type_ == "random_switch" && !started_) {
+    next_draw_ = t + switch_interval_;
+  } else if (type_ == "random_switch") {
+    // one draw per step (or per switch interval, on the first step at or after each multiple
+    // of it: half a step of slack absorbs the rounding of t), so the sequence depends only on
+    // the seed and the step count
+    const bool draw = switch_interval_ <= 0.0 || t >= next_draw_ - 0.5 * dt;
+    while (draw && switch_interval_ > 0.0 && next_draw_ - 0.5 * dt <= t) next_draw_ += switch_interval_;
+    const double u = draw ? rng_.Uniform(0.0, 1.0) : 1.0;
     if (u < switch_probability_ && t - last_switch_ >= min_dwell_) {
       const int k = num_contexts();
       int next = static_cast<int>(rng_.Index(k - 1));

@@ -2,7 +2,7 @@
 
 /// @file
 /// The true payload over time, from a canonical load schedule (episode_config.h): static, random
-/// switching among K payloads with a per-step probability, a single sudden switch, or a mass
+/// switching among K payloads with a probability per step (or per `switch_interval`), a single sudden switch, or a mass
 /// that random-walks continuously. Randomness comes from the cell's seed.
 
 #include <nlohmann/json.hpp>
@@ -49,6 +49,7 @@ class LoadSchedule {
   int context_ = -1;
   bool started_ = false;
   double switch_probability_ = 0.0, min_dwell_ = 0.0, last_switch_ = 0.0, switch_time_ = 0.0;
+  double switch_interval_ = 0.0, next_draw_ = 0.0;  // 0: a draw every step
   // continuous
   sim::Payload base_;
   double mass_ = 0.0, mass_min_ = 0.0, mass_max_ = 0.0, rate_ = 0.0, update_period_ = 0.01,

@@ -170,6 +170,9 @@ struct MethodInfo {
   /// checks; returns "" or a message naming the key. May be empty.
   std::function<std::string(const nlohmann::json&)> check_all;
   std::function<std::unique_ptr<Method>(const MethodContext&)> make;
+  /// The method works on discrete contexts (MethodContext::contexts): a sweep that pairs it
+  /// with a continuous load schedule is rejected when it is parsed.
+  bool needs_discrete_contexts = false;
 };
 
 /// A registry of methods. The built-in one is methods::BuiltinMethods() (methods/builtin.h);

@@ -269,6 +269,17 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
     load_labels.push_back(resolvers.label(loads.back()));
   }
   CheckDistinct(loads, load_labels, "loads", file);
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const std::string name = methods[m].at("name").get<std::string>();
+    if (!registry.Find(name)->needs_discrete_contexts) continue;
+    for (std::size_t l = 0; l < loads.size(); ++l) {
+      if (loads[l].value("type", "") != "continuous") continue;
+      throw ConfigError(file, Elem("loads", l),
+                        "method '" + name + "' (" + Elem("methods", m) +
+                            ") needs a load schedule with discrete contexts (static, sudden or random_switch), got "
+                            "the continuous schedule '" + load_labels[l] + "'");
+    }
+  }
 
   // noise levels
   std::vector<json> noise;

@@ -55,8 +55,9 @@ std::vector<harness::ParamSpec> SharedParams() {
       {"temporal", "hmm", "context estimate: \"hmm\" (forward filtering) or \"none\" (per-sample posterior)",
        [](const json& v) { return CheckOneOf(v, {"hmm", "none"}); }},
       {"variance", "lwpr",
-       "observation variance: \"lwpr\" (each model's predictive confidence bound) or \"constant\" (sigma)",
-       [](const json& v) { return CheckOneOf(v, {"lwpr", "constant"}); }},
+       "observation variance: \"lwpr\" (each model's own predictive confidence bound), \"lwpr_pooled\" (the "
+       "bounds' mean square over the models covering the input, the same for every model) or \"constant\" (sigma)",
+       [](const json& v) { return CheckOneOf(v, {"lwpr", "lwpr_pooled", "constant"}); }},
       {"sigma", 1.0, "the constant observation standard deviation of every joint's torque [N m]", CheckPositive},
       {"stay_probability", 0.999, "HMM: probability of staying in a context per step; the rest is spread evenly",
        CheckProbability},
@@ -79,7 +80,9 @@ class MultiModelMethod : public harness::Method {
         training_iterations_(ctx.training_iterations),
         true_models_(ctx.params.at("models") == "true"),
         hmm_temporal_(ctx.params.at("temporal") == "hmm"),
-        lwpr_variance_(ctx.params.at("variance") == "lwpr"),
+        variance_(ctx.params.at("variance") == "lwpr"          ? Variance::kLwpr
+                  : ctx.params.at("variance") == "lwpr_pooled" ? Variance::kLwprPooled
+                                                               : Variance::kConstant),
         mixture_(ctx.params.at("feedforward") == "mixture"),
         train_online_(ctx.params.at("train_online").get<bool>()),
         sigma_(ctx.params.at("sigma").get<double>()),
@@ -265,9 +268,27 @@ class MultiModelMethod : public harness::Method {
       } else {
         learn::Predict(models_[i], &ws_[i], x, yhat_.col(i), conf_.col(i));
       }
+    }
+    for (int i = 0; i < k_; ++i) {
       double l = 0.0;
       for (int j = 0; j < n_; ++j) {
-        const double sd = lwpr_variance_ ? std::max(conf_(j, i), sigma_floor_[j]) : sigma_;
+        double sd = sigma_;
+        if (variance_ == Variance::kLwpr) {
+          sd = std::max(conf_(j, i), sigma_floor_[j]);
+        } else if (variance_ == Variance::kLwprPooled && std::isfinite(conf_(j, i))) {
+          // the bounds' mean square over the models that cover x: the same input-dependent
+          // noise level for every hypothesis
+          double s2 = 0.0;
+          int covered = 0;
+          for (int m = 0; m < k_; ++m) {
+            if (!std::isfinite(conf_(j, m))) continue;
+            s2 += conf_(j, m) * conf_(j, m);
+            ++covered;
+          }
+          sd = std::max(std::sqrt(s2 / covered), sigma_floor_[j]);
+        } else if (variance_ == Variance::kLwprPooled) {
+          sd = conf_(j, i);  // +inf: no field of this model is active
+        }
         if (!std::isfinite(sd) || !std::isfinite(yhat_(j, i))) {
           l = kNegInf;  // no field active: this model cannot explain the sample
           break;
@@ -285,7 +306,10 @@ class MultiModelMethod : public harness::Method {
   std::vector<std::string> ctx_names_;
   std::vector<std::vector<sim::Payload>> ctx_payloads_;
   int training_iterations_;
-  bool true_models_, hmm_temporal_, lwpr_variance_, mixture_, train_online_;
+  enum class Variance { kConstant, kLwpr, kLwprPooled };
+  bool true_models_, hmm_temporal_;
+  Variance variance_;
+  bool mixture_, train_online_;
   double sigma_;
   learn::LwprConfig config_;
   estimate::HmmModel hmm_;
@@ -315,6 +339,7 @@ class EmSeparationMethod final : public MultiModelMethod {
         collect_iterations_(ctx.params.at("collect_iterations").get<int>()),
         epochs_(ctx.params.at("m_step_epochs").get<int>()),
         restarts_(ctx.params.at("em_restarts").get<int>()),
+        per_period_init_(ctx.params.at("em_initial") == "period"),
         seed_(ctx.seed) {}
 
   std::vector<harness::TrainingRequest> TrainingPhases() const override {
@@ -340,7 +365,25 @@ class EmSeparationMethod final : public MultiModelMethod {
       Rng rng(seed_, r == 0 ? std::string("em-separation-initial")
                             : "em-separation-initial-" + std::to_string(r));
       std::vector<int> labels(static_cast<std::size_t>(n));
-      for (int& l : labels) l = static_cast<int>(rng.Index(static_cast<std::uint64_t>(k_)));
+      if (per_period_init_) {
+        // a random label per trajectory period, every context taking its share of the periods
+        // (a random permutation of 0, 1, ..., K-1, 0, 1, ...): each model then sees the same
+        // mix of contexts all along the trajectory, so the symmetry between the models breaks
+        // the same way everywhere rather than region by region
+        // (blocks shorter than a period when there are more contexts than periods)
+        const long periods = std::max<long>(collect_iterations_, k_);
+        std::vector<int> order(static_cast<std::size_t>(periods));
+        for (long p = 0; p < periods; ++p) order[static_cast<std::size_t>(p)] = static_cast<int>(p % k_);
+        for (long p = periods - 1; p > 0; --p) {
+          std::swap(order[static_cast<std::size_t>(p)],
+                    order[static_cast<std::size_t>(rng.Index(static_cast<std::uint64_t>(p + 1)))]);
+        }
+        for (long t = 0; t < n; ++t) {
+          labels[static_cast<std::size_t>(t)] = order[static_cast<std::size_t>(std::min(periods - 1, t * periods / n))];
+        }
+      } else {
+        for (int& l : labels) l = static_cast<int>(rng.Index(static_cast<std::uint64_t>(k_)));
+      }
       std::vector<std::vector<int>> history(1, labels);
       for (int it = 0; it < em_iterations_; ++it) {
         // M-step: each model learns the samples assigned to it, in time order
@@ -355,12 +398,14 @@ class EmSeparationMethod final : public MultiModelMethod {
         labels = hmm_temporal_ ? estimate::Viterbi(hmm_, lik) : estimate::ColumnArgmax(lik);
         history.push_back(labels);
       }
-      // a restart is scored by the log-likelihood of its final assignment under its models
-      // (samples that no field of their model covers are left out)
+      // a restart is scored by the hard-EM objective, the log joint probability of its final
+      // assignment and the data under its models (with the HMM's transitions when the E-step
+      // is temporal; samples that no field of their model covers are left out)
       double score = 0.0;
       for (long t = 0; t < n; ++t) {
         const double l = lik(labels[static_cast<std::size_t>(t)], t);
         if (std::isfinite(l)) score += l;
+        if (hmm_temporal_ && t > 0) score += hmm_.log_transition(labels[t - 1], labels[t]);
       }
       scores_.push_back(score);
       if (r == 0 || score > best_score) {
@@ -378,7 +423,7 @@ class EmSeparationMethod final : public MultiModelMethod {
   json Diagnostics() const override {
     json d = MultiModelMethod::Diagnostics();
     d["em_iterations"] = em_iterations_;
-    d["em_restart_log_likelihoods"] = scores_;
+    d["em_restart_log_joint"] = scores_;
     return d;
   }
 
@@ -391,7 +436,8 @@ class EmSeparationMethod final : public MultiModelMethod {
   }
 
   int em_iterations_, collect_iterations_, epochs_, restarts_;
-  std::vector<double> scores_;  // final log-likelihood of every restart
+  bool per_period_init_;
+  std::vector<double> scores_;  // final log joint probability of every restart
   std::uint64_t seed_;
   std::vector<std::vector<int>> history_;
 };
@@ -414,6 +460,7 @@ harness::MethodInfo MultiModelMethodInfo() {
       "models' likelihoods (optionally HMM-filtered) picks the feed-forward and the trained model";
   info.params = SharedParams();
   info.check_all = CheckAll;
+  info.needs_discrete_contexts = true;
   info.make = [](const harness::MethodContext& ctx) { return std::make_unique<MultiModelMethod>(ctx); };
   return info;
 }
@@ -439,11 +486,16 @@ harness::MethodInfo EmSeparationMethodInfo() {
                          [](const json& v) {
                            return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
                          }});
+  info.params.push_back({"em_initial", "period",
+                         "initial random responsibilities: a random context per trajectory period (\"period\") or "
+                         "per sample (\"sample\")",
+                         [](const json& v) { return CheckOneOf(v, {"period", "sample"}); }});
   info.params.push_back({"m_step_epochs", 1, "passes of each M-step over the samples assigned to a model",
                          [](const json& v) {
                            return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
                          }});
   info.check_all = CheckAll;
+  info.needs_discrete_contexts = true;
   info.make = [](const harness::MethodContext& ctx) { return std::make_unique<EmSeparationMethod>(ctx); };
   return info;
 }

@@ -68,6 +68,11 @@ TEST(EpisodeConfigTest, LoadsResolveAndAreCheckedAgainstEveryRobot) {
               ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}}, {"switch_probability", 2}},
                                "s.json", "loads[0]", a, robots);
             }).find("loads[0].switch_probability: must be in (0, 1)"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}},
+                                    {"switch_probability", 0.1}, {"switch_interval", -0.01}},
+                               "s.json", "loads[0]", a, robots);
+            }).find("s.json: loads[0].switch_interval: must be"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { ResolveLoadEntry("no_such_schedule", "s.json", "loads[3]", a, robots); })
                 .find("s.json: loads[3]: unknown load schedule"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(json{{"type", "static"}, {"payload", {{"mass", -2}}}}, "s.json", "loads[0]", a, robots); })

@@ -42,6 +42,27 @@ TEST(LoadScheduleTest, RandomSwitchingIsSeededAndHasTheRightRate) {
   EXPECT_LT(switches, 260);
 }
 
+// with a switch interval the draws happen once per interval: switches only on multiples of
+// it, at the rate p per interval, and the schedule is still seeded
+TEST(LoadScheduleTest, SwitchIntervalSetsTheSwitchingClock) {
+  const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
+  const json sw = ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}},
+                                        {"switch_probability", 0.05}, {"switch_interval", 0.01}},
+                                   "", "", test::AssetsDir(), {robot});
+  EXPECT_DOUBLE_EQ(sw["switch_interval"].get<double>(), 0.01);
+  const std::vector<int> a = Contexts(sw, 3, 100000), b = Contexts(sw, 3, 100000);
+  EXPECT_EQ(a, b);
+  int switches = 0;
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    if (a[k] == a[k - 1]) continue;
+    ++switches;
+    EXPECT_EQ(k % 10, 0u) << "switch at step " << k;
+  }
+  // 10000 draws at p = 0.05: about 500 switches (10x fewer than one draw per step)
+  EXPECT_GT(switches, 400);
+  EXPECT_LT(switches, 600);
+}
+
 TEST(LoadScheduleTest, SuddenSwitchHappensOnceAtItsTime) {
   const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
   const json su = ResolveLoadEntry("sudden_1kg", "", "", test::AssetsDir(), {robot});
