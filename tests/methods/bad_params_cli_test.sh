@@ -39,7 +39,7 @@ expect_bad 'methods[0].params.sigma: must be positive, got -0.2' \
   "{$head, \"methods\": [{\"name\": \"em-separation\", \"params\": {\"sigma\": -0.2}}]}"
 expect_bad 'methods[0].params.sigma: must be positive, got 0' \
   "{$head, \"methods\": [{\"name\": \"multi-model\", \"params\": {\"variance\": \"constant\", \"sigma\": 0}}]}"
-expect_bad 'methods[0].params.variance: must be "lwpr" or "constant", got "gaussian"' \
+expect_bad 'methods[0].params.variance: must be "lwpr" or "lwpr_pooled" or "constant", got "gaussian"' \
   "{$head, \"methods\": [{\"name\": \"multi-model\", \"params\": {\"variance\": \"gaussian\"}}]}"
 expect_bad 'methods[0].params.em_iterations: must be at least 1, got 0' \
   "{$head, \"methods\": [{\"name\": \"em-separation\", \"params\": {\"em_iterations\": 0}}]}"
