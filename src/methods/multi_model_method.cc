@@ -340,7 +340,12 @@ class EmSeparationMethod final : public MultiModelMethod {
         epochs_(ctx.params.at("m_step_epochs").get<int>()),
         restarts_(ctx.params.at("em_restarts").get<int>()),
         per_period_init_(ctx.params.at("em_initial") == "period"),
-        seed_(ctx.seed) {}
+        coarse_iterations_(std::min(ctx.params.at("em_coarse_iterations").get<int>(), em_iterations_ - 1)),
+        fine_config_(config_),
+        coarse_config_(config_),
+        seed_(ctx.seed) {
+    coarse_config_.init_D *= ctx.params.at("em_coarse_scale").get<double>();
+  }
 
   std::vector<harness::TrainingRequest> TrainingPhases() const override {
     harness::TrainingRequest r;
@@ -386,6 +391,9 @@ class EmSeparationMethod final : public MultiModelMethod {
       }
       std::vector<std::vector<int>> history(1, labels);
       for (int it = 0; it < em_iterations_; ++it) {
+        // coarse to fine: wide receptive fields first (each model nearly global, so that it
+        // differs from the other the same way all over the state space), the configured ones after
+        config_ = it < coarse_iterations_ ? coarse_config_ : fine_config_;
         // M-step: each model learns the samples assigned to it, in time order
         MStep(data, labels);
         // E-step: reassign every sample to its most likely model, per sample or by Viterbi
@@ -414,7 +422,8 @@ class EmSeparationMethod final : public MultiModelMethod {
         history_ = std::move(history);
       }
     }
-    // the models for control: trained on the final assignment
+    // the models for control: trained on the final assignment with the configured fields
+    config_ = fine_config_;
     MStep(data, best);
   }
 
@@ -437,6 +446,8 @@ class EmSeparationMethod final : public MultiModelMethod {
 
   int em_iterations_, collect_iterations_, epochs_, restarts_;
   bool per_period_init_;
+  int coarse_iterations_;                         // the first EM iterations use coarse_config_
+  learn::LwprConfig fine_config_, coarse_config_;  // the configured fields; init_D scaled down
   std::vector<double> scores_;  // final log joint probability of every restart
   std::uint64_t seed_;
   std::vector<std::vector<int>> history_;
@@ -490,6 +501,18 @@ harness::MethodInfo EmSeparationMethodInfo() {
                          "initial random responsibilities: a random context per trajectory period (\"period\") or "
                          "per sample (\"sample\")",
                          [](const json& v) { return CheckOneOf(v, {"period", "sample"}); }});
+  info.params.push_back({"em_coarse_iterations", 0,
+                         "coarse to fine: the first EM iterations (at most all but the last) train models with "
+                         "wide receptive fields, init_D scaled by em_coarse_scale; the final models use the "
+                         "configured fields",
+                         [](const json& v) {
+                           return v.get<long>() >= 0 ? "" : "must be at least 0, got " + v.dump();
+                         }});
+  info.params.push_back({"em_coarse_scale", 0.02, "factor on LWPR's init_D during the coarse EM iterations, in (0, 1]",
+                         [](const json& v) {
+                           const double f = v.get<double>();
+                           return f > 0.0 && f <= 1.0 ? "" : "must be in (0, 1], got " + v.dump();
+                         }});
   info.params.push_back({"m_step_epochs", 1, "passes of each M-step over the samples assigned to a model",
                          [](const json& v) {
                            return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();

@@ -109,14 +109,15 @@ TEST(MultiModelTest, EmImprovesOnRandomPerSampleStarts) {
 }
 
 // the default initialisation, a random context per trajectory period, separates two
-// well-separated contexts above 80 % on average over the first five seeds (one EM run each,
-// 6 iterations), and no seed stays near chance. Per-sample starts stall at about 0.68 on
-// average: each region of the trajectory breaks the symmetry between the models on its own
+// well-separated contexts above 80 % on average over the first eight seeds (one EM run each,
+// 6 iterations; 0.64-0.98, mean 0.82), and no seed stays near chance. Per-sample starts stall
+// at about 0.68 on average: each region of the trajectory breaks the symmetry between the
+// models on its own
 TEST(MultiModelTest, EmSeparatesTwoContextsAbove80Percent) {
   const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"series_points", 100}};
   const json params = {{"em_iterations", 6}, {"collect_iterations", 3}};
   double sum = 0.0;
-  for (const std::uint64_t seed : {1, 2, 3, 4, 5}) {
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6, 7, 8}) {
     const CellOutcome o = harness::RunEpisode(MakeCell("em-separation", params, "switch_2", 1e-3, seed, ep),
                                               BuiltinMethods());
     ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
@@ -124,7 +125,34 @@ TEST(MultiModelTest, EmSeparatesTwoContextsAbove80Percent) {
     EXPECT_GT(a, 0.6) << "seed " << seed;
     sum += a;
   }
-  EXPECT_GT(sum / 5, 0.8);
+  EXPECT_GT(sum / 8, 0.8);
+}
+
+// coarse to fine: the coarse iterations run with wide fields (few of them), the models kept
+// for control are trained with the configured ones
+TEST(MultiModelTest, EmCoarseIterationsKeepConfiguredFinalModels) {
+  const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"series_points", 100}};
+  auto run = [&](const json& params, json* accuracy) {
+    const CellOutcome o = harness::RunEpisode(MakeCell("em-separation", params, "switch_2", 1e-3, 1, ep),
+                                              BuiltinMethods());
+    EXPECT_EQ(o.status, CellStatus::kOk) << o.error;
+    *accuracy = o.metrics["separation"]["accuracy"];
+    long n = 0;
+    for (const json& m : o.metrics["method"]["models"]) {
+      for (const json& f : m["fields"]) n += f.get<long>();
+    }
+    return n;
+  };
+  json acc_fine, acc_coarse;
+  const long fine = run({{"em_iterations", 3}, {"collect_iterations", 2}, {"train_online", false}}, &acc_fine);
+  const long coarse_then_fine = run({{"em_iterations", 3}, {"collect_iterations", 2}, {"train_online", false},
+                                     {"em_coarse_iterations", 2}},
+                                    &acc_coarse);
+  ASSERT_EQ(acc_coarse.size(), 4u);
+  EXPECT_EQ(acc_coarse[0], acc_fine[0]) << "the same initial labels";
+  EXPECT_NE(acc_coarse[1], acc_fine[1]) << "the first E-step follows other models";
+  EXPECT_GT(fine, 20);
+  EXPECT_GT(coarse_then_fine, fine / 2) << "the final models use the configured receptive fields";
 }
 
 // the pooled variance: every model is judged with the same input-dependent noise level
@@ -177,6 +205,10 @@ TEST(MultiModelTest, BadParametersAreClearErrors) {
   EXPECT_EQ(message("multi-model", {{"sigma", 0}}), "sweep.json: methods[2].params.sigma: must be positive, got 0");
   EXPECT_NE(message("em-separation", {{"sigma", -1.0}}).find("sigma: must be positive"), std::string::npos);
   EXPECT_NE(message("multi-model", {{"variance", "pooled"}}).find("variance: must be \"lwpr\" or \"lwpr_pooled\" or \"constant\""),
+            std::string::npos);
+  EXPECT_NE(message("em-separation", {{"em_coarse_scale", 0}}).find("em_coarse_scale: must be in (0, 1]"),
+            std::string::npos);
+  EXPECT_NE(message("em-separation", {{"em_coarse_iterations", -1}}).find("em_coarse_iterations: must be at least 0"),
             std::string::npos);
   EXPECT_NE(message("em-separation", {{"em_initial", "block"}}).find("em_initial: must be \"period\" or \"sample\""),
             std::string::npos);
