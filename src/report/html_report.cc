@@ -872,11 +872,154 @@ struct Builder {
         }
       }
     }
+    charts += Confusions(&h);
+    charts += Separations(&h);
     if (charts == 0) {
       h += "<p>No method in these results reports a context or load estimate (series "
            "<code>estimated_context</code>, <code>posterior</code>, <code>estimated_load</code>).</p>";
     }
     page.AddSection("estimates", "Estimated vs true context and load", h);
+  }
+
+  // confusion matrices of the context estimates (online, smoothed, Viterbi), summed over the
+  // seeds of each group, one chart per group; returns the number of charts
+  int Confusions(std::string* h) {
+    struct Sum {
+      std::vector<std::string> names;
+      std::map<std::string, std::vector<std::vector<double>>> counts;  // estimate -> K x K
+      int seeds = 0;
+    };
+    std::map<GroupKey, Sum> sums;
+    for (const json& c : r.cells) {
+      if (!Finished(c) || !c.at("metrics").is_object()) continue;
+      const json& ctx = c.at("metrics").value("context", json(nullptr));
+      if (!ctx.is_object() || !ctx.contains("confusion") || !ctx.contains("names")) continue;
+      const std::vector<std::string> names = ctx.at("names").get<std::vector<std::string>>();
+      Sum& s = sums[KeyOfCell(c)];
+      if (s.seeds > 0 && s.names != names) continue;  // a different context list: not summable
+      s.names = names;
+      ++s.seeds;
+      const std::pair<const char*, const json*> estimates[] = {
+          {"online", &ctx.at("confusion")},
+          {"smoothed", ctx.contains("smoothed") ? &ctx.at("smoothed").at("confusion") : nullptr},
+          {"Viterbi", ctx.contains("viterbi") ? &ctx.at("viterbi").at("confusion") : nullptr}};
+      for (const auto& [which, m] : estimates) {
+        if (m == nullptr || !m->is_array() || m->size() != names.size()) continue;
+        auto& acc = s.counts[which];
+        acc.resize(names.size(), std::vector<double>(names.size(), 0.0));
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          for (std::size_t j = 0; j < names.size() && j < m->at(i).size(); ++j) acc[i][j] += m->at(i)[j].get<double>();
+        }
+      }
+    }
+    if (sums.empty()) return 0;
+    *h += "<h3>Confusion matrices</h3><p>Per group, the samples of each true context (rows) by "
+          "the context the method estimated (columns), summed over the seeds; the colour and the "
+          "number are the share of the row.</p>\n<div class=\"charts\">";
+    int charts = 0;
+    for (const auto& [k, s] : sums) {
+      json values = json::array();
+      std::vector<std::string> panels;
+      for (const char* which : {"online", "smoothed", "Viterbi"}) {
+        if (s.counts.count(which) == 0) continue;
+        panels.push_back(which);
+        const auto& m = s.counts.at(which);
+        for (std::size_t i = 0; i < m.size(); ++i) {
+          double row = 0.0;
+          for (double x : m[i]) row += x;
+          for (std::size_t j = 0; j < m[i].size(); ++j) {
+            values.push_back({{"estimate", which}, {"true", s.names[i]}, {"estimated", s.names[j]},
+                              {"samples", m[i][j]}, {"share", row > 0.0 ? m[i][j] / row : 0.0}});
+          }
+        }
+      }
+      json spec = BaseSpec(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise + ": confusion (" +
+                               std::to_string(s.seeds) + (s.seeds == 1 ? " seed)" : " seeds)"),
+                           values);
+      const json tip = Tooltip({Field("estimate", "nominal"), Field("true", "nominal"), Field("estimated", "nominal"),
+                                {{"field", "samples"}, {"type", "quantitative"}, {"format", ",.0f"}},
+                                {{"field", "share"}, {"type", "quantitative"}, {"format", ".1%"}}});
+      const json x = {{"field", "estimated"}, {"type", "nominal"}, {"sort", s.names}, {"title", "estimated context"}};
+      const json y = {{"field", "true"}, {"type", "nominal"}, {"sort", s.names}, {"title", "true context"}};
+      spec["facet"] = {{"column", {{"field", "estimate"}, {"type", "nominal"}, {"sort", panels}, {"title", nullptr}}}};
+      spec["spec"] = {
+          {"width", 40.0 * s.names.size() + 40},
+          {"height", 28.0 * s.names.size()},
+          {"layer",
+           {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
+             {"encoding", {{"x", x}, {"y", y},
+                           {"color", {{"field", "share"}, {"type", "quantitative"}, {"title", "share of the row"},
+                                      {"scale", {{"domain", {0, 1}}, {"scheme", "blues"}}}}},
+                           {"tooltip", tip}}}},
+            {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
+             {"encoding", {{"x", x}, {"y", y},
+                           {"text", {{"field", "share"}, {"type", "quantitative"}, {"format", ".0%"}}},
+                           {"color", {{"condition", {{"test", "datum.share > 0.6"}, {"value", "white"}}}, {"value", "#222"}}},
+                           {"tooltip", tip}}}}}}};
+      *h += page.Chart(spec);
+      ++charts;
+    }
+    *h += "</div>";
+    return charts;
+  }
+
+  // separation accuracy per EM iteration (0: the initial labels), mean and min-max over the
+  // seeds, one chart per robot; returns the number of charts
+  int Separations(std::string* h) {
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      std::map<std::tuple<std::string, std::string, std::string, int>, std::vector<double>> acc;
+      for (const json* c : CellsOf(robot)) {
+        if (!Finished(*c) || !c->at("metrics").is_object()) continue;
+        const json& sep = c->at("metrics").value("separation", json(nullptr));
+        if (!sep.is_object() || !sep.contains("accuracy") || !sep.at("accuracy").is_array()) continue;
+        const GroupKey k = KeyOfCell(*c);
+        const json& a = sep.at("accuracy");
+        for (std::size_t i = 0; i < a.size(); ++i) {
+          if (a[i].is_number()) acc[{k.method, k.load, k.noise, static_cast<int>(i)}].push_back(a[i].get<double>());
+        }
+      }
+      if (acc.empty()) continue;
+      json values = json::array();
+      for (const auto& [key, v] : acc) {
+        const auto& [method, load, noise, iteration] = key;
+        double sum = 0.0;
+        for (double x : v) sum += x;
+        values.push_back({{"method", method}, {"load", load}, {"noise", noise}, {"iteration", iteration},
+                          {"mean", sum / v.size()}, {"min", *std::min_element(v.begin(), v.end())},
+                          {"max", *std::max_element(v.begin(), v.end())}, {"seeds", v.size()}});
+      }
+      if (charts == 0) {
+        *h += "<h3>EM separation</h3><p>The share of the unlabeled samples assigned to their true "
+              "context (best matching of models to contexts) after each EM iteration, 0 being the "
+              "random initial labels: the mean over seeds, the band from their minimum to maximum.</p>";
+      }
+      json spec = BaseSpec(robot + ": separation accuracy per EM iteration", values);
+      const json x = Field("iteration", "quantitative", "EM iteration");
+      const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
+                                Field("iteration", "quantitative"),
+                                {{"field", "mean"}, {"type", "quantitative"}, {"format", ".3f"}},
+                                {{"field", "min"}, {"type", "quantitative"}, {"format", ".3f"}},
+                                {{"field", "max"}, {"type", "quantitative"}, {"format", ".3f"}},
+                                Field("seeds", "quantitative")});
+      spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
+                       {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+      spec["spec"] = {
+          {"width", 260},
+          {"height", 170},
+          {"layer",
+           {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
+             {"encoding", {{"x", x}, {"y", Field("min", "quantitative")}, {"y2", {{"field", "max"}}},
+                           {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
+            {{"mark", {{"type", "line"}, {"point", true}}},
+             {"encoding", {{"x", x},
+                           {"y", {{"field", "mean"}, {"type", "quantitative"}, {"title", "separation accuracy"},
+                                  {"scale", {{"domain", {0.4, 1}}}}}},
+                           {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+      *h += page.Chart(spec);
+      ++charts;
+    }
+    return charts;
   }
 
   // ----- snapshots

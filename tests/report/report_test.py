@@ -386,6 +386,10 @@ def check_estimates_and_snapshots(adaptbench, results, work):
     cell["series"]["estimated_context"] = [0 if i < n // 2 + 3 else 1 for i in range(n)]
     cell["series"]["posterior"] = [[0.9, 0.1] if i < n // 2 else [0.2, 0.8] for i in range(n)]
     cell["series"]["estimated_load"] = [[1.0 + 0.001 * i, 0.1] for i in range(n)]
+    cell["metrics"]["context"] = {"accuracy": 0.75, "names": ["none", "point_1kg"], "samples": 200,
+                                  "confusion": [[90, 10], [40, 60]],
+                                  "viterbi": {"accuracy": 0.9, "confusion": [[95, 5], [15, 85]]}}
+    cell["metrics"]["separation"] = {"accuracy": [0.5, 0.7, 0.85], "samples": 200}
     cid = cell["id"]
     snaps = []
     os.makedirs(os.path.join(d, "snapshots", cid))
@@ -403,7 +407,21 @@ def check_estimates_and_snapshots(adaptbench, results, work):
         return
     page = parse_page(os.path.join(out, "index.html"))
     est = [page.specs[i] for sec, i in page.charts if sec == "estimates"]
-    check(len(est) == 3, f"estimates: {len(est)} charts (context, posterior, load), expected 3")
+    check(len(est) == 5, f"estimates: {len(est)} charts (context, posterior, load, confusion, separation), expected 5")
+    conf = [s for s in est if ": confusion (1 seed)" in s["title"]]
+    if check(len(conf) == 1, "one confusion chart"):
+        got = {(v["estimate"], v["true"], v["estimated"]): (v["samples"], v["share"]) for v in conf[0]["data"]["values"]}
+        want = {("online", "none", "none"): (90, 0.9), ("online", "none", "point_1kg"): (10, 0.1),
+                ("online", "point_1kg", "none"): (40, 0.4), ("online", "point_1kg", "point_1kg"): (60, 0.6),
+                ("Viterbi", "none", "none"): (95, 0.95), ("Viterbi", "point_1kg", "point_1kg"): (85, 0.85)}
+        for key, (count, share) in want.items():
+            check(key in got and got[key][0] == count and abs(got[key][1] - share) < 1e-12,
+                  f"confusion {key}: {got.get(key)}, expected {(count, share)}")
+        check(not any(k[0] == "smoothed" for k in got), "no smoothed panel when the cell has none")
+    sep = [s for s in est if s["title"].endswith("separation accuracy per EM iteration")]
+    if check(len(sep) == 1, "one separation chart"):
+        pts = sorted((v["iteration"], v["mean"], v["seeds"]) for v in sep[0]["data"]["values"])
+        check(pts == [(0, 0.5, 1), (1, 0.7, 1), (2, 0.85, 1)], f"separation points {pts}")
     ctx = [s for s in est if s["title"].endswith(": context")]
     if check(len(ctx) == 1, "one context chart"):
         values = ctx[0]["data"]["values"]
