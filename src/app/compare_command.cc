@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "compare/compare.h"
@@ -47,15 +48,6 @@ void PrintHelp() {
       "exit status: 0 nothing regressed, 1 something regressed, 2 bad input.\n");
 }
 
-double ParseNumber(const std::string& option, const std::string& text) {
-  double x = 0.0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(x)) {
-    throw ConfigError("", option, "must be a number, got '" + text + "'");
-  }
-  return x;
-}
-
 }  // namespace
 
 int RunCompareCommand(Args args) {
@@ -64,40 +56,36 @@ int RunCompareCommand(Args args) {
   bool bench = false, all = false, strict = false;
   std::vector<compare::CounterSpec> counters;
   std::vector<std::string> inputs;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "compare");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--alpha") {
-      options.alpha = ParseNumber(a, value());
-    } else if (a == "--min-effect") {
-      options.min_effect = ParseNumber(a, value());
-    } else if (a == "--format") {
-      format = value();
+    } else if (a.Is("--alpha")) {
+      options.alpha = a.Number();
+    } else if (a.Is("--min-effect")) {
+      options.min_effect = a.Number();
+    } else if (a.Is("--format")) {
+      format = a.Value();
       if (format != "text" && format != "markdown" && format != "json") {
         throw ConfigError("", "--format", "must be text, markdown or json, got '" + format + "'");
       }
-    } else if (a == "--counter") {
-      counters.push_back(compare::ParseCounterSpec(value()));
-    } else if (a == "--out") {
-      out_file = value();
-    } else if (a == "--bench") {
+    } else if (a.Is("--counter")) {
+      counters.push_back(compare::ParseCounterSpec(a.Value()));
+    } else if (a.Is("--out")) {
+      out_file = a.Value();
+    } else if (a.Is("--bench")) {
       bench = true;
-    } else if (a == "--all") {
+    } else if (a.Is("--all")) {
       all = true;
-    } else if (a == "--strict") {
+    } else if (a.Is("--strict")) {
       strict = true;
-    } else if (a == "--fdr") {
+    } else if (a.Is("--fdr")) {
       options.fdr = true;
-    } else if (a.rfind("-", 0) == 0 && a.size() > 1) {
-      throw ConfigError("", a, "unknown option (see 'adaptbench compare --help')");
+    } else if (a.IsOption()) {
+      a.Unknown();
     } else {
-      inputs.push_back(a);
+      inputs.push_back(a.arg());
     }
   }
   if (inputs.size() != 2) {

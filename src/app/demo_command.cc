@@ -2,8 +2,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "harness/episode.h"
 #include "harness/episode_config.h"
@@ -23,22 +25,6 @@ void PrintHelp() {
       "load static_1kg, noise 0, 6 iterations, seed 1.\n");
 }
 
-// a whole option value as a number, or a ConfigError naming the option (exit 2)
-template <typename T>
-T ParseNumber(const std::string& option, const std::string& text, T (*parse)(const std::string&, std::size_t*)) {
-  std::size_t used = 0;
-  try {
-    const T v = parse(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw ConfigError("", option, "must be a number, got '" + text + "'");
-}
-
-double ToDouble(const std::string& s, std::size_t* used) { return std::stod(s, used); }
-int ToInt(const std::string& s, std::size_t* used) { return std::stoi(s, used); }
-unsigned long long ToU64(const std::string& s, std::size_t* used) { return std::stoull(s, used); }
-
 std::string Fmt(const json& v, const char* fmt) {
   if (!v.is_number()) return "-";
   char buf[64];
@@ -55,31 +41,27 @@ int RunDemo(Args args) {
   int iterations = 6;
   std::uint64_t seed = 1;
   bool verbose = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "demo");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--robot") {
-      robots.push_back(value());
-    } else if (a == "--method") {
-      methods.push_back(value());
-    } else if (a == "--load") {
-      load = value();
-    } else if (a == "--noise") {
-      noise = ParseNumber(a, value(), ToDouble);
-    } else if (a == "--iterations") {
-      iterations = ParseNumber(a, value(), ToInt);
-    } else if (a == "--verbose" || a == "-v") {
+    } else if (a.Is("--robot")) {
+      robots.push_back(a.Value());
+    } else if (a.Is("--method")) {
+      methods.push_back(a.Value());
+    } else if (a.Is("--load")) {
+      load = a.Value();
+    } else if (a.Is("--noise")) {
+      noise = a.Number();
+    } else if (a.Is("--iterations")) {
+      iterations = static_cast<int>(a.Integer(1, 100000));
+    } else if (a.Is("--verbose", "-v")) {
       verbose = true;
-    } else if (a == "--seed") {
-      seed = ParseNumber(a, value(), ToU64);
+    } else if (a.Is("--seed")) {
+      seed = static_cast<std::uint64_t>(a.Integer(0, std::numeric_limits<long long>::max()));
     } else {
-      throw ConfigError("", a, "unknown option (see adaptbench demo --help)");
+      a.Unknown();
     }
   }
   if (robots.empty()) robots = {"arm3", "iiwa14"};

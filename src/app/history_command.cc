@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "compare/history.h"
 #include "compare/history_page.h"
@@ -38,46 +39,33 @@ void PrintHelp() {
       "exit status: 0 written, 2 bad input.\n");
 }
 
-double ParseNumber(const std::string& option, const std::string& text) {
-  double x = 0.0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(x)) {
-    throw ConfigError("", option, "must be a number, got '" + text + "'");
-  }
-  return x;
-}
-
 }  // namespace
 
 int RunHistoryCommand(Args args) {
   compare::CompareOptions options;
   std::vector<compare::CounterSpec> counters;
   std::string history, out, reports;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "history");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--alpha") {
-      options.alpha = ParseNumber(a, value());
-    } else if (a == "--min-effect") {
-      options.min_effect = ParseNumber(a, value());
-    } else if (a == "--counter") {
-      counters.push_back(compare::ParseCounterSpec(value()));
-    } else if (a == "--reports") {
-      reports = value();
-    } else if (a.rfind("-", 0) == 0 && a.size() > 1) {
-      throw ConfigError("", a, "unknown option (see 'adaptbench history --help')");
+    } else if (a.Is("--out")) {
+      out = a.Value();
+    } else if (a.Is("--alpha")) {
+      options.alpha = a.Number();
+    } else if (a.Is("--min-effect")) {
+      options.min_effect = a.Number();
+    } else if (a.Is("--counter")) {
+      counters.push_back(compare::ParseCounterSpec(a.Value()));
+    } else if (a.Is("--reports")) {
+      reports = a.Value();
+    } else if (a.IsOption()) {
+      a.Unknown();
     } else if (history.empty()) {
-      history = a;
+      history = a.arg();
     } else {
-      throw ConfigError("", a, "one history directory only");
+      throw ConfigError("", a.arg(), "one history directory only");
     }
   }
   if (history.empty()) throw ConfigError("", "", "no history directory given");

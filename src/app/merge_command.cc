@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "harness/sweep.h"
@@ -29,20 +30,17 @@ void PrintHelp() {
 int RunMergeCommand(Args args) {
   std::vector<std::filesystem::path> inputs;
   std::string out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "merge");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--out") {
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      out = args[++i];
-    } else if (a.rfind("--out=", 0) == 0) {
-      out = a.substr(6);
-    } else if (a.rfind("-", 0) == 0) {
-      throw ConfigError("", a, "unknown option (see 'adaptbench merge --help')");
+    } else if (a.Is("--out")) {
+      out = a.Value();
+    } else if (a.IsOption()) {
+      a.Unknown();
     } else {
-      inputs.emplace_back(a);
+      inputs.emplace_back(a.arg());
     }
   }
   if (inputs.empty()) throw ConfigError("", "", "no result directories to merge");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "report/html_report.h"
 #include "report/page.h"
@@ -36,35 +37,30 @@ void PrintHelp() {
       "schema versions, a missing front end).\n");
 }
 
-std::string NeedValue(Args args, std::size_t* i) {
-  if (*i + 1 >= args.size()) throw ConfigError("", args[*i], "needs a value");
-  return args[++*i];
-}
-
 }  // namespace
 
 int RunReportCommand(Args args) {
   std::optional<std::filesystem::path> results_dir, baseline_dir, out, reports;
   bool allow_invalid = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "report");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--baseline") {
-      baseline_dir = NeedValue(args, &i);
-    } else if (a == "--out") {
-      out = NeedValue(args, &i);
-    } else if (a == "--reports") {
-      reports = NeedValue(args, &i);
-    } else if (a == "--allow-invalid") {
+    } else if (a.Is("--baseline")) {
+      baseline_dir = a.Value();
+    } else if (a.Is("--out")) {
+      out = a.Value();
+    } else if (a.Is("--reports")) {
+      reports = a.Value();
+    } else if (a.Is("--allow-invalid")) {
       allow_invalid = true;
-    } else if (a.rfind("-", 0) == 0) {
-      throw ConfigError("", a, "unknown option (see 'adaptbench report --help')");
+    } else if (a.IsOption()) {
+      a.Unknown();
     } else if (results_dir) {
-      throw ConfigError("", a, "one result directory only (compare with --baseline)");
+      throw ConfigError("", a.arg(), "one result directory only (compare with --baseline)");
     } else {
-      results_dir = a;
+      results_dir = a.arg();
     }
   }
   if (!results_dir) throw ConfigError("", "", "no result directory (see 'adaptbench report --help')");

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "harness/episode.h"
 #include "harness/snapshots.h"
@@ -83,39 +84,27 @@ int RunSweepCommand(Args args) {
   std::string sweep_file, out_dir, assets;
   harness::SweepOptions options;
   bool render = true;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string a = args[i];
-    std::string inline_value;
-    bool has_inline = false;
-    if (const std::size_t eq = a.find('='); a.rfind("--", 0) == 0 && eq != std::string::npos) {
-      inline_value = a.substr(eq + 1);
-      a = a.substr(0, eq);
-      has_inline = true;
-    }
-    auto value = [&]() -> std::string {
-      if (has_inline) return inline_value;
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "run");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--sweep") {
-      sweep_file = value();
-    } else if (a == "--out") {
-      out_dir = value();
-    } else if (a == "--jobs" || a == "-j") {
-      options.jobs = ParseJobs(value());
-    } else if (a == "--shard") {
-      options.shard = harness::ParseShard(value());
-    } else if (a == "--resume") {
+    } else if (a.Is("--sweep")) {
+      sweep_file = a.Value();
+    } else if (a.Is("--out")) {
+      out_dir = a.Value();
+    } else if (a.Is("--jobs", "-j")) {
+      options.jobs = ParseJobs(a.Value());
+    } else if (a.Is("--shard")) {
+      options.shard = harness::ParseShard(a.Value());
+    } else if (a.Is("--resume")) {
       options.resume = true;
-    } else if (a == "--no-render") {
+    } else if (a.Is("--no-render")) {
       render = false;
-    } else if (a == "--assets") {
-      assets = value();
+    } else if (a.Is("--assets")) {
+      assets = a.Value();
     } else {
-      throw ConfigError("", a, "unknown option (see 'adaptbench run --help')");
+      a.Unknown();
     }
   }
   if (sweep_file.empty()) throw ConfigError("", "--sweep", "required: the sweep file to run");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/args.h"
 #include "common/config_error.h"
 #include "harness/episode_config.h"
 #include "sim/payload.h"
@@ -66,22 +67,6 @@ std::vector<double> ParseList(const std::string& option, const std::string& text
   return out;
 }
 
-int ParseInt(const std::string& option, const std::string& text, int lo, int hi) {
-  std::size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || v < lo || v > hi) {
-    throw ConfigError("", option,
-                      "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "], got '" + text + "'");
-  }
-  return v;
-}
-
 }  // namespace
 
 int RunSnapshotCommand(Args args) {
@@ -89,51 +74,39 @@ int RunSnapshotCommand(Args args) {
   std::vector<std::string> payloads;
   int width = 800, height = 600, supersample = 3;
   double fov = 0.0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string a = args[i];
-    std::string inline_value;
-    bool has_inline = false;
-    if (const std::size_t eq = a.find('='); a.rfind("--", 0) == 0 && eq != std::string::npos) {
-      inline_value = a.substr(eq + 1);
-      a = a.substr(0, eq);
-      has_inline = true;
-    }
-    auto value = [&]() -> std::string {
-      if (has_inline) return inline_value;
-      if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "snapshot");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       PrintHelp();
       return 0;
-    } else if (a == "--robot") {
-      robot_entry = value();
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--q") {
-      q_text = value();
-    } else if (a == "--payload") {
-      payloads.push_back(value());
-    } else if (a == "--width") {
-      width = ParseInt(a, value(), 16, 4096);
-    } else if (a == "--height") {
-      height = ParseInt(a, value(), 16, 4096);
-    } else if (a == "--supersample") {
-      supersample = ParseInt(a, value(), 1, 4);
-    } else if (a == "--eye") {
-      eye_text = value();
-    } else if (a == "--target") {
-      target_text = value();
-    } else if (a == "--fov") {
-      const std::vector<double> v = ParseList(a, value());
+    } else if (a.Is("--robot")) {
+      robot_entry = a.Value();
+    } else if (a.Is("--out")) {
+      out = a.Value();
+    } else if (a.Is("--q")) {
+      q_text = a.Value();
+    } else if (a.Is("--payload")) {
+      payloads.push_back(a.Value());
+    } else if (a.Is("--width")) {
+      width = static_cast<int>(a.Integer(16, 4096));
+    } else if (a.Is("--height")) {
+      height = static_cast<int>(a.Integer(16, 4096));
+    } else if (a.Is("--supersample")) {
+      supersample = static_cast<int>(a.Integer(1, 4));
+    } else if (a.Is("--eye")) {
+      eye_text = a.Value();
+    } else if (a.Is("--target")) {
+      target_text = a.Value();
+    } else if (a.Is("--fov")) {
+      const std::vector<double> v = ParseList(a.arg(), a.Value());
       if (v.size() != 1 || v[0] <= 0.0 || v[0] >= 170.0) {
-        throw ConfigError("", a, "expected one angle in (0, 170) degrees");
+        throw ConfigError("", a.arg(), "expected one angle in (0, 170) degrees");
       }
       fov = v[0];
-    } else if (a == "--assets") {
-      assets = value();
+    } else if (a.Is("--assets")) {
+      assets = a.Value();
     } else {
-      throw ConfigError("", a, "unknown option (see 'adaptbench snapshot --help')");
+      a.Unknown();
     }
   }
   if (robot_entry.empty()) throw ConfigError("", "--robot", "required: the robot to draw");

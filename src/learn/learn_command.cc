@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/args.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "common/rng.h"
@@ -48,31 +49,29 @@ long long ParseInteger(const std::string& flag, const std::string& text, long lo
 Options ParseOptions(std::span<const std::string> args, bool* help) {
   Options o;
   *help = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
+  ArgReader a(args, "learn");
+  while (a.Next()) {
+    if (a.Is("--help", "-h")) {
       *help = true;
       return o;
     }
-    if (a.rfind("--", 0) != 0) throw ConfigError("", a, "unexpected argument");
-    if (i + 1 >= args.size()) throw ConfigError("", a, "needs a value");
-    const std::string& v = args[++i];
-    if (a == "--train") {
-      o.train = v;
-    } else if (a == "--test") {
-      o.test = v;
-    } else if (a == "--config") {
-      o.config = v;
-    } else if (a == "--save") {
-      o.save = v;
-    } else if (a == "--inputs") {
-      o.inputs = static_cast<int>(ParseInteger(a, v, 1, 100000));
-    } else if (a == "--epochs") {
-      o.epochs = static_cast<long>(ParseInteger(a, v, 1, 1000000));
-    } else if (a == "--seed") {
-      o.seed = static_cast<unsigned long long>(ParseInteger(a, v, 0, 9223372036854775807LL));
+    if (a.arg().rfind("--", 0) != 0) throw ConfigError("", a.arg(), "unexpected argument");
+    if (a.Is("--train")) {
+      o.train = a.Value();
+    } else if (a.Is("--test")) {
+      o.test = a.Value();
+    } else if (a.Is("--config")) {
+      o.config = a.Value();
+    } else if (a.Is("--save")) {
+      o.save = a.Value();
+    } else if (a.Is("--inputs")) {
+      o.inputs = static_cast<int>(ParseInteger(a.arg(), a.Value(), 1, 100000));
+    } else if (a.Is("--epochs")) {
+      o.epochs = static_cast<long>(ParseInteger(a.arg(), a.Value(), 1, 1000000));
+    } else if (a.Is("--seed")) {
+      o.seed = static_cast<unsigned long long>(ParseInteger(a.arg(), a.Value(), 0, 9223372036854775807LL));
     } else {
-      throw ConfigError("", a,
+      throw ConfigError("", a.arg(),
                         "unknown flag; allowed: --train --test --inputs --config --epochs --seed "
                         "--save");
     }
