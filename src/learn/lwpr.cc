@@ -535,22 +535,24 @@ template <int kN>
   if constexpr (kN > 0) n = kN;
   for (int j = 0; j < n; ++j) y[j] = x[j] * s;
 }
-// Σ a_j b_j as two interleaved partial sums in one Lanes register (even and odd j, in index
-// order each), then their sum and the last term for odd n: the same order for every n, so
-// the specialised and generic code agree bit for bit
+// Σ a_j b_j as four interleaved partial sums (j mod 4, each in index order) in one vector of
+// four doubles (one AVX2 register, or two SSE2 registers), then (p0 + p1) + (p2 + p3) and the
+// remaining terms in order: the same order for every n and instruction set, so the specialised
+// and generic code agree bit for bit (and for n < 4 it is the plain sum in index order)
 template <int kN>
 [[gnu::always_inline]] inline double DotN(const double* a, const double* b, int n) {
   if constexpr (kN > 0) n = kN;
-  Lanes acc = {0.0, 0.0};
+  using Lanes4 = double __attribute__((vector_size(4 * sizeof(double))));
+  Lanes4 acc = {0.0, 0.0, 0.0, 0.0};
   int j = 0;
-  for (; j + 2 <= n; j += 2) {
-    Lanes x, y;
+  for (; j + 4 <= n; j += 4) {
+    Lanes4 x, y;
     std::memcpy(&x, a + j, sizeof x);
     std::memcpy(&y, b + j, sizeof y);
     acc += x * y;
   }
-  double s = acc[0] + acc[1];
-  if (j < n) s += a[j] * b[j];
+  double s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+  for (; j < n; ++j) s += a[j] * b[j];
   return s;
 }
 
