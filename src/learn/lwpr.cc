@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -245,7 +246,8 @@ inline bool NoneBelow(Lanes q, Lanes stop) {
 }
 
 // the diagonal-D scan of lwpr_scan.h (internal::ScanDiagAvx2) for the baseline instruction
-// set: the four lanes of a block in two Lanes registers, with the same operations per lane;
+// set: the four lanes of a block as two halves in a Lanes register each, with the same
+// operations per lane;
 // xx: scratch for x with every entry twice (2 n)
 template <int kN>
 int ScanDiagBlocks(const double* c, const double* met, const double* x, double* xx, int n_run,
@@ -262,36 +264,35 @@ int ScanDiagBlocks(const double* c, const double* met, const double* x, double* 
   const Lanes stop = {q_stop, q_stop};
   int m = 0;
   for (int k0 = 0; k0 < n_rf; k0 += kLanes, c += block, met += block) {
-    Lanes qa = {0.0, 0.0}, qb = {0.0, 0.0};  // lanes 0-1 and 2-3
-    int j = 0;
-    bool all_out = false;
-    for (; j + 2 <= n; j += 2) {
-      const Lanes x0 = load(xx + 2 * j), x1 = load(xx + 2 * j + 2);
-      const Lanes da0 = x0 - load(c + 4 * j), db0 = x0 - load(c + 4 * j + 2);
-      const Lanes da1 = x1 - load(c + 4 * j + 4), db1 = x1 - load(c + 4 * j + 6);
-      qa += load(met + 4 * j) * da0 * da0;
-      qb += load(met + 4 * j + 2) * db0 * db0;
-      qa += load(met + 4 * j + 4) * da1 * da1;
-      qb += load(met + 4 * j + 6) * db1 * db1;
-      if (NoneBelow(qa, stop) && NoneBelow(qb, stop)) {
-        all_out = true;
-        break;
+    // the two halves of the block (lanes 0-1, 2-3) one after the other, each stopping on its own
+    for (int h = 0; h < kLanes && k0 + h < n_rf; h += 2) {
+      const double* ch = c + h;
+      const double* mh = met + h;
+      Lanes q = {0.0, 0.0};
+      int j = 0;
+      bool all_out = false;
+      for (; j + 2 <= n; j += 2) {
+        const Lanes d0 = load(xx + 2 * j) - load(ch + 4 * j);
+        const Lanes d1 = load(xx + 2 * j + 2) - load(ch + 4 * j + 4);
+        q += load(mh + 4 * j) * d0 * d0;
+        q += load(mh + 4 * j + 4) * d1 * d1;
+        if (NoneBelow(q, stop)) {
+          all_out = true;
+          break;
+        }
       }
-    }
-    if (all_out) continue;
-    if (j < n) {
-      const Lanes xj = load(xx + 2 * j);
-      const Lanes da = xj - load(c + 4 * j), db = xj - load(c + 4 * j + 2);
-      qa += load(met + 4 * j) * da * da;
-      qb += load(met + 4 * j + 2) * db * db;
-    }
-    const double q4[kLanes] = {qa[0], qa[1], qb[0], qb[1]};
-    const int lanes = std::min(kLanes, n_rf - k0);
-    for (int b = 0; b < lanes; ++b) {
-      if (q4[b] < q_stop) {
-        index[m] = k0 + b;
-        q_out[m] = q4[b];
-        ++m;
+      if (all_out) continue;
+      if (j < n) {
+        const Lanes dj = load(xx + 2 * j) - load(ch + 4 * j);
+        q += load(mh + 4 * j) * dj * dj;
+      }
+      const int lanes = std::min(2, n_rf - k0 - h);
+      for (int b = 0; b < lanes; ++b) {
+        if (q[b] < q_stop) {
+          index[m] = k0 + h + b;
+          q_out[m] = q[b];
+          ++m;
+        }
       }
     }
   }
@@ -299,9 +300,11 @@ int ScanDiagBlocks(const double* c, const double* met, const double* x, double* 
 }
 
 #if defined(ADB_LEARN_AVX2)
+// AVX2 where the CPU has it, unless the environment sets ADB_LWPR_NO_AVX2 (to measure the
+// baseline code on the same machine; the results are the same bit for bit)
 const bool kHaveAvx2 = [] {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") != 0;
+  return __builtin_cpu_supports("avx2") != 0 && std::getenv("ADB_LWPR_NO_AVX2") == nullptr;
 }();
 #else
 constexpr bool kHaveAvx2 = false;
