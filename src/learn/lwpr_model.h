@@ -10,7 +10,8 @@
 /// count and diag_only (n_in metric entries with diagonal D, n_in² with full D). The centres and
 /// the metric used to compute activations are kept apart, contiguous over all fields of an
 /// output (`LwprSubModel::centre`, `LwprSubModel::metric`), because that is the one loop that
-/// touches every field.
+/// touches every field; they are blocked by four fields so that the scan computes four
+/// activations at once.
 
 #include <Eigen/Core>
 #include <vector>
@@ -36,10 +37,13 @@ struct LwprField {
 /// The fields of one output dimension.
 struct LwprSubModel {
   std::vector<LwprField> rfs;  ///< the receptive fields (n_rf)
-  /// Field centres in normalised input space, field k at [k n_in, (k+1) n_in) (n_in n_rf).
+  /// Field centres in normalised input space, in blocks of four fields: entry j of field k at
+  /// (k / 4) 4 n_in + 4 j + k % 4; the unused slots of the last block are 0
+  /// (n_in × n_rf rounded up to a multiple of 4).
   std::vector<double> centre;
-  /// The activation metric of each field: D's diagonal (n_in per field) with diag_only, else
-  /// the upper-triangular Cholesky factor M (D = MᵀM) row-major (n_in² per field).
+  /// The activation metric of each field: with diag_only D's diagonal, blocked as `centre`;
+  /// else the upper-triangular Cholesky factor M (D = MᵀM) row-major, field k at
+  /// [k n_in², (k+1) n_in²).
   std::vector<double> metric;
   long n_pruned = 0;  ///< fields removed by pruning
   long n_capped = 0;  ///< samples that wanted a new field while at max_fields

@@ -255,7 +255,7 @@ TEST(LwprTest, NonFiniteSamplesAreRejectedAndLeaveTheModelUnchanged) {
   }
 }
 
-// fields of a 1-D model: centre and D
+// fields of a 1-D model: centre and D (the blocked arrays are in field order for one input)
 double Centre(const LwprModel& m, int k) { return m.sub[0].centre[static_cast<std::size_t>(k)]; }
 double MetricD(const LwprModel& m, int k) { return m.sub[0].metric[static_cast<std::size_t>(k)]; }
 
