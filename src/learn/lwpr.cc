@@ -1088,6 +1088,18 @@ void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspac
   }
 }
 
+#if defined(ADB_LEARN_AVX2)
+// PredictOutput<kN> compiled for AVX2 (without FMA) with everything it calls inlined into it,
+// as UpdateOutputDiagAvx2: the same predictions bit for bit
+template <int kN>
+[[gnu::target("avx2"), gnu::flatten]] void PredictOutputAvx2(const LwprModel& model,
+                                                            const LwprSubModel& sub,
+                                                            LwprWorkspace* ws, bool want_conf,
+                                                            double* yp_out, double* conf_out) {
+  PredictOutput<kN>(model, sub, ws, want_conf, yp_out, conf_out);
+}
+#endif
+
 void CheckStructure(const LwprConfig& a, const LwprConfig& b) {
   bool same = a.n_in == b.n_in && a.n_out == b.n_out && a.diag_only == b.diag_only &&
               a.kernel == b.kernel && a.w_cutoff == b.w_cutoff &&
@@ -1125,8 +1137,24 @@ void PredictImpl(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<con
       case 1: PredictOutput<1>(model, sub, ws, want, &yp, &c); break;
       case 2: PredictOutput<2>(model, sub, ws, want, &yp, &c); break;
       case 3: PredictOutput<3>(model, sub, ws, want, &yp, &c); break;
-      case 9: PredictOutput<9>(model, sub, ws, want, &yp, &c); break;
-      case 21: PredictOutput<21>(model, sub, ws, want, &yp, &c); break;
+      case 9:
+#if defined(ADB_LEARN_AVX2)
+        if (kHaveAvx2 && cfg.diag_only) {
+          PredictOutputAvx2<9>(model, sub, ws, want, &yp, &c);
+          break;
+        }
+#endif
+        PredictOutput<9>(model, sub, ws, want, &yp, &c);
+        break;
+      case 21:
+#if defined(ADB_LEARN_AVX2)
+        if (kHaveAvx2 && cfg.diag_only) {
+          PredictOutputAvx2<21>(model, sub, ws, want, &yp, &c);
+          break;
+        }
+#endif
+        PredictOutput<21>(model, sub, ws, want, &yp, &c);
+        break;
       default: PredictOutput<0>(model, sub, ws, want, &yp, &c); break;
     }
     y(out) = yp * cfg.norm_out(out);
