@@ -366,7 +366,7 @@ class EmSeparationMethod final : public MultiModelMethod {
     double best_score = -std::numeric_limits<double>::infinity();
     std::vector<int> best;
     for (int r = 0; r < restarts_; ++r) {
-      // random initial responsibilities, hard: a uniform label per sample
+      // random initial responsibilities, as hard labels (em_initial: per period or per sample)
       Rng rng(seed_, r == 0 ? std::string("em-separation-initial")
                             : "em-separation-initial-" + std::to_string(r));
       std::vector<int> labels(static_cast<std::size_t>(n));
@@ -492,8 +492,8 @@ harness::MethodInfo EmSeparationMethodInfo() {
                            return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
                          }});
   info.params.push_back({"em_restarts", 1,
-                         "EM runs from different random starts; the one whose final assignment is the most "
-                         "likely under its models is kept (its iterations are reported)",
+                         "EM runs from different random starts; the one with the best hard-EM objective (the log "
+                         "joint probability of its final assignment and the data) is kept (its iterations are reported)",
                          [](const json& v) {
                            return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
                          }});
