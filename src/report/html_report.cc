@@ -331,6 +331,41 @@ json NoLegend(json encoding) {
   return encoding;
 }
 
+// one point of a per-iteration curve: its labels with the mean, minimum and maximum over the
+// seeds' values `v` (not empty)
+json SeedPoint(const std::string& method, const std::string& load, const std::string& noise, int iteration,
+               const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return {{"method", method}, {"load", load}, {"noise", noise}, {"iteration", iteration}, {"mean", sum / v.size()},
+          {"min", *std::min_element(v.begin(), v.end())}, {"max", *std::max_element(v.begin(), v.end())},
+          {"seeds", v.size()}};
+}
+
+// a chart of SeedPoint values against the iteration: per load (columns) and noise level (rows),
+// the seeds' min-max band under the line through the means, coloured by method
+json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, const json& y, const json& band_y,
+                   const char* format, int width, int height) {
+  const json x = Field("iteration", "quantitative", x_title);
+  const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
+                            Field("iteration", "quantitative"),
+                            {{"field", "mean"}, {"type", "quantitative"}, {"format", format}},
+                            {{"field", "min"}, {"type", "quantitative"}, {"format", format}},
+                            {{"field", "max"}, {"type", "quantitative"}, {"format", format}},
+                            Field("seeds", "quantitative")});
+  spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
+                   {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+  spec["spec"] = {
+      {"width", width},
+      {"height", height},
+      {"layer",
+       {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
+         {"encoding", {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
+        {{"mark", {{"type", "line"}, {"point", true}}},
+         {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+  return spec;
+}
+
 // ---------------------------------------------------------------------------------------------
 // the report's sections
 
@@ -493,38 +528,15 @@ struct Builder {
         json values = json::array();
         for (const auto& [key, v] : acc) {
           const auto& [method, load, noise, iteration, name] = key;
-          if (name != metric) continue;
-          double sum = 0.0;
-          for (double x : v) sum += x;
-          values.push_back({{"method", method}, {"load", load}, {"noise", noise},
-                            {"iteration", iteration}, {"mean", sum / v.size()},
-                            {"min", *std::min_element(v.begin(), v.end())},
-                            {"max", *std::max_element(v.begin(), v.end())},
-                            {"seeds", v.size()}});
+          if (name == metric) values.push_back(SeedPoint(method, load, noise, iteration, v));
         }
-        json spec = BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values);
-        const json x = Field("iteration", "quantitative", "iteration");
         json y = Field("mean", "quantitative", MetricAxis(metric));
         y["scale"] = YScale(metric);
-        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"),
-                                  Field("noise", "nominal"), Field("iteration", "quantitative"),
-                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                  {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                  {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                  Field("seeds", "quantitative")});
         json band_y = Field("min", "quantitative");
         band_y["scale"] = YScale(metric);
-        spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
-                         {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+        json spec = SeedBandChart(BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values), axes,
+                                  "iteration", y, band_y, ".4g", 220, 150);
         spec["resolve"] = {{"scale", {{"y", "independent"}}}};
-        spec["spec"] = {
-            {"width", 220},
-            {"height", 150},
-            {"layer",
-             {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
-               {"encoding", {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
-              {{"mark", {{"type", "line"}, {"point", true}}},
-               {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
         h += page.Chart(spec);
         ++charts;
       }
@@ -899,10 +911,13 @@ struct Builder {
       if (s.seeds > 0 && s.names != names) continue;  // a different context list: not summable
       s.names = names;
       ++s.seeds;
+      auto offline = [&](const char* key) -> const json* {
+        return ctx.contains(key) && ctx.at(key).is_object() && ctx.at(key).contains("confusion")
+                   ? &ctx.at(key).at("confusion")
+                   : nullptr;
+      };
       const std::pair<const char*, const json*> estimates[] = {
-          {"online", &ctx.at("confusion")},
-          {"smoothed", ctx.contains("smoothed") ? &ctx.at("smoothed").at("confusion") : nullptr},
-          {"Viterbi", ctx.contains("viterbi") ? &ctx.at("viterbi").at("confusion") : nullptr}};
+          {"online", &ctx.at("confusion")}, {"smoothed", offline("smoothed")}, {"Viterbi", offline("viterbi")}};
       for (const auto& [which, m] : estimates) {
         if (m == nullptr || !m->is_array() || m->size() != names.size()) continue;
         auto& acc = s.counts[which];
@@ -983,39 +998,17 @@ struct Builder {
       json values = json::array();
       for (const auto& [key, v] : acc) {
         const auto& [method, load, noise, iteration] = key;
-        double sum = 0.0;
-        for (double x : v) sum += x;
-        values.push_back({{"method", method}, {"load", load}, {"noise", noise}, {"iteration", iteration},
-                          {"mean", sum / v.size()}, {"min", *std::min_element(v.begin(), v.end())},
-                          {"max", *std::max_element(v.begin(), v.end())}, {"seeds", v.size()}});
+        values.push_back(SeedPoint(method, load, noise, iteration, v));
       }
       if (charts == 0) {
         *h += "<h3>EM separation</h3><p>The share of the unlabeled samples assigned to their true "
               "context (best matching of models to contexts) after each EM iteration, 0 being the "
               "random initial labels: the mean over seeds, the band from their minimum to maximum.</p>";
       }
-      json spec = BaseSpec(robot + ": separation accuracy per EM iteration", values);
-      const json x = Field("iteration", "quantitative", "EM iteration");
-      const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
-                                Field("iteration", "quantitative"),
-                                {{"field", "mean"}, {"type", "quantitative"}, {"format", ".3f"}},
-                                {{"field", "min"}, {"type", "quantitative"}, {"format", ".3f"}},
-                                {{"field", "max"}, {"type", "quantitative"}, {"format", ".3f"}},
-                                Field("seeds", "quantitative")});
-      spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
-                       {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
-      spec["spec"] = {
-          {"width", 260},
-          {"height", 170},
-          {"layer",
-           {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
-             {"encoding", {{"x", x}, {"y", Field("min", "quantitative")}, {"y2", {{"field", "max"}}},
-                           {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
-            {{"mark", {{"type", "line"}, {"point", true}}},
-             {"encoding", {{"x", x},
-                           {"y", {{"field", "mean"}, {"type", "quantitative"}, {"title", "separation accuracy"},
-                                  {"scale", {{"domain", {0.4, 1}}}}}},
-                           {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+      const json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", "separation accuracy"},
+                      {"scale", {{"domain", {0.4, 1}}}}};
+      const json spec = SeedBandChart(BaseSpec(robot + ": separation accuracy per EM iteration", values), axes,
+                                      "EM iteration", y, Field("min", "quantitative"), ".3f", 260, 170);
       *h += page.Chart(spec);
       ++charts;
     }
