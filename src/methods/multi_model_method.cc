@@ -24,7 +24,8 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNegInf = -kInf;
 
 std::string CheckOneOf(const json& v, std::initializer_list<const char*> allowed) {
   std::string list;
@@ -99,6 +100,7 @@ class MultiModelMethod : public harness::Method {
         log_post_(k_),
         posterior_(k_),
         sigma_floor_(1e-6 * ctx.torque_scale.array().max(1e-3).matrix()),
+        pooled_sd_(n_),
         record_(k_, std::max<long>(ctx.episode_steps, 0)) {
     ResetModels();
     if (true_models_) {
@@ -269,25 +271,28 @@ class MultiModelMethod : public harness::Method {
         learn::Predict(models_[i], &ws_[i], x, yhat_.col(i), conf_.col(i));
       }
     }
+    if (variance_ == Variance::kLwprPooled) {
+      // the bounds' root mean square over the models that cover x, per joint: the same
+      // input-dependent noise level for every hypothesis
+      for (int j = 0; j < n_; ++j) {
+        double s2 = 0.0;
+        int covered = 0;
+        for (int m = 0; m < k_; ++m) {
+          if (!std::isfinite(conf_(j, m))) continue;
+          s2 += conf_(j, m) * conf_(j, m);
+          ++covered;
+        }
+        pooled_sd_[j] = covered > 0 ? std::max(std::sqrt(s2 / covered), sigma_floor_[j]) : kInf;
+      }
+    }
     for (int i = 0; i < k_; ++i) {
       double l = 0.0;
       for (int j = 0; j < n_; ++j) {
         double sd = sigma_;
         if (variance_ == Variance::kLwpr) {
           sd = std::max(conf_(j, i), sigma_floor_[j]);
-        } else if (variance_ == Variance::kLwprPooled && std::isfinite(conf_(j, i))) {
-          // the bounds' mean square over the models that cover x: the same input-dependent
-          // noise level for every hypothesis
-          double s2 = 0.0;
-          int covered = 0;
-          for (int m = 0; m < k_; ++m) {
-            if (!std::isfinite(conf_(j, m))) continue;
-            s2 += conf_(j, m) * conf_(j, m);
-            ++covered;
-          }
-          sd = std::max(std::sqrt(s2 / covered), sigma_floor_[j]);
         } else if (variance_ == Variance::kLwprPooled) {
-          sd = conf_(j, i);  // +inf: no field of this model is active
+          sd = std::isfinite(conf_(j, i)) ? pooled_sd_[j] : kInf;  // +inf: no field of this model is active
         }
         if (!std::isfinite(sd) || !std::isfinite(yhat_(j, i))) {
           l = kNegInf;  // no field active: this model cannot explain the sample
@@ -298,7 +303,6 @@ class MultiModelMethod : public harness::Method {
       }
       log_lik_[i] = l;
     }
-
   }
 
   const sim::ArmModel& arm_;
@@ -323,6 +327,7 @@ class MultiModelMethod : public harness::Method {
   Eigen::MatrixXd yhat_, conf_;           // per model prediction and its bound (nq x K) [N m]
   Eigen::VectorXd log_lik_, log_post_, posterior_;  // (K)
   Eigen::VectorXd sigma_floor_;           // smallest standard deviation per joint (nq) [N m]
+  Eigen::VectorXd pooled_sd_;             // variance "lwpr_pooled": the pooled bound per joint (nq) [N m]
   Eigen::MatrixXd record_;                // log-likelihoods of the episode's samples (K x steps)
   long n_observed_ = 0, n_recorded_ = 0;
   int context_ = 0;
