@@ -8,6 +8,7 @@
 #include "common/config_error.h"
 #include "common/json_fields.h"
 #include "common/json_io.h"
+#include "harness/load_schedule.h"
 #include "sim/dynamics.h"
 #include "sim/payload.h"
 #include "sim/urdf_loader.h"
@@ -221,6 +222,65 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   return out;
 }
 
+namespace {
+
+// a range [lo, hi] of finite numbers, lo <= hi (and lo >= 0 with `non_negative`)
+json Range(const json& j, bool non_negative, const std::string& file, const std::string& path) {
+  if (!j.is_array() || j.size() != 2) {
+    throw ConfigError(file, path, "must be a range [lo, hi], got " + j.dump());
+  }
+  const double lo = JsonNumber(j[0], file, path + "[0]"), hi = JsonNumber(j[1], file, path + "[1]");
+  if (non_negative && lo < 0.0) {
+    throw ConfigError(file, path + "[0]", "must be >= 0, got " + j[0].dump());
+  }
+  if (!(lo <= hi)) throw ConfigError(file, path, "must be ordered (lo <= hi), got " + j.dump());
+  return json{lo, hi};
+}
+
+// the declared ranges of a random load (random_static, random_switch_continuous) into `out`:
+// link, mass, com_axis, com, shape, the link checked against every robot of the sweep
+void ResolveRandomLoad(const json& in, const std::string& file, const std::string& path,
+                       const std::vector<json>& robots, const std::vector<sim::ArmModel>& arms,
+                       json* out) {
+  // the link: -1 (the last), an index or a moving link's name, on every robot
+  const json link = in.value("link", json(-1));
+  if (!link.is_number_integer() && !link.is_string()) {
+    throw ConfigError(file, path + ".link",
+                      "must be a link index (-1: the last) or a moving link's name, got " +
+                          link.dump());
+  }
+  for (std::size_t r = 0; r < arms.size(); ++r) {
+    if (RandomLoadLink(arms[r], link) < 0) {
+      std::string names;
+      for (const sim::LinkModel& l : arms[r].links) names += (names.empty() ? "" : ", ") + l.name;
+      throw ConfigError(file, path + ".link",
+                        "robot '" + robots[r]["name"].get<std::string>() + "' has no link " +
+                            link.dump() + " (-1, 0.." + std::to_string(arms[r].nq - 1) +
+                            " or one of: " + names + ")");
+    }
+  }
+  (*out)["link"] = link;
+  if (!in.contains("mass")) {
+    throw ConfigError(file, path + ".mass", "missing (a range [lo, hi] in kg)");
+  }
+  (*out)["mass"] = Range(in["mass"], true, file, path + ".mass");
+  const json axis = in.value("com_axis", json("z"));
+  if (axis != "x" && axis != "y" && axis != "z") {
+    throw ConfigError(file, path + ".com_axis",
+                      "must be \"x\", \"y\" or \"z\", got " + axis.dump());
+  }
+  (*out)["com_axis"] = axis;
+  (*out)["com"] =
+      in.contains("com") ? Range(in["com"], false, file, path + ".com") : json{0.0, 0.0};
+  // the shape: "point" or a shape object of sim::ShapeInertia, checked at unit mass
+  json shape = in.value("shape", json("point"));
+  if (shape == "point") shape = json{{"point", true}};
+  sim::ShapeInertia(shape, 1.0, file, path + ".shape");
+  (*out)["shape"] = shape;
+}
+
+}  // namespace
+
 json ResolveLoadEntry(const json& entry, const std::string& file, const std::string& path,
                       const fs::path& assets_dir, const std::vector<json>& robots) {
   json in = entry;
@@ -246,7 +306,8 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
   for (const json& r : robots) arms.push_back(RobotModel(r));
   if (!in.contains("type") || !in["type"].is_string()) {
     throw ConfigError(in_file, in_path + ".type",
-                      "missing or not a string (static, random_switch, sudden, continuous)");
+                      "missing or not a string (static, random_switch, sudden, continuous, "
+                      "random_static, random_switch_continuous)");
   }
   const std::string type = in["type"].get<std::string>();
   json out;
@@ -313,9 +374,38 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     out["update_period"] = in.contains("update_period")
                                ? JsonPositive(in["update_period"], in_file, in_path + ".update_period")
                                : 0.01;
+  } else if (type == "random_static") {
+    JsonCheckKeys(in, {"name", "type", "description", "link", "mass", "com_axis", "com", "shape"},
+                  in_file, in_path);
+    ResolveRandomLoad(in, in_file, in_path, robots, arms, &out);
+  } else if (type == "random_switch_continuous") {
+    JsonCheckKeys(in, {"name", "type", "description", "link", "mass", "com_axis", "com", "shape",
+                       "switch_probability", "switch_interval", "min_dwell"},
+                  in_file, in_path);
+    ResolveRandomLoad(in, in_file, in_path, robots, arms, &out);
+    // random_switch's clock: a draw per interval (null: per step), a switch with probability p
+    const std::string pp = in_path + ".switch_probability";
+    const double p =
+        in.contains("switch_probability") ? JsonNumber(in["switch_probability"], in_file, pp) : 1.0;
+    if (!(p > 0.0 && p <= 1.0)) throw ConfigError(in_file, pp, "must be in (0, 1], got " + Str(p));
+    out["switch_probability"] = p;
+    const std::string ip = in_path + ".switch_interval";
+    out["switch_interval"] = in.contains("switch_interval") && !in["switch_interval"].is_null()
+                                 ? json(JsonPositive(in["switch_interval"], in_file, ip))
+                                 : json(nullptr);
+    if (p == 1.0 && out["switch_interval"].is_null()) {
+      throw ConfigError(in_file, in_path + ".switch_interval",
+                        "missing: with switch_probability 1 a new load would be drawn every "
+                        "control step");
+    }
+    out["min_dwell"] = in.contains("min_dwell")
+                           ? JsonNonNegative(in["min_dwell"], in_file, in_path + ".min_dwell")
+                           : 0.0;
   } else {
     throw ConfigError(in_file, in_path + ".type",
-                      "unknown load schedule type '" + type + "' (static, random_switch, sudden, continuous)");
+                      "unknown load schedule type '" + type +
+                          "' (static, random_switch, sudden, continuous, random_static, "
+                          "random_switch_continuous)");
   }
   // the label: the given name, else one made from the payloads
   if (in.contains("name")) {

@@ -23,8 +23,51 @@ std::vector<sim::Payload> AttachCanonicalPayload(const sim::ArmModel& arm, const
   return {sim::AttachPayload(arm, spec, "", "payload")};
 }
 
+bool IsContinuousSchedule(const std::string& type) {
+  return type == "continuous" || type == "random_static" || type == "random_switch_continuous";
+}
+
+int RandomLoadLink(const sim::ArmModel& arm, const json& link) {
+  if (link.is_number_integer()) {
+    const long long k = link.get<long long>();
+    if (k == -1) return arm.nq - 1;
+    return k >= 0 && k < arm.nq ? static_cast<int>(k) : -1;
+  }
+  if (link.is_string()) return arm.FindLink(link.get<std::string>());
+  return -1;
+}
+
+RandomLoadRanges RandomLoadRanges::FromCanonical(const json& canonical, const sim::ArmModel& arm) {
+  RandomLoadRanges r;
+  r.link = RandomLoadLink(arm, canonical.at("link"));
+  ADB_THROW_UNLESS_MSG(r.link >= 0, "random load link not on the robot");
+  r.mass_lo = canonical.at("mass")[0].get<double>();
+  r.mass_hi = canonical.at("mass")[1].get<double>();
+  const std::string axis = canonical.at("com_axis").get<std::string>();
+  r.com_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+  r.com_lo = canonical.at("com")[0].get<double>();
+  r.com_hi = canonical.at("com")[1].get<double>();
+  r.unit_inertia = sim::ShapeInertia(canonical.at("shape"), 1.0, "", "shape");
+  return r;
+}
+
+sim::Payload RandomLoadRanges::Draw(Rng* rng, const std::string& name) const {
+  sim::Payload p;
+  p.name = name;
+  p.link = link;
+  // the mass first, then the centre of mass: a fixed number of draws per load
+  p.inertia.mass = rng->Uniform(mass_lo, mass_hi);
+  p.inertia.com = Vector3d::Zero();
+  p.inertia.com[com_axis] = rng->Uniform(com_lo, com_hi);
+  // a uniform solid: its inertia scales with the mass
+  p.inertia.inertia = p.inertia.mass * unit_inertia;
+  return p;
+}
+
 LoadSchedule::LoadSchedule(const json& canonical, const sim::ArmModel& arm, std::uint64_t seed)
-    : type_(canonical.at("type").get<std::string>()), rng_(seed, "load_schedule") {
+    : type_(canonical.at("type").get<std::string>()),
+      rng_(seed, "load_schedule"),
+      draw_rng_(seed, "load_draw") {
   auto add = [&](const json& p) {
     contexts_.push_back(AttachCanonicalPayload(arm, p));
     names_.push_back(p.is_null() ? "none" : p.at("name").get<std::string>());
@@ -51,14 +94,45 @@ LoadSchedule::LoadSchedule(const json& canonical, const sim::ArmModel& arm, std:
     rate_ = canonical.at("mass_rate").get<double>();
     mass_ = canonical.at("initial_mass").get<double>();
     update_period_ = canonical.at("update_period").get<double>();
+  } else if (type_ == "random_static") {
+    ranges_ = RandomLoadRanges::FromCanonical(canonical, arm);
+  } else if (type_ == "random_switch_continuous") {
+    ranges_ = RandomLoadRanges::FromCanonical(canonical, arm);
+    switch_probability_ = canonical.at("switch_probability").get<double>();
+    min_dwell_ = canonical.at("min_dwell").get<double>();
+    const json& interval = canonical.at("switch_interval");
+    switch_interval_ = interval.is_number() ? interval.get<double>() : 0.0;
   } else {
     throw std::invalid_argument("unknown load schedule type '" + type_ + "'");
   }
-  if (context_ < 0 && type_ != "continuous") context_ = 0;
+  if (context_ < 0 && num_contexts() > 0) context_ = 0;
 }
 
 bool LoadSchedule::Advance(double t, double dt) {
   bool changed = !started_;
+  if (type_ == "random_static" || type_ == "random_switch_continuous") {
+    // random loads: the first on the first call, then (switching) at random_switch's clock
+    bool draw_load = !started_;
+    if (type_ == "random_switch_continuous" && !started_) {
+      next_draw_ = t + switch_interval_;
+    } else if (type_ == "random_switch_continuous") {
+      const bool draw = switch_interval_ <= 0.0 || t >= next_draw_ - 0.5 * dt;
+      while (draw && switch_interval_ > 0.0 && next_draw_ - 0.5 * dt <= t) {
+        next_draw_ += switch_interval_;
+      }
+      const double u = draw ? rng_.Uniform(0.0, 1.0) : 1.0;
+      if (draw && u < switch_probability_ && t - last_switch_ >= min_dwell_) {
+        last_switch_ = t;
+        draw_load = true;
+      }
+    }
+    started_ = true;
+    if (draw_load) {
+      current_ = {ranges_.Draw(&draw_rng_, "random_" + std::to_string(draws_))};
+      ++draws_;
+    }
+    return draw_load;
+  }
   if (type_ == "random_switch" && !started_) {
     next_draw_ = t + switch_interval_;
   } else if (type_ == "random_switch") {
@@ -124,6 +198,7 @@ std::vector<int> LoadSchedule::links() const {
     for (const sim::Payload& p : c) add(p.link);
   }
   if (type_ == "continuous") add(base_.link);
+  if (type_ == "random_static" || type_ == "random_switch_continuous") add(ranges_.link);
   return out;
 }
 

@@ -101,6 +101,56 @@ struct TrainingSet {
   std::vector<Sample> samples;
 };
 
+/// What a continuous estimate estimates, and so where the harness takes its truth from.
+enum class EstimateKind {
+  kMass,       // the total payload mass mounted [kg]; one value; truth from the load schedule
+  kLoadParam,  // one inertial parameter of a named link with its payloads; one value
+  kVector,     // a vector of the method's own (e.g. PIDM weights); `size` values, no truth
+};
+
+/// The ten inertial parameters of a link in the order of the link regressor
+/// (sim::LinkRegressor, sim::InertialParameters): [m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy,
+/// Iyz, Izz], in that link's frame, the inertia about its origin; their names in
+/// `load.<link>.<param>` and their units.
+inline constexpr int kNumInertialParams = 10;
+inline constexpr const char* kInertialParamNames[kNumInertialParams] = {
+    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+inline constexpr const char* kInertialParamUnits[kNumInertialParams] = {
+    "kg", "kg m", "kg m", "kg m", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2", "kg m^2"};
+
+/// A continuous quantity a method estimates. Build them with MassQuantity, LoadParamQuantity
+/// or VectorQuantity, which keep the name, unit and kind consistent.
+struct EstimatedQuantity {
+  std::string name;  // "mass", "load.<link>.<param>" or the method's own (unique per method)
+  std::string unit;  // e.g. "kg", "kg m^2"; empty when dimensionless
+  EstimateKind kind = EstimateKind::kVector;
+  std::string link;  // kLoadParam: the name of the moving link (sim::ArmModel::FindLink)
+  int param = -1;    // kLoadParam: index into kInertialParamNames
+  int size = 1;      // number of values: 1 for kMass and kLoadParam
+};
+
+/// The payload mass, "mass" [kg].
+EstimatedQuantity MassQuantity();
+/// Inertial parameter `param` (0..9, kInertialParamNames) of link `link` with its payloads,
+/// named "load.<link>.<param>".
+/// @throws std::exception if `param` is out of range or `link` is empty.
+EstimatedQuantity LoadParamQuantity(const std::string& link, int param);
+/// All ten inertial parameters of `link`, in the regressor's order.
+std::vector<EstimatedQuantity> LoadParamQuantities(const std::string& link);
+/// A vector of `size` values of the method's own, without truth.
+/// @throws std::exception if `size` < 1 or `name` is empty, "mass" or starts with "load.".
+EstimatedQuantity VectorQuantity(const std::string& name, int size, const std::string& unit = "");
+/// The number of values of `quantities` flattened in declaration order (the sum of sizes).
+int EstimateSize(const std::vector<EstimatedQuantity>& quantities);
+
+/// Continuous estimates of a recorded episode computed after it (e.g. smoothed): one row per
+/// observed sample of the test episode, in order, with the values of EstimatedQuantities()
+/// flattened in declaration order (columns, EstimateSize of them).
+struct OfflineEstimate {
+  std::string name;        // e.g. "smoothed"
+  Eigen::MatrixXd values;  // (number of Observe calls) x EstimateSize(EstimatedQuantities())
+};
+
 /// A learning controller. One instance per cell; not shared between threads.
 class Method {
  public:
@@ -151,6 +201,19 @@ class Method {
   /// Warnings counted by the method's numerics (non-finite predictions...). A non-zero count
   /// marks the cell diverged.
   virtual int warnings() const { return 0; }
+
+  /// The continuous quantities the method estimates (none by default), read once after
+  /// construction: the harness records estimate and truth of each (see EstimateKind).
+  virtual std::vector<EstimatedQuantity> EstimatedQuantities() const { return {}; }
+
+  /// The current estimates after the last observed sample, flattened in the declaration order
+  /// of EstimatedQuantities() into `values` (EstimateSize of them, sized by the caller). Called
+  /// every step (after Observe), so it must be cheap and allocation-free.
+  virtual void ReadEstimates(Eigen::Ref<Eigen::VectorXd> /*values*/) const {}
+
+  /// Offline estimates of the same quantities over the test episode's observed samples, read
+  /// once at its end (none by default).
+  virtual std::vector<OfflineEstimate> OfflineEstimates() const { return {}; }
 };
 
 /// A method's parameter: name, default and a check that returns an error message or "".

@@ -10,6 +10,7 @@
 #include "common/check.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "harness/load_schedule.h"
 #include "harness/snapshots.h"
 
 namespace adb::harness {
@@ -273,7 +274,7 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
     const std::string name = methods[m].at("name").get<std::string>();
     if (!registry.Find(name)->needs_discrete_contexts) continue;
     for (std::size_t l = 0; l < loads.size(); ++l) {
-      if (loads[l].value("type", "") != "continuous") continue;
+      if (!IsContinuousSchedule(loads[l].value("type", ""))) continue;
       throw ConfigError(file, Elem("loads", l),
                         "method '" + name + "' (" + Elem("methods", m) +
                             ") needs a load schedule with discrete contexts (static, sudden or random_switch), got "

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/check.h"
 #include "common/config_error.h"
 #include "common/json_fields.h"
 #include "common/json_io.h"
@@ -19,7 +20,13 @@ Vector3d Vec3(const json& j, const std::string& file, const std::string& path) {
                   JsonNumber(j[2], file, path + "[2]"));
 }
 
+}  // namespace
+
 Matrix3d ShapeInertia(const json& j, double m, const std::string& file, const std::string& path) {
+  if (!j.is_object()) {
+    throw ConfigError(file, path, "must be a shape object (box, sphere, cylinder, point), got " +
+                                      j.dump());
+  }
   if (j.size() != 1) {
     throw ConfigError(file, path, "must name exactly one of box, sphere, cylinder, point");
   }
@@ -47,8 +54,6 @@ Matrix3d ShapeInertia(const json& j, double m, const std::string& file, const st
   }
   return I;
 }
-
-}  // namespace
 
 PayloadSpec ParsePayloadSpec(const json& j, const std::string& file, const std::string& path) {
   if (!j.is_object()) throw ConfigError(file, path, "must be an object, got " + j.dump());
@@ -155,6 +160,21 @@ SpatialInertia PayloadOnLink(const std::vector<Payload>& payloads, int link) {
     if (p.link == link) sum = CombineInertia(sum, p.inertia);
   }
   return sum;
+}
+
+Vector10d PayloadInertialParameters(const std::vector<Payload>& payloads, int link) {
+  // the parameters are linear in the bodies: sum those of every payload on the link
+  Vector10d pi = Vector10d::Zero();
+  for (const Payload& p : payloads) {
+    if (p.link == link) pi += InertialParameters(p.inertia);
+  }
+  return pi;
+}
+
+Vector10d LinkInertialParameters(const ArmModel& model, const std::vector<Payload>& payloads,
+                                 int link) {
+  ADB_THROW_UNLESS_MSG(link >= 0 && link < model.nq, "link index out of range");
+  return InertialParameters(model.links[link].inertia) + PayloadInertialParameters(payloads, link);
 }
 
 }  // namespace adb::sim

@@ -57,4 +57,25 @@ Payload AttachPayload(const ArmModel& model, const PayloadSpec& spec, const std:
 /// The summed mass properties of every payload on `link`, in that link's frame.
 SpatialInertia PayloadOnLink(const std::vector<Payload>& payloads, int link);
 
+/// The inertia about the centre of mass of a solid of uniform density and mass `mass` [kg]
+/// given by a shape object `{"box": [x, y, z]} | {"sphere": r} | {"cylinder": [r, h]} |
+/// {"point": true}` (lengths [m], cylinder axis along z), in the shape's axes [kg m^2].
+/// `file` and `path` name the object in errors.
+/// @throws std::exception (ConfigError) if the object is not exactly one valid shape.
+Matrix3d ShapeInertia(const nlohmann::json& shape, double mass, const std::string& file,
+                      const std::string& path);
+
+/// The ten inertial parameters (InertialParameters: [m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy,
+/// Iyz, Izz], inertia about the link origin, in link `link`'s frame) of the payloads on `link`,
+/// summed; zero when none sits there. The link regressor (dynamics.h) times this is what the
+/// payloads add to the rigid-body inverse dynamics. Allocation-free.
+Vector10d PayloadInertialParameters(const std::vector<Payload>& payloads, int link);
+
+/// The ten inertial parameters of moving link `link` of `model` together with the payloads on
+/// it, in the same convention: the link regressor times this is the link's whole contribution
+/// to the rigid-body inverse dynamics. Allocation-free.
+/// @throws std::exception if `link` is not in [0, nq).
+Vector10d LinkInertialParameters(const ArmModel& model, const std::vector<Payload>& payloads,
+                                 int link);
+
 }  // namespace adb::sim

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "common/config_error.h"
 #include "fixture.h"
 
@@ -77,6 +80,78 @@ TEST(EpisodeConfigTest, LoadsResolveAndAreCheckedAgainstEveryRobot) {
                 .find("s.json: loads[3]: unknown load schedule"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(json{{"type", "static"}, {"payload", {{"mass", -2}}}}, "s.json", "loads[0]", a, robots); })
                 .find("loads[0].payload.mass: must be >= 0"), std::string::npos);
+}
+
+// random loads: the declared ranges are checked strictly, naming the file and the JSON path
+TEST(EpisodeConfigTest, RandomLoadsAreValidatedWithTheirPath) {
+  const std::string a = test::AssetsDir();
+  const std::vector<json> robots = {ResolveRobotEntry("arm3", "", "", a),
+                                    ResolveRobotEntry("iiwa14", "", "", a)};
+  const json ok = ResolveLoadEntry(
+      json{{"type", "random_static"}, {"name", "r"}, {"mass", {1, 2}}, {"link", "hand"}},
+      "s.json", "loads[0]", a, {robots[0]});
+  EXPECT_EQ(ok, json::parse(R"({"type": "random_static", "name": "r", "link": "hand",
+      "mass": [1.0, 2.0], "com_axis": "z", "com": [0.0, 0.0], "shape": {"point": true}})"));
+  const json rs = {{"type", "random_static"}, {"mass", {0.5, 2.0}}};
+  const json rc = {{"type", "random_switch_continuous"}, {"mass", {0.5, 2.0}},
+                   {"switch_interval", 1.0}};
+  const auto with = [](json j, const json& extra) {
+    j.update(extra);
+    return j;
+  };
+  const std::vector<std::pair<json, std::string>> cases = {
+      {with(rs, {{"mass", {2.0, 1.0}}}), "s.json: loads[1].mass: must be ordered"},
+      {with(rs, {{"mass", {-1.0, 1.0}}}), "s.json: loads[1].mass[0]: must be >= 0"},
+      {with(rs, {{"mass", {0.0, "a"}}}), "s.json: loads[1].mass[1]: must be a number"},
+      {with(rs, {{"mass", {1.0}}}), "s.json: loads[1].mass: must be a range [lo, hi]"},
+      {with(rs, {{"mass", nullptr}}), "s.json: loads[1].mass: must be a range"},
+      {json{{"type", "random_static"}}, "s.json: loads[1].mass: missing"},
+      {with(rs, {{"com", {0.1, -0.1}}}), "s.json: loads[1].com: must be ordered"},
+      {with(rs, {{"com_axis", "w"}}), "s.json: loads[1].com_axis: must be \"x\", \"y\" or \"z\""},
+      {with(rs, {{"link", 5}}), "s.json: loads[1].link: robot 'arm3' has no link 5"},
+      {with(rs, {{"link", -2}}), "s.json: loads[1].link: robot 'arm3' has no link -2"},
+      {with(rs, {{"link", "hand"}}), "s.json: loads[1].link: robot 'iiwa14' has no link \"hand\""},
+      {with(rs, {{"link", 1.5}}), "s.json: loads[1].link: must be a link index"},
+      {with(rs, {{"shape", {{"box", {0.1, 0.0, 0.1}}}}}),
+       "s.json: loads[1].shape.box: dimensions must be > 0"},
+      {with(rs, {{"shape", {{"cone", 1}}}}), "s.json: loads[1].shape.cone: unknown shape"},
+      {with(rs, {{"shape", "cube"}}), "s.json: loads[1].shape: must be a shape object"},
+      {with(rs, {{"switch_interval", 1.0}}), "s.json: loads[1].switch_interval: unknown key"},
+      {with(rc, {{"colour", 1}}), "s.json: loads[1].colour: unknown key"},
+      {with(rc, {{"switch_probability", 0.0}}),
+       "s.json: loads[1].switch_probability: must be in (0, 1]"},
+      {with(rc, {{"switch_interval", -1.0}}), "s.json: loads[1].switch_interval: must be > 0"},
+      {with(rc, {{"switch_interval", nullptr}}),
+       "s.json: loads[1].switch_interval: missing: with switch_probability 1"},
+      {with(rc, {{"min_dwell", -1.0}}), "s.json: loads[1].min_dwell: must be >= 0"},
+      {with(rc, {{"mass", {3.0, 1.0}}}), "s.json: loads[1].mass: must be ordered"},
+  };
+  for (const auto& [entry, message] : cases) {
+    EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(entry, "s.json", "loads[1]", a, robots); })
+                  .find(message),
+              std::string::npos)
+        << entry.dump() << " should fail with " << message;
+  }
+  // per-step draws are fine when the probability is below 1
+  const json per_step = ResolveLoadEntry(with(rc, {{"switch_interval", nullptr},
+                                                   {"switch_probability", 0.001}}),
+                                         "s.json", "loads[1]", a, robots);
+  EXPECT_TRUE(per_step["switch_interval"].is_null());
+  // the shipped random schedules resolve on both robots; an error inside a file names it
+  for (const char* name : {"random_tool_load", "random_tool_switching"}) {
+    const json c = ResolveLoadEntry(name, "s.json", "loads[0]", a, robots);
+    EXPECT_EQ(c["name"], name);
+    EXPECT_EQ(c["link"], -1);
+  }
+  const std::filesystem::path bad =
+      std::filesystem::path(::testing::TempDir()) / "bad_random_load.json";
+  {
+    std::ofstream f(bad);
+    f << R"({"type": "random_static", "mass": [0, 1], "com": [1, 0]})";
+  }
+  EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(bad.string(), "s.json", "loads[0]", a, robots); })
+                .find(bad.string() + ": load.com: must be ordered"),
+            std::string::npos);
 }
 
 TEST(EpisodeConfigTest, NoiseAndEpisodeSettings) {

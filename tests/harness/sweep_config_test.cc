@@ -294,6 +294,39 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
   EXPECT_EQ(ErrorOf(json::parse("[1, 2]")), "sweep.json: a sweep must be a JSON object, got array");
 }
 
+// a method on discrete contexts cannot run a load schedule without them: the continuous
+// schedules (the random-load ones too) are rejected with the load's path
+TEST(SweepConfigTest, DiscreteContextMethodsRejectEveryContinuousSchedule) {
+  MethodRegistry registry = FakeRegistry();
+  MethodInfo mm;
+  mm.name = "mm";
+  mm.description = "needs contexts";
+  mm.make = [](const MethodContext&) -> std::unique_ptr<Method> { return nullptr; };
+  mm.needs_discrete_contexts = true;
+  registry.Register(mm);
+  for (const char* type : {"continuous", "random_static", "random_switch_continuous"}) {
+    SCOPED_TRACE(type);
+    json doc = SmallSweepDoc();
+    doc["methods"] = {"pd", "mm"};
+    doc["loads"] = {"static_1kg", {{"name", "r"}, {"type", type}}};
+    std::string message = "<no error>";
+    try {
+      ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets");
+    } catch (const ConfigError& e) {
+      message = e.what();
+    }
+    EXPECT_EQ(message.rfind("sweep.json: loads[1]: method 'mm' (methods[1]) needs a load schedule "
+                            "with discrete contexts", 0),
+              0u)
+        << message;
+  }
+  // the same schedules with methods that do not need contexts parse
+  json doc = SmallSweepDoc();
+  doc["loads"] = {{{"name", "r"}, {"type", "random_static"}}};
+  EXPECT_EQ(ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets").cells.size(),
+            2u * 2 * 1 * 2 * 3);
+}
+
 TEST(SweepConfigTest, UnsetResolversAreAnError) {
   SweepResolvers partial = FakeResolvers();
   partial.noise = nullptr;

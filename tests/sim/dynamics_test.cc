@@ -41,6 +41,53 @@ TEST_P(DynamicsTest, RegressorMatchesInverseDynamicsWithPayload) {
   }
 }
 
+// the truth of the inertial parameters: Y pi of the payloads on a link is what they add to the
+// torque, and Y pi of the link with them is its whole contribution (against the arm with that
+// link massless and bare), with two payloads on the link and one elsewhere
+TEST_P(DynamicsTest, RegressorTimesLinkParametersIsTheLinksTorque) {
+  const ArmModel arm = Arm();
+  DynamicsData data(arm), loaded(arm), others(arm);
+  Rng rng(12);
+  for (const int link : {arm.nq - 1, arm.nq / 2}) {
+    const int elsewhere = link == 0 ? 1 : 0;
+    ArmModel bare = arm;
+    bare.links[link].inertia = SpatialInertia{};
+    DynamicsData stripped(bare);
+    for (int trial = 0; trial < 20; ++trial) {
+      const test::RandomState s = test::MakeRandomState(arm, &rng);
+      const std::vector<Payload> all = {test::MakeRandomPayload(link, &rng),
+                                        test::MakeRandomPayload(elsewhere, &rng),
+                                        test::MakeRandomPayload(link, &rng)};
+      const std::vector<Payload> rest = {all[1]};
+      SetPayloads(arm, &loaded, all);
+      SetPayloads(arm, &others, rest);
+      SetPayloads(bare, &stripped, rest);
+      Eigen::VectorXd tau(arm.nq), tau_others(arm.nq), tau_stripped(arm.nq);
+      RigidBodyInverseDynamics(arm, &loaded, s.q, s.qd, s.qdd, tau);
+      RigidBodyInverseDynamics(arm, &others, s.q, s.qd, s.qdd, tau_others);
+      RigidBodyInverseDynamics(bare, &stripped, s.q, s.qd, s.qdd, tau_stripped);
+      MatrixUpTo7x10d Y;
+      LinkRegressor(arm, &data, link, s.q, s.qd, s.qdd, &Y);
+      const Vector10d pi_load = PayloadInertialParameters(all, link);
+      const Vector10d pi_link = LinkInertialParameters(arm, all, link);
+      EXPECT_TRUE(CompareMatrices(Eigen::VectorXd(Y * pi_load), Eigen::VectorXd(tau - tau_others),
+                                  1e-9))
+          << "link " << link << " trial " << trial;
+      EXPECT_TRUE(CompareMatrices(Eigen::VectorXd(Y * pi_link),
+                                  Eigen::VectorXd(tau - tau_stripped), 1e-9))
+          << "link " << link << " trial " << trial;
+      // the two payloads and the link all weigh in, so the comparison means something
+      EXPECT_GT((tau - tau_others).norm(), 1e-3);
+      EXPECT_NEAR(pi_load[0], all[0].inertia.mass + all[2].inertia.mass, 1e-15);
+      EXPECT_NEAR(pi_link[0] - pi_load[0], arm.links[link].inertia.mass, 1e-12);
+    }
+    // a link without payloads: the payload part is zero, the compound one the link's own
+    EXPECT_EQ(PayloadInertialParameters({}, link), Vector10d::Zero());
+    EXPECT_EQ(LinkInertialParameters(arm, {}, link), InertialParameters(arm.links[link].inertia));
+  }
+  EXPECT_THROW(LinkInertialParameters(arm, {}, arm.nq), std::exception);
+}
+
 TEST_P(DynamicsTest, InverseDynamicsIsMassMatrixTimesAccelerationPlusBias) {
   const ArmModel arm = Arm();
   DynamicsData data(arm);
