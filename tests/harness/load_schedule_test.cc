@@ -188,7 +188,9 @@ TEST(LoadScheduleTest, RandomSwitchContinuousDrawsAFreshLoadAtEverySwitch) {
     // a new load only on the clock's ticks, and only then
     for (const long k : changes) {
       EXPECT_EQ(k % 500, 0) << "switch at step " << k;
-      if (k > 0) EXPECT_NE(out[k], out[k - 1]);
+      if (k > 0) {
+        EXPECT_NE(out[k], out[k - 1]);
+      }
     }
     for (long k = 1; k < 100000; ++k) {
       if (out[k] != out[k - 1]) {
