@@ -115,6 +115,7 @@ bool LoadSchedule::Advance(double t, double dt) {
     bool draw_load = !started_;
     if (type_ == "random_switch_continuous" && !started_) {
       next_draw_ = t + switch_interval_;
+      last_switch_ = t;
     } else if (type_ == "random_switch_continuous") {
       const bool draw = switch_interval_ <= 0.0 || t >= next_draw_ - 0.5 * dt;
       while (draw && switch_interval_ > 0.0 && next_draw_ - 0.5 * dt <= t) {

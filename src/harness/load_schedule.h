@@ -7,6 +7,20 @@
 /// (`random_static`) or afresh at random switches (`random_switch_continuous`, piecewise
 /// constant, with random_switch's clock). Randomness comes from the cell's seed: the switching
 /// times from the stream "load_schedule", the drawn loads from the stream "load_draw".
+///
+/// The random-load entries of a sweep (checked by ResolveLoadEntry, episode_config.h):
+/// ```
+/// {"type": "random_static", "link": -1 | index | "link name", "mass": [lo, hi],
+///  "com_axis": "x" | "y" | "z", "com": [lo, hi],
+///  "shape": "point" | {"box": [x, y, z]} | {"sphere": r} | {"cylinder": [r, h]}}
+/// {"type": "random_switch_continuous", ...the same keys...,
+///  "switch_interval": s | null, "switch_probability": p, "min_dwell": s}
+/// ```
+/// Masses in kg, lengths in m, in the frame of the moving link (default -1, the last one);
+/// `com` defaults to [0, 0] and `shape` to "point". A switching schedule draws a new load
+/// with probability p (in (0, 1], default 1) on every tick of its clock (every switch_interval
+/// seconds, or every control step when null; p = 1 needs an interval), no sooner than
+/// min_dwell after the last switch (default 0): a mean dwell of switch_interval / p.
 
 #include <nlohmann/json.hpp>
 #include <string>
