@@ -1,6 +1,10 @@
 #include "harness/method.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
 
 #include "common/config_error.h"
 #include "harness/cell.h"
@@ -27,7 +31,89 @@ std::string KindName(const nlohmann::json& def) {
   return "a value";
 }
 
+// a bound as it reads in messages: 1 as "1", 0.25 as "0.25"
+std::string BoundString(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
 }  // namespace
+
+ParamSpec Bool(std::string name, bool default_value, std::string description) {
+  return {std::move(name), default_value, std::move(description), {}};
+}
+
+ParamSpec IntAtLeast(std::string name, int default_value, int min, std::string description) {
+  if (default_value < min) throw std::logic_error("parameter '" + name + "': default below min");
+  return {std::move(name), default_value, std::move(description),
+          [min](const nlohmann::json& v) -> std::string {
+            constexpr int kMax = std::numeric_limits<int>::max();
+            const bool too_big = v.is_number_unsigned() ? v.get<std::uint64_t>() > kMax
+                                                        : v.get<std::int64_t>() > kMax;
+            if (!too_big && v.get<std::int64_t>() < min) {
+              return "must be at least " + std::to_string(min) + ", got " + v.dump();
+            }
+            if (too_big) {
+              return "must be at most " + std::to_string(std::numeric_limits<int>::max()) +
+                     ", got " + v.dump();
+            }
+            return "";
+          }};
+}
+
+ParamSpec PositiveNumber(std::string name, double default_value, std::string description) {
+  if (!(default_value > 0.0)) throw std::logic_error("parameter '" + name + "': default not > 0");
+  return {std::move(name), default_value, std::move(description),
+          [](const nlohmann::json& v) -> std::string {
+            const double x = v.get<double>();
+            return std::isfinite(x) && x > 0.0 ? "" : "must be positive, got " + v.dump();
+          }};
+}
+
+std::string ToString(const Interval& range) {
+  return std::string(range.lo_open ? "(" : "[") + BoundString(range.lo) + ", " +
+         BoundString(range.hi) + (range.hi_open ? ")" : "]");
+}
+
+ParamSpec NumberInRange(std::string name, double default_value, Interval range,
+                        std::string description) {
+  const auto inside = [range](double x) {
+    return (range.lo_open ? x > range.lo : x >= range.lo) &&
+           (range.hi_open ? x < range.hi : x <= range.hi);
+  };
+  if (!inside(default_value)) throw std::logic_error("parameter '" + name + "': default outside");
+  return {std::move(name), default_value, std::move(description),
+          [range, inside](const nlohmann::json& v) -> std::string {
+            if (inside(v.get<double>())) return "";
+            return "must be in " + ToString(range) + ", got " + v.dump();
+          }};
+}
+
+std::string NotOneOfMessage(const std::vector<std::string>& allowed, const nlohmann::json& v) {
+  std::string list;
+  for (const std::string& a : allowed) list += (list.empty() ? "\"" : " or \"") + a + "\"";
+  return "must be " + list + ", got " + v.dump();
+}
+
+ParamSpec OneOf(std::string name, std::string default_value, std::vector<std::string> allowed,
+                std::string description) {
+  if (std::find(allowed.begin(), allowed.end(), default_value) == allowed.end()) {
+    throw std::logic_error("parameter '" + name + "': default not among the allowed values");
+  }
+  return {std::move(name), std::move(default_value), std::move(description),
+          [allowed = std::move(allowed)](const nlohmann::json& v) -> std::string {
+            if (std::find(allowed.begin(), allowed.end(), v.get<std::string>()) != allowed.end()) {
+              return "";
+            }
+            return NotOneOfMessage(allowed, v);
+          }};
+}
+
+ParamSpec JsonObject(std::string name, std::string description) {
+  return {std::move(name), nlohmann::json::object(), std::move(description), {}};
+}
 
 const char* ToString(CellStatus status) {
   switch (status) {

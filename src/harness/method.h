@@ -11,7 +11,9 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/eigen_types.h"
@@ -160,6 +162,82 @@ struct ParamSpec {
   std::string description;
   std::function<std::string(const nlohmann::json&)> check;  // may be empty
 };
+
+/// Typed parameter specifications: each builds a ParamSpec whose default fixes the JSON kind
+/// and whose check gives the message ValidateParams reports under the parameter's path
+/// (`<file>: methods[j].params.<name>: <message>`).
+
+/// true or false.
+ParamSpec Bool(std::string name, bool default_value, std::string description);
+/// An integer >= `min`: "must be at least <min>, got <v>".
+ParamSpec IntAtLeast(std::string name, int default_value, int min, std::string description);
+/// A finite number > 0: "must be positive, got <v>".
+ParamSpec PositiveNumber(std::string name, double default_value, std::string description);
+
+/// An interval of numbers; an open end excludes its bound.
+struct Interval {
+  double lo = 0.0;
+  double hi = 1.0;
+  bool lo_open = false;
+  bool hi_open = false;
+};
+/// The interval as it reads in messages, e.g. "[0, 1]" or "(0, 1]".
+std::string ToString(const Interval& range);
+/// A number in `range`: "must be in [0, 1], got <v>".
+ParamSpec NumberInRange(std::string name, double default_value, Interval range,
+                        std::string description);
+
+/// The message for a value that is none of `allowed`:
+/// `must be "a" or "b", got <v>`.
+std::string NotOneOfMessage(const std::vector<std::string>& allowed, const nlohmann::json& v);
+/// One of the strings `allowed` (which must hold `default_value`).
+ParamSpec OneOf(std::string name, std::string default_value, std::vector<std::string> allowed,
+                std::string description);
+/// A JSON object, checked by MethodInfo::check_all (e.g. an embedded learner configuration);
+/// the default is {}.
+ParamSpec JsonObject(std::string name, std::string description);
+
+/// The names of an enum's values, for a parameter that takes one of them: the parameter is
+/// declared with OneOf(name, default, names, description) and read with Parse, so that the
+/// method holds the enum and never compares the strings.
+template <typename E>
+class EnumNames {
+ public:
+  EnumNames(std::initializer_list<std::pair<std::string, E>> values) : values_(values) {}
+
+  /// The value named `v`.
+  /// @throws std::invalid_argument `must be "a" or "b", got <v>` for any other value.
+  E Parse(const nlohmann::json& v) const {
+    for (const auto& [name, value] : values_) {
+      if (v.is_string() && v.get_ref<const std::string&>() == name) return value;
+    }
+    throw std::invalid_argument(NotOneOfMessage(names(), v));
+  }
+  /// The name of `value`.
+  /// @throws std::logic_error for a value without a name.
+  const std::string& Name(E value) const {
+    for (const auto& [name, e] : values_) {
+      if (e == value) return name;
+    }
+    throw std::logic_error("enum value without a name");
+  }
+  /// Every name, in declaration order.
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& entry : values_) out.push_back(entry.first);
+    return out;
+  }
+
+ private:
+  std::vector<std::pair<std::string, E>> values_;
+};
+
+/// One of the names of an enum's values.
+template <typename E>
+ParamSpec OneOf(std::string name, E default_value, const EnumNames<E>& names,
+                std::string description) {
+  return OneOf(std::move(name), names.Name(default_value), names.names(), std::move(description));
+}
 
 /// A registered method.
 struct MethodInfo {

@@ -26,15 +26,11 @@ enum class ControlLaw {
   kComputedTorque,  // tau = f(q, qd, qdd_ref)                         (paper 002)
 };
 
-/// Parses the `controller` parameter ("composite" or "computed_torque").
-inline ControlLaw ParseControlLaw(const std::string& s) {
-  return s == "computed_torque" ? ControlLaw::kComputedTorque : ControlLaw::kComposite;
-}
-
-/// The `controller` parameter's check.
-inline std::string CheckControlLaw(const nlohmann::json& v) {
-  if (v == "composite" || v == "computed_torque") return "";
-  return "must be \"composite\" or \"computed_torque\", got " + v.dump();
+/// The names of the control laws in the `controller` parameter.
+inline const harness::EnumNames<ControlLaw>& ControlLawNames() {
+  static const harness::EnumNames<ControlLaw> names{{"composite", ControlLaw::kComposite},
+                                                    {"computed_torque", ControlLaw::kComputedTorque}};
+  return names;
 }
 
 }  // namespace adb::methods

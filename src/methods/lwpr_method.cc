@@ -3,6 +3,8 @@
 // (papers 000 §II, 001 §III). Inputs are normalised by their spread along the trajectory,
 // outputs by the nominal torque spread.
 
+#include <utility>
+
 #include "learn/lwpr.h"
 #include "methods/builtin.h"
 #include "methods/feedback.h"
@@ -52,11 +54,19 @@ std::string CheckLwprIdOverrides(const json& overrides) {
 
 namespace {
 
+// the method's parameters, read once from the validated JSON
+struct LwprParams {
+  json lwpr = json::object();  // overrides of the inverse-dynamics defaults (LwprIdDefaults)
+
+  static LwprParams Parse(const json& params) { return {params.at("lwpr")}; }
+};
+
 class LwprMethod final : public harness::Method {
  public:
-  explicit LwprMethod(const harness::MethodContext& ctx)
+  // `config`: the learner configuration for the cell's robot (MakeLwprIdConfig)
+  LwprMethod(const harness::MethodContext& ctx, learn::LwprConfig config)
       : n_(ctx.arm->nq),
-        config_(MakeLwprIdConfig(ctx, ctx.params.at("lwpr"))),
+        config_(std::move(config)),
         model_(config_),
         ws_(model_),
         kp_(ctx.kp),
@@ -118,12 +128,17 @@ harness::MethodInfo LwprMethodInfo() {
   harness::MethodInfo info;
   info.name = "lwpr";
   info.description = "one LWPR inverse-dynamics model learned online, composite control";
-  info.params = {{"lwpr", json::object(),
-                  "LWPR configuration overriding adaptbench's inverse-dynamics defaults "
-                  "(init_D 0.5 over normalised inputs, w_gen 0.2, diagonal D kept fixed)",
-                  {}}};
-  info.check_all = [](const json& params) { return CheckLwprIdOverrides(params.at("lwpr")); };
-  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<LwprMethod>(ctx); };
+  info.params = {harness::JsonObject("lwpr",
+                                     "LWPR configuration overriding adaptbench's inverse-dynamics "
+                                     "defaults (init_D 0.5 over normalised inputs, w_gen 0.2, "
+                                     "diagonal D kept fixed)")};
+  info.check_all = [](const json& params) {
+    return CheckLwprIdOverrides(LwprParams::Parse(params).lwpr);
+  };
+  info.make = [](const harness::MethodContext& ctx) {
+    const LwprParams params = LwprParams::Parse(ctx.params);
+    return std::make_unique<LwprMethod>(ctx, MakeLwprIdConfig(ctx, params.lwpr));
+  };
   return info;
 }
 

@@ -17,6 +17,7 @@
 #include "methods/builtin.h"
 #include "methods/feedback.h"
 #include "methods/lwpr_id.h"
+#include "methods/multi_model_params.h"
 #include "sim/dynamics.h"
 
 namespace adb::methods {
@@ -27,68 +28,24 @@ using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNegInf = -kInf;
 
-std::string CheckOneOf(const json& v, std::initializer_list<const char*> allowed) {
-  std::string list;
-  for (const char* a : allowed) {
-    if (v == a) return "";
-    list += std::string(list.empty() ? "" : " or ") + "\"" + a + "\"";
-  }
-  return "must be " + list + ", got " + v.dump();
-}
-
-std::string CheckProbability(const json& v) {
-  const double p = v.get<double>();
-  return p >= 0.0 && p <= 1.0 ? "" : "must be in [0, 1], got " + v.dump();
-}
-
-std::string CheckPositive(const json& v) {
-  const double x = v.get<double>();
-  return std::isfinite(x) && x > 0.0 ? "" : "must be positive, got " + v.dump();
-}
-
-// the parameters both methods share
-std::vector<harness::ParamSpec> SharedParams() {
-  return {
-      {"models", "lwpr",
-       "\"lwpr\" (learned) or \"true\": each context's model is the simulated arm's true inverse dynamics with "
-       "that context's payloads (a bound for context estimation; nothing is learned; needs variance \"constant\")",
-       [](const json& v) { return CheckOneOf(v, {"lwpr", "true"}); }},
-      {"temporal", "hmm", "context estimate: \"hmm\" (forward filtering) or \"none\" (per-sample posterior)",
-       [](const json& v) { return CheckOneOf(v, {"hmm", "none"}); }},
-      {"variance", "lwpr",
-       "observation variance: \"lwpr\" (each model's own predictive confidence bound), \"lwpr_pooled\" (the "
-       "bounds' mean square over the models covering the input, the same for every model) or \"constant\" (sigma)",
-       [](const json& v) { return CheckOneOf(v, {"lwpr", "lwpr_pooled", "constant"}); }},
-      {"sigma", 1.0, "the constant observation standard deviation of every joint's torque [N m]", CheckPositive},
-      {"stay_probability", 0.999, "HMM: probability of staying in a context per step; the rest is spread evenly",
-       CheckProbability},
-      {"feedforward", "argmax", "feed-forward torque: the most probable context's model or the posterior mixture",
-       [](const json& v) { return CheckOneOf(v, {"argmax", "mixture"}); }},
-      {"train_online", true, "train the estimated context's model on each sample of the episode", {}},
-      {"lwpr", json::object(), "LWPR configuration overriding adaptbench's inverse-dynamics defaults", {}},
-  };
-}
-
 // K LWPR models with the context estimator; the online part of both methods
 class MultiModelMethod : public harness::Method {
  public:
-  explicit MultiModelMethod(const harness::MethodContext& ctx)
+  MultiModelMethod(const harness::MethodContext& ctx, const MultiModelParams& params)
       : arm_(*ctx.arm),
         n_(ctx.arm->nq),
         k_(static_cast<int>(ctx.contexts.size())),
         ctx_names_(ctx.context_names),
         ctx_payloads_(ctx.contexts),
         training_iterations_(ctx.training_iterations),
-        true_models_(ctx.params.at("models") == "true"),
-        hmm_temporal_(ctx.params.at("temporal") == "hmm"),
-        variance_(ctx.params.at("variance") == "lwpr"          ? Variance::kLwpr
-                  : ctx.params.at("variance") == "lwpr_pooled" ? Variance::kLwprPooled
-                                                               : Variance::kConstant),
-        mixture_(ctx.params.at("feedforward") == "mixture"),
-        train_online_(ctx.params.at("train_online").get<bool>()),
-        sigma_(ctx.params.at("sigma").get<double>()),
-        config_(MakeLwprIdConfig(ctx, ctx.params.at("lwpr"))),
-        hmm_(MakeHmmChecked(k_, ctx.params.at("stay_probability").get<double>())),
+        true_models_(params.models == ContextModels::kTrue),
+        hmm_temporal_(params.temporal == TemporalModel::kHmm),
+        variance_(params.variance),
+        mixture_(params.feedforward == Feedforward::kMixture),
+        train_online_(params.train_online),
+        sigma_(params.sigma),
+        config_(MakeLwprIdConfig(ctx, params.lwpr)),
+        hmm_(MakeHmmChecked(k_, params.stay_probability)),
         belief_(hmm_),
         kp_(ctx.kp),
         kd_(ctx.kd),
@@ -271,7 +228,7 @@ class MultiModelMethod : public harness::Method {
         learn::Predict(models_[i], &ws_[i], x, yhat_.col(i), conf_.col(i));
       }
     }
-    if (variance_ == Variance::kLwprPooled) {
+    if (variance_ == ObservationVariance::kLwprPooled) {
       // the bounds' root mean square over the models that cover x, per joint: the same
       // input-dependent noise level for every hypothesis
       for (int j = 0; j < n_; ++j) {
@@ -289,9 +246,9 @@ class MultiModelMethod : public harness::Method {
       double l = 0.0;
       for (int j = 0; j < n_; ++j) {
         double sd = sigma_;
-        if (variance_ == Variance::kLwpr) {
+        if (variance_ == ObservationVariance::kLwpr) {
           sd = std::max(conf_(j, i), sigma_floor_[j]);
-        } else if (variance_ == Variance::kLwprPooled) {
+        } else if (variance_ == ObservationVariance::kLwprPooled) {
           sd = std::isfinite(conf_(j, i)) ? pooled_sd_[j] : kInf;  // +inf: no field of this model is active
         }
         if (!std::isfinite(sd) || !std::isfinite(yhat_(j, i))) {
@@ -310,9 +267,8 @@ class MultiModelMethod : public harness::Method {
   std::vector<std::string> ctx_names_;
   std::vector<std::vector<sim::Payload>> ctx_payloads_;
   int training_iterations_;
-  enum class Variance { kConstant, kLwpr, kLwprPooled };
   bool true_models_, hmm_temporal_;
-  Variance variance_;
+  ObservationVariance variance_;
   bool mixture_, train_online_;
   double sigma_;
   learn::LwprConfig config_;
@@ -338,18 +294,18 @@ class MultiModelMethod : public harness::Method {
 // multi-model
 class EmSeparationMethod final : public MultiModelMethod {
  public:
-  explicit EmSeparationMethod(const harness::MethodContext& ctx)
-      : MultiModelMethod(ctx),
-        em_iterations_(ctx.params.at("em_iterations").get<int>()),
-        collect_iterations_(ctx.params.at("collect_iterations").get<int>()),
-        epochs_(ctx.params.at("m_step_epochs").get<int>()),
-        restarts_(ctx.params.at("em_restarts").get<int>()),
-        per_period_init_(ctx.params.at("em_initial") == "period"),
-        coarse_iterations_(std::min(ctx.params.at("em_coarse_iterations").get<int>(), em_iterations_ - 1)),
+  EmSeparationMethod(const harness::MethodContext& ctx, const EmSeparationParams& params)
+      : MultiModelMethod(ctx, params.shared),
+        em_iterations_(params.em_iterations),
+        collect_iterations_(params.collect_iterations),
+        epochs_(params.m_step_epochs),
+        restarts_(params.em_restarts),
+        per_period_init_(params.em_initial == EmInitial::kPeriod),
+        coarse_iterations_(std::min(params.em_coarse_iterations, em_iterations_ - 1)),
         fine_config_(config_),
         coarse_config_(config_),
         seed_(ctx.seed) {
-    coarse_config_.init_D *= ctx.params.at("em_coarse_scale").get<double>();
+    coarse_config_.init_D *= params.em_coarse_scale;
   }
 
   std::vector<harness::TrainingRequest> TrainingPhases() const override {
@@ -458,15 +414,167 @@ class EmSeparationMethod final : public MultiModelMethod {
   std::vector<std::vector<int>> history_;
 };
 
+// the per-key checks passed: the values that must go together, read as the methods read them,
+// and the embedded learner configuration
+template <typename Params>
 std::string CheckAll(const json& params) {
-  if (params.at("models") == "true" && params.at("variance") != "constant") {
-    return "variance: must be \"constant\" with models \"true\" (the true models give no confidence bound), got " +
-           params.at("variance").dump();
+  try {
+    Params::Parse(params);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
   }
   return CheckLwprIdOverrides(params.at("lwpr"));
 }
 
 }  // namespace
+
+const harness::EnumNames<ContextModels>& ContextModelsNames() {
+  static const harness::EnumNames<ContextModels> names{{"lwpr", ContextModels::kLwpr},
+                                                       {"true", ContextModels::kTrue}};
+  return names;
+}
+
+const harness::EnumNames<TemporalModel>& TemporalModelNames() {
+  static const harness::EnumNames<TemporalModel> names{{"hmm", TemporalModel::kHmm},
+                                                       {"none", TemporalModel::kNone}};
+  return names;
+}
+
+const harness::EnumNames<ObservationVariance>& ObservationVarianceNames() {
+  static const harness::EnumNames<ObservationVariance> names{
+      {"lwpr", ObservationVariance::kLwpr},
+      {"lwpr_pooled", ObservationVariance::kLwprPooled},
+      {"constant", ObservationVariance::kConstant}};
+  return names;
+}
+
+const harness::EnumNames<Feedforward>& FeedforwardNames() {
+  static const harness::EnumNames<Feedforward> names{{"argmax", Feedforward::kArgmax},
+                                                     {"mixture", Feedforward::kMixture}};
+  return names;
+}
+
+const harness::EnumNames<EmInitial>& EmInitialNames() {
+  static const harness::EnumNames<EmInitial> names{{"period", EmInitial::kPeriod},
+                                                   {"sample", EmInitial::kSample}};
+  return names;
+}
+
+std::vector<harness::ParamSpec> MultiModelParams::Specs() {
+  const MultiModelParams d;
+  return {
+      harness::OneOf("models", d.models, ContextModelsNames(),
+                     "\"lwpr\" (learned) or \"true\": each context's model is the simulated arm's "
+                     "true inverse dynamics with that context's payloads (a bound for context "
+                     "estimation; nothing is learned; needs variance \"constant\")"),
+      harness::OneOf("temporal", d.temporal, TemporalModelNames(),
+                     "context estimate: \"hmm\" (forward filtering) or \"none\" (per-sample "
+                     "posterior)"),
+      harness::OneOf("variance", d.variance, ObservationVarianceNames(),
+                     "observation variance: \"lwpr\" (each model's own predictive confidence "
+                     "bound), \"lwpr_pooled\" (the bounds' mean square over the models covering "
+                     "the input, the same for every model) or \"constant\" (sigma)"),
+      harness::PositiveNumber("sigma", d.sigma,
+                              "the constant observation standard deviation of every joint's "
+                              "torque [N m]"),
+      harness::NumberInRange("stay_probability", d.stay_probability, {0.0, 1.0},
+                             "HMM: probability of staying in a context per step; the rest is "
+                             "spread evenly"),
+      harness::OneOf("feedforward", d.feedforward, FeedforwardNames(),
+                     "feed-forward torque: the most probable context's model or the posterior "
+                     "mixture"),
+      harness::Bool("train_online", d.train_online,
+                    "train the estimated context's model on each sample of the episode"),
+      harness::JsonObject("lwpr",
+                          "LWPR configuration overriding adaptbench's inverse-dynamics defaults"),
+  };
+}
+
+MultiModelParams MultiModelParams::Parse(const json& params) {
+  MultiModelParams p;
+  p.models = ContextModelsNames().Parse(params.at("models"));
+  p.temporal = TemporalModelNames().Parse(params.at("temporal"));
+  p.variance = ObservationVarianceNames().Parse(params.at("variance"));
+  p.sigma = params.at("sigma").get<double>();
+  p.stay_probability = params.at("stay_probability").get<double>();
+  p.feedforward = FeedforwardNames().Parse(params.at("feedforward"));
+  p.train_online = params.at("train_online").get<bool>();
+  p.lwpr = params.at("lwpr");
+  if (p.models == ContextModels::kTrue && p.variance != ObservationVariance::kConstant) {
+    throw std::invalid_argument(
+        "variance: must be \"constant\" with models \"true\" (the true models give no "
+        "confidence bound), got \"" +
+        ObservationVarianceNames().Name(p.variance) + "\"");
+  }
+  return p;
+}
+
+json MultiModelParams::ToJson() const {
+  return json{{"models", ContextModelsNames().Name(models)},
+              {"temporal", TemporalModelNames().Name(temporal)},
+              {"variance", ObservationVarianceNames().Name(variance)},
+              {"sigma", sigma},
+              {"stay_probability", stay_probability},
+              {"feedforward", FeedforwardNames().Name(feedforward)},
+              {"train_online", train_online},
+              {"lwpr", lwpr}};
+}
+
+std::vector<harness::ParamSpec> EmSeparationParams::Specs() {
+  const EmSeparationParams d;
+  std::vector<harness::ParamSpec> specs = MultiModelParams::Specs();
+  specs.push_back(harness::IntAtLeast("em_iterations", d.em_iterations, 1,
+                                      "EM iterations (M-step, then E-step) over the unlabeled "
+                                      "data"));
+  specs.push_back(harness::IntAtLeast("collect_iterations", d.collect_iterations, 1,
+                                      "trajectory periods of unlabeled data under the schedule"));
+  specs.push_back(harness::IntAtLeast(
+      "em_restarts", d.em_restarts, 1,
+      "EM runs from different random starts; the one with the best hard-EM objective (the log "
+      "joint probability of its final assignment and the data) is kept (its iterations are "
+      "reported)"));
+  specs.push_back(harness::OneOf("em_initial", d.em_initial, EmInitialNames(),
+                                 "initial random responsibilities: a random context per "
+                                 "trajectory period (\"period\") or per sample (\"sample\")"));
+  specs.push_back(harness::IntAtLeast(
+      "em_coarse_iterations", d.em_coarse_iterations, 0,
+      "coarse to fine: the first EM iterations (at most all but the last) train models with wide "
+      "receptive fields, init_D scaled by em_coarse_scale; the final models use the configured "
+      "fields"));
+  specs.push_back(harness::NumberInRange("em_coarse_scale", d.em_coarse_scale,
+                                         {0.0, 1.0, /*lo_open=*/true},
+                                         "factor on LWPR's init_D during the coarse EM "
+                                         "iterations, in (0, 1]"));
+  specs.push_back(harness::IntAtLeast("m_step_epochs", d.m_step_epochs, 1,
+                                      "passes of each M-step over the samples assigned to a "
+                                      "model"));
+  return specs;
+}
+
+EmSeparationParams EmSeparationParams::Parse(const json& params) {
+  EmSeparationParams p;
+  p.shared = MultiModelParams::Parse(params);
+  p.em_iterations = params.at("em_iterations").get<int>();
+  p.collect_iterations = params.at("collect_iterations").get<int>();
+  p.em_restarts = params.at("em_restarts").get<int>();
+  p.em_initial = EmInitialNames().Parse(params.at("em_initial"));
+  p.em_coarse_iterations = params.at("em_coarse_iterations").get<int>();
+  p.em_coarse_scale = params.at("em_coarse_scale").get<double>();
+  p.m_step_epochs = params.at("m_step_epochs").get<int>();
+  return p;
+}
+
+json EmSeparationParams::ToJson() const {
+  json j = shared.ToJson();
+  j["em_iterations"] = em_iterations;
+  j["collect_iterations"] = collect_iterations;
+  j["em_restarts"] = em_restarts;
+  j["em_initial"] = EmInitialNames().Name(em_initial);
+  j["em_coarse_iterations"] = em_coarse_iterations;
+  j["em_coarse_scale"] = em_coarse_scale;
+  j["m_step_epochs"] = m_step_epochs;
+  return j;
+}
 
 harness::MethodInfo MultiModelMethodInfo() {
   harness::MethodInfo info;
@@ -474,10 +582,12 @@ harness::MethodInfo MultiModelMethodInfo() {
   info.description =
       "one LWPR model per known context trained on labeled phases; the context estimated online from the "
       "models' likelihoods (optionally HMM-filtered) picks the feed-forward and the trained model";
-  info.params = SharedParams();
-  info.check_all = CheckAll;
+  info.params = MultiModelParams::Specs();
+  info.check_all = CheckAll<MultiModelParams>;
   info.needs_discrete_contexts = true;
-  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<MultiModelMethod>(ctx); };
+  info.make = [](const harness::MethodContext& ctx) {
+    return std::make_unique<MultiModelMethod>(ctx, MultiModelParams::Parse(ctx.params));
+  };
   return info;
 }
 
@@ -487,44 +597,12 @@ harness::MethodInfo EmSeparationMethodInfo() {
   info.description =
       "contexts unlabeled: hard-assignment EM separates data recorded under the switching schedule into K "
       "LWPR models (random initial responsibilities), then online control and training as multi-model";
-  info.params = SharedParams();
-  info.params.push_back({"em_iterations", 6, "EM iterations (M-step, then E-step) over the unlabeled data",
-                         [](const json& v) {
-                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
-                         }});
-  info.params.push_back({"collect_iterations", 6, "trajectory periods of unlabeled data under the schedule",
-                         [](const json& v) {
-                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
-                         }});
-  info.params.push_back({"em_restarts", 1,
-                         "EM runs from different random starts; the one with the best hard-EM objective (the log "
-                         "joint probability of its final assignment and the data) is kept (its iterations are reported)",
-                         [](const json& v) {
-                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
-                         }});
-  info.params.push_back({"em_initial", "period",
-                         "initial random responsibilities: a random context per trajectory period (\"period\") or "
-                         "per sample (\"sample\")",
-                         [](const json& v) { return CheckOneOf(v, {"period", "sample"}); }});
-  info.params.push_back({"em_coarse_iterations", 0,
-                         "coarse to fine: the first EM iterations (at most all but the last) train models with "
-                         "wide receptive fields, init_D scaled by em_coarse_scale; the final models use the "
-                         "configured fields",
-                         [](const json& v) {
-                           return v.get<long>() >= 0 ? "" : "must be at least 0, got " + v.dump();
-                         }});
-  info.params.push_back({"em_coarse_scale", 0.02, "factor on LWPR's init_D during the coarse EM iterations, in (0, 1]",
-                         [](const json& v) {
-                           const double f = v.get<double>();
-                           return f > 0.0 && f <= 1.0 ? "" : "must be in (0, 1], got " + v.dump();
-                         }});
-  info.params.push_back({"m_step_epochs", 1, "passes of each M-step over the samples assigned to a model",
-                         [](const json& v) {
-                           return v.get<long>() >= 1 ? "" : "must be at least 1, got " + v.dump();
-                         }});
-  info.check_all = CheckAll;
+  info.params = EmSeparationParams::Specs();
+  info.check_all = CheckAll<EmSeparationParams>;
   info.needs_discrete_contexts = true;
-  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<EmSeparationMethod>(ctx); };
+  info.make = [](const harness::MethodContext& ctx) {
+    return std::make_unique<EmSeparationMethod>(ctx, EmSeparationParams::Parse(ctx.params));
+  };
   return info;
 }
 

@@ -8,12 +8,27 @@
 namespace adb::methods {
 namespace {
 
+using nlohmann::json;
+
+// the method's parameters, read once from the validated JSON
+struct OracleParams {
+  bool gain_schedule = true;  // lower the PD gains over the episode like the learners do
+  ControlLaw controller = ControlLaw::kComposite;
+
+  static OracleParams Parse(const json& params) {
+    OracleParams p;
+    p.gain_schedule = params.at("gain_schedule").get<bool>();
+    p.controller = ControlLawNames().Parse(params.at("controller"));
+    return p;
+  }
+};
+
 class OracleMethod final : public harness::Method {
  public:
-  explicit OracleMethod(const harness::MethodContext& ctx)
+  OracleMethod(const harness::MethodContext& ctx, const OracleParams& params)
       : arm_(*ctx.arm), dyn_(arm_), kp_(ctx.kp), kd_(ctx.kd),
-        use_schedule_(ctx.params.at("gain_schedule").get<bool>()),
-        law_(ParseControlLaw(ctx.params.at("controller").get<std::string>())),
+        use_schedule_(params.gain_schedule),
+        law_(params.controller),
         w_(ctx.natural_frequency),
         zeta_(ctx.damping_ratio) {}
 
@@ -60,9 +75,13 @@ harness::MethodInfo OracleMethodInfo() {
   harness::MethodInfo info;
   info.name = "oracle";
   info.description = "composite control with the true inverse dynamics and current payload (lower bound)";
-  info.params = {{"gain_schedule", true, "lower the PD gains over the episode like the learners do", {}},
-                 {"controller", "composite", "composite or computed_torque", CheckControlLaw}};
-  info.make = [](const harness::MethodContext& ctx) { return std::make_unique<OracleMethod>(ctx); };
+  info.params = {
+      harness::Bool("gain_schedule", true, "lower the PD gains over the episode like the learners do"),
+      harness::OneOf("controller", ControlLaw::kComposite, ControlLawNames(),
+                     "composite or computed_torque")};
+  info.make = [](const harness::MethodContext& ctx) {
+    return std::make_unique<OracleMethod>(ctx, OracleParams::Parse(ctx.params));
+  };
   return info;
 }
 
