@@ -2,7 +2,10 @@
 
 /// @file
 /// The built-in methods (design.md §5). Adding a method: write it in this directory and add one
-/// line to RegisterBuiltinMethods in builtin.cc; the harness does not change.
+/// line to RegisterBuiltinMethods in builtin.cc; the harness does not change. A method's
+/// parameters are declared with the typed specifications of harness/method.h (Bool, IntAtLeast,
+/// NumberInRange, OneOf with EnumNames, ...) and read once, in its factory, from the validated
+/// JSON into a struct of its own (enums rather than strings), which its constructor takes.
 
 #include "harness/method.h"
 

@@ -28,8 +28,8 @@ enum class ControlLaw {
 
 /// The names of the control laws in the `controller` parameter.
 inline const harness::EnumNames<ControlLaw>& ControlLawNames() {
-  static const harness::EnumNames<ControlLaw> names{{"composite", ControlLaw::kComposite},
-                                                    {"computed_torque", ControlLaw::kComputedTorque}};
+  static const harness::EnumNames<ControlLaw> names{
+      {"composite", ControlLaw::kComposite}, {"computed_torque", ControlLaw::kComputedTorque}};
   return names;
 }
 

@@ -76,7 +76,8 @@ harness::MethodInfo OracleMethodInfo() {
   info.name = "oracle";
   info.description = "composite control with the true inverse dynamics and current payload (lower bound)";
   info.params = {
-      harness::Bool("gain_schedule", true, "lower the PD gains over the episode like the learners do"),
+      harness::Bool("gain_schedule", true,
+                    "lower the PD gains over the episode like the learners do"),
       harness::OneOf("controller", ControlLaw::kComposite, ControlLawNames(),
                      "composite or computed_torque")};
   info.make = [](const harness::MethodContext& ctx) {

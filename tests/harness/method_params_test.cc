@@ -86,29 +86,31 @@ TEST_F(MethodParamsTest, ValuesInsideTheBoundsAreKept) {
 }
 
 TEST_F(MethodParamsTest, BadValuesNameTheFileThePathAndTheBound) {
-  EXPECT_EQ(Error({{"count", 0}}), "sweep.json: methods[1].params.count: must be at least 1, got 0");
-  EXPECT_EQ(Error({{"extra", -3}}), "sweep.json: methods[1].params.extra: must be at least 0, got -3");
+  const std::string at = "sweep.json: methods[1].params.";
+  EXPECT_EQ(Error({{"count", 0}}), at + "count: must be at least 1, got 0");
+  EXPECT_EQ(Error({{"extra", -3}}), at + "extra: must be at least 0, got -3");
   EXPECT_EQ(Error({{"count", 3000000000LL}}),
-            "sweep.json: methods[1].params.count: must be at most 2147483647, got 3000000000");
-  EXPECT_EQ(Error({{"count", 2.5}}), "sweep.json: methods[1].params.count: must be an integer, got 2.5");
-  EXPECT_EQ(Error({{"sigma", 0}}), "sweep.json: methods[1].params.sigma: must be positive, got 0");
-  EXPECT_EQ(Error({{"sigma", -0.5}}), "sweep.json: methods[1].params.sigma: must be positive, got -0.5");
-  EXPECT_EQ(Error({{"p", 1.5}}), "sweep.json: methods[1].params.p: must be in [0, 1], got 1.5");
-  EXPECT_EQ(Error({{"p", -0.1}}), "sweep.json: methods[1].params.p: must be in [0, 1], got -0.1");
-  EXPECT_EQ(Error({{"f", 0}}), "sweep.json: methods[1].params.f: must be in (0, 1], got 0");
-  EXPECT_EQ(Error({{"open", 2.5}}), "sweep.json: methods[1].params.open: must be in (-1, 2.5), got 2.5");
-  EXPECT_EQ(Error({{"open", -1}}), "sweep.json: methods[1].params.open: must be in (-1, 2.5), got -1");
-  EXPECT_EQ(Error({{"flag", 1}}), "sweep.json: methods[1].params.flag: must be a boolean, got 1");
-  EXPECT_EQ(Error({{"learner", 1}}), "sweep.json: methods[1].params.learner: must be an object, got 1");
+            at + "count: must be at most 2147483647, got 3000000000");
+  EXPECT_EQ(Error({{"count", 2.5}}), at + "count: must be an integer, got 2.5");
+  EXPECT_EQ(Error({{"sigma", 0}}), at + "sigma: must be positive, got 0");
+  EXPECT_EQ(Error({{"sigma", -0.5}}), at + "sigma: must be positive, got -0.5");
+  EXPECT_EQ(Error({{"p", 1.5}}), at + "p: must be in [0, 1], got 1.5");
+  EXPECT_EQ(Error({{"p", -0.1}}), at + "p: must be in [0, 1], got -0.1");
+  EXPECT_EQ(Error({{"f", 0}}), at + "f: must be in (0, 1], got 0");
+  EXPECT_EQ(Error({{"open", 2.5}}), at + "open: must be in (-1, 2.5), got 2.5");
+  EXPECT_EQ(Error({{"open", -1}}), at + "open: must be in (-1, 2.5), got -1");
+  EXPECT_EQ(Error({{"flag", 1}}), at + "flag: must be a boolean, got 1");
+  EXPECT_EQ(Error({{"learner", 1}}), at + "learner: must be an object, got 1");
 }
 
 TEST_F(MethodParamsTest, AStringOutsideItsListNamesTheAllowedValues) {
+  const std::string at = "sweep.json: methods[1].params.";
   EXPECT_EQ(Error({{"shape", "cone"}}),
-            "sweep.json: methods[1].params.shape: must be \"box\" or \"sphere\" or \"cylinder\", got "
+            at + "shape: must be \"box\" or \"sphere\" or \"cylinder\", got "
             "\"cone\"");
   EXPECT_EQ(Error({{"mode", "Fast"}}),
-            "sweep.json: methods[1].params.mode: must be \"fast\" or \"exact\", got \"Fast\"");
-  EXPECT_EQ(Error({{"shape", 2}}), "sweep.json: methods[1].params.shape: must be a string, got 2");
+            at + "mode: must be \"fast\" or \"exact\", got \"Fast\"");
+  EXPECT_EQ(Error({{"shape", 2}}), at + "shape: must be a string, got 2");
 }
 
 TEST_F(MethodParamsTest, AnEnumRoundTripsThroughItsName) {

@@ -98,16 +98,17 @@ TEST(MethodParamsTest, ValuesThatDoNotGoTogetherAreRefusedWithThePath) {
 }
 
 TEST(MethodParamsTest, TheOracleControllerIsOneOfTheControlLaws) {
-  EXPECT_EQ(Validate("oracle", json::object()), (json{{"controller", "composite"}, {"gain_schedule", true}}));
-  EXPECT_EQ(ControlLawNames().Parse(Validate("oracle", {{"controller", "computed_torque"}}).at("controller")),
-            ControlLaw::kComputedTorque);
+  EXPECT_EQ(Validate("oracle", json::object()),
+            (json{{"controller", "composite"}, {"gain_schedule", true}}));
+  const json validated = Validate("oracle", {{"controller", "computed_torque"}});
+  EXPECT_EQ(ControlLawNames().Parse(validated.at("controller")), ControlLaw::kComputedTorque);
   try {
     Validate("oracle", {{"controller", "pid"}});
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "sweep.json: methods[0].params.controller: must be \"composite\" or \"computed_torque\", "
-              "got \"pid\"");
+              "sweep.json: methods[0].params.controller: must be \"composite\" or "
+              "\"computed_torque\", got \"pid\"");
   }
 }
 
@@ -118,7 +119,8 @@ TEST(MethodParamsTest, TheEmCountsAreIntegersAtLeastTheirMinimum) {
       ADD_FAILURE() << key;
     } catch (const ConfigError& e) {
       EXPECT_EQ(std::string(e.what()),
-                std::string("sweep.json: methods[0].params.") + key + ": must be at least 1, got 0");
+                std::string("sweep.json: methods[0].params.") + key +
+                    ": must be at least 1, got 0");
     }
     EXPECT_EQ(Validate("em-separation", {{key, 1}}).at(key), 1);
   }
