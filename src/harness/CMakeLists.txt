@@ -4,6 +4,7 @@ adb_add_library(harness
   SOURCES
     # the physics half: method registry, episodes, metrics (add files here)
     method.cc episode_config.cc trajectory.cc load_schedule.cc metrics.cc episode.cc snapshots.cc
+    episode_settings.cc episode_step.cc recorders.cc
     # the sweep: parse + validate, run in parallel, results and merge
     sweep_config.cc sweep_resolvers.cc sweep.cc
   DEPS adb::common adb::sim adb::learn adb::estimate Threads::Threads)

@@ -192,6 +192,29 @@ void CheckDistinct(const std::vector<json>& canonical, const std::vector<std::st
   }
 }
 
+// runs the cell check of `resolvers`, naming a bad field at the sweep entry the cell's
+// configuration took it from: "robot.kp[1]" -> "robots[2].kp[1]"
+void CheckCell(const SweepResolvers& resolvers, const json& config, const std::string& file,
+               const std::vector<std::pair<std::string, std::string>>& entries) {
+  if (!resolvers.cell) return;
+  try {
+    resolvers.cell(config, file);
+  } catch (const ConfigError& e) {
+    std::string prefix = e.file().empty() ? "" : e.file() + ": ";
+    if (!e.path().empty()) prefix += e.path() + ": ";
+    std::string message = e.what();
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    std::string path = e.path();
+    for (const auto& [key, entry] : entries) {
+      if (path == key || path.rfind(key + ".", 0) == 0 || path.rfind(key + "[", 0) == 0) {
+        path = entry + path.substr(key.size());
+        break;
+      }
+    }
+    throw ConfigError(file, path, message);
+  }
+}
+
 }  // namespace
 
 std::uint64_t Fnv1a64(std::string_view bytes) {
@@ -320,6 +343,10 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                 json{{"robot", robots[r]}, {"method", methods[m]}, {"load", loads[l]},
                      {"noise", noise[n]},  {"seed", seed},         {"episode", episode}};
             cell.spec.id = ConfigId(cell.spec.config);
+            CheckCell(resolvers, cell.spec.config, file,
+                      {{"robot", Elem("robots", r)}, {"method", Elem("methods", m)},
+                       {"load", Elem("loads", l)}, {"noise", Elem("noise", n)},
+                       {"seed", "seeds"}, {"episode", "episode"}});
             cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
             cell.seed = seed;
             cell.index = index;

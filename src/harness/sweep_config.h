@@ -48,9 +48,14 @@ struct SweepResolvers {
       episode;
   /// The results label of a canonical robot, load or noise entry.
   std::function<std::string(const nlohmann::json& canonical)> label;
+  /// Optional: checks each cell's canonical configuration once the grid is built, throwing
+  /// ConfigError with `file` and the path inside the configuration ("robot.kp[1]"); the parser
+  /// reports it at the sweep entry the cell took it from ("robots[0].kp[1]").
+  std::function<void(const nlohmann::json& config, const std::string& file)> cell;
 };
 
-/// ResolveRobotEntry, ResolveLoadEntry, ResolveNoiseEntry, ResolveEpisodeSettings, EntryLabel.
+/// ResolveRobotEntry, ResolveLoadEntry, ResolveNoiseEntry, ResolveEpisodeSettings, EntryLabel,
+/// and ParseEpisodeConfig (episode_settings.h) for every cell.
 SweepResolvers BuiltinSweepResolvers();
 
 /// The labels that group a cell in summaries: the robot, method, load and noise labels.

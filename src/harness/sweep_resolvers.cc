@@ -2,6 +2,7 @@
 // injects its own resolvers (the tests) does not link the physics side.
 
 #include "harness/episode_config.h"
+#include "harness/episode_settings.h"
 #include "harness/sweep_config.h"
 
 namespace adb::harness {
@@ -13,6 +14,9 @@ SweepResolvers BuiltinSweepResolvers() {
   r.noise = ResolveNoiseEntry;
   r.episode = ResolveEpisodeSettings;
   r.label = EntryLabel;
+  r.cell = [](const nlohmann::json& config, const std::string& file) {
+    ParseEpisodeConfig(config, file);
+  };
   return r;
 }
 

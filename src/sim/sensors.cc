@@ -7,6 +7,15 @@
 
 namespace adb::sim {
 
+double AccelerationFilterGain(double cutoff_hz, double dt) {
+  return cutoff_hz > 0.0 ? dt / (dt + 1.0 / (2.0 * std::numbers::pi * cutoff_hz)) : 1.0;
+}
+
+double AccelerationNoiseStd(const SensorConfig& config, double dt) {
+  const double alpha = AccelerationFilterGain(config.qdd_cutoff_hz, dt);
+  return std::sqrt(2.0) * config.qd_std / dt * std::sqrt(alpha / (2.0 - alpha));
+}
+
 SensorState::SensorState(const SensorConfig& config, int nq, std::uint64_t seed)
     : config_(config),
       nq_(nq),
@@ -47,10 +56,7 @@ void SensorState::Measure(const Eigen::Ref<const Eigen::VectorXd>& q,
     out->qdd.setZero();
     qdd_filtered_.setZero();
   } else {
-    const double alpha =
-        config_.qdd_cutoff_hz > 0.0
-            ? dt / (dt + 1.0 / (2.0 * std::numbers::pi * config_.qdd_cutoff_hz))
-            : 1.0;
+    const double alpha = AccelerationFilterGain(config_.qdd_cutoff_hz, dt);
     for (int i = 0; i < nq_; ++i) {
       const double raw = (out->qd[i] - last_qd_[i]) / dt;
       qdd_filtered_[i] += alpha * (raw - qdd_filtered_[i]);

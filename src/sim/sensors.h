@@ -21,6 +21,17 @@ struct SensorConfig {
   double qdd_cutoff_hz = 0.0;  // low-pass cutoff of the differentiated velocity; 0: unfiltered
 };
 
+/// The gain per step of the first-order low-pass on the differentiated velocity:
+/// dt / (dt + 1 / (2 pi cutoff_hz)), or 1 (unfiltered) for a cutoff of 0.
+double AccelerationFilterGain(double cutoff_hz, double dt);
+
+/// The noise level of the estimated acceleration [rad/s^2] for velocity noise `config.qd_std`:
+/// the differentiated noise's deviation sqrt(2) qd_std / dt, taken through the low-pass as if
+/// it were white, sqrt(alpha / (2 - alpha)) with alpha the filter gain. Exact when unfiltered;
+/// with the filter it bounds the true deviation from above (the differences of successive
+/// noises are correlated), which suits its use as a floor on the learner's input scales.
+double AccelerationNoiseStd(const SensorConfig& config, double dt);
+
 /// One sample of the sensors.
 struct Measurement {
   VectorUpTo7d q;    // [rad] (nq)

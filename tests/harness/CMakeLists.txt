@@ -26,6 +26,7 @@ endif()
 # the physics half: trajectories, metrics, load schedules, episode settings and real episodes
 adb_add_test(harness_physics_test
   SOURCES trajectory_test.cc metrics_test.cc load_schedule_test.cc episode_config_test.cc episode_test.cc
+          episode_settings_test.cc
           snapshots_test.cc
   DEPS adb::harness adb::methods
   LABELS harness)

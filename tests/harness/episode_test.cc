@@ -132,8 +132,9 @@ TEST(EpisodeTest, ComputedTorqueOracleTracksLikeTheCompositeOne) {
 // a method that asks for one labeled phase per context and records what it was given
 class RecordingMethod final : public Method {
  public:
-  explicit RecordingMethod(const MethodContext& ctx, std::vector<TrainingSet>* sink)
-      : ctx_(ctx), kp_(ctx.kp), kd_(ctx.kd), sink_(sink) {}
+  explicit RecordingMethod(const MethodContext& ctx, std::vector<TrainingSet>* sink,
+                           std::vector<Sample>* observed = nullptr)
+      : ctx_(ctx), kp_(ctx.kp), kd_(ctx.kd), sink_(sink), observed_(observed) {}
   std::vector<TrainingRequest> TrainingPhases() const override {
     std::vector<TrainingRequest> r;
     for (std::size_t k = 0; k < ctx_.contexts.size(); ++k) {
@@ -146,12 +147,16 @@ class RecordingMethod final : public Method {
     out->tau_ff.setZero(kp_.size());
     out->tau_fb = kp_.cwiseProduct(in.q_des - in.q) + kd_.cwiseProduct(in.qd_des - in.qd);
   }
-  bool Observe(const Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
+  bool Observe(const Sample& s, bool, Eigen::Ref<Eigen::VectorXd>) override {
+    if (observed_ != nullptr) observed_->push_back(s);
+    return false;
+  }
 
  private:
   MethodContext ctx_;
   VectorUpTo7d kp_, kd_;
   std::vector<TrainingSet>* sink_;
+  std::vector<Sample>* observed_;
 };
 
 TEST(EpisodeTest, LabeledTrainingPhasesRunUnderEachContextAndAreTimedSeparately) {
@@ -181,6 +186,48 @@ TEST(EpisodeTest, LabeledTrainingPhasesRunUnderEachContextAndAreTimedSeparately)
     return sum / s.samples.size();
   };
   EXPECT_GT(mean_abs_tau(sets[2]), mean_abs_tau(sets[0]) + 1.0);
+}
+
+TEST(EpisodeTest, TrainingAndTestStepsGiveTheSameSamplesForTheSameRun) {
+  // one labeled phase under the static schedule's payload, then a test episode of the same
+  // length under the same payload and the same pure-PD command: one step loop, one sample
+  std::vector<TrainingSet> sets;
+  std::vector<Sample> observed;
+  MethodRegistry registry;
+  MethodInfo info;
+  info.name = "recording";
+  info.make = [&](const MethodContext& ctx) {
+    return std::make_unique<RecordingMethod>(ctx, &sets, &observed);
+  };
+  registry.Register(info);
+  CellSpec c = MakeCell("arm3", "pd", "static_1kg", 0, 1, {{"iterations", 1}, {"pd_iterations", 1}});
+  c.config["method"] = {{"name", "recording"}, {"params", json::object()}};
+  const CellOutcome o = RunEpisode(c, registry);
+  ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
+  ASSERT_EQ(sets.size(), 1u);
+  ASSERT_EQ(sets[0].samples.size(), 3999u);
+  ASSERT_EQ(observed.size(), sets[0].samples.size());
+  for (std::size_t k = 0; k < observed.size(); k += 97) {
+    const Sample& a = sets[0].samples[k];
+    const Sample& b = observed[k];
+    EXPECT_EQ(a.q, b.q) << "sample " << k;
+    EXPECT_EQ(a.qd, b.qd) << "sample " << k;
+    EXPECT_EQ(a.qdd, b.qdd) << "sample " << k;
+    EXPECT_EQ(a.tau, b.tau) << "sample " << k;
+  }
+  EXPECT_GT(sets[0].samples.back().tau.norm(), 0.0);
+}
+
+TEST(EpisodeTest, MultiModelCellsWithTrainingPhasesAreDeterministic) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 50},
+                   {"training_iterations", 1}};
+  const CellSpec a = MakeCell("arm3", "multi-model", "switch_3", 0.001, 3, ep);
+  const CellOutcome o1 = RunEpisode(a, methods::BuiltinMethods());
+  const CellOutcome o2 = RunEpisode(a, methods::BuiltinMethods());
+  ASSERT_EQ(o1.status, CellStatus::kOk) << o1.error;
+  EXPECT_EQ(o1.metrics.dump(), o2.metrics.dump());
+  EXPECT_EQ(o1.series.dump(), o2.series.dump());
+  EXPECT_TRUE(o1.metrics["summary"]["context_accuracy"].is_number());
 }
 
 }  // namespace

@@ -372,3 +372,40 @@ TEST(ShardTest, ShardsPartitionTheGrid) {
 
 }  // namespace
 }  // namespace adb::harness
+
+namespace adb::harness {
+namespace {
+
+TEST(SweepConfigTest, EveryCellIsCheckedAndABadFieldIsNamedAtItsSweepEntry) {
+  SweepResolvers resolvers = FakeResolvers();
+  int checked = 0;
+  // the check refuses the second robot's cells (as a typed configuration would a bad field)
+  resolvers.cell = [&checked](const json& config, const std::string& file) {
+    ++checked;
+    if (config["robot"]["name"] == "iiwa14") throw ConfigError(file, "robot.kp[1]", "must be >= 0");
+    if (config["seed"] == 99) throw ConfigError(file, "seed", "too large");
+  };
+  std::string message;
+  try {
+    ParseSweep(SmallSweepDoc(), "sweep.json", FakeRegistry(), resolvers, "/assets");
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, "sweep.json: robots[1].kp[1]: must be >= 0");
+  EXPECT_EQ(checked, 2 * 2 * 2 * 3 + 1);  // the first robot's cells, then the first bad one
+  json doc = SmallSweepDoc();
+  doc["robots"] = json::array({"arm3"});
+  doc["seeds"] = json::array({1, 99});
+  try {
+    ParseSweep(doc, "sweep.json", FakeRegistry(), resolvers, "/assets");
+    message = "<no error>";
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, "sweep.json: seeds: too large");
+  // without a check the grid is as before
+  EXPECT_EQ(Parse(SmallSweepDoc()).cells.size(), 48u);
+}
+
+}  // namespace
+}  // namespace adb::harness

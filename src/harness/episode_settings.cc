@@ -1,0 +1,184 @@
+#include "harness/episode_settings.h"
+
+#include <set>
+
+#include "common/config_error.h"
+#include "common/json_fields.h"
+#include "harness/episode_config.h"
+
+namespace adb::harness {
+namespace {
+
+using nlohmann::json;
+
+// `path` + "." + `key`, or `key` at the top level
+std::string Join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+// unknown keys of `j` and missing ones, against `keys` (all required but `optional`)
+void CheckKeys(const json& j, const std::set<std::string>& keys, const std::string& file,
+               const std::string& path, const std::set<std::string>& optional = {}) {
+  if (!j.is_object()) {
+    throw ConfigError(file, path, std::string("must be an object, got ") + j.type_name());
+  }
+  std::string names;
+  for (const std::string& k : keys) names += (names.empty() ? "" : ", ") + k;
+  for (const auto& [key, v] : j.items()) {
+    if (keys.count(key) == 0) {
+      throw ConfigError(file, Join(path, key), "unknown key (allowed: " + names + ")");
+    }
+  }
+  for (const std::string& k : keys) {
+    if (!j.contains(k) && optional.count(k) == 0) throw ConfigError(file, Join(path, k), "missing");
+  }
+}
+
+std::string String(const json& j, const std::string& file, const std::string& path) {
+  if (!j.is_string()) {
+    throw ConfigError(file, path, std::string("must be a string, got ") + j.type_name());
+  }
+  return j.get<std::string>();
+}
+
+// an array of n finite numbers (>= 0 when `non_negative`)
+Eigen::VectorXd Vector(const json& j, int n, bool non_negative, const std::string& file,
+                       const std::string& path) {
+  if (!j.is_array() || static_cast<int>(j.size()) != n) {
+    throw ConfigError(file, path, "must be an array of " + std::to_string(n) + " numbers, got " +
+                                      j.dump());
+  }
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    v[i] = non_negative ? JsonNonNegative(j[i], file, p) : JsonNumber(j[i], file, p);
+  }
+  return v;
+}
+
+RobotSettings ParseRobot(const json& j, const std::string& file, const std::string& path) {
+  CheckKeys(j,
+            {"name", "urdf", "urdf_xml", "nq", "q0", "amplitude", "kp", "kd", "trajectory",
+             "period", "figure_eight", "natural_frequency", "damping_ratio"},
+            file, path);
+  RobotSettings r;
+  r.name = String(j["name"], file, Join(path, "name"));
+  r.urdf = String(j["urdf"], file, Join(path, "urdf"));
+  r.urdf_xml = String(j["urdf_xml"], file, Join(path, "urdf_xml"));
+  r.nq = JsonInteger(j["nq"], 1, file, Join(path, "nq"));
+  r.q0 = Vector(j["q0"], r.nq, false, file, Join(path, "q0"));
+  r.amplitude = Vector(j["amplitude"], r.nq, true, file, Join(path, "amplitude"));
+  r.kp = Vector(j["kp"], r.nq, true, file, Join(path, "kp"));
+  r.kd = Vector(j["kd"], r.nq, true, file, Join(path, "kd"));
+  const std::string trajectory = String(j["trajectory"], file, Join(path, "trajectory"));
+  if (trajectory == "joint_sines") {
+    r.trajectory = TrajectoryKind::kJointSines;
+  } else if (trajectory == "figure_eight") {
+    r.trajectory = TrajectoryKind::kFigureEight;
+  } else {
+    throw ConfigError(file, Join(path, "trajectory"),
+                      "must be \"joint_sines\" or \"figure_eight\", got \"" + trajectory + "\"");
+  }
+  r.period = JsonPositive(j["period"], file, Join(path, "period"));
+  const std::string eight_path = Join(path, "figure_eight");
+  const json& eight = j["figure_eight"];
+  CheckKeys(eight, {"center", "size"}, file, eight_path);
+  if (!eight["center"].is_null()) {
+    r.figure_eight_center = Vector(eight["center"], 3, false, file, eight_path + ".center");
+  }
+  const Eigen::VectorXd size = Vector(eight["size"], 2, true, file, eight_path + ".size");
+  r.figure_eight_width = size[0];
+  r.figure_eight_height = size[1];
+  r.natural_frequency = JsonPositive(j["natural_frequency"], file, Join(path, "natural_frequency"));
+  r.damping_ratio = JsonPositive(j["damping_ratio"], file, Join(path, "damping_ratio"));
+  return r;
+}
+
+MethodSettings ParseMethod(const json& j, const std::string& file, const std::string& path) {
+  CheckKeys(j, {"name", "params", "label"}, file, path, {"label"});
+  MethodSettings m;
+  m.name = String(j["name"], file, Join(path, "name"));
+  m.label = j.contains("label") ? String(j["label"], file, Join(path, "label")) : m.name;
+  if (!j["params"].is_object()) {
+    throw ConfigError(file, Join(path, "params"),
+                      std::string("must be an object, got ") + j["params"].type_name());
+  }
+  m.params = j["params"];
+  return m;
+}
+
+LoadSettings ParseLoad(const json& j, const std::string& file, const std::string& path) {
+  if (!j.is_object()) {
+    throw ConfigError(file, path, std::string("must be an object, got ") + j.type_name());
+  }
+  LoadSettings l;
+  if (!j.contains("type")) throw ConfigError(file, Join(path, "type"), "missing");
+  l.type = String(j["type"], file, Join(path, "type"));
+  l.name = j.contains("name") ? String(j["name"], file, Join(path, "name")) : l.type;
+  l.canonical = j;
+  return l;
+}
+
+NoiseSettings ParseNoise(const json& j, const std::string& file, const std::string& path) {
+  CheckKeys(j, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
+  const json canonical = ResolveNoiseEntry(j, file, path);  // the resolver's own checks
+  NoiseSettings n;
+  n.name = canonical["name"].get<std::string>();
+  n.sensors.q_std = canonical["q"].get<double>();
+  n.sensors.qd_std = canonical["qd"].get<double>();
+  n.sensors.tau_std = canonical["tau"].get<double>();
+  n.sensors.qdd_cutoff_hz = canonical["qdd_cutoff_hz"].get<double>();
+  return n;
+}
+
+EpisodeSettings ParseEpisode(const json& j, const std::string& file, const std::string& path) {
+  CheckKeys(j,
+            {"dt", "iterations", "pd_iterations", "final_gain_scale", "rk4", "training_iterations",
+             "series_points", "divergence_velocity_factor", "adaptation_window",
+             "adaptation_delta", "adaptation_factor"},
+            file, path);
+  const json e = ResolveEpisodeSettings(j, file, path);  // the resolver's own checks
+  EpisodeSettings s;
+  s.dt = e["dt"].get<double>();
+  s.iterations = e["iterations"].get<int>();
+  s.pd_iterations = e["pd_iterations"].get<int>();
+  s.final_gain_scale = e["final_gain_scale"].get<double>();
+  s.rk4 = e["rk4"].get<bool>();
+  s.training_iterations = e["training_iterations"].get<int>();
+  s.series_points = e["series_points"].get<int>();
+  s.divergence_velocity_factor = e["divergence_velocity_factor"].get<double>();
+  if (!e["adaptation_window"].is_null()) s.adaptation_window = e["adaptation_window"].get<double>();
+  s.adaptation_delta = e["adaptation_delta"].get<double>();
+  s.adaptation_factor = e["adaptation_factor"].get<double>();
+  return s;
+}
+
+}  // namespace
+
+double EpisodeSettings::GainScale(int iteration) const {
+  if (iteration < pd_iterations || iterations - 1 <= pd_iterations) {
+    return iteration < pd_iterations ? 1.0 : final_gain_scale;
+  }
+  const double f =
+      static_cast<double>(iteration - pd_iterations) / (iterations - 1 - pd_iterations);
+  return 1.0 + f * (final_gain_scale - 1.0);
+}
+
+EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
+                                 const std::string& path) {
+  CheckKeys(config, {"robot", "method", "load", "noise", "seed", "episode"}, file, path);
+  EpisodeConfig c;
+  c.robot = ParseRobot(config["robot"], file, Join(path, "robot"));
+  c.method = ParseMethod(config["method"], file, Join(path, "method"));
+  c.load = ParseLoad(config["load"], file, Join(path, "load"));
+  c.noise = ParseNoise(config["noise"], file, Join(path, "noise"));
+  if (!config["seed"].is_number_unsigned()) {
+    throw ConfigError(file, Join(path, "seed"),
+                      "must be a non-negative integer, got " + config["seed"].dump());
+  }
+  c.seed = config["seed"].get<std::uint64_t>();
+  c.episode = ParseEpisode(config["episode"], file, Join(path, "episode"));
+  return c;
+}
+
+}  // namespace adb::harness
