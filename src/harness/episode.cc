@@ -195,8 +195,9 @@ TrainingResult RunTrainingPhases(Episode* ep) {
     const bool unlabeled = request.unlabeled_schedule;
     std::optional<LoadSchedule> phase_schedule;
     if (unlabeled) {
+      const std::string stream = "unlabeled_training_" + std::to_string(r);
       phase_schedule.emplace(ep->config.load.canonical, ep->arm,
-                             DeriveSeed(ep->config.seed, "unlabeled_training_" + std::to_string(r)));
+                             DeriveSeed(ep->config.seed, stream));
     } else {
       ep->step->SetPayloads(request.payloads);
     }
@@ -239,9 +240,10 @@ Recorders MakeRecorders(const Episode& ep, const RunOptions& options,
   r.list.push_back(std::make_unique<IterationRecorder>(n, ep.period_steps()));
   r.list.push_back(std::make_unique<SeriesRecorder>(n, ep.trajectory.has_task_path(),
                                                     ep.config.episode.dt));
-  r.list.push_back(std::make_unique<AdaptationRecorder>(ep.config.episode, ep.period_steps()));
-  r.list.push_back(std::make_unique<ContextRecorder>(ep.schedule, *ep.method,
-                                                     std::move(separation_truth), ep.test_steps()));
+  r.list.push_back(std::make_unique<AdaptationRecorder>(ep.config.episode, n, ep.period_steps(),
+                                                        ep.test_steps()));
+  r.list.push_back(std::make_unique<ContextRecorder>(
+      ep.schedule, *ep.method, std::move(separation_truth), ep.test_steps()));
   if (options.render && options.snapshots != nullptr && options.write_snapshots) {
     auto s = std::make_unique<SnapshotRecorder>(
         *options.snapshots, ep.arm, ep.trajectory, ep.config.episode.dt,

@@ -1,9 +1,12 @@
 #pragma once
 
 /// @file
-/// Runs one cell: builds the robot, the plant, the sensors, the trajectory and the method from
-/// the cell's canonical configuration, runs the labeled training phases the method asks for,
-/// then the test episode, and measures every metric (see metrics.h).
+/// Runs one cell as a pipeline of stages (episode.cc): reads the cell's canonical configuration
+/// once into its typed form (episode_settings.h); builds the robot, the trajectory, the load
+/// schedule, the method, the plant and the sensors; runs the training phases the method asks
+/// for, then the test episode, both through one shared control step (episode_step.h); and
+/// assembles the outcome from the recorders the test episode drives (recorders.h), which
+/// measure every metric (metrics.h).
 
 #include "harness/cell.h"
 #include "harness/method.h"

@@ -4,7 +4,8 @@
 /// The physics side of a sweep file: what a robot, load, noise and episode entry may say, their
 /// defaults, and their validation. The sweep parser (sweep_config.h) calls these once per entry
 /// and stores the canonical JSON they return in each cell's configuration; the episode runner
-/// reads that canonical JSON back. All of them throw ConfigError naming `file` and the JSON path.
+/// reads that canonical JSON back once, into its typed form (episode_settings.h). All of them
+/// throw ConfigError naming `file` and the JSON path.
 
 #include <filesystem>
 #include <nlohmann/json.hpp>

@@ -172,11 +172,12 @@ EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
   c.method = ParseMethod(config["method"], file, Join(path, "method"));
   c.load = ParseLoad(config["load"], file, Join(path, "load"));
   c.noise = ParseNoise(config["noise"], file, Join(path, "noise"));
-  if (!config["seed"].is_number_unsigned()) {
+  const json& seed = config["seed"];
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<std::int64_t>() >= 0)) {
     throw ConfigError(file, Join(path, "seed"),
-                      "must be a non-negative integer, got " + config["seed"].dump());
+                      "must be a non-negative integer, got " + seed.dump());
   }
-  c.seed = config["seed"].get<std::uint64_t>();
+  c.seed = seed.get<std::uint64_t>();
   c.episode = ParseEpisode(config["episode"], file, Join(path, "episode"));
   return c;
 }

@@ -90,8 +90,8 @@ struct EpisodeConfig {
 
 /// Reads and validates a canonical cell configuration {"robot", "method", "load", "noise",
 /// "seed", "episode"}.
-/// @throws ConfigError naming `file` and the JSON path of the first bad field (`path` + ".robot.kp[1]"
-///   and so on; `path` may be empty).
+/// @throws ConfigError naming `file` and the JSON path of the first bad field (`path` +
+///   ".robot.kp[1]" and so on; `path` may be empty).
 EpisodeConfig ParseEpisodeConfig(const nlohmann::json& config, const std::string& file,
                                  const std::string& path = "");
 

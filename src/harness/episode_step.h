@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// One control step of an episode, shared by the training phases and the test episode:
-/// measure → control → saturate → observe → step the plant → check for divergence. What the
+/// One control step of an episode, shared by the training phases and the test episode: measure,
+/// control, saturate, observe, step the plant, check for divergence. What the
 /// phase does with the step's sample (record it for training, show it to the method, score it)
 /// is its StepObserver's business; the step itself allocates nothing.
 

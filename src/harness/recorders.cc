@@ -82,14 +82,18 @@ void SeriesRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
 // ---------------------------------------------------------------------------------------------
 // AdaptationRecorder
 
-AdaptationRecorder::AdaptationRecorder(const EpisodeSettings& settings, long period_steps)
+AdaptationRecorder::AdaptationRecorder(const EpisodeSettings& settings, int nq,
+                                       long period_steps, long total_steps)
     // the window of the adaptation rule: given, or one trajectory period, over which the RMS
     // error of a settled run is constant (a shorter window ripples with the trajectory's phase)
-    : window_(settings.adaptation_window ? *settings.adaptation_window
+    : nq_(nq),
+      window_(settings.adaptation_window ? *settings.adaptation_window
                                          : period_steps * settings.dt),
       factor_(settings.adaptation_factor),
       delta_(settings.adaptation_delta),
-      bin_steps_(std::max<long>(1, std::lround(kBin / settings.dt))) {}
+      bin_steps_(std::max<long>(1, std::lround(kBin / settings.dt))) {
+  bin_mse_.reserve(static_cast<std::size_t>(total_steps / bin_steps_ + 1));
+}
 
 void AdaptationRecorder::OnStep(const StepRecord& r) {
   const LoadSchedule& schedule = *r.schedule;
@@ -99,7 +103,6 @@ void AdaptationRecorder::OnStep(const StepRecord& r) {
         schedule.context() >= 0 ? schedule.context_name(schedule.context()) : "continuous",
         static_cast<long>(bin_mse_.size())});
   }
-  nq_ = static_cast<int>(r.joint_error->size());
   bin_sum_ += r.joint_error->squaredNorm() / nq_;
   if (++bin_count_ == bin_steps_) {
     bin_mse_.push_back(bin_sum_ / bin_count_);

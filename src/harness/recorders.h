@@ -102,7 +102,8 @@ class SeriesRecorder final : public EpisodeRecorder {
 /// switches, scored by the adaptation-time rule: metrics["segments"].
 class AdaptationRecorder final : public EpisodeRecorder {
  public:
-  AdaptationRecorder(const EpisodeSettings& settings, long period_steps);
+  AdaptationRecorder(const EpisodeSettings& settings, int nq, long period_steps,
+                     long total_steps);
   void OnStep(const StepRecord& record) override;
   void Finish(const EpisodeEnd& end, CellOutcome* outcome) override;
 
@@ -114,7 +115,7 @@ class AdaptationRecorder final : public EpisodeRecorder {
     long first_bin;
   };
   static constexpr double kBin = 0.01;  // [s]
-  int nq_ = 0;
+  int nq_;
   double window_;  // [s]
   double factor_, delta_;
   long bin_steps_;

@@ -72,40 +72,34 @@ TEST(EpisodeSettingsTest, ReadsEveryConcernFromTheCanonicalConfiguration) {
   EXPECT_EQ(w.robot.nq, 7);
 }
 
+// the message of parsing the canonical configuration after `edit`, under `path`
+std::string ErrorAfter(const std::function<void(json&)>& edit, const std::string& path = "") {
+  json c = Canonical();
+  edit(c);
+  return ErrorOf([&] { ParseEpisodeConfig(c, "s.json", path); });
+}
+
+#define EXPECT_ERROR(edit, needle) \
+  EXPECT_NE(ErrorAfter([](json& c) { edit; }).find(needle), std::string::npos) \
+      << ErrorAfter([](json& c) { edit; })
+
 TEST(EpisodeSettingsTest, BadValuesNameTheirPath) {
-  auto error = [](const std::function<void(json*)>& edit, const std::string& path = "") {
-    json c = Canonical();
-    edit(&c);
-    return ErrorOf([&] { ParseEpisodeConfig(c, "s.json", path); });
-  };
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["kp"][1] = -1.0; }).find("s.json: robot.kp[1]: "),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["kd"] = {1.0, 2.0}; }).find("robot.kd: must be an array of 3"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["trajectory"] = "circle"; }).find("robot.trajectory: "),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["figure_eight"]["size"][0] = "big"; })
-                .find("robot.figure_eight.size[0]: "),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["robot"].erase("period"); }).find("robot.period: missing"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["bogus"] = 1; }).find("robot.bogus: unknown key"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["episode"]["dt"] = 0.5; }).find("episode.dt: must be at most"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["episode"]["pd_iterations"] = 9; }).find("episode.pd_iterations: "),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["episode"].erase("rk4"); }).find("episode.rk4: missing"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["noise"]["qd"] = -0.1; }).find("noise.qd: "), std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["method"]["params"] = 3; }).find("method.params: must be an object"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["load"].erase("type"); }).find("load.type: missing"),
-            std::string::npos);
-  EXPECT_NE(error([](json* c) { (*c)["seed"] = -1; }).find("seed: must be a non-negative integer"),
-            std::string::npos);
+  EXPECT_ERROR(c["robot"]["kp"][1] = -1.0, "s.json: robot.kp[1]: ");
+  EXPECT_ERROR((c["robot"]["kd"] = {1.0, 2.0}), "robot.kd: must be an array of 3");
+  EXPECT_ERROR(c["robot"]["trajectory"] = "circle", "robot.trajectory: ");
+  EXPECT_ERROR(c["robot"]["figure_eight"]["size"][0] = "big", "robot.figure_eight.size[0]: ");
+  EXPECT_ERROR(c["robot"].erase("period"), "robot.period: missing");
+  EXPECT_ERROR(c["robot"]["bogus"] = 1, "robot.bogus: unknown key");
+  EXPECT_ERROR(c["episode"]["dt"] = 0.5, "episode.dt: must be at most");
+  EXPECT_ERROR(c["episode"]["pd_iterations"] = 9, "episode.pd_iterations: ");
+  EXPECT_ERROR(c["episode"].erase("rk4"), "episode.rk4: missing");
+  EXPECT_ERROR(c["noise"]["qd"] = -0.1, "noise.qd: ");
+  EXPECT_ERROR(c["method"]["params"] = 3, "method.params: must be an object");
+  EXPECT_ERROR(c["load"].erase("type"), "load.type: missing");
+  EXPECT_ERROR(c["seed"] = -1, "seed: must be a non-negative integer");
   // under a prefix
-  EXPECT_NE(error([](json* c) { (*c)["robot"]["kp"][0] = "x"; }, "cells[3]").find("s.json: cells[3].robot.kp[0]: "),
+  EXPECT_NE(ErrorAfter([](json& c) { c["robot"]["kp"][0] = "x"; }, "cells[3]")
+                .find("s.json: cells[3].robot.kp[0]: "),
             std::string::npos);
 }
 
