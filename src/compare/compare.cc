@@ -11,20 +11,16 @@
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "compare/format.h"
-#include "harness/sweep.h"
+#include "results/metric_registry.h"
+#include "results/result_dir.h"
+#include "results/summary.h"
+#include "stats/stats.h"
 
 namespace adb::compare {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::string Number(double x) {
   if (std::isnan(x)) return "n/a";
@@ -126,12 +122,11 @@ std::string StringField(const json& j, const char* key, const std::string& file,
   return v.get<std::string>();
 }
 
-// the commit and start time of a result set, from its first cell file that has them
-json ResultMeta(const fs::path& dir, const std::vector<CellRecord>& cells) {
+// the commit and start time of a result set, from its first cell that has them
+json ResultMeta(const std::vector<results::CellFile>& cells) {
   json meta = {{"commit", nullptr}, {"dirty", nullptr}, {"start_time", nullptr}};
-  for (const CellRecord& c : cells) {
-    const json doc = ReadJsonFile(c.file);
-    const json m = doc.value("meta", json::object());
+  for (const results::CellFile& c : cells) {
+    const json& m = c.doc.meta;
     if (!m.is_object()) continue;
     const json git = m.value("git", json::object());
     if (git.is_object() && git.value("commit", json()).is_string()) {
@@ -141,7 +136,6 @@ json ResultMeta(const fs::path& dir, const std::vector<CellRecord>& cells) {
       break;
     }
   }
-  (void)dir;
   return meta;
 }
 
@@ -168,13 +162,11 @@ const char* ToString(Verdict v) {
 }
 
 Direction MetricDirection(std::string_view metric) {
-  static const std::set<std::string_view> lower = {"nmse", "feedback_ratio", "tracking_error",
-                                                   "task_space_error", "adaptation_time"};
-  static const std::set<std::string_view> higher = {
-      "context_accuracy", "context_accuracy_smoothed", "context_accuracy_viterbi",
-      "separation_accuracy"};
-  if (lower.count(metric)) return Direction::kLowerBetter;
-  if (higher.count(metric)) return Direction::kHigherBetter;
+  switch (results::MetricDirection(metric)) {
+    case results::Direction::kLowerBetter: return Direction::kLowerBetter;
+    case results::Direction::kHigherBetter: return Direction::kHigherBetter;
+    case results::Direction::kNone: return Direction::kUnknown;
+  }
   return Direction::kUnknown;
 }
 
@@ -195,8 +187,8 @@ Comparison CompareSamples(std::string quantity, Direction direction, std::vector
   c.base = std::move(base);
   c.next = std::move(next);
   const int n1 = static_cast<int>(c.next.size()), n2 = static_cast<int>(c.base.size());
-  c.base_median = Median(c.base);
-  c.new_median = Median(c.next);
+  c.base_median = stats::Median(c.base);
+  c.new_median = stats::Median(c.next);
   if (n1 == 0 || n2 == 0) {
     c.rel_change = std::numeric_limits<double>::quiet_NaN();
     c.verdict = Verdict::kInsufficientData;
@@ -240,78 +232,25 @@ Comparison CompareSamples(std::string quantity, Direction direction, std::vector
 // --- result sets ------------------------------------------------------------------------
 
 ResultSet LoadResultSet(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    throw ConfigError(dir.string(), "", "no such result directory");
-  }
-  const fs::path cells_dir = dir / "cells";
-  if (!fs::is_directory(cells_dir, ec)) {
-    throw ConfigError(cells_dir.string(), "",
-                      "missing: not a result directory of 'adaptbench run' or 'adaptbench merge'");
-  }
-  // summary.json must be there and well-formed
-  const fs::path summary_file = dir / "summary.json";
-  const json summary = ReadJsonFile(summary_file);
-  if (!summary.is_object() || !summary.contains("groups") || !summary.at("groups").is_array()) {
-    throw ConfigError(summary_file.string(), "groups", "missing or not an array");
-  }
-
+  const results::ResultDir in = results::ReadResultDir(dir);
   ResultSet set;
   set.dir = dir;
-  std::vector<fs::path> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && e.path().extension() == ".json" && name[0] != '.') {
-      files.push_back(e.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  std::set<std::string> seen;
-  for (const fs::path& path : files) {
-    const std::string file = path.string();
-    const json doc = ReadJsonFile(path);
-    if (!doc.is_object()) throw ConfigError(file, "", "must be a JSON object (a cell)");
+  for (const results::CellFile& f : in.cells) {
+    const results::CellDocument& doc = f.doc;
     CellRecord c;
-    c.file = file;
-    c.id = StringField(doc, "id", file, "");
-    const json& labels = Field(doc, "labels", file, "");
-    c.robot = StringField(labels, "robot", file, "labels");
-    c.method = StringField(labels, "method", file, "labels");
-    c.load = StringField(labels, "load", file, "labels");
-    c.noise = StringField(labels, "noise", file, "labels");
-    const json& seed = Field(doc, "seed", file, "");
-    if (!seed.is_number_unsigned()) {
-      throw ConfigError(file, "seed", "must be a non-negative integer, got " + seed.dump());
-    }
-    c.seed = seed.get<std::uint64_t>();
-    c.status = StringField(doc, "status", file, "");
-    if (c.status != "ok" && c.status != "diverged" && c.status != "failed") {
-      throw ConfigError(file, "status", "must be ok, diverged or failed, got '" + c.status + "'");
-    }
-    if (doc.value("error", json()).is_string()) c.error = doc.at("error").get<std::string>();
-    if (c.status == "ok") {
-      const json& summary_scalars = Field(Field(doc, "metrics", file, ""), "summary", file, "metrics");
-      if (!summary_scalars.is_object()) {
-        throw ConfigError(file, "metrics.summary", "must be an object, got " + summary_scalars.dump());
-      }
-      for (const auto& [name, value] : summary_scalars.items()) {
-        if (!value.is_null() && !value.is_number()) {
-          throw ConfigError(file, "metrics.summary." + name,
-                            "must be a number or null, got " + value.dump());
-        }
-      }
-      c.scalars = harness::CellScalars(doc);
-    }
-    const std::string key = c.robot + "\n" + c.method + "\n" + c.load + "\n" + c.noise + "\n" +
-                            std::to_string(c.seed);
-    if (!seen.insert(key).second) {
-      throw ConfigError(file, "seed",
-                        "a second cell with the labels and seed " + std::to_string(c.seed) +
-                            " of another cell in " + cells_dir.string());
-    }
+    c.file = f.file.string();
+    c.id = doc.id;
+    c.robot = doc.labels.robot;
+    c.method = doc.labels.method;
+    c.load = doc.labels.load;
+    c.noise = doc.labels.noise;
+    c.seed = doc.seed;
+    c.status = doc.status;
+    c.error = doc.error.value_or("");
+    if (c.status == "ok") c.scalars = results::CellScalars(doc);
     set.cells.push_back(std::move(c));
   }
-  set.meta = ResultMeta(dir, set.cells);
+  set.meta = ResultMeta(in.cells);
   return set;
 }
 

@@ -37,10 +37,8 @@ enum class Direction { kLowerBetter, kHigherBetter, kUnknown };
 /// "lower", "higher" or "unknown".
 const char* ToString(Direction d);
 
-/// The direction of a result metric (summary.json names): lower is better for nmse,
-/// feedback_ratio, tracking_error, task_space_error and adaptation_time; higher for
-/// context_accuracy, context_accuracy_smoothed, context_accuracy_viterbi and
-/// separation_accuracy; kUnknown for any other name.
+/// The direction of a result metric (summary.json names), from the metric registry
+/// (results/metric_registry.h); kUnknown for a name it does not know.
 Direction MetricDirection(std::string_view metric);
 
 /// The verdict of one comparison (or of a status change, or overall).
@@ -132,19 +130,22 @@ struct CellRecord {
   std::uint64_t seed = 0;
   std::string status;  // "ok", "diverged" or "failed"
   std::string error;
-  std::map<std::string, double> scalars;  // harness::CellScalars (ok cells only)
+  std::map<std::string, double> scalars;  // results::CellScalars (ok cells only)
 };
 
 /// A result directory written by `adaptbench run` or `adaptbench merge`.
 struct ResultSet {
   std::filesystem::path dir;
-  std::vector<CellRecord> cells;  // in file-name order
+  std::vector<CellRecord> cells;  // in sweep.json's order where it lists them, then by name
   nlohmann::json meta;            // {"commit", "dirty", "start_time"} from the cells, when known
 };
 
-/// Reads DIR/cells/*.json and DIR/summary.json.
-/// @throws std::exception (ConfigError naming the file and the field) for a missing directory,
-///         malformed JSON or a cell without valid labels, seed, status or metrics.summary.
+/// Reads the result directory DIR (results::ReadResultDir: sweep.json when present,
+/// summary.json, cells/*.json).
+/// @throws std::exception (ConfigError naming the file and the JSON path) for a missing
+///         directory, malformed JSON, an invalid cell or summary, a cell sweep.json lists without
+///         a file, two cells with the same labels and seed, or a document of another schema
+///         version.
 ResultSet LoadResultSet(const std::filesystem::path& dir);
 
 /// Compares result sets group by group and metric by metric.

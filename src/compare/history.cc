@@ -9,19 +9,13 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "stats/stats.h"
 
 namespace adb::compare {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // midranks (1-based) of x
 std::vector<double> Ranks(const std::vector<double>& x) {
@@ -77,8 +71,8 @@ void Segment(const std::vector<double>& x, int lo, int hi, const ChangePointOpti
     if (BestSplit(r, o.min_size).first >= score - 1e-9) ++at_least;
   }
   const double p = (1.0 + at_least) / (1.0 + o.permutations);
-  const double before = MedianOf({seg.begin(), seg.begin() + k});
-  const double after = MedianOf({seg.begin() + k, seg.end()});
+  const double before = stats::Median({seg.begin(), seg.begin() + k});
+  const double after = stats::Median({seg.begin() + k, seg.end()});
   const bool large = before != 0.0 ? std::abs(after - before) / std::abs(before) > o.min_effect
                                    : after != 0.0;
   if (!(p < o.alpha) || !large) return;
@@ -175,7 +169,7 @@ HistoryModel BuildHistory(std::vector<HistoryEntry> entries, const CompareOption
     }
     HistoryPoint p;
     p.entry = entry;
-    p.median = MedianOf(values);
+    p.median = stats::Median(values);
     p.values = std::move(values);
     m.series[it->second].points.push_back(std::move(p));
   };

@@ -6,7 +6,7 @@ adb_add_library(harness
     method.cc episode_config.cc trajectory.cc load_schedule.cc metrics.cc episode.cc snapshots.cc
     # the sweep: parse + validate, run in parallel, results and merge
     sweep_config.cc sweep_resolvers.cc sweep.cc
-  DEPS adb::common adb::sim adb::learn adb::estimate Threads::Threads)
+  DEPS adb::common adb::results adb::sim adb::learn adb::estimate Threads::Threads)
 
 # build metadata recorded in every cell file (meta.cxx_flags, meta.adaptbench_version)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _adb_build_type)

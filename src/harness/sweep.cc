@@ -22,6 +22,8 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "results/result_dir.h"
+#include "results/summary.h"
 
 #ifndef ADB_CXX_FLAGS
 #define ADB_CXX_FLAGS ""
@@ -36,6 +38,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
+using results::CellDocument;
 
 // the output of a shell command, or nullopt when it fails
 std::optional<std::string> CommandOutput(const std::string& command) {
@@ -112,44 +115,22 @@ void RemoveStaleTemps(const fs::path& dir) {
   }
 }
 
-// the files a cell document lists under "snapshots" and "filmstrip", relative to its result
-// directory; a path that leaves snapshots/ is refused
-std::vector<std::string> SnapshotFilesOf(const json& doc, const std::string& where) {
-  std::vector<std::string> files;
-  auto add = [&](const json& f) {
-    const std::string rel = f.is_string() ? f.get<std::string>() : std::string();
-    if (rel.rfind("snapshots/", 0) != 0 || rel.find("..") != std::string::npos) {
-      throw ConfigError(where, "snapshots", "not a file under snapshots/: " + f.dump());
-    }
-    files.push_back(rel);
-  };
-  if (doc.contains("snapshots") && doc.at("snapshots").is_array()) {
-    for (const json& s : doc.at("snapshots")) add(s.is_object() ? s.value("file", json()) : s);
-  }
-  if (doc.contains("filmstrip")) add(doc.at("filmstrip"));
-  return files;
-}
-
-// a cell file kept by --resume: readable, this schema, this id and configuration, finished,
-// and every snapshot it lists still present
-std::optional<json> ReadFinishedCell(const fs::path& path, const SweepCell& cell) {
+// a cell file kept by --resume: a valid cell document, this id and configuration, finished,
+// and every snapshot it lists still present; a file of another schema version stops the run
+std::optional<CellDocument> ReadFinishedCell(const fs::path& path, const SweepCell& cell) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
-  json doc;
+  CellDocument doc;
   try {
-    doc = ReadJsonFile(path);
-  } catch (const std::exception&) {
+    doc = results::ReadCellFile(path);
+  } catch (const ConfigError& e) {
+    if (e.path() == "/schema_version") throw;
     return std::nullopt;
   }
-  if (!doc.is_object() || doc.value("schema_version", json()) != json(kSchemaVersion) ||
-      doc.value("id", json()) != json(cell.spec.id) ||
-      doc.value("config", json()) != cell.spec.config) {
-    return std::nullopt;
-  }
-  const json status = doc.value("status", json());
-  if (status != "ok" && status != "diverged") return std::nullopt;
+  if (doc.id != cell.spec.id || doc.config != cell.spec.config) return std::nullopt;
+  if (doc.status != "ok" && doc.status != "diverged") return std::nullopt;
   try {
-    for (const std::string& rel : SnapshotFilesOf(doc, path.string())) {
+    for (const std::string& rel : doc.SnapshotFiles(path.string())) {
       if (!fs::is_regular_file(path.parent_path().parent_path() / rel, ec)) return std::nullopt;
     }
   } catch (const ConfigError&) {
@@ -250,24 +231,13 @@ json GridEntry(const SweepCell& c) {
               {"noise", c.labels.noise}};
 }
 
-void Tally(const json& doc, SweepResult* result) {
-  const std::string status = doc.at("status").get<std::string>();
-  if (status == "ok") ++result->ok;
-  if (status == "diverged") ++result->diverged;
-  if (status == "failed") ++result->failed;
-  const json& timing = doc.value("timing", json::object());
-  if (timing.contains("cpu_s") && timing["cpu_s"].is_number()) result->cpu_s += timing["cpu_s"].get<double>();
-}
-
-json CellBrief(const json& doc) {
-  const json& labels = doc.at("labels");
-  return json{{"id", doc.at("id")},
-              {"robot", labels.at("robot")},
-              {"method", labels.at("method")},
-              {"load", labels.at("load")},
-              {"noise", labels.at("noise")},
-              {"seed", doc.at("seed")},
-              {"error", doc.value("error", json())}};
+void Tally(const CellDocument& doc, SweepResult* result) {
+  if (doc.status == "ok") ++result->ok;
+  if (doc.status == "diverged") ++result->diverged;
+  if (doc.status == "failed") ++result->failed;
+  if (doc.timing.is_object() && doc.timing.contains("cpu_s") && doc.timing["cpu_s"].is_number()) {
+    result->cpu_s += doc.timing["cpu_s"].get<double>();
+  }
 }
 
 // an exclusive lock on a result directory for the life of a run (released when the process
@@ -328,151 +298,25 @@ json CollectRunMeta() {
               {"hardware_threads", std::thread::hardware_concurrency()}};
 }
 
-json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome, const json& run_meta,
-                      const std::string& start_time, double wall_s) {
-  json meta = run_meta;
-  meta["start_time"] = start_time;
-  meta["duration_s"] = wall_s;
-  json doc{{"schema_version", kSchemaVersion},
-              {"id", cell.spec.id},
-              {"labels",
-               {{"robot", cell.labels.robot},
-                {"method", cell.labels.method},
-                {"load", cell.labels.load},
-                {"noise", cell.labels.noise}}},
-              {"seed", cell.seed},
-              {"config", cell.spec.config},
-              {"status", ToString(outcome.status)},
-              {"error", outcome.status == CellStatus::kOk ? json(nullptr) : json(outcome.error)},
-              {"metrics", outcome.metrics},
-              {"series", outcome.series},
-              {"timing", outcome.timing},
-              {"meta", meta}};
-  if (!outcome.snapshots.empty()) doc["snapshots"] = outcome.snapshots;
-  if (!outcome.filmstrip.empty()) doc["filmstrip"] = outcome.filmstrip;
+CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
+                              const json& run_meta, const std::string& start_time,
+                              double wall_s) {
+  CellDocument doc;
+  doc.id = cell.spec.id;
+  doc.labels = {cell.labels.robot, cell.labels.method, cell.labels.load, cell.labels.noise};
+  doc.seed = cell.seed;
+  doc.config = cell.spec.config;
+  doc.status = ToString(outcome.status);
+  if (outcome.status != CellStatus::kOk) doc.error = outcome.error;
+  doc.metrics = outcome.metrics;
+  doc.series = outcome.series;
+  doc.snapshots = outcome.snapshots;
+  doc.filmstrip = outcome.filmstrip;
+  doc.timing = outcome.timing;
+  doc.meta = run_meta;
+  doc.meta["start_time"] = start_time;
+  doc.meta["duration_s"] = wall_s;
   return doc;
-}
-
-double StudentT975(int df) {
-  static constexpr double kTable[30] = {
-      12.706204736, 4.302652730, 3.182446305, 2.776445105, 2.570581836, 2.446911851,
-      2.364624252,  2.306004135, 2.262157163, 2.228138852, 2.200985160, 2.178812830,
-      2.160368656,  2.144786688, 2.131449546, 2.119905299, 2.109815578, 2.100922040,
-      2.093024054,  2.085963447, 2.079613845, 2.073873068, 2.068657610, 2.063898562,
-      2.059538553,  2.055529439, 2.051830516, 2.048407142, 2.045229642, 2.042272456};
-  if (df < 1) throw std::invalid_argument("StudentT975: df must be >= 1");
-  if (df <= 30) return kTable[df - 1];
-  // Cornish-Fisher expansion about the normal quantile (Abramowitz & Stegun 26.7.5)
-  const double z = 1.959963984540054, v = df;
-  const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z, z9 = z7 * z * z;
-  const double g1 = (z3 + z) / 4.0;
-  const double g2 = (5 * z5 + 16 * z3 + 3 * z) / 96.0;
-  const double g3 = (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / 384.0;
-  const double g4 = (79 * z9 + 776 * z7 + 1482 * z5 - 1920 * z3 - 945 * z) / 92160.0;
-  return z + g1 / v + g2 / (v * v) + g3 / (v * v * v) + g4 / (v * v * v * v);
-}
-
-SampleStats ComputeStats(const std::vector<double>& values) {
-  SampleStats s;
-  s.n = static_cast<int>(values.size());
-  if (s.n == 0) return s;
-  double sum = 0.0;
-  for (const double v : values) sum += v;
-  s.mean = sum / s.n;
-  if (s.n == 1) {
-    s.ci_lo = s.ci_hi = s.mean;
-    return s;
-  }
-  double ss = 0.0;
-  for (const double v : values) ss += (v - s.mean) * (v - s.mean);
-  s.std = std::sqrt(ss / (s.n - 1));
-  const double half = StudentT975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
-  s.ci_lo = s.mean - half;
-  s.ci_hi = s.mean + half;
-  return s;
-}
-
-std::map<std::string, double> CellScalars(const json& cell_doc) {
-  std::map<std::string, double> out;
-  if (!cell_doc.is_object() || !cell_doc.contains("metrics")) return out;
-  const json& metrics = cell_doc.at("metrics");
-  if (!metrics.is_object() || !metrics.contains("summary") || !metrics.at("summary").is_object()) {
-    return out;
-  }
-  for (const auto& [name, value] : metrics.at("summary").items()) {
-    if (value.is_number() && std::isfinite(value.get<double>())) out[name] = value.get<double>();
-  }
-  return out;
-}
-
-json Summarize(const std::vector<json>& cell_docs, const json& sweep_name, const json& sweep_id) {
-  struct Group {
-    json labels;
-    int ok = 0, diverged = 0, failed = 0;
-    std::vector<std::uint64_t> seeds;
-    std::map<std::string, std::vector<double>> values;
-  };
-  std::vector<Group> groups;
-  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::size_t> index;
-  json failed = json::array(), diverged = json::array();
-  int n_ok = 0, n_diverged = 0, n_failed = 0;
-  for (const json& doc : cell_docs) {
-    // the group of this cell
-    const json& l = doc.at("labels");
-    const auto key =
-        std::make_tuple(l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
-                        l.at("load").get<std::string>(), l.at("noise").get<std::string>());
-    auto it = index.find(key);
-    if (it == index.end()) {
-      it = index.emplace(key, groups.size()).first;
-      groups.push_back(Group{l, 0, 0, 0, {}, {}});
-    }
-    Group& g = groups[it->second];
-    g.seeds.push_back(doc.at("seed").get<std::uint64_t>());
-    const std::string status = doc.at("status").get<std::string>();
-    if (status == "failed") {
-      ++g.failed;
-      ++n_failed;
-      failed.push_back(CellBrief(doc));
-      continue;
-    }
-    if (status == "diverged") {
-      ++g.diverged;
-      ++n_diverged;
-      diverged.push_back(CellBrief(doc));
-      continue;
-    }
-    // the scalar metrics of a finished cell
-    ++g.ok;
-    ++n_ok;
-    for (const auto& [name, value] : CellScalars(doc)) g.values[name].push_back(value);
-  }
-  json out_groups = json::array();
-  for (const Group& g : groups) {
-    json metrics = json::object();
-    for (const auto& [name, values] : g.values) {
-      const SampleStats s = ComputeStats(values);
-      metrics[name] = {{"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_lo, s.ci_hi}}, {"n", s.n}};
-    }
-    out_groups.push_back({{"robot", g.labels.at("robot")},
-                          {"method", g.labels.at("method")},
-                          {"load", g.labels.at("load")},
-                          {"noise", g.labels.at("noise")},
-                          {"cells", {{"ok", g.ok}, {"diverged", g.diverged}, {"failed", g.failed}}},
-                          {"seeds", g.seeds},
-                          {"metrics", metrics}});
-  }
-  return json{{"schema_version", kSchemaVersion},
-              {"sweep", sweep_name},
-              {"sweep_id", sweep_id},
-              {"counts",
-               {{"total", static_cast<int>(cell_docs.size())},
-                {"ok", n_ok},
-                {"diverged", n_diverged},
-                {"failed", n_failed}}},
-              {"failed", failed},
-              {"diverged", diverged},
-              {"groups", out_groups}};
 }
 
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options) {
@@ -487,10 +331,10 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   // keep the finished cells of an earlier run
   SweepResult result;
   result.total = static_cast<int>(cells.size());
-  std::vector<json> docs(cells.size());
+  std::vector<CellDocument> docs(cells.size());
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < cells.size(); ++i) {
-    std::optional<json> kept;
+    std::optional<CellDocument> kept;
     if (options.resume) kept = ReadFinishedCell(cells_dir / (cells[i].spec.id + ".json"), cells[i]);
     if (kept) {
       docs[i] = std::move(*kept);
@@ -501,23 +345,18 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   }
 
   // sweep.json: what this directory holds
-  json grid = json::array(), selected = json::array();
-  for (const SweepCell& c : sweep.cells) grid.push_back(GridEntry(c));
-  for (const SweepCell& c : cells) selected.push_back(c.spec.id);
   const json run_meta = CollectRunMeta();
-  const std::string sweep_start = NowIso8601();
-  WriteFileAtomic(
-      options.out_dir / "sweep.json",
-      Pretty({{"schema_version", kSchemaVersion},
-              {"adaptbench_version", run_meta.at("adaptbench_version")},
-              {"file", sweep.file},
-              {"sweep_id", sweep.id},
-              {"sweep", sweep.resolved},
-              {"grid", grid},
-              {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}},
-              {"cells", selected},
-              {"start_time", sweep_start},
-              {"meta", run_meta}}));
+  results::SweepIndex index;
+  index.adaptbench_version = run_meta.at("adaptbench_version");
+  index.file = sweep.file;
+  index.sweep_id = sweep.id;
+  index.sweep = sweep.resolved;
+  for (const SweepCell& c : sweep.cells) index.grid.push_back(GridEntry(c));
+  index.shard = {{"index", options.shard.index}, {"count", options.shard.count}};
+  for (const SweepCell& c : cells) index.cells.push_back(c.spec.id);
+  index.start_time = NowIso8601();
+  index.meta = run_meta;
+  WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
 
   // the pool: each worker takes the next cell until none is left or a write failed
   int jobs =
@@ -539,8 +378,8 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
         const Clock::time_point t0 = Clock::now();
         const CellOutcome outcome = RunOneCell(runner, cell);
         const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-        json doc = MakeCellDocument(cell, outcome, run_meta, start, wall_s);
-        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc));
+        CellDocument doc = MakeCellDocument(cell, outcome, run_meta, start, wall_s);
+        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc.ToJson()));
         docs[i] = std::move(doc);
         progress.CellDone(cell, outcome.status, outcome.error, wall_s);
       } catch (...) {
@@ -558,8 +397,9 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   if (error) std::rethrow_exception(error);
 
   // the summary over seeds
-  for (const json& doc : docs) Tally(doc, &result);
-  WriteFileAtomic(options.out_dir / "summary.json", Pretty(Summarize(docs, sweep.name, sweep.id)));
+  for (const CellDocument& doc : docs) Tally(doc, &result);
+  WriteFileAtomic(options.out_dir / "summary.json",
+                  Pretty(results::Summarize(docs, sweep.name, sweep.id).ToJson()));
   return result;
 }
 
@@ -575,7 +415,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   if (inputs.empty()) throw ConfigError("", "", "merge needs at least one result directory");
   CheckOutDir(out);
   struct Kept {
-    json doc;
+    CellDocument doc;
     std::string text;
     fs::path file;
     std::string sweep_id;
@@ -588,59 +428,42 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   json first_sweep, first_name;
 
   for (const fs::path& dir : inputs) {
-    // the directory's sweep.json
-    const fs::path sweep_file = dir / "sweep.json";
-    const json sweep = ReadJsonFile(sweep_file);
-    if (!sweep.is_object() || sweep.value("schema_version", json()) != json(kSchemaVersion)) {
-      throw ConfigError(sweep_file.string(), "schema_version",
-                        "expected " + std::to_string(kSchemaVersion) + ", got " +
-                            (sweep.is_object() ? sweep.value("schema_version", json()).dump()
-                                               : std::string("no object")));
-    }
-    for (const char* key : {"grid", "cells"}) {
-      if (!sweep.contains(key) || !sweep.at(key).is_array()) {
-        throw ConfigError(sweep_file.string(), key, "missing or not an array");
-      }
-    }
-    const std::string sweep_id = sweep.value("sweep_id", json()).is_string()
-                                     ? sweep.at("sweep_id").get<std::string>()
-                                     : std::string();
+    // the directory's sweep.json and the cells it lists
+    results::ReadOptions read;
+    read.require_summary = false;
+    read.listed_only = true;
+    read.missing_hint = ": the run of " + dir.string() + " did not finish (run it again with " +
+                        "--resume)";
+    results::ResultDir in = results::ReadResultDir(dir, read);
+    const results::SweepIndex& sweep = *in.index;
+    const std::string sweep_id =
+        sweep.sweep_id.is_string() ? sweep.sweep_id.get<std::string>() : std::string();
     sweep_ids.insert(sweep_id);
     if (first_sweep.is_null()) {
-      first_sweep = sweep.value("sweep", json());
+      first_sweep = sweep.sweep;
       if (first_sweep.is_object()) first_name = first_sweep.value("name", json());
     }
-    merged_from.push_back({{"dir", dir.string()},
-                           {"sweep_id", sweep.value("sweep_id", json())},
-                           {"shard", sweep.value("shard", json())}});
-    for (const json& g : sweep.at("grid")) {
+    merged_from.push_back({{"dir", dir.string()}, {"sweep_id", sweep.sweep_id},
+                           {"shard", sweep.shard}});
+    for (const json& g : sweep.grid) {
       const std::string id = g.at("id").get<std::string>();
       if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
     }
-    // its cells
-    for (const json& id_json : sweep.at("cells")) {
-      const std::string id = id_json.get<std::string>();
-      const fs::path file = dir / "cells" / (id + ".json");
+    for (results::CellFile& cell : in.cells) {
+      const std::string id = cell.doc.id;
+      const fs::path file = cell.file;
       std::error_code ec;
-      if (!fs::is_regular_file(file, ec)) {
-        throw ConfigError(
-            file.string(), "",
-            "missing: the run of " + dir.string() + " did not finish (run it again with --resume)");
+      if (ConfigId(cell.doc.config) != id) {
+        throw ConfigError(file.string(), "/config",
+                          "not the configuration of cell " + id + " (its hash differs)");
       }
-      Kept k{json(), ReadTextFile(file), file, sweep_id};
-      k.doc = ReadJsonFile(file);
-      if (!k.doc.is_object() || k.doc.value("id", json()) != json(id) ||
-          !k.doc.contains("config") || ConfigId(k.doc.at("config")) != id ||
-          !k.doc.contains("status") || !k.doc.contains("labels") || !k.doc.contains("seed")) {
-        throw ConfigError(file.string(), "",
-                          "not a valid cell file for id " + id + " (id, config, status, labels)");
-      }
-      for (const std::string& rel : SnapshotFilesOf(k.doc, file.string())) {
+      for (const std::string& rel : cell.doc.SnapshotFiles(file.string())) {
         if (!fs::is_regular_file(dir / rel, ec)) {
-          throw ConfigError(file.string(), "snapshots",
+          throw ConfigError(file.string(), "/snapshots",
                             "lists " + rel + ", which is missing from " + dir.string());
         }
       }
+      Kept k{std::move(cell.doc), ReadTextFile(file), file, sweep_id};
       auto it = cells.find(id);
       if (it == cells.end()) {
         cells.emplace(id, std::move(k));
@@ -648,14 +471,13 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       }
       // a cell twice: a finished copy wins over a failed one, finished copies must agree
       Kept& have = it->second;
-      const bool have_failed = have.doc.at("status") == "failed";
-      const bool new_failed = k.doc.at("status") == "failed";
+      const bool have_failed = have.doc.status == "failed";
+      const bool new_failed = k.doc.status == "failed";
       if (have_failed && !new_failed) {
         have = std::move(k);
       } else if (!have_failed && !new_failed &&
-                 (have.doc.at("status") != k.doc.at("status") ||
-                  have.doc.value("metrics", json()) != k.doc.value("metrics", json()) ||
-                  have.doc.value("series", json()) != k.doc.value("series", json()))) {
+                 (have.doc.status != k.doc.status || have.doc.metrics != k.doc.metrics ||
+                  have.doc.series != k.doc.series)) {
         throw ConfigError(k.file.string(), "",
                           "conflicts with " + have.file.string() +
                               ": the same cell with different results (sweeps " +
@@ -667,10 +489,12 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   // two different configurations under the same labels and seed would mix in one summary group
   std::map<std::string, const Kept*> by_labels;
   for (const auto& [id, k] : cells) {
-    const std::string key = k.doc.at("labels").dump() + " seed " + k.doc.at("seed").dump();
+    const results::CellLabels& l = k.doc.labels;
+    const std::string key = l.robot + "\n" + l.method + "\n" + l.load + "\n" + l.noise +
+                            "\n" + std::to_string(k.doc.seed);
     const auto [it, inserted] = by_labels.emplace(key, &k);
     if (!inserted) {
-      const json patch = json::diff(it->second->doc.at("config"), k.doc.at("config"));
+      const json patch = json::diff(it->second->doc.config, k.doc.config);
       const std::string where =
           patch.empty() ? std::string("?") : patch[0].value("path", std::string("?"));
       throw ConfigError(k.file.string(), "",
@@ -697,13 +521,13 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   RemoveStaleTemps(out);
   RemoveStaleTemps(cells_dir);
   SweepResult result;
-  std::vector<json> docs;
-  json selected = json::array();
+  std::vector<CellDocument> docs;
+  results::SweepIndex index;
   for (const std::string& id : order) {
     const Kept& k = cells.at(id);
     // the cell's snapshots go along (files first, so that a listed file is always present)
     const fs::path from = k.file.parent_path().parent_path();
-    for (const std::string& rel : SnapshotFilesOf(k.doc, k.file.string())) {
+    for (const std::string& rel : k.doc.SnapshotFiles(k.file.string())) {
       std::error_code ec;
       if (fs::exists(out / rel, ec) && fs::equivalent(from / rel, out / rel, ec)) continue;
       fs::create_directories((out / rel).parent_path());
@@ -711,22 +535,19 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     }
     WriteFileAtomic(cells_dir / (id + ".json"), k.text);
     docs.push_back(k.doc);
-    selected.push_back(id);
+    index.cells.push_back(id);
     Tally(k.doc, &result);
   }
   result.total = static_cast<int>(docs.size());
   const json sweep_id = one_sweep ? json(*sweep_ids.begin()) : json(nullptr);
   const json name = one_sweep ? first_name : json(nullptr);
-  WriteFileAtomic(out / "sweep.json", Pretty({{"schema_version", kSchemaVersion},
-                                              {"adaptbench_version", ADB_VERSION},
-                                              {"file", nullptr},
-                                              {"sweep_id", sweep_id},
-                                              {"sweep", one_sweep ? first_sweep : json(nullptr)},
-                                              {"grid", grid},
-                                              {"shard", nullptr},
-                                              {"cells", selected},
-                                              {"merged_from", merged_from}}));
-  WriteFileAtomic(out / "summary.json", Pretty(Summarize(docs, name, sweep_id)));
+  index.adaptbench_version = ADB_VERSION;
+  index.sweep_id = sweep_id;
+  index.sweep = one_sweep ? first_sweep : json(nullptr);
+  index.grid = grid;
+  index.merged_from = merged_from;
+  WriteFileAtomic(out / "sweep.json", Pretty(index.ToJson()));
+  WriteFileAtomic(out / "summary.json", Pretty(results::Summarize(docs, name, sweep_id).ToJson()));
   return result;
 }
 

@@ -10,22 +10,23 @@
 /// - `summary.json`: the aggregate over seeds (assets/schema/summary.schema.json);
 /// - `sweep.json`: the resolved sweep, its grid and which cells this directory holds;
 /// - `snapshots/<id>/`: the pictures of the cells the sweep's `snapshots` select (snapshots.h).
-/// Every file carries `"schema_version": kSchemaVersion`.
+/// Every file carries `"schema_version": kSchemaVersion`; the documents and their reader are in
+/// src/results.
 
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "harness/cell.h"
 #include "harness/sweep_config.h"
+#include "results/document.h"
 
 namespace adb::harness {
 
-/// The version of the cell, summary and sweep.json formats (and of their JSON schemas).
-inline constexpr int kSchemaVersion = 1;
+/// The version of the result formats (results/document.h).
+using results::kSchemaVersion;
 
 /// How progress is shown.
 enum class ProgressMode {
@@ -66,9 +67,11 @@ nlohmann::json CollectRunMeta();
 
 /// Runs the cells of `options.shard` of `sweep` with `runner` and writes the result directory.
 /// A runner exception marks its cell failed; the sweep goes on. Stale temporary files in the
-/// directory are removed first. With `resume`, a cell whose file parses, has this schema version,
-/// the cell's id and exactly its configuration, status ok or diverged, and whose listed snapshot
-/// files are all present, is kept (not re-run, not re-drawn); every other cell is (re)run.
+/// directory are removed first. With `resume`, a cell whose file is a valid cell document
+/// (results::ReadCellFile) with the cell's id and exactly its configuration, status ok or
+/// diverged, and whose listed snapshot files are all present, is kept (not re-run, not re-drawn);
+/// every other cell is (re)run, except that a cell file of another schema version stops the run
+/// before anything is written (ConfigError, the same message as every reader gives).
 /// The directory is locked (`.adaptbench.lock`, flock) for the life of the run.
 /// @throws std::exception if the directory or a file cannot be written, or (ConfigError) if
 ///         another run holds the directory's lock.
@@ -83,32 +86,9 @@ SweepResult RunSweepFile(const std::filesystem::path& sweep_file, const MethodRe
                          const CellRunner& runner, const SweepOptions& options);
 
 /// The cell document as written to `cells/<id>.json`.
-nlohmann::json MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
-                                const nlohmann::json& run_meta, const std::string& start_time,
-                                double wall_s);
-
-/// Mean, sample standard deviation and a two-sided 95 % Student t interval of the mean.
-/// n = 1: std 0 and ci95 [mean, mean]. n = 0: all zero.
-struct SampleStats {
-  double mean = 0.0, std = 0.0, ci_lo = 0.0, ci_hi = 0.0;
-  int n = 0;
-};
-SampleStats ComputeStats(const std::vector<double>& values);
-
-/// The 0.975 quantile of Student's t distribution with `df` >= 1 degrees of freedom.
-double StudentT975(int df);
-
-/// The summary scalars of one cell document: the finite numbers in its `metrics.summary` (null
-/// and non-numeric values skipped), by metric name. Empty when the cell has no such object.
-/// Summarize aggregates exactly these over seeds; `adaptbench compare` tests them.
-std::map<std::string, double> CellScalars(const nlohmann::json& cell_doc);
-
-/// The summary of cell documents (in the order given): counts, the failed and diverged cells, and
-/// per (robot, method, load, noise) group the statistics over seeds of every metric in the ok
-/// cells' `metrics.summary` (null and non-numeric values skipped; a metric without any value is
-/// left out of its group). `sweep_name` and `sweep_id` label it (null allowed).
-nlohmann::json Summarize(const std::vector<nlohmann::json>& cell_docs,
-                         const nlohmann::json& sweep_name, const nlohmann::json& sweep_id);
+results::CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
+                                       const nlohmann::json& run_meta,
+                                       const std::string& start_time, double wall_s);
 
 /// Combines result directories (each with sweep.json and cells/) into `out`: the union of their
 /// cells with the snapshot files they list (`snapshots/<cell-id>/`), a merged sweep.json and a
@@ -116,8 +96,10 @@ nlohmann::json Summarize(const std::vector<nlohmann::json>& cell_docs,
 /// once: a finished copy wins over a failed one; two finished copies must agree in status,
 /// metrics and series; two different configurations under the same labels and seed are refused
 /// (they would mix in one summary group).
-/// @throws std::exception (ConfigError) for a missing or invalid input directory or conflicting
-///         cells, before anything is written.
+/// The inputs are read with results::ReadResultDir (the cells sweep.json lists; summary.json
+/// not required).
+/// @throws std::exception (ConfigError) for a missing or invalid input directory (a document of
+///         another schema version included) or conflicting cells, before anything is written.
 SweepResult MergeResults(const std::vector<std::filesystem::path>& inputs,
                          const std::filesystem::path& out);
 

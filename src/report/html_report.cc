@@ -18,6 +18,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "results/metric_registry.h"
 #include "stats/stats.h"
 
 namespace adb::report {
@@ -30,67 +31,27 @@ constexpr const char* kVegaLiteSchema = "https://vega.github.io/schema/vega-lite
 constexpr int kMaxSeriesPoints = 400;  // per line in time-series charts (bin maxima beyond)
 
 // ---------------------------------------------------------------------------------------------
-// metrics: display names, units and the order of the table columns
-
-struct MetricInfo {
-  const char* name;
-  const char* title;
-  const char* unit;
-  bool log_scale;
-};
-
-constexpr MetricInfo kKnownMetrics[] = {
-    {"nmse", "nMSE", "", true},
-    {"feedback_ratio", "feedback ratio", "", false},
-    {"tracking_error", "tracking error", "rad\u00b2", true},
-    {"task_space_error", "task-space error", "m", true},
-    {"adaptation_time", "adaptation time", "s", false},
-    {"adaptation_censored", "censored adaptations", "", false},
-    {"context_accuracy", "context accuracy", "", false},
-    {"context_accuracy_smoothed", "context accuracy (smoothed)", "", false},
-    {"context_accuracy_viterbi", "context accuracy (Viterbi)", "", false},
-    {"separation_accuracy", "separation accuracy", "", false},
-    {"load_nmse", "load nMSE", "", true},
-    {"mass_nmse", "mass nMSE", "", true},
-};
+// metrics: display names, units, axes and the order of the table columns come from the metric
+// registry (results/metric_registry.h)
 
 // the headline metrics: learning curves, heatmaps and noise curves are drawn for these
 constexpr const char* kCurveMetrics[] = {"nmse", "feedback_ratio", "tracking_error",
                                          "task_space_error"};
 
-const MetricInfo* FindMetric(const std::string& name) {
-  for (const MetricInfo& m : kKnownMetrics) {
-    if (name == m.name) return &m;
-  }
-  return nullptr;
-}
+using results::MetricLogScale;
+using results::MetricRank;
+using results::MetricTitle;
 
-int MetricRank(const std::string& name) {
-  for (std::size_t i = 0; i < std::size(kKnownMetrics); ++i) {
-    if (name == kKnownMetrics[i].name) return static_cast<int>(i);
-  }
-  return static_cast<int>(std::size(kKnownMetrics));
-}
+std::string MetricAxis(const std::string& name) { return results::MetricAxisTitle(name); }
 
-std::string MetricTitle(const std::string& name) {
-  const MetricInfo* m = FindMetric(name);
-  return m != nullptr ? m->title : name;
-}
-
-std::string MetricAxis(const std::string& name) {
-  const MetricInfo* m = FindMetric(name);
-  if (m == nullptr) return name;
-  return std::string(m->title) + (*m->unit != '\0' ? std::string(" [") + m->unit + "]" : "");
-}
-
-bool MetricLogScale(const std::string& name) {
-  const MetricInfo* m = FindMetric(name);
-  return m != nullptr && m->log_scale;
+// best is the smallest value unless the registry says higher is better
+bool LowerIsBetter(const std::string& name) {
+  return results::MetricDirection(name) != results::Direction::kHigherBetter;
 }
 
 void SortMetrics(std::vector<std::string>* names) {
   std::sort(names->begin(), names->end(), [](const std::string& a, const std::string& b) {
-    const int ra = MetricRank(a), rb = MetricRank(b);
+    const std::size_t ra = MetricRank(a), rb = MetricRank(b);
     return ra != rb ? ra < rb : a < b;
   });
 }
@@ -512,7 +473,7 @@ struct Builder {
           if (!it.is_object() || !it.contains("iteration")) continue;
           const int i = it.at("iteration").get<int>();
           for (const auto& [name, v] : it.items()) {
-            if (MetricRank(name) >= static_cast<int>(std::size(kKnownMetrics))) continue;
+            if (MetricRank(name) >= results::Metrics().size()) continue;
             const auto x = JointMean(v);
             if (!x || !std::isfinite(*x)) continue;
             acc[{k.method, k.load, k.noise, i, name}].push_back(*x);
@@ -1367,11 +1328,6 @@ struct Builder {
 };
 
 }  // namespace
-
-bool LowerIsBetter(const std::string& name) {
-  return !(name.rfind("context_accuracy", 0) == 0 || name == "separation_accuracy" ||
-           name.find("accuracy") != std::string::npos);
-}
 
 Page BuildReport(const Results& results, const Results* baseline, const fs::path& reports_dir) {
   Builder b(results, baseline, reports_dir);

@@ -27,10 +27,6 @@ struct ReportSummary {
   std::uintmax_t bytes = 0;     ///< size of index.html [bytes]
 };
 
-/// True when smaller values of metric `name` are better (errors, ratios, times); false for
-/// accuracies (context_accuracy*, separation_accuracy).
-bool LowerIsBetter(const std::string& name);
-
 /// Builds the report page of `results`, compared with `baseline` when it is not null.
 /// `reports_dir` holds the front end and paper_figures.json (the papers' headline numbers).
 Page BuildReport(const Results& results, const Results* baseline,

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -59,6 +61,83 @@ double ExactPValue(const std::vector<int>& ranks2, int n1, long w2) {
 }
 
 }  // namespace
+
+double StudentT975(int df) {
+  static constexpr double kTable[30] = {
+      12.706204736, 4.302652730, 3.182446305, 2.776445105, 2.570581836, 2.446911851,
+      2.364624252,  2.306004135, 2.262157163, 2.228138852, 2.200985160, 2.178812830,
+      2.160368656,  2.144786688, 2.131449546, 2.119905299, 2.109815578, 2.100922040,
+      2.093024054,  2.085963447, 2.079613845, 2.073873068, 2.068657610, 2.063898562,
+      2.059538553,  2.055529439, 2.051830516, 2.048407142, 2.045229642, 2.042272456};
+  if (df < 1) throw std::invalid_argument("StudentT975: df must be >= 1");
+  if (df <= 30) return kTable[df - 1];
+  // Cornish-Fisher expansion about the normal quantile (Abramowitz & Stegun 26.7.5)
+  const double z = 1.959963984540054, v = df;
+  const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z, z9 = z7 * z * z;
+  const double g1 = (z3 + z) / 4.0;
+  const double g2 = (5 * z5 + 16 * z3 + 3 * z) / 96.0;
+  const double g3 = (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / 384.0;
+  const double g4 = (79 * z9 + 776 * z7 + 1482 * z5 - 1920 * z3 - 945 * z) / 92160.0;
+  return z + g1 / v + g2 / (v * v) + g3 / (v * v * v) + g4 / (v * v * v * v);
+}
+
+SampleStats ComputeStats(std::span<const double> values) {
+  SampleStats s;
+  s.n = static_cast<int>(values.size());
+  if (s.n == 0) return s;
+  double sum = 0.0;
+  for (const double v : values) sum += v;
+  s.mean = sum / s.n;
+  if (s.n == 1) {
+    s.ci_lo = s.ci_hi = s.mean;
+    return s;
+  }
+  double ss = 0.0;
+  for (const double v : values) ss += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(ss / (s.n - 1));
+  const double half = StudentT975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
+  s.ci_lo = s.mean - half;
+  s.ci_hi = s.mean + half;
+  return s;
+}
+
+double Median(std::span<const double> values) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> v(values.begin(), values.end());
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+BootstrapInterval Bootstrap(std::size_t n, const ResampleStatistic& statistic, int resamples,
+                            std::uint64_t seed, double level) {
+  BootstrapInterval out;
+  if (n == 0 || resamples <= 0) return out;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::vector<std::size_t> indices(n);
+  std::vector<double> replicates;
+  replicates.reserve(static_cast<std::size_t>(resamples));
+  for (int r = 0; r < resamples; ++r) {
+    for (std::size_t& i : indices) i = pick(rng);
+    const double x = statistic(indices);
+    if (std::isfinite(x)) replicates.push_back(x);
+  }
+  if (replicates.empty()) return out;
+  std::sort(replicates.begin(), replicates.end());
+  out.resamples = static_cast<int>(replicates.size());
+  // the percentile interval, by linear interpolation between order statistics
+  const auto quantile = [&](double p) {
+    const double pos = p * static_cast<double>(replicates.size() - 1);
+    const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, replicates.size() - 1);
+    return replicates[lo] + (pos - static_cast<double>(lo)) * (replicates[hi] - replicates[lo]);
+  };
+  out.lo = quantile(0.5 * (1.0 - level));
+  out.hi = quantile(1.0 - 0.5 * (1.0 - level));
+  out.std = ComputeStats(replicates).std;
+  return out;
+}
 
 MannWhitney MannWhitneyU(std::span<const double> a, std::span<const double> b, PMethod method) {
   for (const auto side : {a, b}) {

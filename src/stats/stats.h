@@ -1,12 +1,48 @@
 #pragma once
 
 /// @file
-/// Nonparametric statistics for comparing result sets: the two-sided Mann–Whitney U test
-/// (Wilcoxon rank-sum) over the per-seed values of two groups.
+/// The statistics of a group of values (the seeds of a result group, the repetitions of a
+/// benchmark), defined once: mean, sample standard deviation and Student t interval, the median,
+/// a seeded percentile bootstrap interval, and the two-sided Mann–Whitney U test (Wilcoxon
+/// rank-sum) for comparing two groups.
 
+#include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <span>
 
 namespace adb::stats {
+
+/// Mean, sample standard deviation and a two-sided 95 % Student t interval of the mean.
+/// n = 1: std 0 and ci95 [mean, mean]. n = 0: all zero.
+struct SampleStats {
+  double mean = 0.0, std = 0.0, ci_lo = 0.0, ci_hi = 0.0;
+  int n = 0;
+};
+SampleStats ComputeStats(std::span<const double> values);
+
+/// The 0.975 quantile of Student's t distribution with `df` >= 1 degrees of freedom (a table up
+/// to 30, the Cornish-Fisher expansion beyond). Throws std::invalid_argument for df < 1.
+double StudentT975(int df);
+
+/// The median (the mean of the two middle values for an even count); NaN when empty.
+double Median(std::span<const double> values);
+
+/// A percentile bootstrap interval of a statistic and the standard deviation of its replicates.
+struct BootstrapInterval {
+  double lo = 0.0, hi = 0.0, std = 0.0;
+  int resamples = 0;  // replicates that gave a finite value
+};
+
+/// The statistic of a resample: the indices (into the original n items, with repetition).
+using ResampleStatistic = std::function<double(std::span<const std::size_t> indices)>;
+
+/// Draws `resamples` resamples of n items with replacement (std::mt19937_64 seeded with `seed`,
+/// so the interval is reproducible) and returns the two-sided `level` percentile interval of
+/// `statistic` over them; replicates that are not finite are dropped. All zero when n is 0 or
+/// no replicate is finite.
+BootstrapInterval Bootstrap(std::size_t n, const ResampleStatistic& statistic, int resamples,
+                            std::uint64_t seed, double level = 0.95);
 
 /// The result of a two-sided Mann–Whitney U test of samples a and b.
 struct MannWhitney {

@@ -101,7 +101,17 @@ d = json.load(open(sys.argv[1]))
 d["metrics"]["summary"]["nmse"] = "fast"
 json.dump(d, open(sys.argv[2], "w"))
 EOF
-expect 2 "$cell: metrics.summary.nmse: must be a number or null" "$bin" compare "$work/base" "$work/broken"
+expect 2 "$cell: /metrics/summary/nmse: must be a number or null" "$bin" compare "$work/base" "$work/broken"
+# a cell of another schema version: refused with the message every reader gives
+python3 - "$work/base/cells/$cell" "$work/broken/cells/$cell" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["schema_version"] = 99
+json.dump(d, open(sys.argv[2], "w"))
+EOF
+expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 1)" "$bin" compare "$work/base" "$work/broken"
+expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 1)" "$bin" report "$work/broken" --out "$work/broken_report"
+[[ ! -e $work/broken_report/index.html ]] || fail "a report was written for another schema version"
 rm "$work/broken/summary.json"
 expect 2 "summary.json" "$bin" compare "$work/base" "$work/broken"
 

@@ -304,8 +304,15 @@ class CompareFilesTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   static void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+  // a valid cell document but for `labels` and `rest` (status, error, metrics)
   static std::string Cell(const std::string& labels, const std::string& rest) {
-    return R"({"id": "0123456789abcdef", "labels": )" + labels + R"(, "seed": 1, )" + rest + "}";
+    return R"({"schema_version": 1, "id": "0123456789abcdef", "labels": )" + labels +
+           R"(, "seed": 1, "error": null, "series": {}, "timing": {},
+              "config": {"robot": {}, "method": {}, "load": {}, "noise": {}, "episode": {}},
+              "meta": {"adaptbench_version": "0", "compiler": "c", "cxx_flags": "",
+                       "build_type": "Release", "start_time": "2026-01-01T00:00:00Z",
+                       "git": {}, "host": null, "duration_s": 0}, )" +
+           rest + "}";
   }
   // the message of the ConfigError LoadResultSet throws
   std::string LoadError() {
@@ -322,7 +329,7 @@ class CompareFilesTest : public ::testing::Test {
 const char* kLabels = R"({"robot": "arm3", "method": "pd", "load": "none", "noise": "0"})";
 
 TEST_F(CompareFilesTest, LoadsACell) {
-  Write(dir_ / "cells/a.json",
+  Write(dir_ / "cells/0123456789abcdef.json",
         Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": null, "tracking_error": 0.5}})"));
   const ResultSet s = LoadResultSet(dir_);
   ASSERT_EQ(s.cells.size(), 1u);
@@ -331,20 +338,36 @@ TEST_F(CompareFilesTest, LoadsACell) {
 }
 
 TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
-  Write(dir_ / "cells/a.json", "{\"id\": ");
-  EXPECT_NE(LoadError().find("a.json"), std::string::npos) << LoadError();
-  Write(dir_ / "cells/a.json", Cell(R"({"robot": "arm3", "method": "pd", "load": "none"})",
-                                     R"("status": "ok", "metrics": {"summary": {}})"));
-  EXPECT_NE(LoadError().find("a.json: labels.noise: missing"), std::string::npos) << LoadError();
-  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "done", "metrics": {"summary": {}})"));
-  EXPECT_NE(LoadError().find("a.json: status: must be ok, diverged or failed"), std::string::npos)
+  const std::string cell = "cells/0123456789abcdef.json";
+  Write(dir_ / cell, "{\"id\": ");
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: malformed JSON"), std::string::npos)
       << LoadError();
-  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": "x"}})"));
-  EXPECT_NE(LoadError().find("a.json: metrics.summary.nmse: must be a number or null"),
+  Write(dir_ / cell, Cell(R"({"robot": "arm3", "method": "pd", "load": "none"})",
+                          R"("status": "ok", "metrics": {"summary": {}})"));
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /labels/noise: missing"), std::string::npos)
+      << LoadError();
+  Write(dir_ / cell, Cell(kLabels, R"("status": "done", "metrics": {"summary": {}})"));
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /status: must be one of \"ok\", "
+                             "\"diverged\", \"failed\""),
             std::string::npos)
       << LoadError();
-  Write(dir_ / "cells/a.json", Cell(kLabels, R"("status": "ok", "metrics": {})"));
-  EXPECT_NE(LoadError().find("a.json: metrics.summary: missing"), std::string::npos) << LoadError();
+  Write(dir_ / cell, Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": "x"}})"));
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /metrics/summary/nmse: must be a number or "
+                             "null"),
+            std::string::npos)
+      << LoadError();
+  Write(dir_ / cell, Cell(kLabels, R"("status": "ok", "metrics": {})"));
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /metrics/summary: missing"),
+            std::string::npos)
+      << LoadError();
+  // another schema version: the message every reader gives
+  std::string v99 = Cell(kLabels, R"("status": "ok", "metrics": {"summary": {}})");
+  v99.replace(v99.find("\"schema_version\": 1"), 19, "\"schema_version\": 99");
+  Write(dir_ / cell, v99);
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /schema_version: 99 is not supported (this "
+                             "adaptbench reads version 1)"),
+            std::string::npos)
+      << LoadError();
   fs::remove(dir_ / "summary.json");
   EXPECT_NE(LoadError().find("summary.json"), std::string::npos) << LoadError();
   fs::remove_all(dir_ / "cells");

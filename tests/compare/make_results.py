@@ -58,8 +58,14 @@ def main():
                 cell_id = hashlib.sha1(f"{name} {seed}".encode()).hexdigest()[:16]
                 doc = {"schema_version": 1, "id": cell_id, "labels": labels, "seed": seed,
                        "status": st, "error": None if st == "ok" else "synthetic " + st,
+                       "config": {"robot": {"name": labels["robot"]}, "method": {"name": labels["method"]},
+                                  "load": {"name": labels["load"]}, "noise": {"name": labels["noise"]},
+                                  "seed": seed, "episode": {}},
                        "metrics": {"summary": summary if st == "ok" else {}},
-                       "meta": {"git": {"commit": "0" * 40, "dirty": False},
+                       "series": {}, "timing": {},
+                       "meta": {"adaptbench_version": "0.1.0", "compiler": "synthetic", "cxx_flags": "",
+                                "build_type": "Release", "host": None, "duration_s": 0.0,
+                                "git": {"commit": "0" * 40, "dirty": False},
                                 "start_time": "2026-01-01T00:00:00.000Z"}}
                 (out / "cells" / f"{cell_id}.json").write_text(json.dumps(doc, indent=1))
     (out / "summary.json").write_text(json.dumps({"schema_version": 1, "groups": groups}))

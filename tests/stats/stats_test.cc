@@ -134,5 +134,71 @@ TEST(MannWhitneyTest, DegenerateInputs) {
   EXPECT_THROW(MannWhitneyU(bad, one), std::invalid_argument);
 }
 
+TEST(SampleStatsTest, StudentQuantiles) {
+  // reference values of t(0.975, df)
+  EXPECT_NEAR(StudentT975(1), 12.7062047, 1e-6);
+  EXPECT_NEAR(StudentT975(2), 4.3026527, 1e-6);
+  EXPECT_NEAR(StudentT975(10), 2.2281389, 1e-6);
+  EXPECT_NEAR(StudentT975(30), 2.0422725, 1e-6);
+  EXPECT_NEAR(StudentT975(31), 2.0395134, 1e-5);
+  EXPECT_NEAR(StudentT975(40), 2.0210754, 1e-5);
+  EXPECT_NEAR(StudentT975(60), 2.0002978, 1e-5);
+  EXPECT_NEAR(StudentT975(100), 1.9839715, 1e-5);
+  EXPECT_NEAR(StudentT975(1000), 1.9623391, 1e-5);
+  EXPECT_THROW(StudentT975(0), std::exception);
+}
+
+TEST(SampleStatsTest, MeanStdAndIntervalAgainstHandComputedValues) {
+  const std::vector<double> v = {1.0, 2.0, 3.0, 4.0};
+  const SampleStats s = ComputeStats(v);
+  EXPECT_EQ(s.n, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_NEAR(s.std, 1.2909944487358056, 1e-12);  // sqrt(5/3)
+  EXPECT_NEAR(s.ci_lo, 0.4457397434226116, 1e-9);  // 2.5 -/+ t(3) s / 2
+  EXPECT_NEAR(s.ci_hi, 4.554260256577388, 1e-9);
+  const SampleStats one = ComputeStats(std::vector<double>{0.5});
+  EXPECT_EQ(one.std, 0.0);
+  EXPECT_EQ(one.ci_lo, 0.5);
+  EXPECT_EQ(one.ci_hi, 0.5);
+  const SampleStats none = ComputeStats({});
+  EXPECT_EQ(none.n, 0);
+  EXPECT_EQ(none.mean, 0.0);
+}
+
+TEST(MedianTest, OddEvenAndEmpty) {
+  EXPECT_EQ(Median(std::vector<double>{3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median(std::vector<double>{4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_TRUE(std::isnan(Median({})));
+}
+
+TEST(BootstrapTest, PercentileIntervalOfTheMeanIsReproducibleAndCoversIt) {
+  std::vector<double> x;
+  for (int i = 0; i < 20; ++i) x.push_back(static_cast<double>(i % 5));  // mean 2, sd ~1.45
+  const auto mean = [&](std::span<const std::size_t> idx) {
+    double s = 0.0;
+    for (const std::size_t i : idx) s += x[i];
+    return s / static_cast<double>(idx.size());
+  };
+  const BootstrapInterval a = Bootstrap(x.size(), mean, 4000, 42);
+  const BootstrapInterval b = Bootstrap(x.size(), mean, 4000, 42);
+  EXPECT_EQ(a.lo, b.lo);
+  EXPECT_EQ(a.hi, b.hi);
+  EXPECT_EQ(a.resamples, 4000);
+  EXPECT_LT(a.lo, 2.0);
+  EXPECT_GT(a.hi, 2.0);
+  // the bootstrap standard error of a mean is about sd / sqrt(n) = 1.414 * sqrt(19/20) / sqrt(20)
+  EXPECT_NEAR(a.std, std::sqrt(2.0) / std::sqrt(20.0), 0.03);
+  // about +-1.96 standard errors
+  EXPECT_NEAR(a.hi - a.lo, 2 * 1.96 * a.std, 0.1);
+  const BootstrapInterval c = Bootstrap(x.size(), mean, 4000, 43);
+  EXPECT_NE(c.lo + c.hi, a.lo + a.hi);  // another seed, other resamples
+  // replicates that are not finite are dropped
+  const BootstrapInterval nan = Bootstrap(x.size(), [](std::span<const std::size_t>) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }, 10, 1);
+  EXPECT_EQ(nan.resamples, 0);
+  EXPECT_EQ(Bootstrap(0, mean, 10, 1).resamples, 0);
+}
+
 }  // namespace
 }  // namespace adb::stats

@@ -1,0 +1,144 @@
+#pragma once
+
+/// @file
+/// The documents of a result directory, typed: a cell (`cells/<id>.json`,
+/// assets/schema/cell.schema.json), the summary over seeds (`summary.json`,
+/// summary.schema.json) and the index of the directory (`sweep.json`, sweep_index.schema.json),
+/// each with ToJson and a validating FromJson, and the one schema version they all carry.
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace adb::results {
+
+/// The version of the cell, summary and sweep.json formats (and of their JSON schemas).
+inline constexpr int kSchemaVersion = 1;
+
+/// The problem with a document's "schema_version", or nullopt when it is kSchemaVersion:
+/// "/schema_version: <value> is not supported (this adaptbench reads version 1)", or
+/// "/schema_version: missing (required)" when the document has none.
+std::optional<std::string> SchemaVersionProblem(const nlohmann::json& doc);
+
+/// Refuses a document of another schema version, the same way wherever a result file is read
+/// (run --resume, merge, report, compare, history).
+/// @throws ConfigError(file, "/schema_version", "<value> is not supported (this adaptbench reads
+///         version 1)") (exit 2).
+void CheckSchemaVersion(const nlohmann::json& doc, const std::string& file);
+
+/// How a cell is grouped in the summary.
+struct CellLabels {
+  std::string robot, method, load, noise;
+  bool operator==(const CellLabels&) const = default;
+};
+
+/// One cell file. The JSON members are the parts whose layout belongs to their writers (the
+/// episode's metrics and series, the runner's timing, the build's metadata).
+struct CellDocument {
+  int schema_version = kSchemaVersion;
+  std::string id;  ///< 16 lowercase hex digits: the hash of `config`
+  CellLabels labels;
+  std::uint64_t seed = 0;
+  nlohmann::json config = nlohmann::json::object();  ///< canonical, fully resolved
+  std::string status = "ok";                          ///< "ok", "diverged" or "failed"
+  std::optional<std::string> error;                   ///< null exactly when status is "ok"
+  /// {"summary": {name: scalar|null}, "per_iteration", "segments", "context", "separation",
+  /// "estimates": {name: components of a group reduction (metric_registry.h)}, ...}.
+  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json series = nlohmann::json::object();
+  /// Continuous estimates against their truth; written only when not null or empty.
+  nlohmann::json estimates;
+  /// [{"file", "t", "label", "iteration"}], files relative to the result directory; written only
+  /// when not empty.
+  nlohmann::json snapshots = nlohmann::json::array();
+  std::string filmstrip;  ///< written only when not empty
+  nlohmann::json timing = nlohmann::json::object();
+  nlohmann::json meta = nlohmann::json::object();
+
+  /// The document as written to `cells/<id>.json`.
+  nlohmann::json ToJson() const;
+
+  /// Checks `doc` (ValidateCell) and reads it.
+  /// @throws ConfigError(file, "<JSON path of the first problem>", "<problem> [(and N more
+  ///         problems)]") (exit 2).
+  static CellDocument FromJson(const nlohmann::json& doc, const std::string& file);
+
+  /// The files the cell lists under "snapshots" and "filmstrip", relative to its result
+  /// directory.
+  /// @throws ConfigError(file, "/snapshots", ...) for a path that leaves snapshots/.
+  std::vector<std::string> SnapshotFiles(const std::string& file) const;
+};
+
+/// Checks one parsed cell document against the cell format; returns the problems found (empty
+/// when it is usable). Each message starts with the JSON path of the field, e.g.
+/// "/labels/robot: must be a string, got 3".
+std::vector<std::string> ValidateCell(const nlohmann::json& cell);
+
+/// The statistics of one metric over the ok cells of a group (the seeds).
+struct GroupMetric {
+  std::optional<double> mean;  ///< null in a hand-written summary is allowed when reading
+  double std = 0.0;
+  std::optional<std::pair<double, double>> ci95;
+  int n = 0;
+};
+
+/// One (robot, method, load, noise) group of the summary.
+struct SummaryGroup {
+  CellLabels labels;
+  int ok = 0, diverged = 0, failed = 0;  ///< cells per status
+  std::vector<std::uint64_t> seeds;
+  std::map<std::string, GroupMetric> metrics;
+};
+
+/// A failed or diverged cell as the summary lists it.
+struct CellBrief {
+  std::string id;
+  CellLabels labels;
+  std::uint64_t seed = 0;
+  std::optional<std::string> error;
+};
+
+/// `summary.json`.
+struct SummaryDocument {
+  int schema_version = kSchemaVersion;
+  nlohmann::json sweep;     ///< the sweep's name, or null
+  nlohmann::json sweep_id;  ///< or null
+  int total = 0, ok = 0, diverged = 0, failed = 0;
+  std::vector<CellBrief> failed_cells, diverged_cells;
+  std::vector<SummaryGroup> groups;
+
+  nlohmann::json ToJson() const;
+  /// Checks and reads a summary (schema version, groups with string labels, metrics with a mean
+  /// (number or null), a non-negative integer n and ci95 [low, high] or null; the counts and
+  /// lists when present).
+  /// @throws ConfigError(file, "<JSON path>", "invalid summary: <problem>").
+  static SummaryDocument FromJson(const nlohmann::json& doc, const std::string& file);
+};
+
+/// `sweep.json`: what a result directory holds.
+struct SweepIndex {
+  int schema_version = kSchemaVersion;
+  nlohmann::json adaptbench_version;
+  nlohmann::json file;      ///< the sweep file as given; null for a merge
+  nlohmann::json sweep_id;  ///< or null
+  nlohmann::json sweep;     ///< the resolved sweep; null for a merge of several sweeps
+  nlohmann::json grid = nlohmann::json::array();  ///< [{"id", "index", "seed", labels...}]
+  nlohmann::json shard;                           ///< {"index", "count"} or null
+  std::vector<std::string> cells;                 ///< the ids this directory holds
+  std::optional<std::string> start_time;          ///< written only when set
+  nlohmann::json meta;                            ///< written only when not null
+  nlohmann::json merged_from;                     ///< written only when not null
+
+  nlohmann::json ToJson() const;
+  /// Checks the schema version, `grid` (objects with a string id) and `cells` (strings).
+  /// @throws ConfigError(file, "<JSON path>", ...).
+  static SweepIndex FromJson(const nlohmann::json& doc, const std::string& file);
+  /// The sweep's name: sweep.name, else the names of merged sweeps joined by "+"; "" if none.
+  std::string SweepName() const;
+};
+
+}  // namespace adb::results

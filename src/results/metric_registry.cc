@@ -1,0 +1,130 @@
+#include "results/metric_registry.h"
+
+#include <array>
+
+namespace adb::results {
+namespace {
+
+using D = Direction;
+using S = Scope;
+using G = GroupReduction;
+
+// clang-format off
+constexpr std::array kMetrics = {
+    MetricInfo{"nmse", false, "nMSE", "", D::kLowerBetter, S::kPerJointPerIteration,
+               "the last iteration's value, averaged over joints", G::kMeanStudentT, true,
+               "Per joint, mean squared error of the predicted torque over the variance of the "
+               "true torque on held-out samples (every second sample)."},
+    MetricInfo{"feedback_ratio", false, "feedback ratio", "", D::kLowerBetter,
+               S::kPerJointPerIteration, "the last iteration's value, averaged over joints",
+               G::kMeanStudentT, false,
+               "Per joint, sum|tau_fb| / sum(|tau_ff| + |tau_fb|) over an iteration."},
+    MetricInfo{"tracking_error", false, "tracking error", "rad\u00b2", D::kLowerBetter,
+               S::kPerJointPerIteration, "the last iteration's value, averaged over joints",
+               G::kMeanStudentT, true, "Per joint mean squared joint-angle error [rad^2]."},
+    MetricInfo{"task_space_error", false, "task-space error", "m", D::kLowerBetter,
+               S::kPerIteration, "the last iteration's value", G::kMeanStudentT, true,
+               "Mean task-space end-effector error [m] (7-DOF arm)."},
+    MetricInfo{"adaptation_time", false, "adaptation time", "s", D::kLowerBetter, S::kPerSwitch,
+               "the mean over the uncensored switches", G::kMeanStudentT, false,
+               "Time after a context switch until the windowed RMS tracking error stays below "
+               "1.2 e_inf + delta [s]; censored when it never does."},
+    MetricInfo{"adaptation_censored", false, "censored adaptations", "", D::kLowerBetter,
+               S::kPerSwitch, "the number of censored switches", G::kMeanStudentT, false,
+               "Number of switches after which the tracking error never settled (adaptation "
+               "time censored)."},
+    MetricInfo{"context_accuracy", false, "context accuracy", "", D::kHigherBetter, S::kPerCell,
+               "over the test episode's observed samples", G::kMeanStudentT, false,
+               "Share of the test episode's observed samples whose online context estimate (after "
+               "the sample) is the true context the sample was measured under; discrete load "
+               "schedules and methods that estimate a context, else null."},
+    MetricInfo{"context_accuracy_smoothed", false, "context accuracy (smoothed)", "",
+               D::kHigherBetter, S::kPerCell, "over the test episode's observed samples",
+               G::kMeanStudentT, false,
+               "As context_accuracy, for the forward-backward smoothed estimate over the recorded "
+               "episode."},
+    MetricInfo{"context_accuracy_viterbi", false, "context accuracy (Viterbi)", "",
+               D::kHigherBetter, S::kPerCell, "over the test episode's observed samples",
+               G::kMeanStudentT, false,
+               "As context_accuracy, for the Viterbi alignment over the recorded episode."},
+    MetricInfo{"context_accuracy_", true, "context accuracy", "", D::kHigherBetter, S::kPerCell,
+               "over the test episode's observed samples", G::kMeanStudentT, false,
+               "As context_accuracy, for the named offline estimate over the recorded episode."},
+    MetricInfo{"separation_accuracy", false, "separation accuracy", "", D::kHigherBetter,
+               S::kPerIteration, "the last separation iteration's value", G::kMeanStudentT, false,
+               "Share of the unlabeled training samples assigned to the right context after the "
+               "last separation (EM) iteration, labels matched to the true contexts by the best "
+               "permutation; null for methods that do not separate."},
+    MetricInfo{"mass_nmse", false, "mass nMSE", "", D::kLowerBetter, S::kPerCell,
+               "over the test episode", G::kMeanStudentT, true,
+               "Mean squared error of the payload-mass estimate over the test episode over the "
+               "variance of the true mass."},
+    MetricInfo{"load_param_nmse.", true, "load parameter nMSE", "", D::kLowerBetter,
+               S::kPerParameter,
+               "the time-averaged squared error after the settling window over the true value's "
+               "variance (for a non-stationary schedule the nMSE over the episode's time series)",
+               G::kRatioOverTrials, true,
+               "nMSE of one estimated inertial parameter of a link with its load: over the trials "
+               "(seeds), sum err^2 / sum (pi - mean pi)^2."},
+    MetricInfo{"estimate_settling_time", false, "estimate settling time", "s", D::kLowerBetter,
+               S::kPerSwitch, "the mean over the switches", G::kMeanStudentT, false,
+               "Time after a load switch until a continuous estimate stays within its tolerance "
+               "of the truth [s]."},
+};
+// clang-format on
+
+}  // namespace
+
+const char* ToString(Direction d) {
+  switch (d) {
+    case Direction::kLowerBetter: return "lower";
+    case Direction::kHigherBetter: return "higher";
+    case Direction::kNone: return "none";
+  }
+  return "none";
+}
+
+std::span<const MetricInfo> Metrics() { return kMetrics; }
+
+const MetricInfo* FindMetric(std::string_view name) {
+  for (const MetricInfo& m : kMetrics) {
+    if (!m.family && m.name == name) return &m;
+  }
+  for (const MetricInfo& m : kMetrics) {
+    if (m.family && name.size() > m.name.size() && name.substr(0, m.name.size()) == m.name) {
+      return &m;
+    }
+  }
+  return nullptr;
+}
+
+Direction MetricDirection(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr ? m->direction : Direction::kNone;
+}
+
+std::string MetricTitle(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  if (m == nullptr) return std::string(name);
+  if (!m->family) return std::string(m->title);
+  return std::string(m->title) + " (" + std::string(name.substr(m->name.size())) + ")";
+}
+
+std::string MetricAxisTitle(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  const std::string title = MetricTitle(name);
+  if (m == nullptr || m->unit.empty()) return title;
+  return title + " [" + std::string(m->unit) + "]";
+}
+
+bool MetricLogScale(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr && m->log_scale;
+}
+
+std::size_t MetricRank(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr ? static_cast<std::size_t>(m - kMetrics.data()) : kMetrics.size();
+}
+
+}  // namespace adb::results

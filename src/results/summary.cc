@@ -1,0 +1,138 @@
+#include "results/summary.h"
+
+#include <cmath>
+#include <tuple>
+#include <vector>
+
+#include "stats/stats.h"
+
+namespace adb::results {
+namespace {
+
+using nlohmann::json;
+
+GroupMetric MeanStudentT(const std::vector<double>& values) {
+  const stats::SampleStats s = stats::ComputeStats(values);
+  return GroupMetric{s.mean, s.std, std::make_pair(s.ci_lo, s.ci_hi), s.n};
+}
+
+}  // namespace
+
+std::map<std::string, double> CellScalars(const CellDocument& cell) {
+  std::map<std::string, double> out;
+  const json& metrics = cell.metrics;
+  if (!metrics.is_object() || !metrics.contains("summary") || !metrics.at("summary").is_object()) {
+    return out;
+  }
+  for (const auto& [name, value] : metrics.at("summary").items()) {
+    if (value.is_number() && std::isfinite(value.get<double>())) out[name] = value.get<double>();
+  }
+  return out;
+}
+
+std::optional<GroupMetric> RatioOverTrials(const std::string& name,
+                                           std::span<const CellDocument* const> cells) {
+  std::vector<double> sq_error, truth;
+  for (const CellDocument* c : cells) {
+    const json* components = nullptr;
+    if (c->metrics.is_object() && c->metrics.contains("estimates") &&
+        c->metrics.at("estimates").is_object() && c->metrics.at("estimates").contains(name)) {
+      components = &c->metrics.at("estimates").at(name);
+    }
+    if (components == nullptr || !components->is_object() ||
+        !components->value("sq_error", json()).is_number() ||
+        !components->value("truth", json()).is_number()) {
+      return std::nullopt;
+    }
+    sq_error.push_back(components->at("sq_error").get<double>());
+    truth.push_back(components->at("truth").get<double>());
+  }
+  // Σ err² / Σ (π − π̄)² over the cells `idx` (with repetition)
+  const auto ratio = [&](std::span<const std::size_t> idx) {
+    double mean = 0.0;
+    for (const std::size_t i : idx) mean += truth[i];
+    mean /= static_cast<double>(idx.size());
+    double num = 0.0, den = 0.0;
+    for (const std::size_t i : idx) {
+      num += sq_error[i];
+      den += (truth[i] - mean) * (truth[i] - mean);
+    }
+    return den > 0.0 ? num / den : std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<std::size_t> all(cells.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const double value = all.empty() ? std::numeric_limits<double>::quiet_NaN() : ratio(all);
+  if (!std::isfinite(value)) return std::nullopt;
+  const stats::BootstrapInterval ci =
+      stats::Bootstrap(cells.size(), ratio, kBootstrapResamples, kBootstrapSeed);
+  GroupMetric m;
+  m.mean = value;
+  m.std = ci.std;
+  m.ci95 = ci.resamples > 0 ? std::make_pair(ci.lo, ci.hi) : std::make_pair(value, value);
+  m.n = static_cast<int>(cells.size());
+  return m;
+}
+
+SummaryDocument Summarize(std::span<const CellDocument> cells, const json& sweep_name,
+                          const json& sweep_id) {
+  struct Group {
+    CellLabels labels;
+    int ok = 0, diverged = 0, failed = 0;
+    std::vector<std::uint64_t> seeds;
+    std::map<std::string, std::vector<double>> values;
+    std::map<std::string, std::vector<const CellDocument*>> cells;  // that gave each value
+  };
+  std::vector<Group> groups;
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::size_t> index;
+  SummaryDocument s;
+  s.sweep = sweep_name;
+  s.sweep_id = sweep_id;
+  s.total = static_cast<int>(cells.size());
+  for (const CellDocument& doc : cells) {
+    // the group of this cell
+    const CellLabels& l = doc.labels;
+    const auto key = std::make_tuple(l.robot, l.method, l.load, l.noise);
+    auto it = index.find(key);
+    if (it == index.end()) {
+      it = index.emplace(key, groups.size()).first;
+      groups.push_back(Group{l, 0, 0, 0, {}, {}, {}});
+    }
+    Group& g = groups[it->second];
+    g.seeds.push_back(doc.seed);
+    const CellBrief brief{doc.id, doc.labels, doc.seed, doc.error};
+    if (doc.status == "failed") {
+      ++g.failed;
+      ++s.failed;
+      s.failed_cells.push_back(brief);
+      continue;
+    }
+    if (doc.status == "diverged") {
+      ++g.diverged;
+      ++s.diverged;
+      s.diverged_cells.push_back(brief);
+      continue;
+    }
+    // the scalar metrics of a finished cell
+    ++g.ok;
+    ++s.ok;
+    for (const auto& [name, value] : CellScalars(doc)) {
+      g.values[name].push_back(value);
+      g.cells[name].push_back(&doc);
+    }
+  }
+  for (const Group& g : groups) {
+    SummaryGroup out{g.labels, g.ok, g.diverged, g.failed, g.seeds, {}};
+    for (const auto& [name, values] : g.values) {
+      const MetricInfo* info = FindMetric(name);
+      std::optional<GroupMetric> m;
+      if (info != nullptr && info->group_reduction == GroupReduction::kRatioOverTrials) {
+        m = RatioOverTrials(name, g.cells.at(name));
+      }
+      out.metrics[name] = m ? *m : MeanStudentT(values);
+    }
+    s.groups.push_back(std::move(out));
+  }
+  return s;
+}
+
+}  // namespace adb::results
