@@ -370,6 +370,7 @@ TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
       << LoadError();
   fs::remove(dir_ / "summary.json");
   EXPECT_NE(LoadError().find("summary.json"), std::string::npos) << LoadError();
+  Write(dir_ / "summary.json", R"({"schema_version": 1, "groups": []})");
   fs::remove_all(dir_ / "cells");
   EXPECT_NE(LoadError().find("cells: missing"), std::string::npos) << LoadError();
   fs::remove_all(dir_);

@@ -331,6 +331,47 @@ TEST_F(SweepTest, ResumeKeepsOnlyValidFinishedCells) {
   EXPECT_EQ(ResultSet(dir_ / "out"), reference);
 }
 
+TEST_F(SweepTest, ResumeAndMergeRefuseAnotherSchemaVersionWithTheOneMessage) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
+  const fs::path cell = dir_ / "out" / "cells" / (sweep.cells[2].spec.id + ".json");
+  json doc = ReadJsonFile(cell);
+  doc["schema_version"] = 99;
+  WriteFileAtomic(cell, doc.dump());
+  const std::string want =
+      ": /schema_version: 99 is not supported (this adaptbench reads version 1)";
+  SweepOptions o = Options(dir_ / "out");
+  o.resume = true;
+  int ran = 0;
+  try {
+    RunSweep(sweep, [&](const CellSpec& c) { ++ran; return FakeOutcome(c); }, o);
+    ADD_FAILURE() << "resume kept going";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), cell.string() + want);
+  }
+  EXPECT_EQ(ran, 0);
+  EXPECT_EQ(ReadJsonFile(cell).at("schema_version"), 99);  // nothing rewritten
+  try {
+    MergeResults({dir_ / "out"}, dir_ / "merged");
+    ADD_FAILURE() << "merged";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), cell.string() + want);
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "merged"));
+  // sweep.json of another version
+  doc["schema_version"] = 1;
+  WriteFileAtomic(cell, doc.dump());
+  json index = ReadJsonFile(dir_ / "out" / "sweep.json");
+  index["schema_version"] = 99;
+  WriteFileAtomic(dir_ / "out" / "sweep.json", index.dump());
+  try {
+    MergeResults({dir_ / "out"}, dir_ / "merged");
+    ADD_FAILURE() << "merged";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir_ / "out" / "sweep.json").string() + want);
+  }
+}
+
 TEST_F(SweepTest, ASecondRunIntoALockedDirectoryIsRefused) {
   const Sweep sweep = ParseDoc(MixedSweepDoc(false));
   std::string inner_error;
@@ -417,6 +458,7 @@ TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
   // a failed copy loses against a finished one, in either order
   json doc = ReadJsonFile(cell_b);
   doc["status"] = "failed";
+  doc["error"] = "an earlier failure";
   doc["metrics"] = json::object();
   WriteFileAtomic(cell_b, doc.dump());
   for (const auto& inputs : {std::vector<fs::path>{dir_ / "a", dir_ / "b"},
@@ -429,6 +471,7 @@ TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
 
   // finished copies that differ: an error naming both, nothing written
   doc["status"] = "ok";
+  doc["error"] = nullptr;
   doc["metrics"] = FakeOutcome(sweep.cells[0].spec).metrics;
   doc["metrics"]["summary"]["nmse"] = 123.0;
   WriteFileAtomic(cell_b, doc.dump());
