@@ -244,6 +244,9 @@ Recorders MakeRecorders(const Episode& ep, const RunOptions& options,
                                                         ep.test_steps()));
   r.list.push_back(std::make_unique<ContextRecorder>(
       ep.schedule, *ep.method, std::move(separation_truth), ep.test_steps()));
+  // continuous estimates, the load parameters scored after one trajectory period
+  r.list.push_back(std::make_unique<EstimateRecorder>(
+      ep.arm, *ep.method, ep.test_steps(), ep.period_steps() * ep.config.episode.dt));
   if (options.render && options.snapshots != nullptr && options.write_snapshots) {
     auto s = std::make_unique<SnapshotRecorder>(
         *options.snapshots, ep.arm, ep.trajectory, ep.config.episode.dt,
@@ -377,6 +380,7 @@ CellOutcome AssembleOutcome(const Episode& ep, const TestResult& test, Recorders
   end.diverged = test.diverged_at >= 0;
   end.q = &ep.plant->q();
   end.offline = ep.method->OfflineContextEstimates();
+  end.offline_estimates = ep.method->OfflineEstimates();
   outcome.metrics["summary"] = json::object();
   for (const auto& r : recorders->list) r->Finish(end, &outcome);
   json summary = SummaryScalars(outcome.metrics["per_iteration"], outcome.metrics["segments"]);

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <utility>
+
+#include "harness/estimate_metrics.h"
 
 namespace adb::harness {
 
@@ -234,6 +238,162 @@ void SnapshotRecorder::Finish(const EpisodeEnd& end, CellOutcome* /*outcome*/) {
   }
   Take("end", end.steps_run, static_cast<int>((end.steps_run - 1) / period_steps_), *end.q,
        schedule_->payloads());
+}
+
+// ---------------------------------------------------------------------------------------------
+// EstimateRecorder
+
+namespace {
+
+const char* KindName(EstimateKind kind) {
+  switch (kind) {
+    case EstimateKind::kMass: return "mass";
+    case EstimateKind::kLoadParam: return "load_param";
+    case EstimateKind::kVector: return "vector";
+  }
+  return "vector";
+}
+
+// a finite number, or null
+json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json NumberOrNull(const std::optional<double>& v) { return v ? NumberOrNull(*v) : json(nullptr); }
+
+}  // namespace
+
+EstimateRecorder::EstimateRecorder(const sim::ArmModel& arm, const Method& method,
+                                   long total_steps, double settle_time)
+    : truth_(arm, method.EstimatedQuantities()), settle_time_(settle_time), m_(truth_.size()) {
+  for (const EstimatedQuantity& q : truth_.quantities()) {
+    for (int j = 0; j < q.size; ++j) {
+      names_.push_back(q.size == 1 ? q.name : q.name + "[" + std::to_string(j) + "]");
+    }
+  }
+  values_.setZero(m_);
+  truth_now_.setConstant(m_, std::numeric_limits<double>::quiet_NaN());
+  if (m_ == 0) return;
+  const auto n = static_cast<std::size_t>(std::max<long>(0, total_steps));
+  t_.reserve(n);
+  est_.reserve(n * m_);
+  tru_.reserve(n * m_);
+  series_est_.assign(m_, {});
+  series_tru_.assign(m_, {});
+}
+
+void EstimateRecorder::OnStep(const StepRecord& r) {
+  if (m_ == 0) return;
+  // the truth changes only with the payloads
+  if (r.load_changed || t_.empty()) truth_.Compute(r.schedule->payloads(), truth_now_);
+  r.method->ReadEstimates(values_);
+  t_.push_back(r.step->t);
+  for (int i = 0; i < m_; ++i) {
+    est_.push_back(values_[i]);
+    tru_.push_back(truth_now_[i]);
+  }
+  if (!r.series_point) return;
+  series_t_.push_back(r.step->t);
+  for (int i = 0; i < m_; ++i) {
+    series_est_[i].push_back(values_[i]);
+    series_tru_[i].push_back(truth_now_[i]);
+  }
+}
+
+void EstimateRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
+  if (m_ == 0) return;
+  const std::size_t n = t_.size();
+  // one flattened value's full-rate column
+  auto column = [&](const std::vector<double>& v, int i) {
+    std::vector<double> c(n);
+    for (std::size_t k = 0; k < n; ++k) c[k] = v[k * m_ + i];
+    return c;
+  };
+  json& summary = outcome->metrics["summary"];
+  json components = json::object();
+  json quantities = json::array();
+  std::vector<double> settling;
+  int value = 0;
+  for (const EstimatedQuantity& q : truth_.quantities()) {
+    json jq = {{"name", q.name}, {"unit", q.unit}, {"kind", KindName(q.kind)}, {"size", q.size}};
+    if (q.kind == EstimateKind::kLoadParam) {
+      jq["link"] = q.link;
+      jq["param"] = kInertialParamNames[q.param];
+    }
+    if (q.kind != EstimateKind::kVector) {
+      const std::vector<double> est = column(est_, value);
+      const std::vector<double> tru = column(tru_, value);
+      // the estimate over the whole test episode
+      const std::optional<double> nmse = EstimateNmse(est, tru);
+      jq["nmse"] = NumberOrNull(nmse);
+      // settling after each switch of the truth
+      json jsettle = json::array();
+      for (const SettlingTime& st :
+           EstimateSettlingTimes(t_, est, tru, SettlingBand{0.0, kSettlingRelative})) {
+        jsettle.push_back({{"switch_time", st.switch_time}, {"time", st.time},
+                           {"censored", st.censored}});
+        if (!st.censored) settling.push_back(st.time);
+      }
+      jq["settling"] = jsettle;
+      if (q.kind == EstimateKind::kMass) {
+        summary["mass_nmse"] = NumberOrNull(nmse);
+        for (const OfflineEstimate& o : end.offline_estimates) {
+          // offline row k estimates the sample completed at step k + 1
+          if (o.values.cols() != m_ || o.values.rows() + 1 != static_cast<Eigen::Index>(n)) {
+            continue;
+          }
+          std::vector<double> oe(n - 1), ot(n - 1);
+          for (std::size_t k = 0; k + 1 < n; ++k) {
+            oe[k] = o.values(static_cast<Eigen::Index>(k), value);
+            ot[k] = tru[k + 1];
+          }
+          summary["mass_nmse_" + o.name] = NumberOrNull(EstimateNmse(oe, ot));
+        }
+      } else {
+        // a load parameter: scored after the settling window
+        const LoadParamScore score = ScoreLoadParam(t_, est, tru, settle_time_);
+        const std::string metric = std::string("load_param_nmse.") + kInertialParamNames[q.param];
+        jq["squared_error"] = NumberOrNull(score.squared_error);
+        jq["truth"] = NumberOrNull(score.truth);
+        jq["truth_variance"] = NumberOrNull(score.truth_variance);
+        jq["samples"] = score.samples;
+        if (score.nmse) {
+          // a truth that varies within the cell: its own nMSE over the time series
+          summary[metric] = NumberOrNull(score.nmse);
+        } else if (score.samples > 0) {
+          // stationary: the cell's share of the across-trials nMSE
+          summary[metric] = NumberOrNull(score.squared_error);
+          components[metric] = {{"sq_error", NumberOrNull(score.squared_error)},
+                                {"truth", NumberOrNull(score.truth)}};
+        }
+      }
+    }
+    value += q.size;
+    quantities.push_back(std::move(jq));
+  }
+  double settle_sum = 0.0;
+  for (const double s : settling) settle_sum += s;
+  summary["estimate_settling_time"] =
+      settling.empty() ? json(nullptr) : json(settle_sum / static_cast<double>(settling.size()));
+  json est = {{"quantities", quantities}};
+  for (auto& [key, v] : components.items()) est[key] = std::move(v);
+  outcome->metrics["estimates"] = std::move(est);
+  // the series
+  json series = json::object();
+  for (int i = 0; i < m_; ++i) {
+    json e = {{"unit", ""}, {"estimate", series_est_[i]}};
+    const bool has_truth = truth_.has_truth(i);
+    if (has_truth) {
+      json tv = json::array();
+      for (const double v : series_tru_[i]) tv.push_back(NumberOrNull(v));
+      e["truth"] = std::move(tv);
+    } else {
+      e["truth"] = nullptr;
+    }
+    series[names_[i]] = std::move(e);
+  }
+  int i = 0;
+  for (const EstimatedQuantity& q : truth_.quantities()) {
+    for (int j = 0; j < q.size; ++j) series[names_[i++]]["unit"] = q.unit;
+  }
+  outcome->series["estimates"] = std::move(series);
 }
 
 }  // namespace adb::harness

@@ -18,6 +18,7 @@
 #include "harness/cell.h"
 #include "harness/episode_settings.h"
 #include "harness/episode_step.h"
+#include "harness/estimate_truth.h"
 #include "harness/load_schedule.h"
 #include "harness/method.h"
 #include "harness/metrics.h"
@@ -52,6 +53,8 @@ struct EpisodeEnd {
   const VectorUpTo7d* q = nullptr;  // the plant's final joint positions
   /// The method's offline context estimates over the episode, read once.
   std::vector<OfflineContextEstimate> offline;
+  /// The method's offline continuous estimates over the episode, read once.
+  std::vector<OfflineEstimate> offline_estimates;
 };
 
 /// A recorder the test episode drives.
@@ -139,6 +142,42 @@ class ContextRecorder final : public EpisodeRecorder {
   bool discrete_;
   ContextRecord contexts_;
   const Method& method_;
+};
+
+/// A method's continuous estimates (method.h, EstimatedQuantity) against their truth from the
+/// load schedule, recorded at every step of the test episode (the full-rate values feed the
+/// metrics, estimate_metrics.h) and at the series points:
+/// - series["estimates"][name] = {"unit", "estimate": [...], "truth": [...] (null for values
+///   without truth)}, one entry per flattened value (`name` or `name[j]` for vectors);
+/// - metrics["estimates"] = {"quantities": [{name, unit, kind, ...per value scores}],
+///   "load_param_nmse.<param>": {"sq_error", "truth"} for stationary truths (the components of
+///   the across-trials nMSE, metric_registry.h)};
+/// - summary scalars `mass_nmse`, `mass_nmse_<offline>`, `load_param_nmse.<param>` and
+///   `estimate_settling_time`.
+/// Nothing is written for a method that declares no quantities.
+class EstimateRecorder final : public EpisodeRecorder {
+ public:
+  /// `settle_time`: the window at the start of the test episode left out of the load-parameter
+  /// scores [s].
+  EstimateRecorder(const sim::ArmModel& arm, const Method& method, long total_steps,
+                   double settle_time);
+  void OnStep(const StepRecord& record) override;
+  void Finish(const EpisodeEnd& end, CellOutcome* outcome) override;
+
+  /// The tolerance band of the settling time: within this share of the truth's jump.
+  static constexpr double kSettlingRelative = 0.05;
+
+ private:
+  EstimateTruth truth_;
+  double settle_time_;
+  int m_;  // flattened values
+  std::vector<std::string> names_;  // per flattened value
+  Eigen::VectorXd values_, truth_now_;
+  // full rate: per step, m_ values each (row-major by step)
+  std::vector<double> t_, est_, tru_;
+  // series points
+  std::vector<double> series_t_;
+  std::vector<std::vector<double>> series_est_, series_tru_;
 };
 
 /// Snapshots: plant states captured at chosen moments (snapshots.h), drawn after the episode.

@@ -35,7 +35,7 @@ adb_add_test(harness_physics_test
 # continuous estimates: their truth, their scores and toy estimators written against the
 # Method interface
 adb_add_test(harness_estimates_test
-  SOURCES estimate_metrics_test.cc estimate_truth_test.cc
+  SOURCES estimate_metrics_test.cc estimate_truth_test.cc estimate_episode_test.cc
           ${PROJECT_SOURCE_DIR}/tests/learn/alloc_counter.cc
   DEPS adb::harness
   LABELS harness)
