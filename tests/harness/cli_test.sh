@@ -67,7 +67,7 @@ expect 2 "bad_method_param.json: methods[0].params" "$bin" run --sweep "$sweeps/
 expect 2 "bad_malformed.json: malformed JSON at line 3" "$bin" run --sweep "$sweeps/bad_malformed.json" --out "$out"
 [[ -e $out ]] && fail "bad input created $out"
 expect 2 "no result directories" "$bin" merge --out "$out"
-expect 2 "sweep.json: no such file" "$bin" merge "$work/nowhere" --out "$out"
+expect 2 "nowhere: no such result directory" "$bin" merge "$work/nowhere" --out "$out"
 [[ -e $out ]] && fail "a failed merge created $out"
 
 # --- a tiny real sweep: full, again, shards, resume, merge
