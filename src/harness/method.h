@@ -68,11 +68,11 @@ struct Sample {
   VectorUpTo7d q, qd, qdd, tau;  // measured (nq)
 };
 
-/// Per-step estimates a method may expose for the report (context index, load parameters).
+/// Per-step discrete context estimates a method may expose for the report (continuous
+/// estimates are declared with EstimatedQuantities() and read with ReadEstimates()).
 struct Estimates {
-  int context = -1;                   // most probable discrete context, -1 if none
-  std::vector<double> posterior;      // over contexts, if any
-  std::vector<double> load;           // estimated load parameters, if any
+  int context = -1;               // most probable discrete context, -1 if none
+  std::vector<double> posterior;  // over contexts, if any
 };
 
 /// A labeled training phase the harness runs before the test episode: `iterations` periods of

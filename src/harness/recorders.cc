@@ -57,7 +57,6 @@ void SeriesRecorder::OnStep(const StepRecord& r) {
   mass_.push_back(r.schedule->mass());
   context_.push_back(r.schedule->context());
   est_context_.push_back(est.context);
-  if (!est.load.empty()) est_load_.push_back(est.load);
   if (!est.posterior.empty()) posterior_.push_back(est.posterior);
   step_.push_back(std::lround(s.t / dt_));
 }
@@ -69,7 +68,6 @@ void SeriesRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
   bool any_est = false;
   for (const int c : est_context_) any_est |= c >= 0;
   if (any_est) s["estimated_context"] = est_context_;
-  if (!est_load_.empty()) s["estimated_load"] = est_load_;
   if (!posterior_.empty() && posterior_.size() == t_.size()) s["posterior"] = posterior_;
   // offline estimates at the recorded points: the estimate of the sample completed at step k
   // is entry k - 1 (the first step completes none)

@@ -97,7 +97,7 @@ class SeriesRecorder final : public EpisodeRecorder {
   double dt_;
   std::vector<double> t_, err_, task_err_, mass_;
   std::vector<int> context_, est_context_;
-  std::vector<std::vector<double>> q_, q_des_, ff_, fb_, est_load_, posterior_;
+  std::vector<std::vector<double>> q_, q_des_, ff_, fb_, posterior_;
   std::vector<long> step_;
 };
 

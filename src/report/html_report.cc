@@ -811,47 +811,124 @@ struct Builder {
               h += page.Chart(spec);
               ++charts;
             }
-            // estimated load parameters (per time a vector, or one number) vs the true mass
-            if (s.contains("estimated_load") && s.at("estimated_load").is_array() && s.at("estimated_load").size() == t.size()) {
-              json values = json::array();
-              const std::size_t step = std::max<std::size_t>(1, t.size() / kMaxSeriesPoints);
-              for (std::size_t i = 0; i < t.size(); i += step) {
-                const json& e = s.at("estimated_load")[i];
-                if (e.is_number()) {
-                  values.push_back({{"t", t[i]}, {"quantity", "estimated"}, {"value", e}});
-                } else if (e.is_array()) {
-                  for (std::size_t k = 0; k < e.size(); ++k) {
-                    if (e[k].is_number()) {
-                      values.push_back({{"t", t[i]}, {"quantity", "estimated[" + std::to_string(k) + "]"}, {"value", e[k]}});
-                    }
-                  }
-                }
-                if (s.contains("payload_mass") && i < s.at("payload_mass").size() && s.at("payload_mass")[i].is_number()) {
-                  values.push_back({{"t", t[i]}, {"quantity", "true mass [kg]"}, {"value", s.at("payload_mass")[i]}});
-                }
-              }
-              json spec = BaseSpec(where + ": estimated load", values);
-              spec["mark"] = {{"type", "line"}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}};
-              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
-                                  {"y", Field("value", "quantitative", "load parameter")},
-                                  {"color", Field("quantity", "nominal", "")},
-                                  {"tooltip", Tooltip({tip_t, Field("quantity", "nominal"), {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
-              spec["width"] = 600;
-              spec["height"] = 130;
-              h += page.Chart(spec);
-              ++charts;
-            }
           }
         }
       }
     }
+    charts += ContinuousEstimates(&h);
     charts += Confusions(&h);
     charts += Separations(&h);
     if (charts == 0) {
       h += "<p>No method in these results reports a context or load estimate (series "
-           "<code>estimated_context</code>, <code>posterior</code>, <code>estimated_load</code>).</p>";
+           "<code>estimated_context</code>, <code>posterior</code>, <code>estimates</code>).</p>";
     }
     page.AddSection("estimates", "Estimated vs true context and load", h);
+  }
+
+  // continuous estimates (series.estimates) of every method that reports them: per group and
+  // quantity, the lowest seed's estimate against its truth, and the error estimate - truth
+  // over the seeds (mean, min-max band); returns the number of charts
+  int ContinuousEstimates(std::string* h) {
+    int charts = 0;
+    for (const std::string& robot : axes.robots) {
+      for (const std::string& load : axes.loads) {
+        for (const std::string& noise : axes.noises) {
+          for (const std::string& method : axes.methods) {
+            std::vector<const json*> cells;
+            for (const json& c : r.cells) {
+              const GroupKey k = KeyOfCell(c);
+              if (k.robot != robot || k.load != load || k.noise != noise || k.method != method ||
+                  !Finished(c) || !c.at("series").contains("estimates") ||
+                  !c.at("series").at("estimates").is_object()) {
+                continue;
+              }
+              cells.push_back(&c);
+            }
+            if (cells.empty()) continue;
+            std::sort(cells.begin(), cells.end(), [](const json* a, const json* b) {
+              return a->at("seed").get<long long>() < b->at("seed").get<long long>();
+            });
+            const std::string where = robot + ", " + method + ", " + load + ", noise " + noise;
+            *h += "<h3>" + Esc(where) + ": continuous estimates</h3>\n<div class=\"charts\">";
+            const json& first = cells.front()->at("series");
+            for (const auto& [name, e0] : first.at("estimates").items()) {
+              if (!e0.is_object() || !e0.contains("estimate")) continue;
+              const std::string unit = e0.value("unit", std::string());
+              const std::string axis = name + (unit.empty() ? "" : " [" + unit + "]");
+              const json& t = first.at("t");
+              const bool has_truth = e0.contains("truth") && e0.at("truth").is_array();
+              // the lowest seed: estimate and truth
+              json values = json::array();
+              const std::size_t n = std::min(t.size(), e0.at("estimate").size());
+              const std::size_t step = std::max<std::size_t>(1, n / kMaxSeriesPoints);
+              for (std::size_t i = 0; i < n; i += step) {
+                values.push_back({{"t", t[i]}, {"which", "estimate"}, {"value", e0.at("estimate")[i]}});
+                if (has_truth && i < e0.at("truth").size()) {
+                  values.push_back({{"t", t[i]}, {"which", "truth"}, {"value", e0.at("truth")[i]}});
+                }
+              }
+              const json tip_t = {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}};
+              json spec = BaseSpec(name + " (seed " + cells.front()->at("seed").dump() + ")", values);
+              spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"tooltip", true}};
+              spec["encoding"] = {
+                  {"x", Field("t", "quantitative", "time [s]")},
+                  {"y", Field("value", "quantitative", axis)},
+                  {"color", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr},
+                             {"scale", {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
+                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
+                  {"tooltip", Tooltip({tip_t, Field("which", "nominal"),
+                                       {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
+              spec["width"] = 360;
+              spec["height"] = 140;
+              *h += page.Chart(spec);
+              ++charts;
+              if (!has_truth) continue;
+              // the error over the seeds, at the lowest seed's series points
+              json band = json::array();
+              for (std::size_t i = 0; i < n; i += step) {
+                double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+                int seeds = 0;
+                for (const json* c : cells) {
+                  const json& s = c->at("series");
+                  if (!s.at("estimates").contains(name)) continue;
+                  const json& e = s.at("estimates").at(name);
+                  if (!e.contains("truth") || !e.at("truth").is_array() || i >= e.at("truth").size() ||
+                      i >= e.at("estimate").size() || !e.at("truth")[i].is_number() ||
+                      !e.at("estimate")[i].is_number()) {
+                    continue;
+                  }
+                  const double err = e.at("estimate")[i].get<double>() - e.at("truth")[i].get<double>();
+                  sum += err;
+                  lo = std::min(lo, err);
+                  hi = std::max(hi, err);
+                  ++seeds;
+                }
+                if (seeds == 0) continue;
+                band.push_back({{"t", t[i]}, {"mean", sum / seeds}, {"min", lo}, {"max", hi}, {"seeds", seeds}});
+              }
+              json bspec = BaseSpec(name + ": estimate - truth over " + std::to_string(cells.size()) + " seeds", band);
+              const json x = Field("t", "quantitative", "time [s]");
+              const json tip = Tooltip({tip_t, {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                        {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                        {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
+                                        Field("seeds", "quantitative")});
+              bspec["layer"] = {
+                  {{"mark", {{"type", "area"}, {"opacity", 0.25}, {"color", "#e45756"}}},
+                   {"encoding", {{"x", x}, {"y", Field("min", "quantitative", "error" + (unit.empty() ? "" : " [" + unit + "]"))},
+                                 {"y2", {{"field", "max"}}}}}},
+                  {{"mark", {{"type", "line"}, {"color", "#e45756"}, {"tooltip", true}}},
+                   {"encoding", {{"x", x}, {"y", Field("mean", "quantitative")}, {"tooltip", tip}}}}};
+              bspec["width"] = 360;
+              bspec["height"] = 140;
+              *h += page.Chart(bspec);
+              ++charts;
+            }
+            *h += "</div>";
+          }
+        }
+      }
+    }
+    return charts;
   }
 
   // confusion matrices of the context estimates (online, smoothed, Viterbi), summed over the

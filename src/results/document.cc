@@ -153,10 +153,6 @@ std::vector<std::string> ValidateCell(const json& cell) {
     const json& s = cell.at("series");
     if (s.contains("t") && !s.at("t").is_array()) problems.push_back("/series/t: must be an array");
   }
-  if (cell.contains("estimates") && !cell.at("estimates").is_object() &&
-      !cell.at("estimates").is_null()) {
-    problems.push_back("/estimates: must be an object, got " + Checker::Brief(cell.at("estimates")));
-  }
   c.Need(cell, "", "timing", IsObject, "an object");
   if (c.Need(cell, "", "meta", IsObject, "an object")) {
     const json& m = cell.at("meta");
@@ -199,7 +195,6 @@ json CellDocument::ToJson() const {
            {"series", series},
            {"timing", timing},
            {"meta", meta}};
-  if (!estimates.is_null() && !estimates.empty()) doc["estimates"] = estimates;
   if (!snapshots.empty()) doc["snapshots"] = snapshots;
   if (!filmstrip.empty()) doc["filmstrip"] = filmstrip;
   return doc;
@@ -224,7 +219,6 @@ CellDocument CellDocument::FromJson(const json& doc, const std::string& file) {
   if (doc.at("error").is_string()) c.error = doc.at("error").get<std::string>();
   c.metrics = doc.at("metrics");
   c.series = doc.at("series");
-  c.estimates = doc.value("estimates", json());
   c.snapshots = doc.value("snapshots", json::array());
   if (doc.contains("filmstrip") && doc.at("filmstrip").is_string()) {
     c.filmstrip = doc.at("filmstrip").get<std::string>();

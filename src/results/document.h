@@ -47,11 +47,12 @@ struct CellDocument {
   std::string status = "ok";                          ///< "ok", "diverged" or "failed"
   std::optional<std::string> error;                   ///< null exactly when status is "ok"
   /// {"summary": {name: scalar|null}, "per_iteration", "segments", "context", "separation",
-  /// "estimates": {name: components of a group reduction (metric_registry.h)}, ...}.
+  /// "estimates": {"quantities": [...], name: components of a group reduction
+  /// (metric_registry.h)}, ...}; continuous estimates (harness/recorders.h, EstimateRecorder).
   nlohmann::json metrics = nlohmann::json::object();
+  /// Decimated time series; "estimates": {name: {"unit", "estimate", "truth"}} for methods that
+  /// estimate continuous quantities.
   nlohmann::json series = nlohmann::json::object();
-  /// Continuous estimates against their truth; written only when not null or empty.
-  nlohmann::json estimates;
   /// [{"file", "t", "label", "iteration"}], files relative to the result directory; written only
   /// when not empty.
   nlohmann::json snapshots = nlohmann::json::array();

@@ -59,6 +59,10 @@ constexpr std::array kMetrics = {
                "over the test episode", G::kMeanStudentT, true,
                "Mean squared error of the payload-mass estimate over the test episode over the "
                "variance of the true mass."},
+    MetricInfo{"mass_nmse_", true, "mass nMSE", "", D::kLowerBetter, S::kPerCell,
+               "over the test episode", G::kMeanStudentT, true,
+               "As mass_nmse, for the named offline estimate (e.g. smoothed) over the recorded "
+               "episode."},
     MetricInfo{"load_param_nmse.", true, "load parameter nMSE", "", D::kLowerBetter,
                S::kPerParameter,
                "the time-averaged squared error after the settling window over the true value's "

@@ -24,7 +24,7 @@ MethodRegistry ToyRegistry() {
 
 CellSpec MakeCell(const MethodRegistry& registry, const std::string& method, const json& load,
                   std::uint64_t seed, const json& params = json::object()) {
-  const json robot = ResolveRobotEntry({{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
+  const json robot = ResolveRobotEntry({{"name", "arm3"}}, "", "robots[0]", ::adb::test::AssetsDir());
   CellSpec c;
   c.id = "test";
   c.config = {
@@ -32,7 +32,7 @@ CellSpec MakeCell(const MethodRegistry& registry, const std::string& method, con
       {"method",
        {{"name", method},
         {"params", registry.ValidateParams(*registry.Find(method), params, "", "")}}},
-      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
+      {"load", ResolveLoadEntry(load, "", "loads[0]", ::adb::test::AssetsDir(), {robot})},
       {"noise", ResolveNoiseEntry(0, "", "noise[0]")},
       {"seed", seed},
       {"episode", ResolveEpisodeSettings({{"iterations", 4}, {"pd_iterations", 1}}, "", "ep")}};

@@ -385,7 +385,8 @@ def check_estimates_and_snapshots(adaptbench, results, work):
     cell["series"]["context"] = [0 if i < n // 2 else 1 for i in range(n)]
     cell["series"]["estimated_context"] = [0 if i < n // 2 + 3 else 1 for i in range(n)]
     cell["series"]["posterior"] = [[0.9, 0.1] if i < n // 2 else [0.2, 0.8] for i in range(n)]
-    cell["series"]["estimated_load"] = [[1.0 + 0.001 * i, 0.1] for i in range(n)]
+    cell["series"]["estimates"] = {"mass": {"unit": "kg", "estimate": [1.0 + 0.001 * i for i in range(n)],
+                                            "truth": [1.0] * n}}
     cell["metrics"]["context"] = {"accuracy": 0.75, "names": ["none", "point_1kg"], "samples": 200,
                                   "confusion": [[90, 10], [40, 60]],
                                   "viterbi": {"accuracy": 0.9, "confusion": [[95, 5], [15, 85]]}}
@@ -407,7 +408,14 @@ def check_estimates_and_snapshots(adaptbench, results, work):
         return
     page = parse_page(os.path.join(out, "index.html"))
     est = [page.specs[i] for sec, i in page.charts if sec == "estimates"]
-    check(len(est) == 5, f"estimates: {len(est)} charts (context, posterior, load, confusion, separation), expected 5")
+    check(len(est) == 6, f"estimates: {len(est)} charts (context, posterior, mass and its error, confusion, "
+          "separation), expected 6")
+    err = [s for s in est if s["title"].startswith("mass: estimate - truth over 1 seeds")]
+    if check(len(err) == 1, "one estimate-error chart"):
+        vals = err[0]["data"]["values"]
+        tt = {tv: i for i, tv in enumerate(t)}
+        check(all(abs(v["mean"] - 0.001 * tt[v["t"]]) < 1e-12 and v["min"] == v["max"] == v["mean"] for v in vals)
+              and len(vals) > 0, "the estimate error is estimate - truth at every point")
     conf = [s for s in est if ": confusion (1 seed)" in s["title"]]
     if check(len(conf) == 1, "one confusion chart"):
         got = {(v["estimate"], v["true"], v["estimated"]): (v["samples"], v["share"]) for v in conf[0]["data"]["values"]}

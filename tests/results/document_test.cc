@@ -90,8 +90,8 @@ TEST(CellDocumentTest, ProblemsNameTheJsonPath) {
   EXPECT_EQ(FirstProblem(c), "/meta/duration_s: must be a non-negative number, got -1");
 
   c = ValidCell();
-  c["estimates"] = 3;
-  EXPECT_EQ(FirstProblem(c), "/estimates: must be an object, got 3");
+  c["metrics"]["estimates"] = 3;
+  EXPECT_EQ(FirstProblem(c), "/metrics/estimates: must be an object, got 3");
 }
 
 TEST(CellDocumentTest, FromJsonThrowsTheFirstProblemWithFileAndPath) {
@@ -105,7 +105,7 @@ TEST(CellDocumentTest, FromJsonThrowsTheFirstProblemWithFileAndPath) {
 TEST(CellDocumentTest, RoundTripKeepsEveryField) {
   json c = ValidCell();
   c["filmstrip"] = "snapshots/0123456789abcdef/filmstrip.png";
-  c["estimates"] = {{"mass", {{"t", {0.0}}, {"estimate", {1.0}}, {"truth", {1.0}}}}};
+  c["series"]["estimates"] = {{"mass", {{"unit", "kg"}, {"estimate", {1.0}}, {"truth", {1.0}}}}};
   const CellDocument d = CellDocument::FromJson(c, "x.json");
   EXPECT_EQ(d.id, "0123456789abcdef");
   EXPECT_EQ(d.labels, (CellLabels{"arm3", "pd", "static_1kg", "0"}));
@@ -126,7 +126,6 @@ TEST(CellDocumentTest, EmptyOptionalPartsAreNotWritten) {
   const json out = d.ToJson();
   EXPECT_FALSE(out.contains("snapshots"));
   EXPECT_FALSE(out.contains("filmstrip"));
-  EXPECT_FALSE(out.contains("estimates"));
   EXPECT_EQ(out, c);
 }
 
