@@ -395,7 +395,7 @@ TEST(SweepConfigTest, EveryCellIsCheckedAndABadFieldIsNamedAtItsSweepEntry) {
   EXPECT_EQ(checked, 2 * 2 * 2 * 3 + 1);  // the first robot's cells, then the first bad one
   json doc = SmallSweepDoc();
   doc["robots"] = json::array({"arm3"});
-  doc["seeds"] = json::array({1, 99});
+  doc["seeds"] = json::parse("[1, 99]");
   try {
     ParseSweep(doc, "sweep.json", FakeRegistry(), resolvers, "/assets");
     message = "<no error>";
