@@ -46,11 +46,11 @@ LwprConfig BenchConfig(const Dataset& d, int fields) {
   const Eigen::VectorXd mean = d.x.rowwise().mean();
   c.norm_in = (d.x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
   // fields per unit volume grow like D^(manifold dim / 2)
-  const double d0 = n_in == 2 ? 3.0 * fields
-                    : fields <= 10 ? 0.5
+  const double d0 = n_in == 2       ? 3.0 * fields
+                    : fields <= 10  ? 0.5
                     : fields <= 100 ? 4.0
-                    : n_in == 9 ? 150.0
-                    : 40.0;
+                    : n_in == 9     ? 150.0
+                                    : 40.0;
   c.init_D = d0 * Eigen::MatrixXd::Identity(n_in, n_in);
   c.max_fields = fields;
   return c;
@@ -124,12 +124,8 @@ void BM_LwprPredict(benchmark::State& st) {
   st.counters["fields"] = b.model->n_rf(0);
 }
 
-BENCHMARK(BM_LwprUpdate)
-    ->ArgNames({"n_in", "fields"})
-    ->ArgsProduct({{2, 9, 21}, {10, 100, 1000}});
-BENCHMARK(BM_LwprPredict)
-    ->ArgNames({"n_in", "fields"})
-    ->ArgsProduct({{2, 9, 21}, {10, 100, 1000}});
+BENCHMARK(BM_LwprUpdate)->ArgNames({"n_in", "fields"})->ArgsProduct({{2, 9, 21}, {10, 100, 1000}});
+BENCHMARK(BM_LwprPredict)->ArgNames({"n_in", "fields"})->ArgsProduct({{2, 9, 21}, {10, 100, 1000}});
 
 // ---------------------------------------------------------------------------------------------
 // a SARCOS-like inverse-dynamics dataset from the simulated iiwa14
@@ -149,7 +145,8 @@ constexpr long kIiwaTest = 4449;
 // Everything is fixed by `seed`.
 Dataset MakeIiwa21Data(std::uint64_t seed) {
   using Eigen::VectorXd;
-  const sim::ArmModel arm = sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/iiwa14.urdf");
+  const sim::ArmModel arm =
+      sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/iiwa14.urdf");
   sim::DynamicsData dyn(arm);
   constexpr int kJ = 7;
   constexpr int kH = 4;
@@ -168,7 +165,8 @@ Dataset MakeIiwa21Data(std::uint64_t seed) {
       sum_a += amp[j][h];
       sum_aw += amp[j][h] * om[j][h];
     }
-    const double scale = std::min(0.8 * 0.5 * (jm.upper - jm.lower) / sum_a, 0.8 * jm.velocity_limit / sum_aw);
+    const double scale =
+        std::min(0.8 * 0.5 * (jm.upper - jm.lower) / sum_a, 0.8 * jm.velocity_limit / sum_aw);
     for (int h = 0; h < kH; ++h) amp[j][h] *= scale;
   }
   Rng noise(seed, "iiwa21_noise");
@@ -277,7 +275,9 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::st
     const Eigen::VectorXd ymean = train.y.rowwise().mean();
     cfg.norm_out = (train.y.colwise() - ymean).cwiseAbs2().rowwise().mean().cwiseSqrt();
   } else {
-    std::fprintf(stderr, "unknown workload '%s' (cross, arm21[:init_D[:n_out]], iiwa21[:init_D[:n_out]])\n", spec.c_str());
+    std::fprintf(stderr,
+                 "unknown workload '%s' (cross, arm21[:init_D[:n_out]], iiwa21[:init_D[:n_out]])\n",
+                 spec.c_str());
     return 2;
   }
   cfg.scan_bound = scan_bound;
@@ -302,7 +302,8 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::st
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s scan_bound=%d: 2000 updates, %.3f us/update, fields before/after", spec.c_str(),
               scan_bound ? 1 : 0, 1e6 * s / 2000.0);
-  for (int o = 0; o < model.n_out(); ++o) std::printf(" %d/%d", fields_before[static_cast<std::size_t>(o)], model.n_rf(o));
+  for (int o = 0; o < model.n_out(); ++o)
+    std::printf(" %d/%d", fields_before[static_cast<std::size_t>(o)], model.n_rf(o));
   // accuracy after the measured updates
   Dataset test = problem == "cross"    ? MakeCrossGrid()
                  : problem == "iiwa21" ? held_out
@@ -321,9 +322,11 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::st
     Predict(model, &ws, more.x.col(i), yp);
     active += static_cast<double>(ws.active.size());
   }
-  std::printf("; active fields/sample (last output) %.1f", active / static_cast<double>(more.size()));
+  std::printf("; active fields/sample (last output) %.1f",
+              active / static_cast<double>(more.size()));
   std::printf("; test nMSE");
-  for (int o = 0; o < model.n_out(); ++o) std::printf(" %.4f", se(o) / static_cast<double>(test.size()) / var(o));
+  for (int o = 0; o < model.n_out(); ++o)
+    std::printf(" %.4f", se(o) / static_cast<double>(test.size()) / var(o));
   std::printf("\n");
   if (!save.empty()) SaveLwprModel(model, save);
   return 0;

@@ -24,7 +24,11 @@ void BM_RenderFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(renderer.Render(scene, frame, scene.DefaultCamera()));
   }
 }
-BENCHMARK(BM_RenderFrame)->ArgNames({"iiwa", "supersample"})->Args({0, 3})->Args({1, 3})->Args({1, 1})
+BENCHMARK(BM_RenderFrame)
+    ->ArgNames({"iiwa", "supersample"})
+    ->Args({0, 3})
+    ->Args({1, 3})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 
 void BM_RenderWithNewContext(benchmark::State& state) {

@@ -13,7 +13,8 @@ namespace adb::sim {
 namespace {
 
 ArmModel LoadArm(int dof) {
-  return LoadArmModel(std::string(ADB_SOURCE_DIR) + (dof == 3 ? "/assets/robots/arm3.urdf" : "/assets/robots/iiwa14.urdf"));
+  return LoadArmModel(std::string(ADB_SOURCE_DIR) +
+                      (dof == 3 ? "/assets/robots/arm3.urdf" : "/assets/robots/iiwa14.urdf"));
 }
 
 class SimFixture : public benchmark::Fixture {

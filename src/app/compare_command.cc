@@ -89,8 +89,8 @@ int RunCompareCommand(Args args) {
     }
   }
   if (inputs.size() != 2) {
-    throw ConfigError("", "", "needs exactly two inputs, BASE and NEW, got " +
-                                  std::to_string(inputs.size()));
+    throw ConfigError(
+        "", "", "needs exactly two inputs, BASE and NEW, got " + std::to_string(inputs.size()));
   }
   if (!counters.empty() && !bench) throw ConfigError("", "--counter", "only with --bench");
   compare::ValidateOptions(options);

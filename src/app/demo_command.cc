@@ -79,22 +79,31 @@ int RunDemo(Args args) {
       if (info == nullptr) throw ConfigError("", "--method", "unknown method '" + m + "'");
       harness::CellSpec cell;
       cell.id = "demo";
-      cell.config = {{"robot", robot},
-                     {"method", {{"name", m}, {"params", registry.ValidateParams(*info, json::object(), "", "--method")}}},
-                     {"load", load_json},
-                     {"noise", harness::ResolveNoiseEntry(noise, "", "--noise")},
-                     {"seed", seed},
-                     {"episode", harness::ResolveEpisodeSettings(
-                                     {{"iterations", iterations}, {"pd_iterations", std::min(3, iterations)}}, "", "")}};
+      cell.config = {
+          {"robot", robot},
+          {"method",
+           {{"name", m},
+            {"params", registry.ValidateParams(*info, json::object(), "", "--method")}}},
+          {"load", load_json},
+          {"noise", harness::ResolveNoiseEntry(noise, "", "--noise")},
+          {"seed", seed},
+          {"episode",
+           harness::ResolveEpisodeSettings(
+               {{"iterations", iterations}, {"pd_iterations", std::min(3, iterations)}}, "", "")}};
       const harness::CellOutcome out = harness::RunEpisode(cell, registry);
       const json& s = out.metrics["summary"];
-      std::printf("%-8s %-7s %-12s %9s %9s %11s %10s %9s%s\n", robot["name"].get<std::string>().c_str(),
-                  m.c_str(), load_json["name"].get<std::string>().c_str(), Fmt(s["nmse"], "%.4f").c_str(),
-                  Fmt(s["feedback_ratio"], "%.3f").c_str(), Fmt(s["tracking_error"], "%.2e").c_str(),
-                  Fmt(s["task_space_error"], "%.4f").c_str(), Fmt(out.timing["sim_per_wall"], "%.1fx").c_str(),
-                  out.status == harness::CellStatus::kOk ? "" : ("  " + std::string(harness::ToString(out.status)) + ": " + out.error).c_str());
+      std::printf(
+          "%-8s %-7s %-12s %9s %9s %11s %10s %9s%s\n", robot["name"].get<std::string>().c_str(),
+          m.c_str(), load_json["name"].get<std::string>().c_str(), Fmt(s["nmse"], "%.4f").c_str(),
+          Fmt(s["feedback_ratio"], "%.3f").c_str(), Fmt(s["tracking_error"], "%.2e").c_str(),
+          Fmt(s["task_space_error"], "%.4f").c_str(),
+          Fmt(out.timing["sim_per_wall"], "%.1fx").c_str(),
+          out.status == harness::CellStatus::kOk
+              ? ""
+              : ("  " + std::string(harness::ToString(out.status)) + ": " + out.error).c_str());
       if (verbose) {
-        for (const json& it : out.metrics["per_iteration"]) std::printf("    %s\n", it.dump().c_str());
+        for (const json& it : out.metrics["per_iteration"])
+          std::printf("    %s\n", it.dump().c_str());
         std::printf("    method: %s\n", out.metrics["method"].dump().c_str());
       }
       std::fflush(stdout);

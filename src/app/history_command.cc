@@ -30,7 +30,8 @@ void PrintHelp() {
       "by binary segmentation of the medians with a permutation test of the best split.\n"
       "Entries without nightly.json (unfinished runs) are skipped and listed.\n\n"
       "options:\n"
-      "  --alpha A        significance level of the step test and the change points (default 0.05)\n"
+      "  --alpha A        significance level of the step test and the change points (default "
+      "0.05)\n"
       "  --min-effect E   smallest relative change that counts (default 0.05)\n"
       "  --counter C      benchmark counters to track besides real_time and cpu_time\n"
       "                   (default items_per_second; rates are higher-better)\n"
@@ -74,8 +75,8 @@ int RunHistoryCommand(Args args) {
   if (counters.empty()) counters.push_back(compare::ParseCounterSpec("items_per_second"));
 
   // everything is read and checked before the page is written
-  const report::PageAssets assets =
-      report::LoadPageAssets(reports.empty() ? report::DefaultReportsDir() : std::filesystem::path(reports));
+  const report::PageAssets assets = report::LoadPageAssets(
+      reports.empty() ? report::DefaultReportsDir() : std::filesystem::path(reports));
   std::vector<std::string> skipped;
   std::vector<compare::HistoryEntry> entries = compare::LoadHistory(history, &skipped);
   compare::ChangePointOptions cp;
@@ -87,7 +88,8 @@ int RunHistoryCommand(Args args) {
   int regressions = 0, change_points = 0;
   for (const compare::HistorySeries& s : model.series) {
     change_points += static_cast<int>(s.change_points.size());
-    for (const compare::HistoryPoint& p : s.points) regressions += p.verdict == compare::Verdict::kRegressed;
+    for (const compare::HistoryPoint& p : s.points)
+      regressions += p.verdict == compare::Verdict::kRegressed;
   }
   std::printf("history: %zu nightlies, %zu series, %d step regressions, %d change points\n",
               model.entries.size(), model.series.size(), regressions, change_points);

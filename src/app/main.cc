@@ -26,7 +26,8 @@ constexpr Command kCommands[] = {
     {"history", "the page of the nightlies' metrics and benchmarks over commits",
      adb::app::RunHistoryCommand},
     {"learn", "train and test LWPR offline on CSV data", adb::learn::RunLearnCommand},
-    {"snapshot", "draw one pose of a robot offscreen into a PNG file", adb::app::RunSnapshotCommand},
+    {"snapshot", "draw one pose of a robot offscreen into a PNG file",
+     adb::app::RunSnapshotCommand},
     {"report", "write the HTML report of a result directory", adb::app::RunReportCommand},
 };
 

@@ -63,7 +63,8 @@ int RunReportCommand(Args args) {
       results_dir = a.arg();
     }
   }
-  if (!results_dir) throw ConfigError("", "", "no result directory (see 'adaptbench report --help')");
+  if (!results_dir)
+    throw ConfigError("", "", "no result directory (see 'adaptbench report --help')");
   const auto start = std::chrono::steady_clock::now();
   const report::Results results = report::ReadResults(*results_dir, allow_invalid);
   std::optional<report::Results> baseline;

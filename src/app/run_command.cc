@@ -132,12 +132,14 @@ int RunSweepCommand(Args args) {
       run_options.snapshots = &snapshot_settings;
       run_options.write_snapshots = render::MakeSnapshotWriter(snapshot_settings, options.out_dir);
     } else {
-      std::fprintf(stderr, "adaptbench run: rendering is unavailable (no OSMesa context could be "
-                           "created); the sweep's snapshots are skipped\n");
+      std::fprintf(stderr,
+                   "adaptbench run: rendering is unavailable (no OSMesa context could be "
+                   "created); the sweep's snapshots are skipped\n");
     }
 #else
-    std::fprintf(stderr, "adaptbench run: rendering is unavailable (built without OSMesa or "
-                         "libpng); the sweep's snapshots are skipped\n");
+    std::fprintf(stderr,
+                 "adaptbench run: rendering is unavailable (built without OSMesa or "
+                 "libpng); the sweep's snapshots are skipped\n");
 #endif
   }
   const harness::CellRunner runner = [&](const harness::CellSpec& cell) {

@@ -161,7 +161,8 @@ int RunSnapshotCommand(Args args) {
   (void)width;
   (void)height;
   (void)supersample;
-  std::fprintf(stderr, "adaptbench snapshot: rendering is unavailable (built without OSMesa or libpng)\n");
+  std::fprintf(stderr,
+               "adaptbench snapshot: rendering is unavailable (built without OSMesa or libpng)\n");
   return 1;
 #endif
 }

@@ -12,7 +12,8 @@ ArgReader::ArgReader(std::span<const std::string> args, std::string command)
     : args_(args), command_(std::move(command)) {}
 
 bool ArgReader::Next() {
-  if (has_inline_ && !inline_used_) throw ConfigError("", arg_, "takes no value, got '" + inline_value_ + "'");
+  if (has_inline_ && !inline_used_)
+    throw ConfigError("", arg_, "takes no value, got '" + inline_value_ + "'");
   if (next_ >= args_.size()) return false;
   arg_ = args_[next_++];
   has_inline_ = inline_used_ = false;
@@ -54,8 +55,8 @@ long long ArgReader::Integer(long long lo, long long hi) {
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || v < lo || v > hi) {
     throw ConfigError("", arg_,
-                      "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
-                          text + "'");
+                      "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                          "], got '" + text + "'");
   }
   return v;
 }

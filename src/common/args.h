@@ -45,7 +45,8 @@ class ArgReader {
   /// The value as an integer in [lo, hi]. @throws ConfigError "expected an integer in [lo, hi]".
   long long Integer(long long lo, long long hi);
 
-  /// @throws ConfigError "unknown option (see 'adaptbench COMMAND --help')" for the current argument.
+  /// @throws ConfigError "unknown option (see 'adaptbench COMMAND --help')" for the current
+  /// argument.
   [[noreturn]] void Unknown() const;
 
  private:

@@ -42,10 +42,10 @@ namespace adb::internal {
 #define ADB_ASSERT(cond) ADB_DEMAND(cond)
 #endif
 
-#define ADB_CHECK_SIZE(actual, expected)                                                       \
-  do {                                                                                         \
-    const long adb_actual_ = static_cast<long>(actual);                                        \
-    const long adb_expected_ = static_cast<long>(expected);                                    \
-    if (adb_actual_ != adb_expected_)                                                          \
+#define ADB_CHECK_SIZE(actual, expected)                                                           \
+  do {                                                                                             \
+    const long adb_actual_ = static_cast<long>(actual);                                            \
+    const long adb_expected_ = static_cast<long>(expected);                                        \
+    if (adb_actual_ != adb_expected_)                                                              \
       ::adb::internal::ThrowSizeMismatch(#actual, adb_actual_, adb_expected_, __FILE__, __LINE__); \
   } while (0)

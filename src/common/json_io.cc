@@ -24,7 +24,8 @@ std::string ReadTextFile(const std::filesystem::path& path) {
     throw ConfigError(path.string(), "", "is a directory, expected a file");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (!in)
+    throw ConfigError(path.string(), "", std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();

@@ -39,11 +39,21 @@ std::optional<double> CostRatio(const Comparison& c) {
 
 void Count(Verdict v, Report* r) {
   switch (v) {
-    case Verdict::kImproved: ++r->improved; break;
-    case Verdict::kRegressed: ++r->regressed; break;
-    case Verdict::kUnchanged: ++r->unchanged; break;
-    case Verdict::kInsufficientData: ++r->insufficient; break;
-    case Verdict::kChanged: ++r->changed; break;
+    case Verdict::kImproved:
+      ++r->improved;
+      break;
+    case Verdict::kRegressed:
+      ++r->regressed;
+      break;
+    case Verdict::kUnchanged:
+      ++r->unchanged;
+      break;
+    case Verdict::kInsufficientData:
+      ++r->insufficient;
+      break;
+    case Verdict::kChanged:
+      ++r->changed;
+      break;
   }
 }
 
@@ -58,8 +68,9 @@ void ApplyFdr(Report* r) {
     }
   }
   if (!r->options.fdr || tested.empty()) return;
-  std::sort(tested.begin(), tested.end(),
-            [](const Comparison* a, const Comparison* b) { return a->test.p_value < b->test.p_value; });
+  std::sort(tested.begin(), tested.end(), [](const Comparison* a, const Comparison* b) {
+    return a->test.p_value < b->test.p_value;
+  });
   const double m = static_cast<double>(tested.size());
   double running = 1.0;
   for (std::size_t i = tested.size(); i-- > 0;) {
@@ -143,29 +154,40 @@ json ResultMeta(const std::vector<results::CellFile>& cells) {
 
 const char* ToString(Direction d) {
   switch (d) {
-    case Direction::kLowerBetter: return "lower";
-    case Direction::kHigherBetter: return "higher";
-    case Direction::kUnknown: return "unknown";
+    case Direction::kLowerBetter:
+      return "lower";
+    case Direction::kHigherBetter:
+      return "higher";
+    case Direction::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }
 
 const char* ToString(Verdict v) {
   switch (v) {
-    case Verdict::kImproved: return "improved";
-    case Verdict::kRegressed: return "regressed";
-    case Verdict::kUnchanged: return "unchanged";
-    case Verdict::kInsufficientData: return "insufficient data";
-    case Verdict::kChanged: return "changed";
+    case Verdict::kImproved:
+      return "improved";
+    case Verdict::kRegressed:
+      return "regressed";
+    case Verdict::kUnchanged:
+      return "unchanged";
+    case Verdict::kInsufficientData:
+      return "insufficient data";
+    case Verdict::kChanged:
+      return "changed";
   }
   return "unknown";
 }
 
 Direction MetricDirection(std::string_view metric) {
   switch (results::MetricDirection(metric)) {
-    case results::Direction::kLowerBetter: return Direction::kLowerBetter;
-    case results::Direction::kHigherBetter: return Direction::kHigherBetter;
-    case results::Direction::kNone: return Direction::kUnknown;
+    case results::Direction::kLowerBetter:
+      return Direction::kLowerBetter;
+    case results::Direction::kHigherBetter:
+      return Direction::kHigherBetter;
+    case results::Direction::kNone:
+      return Direction::kUnknown;
   }
   return Direction::kUnknown;
 }
@@ -289,8 +311,8 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
   if (next.cells.empty()) r.notes.push_back("the new result set has no cells");
   for (const Key& key : order) {
     const auto& [b, n] = groups.at(key);
-    const std::string name = std::get<0>(key) + " " + std::get<1>(key) + " " + std::get<2>(key) +
-                             " " + std::get<3>(key);
+    const std::string name =
+        std::get<0>(key) + " " + std::get<1>(key) + " " + std::get<2>(key) + " " + std::get<3>(key);
     if (b.by_seed.empty()) {
       r.only_new.push_back(name);
       continue;
@@ -355,8 +377,7 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
         item.only_base.push_back(m);
       }
       if (in_b && in_n) {
-        item.comparisons.push_back(
-            CompareSamples(m, MetricDirection(m), bv[m], nv[m], options));
+        item.comparisons.push_back(CompareSamples(m, MetricDirection(m), bv[m], nv[m], options));
       }
     }
     r.items.push_back(std::move(item));
@@ -371,7 +392,8 @@ CounterSpec ParseCounterSpec(const std::string& text) {
   CounterSpec spec;
   const std::size_t colon = text.rfind(':');
   spec.name = colon == std::string::npos ? text : text.substr(0, colon);
-  if (spec.name.empty()) throw ConfigError("", "--counter", "needs a counter name, got '" + text + "'");
+  if (spec.name.empty())
+    throw ConfigError("", "--counter", "needs a counter name, got '" + text + "'");
   if (colon == std::string::npos) {
     const std::string rate = "_per_second";
     const bool is_rate = spec.name.size() >= rate.size() &&
@@ -401,11 +423,26 @@ BenchSet LoadBenchSet(const fs::path& path) {
   set.file = path;
   set.context = doc.value("context", json::object());
   std::map<std::string, std::size_t> index;
-  static const std::set<std::string> kNotCounters = {
-      "name", "run_name", "run_type", "repetitions", "repetition_index", "threads",
-      "iterations", "real_time", "cpu_time", "time_unit", "family_index",
-      "per_family_instance_index", "aggregate_name", "aggregate_unit", "error_occurred",
-      "error_message", "label", "big_o", "rms", "complexity_n"};
+  static const std::set<std::string> kNotCounters = {"name",
+                                                     "run_name",
+                                                     "run_type",
+                                                     "repetitions",
+                                                     "repetition_index",
+                                                     "threads",
+                                                     "iterations",
+                                                     "real_time",
+                                                     "cpu_time",
+                                                     "time_unit",
+                                                     "family_index",
+                                                     "per_family_instance_index",
+                                                     "aggregate_name",
+                                                     "aggregate_unit",
+                                                     "error_occurred",
+                                                     "error_message",
+                                                     "label",
+                                                     "big_o",
+                                                     "rms",
+                                                     "complexity_n"};
   for (std::size_t i = 0; i < list.size(); ++i) {
     const json& e = list[i];
     const std::string where = "benchmarks[" + std::to_string(i) + "]";
@@ -551,7 +588,8 @@ bool Conclusive(Verdict v) {
 }
 
 std::string Values(const Comparison& c) {
-  return Number(c.base_median) + " -> " + Number(c.new_median) + (c.unit.empty() ? "" : " " + c.unit);
+  return Number(c.base_median) + " -> " + Number(c.new_median) +
+         (c.unit.empty() ? "" : " " + c.unit);
 }
 
 // how many comparisons had insufficient data, by reason
@@ -584,10 +622,11 @@ std::string Overall(const Report& r) {
 
 std::string FormatText(const Report& r, bool all) {
   std::ostringstream out;
-  out << "compare " << (r.kind == "bench" ? "benchmarks" : "results") << "\n  base: "
-      << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha " << Number(r.options.alpha)
-      << " (two-sided Mann-Whitney U" << (r.options.fdr ? ", false-discovery rate controlled" : "")
-      << "), min effect " << Percent(r.options.min_effect).substr(1) << "\n\n";
+  out << "compare " << (r.kind == "bench" ? "benchmarks" : "results")
+      << "\n  base: " << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha "
+      << Number(r.options.alpha) << " (two-sided Mann-Whitney U"
+      << (r.options.fdr ? ", false-discovery rate controlled" : "") << "), min effect "
+      << Percent(r.options.min_effect).substr(1) << "\n\n";
   const char* unit = r.kind == "bench" ? "repetitions" : "seeds";
   for (const Item& item : r.items) {
     std::vector<std::string> lines;
@@ -599,10 +638,9 @@ std::string FormatText(const Report& r, bool all) {
       if (!all && !Conclusive(c.verdict)) continue;
       std::string line = std::string(ToString(c.verdict)) + "  " + c.quantity + " " + Values(c) +
                          " (" + Percent(c.rel_change) + ", p " + Fmt("%.3g", c.test.p_value) +
-                         (r.options.fdr ? ", q " + Fmt("%.3g", c.q_value) : std::string()) +
-                         ", " + std::to_string(c.base.size()) + "/" +
-                         std::to_string(c.next.size()) + " " + unit + ", " +
-                         ToString(c.direction) + " is better)";
+                         (r.options.fdr ? ", q " + Fmt("%.3g", c.q_value) : std::string()) + ", " +
+                         std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " " +
+                         unit + ", " + ToString(c.direction) + " is better)";
       lines.push_back(line);
     }
     for (const std::string& s : item.only_base) lines.push_back("missing in new: " + s);
@@ -632,7 +670,8 @@ std::string FormatMarkdown(const Report& r, bool all) {
       << Percent(r.options.min_effect).substr(1) << "\n- **" << Totals(r) << "**\n- " << Overall(r)
       << "\n\n";
   const char* unit = r.kind == "bench" ? "reps" : "seeds";
-  out << "| " << (r.kind == "bench" ? "benchmark" : "group") << " | quantity | verdict | base | new | change | p | " << unit << " |\n"
+  out << "| " << (r.kind == "bench" ? "benchmark" : "group")
+      << " | quantity | verdict | base | new | change | p | " << unit << " |\n"
       << "|---|---|---|---|---|---|---|---|\n";
   int rows = 0;
   for (const Item& item : r.items) {
@@ -645,8 +684,8 @@ std::string FormatMarkdown(const Report& r, bool all) {
       if (!all && !Conclusive(c.verdict)) continue;
       out << "| " << item.name << " | " << c.quantity << " | " << ToString(c.verdict) << " | "
           << Number(c.base_median) << " | " << Number(c.new_median) << " | "
-          << Percent(c.rel_change) << " | " << Fmt("%.3g", c.test.p_value) << " | "
-          << c.base.size() << "/" << c.next.size() << " |\n";
+          << Percent(c.rel_change) << " | " << Fmt("%.3g", c.test.p_value) << " | " << c.base.size()
+          << "/" << c.next.size() << " |\n";
       ++rows;
     }
   }
@@ -656,8 +695,10 @@ std::string FormatMarkdown(const Report& r, bool all) {
   for (const std::string& s : r.only_base) missing.push_back("missing in new: " + s);
   for (const std::string& s : r.only_new) missing.push_back("missing in base: " + s);
   for (const Item& item : r.items) {
-    for (const std::string& s : item.only_base) missing.push_back(item.name + ": missing in new: " + s);
-    for (const std::string& s : item.only_new) missing.push_back(item.name + ": missing in base: " + s);
+    for (const std::string& s : item.only_base)
+      missing.push_back(item.name + ": missing in new: " + s);
+    for (const std::string& s : item.only_new)
+      missing.push_back(item.name + ": missing in base: " + s);
   }
   for (const std::string& s : missing) out << "- " << s << "\n";
   for (const auto& [reason, n] : InsufficientReasons(r)) {

@@ -72,11 +72,11 @@ struct Comparison {
   /// (new_median - base_median) / |base_median|; +-inf when the base median is 0 and the new
   /// one not, 0 when both are 0.
   double rel_change = 0.0;
-  stats::MannWhitney test;   // a = new values, b = base values: effect > 0 when new is larger
-  double min_p = 1.0;        // the smallest p the sample sizes allow
-  double q_value = 1.0;      // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
+  stats::MannWhitney test;  // a = new values, b = base values: effect > 0 when new is larger
+  double min_p = 1.0;       // the smallest p the sample sizes allow
+  double q_value = 1.0;  // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
   Verdict verdict = Verdict::kInsufficientData;
-  std::string note;          // why, when insufficient data
+  std::string note;  // why, when insufficient data
 };
 
 /// Compares two samples of one quantity (values must be finite).
@@ -87,14 +87,15 @@ Comparison CompareSamples(std::string quantity, Direction direction, std::vector
 struct StatusChange {
   std::string what;  // "seed 3" or the benchmark name
   std::string base_status, new_status;
-  std::string error;  // the new side's error message, if any
+  std::string error;                      // the new side's error message, if any
   Verdict verdict = Verdict::kUnchanged;  // kRegressed when the new side broke, else kImproved
 };
 
 /// One compared item: a (robot, method, load, noise) group or a benchmark.
 struct Item {
   std::string name;  // "arm3 lwpr static_1kg 0" or the benchmark's name
-  nlohmann::json key = nlohmann::json::object();  // {"robot", "method", "load", "noise"} or {"benchmark"}
+  nlohmann::json key =
+      nlohmann::json::object();            // {"robot", "method", "load", "noise"} or {"benchmark"}
   nlohmann::json base_counts, new_counts;  // cells {"ok", "diverged", "failed"} or repetitions
   std::vector<Comparison> comparisons;
   std::vector<StatusChange> status_changes;
@@ -107,8 +108,8 @@ struct Report {
   std::string kind;  // "results" or "bench"
   std::string base_label, new_label;
   CompareOptions options;
-  nlohmann::json base_meta, new_meta;  // commit and date when known
-  std::vector<Item> items;             // present on both sides
+  nlohmann::json base_meta, new_meta;            // commit and date when known
+  std::vector<Item> items;                       // present on both sides
   std::vector<std::string> only_base, only_new;  // items present on one side only
   std::vector<std::string> notes;
   // totals over comparisons and status changes

@@ -73,8 +73,8 @@ void Segment(const std::vector<double>& x, int lo, int hi, const ChangePointOpti
   const double p = (1.0 + at_least) / (1.0 + o.permutations);
   const double before = stats::Median({seg.begin(), seg.begin() + k});
   const double after = stats::Median({seg.begin() + k, seg.end()});
-  const bool large = before != 0.0 ? std::abs(after - before) / std::abs(before) > o.min_effect
-                                   : after != 0.0;
+  const bool large =
+      before != 0.0 ? std::abs(after - before) / std::abs(before) > o.min_effect : after != 0.0;
   if (!(p < o.alpha) || !large) return;
   out->push_back(ChangePoint{lo + k, before, after, p});
   Segment(x, lo, lo + k, o, out);
@@ -100,7 +100,8 @@ std::vector<ChangePoint> ChangePoints(const std::vector<double>& x, const Change
 
 std::vector<HistoryEntry> LoadHistory(const fs::path& root, std::vector<std::string>* skipped) {
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) throw ConfigError(root.string(), "", "no such history directory");
+  if (!fs::is_directory(root, ec))
+    throw ConfigError(root.string(), "", "no such history directory");
   std::vector<fs::path> dirs;
   for (const fs::directory_entry& e : fs::directory_iterator(root)) {
     const std::string name = e.path().filename().string();
@@ -154,7 +155,8 @@ HistoryModel BuildHistory(std::vector<HistoryEntry> entries, const CompareOption
   HistoryModel m;
   m.entries = std::move(entries);
   m.options = options;
-  using Key = std::tuple<std::string, std::string, std::string, std::string>;  // kind, source, item, quantity
+  using Key = std::tuple<std::string, std::string, std::string,
+                         std::string>;  // kind, source, item, quantity
   std::map<Key, std::size_t> index;
   auto point = [&](const Key& key, const std::string& unit, Direction dir, int entry,
                    std::vector<double> values) {
@@ -202,8 +204,8 @@ HistoryModel BuildHistory(std::vector<HistoryEntry> entries, const CompareOption
         for (const auto& [q, dir] : quantities) {
           const auto v = b.values.find(q);
           if (v == b.values.end() || v->second.empty()) continue;
-          point({"bench", stem, b.name, q}, q == "real_time" || q == "cpu_time" ? "ns" : "", dir,
-                i, v->second);
+          point({"bench", stem, b.name, q}, q == "real_time" || q == "cpu_time" ? "ns" : "", dir, i,
+                v->second);
         }
       }
     }

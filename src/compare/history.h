@@ -47,8 +47,8 @@ std::vector<HistoryEntry> LoadHistory(const std::filesystem::path& root,
 
 /// One nightly's value of a series.
 struct HistoryPoint {
-  int entry = 0;                // index into HistoryModel::entries
-  std::vector<double> values;   // the seeds' or repetitions' values
+  int entry = 0;               // index into HistoryModel::entries
+  std::vector<double> values;  // the seeds' or repetitions' values
   double median = 0.0;
   /// Against the previous point of the series (the compare test); kInsufficientData for the
   /// first point.
@@ -90,9 +90,9 @@ struct HistoryModel {
 struct ChangePointOptions {
   double alpha = 0.05;
   double min_effect = 0.05;
-  int min_size = 2;           // points on each side of a split
+  int min_size = 2;  // points on each side of a split
   int permutations = 999;
-  std::uint64_t seed = 1;     // of the permutations
+  std::uint64_t seed = 1;  // of the permutations
 };
 
 /// The change points of `x` (binary segmentation, see the file comment), sorted by index.

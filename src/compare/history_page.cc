@@ -38,21 +38,20 @@ json Encoding(bool legend) {
             {"title", "median / first nightly's"},
             {"scale", {{"zero", false}}}}},
           {"color", color},
-          {"tooltip",
-           json::array({{{"field", "series"}, {"title", "group"}},
-                        {{"field", "commit"}},
-                        {{"field", "date"}},
-                        {{"field", "subject"}},
-                        {{"field", "median"}, {"format", ".4g"}},
-                        {{"field", "n"}, {"title", "values"}},
-                        {{"field", "verdict"}, {"title", "vs previous"}},
-                        {{"field", "change"}},
-                        {{"field", "p"}, {"format", ".3g"}},
-                        {{"field", "change_point"}, {"title", "change point"}}})}};
+          {"tooltip", json::array({{{"field", "series"}, {"title", "group"}},
+                                   {{"field", "commit"}},
+                                   {{"field", "date"}},
+                                   {{"field", "subject"}},
+                                   {{"field", "median"}, {"format", ".4g"}},
+                                   {{"field", "n"}, {"title", "values"}},
+                                   {{"field", "verdict"}, {"title", "vs previous"}},
+                                   {{"field", "change"}},
+                                   {{"field", "p"}, {"format", ".3g"}},
+                                   {{"field", "change_point"}, {"title", "change point"}}})}};
 }
 
-json Marker(const std::string& filter, const std::string& shape, const std::string& color,
-            int size, bool filled, bool legend) {
+json Marker(const std::string& filter, const std::string& shape, const std::string& color, int size,
+            bool filled, bool legend) {
   json enc = Encoding(legend);
   enc.erase("color");
   return {{"transform", json::array({{{"filter", filter}}})},
@@ -93,23 +92,23 @@ std::vector<std::pair<std::string, json>> HistoryCharts(const HistoryModel& m) {
         const HistoryEntry& e = m.entries[p.entry];
         const double ratio = first != 0.0 ? p.median / first : 1.0;
         // "2026-12-13 20:10 124d1c5": sorts as the nightlies do
-        std::string label = e.date.size() >= 16 ? std::string(e.date, 0, 10)
-                                                      .append(" ")
-                                                      .append(e.date, 11, 5)
-                                                : e.date;
+        std::string label = e.date.size() >= 16
+                                ? std::string(e.date, 0, 10).append(" ").append(e.date, 11, 5)
+                                : e.date;
         label.append(" ").append(e.commit, 0, std::min<std::size_t>(7, e.commit.size()));
-        rows.push_back({{"series", s->item},
-                        {"nightly", label},
-                        {"date", e.date},
-                        {"commit", Short(e.commit) + (e.dirty ? " (dirty)" : "")},
-                        {"subject", e.subject},
-                        {"median", std::isfinite(p.median) ? json(p.median) : json(nullptr)},
-                        {"ratio", std::isfinite(ratio) ? json(ratio) : json(nullptr)},
-                        {"n", p.values.size()},
-                        {"verdict", i == 0 ? std::string("first") : std::string(ToString(p.verdict))},
-                        {"change", i == 0 ? std::string("") : Percent(p.rel_change)},
-                        {"p", p.p_value},
-                        {"change_point", cps.count(static_cast<int>(i)) > 0}});
+        rows.push_back(
+            {{"series", s->item},
+             {"nightly", label},
+             {"date", e.date},
+             {"commit", Short(e.commit) + (e.dirty ? " (dirty)" : "")},
+             {"subject", e.subject},
+             {"median", std::isfinite(p.median) ? json(p.median) : json(nullptr)},
+             {"ratio", std::isfinite(ratio) ? json(ratio) : json(nullptr)},
+             {"n", p.values.size()},
+             {"verdict", i == 0 ? std::string("first") : std::string(ToString(p.verdict))},
+             {"change", i == 0 ? std::string("") : Percent(p.rel_change)},
+             {"p", p.p_value},
+             {"change_point", cps.count(static_cast<int>(i)) > 0}});
       }
     }
     const bool legend = list.size() <= 16;
@@ -141,12 +140,13 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
   if (n > 0) {
     intro += ", " + EscapeHtml(m.entries.front().date) + " to " + EscapeHtml(m.entries.back().date);
   }
-  intro += ". Each step is tested against the previous nightly as <code>adaptbench compare</code> "
-           "does (two-sided Mann–Whitney U over seeds or repetitions, alpha " +
-           Fmt("%g", m.options.alpha) + ", minimum effect " + Percent(m.options.min_effect).substr(1) +
-           "): <span style=\"color:#d62728\">&#9650; regressed</span>, "
-           "<span style=\"color:#2ca02c\">&#9660; improved</span>; &#9671; marks a change point "
-           "(binary segmentation of the medians with a permutation test of the best split).</p>";
+  intro +=
+      ". Each step is tested against the previous nightly as <code>adaptbench compare</code> "
+      "does (two-sided Mann–Whitney U over seeds or repetitions, alpha " +
+      Fmt("%g", m.options.alpha) + ", minimum effect " + Percent(m.options.min_effect).substr(1) +
+      "): <span style=\"color:#d62728\">&#9650; regressed</span>, "
+      "<span style=\"color:#2ca02c\">&#9660; improved</span>; &#9671; marks a change point "
+      "(binary segmentation of the medians with a permutation test of the best split).</p>";
   if (!m.skipped.empty()) {
     intro += "<p>Skipped (incomplete): ";
     for (std::size_t i = 0; i < m.skipped.size(); ++i) {
@@ -167,10 +167,10 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
     auto cell = [&](const char* k) {
       return c.is_object() ? std::to_string(c.at(k).get<int>()) : std::string("&ndash;");
     };
-    table += "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(e.date) + "</td><td><code>" +
-             EscapeHtml(Short(e.commit)) + (e.dirty ? " (dirty)" : "") + "</code></td><td>" +
-             EscapeHtml(e.subject) + "</td><td>" + cell("regressed") + "</td><td>" +
-             cell("improved") + "</td><td>" + cell("unchanged") + "</td><td>" +
+    table += "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(e.date) +
+             "</td><td><code>" + EscapeHtml(Short(e.commit)) + (e.dirty ? " (dirty)" : "") +
+             "</code></td><td>" + EscapeHtml(e.subject) + "</td><td>" + cell("regressed") +
+             "</td><td>" + cell("improved") + "</td><td>" + cell("unchanged") + "</td><td>" +
              cell("insufficient_data") + "</td></tr>";
   }
   table += "</tbody></table>";
@@ -204,9 +204,10 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
                               "</tbody></table>"
                         : "<p>None.</p>");
   page.AddSection("change-points", "Change points (" + std::to_string(n_cp) + ")",
-                  n_cp ? head + "<th>median before &rarr; after</th><th>p</th></tr></thead><tbody>" +
-                             changes + "</tbody></table>"
-                       : "<p>None.</p>");
+                  n_cp
+                      ? head + "<th>median before &rarr; after</th><th>p</th></tr></thead><tbody>" +
+                            changes + "</tbody></table>"
+                      : "<p>None.</p>");
 
   // one chart per tracked quantity
   std::string metric_html, bench_html;

@@ -59,7 +59,8 @@ double LogSumExp(const Eigen::Ref<const Eigen::VectorXd>& v) {
 HmmModel MakeStayHmm(int k, double stay_probability) {
   if (k < 1) throw std::invalid_argument("K: must be at least 1, got " + std::to_string(k));
   if (!(stay_probability >= 0.0 && stay_probability <= 1.0)) {
-    throw std::invalid_argument("stay_probability: must be in [0, 1], got " + Num(stay_probability));
+    throw std::invalid_argument("stay_probability: must be in [0, 1], got " +
+                                Num(stay_probability));
   }
   Eigen::MatrixXd t(k, k);
   if (k == 1) {
@@ -94,17 +95,20 @@ HmmModel MakeHmm(const Eigen::MatrixXd& transition, const Eigen::VectorXd& prior
       row += p;
     }
     if (std::abs(row - 1.0) > 1e-9) {
-      throw std::invalid_argument("transition[" + std::to_string(i) + "]: must sum to 1, got " + Num(row));
+      throw std::invalid_argument("transition[" + std::to_string(i) + "]: must sum to 1, got " +
+                                  Num(row));
     }
   }
   double sum = 0.0;
   for (int i = 0; i < k; ++i) {
     if (!(prior[i] >= 0.0 && prior[i] <= 1.0)) {
-      throw std::invalid_argument("prior[" + std::to_string(i) + "]: must be in [0, 1], got " + Num(prior[i]));
+      throw std::invalid_argument("prior[" + std::to_string(i) + "]: must be in [0, 1], got " +
+                                  Num(prior[i]));
     }
     sum += prior[i];
   }
-  if (std::abs(sum - 1.0) > 1e-9) throw std::invalid_argument("prior: must sum to 1, got " + Num(sum));
+  if (std::abs(sum - 1.0) > 1e-9)
+    throw std::invalid_argument("prior: must sum to 1, got " + Num(sum));
   HmmModel m;
   m.k = k;
   m.log_transition = transition.unaryExpr([](double p) { return SafeLog(p); });
@@ -112,7 +116,9 @@ HmmModel MakeHmm(const Eigen::MatrixXd& transition, const Eigen::VectorXd& prior
   return m;
 }
 
-HmmBelief::HmmBelief(const HmmModel& model) : log_post_(model.k), scratch_(model.k) { Reset(model); }
+HmmBelief::HmmBelief(const HmmModel& model) : log_post_(model.k), scratch_(model.k) {
+  Reset(model);
+}
 
 void HmmBelief::Reset(const HmmModel& model) {
   ADB_CHECK_SIZE(log_post_.size(), model.k);
@@ -130,7 +136,8 @@ int HmmBelief::argmax() const {
   return best;
 }
 
-void FilterStep(const HmmModel& model, HmmBelief* b, const Eigen::Ref<const Eigen::VectorXd>& log_lik) {
+void FilterStep(const HmmModel& model, HmmBelief* b,
+                const Eigen::Ref<const Eigen::VectorXd>& log_lik) {
   ADB_CHECK_SIZE(log_lik.size(), model.k);
   ADB_CHECK_SIZE(b->log_post_.size(), model.k);
   // predict: the prior at the first step, the transition afterwards
@@ -152,7 +159,8 @@ void FilterStep(const HmmModel& model, HmmBelief* b, const Eigen::Ref<const Eige
 }
 
 void StaticPosterior(const Eigen::Ref<const Eigen::VectorXd>& log_prior,
-                     const Eigen::Ref<const Eigen::VectorXd>& log_lik, Eigen::Ref<Eigen::VectorXd> log_post) {
+                     const Eigen::Ref<const Eigen::VectorXd>& log_lik,
+                     Eigen::Ref<Eigen::VectorXd> log_post) {
   ADB_CHECK_SIZE(log_lik.size(), log_prior.size());
   ADB_CHECK_SIZE(log_post.size(), log_prior.size());
   log_post = log_prior + log_lik;

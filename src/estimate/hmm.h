@@ -19,7 +19,7 @@ namespace adb::estimate {
 
 /// A validated HMM: K contexts, transition matrix and prior, kept as logs.
 struct HmmModel {
-  int k = 0;                      // number of contexts
+  int k = 0;                       // number of contexts
   Eigen::MatrixXd log_transition;  // log P(c_{t+1} = j | c_t = i) (k x k)
   Eigen::VectorXd log_prior;       // log P(c_0 = i) (k)
 };
@@ -68,13 +68,15 @@ class HmmBelief {
 /// with the likelihoods and normalises. Allocation-free.
 /// @param log_lik  log p(o_t | c_t = i) (k)
 /// @throws std::exception if sizes differ.
-void FilterStep(const HmmModel& model, HmmBelief* belief, const Eigen::Ref<const Eigen::VectorXd>& log_lik);
+void FilterStep(const HmmModel& model, HmmBelief* belief,
+                const Eigen::Ref<const Eigen::VectorXd>& log_lik);
 
 /// One step without a temporal model: the posterior is the likelihood times a fixed prior,
 /// normalised (paper 000 eq. 5). Writes the log posterior into `log_post` (k); an
 /// uninformative column gives the prior. Allocation-free.
 void StaticPosterior(const Eigen::Ref<const Eigen::VectorXd>& log_prior,
-                     const Eigen::Ref<const Eigen::VectorXd>& log_lik, Eigen::Ref<Eigen::VectorXd> log_post);
+                     const Eigen::Ref<const Eigen::VectorXd>& log_lik,
+                     Eigen::Ref<Eigen::VectorXd> log_post);
 
 /// Forward-backward smoothing over a whole record: writes log P(c_t = i | o_0..o_{T-1}) into
 /// `log_post` (resized to k x T) and returns the log evidence.
@@ -84,7 +86,8 @@ double Smooth(const HmmModel& model, const Eigen::MatrixXd& log_lik, Eigen::Matr
 /// The most probable context sequence (Viterbi) over a whole record; writes its log joint
 /// probability into `log_prob` if given. Ties go to the lowest index.
 /// @throws std::exception if log_lik does not have k rows.
-std::vector<int> Viterbi(const HmmModel& model, const Eigen::MatrixXd& log_lik, double* log_prob = nullptr);
+std::vector<int> Viterbi(const HmmModel& model, const Eigen::MatrixXd& log_lik,
+                         double* log_prob = nullptr);
 
 /// Per column, the index of the largest entry (lowest among ties).
 std::vector<int> ColumnArgmax(const Eigen::MatrixXd& m);

@@ -9,12 +9,13 @@
 
 namespace adb::estimate {
 
-Eigen::MatrixXi ConfusionMatrix(const std::vector<int>& truth, const std::vector<int>& estimate, int k_true,
-                                int k_est) {
+Eigen::MatrixXi ConfusionMatrix(const std::vector<int>& truth, const std::vector<int>& estimate,
+                                int k_true, int k_est) {
   ADB_CHECK_SIZE(estimate.size(), truth.size());
   Eigen::MatrixXi c = Eigen::MatrixXi::Zero(std::max(0, k_true), std::max(0, k_est));
   for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (truth[i] >= 0 && truth[i] < k_true && estimate[i] >= 0 && estimate[i] < k_est) ++c(truth[i], estimate[i]);
+    if (truth[i] >= 0 && truth[i] < k_true && estimate[i] >= 0 && estimate[i] < k_est)
+      ++c(truth[i], estimate[i]);
   }
   return c;
 }
@@ -31,7 +32,8 @@ double Accuracy(const Eigen::MatrixXi& confusion) {
 std::vector<int> BestMatching(const Eigen::MatrixXi& confusion) {
   const int kt = static_cast<int>(confusion.rows()), ke = static_cast<int>(confusion.cols());
   const int k = std::max(kt, ke);
-  if (k > 9) throw std::invalid_argument("BestMatching: at most 9 labels, got " + std::to_string(k));
+  if (k > 9)
+    throw std::invalid_argument("BestMatching: at most 9 labels, got " + std::to_string(k));
   // perm[e] = true label of estimate e over the padded k x k matrix
   std::vector<int> perm(static_cast<std::size_t>(k)), best;
   std::iota(perm.begin(), perm.end(), 0);

@@ -13,8 +13,8 @@ namespace adb::estimate {
 /// estimated ones 0..k_est-1. Pairs with a label out of range (e.g. -1, "no estimate") are not
 /// counted.
 /// @throws std::exception if the sequences differ in length.
-Eigen::MatrixXi ConfusionMatrix(const std::vector<int>& truth, const std::vector<int>& estimate, int k_true,
-                                int k_est);
+Eigen::MatrixXi ConfusionMatrix(const std::vector<int>& truth, const std::vector<int>& estimate,
+                                int k_true, int k_est);
 
 /// The share of counted pairs on the diagonal (0 when nothing is counted). Requires a square
 /// matrix or uses the shorter side.

@@ -238,15 +238,15 @@ Recorders MakeRecorders(const Episode& ep, const RunOptions& options,
   const int n = ep.arm.nq;
   Recorders r;
   r.list.push_back(std::make_unique<IterationRecorder>(n, ep.period_steps()));
-  r.list.push_back(std::make_unique<SeriesRecorder>(n, ep.trajectory.has_task_path(),
-                                                    ep.config.episode.dt));
+  r.list.push_back(
+      std::make_unique<SeriesRecorder>(n, ep.trajectory.has_task_path(), ep.config.episode.dt));
   r.list.push_back(std::make_unique<AdaptationRecorder>(ep.config.episode, n, ep.period_steps(),
                                                         ep.test_steps()));
-  r.list.push_back(std::make_unique<ContextRecorder>(
-      ep.schedule, *ep.method, std::move(separation_truth), ep.test_steps()));
+  r.list.push_back(std::make_unique<ContextRecorder>(ep.schedule, *ep.method,
+                                                     std::move(separation_truth), ep.test_steps()));
   // continuous estimates, the load parameters scored after one trajectory period
-  r.list.push_back(std::make_unique<EstimateRecorder>(
-      ep.arm, *ep.method, ep.test_steps(), ep.period_steps() * ep.config.episode.dt));
+  r.list.push_back(std::make_unique<EstimateRecorder>(ep.arm, *ep.method, ep.test_steps(),
+                                                      ep.period_steps() * ep.config.episode.dt));
   if (options.render && options.snapshots != nullptr && options.write_snapshots) {
     auto s = std::make_unique<SnapshotRecorder>(
         *options.snapshots, ep.arm, ep.trajectory, ep.config.episode.dt,
@@ -293,9 +293,9 @@ class TestObserver final : public StepObserver {
     err_ = *s.q - *s.q_des;
     record_.task_error = -1.0;
     if (ep_.trajectory.has_task_path()) {
-      record_.task_error = (sim::EndEffectorPose(ep_.arm, &ep_.dyn, *s.q).translation() -
-                            ep_.trajectory.TaskAt(s.k))
-                               .norm();
+      record_.task_error =
+          (sim::EndEffectorPose(ep_.arm, &ep_.dyn, *s.q).translation() - ep_.trajectory.TaskAt(s.k))
+              .norm();
     }
     record_.series_point = s.k % series_every_ == 0;
     for (const auto& r : recorders_.list) r->OnStep(record_);
@@ -360,14 +360,15 @@ TestResult RunTestEpisode(Episode* ep, Recorders* recorders) {
 // ---------------------------------------------------------------------------------------------
 // the outcome
 
-CellOutcome TrainingDivergedOutcome(const TrainingResult& training, double wall_s,
-                                    double cpu_s) {
+CellOutcome TrainingDivergedOutcome(const TrainingResult& training, double wall_s, double cpu_s) {
   CellOutcome outcome;
   outcome.status = CellStatus::kDiverged;
   outcome.error = "training phase: " + training.why;
   outcome.metrics = {{"summary", SummaryScalars(json::array(), json::array())},
-                     {"per_iteration", json::array()}, {"segments", json::array()},
-                     {"diverged_at", nullptr}, {"diverged_phase", "training"}};
+                     {"per_iteration", json::array()},
+                     {"segments", json::array()},
+                     {"diverged_at", nullptr},
+                     {"diverged_phase", "training"}};
   outcome.timing = {{"wall_s", wall_s}, {"training_wall_s", training.wall_s}, {"cpu_s", cpu_s}};
   return outcome;
 }

@@ -24,12 +24,11 @@ constexpr double kDefaultNaturalFrequency = 20.0;  // [rad/s]  // [rad/s]  // [r
 constexpr double kDefaultDampingRatio = 1.0;
 constexpr double kGainInertiaFloor = 0.05;  // [kg m^2], keeps distal gains above friction
 
-json Vector(const json& j, int n, const std::string& file, const std::string& path,
-            bool positive) {
+json Vector(const json& j, int n, const std::string& file, const std::string& path, bool positive) {
   if (!j.is_array() || static_cast<int>(j.size()) != n) {
-    throw ConfigError(file, path,
-                      "must be an array of " + std::to_string(n) + " numbers (one per joint), got " +
-                          j.dump());
+    throw ConfigError(
+        file, path,
+        "must be an array of " + std::to_string(n) + " numbers (one per joint), got " + j.dump());
   }
   json out = json::array();
   for (int i = 0; i < n; ++i) {
@@ -63,15 +62,16 @@ json ResolvePayload(const json& p, const std::string& file, const std::string& p
     spec = sim::ParsePayloadSpec(p, file, path);
     if (spec.name.empty()) spec.name = "inline";
   } else {
-    throw ConfigError(file, path,
-                      "must be a payload name, a payload object, \"none\" or null, got " + p.dump());
+    throw ConfigError(
+        file, path, "must be a payload name, a payload object, \"none\" or null, got " + p.dump());
   }
   // the payload must fit every robot of the sweep
   for (std::size_t r = 0; r < arms.size(); ++r) {
     try {
       sim::AttachPayload(arms[r], spec, file, path);
     } catch (const ConfigError& e) {
-      throw ConfigError("", "", std::string(e.what()) + " (robot " + robots[r]["name"].get<std::string>() + ")");
+      throw ConfigError(
+          "", "", std::string(e.what()) + " (robot " + robots[r]["name"].get<std::string>() + ")");
     }
   }
   const Matrix3d& I = spec.inertia.inertia;
@@ -90,13 +90,16 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   if (entry.is_string()) {
     in = json{{"name", entry}};
   } else if (!entry.is_object()) {
-    throw ConfigError(file, path, "must be a robot name, a URDF path or an object, got " + entry.dump());
+    throw ConfigError(file, path,
+                      "must be a robot name, a URDF path or an object, got " + entry.dump());
   }
-  JsonCheckKeys(in, {"name", "urdf", "label", "kp", "kd", "q0", "amplitude", "trajectory", "period",
+  JsonCheckKeys(in,
+                {"name", "urdf", "label", "kp", "kd", "q0", "amplitude", "trajectory", "period",
                  "natural_frequency", "damping_ratio", "figure_eight"},
-            file, path);
+                file, path);
   if (in.contains("name") == in.contains("urdf")) {
-    throw ConfigError(file, path, "give exactly one of name (a robot of assets/robots) or urdf (a path)");
+    throw ConfigError(file, path,
+                      "give exactly one of name (a robot of assets/robots) or urdf (a path)");
   }
   fs::path urdf;
   std::string label;
@@ -108,11 +111,13 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     } else {
       if (!in["urdf"].is_string()) throw ConfigError(file, path + ".urdf", "must be a string");
       urdf = in["urdf"].get<std::string>();
-      if (urdf.is_relative() && !fs::exists(urdf) && fs::exists(fs::path(file).parent_path() / urdf)) {
+      if (urdf.is_relative() && !fs::exists(urdf) &&
+          fs::exists(fs::path(file).parent_path() / urdf)) {
         urdf = fs::path(file).parent_path() / urdf;
       }
       std::error_code ec;
-      if (!fs::exists(urdf, ec)) throw ConfigError(file, path + ".urdf", "no such file " + urdf.string());
+      if (!fs::exists(urdf, ec))
+        throw ConfigError(file, path + ".urdf", "no such file " + urdf.string());
       label = urdf.stem().string();
     }
   } catch (const ConfigError& e) {
@@ -162,8 +167,9 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   if (in.contains("trajectory")) {
     if (!in["trajectory"].is_string() ||
         (in["trajectory"] != "joint_sines" && in["trajectory"] != "figure_eight")) {
-      throw ConfigError(file, path + ".trajectory",
-                        "must be \"joint_sines\" or \"figure_eight\", got " + in["trajectory"].dump());
+      throw ConfigError(
+          file, path + ".trajectory",
+          "must be \"joint_sines\" or \"figure_eight\", got " + in["trajectory"].dump());
     }
     trajectory = in["trajectory"].get<std::string>();
   }
@@ -174,10 +180,12 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   json amplitude = json::array();
   for (int i = 0; i < n; ++i) {
     const sim::JointModel& j = arm.joints[i];
-    const double half = std::isfinite(j.upper - j.lower) ? 0.5 * (j.upper - j.lower) : std::numbers::pi;
+    const double half =
+        std::isfinite(j.upper - j.lower) ? 0.5 * (j.upper - j.lower) : std::numbers::pi;
     amplitude.push_back(std::min(0.6, 0.25 * half));
   }
-  if (in.contains("amplitude")) amplitude = Vector(in["amplitude"], n, file, path + ".amplitude", true);
+  if (in.contains("amplitude"))
+    amplitude = Vector(in["amplitude"], n, file, path + ".amplitude", true);
   out["amplitude"] = amplitude;
   json eight = {{"center", nullptr}, {"size", {0.15, 0.1}}};
   if (in.contains("figure_eight")) {
@@ -190,7 +198,8 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
       }
       eight["center"] = Vector(f["center"], 3, file, path + ".figure_eight.center", false);
     }
-    if (f.contains("size")) eight["size"] = Vector(f["size"], 2, file, path + ".figure_eight.size", true);
+    if (f.contains("size"))
+      eight["size"] = Vector(f["size"], 2, file, path + ".figure_eight.size", true);
   }
   out["figure_eight"] = eight;
   // PD gains from the mass matrix at q0
@@ -245,9 +254,9 @@ void ResolveRandomLoad(const json& in, const std::string& file, const std::strin
   // the link: -1 (the last), an index or a moving link's name, on every robot
   const json link = in.value("link", json(-1));
   if (!link.is_number_integer() && !link.is_string()) {
-    throw ConfigError(file, path + ".link",
-                      "must be a link index (-1: the last) or a moving link's name, got " +
-                          link.dump());
+    throw ConfigError(
+        file, path + ".link",
+        "must be a link index (-1: the last) or a moving link's name, got " + link.dump());
   }
   for (std::size_t r = 0; r < arms.size(); ++r) {
     if (RandomLoadLink(arms[r], link) < 0) {
@@ -301,7 +310,8 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     in_path = "load";
     if (in.is_object() && !in.contains("name")) in["name"] = p.stem().string();
   }
-  if (!in.is_object()) throw ConfigError(in_file, in_path, "must be a load schedule object, got " + in.dump());
+  if (!in.is_object())
+    throw ConfigError(in_file, in_path, "must be a load schedule object, got " + in.dump());
   std::vector<sim::ArmModel> arms;
   for (const json& r : robots) arms.push_back(RobotModel(r));
   if (!in.contains("type") || !in["type"].is_string()) {
@@ -319,9 +329,10 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     JsonCheckKeys(in, {"name", "type", "description", "payload"}, in_file, in_path);
     out["payload"] = payload(in.value("payload", json(nullptr)), "payload");
   } else if (type == "random_switch") {
-    JsonCheckKeys(in, {"name", "type", "description", "payloads", "switch_probability", "switch_interval", "initial",
-                        "min_dwell"},
-              in_file, in_path);
+    JsonCheckKeys(in,
+                  {"name", "type", "description", "payloads", "switch_probability",
+                   "switch_interval", "initial", "min_dwell"},
+                  in_file, in_path);
     if (!in.contains("payloads") || !in["payloads"].is_array() || in["payloads"].size() < 2) {
       throw ConfigError(in_file, in_path + ".payloads", "must be an array of at least 2 payloads");
     }
@@ -330,57 +341,74 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
       ps.push_back(payload(in["payloads"][k], "payloads[" + std::to_string(k) + "]"));
     }
     out["payloads"] = ps;
-    if (!in.contains("switch_probability")) throw ConfigError(in_file, in_path + ".switch_probability", "missing");
+    if (!in.contains("switch_probability"))
+      throw ConfigError(in_file, in_path + ".switch_probability", "missing");
     const double p = JsonNumber(in["switch_probability"], in_file, in_path + ".switch_probability");
     if (!(p > 0.0 && p < 1.0)) {
-      throw ConfigError(in_file, in_path + ".switch_probability", "must be in (0, 1), got " + Str(p));
+      throw ConfigError(in_file, in_path + ".switch_probability",
+                        "must be in (0, 1), got " + Str(p));
     }
     out["switch_probability"] = p;
     // the switching clock: one draw per interval (null: one per control step)
-    out["switch_interval"] = in.contains("switch_interval") && !in["switch_interval"].is_null()
-                                 ? json(JsonPositive(in["switch_interval"], in_file, in_path + ".switch_interval"))
-                                 : json(nullptr);
-    const int initial = in.contains("initial") ? JsonInteger(in["initial"], 0, in_file, in_path + ".initial") : 0;
+    out["switch_interval"] =
+        in.contains("switch_interval") && !in["switch_interval"].is_null()
+            ? json(JsonPositive(in["switch_interval"], in_file, in_path + ".switch_interval"))
+            : json(nullptr);
+    const int initial =
+        in.contains("initial") ? JsonInteger(in["initial"], 0, in_file, in_path + ".initial") : 0;
     if (initial >= static_cast<int>(ps.size())) {
-      throw ConfigError(in_file, in_path + ".initial", "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");
+      throw ConfigError(in_file, in_path + ".initial",
+                        "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");
     }
     out["initial"] = initial;
-    out["min_dwell"] = in.contains("min_dwell") ? JsonNonNegative(in["min_dwell"], in_file, in_path + ".min_dwell") : 0.0;
+    out["min_dwell"] = in.contains("min_dwell")
+                           ? JsonNonNegative(in["min_dwell"], in_file, in_path + ".min_dwell")
+                           : 0.0;
   } else if (type == "sudden") {
     JsonCheckKeys(in, {"name", "type", "description", "before", "after", "time"}, in_file, in_path);
     out["before"] = payload(in.value("before", json(nullptr)), "before");
     if (!in.contains("after")) throw ConfigError(in_file, in_path + ".after", "missing");
     out["after"] = payload(in["after"], "after");
-    if (!in.contains("time")) throw ConfigError(in_file, in_path + ".time", "missing (seconds into the test episode)");
+    if (!in.contains("time"))
+      throw ConfigError(in_file, in_path + ".time", "missing (seconds into the test episode)");
     out["time"] = JsonPositive(in["time"], in_file, in_path + ".time");
   } else if (type == "continuous") {
-    JsonCheckKeys(in, {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",
+    JsonCheckKeys(in,
+                  {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",
                    "initial_mass", "update_period"},
-              in_file, in_path);
+                  in_file, in_path);
     if (!in.contains("payload")) throw ConfigError(in_file, in_path + ".payload", "missing");
     out["payload"] = payload(in["payload"], "payload");
-    if (out["payload"].is_null()) throw ConfigError(in_file, in_path + ".payload", "must be a payload, not none");
-    const double lo = in.contains("mass_min") ? JsonNonNegative(in["mass_min"], in_file, in_path + ".mass_min") : 0.0;
+    if (out["payload"].is_null())
+      throw ConfigError(in_file, in_path + ".payload", "must be a payload, not none");
+    const double lo = in.contains("mass_min")
+                          ? JsonNonNegative(in["mass_min"], in_file, in_path + ".mass_min")
+                          : 0.0;
     if (!in.contains("mass_max")) throw ConfigError(in_file, in_path + ".mass_max", "missing");
     const double hi = JsonPositive(in["mass_max"], in_file, in_path + ".mass_max");
     if (!(hi > lo)) throw ConfigError(in_file, in_path + ".mass_max", "must exceed mass_min");
     out["mass_min"] = lo;
     out["mass_max"] = hi;
-    out["mass_rate"] = in.contains("mass_rate") ? JsonPositive(in["mass_rate"], in_file, in_path + ".mass_rate") : 0.5;
-    const double m0 = in.contains("initial_mass") ? JsonNonNegative(in["initial_mass"], in_file, in_path + ".initial_mass")
-                                                  : 0.5 * (lo + hi);
-    if (m0 < lo || m0 > hi) throw ConfigError(in_file, in_path + ".initial_mass", "must lie in [mass_min, mass_max]");
+    out["mass_rate"] = in.contains("mass_rate")
+                           ? JsonPositive(in["mass_rate"], in_file, in_path + ".mass_rate")
+                           : 0.5;
+    const double m0 = in.contains("initial_mass")
+                          ? JsonNonNegative(in["initial_mass"], in_file, in_path + ".initial_mass")
+                          : 0.5 * (lo + hi);
+    if (m0 < lo || m0 > hi)
+      throw ConfigError(in_file, in_path + ".initial_mass", "must lie in [mass_min, mass_max]");
     out["initial_mass"] = m0;
-    out["update_period"] = in.contains("update_period")
-                               ? JsonPositive(in["update_period"], in_file, in_path + ".update_period")
-                               : 0.01;
+    out["update_period"] = in.contains("update_period") ? JsonPositive(in["update_period"], in_file,
+                                                                       in_path + ".update_period")
+                                                        : 0.01;
   } else if (type == "random_static") {
     JsonCheckKeys(in, {"name", "type", "description", "link", "mass", "com_axis", "com", "shape"},
                   in_file, in_path);
     ResolveRandomLoad(in, in_file, in_path, robots, arms, &out);
   } else if (type == "random_switch_continuous") {
-    JsonCheckKeys(in, {"name", "type", "description", "link", "mass", "com_axis", "com", "shape",
-                       "switch_probability", "switch_interval", "min_dwell"},
+    JsonCheckKeys(in,
+                  {"name", "type", "description", "link", "mass", "com_axis", "com", "shape",
+                   "switch_probability", "switch_interval", "min_dwell"},
                   in_file, in_path);
     ResolveRandomLoad(in, in_file, in_path, robots, arms, &out);
     // random_switch's clock: a draw per interval (null: per step), a switch with probability p
@@ -424,24 +452,31 @@ json ResolveNoiseEntry(const json& entry, const std::string& file, const std::st
   if (entry.is_number()) {
     const double s = JsonNumber(entry, file, path);
     if (s < 0.0) throw ConfigError(file, path, "noise level must be >= 0, got " + entry.dump());
-    out = {{"name", entry.dump()}, {"q", s}, {"qd", s}, {"tau", 0.0}, {"qdd_cutoff_hz", s > 0 ? 20.0 : 0.0}};
+    out = {{"name", entry.dump()},
+           {"q", s},
+           {"qd", s},
+           {"tau", 0.0},
+           {"qdd_cutoff_hz", s > 0 ? 20.0 : 0.0}};
     return out;
   }
   if (!entry.is_object()) {
-    throw ConfigError(file, path, "must be a number (a noise level) or an object, got " + entry.dump());
+    throw ConfigError(file, path,
+                      "must be a number (a noise level) or an object, got " + entry.dump());
   }
   JsonCheckKeys(entry, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
   out["q"] = entry.contains("q") ? JsonNonNegative(entry["q"], file, path + ".q") : 0.0;
   out["qd"] = entry.contains("qd") ? JsonNonNegative(entry["qd"], file, path + ".qd") : 0.0;
   out["tau"] = entry.contains("tau") ? JsonNonNegative(entry["tau"], file, path + ".tau") : 0.0;
   out["qdd_cutoff_hz"] =
-      entry.contains("qdd_cutoff_hz") ? JsonNonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz") : 0.0;
+      entry.contains("qdd_cutoff_hz")
+          ? JsonNonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz")
+          : 0.0;
   if (entry.contains("name")) {
     if (!entry["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
     out["name"] = entry["name"];
   } else {
-    out["name"] = "q" + Str(out["q"].get<double>()) + "_qd" + Str(out["qd"].get<double>()) + "_tau" +
-                  Str(out["tau"].get<double>());
+    out["name"] = "q" + Str(out["q"].get<double>()) + "_qd" + Str(out["qd"].get<double>()) +
+                  "_tau" + Str(out["tau"].get<double>());
   }
   return out;
 }
@@ -459,7 +494,8 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
               {"adaptation_delta", 0.001},
               {"adaptation_factor", 1.2}};
   if (episode.is_null()) return out;
-  if (!episode.is_object()) throw ConfigError(file, path, "must be an object, got " + episode.dump());
+  if (!episode.is_object())
+    throw ConfigError(file, path, "must be an object, got " + episode.dump());
   std::set<std::string> allowed;
   for (const auto& [key, v] : out.items()) allowed.insert(key);
   JsonCheckKeys(episode, allowed, file, path);

@@ -21,8 +21,8 @@ namespace adb::harness {
 ///   "payload_links": [...]}` overriding the derived defaults.
 /// Returns the canonical object {"name", "urdf" (the file's name), "urdf_xml" (its text: the
 /// cell carries its robot, so ids and results do not depend on the file's location), "kp",
-/// "kd", "q0", "amplitude", ...} with gains, default pose and trajectory amplitudes derived from the robot's mass matrix
-/// and joint limits where the entry does not set them.
+/// "kd", "q0", "amplitude", ...} with gains, default pose and trajectory amplitudes derived from
+/// the robot's mass matrix and joint limits where the entry does not set them.
 nlohmann::json ResolveRobotEntry(const nlohmann::json& entry, const std::string& file,
                                  const std::string& path, const std::filesystem::path& assets_dir);
 

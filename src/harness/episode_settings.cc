@@ -45,8 +45,8 @@ std::string String(const json& j, const std::string& file, const std::string& pa
 Eigen::VectorXd Vector(const json& j, int n, bool non_negative, const std::string& file,
                        const std::string& path) {
   if (!j.is_array() || static_cast<int>(j.size()) != n) {
-    throw ConfigError(file, path, "must be an array of " + std::to_string(n) + " numbers, got " +
-                                      j.dump());
+    throw ConfigError(file, path,
+                      "must be an array of " + std::to_string(n) + " numbers, got " + j.dump());
   }
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) {
@@ -134,8 +134,8 @@ NoiseSettings ParseNoise(const json& j, const std::string& file, const std::stri
 EpisodeSettings ParseEpisode(const json& j, const std::string& file, const std::string& path) {
   CheckKeys(j,
             {"dt", "iterations", "pd_iterations", "final_gain_scale", "rk4", "training_iterations",
-             "series_points", "divergence_velocity_factor", "adaptation_window",
-             "adaptation_delta", "adaptation_factor"},
+             "series_points", "divergence_velocity_factor", "adaptation_window", "adaptation_delta",
+             "adaptation_factor"},
             file, path);
   const json e = ResolveEpisodeSettings(j, file, path);  // the resolver's own checks
   EpisodeSettings s;

@@ -47,13 +47,13 @@ struct NoiseSettings {
 
 /// The episode settings (the canonical `episode` object; see ResolveEpisodeSettings).
 struct EpisodeSettings {
-  double dt = 0.001;           // control period [s]
-  int iterations = 20;         // trajectory periods of the test episode
-  int pd_iterations = 3;       // opening periods under pure PD, full gains
-  double final_gain_scale = 0.5;  // the gains' factor in the last period
-  bool rk4 = false;               // the plant integrates with RK4
-  int training_iterations = 3;    // periods of a training phase, by default
-  int series_points = 1500;       // at most about this many points of the time series
+  double dt = 0.001;                        // control period [s]
+  int iterations = 20;                      // trajectory periods of the test episode
+  int pd_iterations = 3;                    // opening periods under pure PD, full gains
+  double final_gain_scale = 0.5;            // the gains' factor in the last period
+  bool rk4 = false;                         // the plant integrates with RK4
+  int training_iterations = 3;              // periods of a training phase, by default
+  int series_points = 1500;                 // at most about this many points of the time series
   double divergence_velocity_factor = 3.0;  // a joint faster than this x its limit diverges
   std::optional<double> adaptation_window;  // [s]; none: one trajectory period
   double adaptation_delta = 0.001;          // of the adaptation rule [rad]
@@ -67,7 +67,7 @@ struct EpisodeSettings {
 /// The method (the canonical `method` object).
 struct MethodSettings {
   std::string name;
-  std::string label;       // `name[k=v,...]`; the name when the configuration has none
+  std::string label;      // `name[k=v,...]`; the name when the configuration has none
   nlohmann::json params;  // validated by the method registry when the sweep was read
 };
 

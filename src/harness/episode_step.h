@@ -28,10 +28,10 @@ struct StepCommand {
 /// What one step measured and commanded, before the plant advances. References stay valid
 /// for the life of the EpisodeStep; the values are those of the current step.
 struct StepState {
-  long k = 0;       // step index within the phase
-  double t = 0.0;   // k dt [s]
+  long k = 0;      // step index within the phase
+  double t = 0.0;  // k dt [s]
   int iteration = 0;
-  const Eigen::VectorXd* q_des = nullptr;  // desired joint positions (nq)
+  const Eigen::VectorXd* q_des = nullptr;         // desired joint positions (nq)
   const sim::Measurement* measurement = nullptr;  // this step's sensor reading
   const ControlOutput* command = nullptr;         // the method's torque, split ff / fb
   const Eigen::VectorXd* tau = nullptr;           // the applied (saturated) torque (nq)

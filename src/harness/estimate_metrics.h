@@ -30,14 +30,13 @@ namespace adb::harness {
 /// mean over the same samples (1/N). 0 when the estimate is the truth; 1 + (c - mean)^2 / var
 /// for a constant estimate c. Null when there are no samples or the truth is constant.
 /// @throws std::exception if the two series differ in length.
-std::optional<double> EstimateNmse(std::span<const double> estimate,
-                                   std::span<const double> truth);
+std::optional<double> EstimateNmse(std::span<const double> estimate, std::span<const double> truth);
 
 /// The per-cell components of load_param_nmse for one parameter.
 struct LoadParamScore {
-  long samples = 0;            // samples in the window (t >= t[0] + settle_time)
-  double squared_error = 0.0;  // time average of (estimate - truth)^2 over the window
-  double truth = 0.0;          // time average of the truth over the window
+  long samples = 0;             // samples in the window (t >= t[0] + settle_time)
+  double squared_error = 0.0;   // time average of (estimate - truth)^2 over the window
+  double truth = 0.0;           // time average of the truth over the window
   double truth_variance = 0.0;  // variance of the truth over the window (0: stationary)
   /// squared_error / truth_variance: the nMSE over the cell's own time series, for a truth
   /// that varies within the cell; null when it does not (or the window is empty).

@@ -18,8 +18,9 @@ std::vector<sim::Payload> AttachCanonicalPayload(const sim::ArmModel& arm, const
   const json& c = p.at("com");
   spec.inertia.com = Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
   const json& I = p.at("inertia");
-  spec.inertia.inertia << I[0].get<double>(), I[1].get<double>(), I[2].get<double>(), I[1].get<double>(),
-      I[3].get<double>(), I[4].get<double>(), I[2].get<double>(), I[4].get<double>(), I[5].get<double>();
+  spec.inertia.inertia << I[0].get<double>(), I[1].get<double>(), I[2].get<double>(),
+      I[1].get<double>(), I[3].get<double>(), I[4].get<double>(), I[2].get<double>(),
+      I[4].get<double>(), I[5].get<double>();
   return {sim::AttachPayload(arm, spec, "", "payload")};
 }
 
@@ -141,7 +142,8 @@ bool LoadSchedule::Advance(double t, double dt) {
     // of it: half a step of slack absorbs the rounding of t), so the sequence depends only on
     // the seed and the step count
     const bool draw = switch_interval_ <= 0.0 || t >= next_draw_ - 0.5 * dt;
-    while (draw && switch_interval_ > 0.0 && next_draw_ - 0.5 * dt <= t) next_draw_ += switch_interval_;
+    while (draw && switch_interval_ > 0.0 && next_draw_ - 0.5 * dt <= t)
+      next_draw_ += switch_interval_;
     const double u = draw ? rng_.Uniform(0.0, 1.0) : 1.0;
     if (u < switch_probability_ && t - last_switch_ >= min_dwell_) {
       const int k = num_contexts();

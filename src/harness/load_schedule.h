@@ -2,8 +2,9 @@
 
 /// @file
 /// The true payload over time, from a canonical load schedule (episode_config.h): static, random
-/// switching among K payloads with a probability per step (or per `switch_interval`), a single sudden switch, or a mass
-/// that random-walks continuously; or a random load drawn per seed from declared ranges, once
+/// switching among K payloads with a probability per step (or per `switch_interval`), a single
+/// sudden switch, or a mass that random-walks continuously; or a random load drawn per seed from
+/// declared ranges, once
 /// (`random_static`) or afresh at random switches (`random_switch_continuous`, piecewise
 /// constant, with random_switch's clock). Randomness comes from the cell's seed: the switching
 /// times from the stream "load_schedule", the drawn loads from the stream "load_draw".
@@ -47,10 +48,10 @@ int RandomLoadLink(const sim::ArmModel& arm, const nlohmann::json& link);
 /// point of mass m ~ U[mass] with its centre of mass c ~ U[com] along axis com_axis of the link
 /// frame, and the inertia of a uniform `shape` of mass m about it, axes of the link frame.
 struct RandomLoadRanges {
-  int link = 0;                // moving link index
-  double mass_lo = 0.0, mass_hi = 0.0;  // [kg]
-  int com_axis = 2;            // 0, 1, 2: x, y, z of the link frame
-  double com_lo = 0.0, com_hi = 0.0;    // [m]
+  int link = 0;                              // moving link index
+  double mass_lo = 0.0, mass_hi = 0.0;       // [kg]
+  int com_axis = 2;                          // 0, 1, 2: x, y, z of the link frame
+  double com_lo = 0.0, com_hi = 0.0;         // [m]
   Matrix3d unit_inertia = Matrix3d::Zero();  // the shape's inertia per kg [m^2]
 
   /// Reads the canonical keys of a random load schedule for `arm`.

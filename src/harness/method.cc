@@ -16,7 +16,8 @@ namespace {
 // default also demands an integer
 bool SameKind(const nlohmann::json& def, const nlohmann::json& v) {
   if (def.is_null()) return true;
-  if (def.is_number_integer() || def.is_number_unsigned()) return v.is_number_integer() || v.is_number_unsigned();
+  if (def.is_number_integer() || def.is_number_unsigned())
+    return v.is_number_integer() || v.is_number_unsigned();
   if (def.is_number()) return v.is_number();
   return def.type() == v.type();
 }
@@ -117,15 +118,19 @@ ParamSpec JsonObject(std::string name, std::string description) {
 
 const char* ToString(CellStatus status) {
   switch (status) {
-    case CellStatus::kOk: return "ok";
-    case CellStatus::kDiverged: return "diverged";
-    case CellStatus::kFailed: return "failed";
+    case CellStatus::kOk:
+      return "ok";
+    case CellStatus::kDiverged:
+      return "diverged";
+    case CellStatus::kFailed:
+      return "failed";
   }
   return "failed";
 }
 
 void MethodRegistry::Register(MethodInfo info) {
-  if (Find(info.name) != nullptr) throw std::logic_error("method '" + info.name + "' registered twice");
+  if (Find(info.name) != nullptr)
+    throw std::logic_error("method '" + info.name + "' registered twice");
   methods_.push_back(std::move(info));
 }
 
@@ -159,11 +164,12 @@ nlohmann::json MethodRegistry::ValidateParams(const MethodInfo& info, const nloh
         std::string allowed;
         for (const ParamSpec& p : info.params) allowed += (allowed.empty() ? "" : ", ") + p.name;
         throw ConfigError(file, where,
-                          "unknown parameter of method '" + info.name + "' (allowed: " +
-                              (allowed.empty() ? "none" : allowed) + ")");
+                          "unknown parameter of method '" + info.name +
+                              "' (allowed: " + (allowed.empty() ? "none" : allowed) + ")");
       }
       if (!SameKind(spec->default_value, value)) {
-        throw ConfigError(file, where, "must be " + KindName(spec->default_value) + ", got " + value.dump());
+        throw ConfigError(file, where,
+                          "must be " + KindName(spec->default_value) + ", got " + value.dump());
       }
       if (spec->check) {
         const std::string err = spec->check(value);

@@ -49,12 +49,12 @@ struct MethodContext {
 
 /// One control step's inputs. Everything measured is what the sensors report (noisy).
 struct ControlInput {
-  double t = 0.0;               // time since the start of the phase [s]
-  int iteration = 0;            // trajectory period index, from 0
-  VectorUpTo7d q, qd, qdd;      // measured state (nq)
+  double t = 0.0;                       // time since the start of the phase [s]
+  int iteration = 0;                    // trajectory period index, from 0
+  VectorUpTo7d q, qd, qdd;              // measured state (nq)
   VectorUpTo7d q_des, qd_des, qdd_des;  // desired trajectory (nq)
-  double gain_scale = 1.0;      // the gain schedule's factor on kp, kd this iteration
-  bool feedforward_enabled = true;  // false in the pure-PD opening iterations
+  double gain_scale = 1.0;              // the gain schedule's factor on kp, kd this iteration
+  bool feedforward_enabled = true;      // false in the pure-PD opening iterations
 };
 
 /// One control step's outputs; tau = tau_ff + tau_fb is applied.
@@ -79,9 +79,9 @@ struct Estimates {
 /// the trajectory under `payloads`, controlled by the method itself with feed-forward off
 /// (pure PD), recording the measured samples for Train().
 struct TrainingRequest {
-  std::string label;                  // e.g. the context's name
+  std::string label;                   // e.g. the context's name
   std::vector<sim::Payload> payloads;  // mounted during the phase
-  int context = -1;                   // index into MethodContext::contexts, if it is one
+  int context = -1;                    // index into MethodContext::contexts, if it is one
   int iterations = 1;
   /// Run under the cell's own load schedule (a draw of its own, e.g. random switching) instead
   /// of `payloads`: unlabeled data for methods that separate contexts themselves. The true

@@ -11,13 +11,7 @@ namespace adb::harness {
 using nlohmann::json;
 
 IterationAccumulator::IterationAccumulator(int nq)
-    : nq_(nq),
-      err2_(nq),
-      ff_abs_(nq),
-      fb_abs_(nq),
-      pred_err2_(nq),
-      y_sum_(nq),
-      y_sum2_(nq) {
+    : nq_(nq), err2_(nq), ff_abs_(nq), fb_abs_(nq), pred_err2_(nq), y_sum_(nq), y_sum2_(nq) {
   Reset();
 }
 
@@ -141,8 +135,11 @@ std::optional<double> MeanOf(const json& arr) {
 }  // namespace
 
 json SummaryScalars(const json& per_iteration, const json& segments) {
-  json s = {{"nmse", nullptr}, {"feedback_ratio", nullptr}, {"tracking_error", nullptr},
-            {"task_space_error", nullptr}, {"adaptation_time", nullptr}};
+  json s = {{"nmse", nullptr},
+            {"feedback_ratio", nullptr},
+            {"tracking_error", nullptr},
+            {"task_space_error", nullptr},
+            {"adaptation_time", nullptr}};
   if (per_iteration.is_array() && !per_iteration.empty()) {
     const json& last = per_iteration.back();
     for (const char* key : {"nmse", "feedback_ratio", "tracking_error"}) {
@@ -210,17 +207,24 @@ json ContextMetrics(const ContextRecord& r, json* summary) {
       acc.push_back(estimate::Accuracy(confusion));
     }
     (*summary)["separation_accuracy"] = acc.back();
-    out["separation"] = {{"accuracy", acc}, {"confusion", ToJson(confusion)}, {"matching", matching},
+    out["separation"] = {{"accuracy", acc},
+                         {"confusion", ToJson(confusion)},
+                         {"matching", matching},
                          {"samples", r.separation_truth.size()}};
   }
   // online and offline context estimates, through the separation's matching if any
   bool any = false;
   for (const int c : r.online) any |= c >= 0;
   if (k == 0 || r.truth.empty() || !any) return out;
-  auto mapped = [&](const std::vector<int>& est) { return matching.empty() ? est : estimate::Relabel(est, matching); };
+  auto mapped = [&](const std::vector<int>& est) {
+    return matching.empty() ? est : estimate::Relabel(est, matching);
+  };
   const Eigen::MatrixXi c = estimate::ConfusionMatrix(r.truth, mapped(r.online), k, k);
-  json ctx = {{"names", r.names}, {"matching", matching.empty() ? json(nullptr) : json(matching)},
-              {"samples", r.truth.size()}, {"accuracy", estimate::Accuracy(c)}, {"confusion", ToJson(c)}};
+  json ctx = {{"names", r.names},
+              {"matching", matching.empty() ? json(nullptr) : json(matching)},
+              {"samples", r.truth.size()},
+              {"accuracy", estimate::Accuracy(c)},
+              {"confusion", ToJson(c)}};
   (*summary)["context_accuracy"] = ctx["accuracy"];
   for (const auto& [name, est] : r.offline) {
     if (est.size() != r.truth.size()) continue;

@@ -100,8 +100,8 @@ struct ContextRecord {
   std::vector<int> truth;          // true context per observed sample of the test episode
   std::vector<int> online;         // the online estimate after each of them (-1: none)
   std::vector<std::pair<std::string, std::vector<int>>> offline;  // named offline estimates
-  std::vector<int> separation_truth;          // true context per unlabeled training sample
-  std::vector<std::vector<int>> separation;   // labels per separation iteration
+  std::vector<int> separation_truth;         // true context per unlabeled training sample
+  std::vector<std::vector<int>> separation;  // labels per separation iteration
 };
 
 /// The context metrics of `record`: sets summary["context_accuracy"],

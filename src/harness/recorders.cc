@@ -62,8 +62,14 @@ void SeriesRecorder::OnStep(const StepRecord& r) {
 }
 
 void SeriesRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
-  json s = {{"t", t_}, {"q", q_}, {"q_des", q_des_}, {"tau_ff", ff_}, {"tau_fb", fb_},
-            {"tracking_error_rms", err_}, {"payload_mass", mass_}, {"context", context_}};
+  json s = {{"t", t_},
+            {"q", q_},
+            {"q_des", q_des_},
+            {"tau_ff", ff_},
+            {"tau_fb", fb_},
+            {"tracking_error_rms", err_},
+            {"payload_mass", mass_},
+            {"context", context_}};
   if (task_) s["task_space_error"] = task_err_;
   bool any_est = false;
   for (const int c : est_context_) any_est |= c >= 0;
@@ -84,8 +90,8 @@ void SeriesRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
 // ---------------------------------------------------------------------------------------------
 // AdaptationRecorder
 
-AdaptationRecorder::AdaptationRecorder(const EpisodeSettings& settings, int nq,
-                                       long period_steps, long total_steps)
+AdaptationRecorder::AdaptationRecorder(const EpisodeSettings& settings, int nq, long period_steps,
+                                       long total_steps)
     // the window of the adaptation rule: given, or one trajectory period, over which the RMS
     // error of a settled run is constant (a shorter window ripples with the trajectory's phase)
     : nq_(nq),
@@ -100,10 +106,10 @@ AdaptationRecorder::AdaptationRecorder(const EpisodeSettings& settings, int nq,
 void AdaptationRecorder::OnStep(const StepRecord& r) {
   const LoadSchedule& schedule = *r.schedule;
   if (r.load_changed && (schedule.switches() || segments_.empty())) {
-    segments_.push_back(Segment{
-        r.step->t, schedule.context(),
-        schedule.context() >= 0 ? schedule.context_name(schedule.context()) : "continuous",
-        static_cast<long>(bin_mse_.size())});
+    segments_.push_back(
+        Segment{r.step->t, schedule.context(),
+                schedule.context() >= 0 ? schedule.context_name(schedule.context()) : "continuous",
+                static_cast<long>(bin_mse_.size())});
   }
   bin_sum_ += r.joint_error->squaredNorm() / nq_;
   if (++bin_count_ == bin_steps_) {
@@ -123,7 +129,9 @@ void AdaptationRecorder::Finish(const EpisodeEnd& /*end*/, CellOutcome* outcome)
         s + 1 < segments_.size() ? segments_[s + 1].first_bin : static_cast<long>(rms.size());
     const double end =
         s + 1 < segments_.size() ? segments_[s + 1].start : segments_[s].start + (b1 - b0) * kBin;
-    json j = {{"start", segments_[s].start}, {"end", end}, {"context", segments_[s].context},
+    json j = {{"start", segments_[s].start},
+              {"end", end},
+              {"context", segments_[s].context},
               {"payload", segments_[s].name}};
     if (s > 0 && b1 > b0) {
       const std::vector<double> e(rms.begin() + b0, rms.begin() + b1);
@@ -178,8 +186,7 @@ void ContextRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
 // SnapshotRecorder
 
 SnapshotRecorder::SnapshotRecorder(const SnapshotSettings& settings, const sim::ArmModel& arm,
-                                   const Trajectory& trajectory, double dt,
-                                   long learning_end_step)
+                                   const Trajectory& trajectory, double dt, long learning_end_step)
     : settings_(settings),
       arm_(arm),
       dyn_(arm),
@@ -245,9 +252,12 @@ namespace {
 
 const char* KindName(EstimateKind kind) {
   switch (kind) {
-    case EstimateKind::kMass: return "mass";
-    case EstimateKind::kLoadParam: return "load_param";
-    case EstimateKind::kVector: return "vector";
+    case EstimateKind::kMass:
+      return "mass";
+    case EstimateKind::kLoadParam:
+      return "load_param";
+    case EstimateKind::kVector:
+      return "vector";
   }
   return "vector";
 }
@@ -258,8 +268,8 @@ json NumberOrNull(const std::optional<double>& v) { return v ? NumberOrNull(*v) 
 
 }  // namespace
 
-EstimateRecorder::EstimateRecorder(const sim::ArmModel& arm, const Method& method,
-                                   long total_steps, double settle_time)
+EstimateRecorder::EstimateRecorder(const sim::ArmModel& arm, const Method& method, long total_steps,
+                                   double settle_time)
     : truth_(arm, method.EstimatedQuantities()), settle_time_(settle_time), m_(truth_.size()) {
   for (const EstimatedQuantity& q : truth_.quantities()) {
     for (int j = 0; j < q.size; ++j) {
@@ -325,8 +335,8 @@ void EstimateRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
       json jsettle = json::array();
       for (const SettlingTime& st :
            EstimateSettlingTimes(t_, est, tru, SettlingBand{0.0, kSettlingRelative})) {
-        jsettle.push_back({{"switch_time", st.switch_time}, {"time", st.time},
-                           {"censored", st.censored}});
+        jsettle.push_back(
+            {{"switch_time", st.switch_time}, {"time", st.time}, {"censored", st.censored}});
         if (!st.censored) settling.push_back(st.time);
       }
       jq["settling"] = jsettle;

@@ -30,8 +30,8 @@ namespace adb::harness {
 
 /// One step of the test episode as the recorders see it.
 struct StepRecord {
-  const StepState* step = nullptr;  // measured, commanded and true state of the step
-  const Method* method = nullptr;   // after it observed the step's sample
+  const StepState* step = nullptr;         // measured, commanded and true state of the step
+  const Method* method = nullptr;          // after it observed the step's sample
   const LoadSchedule* schedule = nullptr;  // the true load during the step
   bool load_changed = false;   // the payloads changed before this step (and at the first)
   bool load_switched = false;  // ... at a switch between contexts (not the first load)
@@ -40,15 +40,15 @@ struct StepRecord {
   bool held_out = false;
   bool predicted = false;
   const Eigen::VectorXd* prediction = nullptr;
-  int sample_context = -1;  // the true context the sample was measured under
+  int sample_context = -1;                       // the true context the sample was measured under
   const Eigen::VectorXd* joint_error = nullptr;  // q - q_des of the true angles (nq)
-  double task_error = -1.0;  // end-effector position error [m]; negative: no task path
+  double task_error = -1.0;   // end-effector position error [m]; negative: no task path
   bool series_point = false;  // a point of the decimated time series
 };
 
 /// How the test episode ended, for the recorders' Finish.
 struct EpisodeEnd {
-  long steps_run = 0;       // control steps that ran (all of them unless it diverged)
+  long steps_run = 0;  // control steps that ran (all of them unless it diverged)
   bool diverged = false;
   const VectorUpTo7d* q = nullptr;  // the plant's final joint positions
   /// The method's offline context estimates over the episode, read once.
@@ -105,8 +105,7 @@ class SeriesRecorder final : public EpisodeRecorder {
 /// switches, scored by the adaptation-time rule: metrics["segments"].
 class AdaptationRecorder final : public EpisodeRecorder {
  public:
-  AdaptationRecorder(const EpisodeSettings& settings, int nq, long period_steps,
-                     long total_steps);
+  AdaptationRecorder(const EpisodeSettings& settings, int nq, long period_steps, long total_steps);
   void OnStep(const StepRecord& record) override;
   void Finish(const EpisodeEnd& end, CellOutcome* outcome) override;
 
@@ -170,7 +169,7 @@ class EstimateRecorder final : public EpisodeRecorder {
  private:
   EstimateTruth truth_;
   double settle_time_;
-  int m_;  // flattened values
+  int m_;                           // flattened values
   std::vector<std::string> names_;  // per flattened value
   Eigen::VectorXd values_, truth_now_;
   // full rate: per step, m_ values each (row-major by step)

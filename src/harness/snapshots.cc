@@ -32,7 +32,8 @@ std::vector<std::string> StringList(const json& j, const std::string& file, cons
     if (!j[i].is_string()) throw ConfigError(file, p, "must be a string, got " + j[i].dump());
     const std::string s = j[i].get<std::string>();
     if (allowed.count(s) == 0) {
-      throw ConfigError(file, p, "'" + s + "' is not one of the sweep's " + what + ": " + Join(allowed));
+      throw ConfigError(file, p,
+                        "'" + s + "' is not one of the sweep's " + what + ": " + Join(allowed));
     }
     if (std::find(out.begin(), out.end(), s) != out.end()) {
       throw ConfigError(file, p, "'" + s + "' is listed twice");
@@ -69,7 +70,8 @@ const SnapshotCamera* SnapshotSettings::CameraFor(const std::string& label) cons
   return nullptr;
 }
 
-SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file, const std::string& path,
+SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file,
+                                       const std::string& path,
                                        const std::vector<SweepCell>& cells) {
   if (!j.is_object()) {
     throw ConfigError(file, path, std::string("must be an object, got ") + j.type_name());
@@ -92,12 +94,14 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file, c
   SnapshotSettings s;
   const std::string p = path.empty() ? "" : path + ".";
   if (j.contains("at")) s.at = StringList(j.at("at"), file, p + "at", kMoments, "moments");
-  if (j.contains("robots")) s.robots = StringList(j.at("robots"), file, p + "robots", robots, "robots");
+  if (j.contains("robots"))
+    s.robots = StringList(j.at("robots"), file, p + "robots", robots, "robots");
   if (j.contains("methods")) {
     s.methods = StringList(j.at("methods"), file, p + "methods", methods, "methods");
   }
   if (j.contains("loads")) s.loads = StringList(j.at("loads"), file, p + "loads", loads, "loads");
-  if (j.contains("noise")) s.noise = StringList(j.at("noise"), file, p + "noise", noise, "noise levels");
+  if (j.contains("noise"))
+    s.noise = StringList(j.at("noise"), file, p + "noise", noise, "noise levels");
   if (j.contains("cells")) s.cells = StringList(j.at("cells"), file, p + "cells", ids, "cell ids");
   if (j.contains("seeds")) {
     const json& a = j.at("seeds");
@@ -110,7 +114,8 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file, c
         throw ConfigError(file, q, "must be a non-negative integer, got " + a[i].dump());
       }
       const std::uint64_t seed = a[i].get<std::uint64_t>();
-      if (seeds.count(seed) == 0) throw ConfigError(file, q, a[i].dump() + " is not a seed of the sweep");
+      if (seeds.count(seed) == 0)
+        throw ConfigError(file, q, a[i].dump() + " is not a seed of the sweep");
       s.seeds.push_back(seed);
     }
   }
@@ -131,22 +136,27 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file, c
   if (j.contains("cameras")) {
     const json& c = j.at("cameras");
     if (!c.is_object()) {
-      throw ConfigError(file, p + "cameras",
-                        std::string("must be an object keyed by robot label, got ") + c.type_name());
+      throw ConfigError(
+          file, p + "cameras",
+          std::string("must be an object keyed by robot label, got ") + c.type_name());
     }
     for (const auto& [label, cam] : c.items()) {
       const std::string q = p + "cameras." + label;
       if (robots.count(label) == 0) {
-        throw ConfigError(file, q, "'" + label + "' is not one of the sweep's robots: " + Join(robots));
+        throw ConfigError(file, q,
+                          "'" + label + "' is not one of the sweep's robots: " + Join(robots));
       }
-      if (!cam.is_object()) throw ConfigError(file, q, std::string("must be an object, got ") + cam.type_name());
+      if (!cam.is_object())
+        throw ConfigError(file, q, std::string("must be an object, got ") + cam.type_name());
       JsonCheckKeys(cam, {"eye", "target", "fov"}, file, q);
       SnapshotCamera sc;
       if (cam.contains("eye")) sc.eye = Point(cam.at("eye"), file, q + ".eye");
       if (cam.contains("target")) sc.target = Point(cam.at("target"), file, q + ".target");
       if (cam.contains("fov")) {
         const double fov = JsonPositive(cam.at("fov"), file, q + ".fov");
-        if (fov >= 170.0) throw ConfigError(file, q + ".fov", "must be below 170 degrees, got " + cam.at("fov").dump());
+        if (fov >= 170.0)
+          throw ConfigError(file, q + ".fov",
+                            "must be below 170 degrees, got " + cam.at("fov").dump());
         sc.fov_deg = fov;
       }
       if (sc.eye && sc.target && (*sc.eye - *sc.target).norm() < 1e-6) {
@@ -160,9 +170,10 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file, c
 
 bool SnapshotSelects(const SnapshotSettings& s, const SweepCell& cell) {
   const std::string method_name = cell.spec.config.at("method").at("name").get<std::string>();
-  const bool method_ok = s.methods.empty() ||
-                         std::find(s.methods.begin(), s.methods.end(), cell.labels.method) != s.methods.end() ||
-                         std::find(s.methods.begin(), s.methods.end(), method_name) != s.methods.end();
+  const bool method_ok =
+      s.methods.empty() ||
+      std::find(s.methods.begin(), s.methods.end(), cell.labels.method) != s.methods.end() ||
+      std::find(s.methods.begin(), s.methods.end(), method_name) != s.methods.end();
   return method_ok && Matches(s.robots, cell.labels.robot) && Matches(s.loads, cell.labels.load) &&
          Matches(s.noise, cell.labels.noise) && Matches(s.cells, cell.spec.id) &&
          Matches(s.seeds, cell.seed);

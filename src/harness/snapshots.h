@@ -67,17 +67,18 @@ struct SnapshotSettings {
 /// name a label (or id, seed) of some cell of `cells`, the sweep's grid.
 /// @throws std::exception (ConfigError) naming the file and the JSON path of the bad field.
 SnapshotSettings ParseSnapshotSettings(const nlohmann::json& j, const std::string& file,
-                                       const std::string& path, const std::vector<SweepCell>& cells);
+                                       const std::string& path,
+                                       const std::vector<SweepCell>& cells);
 
 /// Whether `settings` select `cell` for snapshots.
 bool SnapshotSelects(const SnapshotSettings& settings, const SweepCell& cell);
 
 /// The state of the arm at one moment, as captured during an episode.
 struct SnapshotFrame {
-  std::string label;        // "start" | "end_of_learning" | "switch" | "end"
-  double t = 0.0;           // time in the test episode [s]
-  int iteration = 0;        // trajectory period of the test episode
-  Eigen::VectorXd q;        // true joint angles [rad]
+  std::string label;                          // "start" | "end_of_learning" | "switch" | "end"
+  double t = 0.0;                             // time in the test episode [s]
+  int iteration = 0;                          // trajectory period of the test episode
+  Eigen::VectorXd q;                          // true joint angles [rad]
   std::vector<sim::Payload> payloads;         // mounted at that moment
   std::vector<Eigen::Vector3d> desired_path;  // one period of the desired end-effector path [m]
   std::vector<Eigen::Vector3d> actual_path;   // the end effector over the last period [m]
@@ -92,7 +93,7 @@ struct SnapshotFiles {
 };
 
 /// Draws and writes the frames of one cell. May throw for I/O errors.
-using SnapshotWriter = std::function<SnapshotFiles(
-    const CellSpec& cell, const sim::ArmModel& arm, const std::vector<SnapshotFrame>& frames)>;
+using SnapshotWriter = std::function<SnapshotFiles(const CellSpec& cell, const sim::ArmModel& arm,
+                                                   const std::vector<SnapshotFrame>& frames)>;
 
 }  // namespace adb::harness

@@ -299,8 +299,7 @@ json CollectRunMeta() {
 }
 
 CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
-                              const json& run_meta, const std::string& start_time,
-                              double wall_s) {
+                              const json& run_meta, const std::string& start_time, double wall_s) {
   CellDocument doc;
   doc.id = cell.spec.id;
   doc.labels = {cell.labels.robot, cell.labels.method, cell.labels.load, cell.labels.noise};
@@ -432,8 +431,8 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     results::ReadOptions read;
     read.require_summary = false;
     read.listed_only = true;
-    read.missing_hint = ": the run of " + dir.string() + " did not finish (run it again with " +
-                        "--resume)";
+    read.missing_hint =
+        ": the run of " + dir.string() + " did not finish (run it again with " + "--resume)";
     results::ResultDir in = results::ReadResultDir(dir, read);
     const results::SweepIndex& sweep = *in.index;
     const std::string sweep_id =
@@ -443,8 +442,8 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       first_sweep = sweep.sweep;
       if (first_sweep.is_object()) first_name = first_sweep.value("name", json());
     }
-    merged_from.push_back({{"dir", dir.string()}, {"sweep_id", sweep.sweep_id},
-                           {"shard", sweep.shard}});
+    merged_from.push_back(
+        {{"dir", dir.string()}, {"sweep_id", sweep.sweep_id}, {"shard", sweep.shard}});
     for (const json& g : sweep.grid) {
       const std::string id = g.at("id").get<std::string>();
       if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
@@ -490,8 +489,8 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   std::map<std::string, const Kept*> by_labels;
   for (const auto& [id, k] : cells) {
     const results::CellLabels& l = k.doc.labels;
-    const std::string key = l.robot + "\n" + l.method + "\n" + l.load + "\n" + l.noise +
-                            "\n" + std::to_string(k.doc.seed);
+    const std::string key = l.robot + "\n" + l.method + "\n" + l.load + "\n" + l.noise + "\n" +
+                            std::to_string(k.doc.seed);
     const auto [it, inserted] = by_labels.emplace(key, &k);
     if (!inserted) {
       const json patch = json::diff(it->second->doc.config, k.doc.config);

@@ -300,8 +300,10 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
       if (!IsContinuousSchedule(loads[l].value("type", ""))) continue;
       throw ConfigError(file, Elem("loads", l),
                         "method '" + name + "' (" + Elem("methods", m) +
-                            ") needs a load schedule with discrete contexts (static, sudden or random_switch), got "
-                            "the continuous schedule '" + load_labels[l] + "'");
+                            ") needs a load schedule with discrete contexts (static, sudden or "
+                            "random_switch), got "
+                            "the continuous schedule '" +
+                            load_labels[l] + "'");
     }
   }
 
@@ -345,9 +347,12 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                      {"noise", noise[n]},  {"seed", seed},         {"episode", episode}};
             cell.spec.id = ConfigId(cell.spec.config);
             CheckCell(resolvers, cell.spec.config, file,
-                      {{"robot", Elem("robots", r)}, {"method", Elem("methods", m)},
-                       {"load", Elem("loads", l)}, {"noise", Elem("noise", n)},
-                       {"seed", "seeds"}, {"episode", "episode"}});
+                      {{"robot", Elem("robots", r)},
+                       {"method", Elem("methods", m)},
+                       {"load", Elem("loads", l)},
+                       {"noise", Elem("noise", n)},
+                       {"seed", "seeds"},
+                       {"episode", "episode"}});
             cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
             cell.seed = seed;
             cell.index = index;
@@ -364,7 +369,8 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
       }
     }
   }
-  if (!sweep.snapshots.is_null()) ParseSnapshotSettings(sweep.snapshots, file, "snapshots", sweep.cells);
+  if (!sweep.snapshots.is_null())
+    ParseSnapshotSettings(sweep.snapshots, file, "snapshots", sweep.cells);
   return sweep;
 }
 

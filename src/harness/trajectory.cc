@@ -45,11 +45,13 @@ Trajectory Trajectory::FigureEight(const sim::ArmModel& arm, const Eigen::Vector
   const long steps = std::lround(period / dt);
   ADB_THROW_UNLESS_MSG(steps >= 4, "period too short for dt");
   sim::DynamicsData dyn(arm);
-  const Eigen::Vector3d c = center ? *center : Eigen::Vector3d(sim::EndEffectorPose(arm, &dyn, q0).translation());
+  const Eigen::Vector3d c =
+      center ? *center : Eigen::Vector3d(sim::EndEffectorPose(arm, &dyn, q0).translation());
   const double w = 2.0 * std::numbers::pi / (steps * dt);
   auto path = [&](double time, Eigen::Vector3d* p, Eigen::Vector3d* v) {
     *p = c + Eigen::Vector3d(0.0, size_y * std::sin(w * time), size_z * std::sin(2 * w * time));
-    *v = Eigen::Vector3d(0.0, size_y * w * std::cos(w * time), 2 * size_z * w * std::cos(2 * w * time));
+    *v = Eigen::Vector3d(0.0, size_y * w * std::cos(w * time),
+                         2 * size_z * w * std::cos(2 * w * time));
   };
   // closed-loop DLS IK with a null-space pull towards q0, run until the path repeats
   constexpr double kGain = 50.0, kNullGain = 5.0, kDamping = 1e-4;

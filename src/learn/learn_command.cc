@@ -34,7 +34,8 @@ struct Options {
 };
 
 // a whole-string integer, or a ConfigError naming the flag
-long long ParseInteger(const std::string& flag, const std::string& text, long long lo, long long hi) {
+long long ParseInteger(const std::string& flag, const std::string& text, long long lo,
+                       long long hi) {
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(text.c_str(), &end, 10);
@@ -69,7 +70,8 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
     } else if (a.Is("--epochs")) {
       o.epochs = static_cast<long>(ParseInteger(a.arg(), a.Value(), 1, 1000000));
     } else if (a.Is("--seed")) {
-      o.seed = static_cast<unsigned long long>(ParseInteger(a.arg(), a.Value(), 0, 9223372036854775807LL));
+      o.seed = static_cast<unsigned long long>(
+          ParseInteger(a.arg(), a.Value(), 0, 9223372036854775807LL));
     } else {
       throw ConfigError("", a.arg(),
                         "unknown flag; allowed: --train --test --inputs --config --epochs --seed "
@@ -101,7 +103,8 @@ std::vector<std::string> SplitCells(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    cells.push_back(
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -161,7 +164,8 @@ Table ReadCsv(const std::string& path, int n_in, int expected_cols) {
   if (cols <= n_in) {
     throw ConfigError(path, "line 1",
                       "has " + std::to_string(cols) + " columns; --inputs " + std::to_string(n_in) +
-                          " needs at least " + std::to_string(n_in + 1) + " (inputs, then outputs)");
+                          " needs at least " + std::to_string(n_in + 1) +
+                          " (inputs, then outputs)");
   }
   Eigen::Map<const Eigen::MatrixXd> all(values.data(), cols, rows);
   return Table{all.topRows(n_in), all.bottomRows(cols - n_in)};

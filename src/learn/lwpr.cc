@@ -37,15 +37,33 @@ constexpr double kTinyDof = 1e-10;
 // field layout: one contiguous buffer per field, sections in this order
 
 enum Section {
-  kMeanX, kVarX, kFieldMetric, kAlpha, kB, kHm,                   // fixed part
-  kU, kP, kSXresYres, kSSXres,                                    // n_in x n_reg each
-  kBeta, kSSs2, kSSYres, kH, kR, kSumW, kSumECv2, kNData, kLambda, kS,  // n_reg each
+  kMeanX,
+  kVarX,
+  kFieldMetric,
+  kAlpha,
+  kB,
+  kHm,  // fixed part
+  kU,
+  kP,
+  kSXresYres,
+  kSSXres,  // n_in x n_reg each
+  kBeta,
+  kSSs2,
+  kSSYres,
+  kH,
+  kR,
+  kSumW,
+  kSumECv2,
+  kNData,
+  kLambda,
+  kS,  // n_reg each
   kNumSections
 };
 
 constexpr const char* kSectionNames[kNumSections] = {
-    "mean_x", "var_x", "metric_field", "alpha", "b", "h", "U", "P", "SXresYres", "SSXres",
-    "beta", "SSs2", "SSYres", "H", "r", "sum_w", "sum_e_cv2", "n_data", "lambda", "s"};
+    "mean_x", "var_x",     "metric_field", "alpha",  "b",      "h",      "U",
+    "P",      "SXresYres", "SSXres",       "beta",   "SSs2",   "SSYres", "H",
+    "r",      "sum_w",     "sum_e_cv2",    "n_data", "lambda", "s"};
 
 struct Layout {
   Index offset[kNumSections + 1];
@@ -150,7 +168,8 @@ inline std::size_t BlockBase(int n, int k) {
 
 // appends the scan entries of field k = sub->n_rf() (the next one): centre c, metric (D's
 // diagonal with diag_only, else M row-major)
-void AppendScanEntries(const LwprConfig& cfg, LwprSubModel* sub, const double* c, const double* metric) {
+void AppendScanEntries(const LwprConfig& cfg, LwprSubModel* sub, const double* c,
+                       const double* metric) {
   const int n = cfg.n_in;
   const int k = sub->n_rf();
   const std::size_t block = static_cast<std::size_t>(kLanes) * static_cast<std::size_t>(n);
@@ -161,7 +180,8 @@ void AppendScanEntries(const LwprConfig& cfg, LwprSubModel* sub, const double* c
   const std::size_t base = BlockBase(n, k);
   for (int j = 0; j < n; ++j) sub->centre[base + static_cast<std::size_t>(j) * kLanes] = c[j];
   if (cfg.diag_only) {
-    for (int j = 0; j < n; ++j) sub->metric[base + static_cast<std::size_t>(j) * kLanes] = metric[j];
+    for (int j = 0; j < n; ++j)
+      sub->metric[base + static_cast<std::size_t>(j) * kLanes] = metric[j];
   } else {
     sub->metric.insert(sub->metric.end(), metric, metric + static_cast<std::ptrdiff_t>(n) * n);
   }
@@ -178,7 +198,8 @@ void RemoveBlocked(std::vector<double>* a, int n, int n_rf, int k) {
   for (int kk = k; kk + 1 < n_rf; ++kk) {
     const std::size_t to = BlockBase(n, kk), from = BlockBase(n, kk + 1);
     for (int j = 0; j < n; ++j) {
-      (*a)[to + static_cast<std::size_t>(j) * kLanes] = (*a)[from + static_cast<std::size_t>(j) * kLanes];
+      (*a)[to + static_cast<std::size_t>(j) * kLanes] =
+          (*a)[from + static_cast<std::size_t>(j) * kLanes];
     }
   }
   const std::size_t last = BlockBase(n, n_rf - 1);
@@ -339,9 +360,10 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, LwprWorkspace* ws, boo
     }
     int* index = ws->scan_index.data();
     double* qs = ws->scan_q.data();
-    const int m = specialise && kHaveAvx2 ? internal::ScanDiagAvx2(c, met, x, n, n_rf, q_stop, index, qs)
-                                          : ScanDiagBlocks<kN>(c, met, x, ws->x_lanes.data(), n, n_rf,
-                                                               q_stop, index, qs);
+    const int m =
+        specialise && kHaveAvx2
+            ? internal::ScanDiagAvx2(c, met, x, n, n_rf, q_stop, index, qs)
+            : ScanDiagBlocks<kN>(c, met, x, ws->x_lanes.data(), n, n_rf, q_stop, index, qs);
     for (int i = 0; i < m; ++i) {
       const double w = KernelW(cfg.kernel, qs[i]);
       if (w > cfg.w_cutoff) active->push_back({index[i], w, qs[i]});
@@ -386,7 +408,6 @@ void Scan(const LwprConfig& cfg, const LwprSubModel& sub, LwprWorkspace* ws, boo
 
 // ---------------------------------------------------------------------------------------------
 // creating, growing and removing fields
-
 
 // a new field centred at c with target y; metric and rates from field `tmpl` or the config
 void AddField(const LwprConfig& cfg, LwprSubModel* sub, const double* c, double y, int tmpl) {
@@ -582,7 +603,8 @@ template <int kN>
 // y = a y + b x and z = y s
 template <int kN>
 [[gnu::always_inline]] inline void BlendScaled(double* __restrict y, double* __restrict z, double a,
-                                               double b, const double* __restrict x, double s, int n) {
+                                               double b, const double* __restrict x, double s,
+                                               int n) {
   if constexpr (kN > 0) n = kN;
   for (int j = 0; j < n; ++j) {
     y[j] = a * y[j] + b * x[j];
@@ -594,11 +616,12 @@ template <int kN>
 // (kN, kR: n_in and the field's projection count as constants, or 0 for the run-time values)
 template <int kN, int kR>
 [[gnu::always_inline]] inline RegressionResult UpdateRegression(const LwprConfig& cfg, LwprField* f,
-                                                                const FieldPtr& v, LwprWorkspace* ws,
-                                                                const double* x, double y, double w) {
+                                                                const FieldPtr& v,
+                                                                LwprWorkspace* ws, const double* x,
+                                                                double y, double w) {
   const int n = kN > 0 ? kN : cfg.n_in;
   const int r = kR > 0 ? kR : f->n_reg;
-  double* xr = ws->dx.data();  // running residual
+  double* xr = ws->dx.data();      // running residual
   double* xres = ws->xres.data();  // column i: the input residual of stage i; column 0: x - mean_x
   double* s = ws->s.data();
   double* e_cv = ws->e_cv.data();
@@ -678,7 +701,8 @@ template <int kN, int kR>
   out.yp = yp + f->beta0;
   // error statistics once the forgetting has settled
   if (v.n_data[0] * (1.0 - v.lambda[0]) > 0.1) {
-    for (int i = 0; i < r; ++i) v.sum_e_cv2[i] = v.lambda[i] * v.sum_e_cv2[i] + w * e_cv[i] * e_cv[i];
+    for (int i = 0; i < r; ++i)
+      v.sum_e_cv2[i] = v.lambda[i] * v.sum_e_cv2[i] + w * e_cv[i] * e_cv[i];
     f->sum_e2 = f->sum_e2 * v.lambda[r - 1] + w * out.e * out.e;
   }
   out.e_cv = e_cv[r - 1];
@@ -801,7 +825,7 @@ template <int kN, int kR, bool kDiag>
   if constexpr (diag) {
     // D = diag(M_jj²): the scan metric holds D (blocked), the field M's diagonal
     double* d_scan = sub->metric.data() + BlockBase(n, k);  // entry j at d_scan[j kLanes]
-    double* d = ws->row_sq.data();                         // D's diagonal, contiguous
+    double* d = ws->row_sq.data();                          // D's diagonal, contiguous
     {
       const double* p = d_scan;
       for (int j = 0; j < n; ++j, p += kLanes, c += kLanes) {
@@ -842,7 +866,7 @@ template <int kN, int kR, bool kDiag>
     double* M = sub->metric.data() + static_cast<std::size_t>(k) * n * n;
     double* D = v.fmetric;
     double* mdx = ws->mdx.data();
-    double* md = ws->md.data();      // M D, column-major
+    double* md = ws->md.data();  // M D, column-major
     double* row_sq = ws->row_sq.data();
     double max_m = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -884,7 +908,8 @@ template <int kN, int kR, bool kDiag>
     for (int a = 0; a < n; ++a) {
       for (int bb = a; bb < n; ++bb) {
         double acc = 0.0;
-        for (int i = 0; i <= a; ++i) acc += M[static_cast<std::size_t>(i) * n + a] * M[static_cast<std::size_t>(i) * n + bb];
+        for (int i = 0; i <= a; ++i)
+          acc += M[static_cast<std::size_t>(i) * n + a] * M[static_cast<std::size_t>(i) * n + bb];
         D[static_cast<std::size_t>(bb) * n + a] = acc;
         D[static_cast<std::size_t>(a) * n + bb] = acc;
       }
@@ -932,7 +957,8 @@ void UpdateField(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, co
     *sum_w += a.w;
   }
   if (cfg.update_D) {
-    UpdateDistanceMetric<kN, kR, kDiag>(cfg, sub, a.index, f, v, ws, a.w, dwdq, ddwdqdq, reg.e_cv, reg.e);
+    UpdateDistanceMetric<kN, kR, kDiag>(cfg, sub, a.index, f, v, ws, a.w, dwdq, ddwdqdq, reg.e_cv,
+                                        reg.e);
   }
   const double tau = cfg.tau_lambda;
   const double lambda_inf = cfg.final_lambda * (1.0 - cfg.tau_lambda);
@@ -1035,8 +1061,9 @@ void UpdateOutput(const LwprConfig& cfg, LwprSubModel* sub, LwprWorkspace* ws, i
 // FMA rounds every operation as the baseline code does, so the model is the same bit for bit
 // (the compiler vectorises only elementwise loops; the sums keep their order).
 template <int kN>
-[[gnu::target("avx2"), gnu::flatten]] void UpdateOutputDiagAvx2(const LwprConfig& cfg, LwprSubModel* sub,
-                                                               LwprWorkspace* ws, int out) {
+[[gnu::target("avx2"), gnu::flatten]] void UpdateOutputDiagAvx2(const LwprConfig& cfg,
+                                                                LwprSubModel* sub,
+                                                                LwprWorkspace* ws, int out) {
   UpdateOutput<kN, true>(cfg, sub, ws, out);
 }
 #endif
@@ -1093,9 +1120,9 @@ void PredictOutput(const LwprModel& model, const LwprSubModel& sub, LwprWorkspac
 // as UpdateOutputDiagAvx2: the same predictions bit for bit
 template <int kN>
 [[gnu::target("avx2"), gnu::flatten]] void PredictOutputAvx2(const LwprModel& model,
-                                                            const LwprSubModel& sub,
-                                                            LwprWorkspace* ws, bool want_conf,
-                                                            double* yp_out, double* conf_out) {
+                                                             const LwprSubModel& sub,
+                                                             LwprWorkspace* ws, bool want_conf,
+                                                             double* yp_out, double* conf_out) {
   PredictOutput<kN>(model, sub, ws, want_conf, yp_out, conf_out);
 }
 #endif
@@ -1114,7 +1141,8 @@ void CheckStructure(const LwprConfig& a, const LwprConfig& b) {
 // the first non-finite entry as text, or empty
 std::string FirstNonFinite(const Eigen::Ref<const VectorXd>& v, const char* name) {
   for (Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v(i))) return std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(v(i));
+    if (!std::isfinite(v(i)))
+      return std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(v(i));
   }
   return {};
 }
@@ -1134,9 +1162,15 @@ void PredictImpl(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<con
     const LwprSubModel& sub = model.sub[static_cast<std::size_t>(out)];
     const bool want = conf != nullptr;
     switch (n_special) {
-      case 1: PredictOutput<1>(model, sub, ws, want, &yp, &c); break;
-      case 2: PredictOutput<2>(model, sub, ws, want, &yp, &c); break;
-      case 3: PredictOutput<3>(model, sub, ws, want, &yp, &c); break;
+      case 1:
+        PredictOutput<1>(model, sub, ws, want, &yp, &c);
+        break;
+      case 2:
+        PredictOutput<2>(model, sub, ws, want, &yp, &c);
+        break;
+      case 3:
+        PredictOutput<3>(model, sub, ws, want, &yp, &c);
+        break;
       case 9:
 #if defined(ADB_LEARN_AVX2)
         if (kHaveAvx2 && cfg.diag_only) {
@@ -1155,7 +1189,9 @@ void PredictImpl(const LwprModel& model, LwprWorkspace* ws, const Eigen::Ref<con
 #endif
         PredictOutput<21>(model, sub, ws, want, &yp, &c);
         break;
-      default: PredictOutput<0>(model, sub, ws, want, &yp, &c); break;
+      default:
+        PredictOutput<0>(model, sub, ws, want, &yp, &c);
+        break;
     }
     y(out) = yp * cfg.norm_out(out);
     if (conf != nullptr) conf[out] = c * cfg.norm_out(out);
@@ -1244,9 +1280,15 @@ bool UpdateImpl(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
     const int n_special = specialise ? config.n_in : 0;
     if (config.diag_only) {
       switch (n_special) {
-        case 1: UpdateOutput<1, true>(config, sub, ws, out); break;
-        case 2: UpdateOutput<2, true>(config, sub, ws, out); break;
-        case 3: UpdateOutput<3, true>(config, sub, ws, out); break;
+        case 1:
+          UpdateOutput<1, true>(config, sub, ws, out);
+          break;
+        case 2:
+          UpdateOutput<2, true>(config, sub, ws, out);
+          break;
+        case 3:
+          UpdateOutput<3, true>(config, sub, ws, out);
+          break;
         case 9:
 #if defined(ADB_LEARN_AVX2)
           if (kHaveAvx2) {
@@ -1265,16 +1307,30 @@ bool UpdateImpl(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
 #endif
           UpdateOutput<21, true>(config, sub, ws, out);
           break;
-        default: UpdateOutput<0, true>(config, sub, ws, out); break;
+        default:
+          UpdateOutput<0, true>(config, sub, ws, out);
+          break;
       }
     } else {
       switch (n_special) {
-        case 1: UpdateOutput<1, false>(config, sub, ws, out); break;
-        case 2: UpdateOutput<2, false>(config, sub, ws, out); break;
-        case 3: UpdateOutput<3, false>(config, sub, ws, out); break;
-        case 9: UpdateOutput<9, false>(config, sub, ws, out); break;
-        case 21: UpdateOutput<21, false>(config, sub, ws, out); break;
-        default: UpdateOutput<0, false>(config, sub, ws, out); break;
+        case 1:
+          UpdateOutput<1, false>(config, sub, ws, out);
+          break;
+        case 2:
+          UpdateOutput<2, false>(config, sub, ws, out);
+          break;
+        case 3:
+          UpdateOutput<3, false>(config, sub, ws, out);
+          break;
+        case 9:
+          UpdateOutput<9, false>(config, sub, ws, out);
+          break;
+        case 21:
+          UpdateOutput<21, false>(config, sub, ws, out);
+          break;
+        default:
+          UpdateOutput<0, false>(config, sub, ws, out);
+          break;
       }
     }
     ws->yp(out) *= config.norm_out(out);
@@ -1337,7 +1393,8 @@ void ReadArray(const json& j, const std::string& file, const std::string& key, d
   }
   for (Index i = 0; i < n; ++i) {
     const json& v = j[static_cast<std::size_t>(i)];
-    if (!v.is_number()) throw ConfigError(file, key + "[" + std::to_string(i) + "]", "must be a number");
+    if (!v.is_number())
+      throw ConfigError(file, key + "[" + std::to_string(i) + "]", "must be a number");
     p[i] = v.get<double>();
     if (!std::isfinite(p[i])) {
       throw ConfigError(file, key + "[" + std::to_string(i) + "]", "must be finite");
@@ -1346,7 +1403,8 @@ void ReadArray(const json& j, const std::string& file, const std::string& key, d
 }
 
 const json& Need(const json& j, const char* k, const std::string& file, const std::string& path) {
-  if (!j.is_object() || !j.contains(k)) throw ConfigError(file, path, std::string("missing key \"") + k + "\"");
+  if (!j.is_object() || !j.contains(k))
+    throw ConfigError(file, path, std::string("missing key \"") + k + "\"");
   return j.at(k);
 }
 
@@ -1355,7 +1413,8 @@ const json& Need(const json& j, const char* k, const std::string& file, const st
 json LwprModelToJson(const LwprModel& model) {
   const LwprConfig& c = model.config;
   const int n = c.n_in;
-  const std::size_t mk = c.diag_only ? static_cast<std::size_t>(n) : static_cast<std::size_t>(n) * n;
+  const std::size_t mk =
+      c.diag_only ? static_cast<std::size_t>(n) : static_cast<std::size_t>(n) * n;
   json j;
   j["format"] = "adaptbench-lwpr";
   j["format_version"] = kLwprFormatVersion;
@@ -1386,7 +1445,8 @@ json LwprModelToJson(const LwprModel& model) {
         GatherBlocked(sub.metric, n, k, scan.data());
         jf["metric_scan"] = ArrayOf(scan.data(), n);
       } else {
-        jf["metric_scan"] = ArrayOf(sub.metric.data() + static_cast<std::size_t>(k) * mk, static_cast<Index>(mk));
+        jf["metric_scan"] =
+            ArrayOf(sub.metric.data() + static_cast<std::size_t>(k) * mk, static_cast<Index>(mk));
       }
       for (int s = 0; s < kNumSections; ++s) {
         jf[kSectionNames[s]] = ArrayOf(f.data.data() + l.offset[s], l.size(s));
@@ -1443,7 +1503,8 @@ static LwprModel LwprModelFromJsonImpl(const json& j, const std::string& file) {
   ReadArray(Need(j, "var_x", file, ""), file, "var_x", model.var_x.data(), n);
   const json& outs = Need(j, "outputs", file, "");
   if (!outs.is_array() || static_cast<int>(outs.size()) != c.n_out) {
-    throw ConfigError(file, "outputs", "must be an array of n_out = " + std::to_string(c.n_out) + " entries");
+    throw ConfigError(file, "outputs",
+                      "must be an array of n_out = " + std::to_string(c.n_out) + " entries");
   }
   for (int o = 0; o < c.n_out; ++o) {
     const std::string po = "outputs[" + std::to_string(o) + "]";

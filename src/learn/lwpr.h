@@ -43,8 +43,7 @@ inline constexpr int kLwprFormatVersion = 1;
 /// @throws std::exception if sizes or the structural configuration differ, or if x or y is
 ///         non-finite and config.nonfinite is "throw" (the model is then unchanged).
 bool Update(const LwprConfig& config, LwprModel* model, LwprWorkspace* ws,
-            const Eigen::Ref<const Eigen::VectorXd>& x,
-            const Eigen::Ref<const Eigen::VectorXd>& y);
+            const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& y);
 
 /// Predicts y at x: per output, the activation-weighted mean of the trustworthy fields above
 /// w_cutoff, or 0 where no field is active (so also for a non-finite x). Const on the model;

@@ -57,9 +57,9 @@ Eigen::MatrixXd GetSquare(const json& v, int n, bool scalar_fills, const std::st
     throw ConfigError(file, key, "must be a number, a vector or a matrix, got " + v.dump());
   }
   if (static_cast<int>(v.size()) != n) {
-    throw ConfigError(file, key,
-                      "must have " + std::to_string(n) + " entries (n_in), got " +
-                          std::to_string(v.size()));
+    throw ConfigError(
+        file, key,
+        "must have " + std::to_string(n) + " entries (n_in), got " + std::to_string(v.size()));
   }
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
   const bool is_matrix = n > 0 && v[0].is_array();
@@ -72,7 +72,8 @@ Eigen::MatrixXd GetSquare(const json& v, int n, bool scalar_fills, const std::st
     if (!v[i].is_array() || static_cast<int>(v[i].size()) != n) {
       throw ConfigError(file, ki, "must be a row of " + std::to_string(n) + " numbers");
     }
-    for (int k = 0; k < n; ++k) m(i, k) = GetNumber(v[i][k], file, ki + "[" + std::to_string(k) + "]");
+    for (int k = 0; k < n; ++k)
+      m(i, k) = GetNumber(v[i][k], file, ki + "[" + std::to_string(k) + "]");
   }
   return m;
 }
@@ -80,9 +81,9 @@ Eigen::MatrixXd GetSquare(const json& v, int n, bool scalar_fills, const std::st
 Eigen::VectorXd GetVector(const json& v, int n, const std::string& file, const std::string& key) {
   if (v.is_number()) return Eigen::VectorXd::Constant(n, GetNumber(v, file, key));
   if (!v.is_array() || static_cast<int>(v.size()) != n) {
-    throw ConfigError(file, key,
-                      "must be a number or a vector of " + std::to_string(n) + " numbers, got " +
-                          v.dump());
+    throw ConfigError(
+        file, key,
+        "must be a number or a vector of " + std::to_string(n) + " numbers, got " + v.dump());
   }
   Eigen::VectorXd out(n);
   for (int i = 0; i < n; ++i) out(i) = GetNumber(v[i], file, key + "[" + std::to_string(i) + "]");
@@ -215,7 +216,8 @@ LwprConfig ParseLwprConfig(const json& j, int n_in, int n_out, const std::string
 
 void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std::string& path) {
   const auto key = [&](const char* k) { return Join(path, k); };
-  if (c.n_in < 1) throw ConfigError(file, key("n_in"), "must be >= 1, got " + std::to_string(c.n_in));
+  if (c.n_in < 1)
+    throw ConfigError(file, key("n_in"), "must be >= 1, got " + std::to_string(c.n_in));
   if (c.n_out < 1) {
     throw ConfigError(file, key("n_out"), "must be >= 1, got " + std::to_string(c.n_out));
   }
@@ -249,7 +251,8 @@ void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std:
   if ((c.init_alpha.array() <= 0.0).any()) {
     throw ConfigError(file, key("init_alpha"), "every entry must be > 0");
   }
-  if ((c.norm_in.array() <= 0.0).any()) throw ConfigError(file, key("norm_in"), "every entry must be > 0");
+  if ((c.norm_in.array() <= 0.0).any())
+    throw ConfigError(file, key("norm_in"), "every entry must be > 0");
   if ((c.norm_out.array() <= 0.0).any()) {
     throw ConfigError(file, key("norm_out"), "every entry must be > 0");
   }
@@ -259,14 +262,15 @@ void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std:
                       "must be in (w_gen, 1] = (" + Num(c.w_gen) + ", 1], got " + Num(c.w_prune));
   }
   if (!(c.w_cutoff > 0.0 && c.w_cutoff <= 0.1 * c.w_gen)) {
-    throw ConfigError(file, key("w_cutoff"),
-                      "must be in (0, 0.1 w_gen] = (0, " + Num(0.1 * c.w_gen) + "], got " +
-                          Num(c.w_cutoff));
+    throw ConfigError(
+        file, key("w_cutoff"),
+        "must be in (0, 0.1 w_gen] = (0, " + Num(0.1 * c.w_gen) + "], got " + Num(c.w_cutoff));
   }
   if (!(c.meta_rate >= 0.0)) {
     throw ConfigError(file, key("meta_rate"), "must be >= 0, got " + Num(c.meta_rate));
   }
-  if (!(c.penalty >= 0.0)) throw ConfigError(file, key("penalty"), "must be >= 0, got " + Num(c.penalty));
+  if (!(c.penalty >= 0.0))
+    throw ConfigError(file, key("penalty"), "must be >= 0, got " + Num(c.penalty));
   const auto lambda = [&](double v, const char* k) {
     if (!(v > 0.0 && v <= 1.0)) throw ConfigError(file, key(k), "must be in (0, 1], got " + Num(v));
   };
@@ -278,13 +282,15 @@ void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std:
   if (!(c.add_threshold > 0.0 && c.add_threshold <= 1.0)) {
     throw ConfigError(file, key("add_threshold"), "must be in (0, 1], got " + Num(c.add_threshold));
   }
-  if (!(c.init_S2 > 0.0)) throw ConfigError(file, key("init_S2"), "must be > 0, got " + Num(c.init_S2));
+  if (!(c.init_S2 > 0.0))
+    throw ConfigError(file, key("init_S2"), "must be > 0, got " + Num(c.init_S2));
   if (c.max_reg < 0 || c.max_reg > c.n_in) {
     throw ConfigError(file, key("max_reg"),
                       "must be in [0, n_in] = [0, " + std::to_string(c.n_in) + "], got " +
                           std::to_string(c.max_reg));
   }
-  if (c.n_reg < 1) throw ConfigError(file, key("n_reg"), "must be >= 1, got " + std::to_string(c.n_reg));
+  if (c.n_reg < 1)
+    throw ConfigError(file, key("n_reg"), "must be >= 1, got " + std::to_string(c.n_reg));
   if (c.max_fields < 1) {
     throw ConfigError(file, key("max_fields"), "must be >= 1, got " + std::to_string(c.max_fields));
   }

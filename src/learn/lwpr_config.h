@@ -44,13 +44,13 @@ struct LwprConfig {
   LwprKernel kernel = LwprKernel::kGaussian;
 
   // local partial least squares
-  double init_lambda = 0.999;    ///< initial forgetting factor, in (0, 1]
-  double final_lambda = 0.99999; ///< final forgetting factor, in (0, 1]
-  double tau_lambda = 0.9999;    ///< annealing rate of lambda, in [0, 1]
-  double add_threshold = 0.5;    ///< add a projection when the MSE ratio falls below, in (0, 1]
-  int n_reg = 2;                 ///< initial number of projections (capped at n_in)
-  int max_reg = 0;               ///< most projections per field; 0 means n_in
-  double init_S2 = 1e-10;        ///< initial sufficient statistic of each projection's s², > 0
+  double init_lambda = 0.999;     ///< initial forgetting factor, in (0, 1]
+  double final_lambda = 0.99999;  ///< final forgetting factor, in (0, 1]
+  double tau_lambda = 0.9999;     ///< annealing rate of lambda, in [0, 1]
+  double add_threshold = 0.5;     ///< add a projection when the MSE ratio falls below, in (0, 1]
+  int n_reg = 2;                  ///< initial number of projections (capped at n_in)
+  int max_reg = 0;                ///< most projections per field; 0 means n_in
+  double init_S2 = 1e-10;         ///< initial sufficient statistic of each projection's s², > 0
 
   // normalisation: the learner sees x ./ norm_in and y ./ norm_out
   Eigen::VectorXd norm_in;   ///< input scales, > 0 (n_in)

@@ -2,11 +2,11 @@
 // with -mavx2 and uses no inline function shared with other translation units, so that no
 // AVX2 code can reach the rest of the program.
 
-#include "learn/lwpr_scan.h"
-
 #include <immintrin.h>
 
 #include <cstddef>
+
+#include "learn/lwpr_scan.h"
 
 namespace adb::learn::internal {
 namespace {
@@ -24,7 +24,8 @@ int ScanBlocks(const double* c, const double* met, const double* x, int n_run, i
     bool all_out = false;
     for (; j + 2 <= n; j += 2) {
       const __m256d d0 = _mm256_sub_pd(_mm256_broadcast_sd(x + j), _mm256_loadu_pd(c + 4 * j));
-      const __m256d d1 = _mm256_sub_pd(_mm256_broadcast_sd(x + j + 1), _mm256_loadu_pd(c + 4 * j + 4));
+      const __m256d d1 =
+          _mm256_sub_pd(_mm256_broadcast_sd(x + j + 1), _mm256_loadu_pd(c + 4 * j + 4));
       q = _mm256_add_pd(q, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(met + 4 * j), d0), d0));
       q = _mm256_add_pd(q, _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(met + 4 * j + 4), d1), d1));
       if (_mm256_movemask_pd(_mm256_cmp_pd(q, stop, _CMP_LT_OQ)) == 0) {
@@ -58,9 +59,12 @@ int ScanBlocks(const double* c, const double* met, const double* x, int n_run, i
 int ScanDiagAvx2(const double* c, const double* metric, const double* x, int n, int n_rf,
                  double q_stop, int* index, double* q) {
   switch (n) {
-    case 9: return ScanBlocks<9>(c, metric, x, n, n_rf, q_stop, index, q);
-    case 21: return ScanBlocks<21>(c, metric, x, n, n_rf, q_stop, index, q);
-    default: return ScanBlocks<0>(c, metric, x, n, n_rf, q_stop, index, q);
+    case 9:
+      return ScanBlocks<9>(c, metric, x, n, n_rf, q_stop, index, q);
+    case 21:
+      return ScanBlocks<21>(c, metric, x, n, n_rf, q_stop, index, q);
+    default:
+      return ScanBlocks<0>(c, metric, x, n, n_rf, q_stop, index, q);
   }
 }
 

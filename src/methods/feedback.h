@@ -10,14 +10,16 @@ namespace adb::methods {
 /// Writes the scaled PD feedback of `in` into `tau_fb` (nq).
 inline void PdFeedback(const VectorUpTo7d& kp, const VectorUpTo7d& kd, double scale,
                        const harness::ControlInput& in, VectorUpTo7d* tau_fb) {
-  tau_fb->noalias() = scale * (kp.cwiseProduct(in.q_des - in.q) + kd.cwiseProduct(in.qd_des - in.qd));
+  tau_fb->noalias() =
+      scale * (kp.cwiseProduct(in.q_des - in.q) + kd.cwiseProduct(in.qd_des - in.qd));
 }
 
 /// The reference acceleration of computed-torque control (paper 002, eq. 2):
 /// qdd_ref = qdd_des + s (w^2 (q_des - q) + 2 zeta w (qd_des - qd)).
-inline void ReferenceAcceleration(double w, double zeta, double scale, const harness::ControlInput& in,
-                                  VectorUpTo7d* qdd_ref) {
-  qdd_ref->noalias() = in.qdd_des + scale * (w * w * (in.q_des - in.q) + 2.0 * zeta * w * (in.qd_des - in.qd));
+inline void ReferenceAcceleration(double w, double zeta, double scale,
+                                  const harness::ControlInput& in, VectorUpTo7d* qdd_ref) {
+  qdd_ref->noalias() =
+      in.qdd_des + scale * (w * w * (in.q_des - in.q) + 2.0 * zeta * w * (in.qd_des - in.qd));
 }
 
 /// The control law a model-based method uses.

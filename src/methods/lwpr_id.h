@@ -18,7 +18,8 @@ nlohmann::json LwprIdDefaults();
 /// The configuration for the cell's robot: defaults, then `overrides`, then the input and
 /// output normalisation from the context's state and torque scales unless overridden.
 /// @throws std::exception (ConfigError) for an invalid configuration.
-learn::LwprConfig MakeLwprIdConfig(const harness::MethodContext& ctx, const nlohmann::json& overrides);
+learn::LwprConfig MakeLwprIdConfig(const harness::MethodContext& ctx,
+                                   const nlohmann::json& overrides);
 
 /// "" if the defaults with `overrides` are a valid configuration for a 3-joint or a 7-joint arm,
 /// otherwise the error message (naming the key).

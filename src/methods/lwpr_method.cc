@@ -20,18 +20,20 @@ using nlohmann::json;
 // max_fields (measured on assets/sweeps/default.json), while fixed fields of width init_D keep
 // nMSE at the same level with a tenth of the fields.
 json LwprIdDefaults() {
-  return json{{"init_D", 0.5},  {"init_alpha", 50.0}, {"w_gen", 0.2},   {"w_prune", 0.95},
-              {"diag_only", true}, {"update_D", false}, {"meta", false}, {"penalty", 1e-6},
-              {"init_lambda", 0.999}, {"final_lambda", 0.99999}, {"tau_lambda", 0.9999},
-              {"nonfinite", "skip"}};
+  return json{{"init_D", 0.5},           {"init_alpha", 50.0},   {"w_gen", 0.2},
+              {"w_prune", 0.95},         {"diag_only", true},    {"update_D", false},
+              {"meta", false},           {"penalty", 1e-6},      {"init_lambda", 0.999},
+              {"final_lambda", 0.99999}, {"tau_lambda", 0.9999}, {"nonfinite", "skip"}};
 }
 
 learn::LwprConfig MakeLwprIdConfig(const harness::MethodContext& ctx, const json& overrides) {
   const int n = ctx.arm->nq;
   json j = LwprIdDefaults();
   for (const auto& [k, v] : overrides.items()) j[k] = v;
-  if (!j.contains("norm_in")) j["norm_in"] = std::vector<double>(ctx.state_scale.data(), ctx.state_scale.data() + 3 * n);
-  if (!j.contains("norm_out")) j["norm_out"] = std::vector<double>(ctx.torque_scale.data(), ctx.torque_scale.data() + n);
+  if (!j.contains("norm_in"))
+    j["norm_in"] = std::vector<double>(ctx.state_scale.data(), ctx.state_scale.data() + 3 * n);
+  if (!j.contains("norm_out"))
+    j["norm_out"] = std::vector<double>(ctx.torque_scale.data(), ctx.torque_scale.data() + n);
   return learn::ParseLwprConfig(j, 3 * n, n, "", "method.params.lwpr");
 }
 
@@ -88,7 +90,8 @@ class LwprMethod final : public harness::Method {
     PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
   }
 
-  bool Observe(const harness::Sample& s, bool train, Eigen::Ref<Eigen::VectorXd> predicted) override {
+  bool Observe(const harness::Sample& s, bool train,
+               Eigen::Ref<Eigen::VectorXd> predicted) override {
     x_ << s.q, s.qd, s.qdd;
     if (train) {
       y_ = s.tau;
@@ -109,7 +112,8 @@ class LwprMethod final : public harness::Method {
       capped.push_back(model_.sub[static_cast<std::size_t>(o)].n_capped);
       pruned.push_back(model_.sub[static_cast<std::size_t>(o)].n_pruned);
     }
-    return json{{"fields", fields}, {"capped", capped}, {"pruned", pruned}, {"updates", model_.n_data}};
+    return json{
+        {"fields", fields}, {"capped", capped}, {"pruned", pruned}, {"updates", model_.n_data}};
   }
 
  private:

@@ -111,7 +111,8 @@ class MultiModelMethod : public harness::Method {
     PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
   }
 
-  bool Observe(const harness::Sample& s, bool train, Eigen::Ref<Eigen::VectorXd> predicted) override {
+  bool Observe(const harness::Sample& s, bool train,
+               Eigen::Ref<Eigen::VectorXd> predicted) override {
     x_ << s.q, s.qd, s.qdd;
     y_ = s.tau;
     LogLikelihoods(x_, y_);
@@ -178,17 +179,21 @@ class MultiModelMethod : public harness::Method {
     for (int i = 0; i < k_; ++i) {
       json fields = json::array();
       for (int o = 0; o < n_; ++o) fields.push_back(models_[i].n_rf(o));
-      models.push_back({{"context", ctx_names_[i]}, {"fields", fields}, {"updates", models_[i].n_data},
+      models.push_back({{"context", ctx_names_[i]},
+                        {"fields", fields},
+                        {"updates", models_[i].n_data},
                         {"trained_online", trained_online_[i]}});
     }
-    return json{{"models", models}, {"uninformative_steps", belief_.skipped()}, {"observed", n_observed_}};
+    return json{
+        {"models", models}, {"uninformative_steps", belief_.skipped()}, {"observed", n_observed_}};
   }
 
  protected:
   static estimate::HmmModel MakeHmmChecked(int k, double stay) {
     if (k < 1) {
       throw std::invalid_argument(
-          "K: the method needs a load schedule with discrete contexts (static, sudden or random_switch), got K = 0");
+          "K: the method needs a load schedule with discrete contexts (static, sudden or "
+          "random_switch), got K = 0");
     }
     return estimate::MakeStayHmm(k, stay);
   }
@@ -203,9 +208,11 @@ class MultiModelMethod : public harness::Method {
   }
 
   // model i's torque at x = (q, qd, qdd)
-  void PredictModel(int i, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) {
+  void PredictModel(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
+                    Eigen::Ref<Eigen::VectorXd> y) {
     if (true_models_) {
-      sim::InverseDynamics(arm_, dyn_[i].get(), x.segment(0, n_), x.segment(n_, n_), x.segment(2 * n_, n_), y);
+      sim::InverseDynamics(arm_, dyn_[i].get(), x.segment(0, n_), x.segment(n_, n_),
+                           x.segment(2 * n_, n_), y);
     } else {
       learn::Predict(models_[i], &ws_[i], x, y);
     }
@@ -220,7 +227,8 @@ class MultiModelMethod : public harness::Method {
 
   // log N(y; yhat_i, sigma_i^2) summed over the joints, per model, into log_lik_ (constants
   // dropped); yhat_ and conf_ keep every model's prediction
-  void LogLikelihoods(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& y) {
+  void LogLikelihoods(const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& y) {
     for (int i = 0; i < k_; ++i) {
       if (true_models_) {
         PredictModel(i, x, yhat_.col(i));
@@ -249,7 +257,8 @@ class MultiModelMethod : public harness::Method {
         if (variance_ == ObservationVariance::kLwpr) {
           sd = std::max(conf_(j, i), sigma_floor_[j]);
         } else if (variance_ == ObservationVariance::kLwprPooled) {
-          sd = std::isfinite(conf_(j, i)) ? pooled_sd_[j] : kInf;  // +inf: no field of this model is active
+          sd = std::isfinite(conf_(j, i)) ? pooled_sd_[j]
+                                          : kInf;  // +inf: no field of this model is active
         }
         if (!std::isfinite(sd) || !std::isfinite(yhat_(j, i))) {
           l = kNegInf;  // no field active: this model cannot explain the sample
@@ -276,15 +285,16 @@ class MultiModelMethod : public harness::Method {
   estimate::HmmBelief belief_;
   std::vector<learn::LwprModel> models_;
   std::vector<learn::LwprWorkspace> ws_;
-  std::vector<std::unique_ptr<sim::DynamicsData>> dyn_;  // the true models, per context (models "true")
+  std::vector<std::unique_ptr<sim::DynamicsData>>
+      dyn_;  // the true models, per context (models "true")
   std::vector<long> trained_online_;
   VectorUpTo7d kp_, kd_;
   Eigen::VectorXd x_, y_;
-  Eigen::MatrixXd yhat_, conf_;           // per model prediction and its bound (nq x K) [N m]
+  Eigen::MatrixXd yhat_, conf_;  // per model prediction and its bound (nq x K) [N m]
   Eigen::VectorXd log_lik_, log_post_, posterior_;  // (K)
-  Eigen::VectorXd sigma_floor_;           // smallest standard deviation per joint (nq) [N m]
-  Eigen::VectorXd pooled_sd_;             // variance "lwpr_pooled": the pooled bound per joint (nq) [N m]
-  Eigen::MatrixXd record_;                // log-likelihoods of the episode's samples (K x steps)
+  Eigen::VectorXd sigma_floor_;  // smallest standard deviation per joint (nq) [N m]
+  Eigen::VectorXd pooled_sd_;    // variance "lwpr_pooled": the pooled bound per joint (nq) [N m]
+  Eigen::MatrixXd record_;       // log-likelihoods of the episode's samples (K x steps)
   long n_observed_ = 0, n_recorded_ = 0;
   int context_ = 0;
   int warnings_ = 0;
@@ -339,13 +349,15 @@ class EmSeparationMethod final : public MultiModelMethod {
         // (blocks shorter than a period when there are more contexts than periods)
         const long periods = std::max<long>(collect_iterations_, k_);
         std::vector<int> order(static_cast<std::size_t>(periods));
-        for (long p = 0; p < periods; ++p) order[static_cast<std::size_t>(p)] = static_cast<int>(p % k_);
+        for (long p = 0; p < periods; ++p)
+          order[static_cast<std::size_t>(p)] = static_cast<int>(p % k_);
         for (long p = periods - 1; p > 0; --p) {
           std::swap(order[static_cast<std::size_t>(p)],
                     order[static_cast<std::size_t>(rng.Index(static_cast<std::uint64_t>(p + 1)))]);
         }
         for (long t = 0; t < n; ++t) {
-          labels[static_cast<std::size_t>(t)] = order[static_cast<std::size_t>(std::min(periods - 1, t * periods / n))];
+          labels[static_cast<std::size_t>(t)] =
+              order[static_cast<std::size_t>(std::min(periods - 1, t * periods / n))];
         }
       } else {
         for (int& l : labels) l = static_cast<int>(rng.Index(static_cast<std::uint64_t>(k_)));
@@ -407,9 +419,9 @@ class EmSeparationMethod final : public MultiModelMethod {
 
   int em_iterations_, collect_iterations_, epochs_, restarts_;
   bool per_period_init_;
-  int coarse_iterations_;                         // the first EM iterations use coarse_config_
+  int coarse_iterations_;                          // the first EM iterations use coarse_config_
   learn::LwprConfig fine_config_, coarse_config_;  // the configured fields; init_D scaled down
-  std::vector<double> scores_;  // final log joint probability of every restart
+  std::vector<double> scores_;                     // final log joint probability of every restart
   std::uint64_t seed_;
   std::vector<std::vector<int>> history_;
 };
@@ -580,7 +592,8 @@ harness::MethodInfo MultiModelMethodInfo() {
   harness::MethodInfo info;
   info.name = "multi-model";
   info.description =
-      "one LWPR model per known context trained on labeled phases; the context estimated online from the "
+      "one LWPR model per known context trained on labeled phases; the context estimated online "
+      "from the "
       "models' likelihoods (optionally HMM-filtered) picks the feed-forward and the trained model";
   info.params = MultiModelParams::Specs();
   info.check_all = CheckAll<MultiModelParams>;
@@ -595,8 +608,10 @@ harness::MethodInfo EmSeparationMethodInfo() {
   harness::MethodInfo info;
   info.name = "em-separation";
   info.description =
-      "contexts unlabeled: hard-assignment EM separates data recorded under the switching schedule into K "
-      "LWPR models (random initial responsibilities), then online control and training as multi-model";
+      "contexts unlabeled: hard-assignment EM separates data recorded under the switching schedule "
+      "into K "
+      "LWPR models (random initial responsibilities), then online control and training as "
+      "multi-model";
   info.params = EmSeparationParams::Specs();
   info.check_all = CheckAll<EmSeparationParams>;
   info.needs_discrete_contexts = true;

@@ -26,7 +26,10 @@ struct OracleParams {
 class OracleMethod final : public harness::Method {
  public:
   OracleMethod(const harness::MethodContext& ctx, const OracleParams& params)
-      : arm_(*ctx.arm), dyn_(arm_), kp_(ctx.kp), kd_(ctx.kd),
+      : arm_(*ctx.arm),
+        dyn_(arm_),
+        kp_(ctx.kp),
+        kd_(ctx.kd),
         use_schedule_(params.gain_schedule),
         law_(params.controller),
         w_(ctx.natural_frequency),
@@ -53,7 +56,8 @@ class OracleMethod final : public harness::Method {
     out->tau_fb -= out->tau_ff;
   }
 
-  bool Observe(const harness::Sample& s, bool train, Eigen::Ref<Eigen::VectorXd> predicted) override {
+  bool Observe(const harness::Sample& s, bool train,
+               Eigen::Ref<Eigen::VectorXd> predicted) override {
     if (train) return false;
     sim::InverseDynamics(arm_, &dyn_, s.q, s.qd, s.qdd, predicted);
     return true;
@@ -74,12 +78,12 @@ class OracleMethod final : public harness::Method {
 harness::MethodInfo OracleMethodInfo() {
   harness::MethodInfo info;
   info.name = "oracle";
-  info.description = "composite control with the true inverse dynamics and current payload (lower bound)";
-  info.params = {
-      harness::Bool("gain_schedule", true,
-                    "lower the PD gains over the episode like the learners do"),
-      harness::OneOf("controller", ControlLaw::kComposite, ControlLawNames(),
-                     "composite or computed_torque")};
+  info.description =
+      "composite control with the true inverse dynamics and current payload (lower bound)";
+  info.params = {harness::Bool("gain_schedule", true,
+                               "lower the PD gains over the episode like the learners do"),
+                 harness::OneOf("controller", ControlLaw::kComposite, ControlLawNames(),
+                                "composite or computed_torque")};
   info.make = [](const harness::MethodContext& ctx) {
     return std::make_unique<OracleMethod>(ctx, OracleParams::Parse(ctx.params));
   };

@@ -105,7 +105,8 @@ Image ReadPng(const std::filesystem::path& path) {
 
 Image Resize(const Image& image, int height) {
   if (height <= 0 || image.height <= 0) throw std::invalid_argument("Resize: empty size");
-  const int width = std::max(1, static_cast<int>(static_cast<long>(image.width) * height / image.height));
+  const int width =
+      std::max(1, static_cast<int>(static_cast<long>(image.width) * height / image.height));
   Image out(width, height);
   const double sx = static_cast<double>(image.width) / width;
   const double sy = static_cast<double>(image.height) / height;

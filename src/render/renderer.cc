@@ -1,8 +1,7 @@
 #include "render/renderer.h"
 
-#include <GL/osmesa.h>
-
 #include <GL/gl.h>
+#include <GL/osmesa.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,8 +21,8 @@ namespace {
 using Eigen::Vector3d;
 
 constexpr double kPi = 3.141592653589793;
-constexpr int kSlices = 32;   // around cylinders and spheres
-constexpr int kStacks = 16;   // pole to pole on spheres
+constexpr int kSlices = 32;  // around cylinders and spheres
+constexpr int kStacks = 16;  // pole to pole on spheres
 
 std::mutex& RenderMutex() {
   static std::mutex mu;
@@ -31,8 +30,14 @@ std::mutex& RenderMutex() {
 }
 
 OSMesaContext CreateContext() {
-  const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
-                         OSMESA_STENCIL_BITS, 8,           OSMESA_PROFILE,    OSMESA_COMPAT_PROFILE,
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         8,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
                          0};
   OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (ctx == nullptr) ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -124,14 +129,15 @@ void DrawCube(const Vector3d& c, double e) {
   const double h = 0.5 * e;
   static const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
                                   {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
-  static const double normals[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0},
+  static const double normals[6][3] = {{-1, 0, 0}, {1, 0, 0},  {0, -1, 0},
                                        {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
   glBegin(GL_QUADS);
   for (int f = 0; f < 6; ++f) {
     glNormal3dv(normals[f]);
     for (int k = 0; k < 4; ++k) {
       const int v = faces[f][k];
-      glVertex3d(c.x() + ((v & 4) ? h : -h), c.y() + ((v & 2) ? h : -h), c.z() + ((v & 1) ? h : -h));
+      glVertex3d(c.x() + ((v & 4) ? h : -h), c.y() + ((v & 2) ? h : -h),
+                 c.z() + ((v & 1) ? h : -h));
     }
   }
   glEnd();
@@ -139,8 +145,8 @@ void DrawCube(const Vector3d& c, double e) {
 
 // the solid parts of the arm (links, joints, payloads) in the world frame; `shade` false draws
 // them in the current colour only (the shadow pass)
-void DrawArm(const ArmScene& scene, const FrameState& frame, const std::vector<Eigen::Isometry3d>& X_WL,
-             bool shade) {
+void DrawArm(const ArmScene& scene, const FrameState& frame,
+             const std::vector<Eigen::Isometry3d>& X_WL, bool shade) {
   const sim::ArmModel& arm = scene.model();
   const Palette& pal = scene.palette;
   const double r = scene.link_radius();
@@ -399,7 +405,8 @@ Image Renderer::Render(const ArmScene& scene, const FrameState& frame, const Cam
       unsigned sum[3] = {0, 0, 0};
       for (int dy = 0; dy < supersample_; ++dy) {
         const int row = H - 1 - (y * supersample_ + dy);
-        const std::uint8_t* p = &buffer_[4u * (static_cast<std::size_t>(row) * W + x * supersample_)];
+        const std::uint8_t* p =
+            &buffer_[4u * (static_cast<std::size_t>(row) * W + x * supersample_)];
         for (int dx = 0; dx < supersample_; ++dx, p += 4) {
           sum[0] += p[0];
           sum[1] += p[1];

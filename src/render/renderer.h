@@ -39,7 +39,7 @@ class Renderer {
 
  private:
   int width_, height_, supersample_;
-  void* context_ = nullptr;  // OSMesaContext
+  void* context_ = nullptr;           // OSMesaContext
   std::vector<std::uint8_t> buffer_;  // RGBA, (width supersample) x (height supersample), bottom-up
 };
 

@@ -33,7 +33,8 @@ Eigen::Matrix4d ProjectionMatrix(const Camera& camera, double aspect) {
   return p;
 }
 
-Eigen::Vector3d ProjectToPixel(const Camera& camera, int width, int height, const Eigen::Vector3d& p) {
+Eigen::Vector3d ProjectToPixel(const Camera& camera, int width, int height,
+                               const Eigen::Vector3d& p) {
   const Eigen::Vector4d clip = ProjectionMatrix(camera, static_cast<double>(width) / height) *
                                ViewMatrix(camera) * p.homogeneous();
   const Eigen::Vector3d ndc = clip.head<3>() / clip.w();
@@ -48,8 +49,8 @@ ArmScene::ArmScene(const sim::ArmModel& model) : model_(model) {
   };
   if (n > 0) add(-1, Eigen::Vector3d::Zero(), model.joints[0].X_PJ.translation());
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d end =
-        i + 1 < n ? Eigen::Vector3d(model.joints[i + 1].X_PJ.translation()) : Eigen::Vector3d(model.X_LE.translation());
+    const Eigen::Vector3d end = i + 1 < n ? Eigen::Vector3d(model.joints[i + 1].X_PJ.translation())
+                                          : Eigen::Vector3d(model.X_LE.translation());
     add(i, Eigen::Vector3d::Zero(), end);
   }
   double length = 0.0;
@@ -80,7 +81,8 @@ ArmScene::ArmScene(const sim::ArmModel& model) : model_(model) {
 
 Camera ArmScene::DefaultCamera() const {
   Camera c;
-  c.target = Eigen::Vector3d(0.6 * center_.x(), 0.6 * center_.y(), std::clamp(center_.z(), 0.2 * size_, 0.4 * size_));
+  c.target = Eigen::Vector3d(0.6 * center_.x(), 0.6 * center_.y(),
+                             std::clamp(center_.z(), 0.2 * size_, 0.4 * size_));
   const double azimuth = -50.0 * 3.141592653589793 / 180.0;  // from +x towards -y
   const double elevation = 22.0 * 3.141592653589793 / 180.0;
   const double distance = 2.2 * size_;

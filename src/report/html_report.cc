@@ -177,11 +177,12 @@ Axes AxesOf(const Results& r) {
     Axes::Add(&a.loads, k.load);
     Axes::Add(&a.noises, k.noise);
   }
-  std::stable_sort(a.noises.begin(), a.noises.end(), [&](const std::string& x, const std::string& y) {
-    const bool hx = a.noise_value.count(x) != 0, hy = a.noise_value.count(y) != 0;
-    if (hx && hy) return a.noise_value.at(x) < a.noise_value.at(y);
-    return hx && !hy;
-  });
+  std::stable_sort(a.noises.begin(), a.noises.end(),
+                   [&](const std::string& x, const std::string& y) {
+                     const bool hx = a.noise_value.count(x) != 0, hy = a.noise_value.count(y) != 0;
+                     if (hx && hy) return a.noise_value.at(x) < a.noise_value.at(y);
+                     return hx && !hy;
+                   });
   return a;
 }
 
@@ -233,7 +234,8 @@ std::optional<Stat> StatOf(const json* group, const std::string& metric) {
 
 std::string StatHtml(const Stat& s) {
   std::string h = Num(s.mean);
-  if (s.has_ci && s.n > 1) h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
+  if (s.has_ci && s.n > 1)
+    h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
   h += " <span class=\"n\">n=" + std::to_string(s.n) + "</span>";
   return h;
 }
@@ -294,34 +296,48 @@ json NoLegend(json encoding) {
 
 // one point of a per-iteration curve: its labels with the mean, minimum and maximum over the
 // seeds' values `v` (not empty)
-json SeedPoint(const std::string& method, const std::string& load, const std::string& noise, int iteration,
-               const std::vector<double>& v) {
+json SeedPoint(const std::string& method, const std::string& load, const std::string& noise,
+               int iteration, const std::vector<double>& v) {
   double sum = 0.0;
   for (double x : v) sum += x;
-  return {{"method", method}, {"load", load}, {"noise", noise}, {"iteration", iteration}, {"mean", sum / v.size()},
-          {"min", *std::min_element(v.begin(), v.end())}, {"max", *std::max_element(v.begin(), v.end())},
+  return {{"method", method},
+          {"load", load},
+          {"noise", noise},
+          {"iteration", iteration},
+          {"mean", sum / v.size()},
+          {"min", *std::min_element(v.begin(), v.end())},
+          {"max", *std::max_element(v.begin(), v.end())},
           {"seeds", v.size()}};
 }
 
 // a chart of SeedPoint values against the iteration: per load (columns) and noise level (rows),
 // the seeds' min-max band under the line through the means, coloured by method
-json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, const json& y, const json& band_y,
-                   const char* format, int width, int height) {
+json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, const json& y,
+                   const json& band_y, const char* format, int width, int height) {
   const json x = Field("iteration", "quantitative", x_title);
-  const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
+  const json tip = Tooltip({Field("method", "nominal"),
+                            Field("load", "nominal"),
+                            Field("noise", "nominal"),
                             Field("iteration", "quantitative"),
                             {{"field", "mean"}, {"type", "quantitative"}, {"format", format}},
                             {{"field", "min"}, {"type", "quantitative"}, {"format", format}},
                             {{"field", "max"}, {"type", "quantitative"}, {"format", format}},
                             Field("seeds", "quantitative")});
-  spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
-                   {"row", {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+  spec["facet"] = {
+      {"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
+      {"row",
+       {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
   spec["spec"] = {
       {"width", width},
       {"height", height},
       {"layer",
        {{{"mark", {{"type", "area"}, {"opacity", 0.18}, {"tooltip", true}}},
-         {"encoding", {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", NoLegend(MethodColor(axes))}, {"tooltip", tip}}}},
+         {"encoding",
+          {{"x", x},
+           {"y", band_y},
+           {"y2", {{"field", "max"}}},
+           {"color", NoLegend(MethodColor(axes))},
+           {"tooltip", tip}}}},
         {{"mark", {{"type", "line"}, {"point", true}}},
          {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
   return spec;
@@ -339,8 +355,12 @@ struct Builder {
   Page page;
 
   Builder(const Results& results, const Results* baseline, fs::path reports)
-      : r(results), base(baseline), reports_dir(std::move(reports)), axes(AxesOf(results)),
-        groups(GroupsOf(results)), page("adaptbench report: " + Title()) {}
+      : r(results),
+        base(baseline),
+        reports_dir(std::move(reports)),
+        axes(AxesOf(results)),
+        groups(GroupsOf(results)),
+        page("adaptbench report: " + Title()) {}
 
   std::string Title() const {
     std::string t = r.sweep_name.empty() ? r.dir.filename().string() : r.sweep_name;
@@ -366,13 +386,16 @@ struct Builder {
     if (!r.sweep_name.empty()) h += ", sweep <b>" + Esc(r.sweep_name) + "</b>";
     h += ": " + std::to_string(r.cells.size()) + " cells (" + std::to_string(ok) + " ok, " +
          std::to_string(diverged) + " diverged, " + std::to_string(failed) + " failed";
-    if (!r.unreadable.empty()) h += ", <b>" + std::to_string(r.unreadable.size()) + " unreadable</b>";
+    if (!r.unreadable.empty())
+      h += ", <b>" + std::to_string(r.unreadable.size()) + " unreadable</b>";
     h += ")";
     if (base != nullptr) h += "; compared with <code>" + Esc(base->dir.string()) + "</code>";
     h += ".</p>";
     if (r.sweep.is_object() && r.sweep.contains("sweep") && r.sweep.at("sweep").is_object() &&
-        r.sweep.at("sweep").contains("description") && r.sweep.at("sweep").at("description").is_string()) {
-      h += "<p class=\"intro\">" + Esc(r.sweep.at("sweep").at("description").get<std::string>()) + "</p>";
+        r.sweep.at("sweep").contains("description") &&
+        r.sweep.at("sweep").at("description").is_string()) {
+      h += "<p class=\"intro\">" + Esc(r.sweep.at("sweep").at("description").get<std::string>()) +
+           "</p>";
     }
     if (failed + diverged + static_cast<int>(r.unreadable.size()) > 0) {
       h += "<p class=\"note warn\">Some cells did not finish cleanly: see <a href=\"#failures\">"
@@ -394,7 +417,8 @@ struct Builder {
       for (const auto& [k, g] : groups) {
         if (k.robot == robot) keys.push_back(k);
       }
-      std::sort(keys.begin(), keys.end(), [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
+      std::sort(keys.begin(), keys.end(),
+                [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
       // the best mean per (load, noise) and metric
       std::map<std::tuple<std::string, std::string, std::string>, double> best;
       std::map<std::tuple<std::string, std::string, std::string>, int> count;
@@ -413,7 +437,8 @@ struct Builder {
             all_equal[bk] = false;
           }
           const auto it = best.find(bk);
-          if (it == best.end() || (LowerIsBetter(m) ? s->mean < it->second : s->mean > it->second)) {
+          if (it == best.end() ||
+              (LowerIsBetter(m) ? s->mean < it->second : s->mean > it->second)) {
             best[bk] = s->mean;
           }
         }
@@ -428,13 +453,17 @@ struct Builder {
         if (g.contains("cells") && g.at("cells").is_object()) {
           const json& c = g.at("cells");
           cells = std::to_string(c.value("ok", 0));
-          if (c.value("diverged", 0) > 0) cells += " + " + std::to_string(c.value("diverged", 0)) + " div.";
-          if (c.value("failed", 0) > 0) cells += " + " + std::to_string(c.value("failed", 0)) + " failed";
+          if (c.value("diverged", 0) > 0)
+            cells += " + " + std::to_string(c.value("diverged", 0)) + " div.";
+          if (c.value("failed", 0) > 0)
+            cells += " + " + std::to_string(c.value("failed", 0)) + " failed";
         }
-        const bool block = &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
-        h += std::string("<tr") + (block ? " class=\"block\"" : "") + " data-robot=\"" + Esc(k.robot) + "\" data-method=\"" + Esc(k.method) +
-             "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) + "\">" +
-             TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + cells + "</td>";
+        const bool block =
+            &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
+        h += std::string("<tr") + (block ? " class=\"block\"" : "") + " data-robot=\"" +
+             Esc(k.robot) + "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
+             "\" data-noise=\"" + Esc(k.noise) + "\">" + TdL(Esc(k.method)) + TdL(Esc(k.load)) +
+             TdL(Esc(k.noise)) + "<td>" + cells + "</td>";
         for (const std::string& m : metrics) {
           const auto s = StatOf(&g, m);
           if (!s) {
@@ -442,11 +471,11 @@ struct Builder {
             continue;
           }
           const auto bk = std::make_tuple(k.load, k.noise, m);
-          const bool is_best = count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] &&
-                               m != "adaptation_censored";
-          h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" + Esc(m) +
-               "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) + "\">" +
-               StatHtml(*s) + "</td>";
+          const bool is_best =
+              count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] && m != "adaptation_censored";
+          h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" +
+               Esc(m) + "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) +
+               "\">" + StatHtml(*s) + "</td>";
         }
         h += "</tr>\n";
       }
@@ -464,7 +493,9 @@ struct Builder {
     int charts = 0;
     for (const std::string& robot : axes.robots) {
       // (method, load, noise, iteration, metric) -> values over seeds
-      std::map<std::tuple<std::string, std::string, std::string, int, std::string>, std::vector<double>> acc;
+      std::map<std::tuple<std::string, std::string, std::string, int, std::string>,
+               std::vector<double>>
+          acc;
       std::set<std::string> present;
       for (const json* c : CellsOf(robot)) {
         if (!Finished(*c) || !c->at("metrics").contains("per_iteration")) continue;
@@ -495,8 +526,9 @@ struct Builder {
         y["scale"] = YScale(metric);
         json band_y = Field("min", "quantitative");
         band_y["scale"] = YScale(metric);
-        json spec = SeedBandChart(BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values), axes,
-                                  "iteration", y, band_y, ".4g", 220, 150);
+        json spec =
+            SeedBandChart(BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values),
+                          axes, "iteration", y, band_y, ".4g", 220, 150);
         spec["resolve"] = {{"scale", {{"y", "independent"}}}};
         h += page.Chart(spec);
         ++charts;
@@ -569,7 +601,8 @@ struct Builder {
             const char* key = s.contains("tracking_error_rms") ? "tracking_error_rms" : nullptr;
             if (key == nullptr || !s.contains("t")) continue;
             for (const json& p : Decimated(s.at("t"), s.at(key), kMaxSeriesPoints)) {
-              lines.push_back({{"method", method}, {"t", p[0]}, {"error", p[1]}, {"seed", c->at("seed")}});
+              lines.push_back(
+                  {{"method", method}, {"t", p[0]}, {"error", p[1]}, {"seed", c->at("seed")}});
             }
             const json& segs = c->at("metrics").value("segments", json::array());
             for (std::size_t i = 1; i < segs.size(); ++i) {
@@ -578,41 +611,75 @@ struct Builder {
               switch_times.insert(*start);
               const auto at = OptNumber(segs[i].value("adaptation_time", json()));
               if (at) {
-                settled.push_back({{"method", method}, {"t", *start + *at}, {"adaptation_time", *at},
-                                   {"switch", *start}, {"payload", segs[i].value("payload", json())},
+                settled.push_back({{"method", method},
+                                   {"t", *start + *at},
+                                   {"adaptation_time", *at},
+                                   {"switch", *start},
+                                   {"payload", segs[i].value("payload", json())},
                                    {"censored", segs[i].value("censored", json(false)) == true}});
               }
             }
           }
           if (lines.empty()) continue;
           for (double t : switch_times) switches.push_back({{"t", t}});
-          json spec = BaseSpec(robot + ", " + load + ", noise " + noise + ": tracking error around switches",
-                               json::array());
+          json spec = BaseSpec(
+              robot + ", " + load + ", noise " + noise + ": tracking error around switches",
+              json::array());
           spec.erase("data");
           const json x = Field("t", "quantitative", "time [s]");
           json layers = json::array();
-          layers.push_back({{"data", {{"values", switches}}},
-                            {"mark", {{"type", "rule"}, {"color", "#999"}, {"strokeDash", {3, 3}}, {"tooltip", true}}},
-                            {"encoding", {{"x", x}, {"tooltip", Tooltip({{{"field", "t"}, {"type", "quantitative"}, {"title", "switch [s]"}, {"format", ".3f"}}})}}}});
+          layers.push_back(
+              {{"data", {{"values", switches}}},
+               {"mark",
+                {{"type", "rule"}, {"color", "#999"}, {"strokeDash", {3, 3}}, {"tooltip", true}}},
+               {"encoding",
+                {{"x", x},
+                 {"tooltip", Tooltip({{{"field", "t"},
+                                       {"type", "quantitative"},
+                                       {"title", "switch [s]"},
+                                       {"format", ".3f"}}})}}}});
           json y = Field("error", "quantitative", "RMS tracking error [rad]");
           y["scale"] = {{"type", "log"}};
-          layers.push_back({{"data", {{"values", lines}}},
-                            {"mark", {{"type", "line"}, {"strokeWidth", 1.2}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}}},
-                            {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)},
-                                          {"tooltip", Tooltip({Field("method", "nominal"), {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}},
-                                                               {{"field", "error"}, {"type", "quantitative"}, {"format", ".4g"}}, Field("seed", "quantitative")})}}}});
+          layers.push_back(
+              {{"data", {{"values", lines}}},
+               {"mark",
+                {{"type", "line"},
+                 {"strokeWidth", 1.2},
+                 {"point", {{"size", 6}, {"opacity", 0}}},
+                 {"tooltip", true}}},
+               {"encoding",
+                {{"x", x},
+                 {"y", y},
+                 {"color", MethodColor(axes)},
+                 {"tooltip",
+                  Tooltip({Field("method", "nominal"),
+                           {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}},
+                           {{"field", "error"}, {"type", "quantitative"}, {"format", ".4g"}},
+                           Field("seed", "quantitative")})}}}});
           if (!settled.empty()) {
-            layers.push_back({{"data", {{"values", settled}}},
-                              {"mark", {{"type", "point"}, {"size", 50}, {"strokeWidth", 2}, {"tooltip", true}}},
-                              {"encoding", {{"x", x},
-                                            {"y", {{"value", 8}}},
-                                            {"color", MethodColor(axes)},
-                                            {"fill", {{"condition", {{"test", "datum.censored"}, {"value", "white"}}}, {"field", "method"}, {"type", "nominal"}, {"legend", nullptr}, {"scale", {{"domain", axes.methods}}}}},
-                                            {"shape", {{"value", "triangle-down"}}},
-                                            {"tooltip", Tooltip({Field("method", "nominal"), Field("payload", "nominal"),
-                                                                 {{"field", "switch"}, {"type", "quantitative"}, {"format", ".3f"}},
-                                                                 {{"field", "adaptation_time"}, {"type", "quantitative"}, {"title", "adaptation time [s]"}, {"format", ".3f"}},
-                                                                 Field("censored", "nominal")})}}}});
+            layers.push_back(
+                {{"data", {{"values", settled}}},
+                 {"mark", {{"type", "point"}, {"size", 50}, {"strokeWidth", 2}, {"tooltip", true}}},
+                 {"encoding",
+                  {{"x", x},
+                   {"y", {{"value", 8}}},
+                   {"color", MethodColor(axes)},
+                   {"fill",
+                    {{"condition", {{"test", "datum.censored"}, {"value", "white"}}},
+                     {"field", "method"},
+                     {"type", "nominal"},
+                     {"legend", nullptr},
+                     {"scale", {{"domain", axes.methods}}}}},
+                   {"shape", {{"value", "triangle-down"}}},
+                   {"tooltip",
+                    Tooltip({Field("method", "nominal"),
+                             Field("payload", "nominal"),
+                             {{"field", "switch"}, {"type", "quantitative"}, {"format", ".3f"}},
+                             {{"field", "adaptation_time"},
+                              {"type", "quantitative"},
+                              {"title", "adaptation time [s]"},
+                              {"format", ".3f"}},
+                             Field("censored", "nominal")})}}}});
           }
           spec["layer"] = layers;
           spec["width"] = 880;
@@ -641,7 +708,8 @@ struct Builder {
       if (robot_noises.size() < 2) continue;
       h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
       for (const std::string& metric : MetricsOfRobot(r, robot)) {
-        if (std::find(std::begin(kCurveMetrics), std::end(kCurveMetrics), metric) == std::end(kCurveMetrics) &&
+        if (std::find(std::begin(kCurveMetrics), std::end(kCurveMetrics), metric) ==
+                std::end(kCurveMetrics) &&
             metric.rfind("context_accuracy", 0) != 0 && metric != "adaptation_time") {
           continue;
         }
@@ -652,9 +720,16 @@ struct Builder {
           const auto s = StatOf(g, metric);
           if (!s) continue;
           if (axes.noise_value.count(k.noise) == 0) numeric = false;
-          values.push_back({{"method", k.method}, {"load", k.load}, {"noise", k.noise},
-                            {"level", axes.noise_value.count(k.noise) ? json(axes.noise_value.at(k.noise)) : json(nullptr)},
-                            {"mean", s->mean}, {"lo", s->lo}, {"hi", s->hi}, {"n", s->n}});
+          values.push_back(
+              {{"method", k.method},
+               {"load", k.load},
+               {"noise", k.noise},
+               {"level", axes.noise_value.count(k.noise) ? json(axes.noise_value.at(k.noise))
+                                                         : json(nullptr)},
+               {"mean", s->mean},
+               {"lo", s->lo},
+               {"hi", s->hi},
+               {"n", s->n}});
         }
         if (values.empty()) continue;
         // on a log axis a lower bound at or below zero is drawn at the smallest positive value
@@ -674,23 +749,39 @@ struct Builder {
         }
         json spec = BaseSpec(robot + ": " + MetricTitle(metric) + " against noise", values);
         const json x = numeric ? Field("level", "quantitative", "noise level")
-                               : json{{"field", "noise"}, {"type", "ordinal"}, {"sort", axes.noises}, {"title", "noise"}};
+                               : json{{"field", "noise"},
+                                      {"type", "ordinal"},
+                                      {"sort", axes.noises},
+                                      {"title", "noise"}};
         json y = Field("mean", "quantitative", MetricAxis(metric));
         y["scale"] = YScale(metric);
         json lo = Field("lo_drawn", "quantitative");
         lo["scale"] = YScale(metric);
-        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
-                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                  {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
-                                  {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
-                                  Field("n", "quantitative")});
-        spec["facet"] = {{"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}}};
+        const json tip = Tooltip(
+            {Field("method", "nominal"),
+             Field("load", "nominal"),
+             Field("noise", "nominal"),
+             {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+             {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
+             {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
+             Field("n", "quantitative")});
+        spec["facet"] = {
+            {"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}}};
         spec["resolve"] = {{"scale", {{"y", "independent"}}}};
-        spec["spec"] = {{"width", 200}, {"height", 150},
-                        {"layer", {{{"mark", {{"type", "rule"}, {"tooltip", true}}},
-                                    {"encoding", {{"x", x}, {"y", lo}, {"y2", {{"field", "hi"}}}, {"color", MethodColor(axes)}, {"tooltip", tip}}}},
-                                   {{"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
-                                    {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+        spec["spec"] = {
+            {"width", 200},
+            {"height", 150},
+            {"layer",
+             {{{"mark", {{"type", "rule"}, {"tooltip", true}}},
+               {"encoding",
+                {{"x", x},
+                 {"y", lo},
+                 {"y2", {{"field", "hi"}}},
+                 {"color", MethodColor(axes)},
+                 {"tooltip", tip}}}},
+              {{"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
+               {"encoding",
+                {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
         h += page.Chart(spec);
         ++charts;
       }
@@ -717,29 +808,51 @@ struct Builder {
           const auto s = StatOf(g, metric);
           if (!s) continue;
           if (s->mean <= 0) positive = false;
-          values.push_back({{"method", k.method}, {"load", k.load}, {"noise", k.noise}, {"mean", s->mean},
-                            {"lo", s->lo}, {"hi", s->hi}, {"n", s->n}, {"label", Num(s->mean, "%.2g")}});
+          values.push_back({{"method", k.method},
+                            {"load", k.load},
+                            {"noise", k.noise},
+                            {"mean", s->mean},
+                            {"lo", s->lo},
+                            {"hi", s->hi},
+                            {"n", s->n},
+                            {"label", Num(s->mean, "%.2g")}});
         }
         if (values.empty()) continue;
         json spec = BaseSpec(robot + ": " + MetricTitle(metric), values);
         json color = Field("mean", "quantitative", MetricAxis(metric));
         color["scale"] = {{"scheme", LowerIsBetter(metric) ? "yelloworangered" : "blues"}};
         if (positive && MetricLogScale(metric)) color["scale"]["type"] = "log";
-        const json tip = Tooltip({Field("method", "nominal"), Field("load", "nominal"), Field("noise", "nominal"),
-                                  {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                  {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
-                                  {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
-                                  Field("n", "quantitative")});
-        const json x = {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}, {"title", "load"},
+        const json tip = Tooltip(
+            {Field("method", "nominal"),
+             Field("load", "nominal"),
+             Field("noise", "nominal"),
+             {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+             {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
+             {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
+             Field("n", "quantitative")});
+        const json x = {{"field", "load"},
+                        {"type", "nominal"},
+                        {"sort", axes.loads},
+                        {"title", "load"},
                         {"axis", {{"labelAngle", -30}, {"labelLimit", 160}}}};
-        const json y = {{"field", "method"}, {"type", "nominal"}, {"sort", axes.methods}, {"title", nullptr}, {"axis", {{"labelLimit", 260}}}};
+        const json y = {{"field", "method"},
+                        {"type", "nominal"},
+                        {"sort", axes.methods},
+                        {"title", nullptr},
+                        {"axis", {{"labelLimit", 260}}}};
         color["legend"] = {{"format", ".2g"}};
-        spec["facet"] = {{"column", {{"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}}}};
-        spec["spec"] = {{"width", {{"step", 64}}}, {"height", {{"step", 24}}},
-                        {"layer", {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
-                                    {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
-                                   {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
-                                    {"encoding", {{"x", x}, {"y", y}, {"text", {{"field", "label"}}}, {"tooltip", tip}}}}}}};
+        spec["facet"] = {
+            {"column",
+             {{"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}}}};
+        spec["spec"] = {
+            {"width", {{"step", 64}}},
+            {"height", {{"step", 24}}},
+            {"layer",
+             {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
+               {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
+              {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
+               {"encoding",
+                {{"x", x}, {"y", y}, {"text", {{"field", "label"}}}, {"tooltip", tip}}}}}}};
         h += page.Chart(spec);
         ++charts;
       }
@@ -771,41 +884,65 @@ struct Builder {
             // estimated vs true context
             if (s.contains("estimated_context") && s.contains("context")) {
               json values = json::array();
-              const std::size_t n = std::min({t.size(), s.at("context").size(), s.at("estimated_context").size()});
+              const std::size_t n =
+                  std::min({t.size(), s.at("context").size(), s.at("estimated_context").size()});
               const std::size_t step = std::max<std::size_t>(1, n / (2 * kMaxSeriesPoints));
               for (std::size_t i = 0; i < n; i += step) {
                 values.push_back({{"t", t[i]}, {"which", "true"}, {"context", s.at("context")[i]}});
-                values.push_back({{"t", t[i]}, {"which", "estimated"}, {"context", s.at("estimated_context")[i]}});
+                values.push_back({{"t", t[i]},
+                                  {"which", "estimated"},
+                                  {"context", s.at("estimated_context")[i]}});
               }
               json spec = BaseSpec(where + ": context", values);
-              spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"point", {{"size", 6}, {"opacity", 0}}}, {"tooltip", true}};
-              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
-                                  {"y", Field("context", "quantitative", "context")},
-                                  {"color", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr}, {"scale", {{"domain", {"true", "estimated"}}, {"range", {"#444", "#e45756"}}}}}},
-                                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
-                                  {"tooltip", Tooltip({tip_t, Field("which", "nominal"), Field("context", "quantitative")})}};
+              spec["mark"] = {{"type", "line"},
+                              {"interpolate", "step-after"},
+                              {"point", {{"size", 6}, {"opacity", 0}}},
+                              {"tooltip", true}};
+              spec["encoding"] = {
+                  {"x", Field("t", "quantitative", "time [s]")},
+                  {"y", Field("context", "quantitative", "context")},
+                  {"color",
+                   {{"field", "which"},
+                    {"type", "nominal"},
+                    {"title", nullptr},
+                    {"scale",
+                     {{"domain", {"true", "estimated"}}, {"range", {"#444", "#e45756"}}}}}},
+                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
+                  {"tooltip",
+                   Tooltip({tip_t, Field("which", "nominal"), Field("context", "quantitative")})}};
               spec["width"] = 600;
               spec["height"] = 130;
               h += page.Chart(spec);
               ++charts;
             }
             // posterior over the models (per time a vector of K probabilities)
-            if (s.contains("posterior") && s.at("posterior").is_array() && s.at("posterior").size() == t.size() &&
-                !t.empty() && s.at("posterior")[0].is_array()) {
+            if (s.contains("posterior") && s.at("posterior").is_array() &&
+                s.at("posterior").size() == t.size() && !t.empty() &&
+                s.at("posterior")[0].is_array()) {
               json values = json::array();
               const std::size_t step = std::max<std::size_t>(1, t.size() / kMaxSeriesPoints);
               for (std::size_t i = 0; i < t.size(); i += step) {
                 const json& p = s.at("posterior")[i];
                 for (std::size_t k = 0; k < p.size(); ++k) {
-                  if (p[k].is_number()) values.push_back({{"t", t[i]}, {"model", static_cast<int>(k)}, {"p", p[k]}});
+                  if (p[k].is_number())
+                    values.push_back({{"t", t[i]}, {"model", static_cast<int>(k)}, {"p", p[k]}});
                 }
               }
               json spec = BaseSpec(where + ": posterior over the models", values);
               spec["mark"] = {{"type", "area"}, {"tooltip", true}};
-              spec["encoding"] = {{"x", Field("t", "quantitative", "time [s]")},
-                                  {"y", {{"field", "p"}, {"type", "quantitative"}, {"stack", "zero"}, {"title", "probability"}, {"scale", {{"domain", {0, 1}}}}}},
-                                  {"color", Field("model", "nominal", "model")},
-                                  {"tooltip", Tooltip({tip_t, Field("model", "nominal"), {{"field", "p"}, {"type", "quantitative"}, {"format", ".3f"}}})}};
+              spec["encoding"] = {
+                  {"x", Field("t", "quantitative", "time [s]")},
+                  {"y",
+                   {{"field", "p"},
+                    {"type", "quantitative"},
+                    {"stack", "zero"},
+                    {"title", "probability"},
+                    {"scale", {{"domain", {0, 1}}}}}},
+                  {"color", Field("model", "nominal", "model")},
+                  {"tooltip",
+                   Tooltip({tip_t,
+                            Field("model", "nominal"),
+                            {{"field", "p"}, {"type", "quantitative"}, {"format", ".3f"}}})}};
               spec["width"] = 600;
               spec["height"] = 110;
               h += page.Chart(spec);
@@ -862,22 +999,30 @@ struct Builder {
               const std::size_t n = std::min(t.size(), e0.at("estimate").size());
               const std::size_t step = std::max<std::size_t>(1, n / kMaxSeriesPoints);
               for (std::size_t i = 0; i < n; i += step) {
-                values.push_back({{"t", t[i]}, {"which", "estimate"}, {"value", e0.at("estimate")[i]}});
+                values.push_back(
+                    {{"t", t[i]}, {"which", "estimate"}, {"value", e0.at("estimate")[i]}});
                 if (has_truth && i < e0.at("truth").size()) {
                   values.push_back({{"t", t[i]}, {"which", "truth"}, {"value", e0.at("truth")[i]}});
                 }
               }
               const json tip_t = {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}};
-              json spec = BaseSpec(name + " (seed " + cells.front()->at("seed").dump() + ")", values);
+              json spec =
+                  BaseSpec(name + " (seed " + cells.front()->at("seed").dump() + ")", values);
               spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"tooltip", true}};
               spec["encoding"] = {
                   {"x", Field("t", "quantitative", "time [s]")},
                   {"y", Field("value", "quantitative", axis)},
-                  {"color", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr},
-                             {"scale", {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
+                  {"color",
+                   {{"field", "which"},
+                    {"type", "nominal"},
+                    {"title", nullptr},
+                    {"scale",
+                     {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
                   {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
-                  {"tooltip", Tooltip({tip_t, Field("which", "nominal"),
-                                       {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
+                  {"tooltip",
+                   Tooltip({tip_t,
+                            Field("which", "nominal"),
+                            {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
               spec["width"] = 360;
               spec["height"] = 140;
               *h += page.Chart(spec);
@@ -892,32 +1037,45 @@ struct Builder {
                   const json& s = c->at("series");
                   if (!s.at("estimates").contains(name)) continue;
                   const json& e = s.at("estimates").at(name);
-                  if (!e.contains("truth") || !e.at("truth").is_array() || i >= e.at("truth").size() ||
-                      i >= e.at("estimate").size() || !e.at("truth")[i].is_number() ||
-                      !e.at("estimate")[i].is_number()) {
+                  if (!e.contains("truth") || !e.at("truth").is_array() ||
+                      i >= e.at("truth").size() || i >= e.at("estimate").size() ||
+                      !e.at("truth")[i].is_number() || !e.at("estimate")[i].is_number()) {
                     continue;
                   }
-                  const double err = e.at("estimate")[i].get<double>() - e.at("truth")[i].get<double>();
+                  const double err =
+                      e.at("estimate")[i].get<double>() - e.at("truth")[i].get<double>();
                   sum += err;
                   lo = std::min(lo, err);
                   hi = std::max(hi, err);
                   ++seeds;
                 }
                 if (seeds == 0) continue;
-                band.push_back({{"t", t[i]}, {"mean", sum / seeds}, {"min", lo}, {"max", hi}, {"seeds", seeds}});
+                band.push_back({{"t", t[i]},
+                                {"mean", sum / seeds},
+                                {"min", lo},
+                                {"max", hi},
+                                {"seeds", seeds}});
               }
-              json bspec = BaseSpec(name + ": estimate - truth over " + std::to_string(cells.size()) + " seeds", band);
+              json bspec = BaseSpec(
+                  name + ": estimate - truth over " + std::to_string(cells.size()) + " seeds",
+                  band);
               const json x = Field("t", "quantitative", "time [s]");
-              const json tip = Tooltip({tip_t, {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                        {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                        {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
-                                        Field("seeds", "quantitative")});
+              const json tip =
+                  Tooltip({tip_t,
+                           {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                           {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
+                           {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
+                           Field("seeds", "quantitative")});
               bspec["layer"] = {
                   {{"mark", {{"type", "area"}, {"opacity", 0.25}, {"color", "#e45756"}}},
-                   {"encoding", {{"x", x}, {"y", Field("min", "quantitative", "error" + (unit.empty() ? "" : " [" + unit + "]"))},
-                                 {"y2", {{"field", "max"}}}}}},
+                   {"encoding",
+                    {{"x", x},
+                     {"y", Field("min", "quantitative",
+                                 "error" + (unit.empty() ? "" : " [" + unit + "]"))},
+                     {"y2", {{"field", "max"}}}}}},
                   {{"mark", {{"type", "line"}, {"color", "#e45756"}, {"tooltip", true}}},
-                   {"encoding", {{"x", x}, {"y", Field("mean", "quantitative")}, {"tooltip", tip}}}}};
+                   {"encoding",
+                    {{"x", x}, {"y", Field("mean", "quantitative")}, {"tooltip", tip}}}}};
               bspec["width"] = 360;
               bspec["height"] = 140;
               *h += page.Chart(bspec);
@@ -954,21 +1112,24 @@ struct Builder {
                    ? &ctx.at(key).at("confusion")
                    : nullptr;
       };
-      const std::pair<const char*, const json*> estimates[] = {
-          {"online", &ctx.at("confusion")}, {"smoothed", offline("smoothed")}, {"Viterbi", offline("viterbi")}};
+      const std::pair<const char*, const json*> estimates[] = {{"online", &ctx.at("confusion")},
+                                                               {"smoothed", offline("smoothed")},
+                                                               {"Viterbi", offline("viterbi")}};
       for (const auto& [which, m] : estimates) {
         if (m == nullptr || !m->is_array() || m->size() != names.size()) continue;
         auto& acc = s.counts[which];
         acc.resize(names.size(), std::vector<double>(names.size(), 0.0));
         for (std::size_t i = 0; i < names.size(); ++i) {
-          for (std::size_t j = 0; j < names.size() && j < m->at(i).size(); ++j) acc[i][j] += m->at(i)[j].get<double>();
+          for (std::size_t j = 0; j < names.size() && j < m->at(i).size(); ++j)
+            acc[i][j] += m->at(i)[j].get<double>();
         }
       }
     }
     if (sums.empty()) return 0;
-    *h += "<h3>Confusion matrices</h3><p>Per group, the samples of each true context (rows) by "
-          "the context the method estimated (columns), summed over the seeds; the colour and the "
-          "number are the share of the row.</p>\n<div class=\"charts\">";
+    *h +=
+        "<h3>Confusion matrices</h3><p>Per group, the samples of each true context (rows) by "
+        "the context the method estimated (columns), summed over the seeds; the colour and the "
+        "number are the share of the row.</p>\n<div class=\"charts\">";
     int charts = 0;
     for (const auto& [k, s] : sums) {
       json values = json::array();
@@ -981,34 +1142,56 @@ struct Builder {
           double row = 0.0;
           for (double x : m[i]) row += x;
           for (std::size_t j = 0; j < m[i].size(); ++j) {
-            values.push_back({{"estimate", which}, {"true", s.names[i]}, {"estimated", s.names[j]},
-                              {"samples", m[i][j]}, {"share", row > 0.0 ? m[i][j] / row : 0.0}});
+            values.push_back({{"estimate", which},
+                              {"true", s.names[i]},
+                              {"estimated", s.names[j]},
+                              {"samples", m[i][j]},
+                              {"share", row > 0.0 ? m[i][j] / row : 0.0}});
           }
         }
       }
-      json spec = BaseSpec(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise + ": confusion (" +
-                               std::to_string(s.seeds) + (s.seeds == 1 ? " seed)" : " seeds)"),
+      json spec = BaseSpec(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise +
+                               ": confusion (" + std::to_string(s.seeds) +
+                               (s.seeds == 1 ? " seed)" : " seeds)"),
                            values);
-      const json tip = Tooltip({Field("estimate", "nominal"), Field("true", "nominal"), Field("estimated", "nominal"),
-                                {{"field", "samples"}, {"type", "quantitative"}, {"format", ",.0f"}},
-                                {{"field", "share"}, {"type", "quantitative"}, {"format", ".1%"}}});
-      const json x = {{"field", "estimated"}, {"type", "nominal"}, {"sort", s.names}, {"title", "estimated context"}};
-      const json y = {{"field", "true"}, {"type", "nominal"}, {"sort", s.names}, {"title", "true context"}};
-      spec["facet"] = {{"column", {{"field", "estimate"}, {"type", "nominal"}, {"sort", panels}, {"title", nullptr}}}};
+      const json tip =
+          Tooltip({Field("estimate", "nominal"),
+                   Field("true", "nominal"),
+                   Field("estimated", "nominal"),
+                   {{"field", "samples"}, {"type", "quantitative"}, {"format", ",.0f"}},
+                   {{"field", "share"}, {"type", "quantitative"}, {"format", ".1%"}}});
+      const json x = {{"field", "estimated"},
+                      {"type", "nominal"},
+                      {"sort", s.names},
+                      {"title", "estimated context"}};
+      const json y = {
+          {"field", "true"}, {"type", "nominal"}, {"sort", s.names}, {"title", "true context"}};
+      spec["facet"] = {
+          {"column",
+           {{"field", "estimate"}, {"type", "nominal"}, {"sort", panels}, {"title", nullptr}}}};
       spec["spec"] = {
           {"width", 40.0 * s.names.size() + 40},
           {"height", 28.0 * s.names.size()},
           {"layer",
            {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
-             {"encoding", {{"x", x}, {"y", y},
-                           {"color", {{"field", "share"}, {"type", "quantitative"}, {"title", "share of the row"},
-                                      {"scale", {{"domain", {0, 1}}, {"scheme", "blues"}}}}},
-                           {"tooltip", tip}}}},
+             {"encoding",
+              {{"x", x},
+               {"y", y},
+               {"color",
+                {{"field", "share"},
+                 {"type", "quantitative"},
+                 {"title", "share of the row"},
+                 {"scale", {{"domain", {0, 1}}, {"scheme", "blues"}}}}},
+               {"tooltip", tip}}}},
             {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
-             {"encoding", {{"x", x}, {"y", y},
-                           {"text", {{"field", "share"}, {"type", "quantitative"}, {"format", ".0%"}}},
-                           {"color", {{"condition", {{"test", "datum.share > 0.6"}, {"value", "white"}}}, {"value", "#222"}}},
-                           {"tooltip", tip}}}}}}};
+             {"encoding",
+              {{"x", x},
+               {"y", y},
+               {"text", {{"field", "share"}, {"type", "quantitative"}, {"format", ".0%"}}},
+               {"color",
+                {{"condition", {{"test", "datum.share > 0.6"}, {"value", "white"}}},
+                 {"value", "#222"}}},
+               {"tooltip", tip}}}}}}};
       *h += page.Chart(spec);
       ++charts;
     }
@@ -1025,11 +1208,13 @@ struct Builder {
       for (const json* c : CellsOf(robot)) {
         if (!Finished(*c) || !c->at("metrics").is_object()) continue;
         const json& sep = c->at("metrics").value("separation", json(nullptr));
-        if (!sep.is_object() || !sep.contains("accuracy") || !sep.at("accuracy").is_array()) continue;
+        if (!sep.is_object() || !sep.contains("accuracy") || !sep.at("accuracy").is_array())
+          continue;
         const GroupKey k = KeyOfCell(*c);
         const json& a = sep.at("accuracy");
         for (std::size_t i = 0; i < a.size(); ++i) {
-          if (a[i].is_number()) acc[{k.method, k.load, k.noise, static_cast<int>(i)}].push_back(a[i].get<double>());
+          if (a[i].is_number())
+            acc[{k.method, k.load, k.noise, static_cast<int>(i)}].push_back(a[i].get<double>());
         }
       }
       if (acc.empty()) continue;
@@ -1039,14 +1224,19 @@ struct Builder {
         values.push_back(SeedPoint(method, load, noise, iteration, v));
       }
       if (charts == 0) {
-        *h += "<h3>EM separation</h3><p>The share of the unlabeled samples assigned to their true "
-              "context (best matching of models to contexts) after each EM iteration, 0 being the "
-              "random initial labels: the mean over seeds, the band from their minimum to maximum.</p>";
+        *h +=
+            "<h3>EM separation</h3><p>The share of the unlabeled samples assigned to their true "
+            "context (best matching of models to contexts) after each EM iteration, 0 being the "
+            "random initial labels: the mean over seeds, the band from their minimum to "
+            "maximum.</p>";
       }
-      const json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", "separation accuracy"},
+      const json y = {{"field", "mean"},
+                      {"type", "quantitative"},
+                      {"title", "separation accuracy"},
                       {"scale", {{"domain", {0.4, 1}}}}};
-      const json spec = SeedBandChart(BaseSpec(robot + ": separation accuracy per EM iteration", values), axes,
-                                      "EM iteration", y, Field("min", "quantitative"), ".3f", 260, 170);
+      const json spec =
+          SeedBandChart(BaseSpec(robot + ": separation accuracy per EM iteration", values), axes,
+                        "EM iteration", y, Field("min", "quantitative"), ".3f", 260, 170);
       *h += page.Chart(spec);
       ++charts;
     }
@@ -1062,17 +1252,20 @@ struct Builder {
                        (c.contains("filmstrip") && c.at("filmstrip").is_string());
       if (!has) continue;
       const GroupKey k = KeyOfCell(c);
-      h += "<h3>" + Esc(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise + ", seed " +
-                        c.at("seed").dump()) + " <span class=\"legend-key\">" + Esc(c.at("id").get<std::string>()) +
-           "</span></h3>\n";
+      h += "<h3>" +
+           Esc(k.robot + ", " + k.method + ", " + k.load + ", noise " + k.noise + ", seed " +
+               c.at("seed").dump()) +
+           " <span class=\"legend-key\">" + Esc(c.at("id").get<std::string>()) + "</span></h3>\n";
       if (c.contains("snapshots")) {
         h += "<div class=\"snapshots\">";
         for (const json& s : c.at("snapshots")) {
           const std::string file = s.at("file").get<std::string>();
           if (!SnapshotUsable(file, problems)) continue;
           std::string cap = Esc(s.value("label", std::string("")));
-          if (s.contains("t") && s.at("t").is_number()) cap += ", t = " + Num(s.at("t").get<double>(), "%.2f") + " s";
-          if (s.contains("iteration") && s.at("iteration").is_number()) cap += ", iteration " + s.at("iteration").dump();
+          if (s.contains("t") && s.at("t").is_number())
+            cap += ", t = " + Num(s.at("t").get<double>(), "%.2f") + " s";
+          if (s.contains("iteration") && s.at("iteration").is_number())
+            cap += ", iteration " + s.at("iteration").dump();
           h += "<figure><img src=\"" + Esc(file) + "\" alt=\"" + cap + "\"><figcaption>" + cap +
                "</figcaption></figure>";
           ++images;
@@ -1090,7 +1283,8 @@ struct Builder {
     }
     if (images == 0) {
       h = "<p>No snapshots in these results (the sweep selects the cells that are rendered; "
-          "<code>adaptbench run --no-render</code> skips them).</p>" + h;
+          "<code>adaptbench run --no-render</code> skips them).</p>" +
+          h;
     }
     page.AddSection("snapshots", "Arm snapshots", h);
   }
@@ -1128,13 +1322,16 @@ struct Builder {
            " cells diverged or failed. Diverged cells count as finished in the summary; failed "
            "cells are left out of it.</p>" +
            TableOpen({Th("status", true), Th("robot", true), Th("method", true), Th("load", true),
-                      Th("noise", true), Th("seed"), Th("diverged at [s]"), Th("error", true), Th("cell", true)}, "sortable failures");
+                      Th("noise", true), Th("seed"), Th("diverged at [s]"), Th("error", true),
+                      Th("cell", true)},
+                     "sortable failures");
       for (const json* c : bad) {
         const GroupKey k = KeyOfCell(*c);
         const auto at = OptNumber(c->at("metrics").value("diverged_at", json()));
-        h += "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" + TdL(Tag(c->at("status").get<std::string>())) +
-             TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() +
-             "</td><td>" + (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
+        h += "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" +
+             TdL(Tag(c->at("status").get<std::string>())) + TdL(Esc(k.robot)) + TdL(Esc(k.method)) +
+             TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() + "</td><td>" +
+             (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
              TdW(Esc(c->at("error").is_string() ? c->at("error").get<std::string>() : "")) +
              TdL("<code>cells/" + Esc(c->at("id").get<std::string>()) + ".json</code>") + "</tr>\n";
       }
@@ -1146,7 +1343,8 @@ struct Builder {
            "above; <code>summary.json</code> may still count them).</p>" +
            TableOpen({Th("", true), Th("file", true), Th("problem", true)}, "sortable unreadable");
       for (const UnreadableCell& u : r.unreadable) {
-        h += "<tr>" + TdL(Tag("invalid")) + TdL("<code>" + Esc(u.file) + "</code>") + TdW(Esc(u.error)) + "</tr>\n";
+        h += "<tr>" + TdL(Tag("invalid")) + TdL("<code>" + Esc(u.file) + "</code>") +
+             TdW(Esc(u.error)) + "</tr>\n";
       }
       h += kTableClose;
     }
@@ -1166,7 +1364,8 @@ struct Builder {
     for (const json& c : r.cells) {
       const json& m = c.at("meta");
       std::string commit = m.at("git").contains("commit") && m.at("git").at("commit").is_string()
-                               ? m.at("git").at("commit").get<std::string>() : "unknown";
+                               ? m.at("git").at("commit").get<std::string>()
+                               : "unknown";
       if (m.at("git").value("dirty", json(false)) == true) commit += " (with uncommitted changes)";
       seen["commit"][commit] += 1;
       seen["adaptbench"][m.at("adaptbench_version").get<std::string>()] += 1;
@@ -1174,15 +1373,18 @@ struct Builder {
       seen["build type"][m.at("build_type").get<std::string>()] += 1;
       seen["flags"][m.at("cxx_flags").get<std::string>()] += 1;
       seen["host"][m.at("host").is_string() ? m.at("host").get<std::string>() : "unknown"] += 1;
-      seen["cpu"][m.contains("cpu") && m.at("cpu").is_string() ? m.at("cpu").get<std::string>() : "unknown"] += 1;
-      if (m.contains("hardware_threads")) seen["hardware threads"][m.at("hardware_threads").dump()] += 1;
+      seen["cpu"][m.contains("cpu") && m.at("cpu").is_string() ? m.at("cpu").get<std::string>()
+                                                               : "unknown"] += 1;
+      if (m.contains("hardware_threads"))
+        seen["hardware threads"][m.at("hardware_threads").dump()] += 1;
       total += m.at("duration_s").get<double>();
       const std::string st = m.at("start_time").get<std::string>();
       if (first.empty() || st < first) first = st;
       if (last.empty() || st > last) last = st;
     }
     std::string h = "<dl class=\"meta\">";
-    for (const char* field : {"commit", "adaptbench", "compiler", "build type", "flags", "host", "cpu", "hardware threads"}) {
+    for (const char* field : {"commit", "adaptbench", "compiler", "build type", "flags", "host",
+                              "cpu", "hardware threads"}) {
       if (seen.count(field) == 0) continue;
       std::string v;
       for (const auto& [value, n] : seen.at(field)) {
@@ -1195,10 +1397,12 @@ struct Builder {
     h += "<dt>cells started</dt><dd>" + Esc(first) + " \u2013 " + Esc(last) + " (UTC)</dd>";
     h += "<dt>cell wall time</dt><dd>" + Num(total, "%.1f") + " s in all</dd>";
     if (r.sweep.is_object() && r.sweep.contains("file") && r.sweep.at("file").is_string()) {
-      h += "<dt>sweep file</dt><dd><code>" + Esc(r.sweep.at("file").get<std::string>()) + "</code></dd>";
+      h += "<dt>sweep file</dt><dd><code>" + Esc(r.sweep.at("file").get<std::string>()) +
+           "</code></dd>";
     }
     if (r.summary.contains("sweep_id") && r.summary.at("sweep_id").is_string()) {
-      h += "<dt>sweep id</dt><dd><code>" + Esc(r.summary.at("sweep_id").get<std::string>()) + "</code></dd>";
+      h += "<dt>sweep id</dt><dd><code>" + Esc(r.summary.at("sweep_id").get<std::string>()) +
+           "</code></dd>";
     }
     h += "</dl>\n";
     if (seen.count("commit") && seen.at("commit").size() > 1) {
@@ -1209,10 +1413,12 @@ struct Builder {
     for (const json& c : r.cells) {
       const GroupKey k = KeyOfCell(c);
       dur[{k.robot, k.method}].push_back(c.at("meta").at("duration_s").get<double>());
-      if (const auto x = OptNumber(c.at("timing").value("sim_per_wall", json()))) rate[{k.robot, k.method}].push_back(*x);
+      if (const auto x = OptNumber(c.at("timing").value("sim_per_wall", json())))
+        rate[{k.robot, k.method}].push_back(*x);
     }
     h += TableOpen({Th("robot", true), Th("method", true), Th("cells"), Th("mean wall time [s]"),
-                    Th("max wall time [s]"), Th("total [s]"), Th("simulated s per wall s")}, "sortable durations");
+                    Th("max wall time [s]"), Th("total [s]"), Th("simulated s per wall s")},
+                   "sortable durations");
     for (const std::string& robot : axes.robots) {
       for (const std::string& method : axes.methods) {
         const auto it = dur.find({robot, method});
@@ -1222,9 +1428,11 @@ struct Builder {
         double rsum = 0.0;
         const auto& rv = rate[{robot, method}];
         for (double x : rv) rsum += x;
-        h += "<tr>" + TdL(Esc(robot)) + TdL(Esc(method)) + "<td>" + std::to_string(it->second.size()) + "</td><td>" +
-             Num(sum / it->second.size()) + "</td><td>" + Num(*std::max_element(it->second.begin(), it->second.end())) +
-             "</td><td>" + Num(sum, "%.1f") + "</td><td>" + (rv.empty() ? "\u2013" : Num(rsum / rv.size())) + "</td></tr>\n";
+        h += "<tr>" + TdL(Esc(robot)) + TdL(Esc(method)) + "<td>" +
+             std::to_string(it->second.size()) + "</td><td>" + Num(sum / it->second.size()) +
+             "</td><td>" + Num(*std::max_element(it->second.begin(), it->second.end())) +
+             "</td><td>" + Num(sum, "%.1f") + "</td><td>" +
+             (rv.empty() ? "\u2013" : Num(rsum / rv.size())) + "</td></tr>\n";
       }
     }
     h += kTableClose;
@@ -1238,22 +1446,27 @@ struct Builder {
     const auto base_groups = GroupsOf(*base);
     std::string h =
         "<p>Every metric of every group (robot, method, load, noise) present in both result "
-        "sets: this run beside the baseline <code>" + Esc(base->dir.string()) + "</code>" +
+        "sets: this run beside the baseline <code>" +
+        Esc(base->dir.string()) + "</code>" +
         (base->sweep_name.empty() ? std::string() : " (sweep " + Esc(base->sweep_name) + ")") +
         ", the difference, and a two-sided <b>Mann\u2013Whitney U test</b> (Wilcoxon rank-sum; "
         "exact permutation distribution with midranks for ties up to 40 values, normal "
         "approximation beyond) over the per-seed values of the finished cells. A difference "
-        "is significant at p &lt; " + Num(kAlpha) + "; a significant change for the worse is "
+        "is significant at p &lt; " +
+        Num(kAlpha) +
+        "; a significant change for the worse is "
         "a <b>regression</b> (red), for the better an improvement (green). Lower is better "
         "except for accuracies. \u201ctoo few seeds\u201d: even completely separated samples "
-        "could not reach p &lt; " + Num(kAlpha) + " with that many seeds.</p>";
+        "could not reach p &lt; " +
+        Num(kAlpha) + " with that many seeds.</p>";
     int regressions = 0, improvements = 0, rows = 0;
     std::string body;
     std::set<GroupKey> keys;
     for (const auto& [k, g] : groups) keys.insert(k);
     for (const auto& [k, g] : base_groups) keys.insert(k);
     std::vector<GroupKey> sorted(keys.begin(), keys.end());
-    std::stable_sort(sorted.begin(), sorted.end(), [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
+    std::stable_sort(sorted.begin(), sorted.end(),
+                     [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
     std::vector<std::string> only_ours, only_base;
     for (const GroupKey& k : sorted) {
       const json* g = groups.count(k) ? groups.at(k) : nullptr;
@@ -1275,8 +1488,10 @@ struct Builder {
       for (const std::string& m : metrics) {
         const auto a = StatOf(g, m), b = StatOf(bg, m);
         if (!a && !b) continue;
-        const std::vector<double> sa = ours.count(k) && ours.at(k).count(m) ? ours.at(k).at(m) : std::vector<double>();
-        const std::vector<double> sb = theirs.count(k) && theirs.at(k).count(m) ? theirs.at(k).at(m) : std::vector<double>();
+        const std::vector<double> sa =
+            ours.count(k) && ours.at(k).count(m) ? ours.at(k).at(m) : std::vector<double>();
+        const std::vector<double> sb =
+            theirs.count(k) && theirs.at(k).count(m) ? theirs.at(k).at(m) : std::vector<double>();
         std::string verdict = "\u2013", cls, p_html = "\u2013";
         double p = 1.0;
         if (a && b && !sa.empty() && !sb.empty()) {
@@ -1285,31 +1500,41 @@ struct Builder {
           p_html = Num(p, "%.3g") + (t.exact ? "" : " (approx.)");
           const bool worse = LowerIsBetter(m) ? a->mean > b->mean : a->mean < b->mean;
           if (p < kAlpha) {
-            verdict = worse ? "<span class=\"tag worse\">regression</span>" : "<span class=\"tag better\">improvement</span>";
+            verdict = worse ? "<span class=\"tag worse\">regression</span>"
+                            : "<span class=\"tag better\">improvement</span>";
             cls = worse ? "regression" : "improvement";
             (worse ? regressions : improvements) += 1;
-          } else if (stats::MinimumPValue(static_cast<int>(sa.size()), static_cast<int>(sb.size())) >= kAlpha) {
+          } else if (stats::MinimumPValue(static_cast<int>(sa.size()),
+                                          static_cast<int>(sb.size())) >= kAlpha) {
             verdict = "too few seeds";
           } else {
             verdict = "not significant";
           }
         }
         const std::string delta = a && b ? Num(a->mean - b->mean) : "\u2013";
-        const std::string rel = a && b && b->mean != 0.0 ? Num(100.0 * (a->mean - b->mean) / std::fabs(b->mean), "%+.1f") + " %" : "\u2013";
-        body += "<tr" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " data-robot=\"" + Esc(k.robot) +
-                "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) +
-                "\" data-metric=\"" + Esc(m) + "\" data-p=\"" + Exact(p) + "\">" + TdL(Esc(k.robot)) + TdL(Esc(k.method)) +
-                TdL(Esc(k.load)) + TdL(Esc(k.noise)) + TdL(Esc(MetricTitle(m))) + "<td>" + (a ? StatHtml(*a) : "\u2013") +
-                "</td><td>" + (b ? StatHtml(*b) : "\u2013") + "</td><td>" + delta + "</td><td>" + rel + "</td><td>" + p_html +
-                "</td>" + TdL(verdict) + "</tr>\n";
+        const std::string rel =
+            a && b && b->mean != 0.0
+                ? Num(100.0 * (a->mean - b->mean) / std::fabs(b->mean), "%+.1f") + " %"
+                : "\u2013";
+        body += "<tr" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") +
+                " data-robot=\"" + Esc(k.robot) + "\" data-method=\"" + Esc(k.method) +
+                "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) +
+                "\" data-metric=\"" + Esc(m) + "\" data-p=\"" + Exact(p) + "\">" +
+                TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) +
+                TdL(Esc(MetricTitle(m))) + "<td>" + (a ? StatHtml(*a) : "\u2013") + "</td><td>" +
+                (b ? StatHtml(*b) : "\u2013") + "</td><td>" + delta + "</td><td>" + rel +
+                "</td><td>" + p_html + "</td>" + TdL(verdict) + "</tr>\n";
         ++rows;
       }
     }
-    h += "<p><b>" + std::to_string(regressions) + " regressions</b>, " + std::to_string(improvements) +
-         " improvements in " + std::to_string(rows) + " comparisons.</p>";
-    h += TableOpen({Th("robot", true), Th("method", true), Th("load", true), Th("noise", true), Th("metric", true),
-                    Th("this run"), Th("baseline"), Th("\u0394"), Th("\u0394 %"), Th("p (Mann\u2013Whitney)"), Th("verdict", true)},
-                   "sortable baseline") + body + kTableClose;
+    h += "<p><b>" + std::to_string(regressions) + " regressions</b>, " +
+         std::to_string(improvements) + " improvements in " + std::to_string(rows) +
+         " comparisons.</p>";
+    h += TableOpen({Th("robot", true), Th("method", true), Th("load", true), Th("noise", true),
+                    Th("metric", true), Th("this run"), Th("baseline"), Th("\u0394"),
+                    Th("\u0394 %"), Th("p (Mann\u2013Whitney)"), Th("verdict", true)},
+                   "sortable baseline") +
+         body + kTableClose;
     auto list = [&](const std::vector<std::string>& v, const std::string& what) {
       if (v.empty()) return;
       h += "<p class=\"note warn\">" + std::to_string(v.size()) + " groups " + what + ": ";
@@ -1330,7 +1555,9 @@ struct Builder {
       bool match = true;
       if (want.contains("params")) {
         for (const auto& [key, value] : want.at("params").items()) {
-          if (!m.contains("params") || !m.at("params").contains(key) || m.at("params").at(key) != value) match = false;
+          if (!m.contains("params") || !m.at("params").contains(key) ||
+              m.at("params").at(key) != value)
+            match = false;
         }
       }
       if (match) labels.insert(c.at("labels").at("method").get<std::string>());
@@ -1360,28 +1587,35 @@ struct Builder {
       const json& f = figures.at("sweeps").at(sweep);
       h += "<h3>" + Esc(sweep) + ": " + Esc(f.value("title", std::string())) + "</h3>";
       if (f.contains("note")) h += "<p>" + Esc(f.at("note").get<std::string>()) + "</p>";
-      h += TableOpen({Th("quantity", true), Th("paper", true), Th("paper value"), Th("our method", true),
-                      Th("robot, load, noise", true), Th("ours")}, "paper");
+      h += TableOpen({Th("quantity", true), Th("paper", true), Th("paper value"),
+                      Th("our method", true), Th("robot, load, noise", true), Th("ours")},
+                     "paper");
       for (const json& e : f.at("figures")) {
         const std::string metric = e.at("metric").get<std::string>();
         const std::set<std::string> labels = MatchMethods(e.at("method"));
-        const std::string method = e.at("method").at("name").get<std::string>() +
-                                   (e.at("method").contains("params") ? " " + e.at("method").at("params").dump() : "");
+        const std::string method =
+            e.at("method").at("name").get<std::string>() +
+            (e.at("method").contains("params") ? " " + e.at("method").at("params").dump() : "");
         bool any = false;
         for (const auto& [k, g] : groups) {
           if (labels.count(k.method) == 0) continue;
           const auto s = StatOf(g, metric);
           h += "<tr data-metric=\"" + Esc(metric) + "\" data-method=\"" + Esc(method) + "\">" +
-               TdL(Esc(e.at("quantity").get<std::string>())) + TdL(Esc(e.at("source").get<std::string>())) +
-               "<td>" + Num(e.at("value").get<double>(), "%.4g") + "</td>" + TdL("<code>" + Esc(k.method) + "</code>") +
+               TdL(Esc(e.at("quantity").get<std::string>())) +
+               TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
+               Num(e.at("value").get<double>(), "%.4g") + "</td>" +
+               TdL("<code>" + Esc(k.method) + "</code>") +
                TdL(Esc(k.robot + ", " + k.load + ", " + k.noise)) + "<td" +
-               (s ? " data-mean=\"" + Exact(s->mean) + "\">" + StatHtml(*s) : std::string(" class=\"na\">not measured")) +
+               (s ? " data-mean=\"" + Exact(s->mean) + "\">" + StatHtml(*s)
+                  : std::string(" class=\"na\">not measured")) +
                "</td></tr>\n";
           any = true;
         }
         if (!any) {
-          h += "<tr>" + TdL(Esc(e.at("quantity").get<std::string>())) + TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
-               Num(e.at("value").get<double>(), "%.4g") + "</td>" + TdL("<code>" + Esc(method) + "</code>") +
+          h += "<tr>" + TdL(Esc(e.at("quantity").get<std::string>())) +
+               TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
+               Num(e.at("value").get<double>(), "%.4g") + "</td>" +
+               TdL("<code>" + Esc(method) + "</code>") +
                "<td class=\"na l\">not in these results</td><td class=\"na\">\u2013</td></tr>\n";
         }
       }
@@ -1389,7 +1623,8 @@ struct Builder {
       ++tables;
     }
     if (tables == 0) {
-      h += "<p>No replication sweep in these results (sweep <b>" + Esc(r.sweep_name.empty() ? "unknown" : r.sweep_name) +
+      h += "<p>No replication sweep in these results (sweep <b>" +
+           Esc(r.sweep_name.empty() ? "unknown" : r.sweep_name) +
            "</b>; the replication sweeps are ";
       bool first = true;
       if (figures.contains("sweeps")) {
@@ -1437,7 +1672,8 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
     if (c.contains("snapshots")) {
       for (const json& x : c.at("snapshots")) files.push_back(x.at("file").get<std::string>());
     }
-    if (c.contains("filmstrip") && c.at("filmstrip").is_string()) files.push_back(c.at("filmstrip").get<std::string>());
+    if (c.contains("filmstrip") && c.at("filmstrip").is_string())
+      files.push_back(c.at("filmstrip").get<std::string>());
     for (const std::string& f : files) {
       const fs::path rel(f);
       bool inside = rel.is_relative() && !f.empty();

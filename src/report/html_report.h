@@ -23,8 +23,8 @@ inline constexpr double kAlpha = 0.05;
 struct ReportSummary {
   std::filesystem::path index;  ///< OUT/index.html
   int charts = 0;
-  int snapshots = 0;            ///< images copied
-  std::uintmax_t bytes = 0;     ///< size of index.html [bytes]
+  int snapshots = 0;         ///< images copied
+  std::uintmax_t bytes = 0;  ///< size of index.html [bytes]
 };
 
 /// Builds the report page of `results`, compared with `baseline` when it is not null.

@@ -33,7 +33,8 @@ std::string ScriptSafe(std::string text) {
   std::string out;
   out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '<' && (text.compare(i, 8, "</script") == 0 || text.compare(i, 4, "<!--") == 0)) {
+    if (text[i] == '<' &&
+        (text.compare(i, 8, "</script") == 0 || text.compare(i, 4, "<!--") == 0)) {
       out += "<\\";
       out += text[i + 1];
       ++i;
@@ -112,12 +113,23 @@ std::string EscapeHtml(std::string_view text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -141,8 +153,8 @@ std::string ScriptSafeJson(const nlohmann::json& spec) {
 std::string Page::Chart(nlohmann::json spec, std::string_view caption_html) {
   const int n = chart_count();
   specs_.push_back(std::move(spec));
-  std::string html = "<figure class=\"chart\"><div class=\"vis\" data-chart=\"" +
-                     std::to_string(n) + "\"></div>";
+  std::string html =
+      "<figure class=\"chart\"><div class=\"vis\" data-chart=\"" + std::to_string(n) + "\"></div>";
   if (!caption_html.empty()) {
     html += "<figcaption>";
     html += caption_html;

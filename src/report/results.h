@@ -20,8 +20,8 @@ using results::UnreadableCell;
 /// One result directory, as the page builder reads it.
 struct Results {
   std::filesystem::path dir;
-  nlohmann::json sweep;    ///< sweep.json (null when the directory has none)
-  nlohmann::json summary;  ///< summary.json
+  nlohmann::json sweep;               ///< sweep.json (null when the directory has none)
+  nlohmann::json summary;             ///< summary.json
   std::vector<nlohmann::json> cells;  ///< the valid cell documents, in sweep order where known
   std::vector<UnreadableCell> unreadable;
   int schema_version = 0;

@@ -118,8 +118,9 @@ std::vector<std::string> ValidateCell(const json& cell) {
   if (c.Need(cell, "", "error", IsStringOrNull, "a string or null") && status_ok) {
     const bool ok = cell.at("status") == "ok";
     if (ok != cell.at("error").is_null()) {
-      problems.push_back(std::string("/error: must be ") +
-                         (ok ? "null when status is \"ok\"" : "a string when status is not \"ok\""));
+      problems.push_back(
+          std::string("/error: must be ") +
+          (ok ? "null when status is \"ok\"" : "a string when status is not \"ok\""));
     }
   }
   if (c.Need(cell, "", "metrics", IsObject, "an object")) {
@@ -275,13 +276,14 @@ json SummaryDocument::ToJson() const {
                           {"seeds", g.seeds},
                           {"metrics", metrics_json}});
   }
-  return json{{"schema_version", schema_version},
-              {"sweep", sweep},
-              {"sweep_id", sweep_id},
-              {"counts", {{"total", total}, {"ok", ok}, {"diverged", diverged}, {"failed", failed}}},
-              {"failed", briefs(failed_cells)},
-              {"diverged", briefs(diverged_cells)},
-              {"groups", out_groups}};
+  return json{
+      {"schema_version", schema_version},
+      {"sweep", sweep},
+      {"sweep_id", sweep_id},
+      {"counts", {{"total", total}, {"ok", ok}, {"diverged", diverged}, {"failed", failed}}},
+      {"failed", briefs(failed_cells)},
+      {"diverged", briefs(diverged_cells)},
+      {"groups", out_groups}};
 }
 
 SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& file) {
@@ -316,7 +318,8 @@ SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& fi
         for (const auto& [name, m] : g.at("metrics").items()) {
           const std::string mp = p + "/metrics/" + name;
           GroupMetric gm;
-          if (c.Need(m, mp, "mean", IsNumberOrNull, "a number or null") && m.at("mean").is_number()) {
+          if (c.Need(m, mp, "mean", IsNumberOrNull, "a number or null") &&
+              m.at("mean").is_number()) {
             gm.mean = m.at("mean").get<double>();
           }
           if (c.Need(m, mp, "n", IsNonNegativeInteger, "a non-negative integer")) {
@@ -350,8 +353,8 @@ SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& fi
     s.diverged = n.value("diverged", 0);
     s.failed = n.value("failed", 0);
   }
-  for (const auto& [key, list] : {std::pair{"failed", &s.failed_cells},
-                                  std::pair{"diverged", &s.diverged_cells}}) {
+  for (const auto& [key, list] :
+       {std::pair{"failed", &s.failed_cells}, std::pair{"diverged", &s.diverged_cells}}) {
     if (!doc.contains(key) || !doc.at(key).is_array()) continue;
     for (const json& b : doc.at(key)) {
       if (!b.is_object()) continue;

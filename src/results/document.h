@@ -44,8 +44,8 @@ struct CellDocument {
   CellLabels labels;
   std::uint64_t seed = 0;
   nlohmann::json config = nlohmann::json::object();  ///< canonical, fully resolved
-  std::string status = "ok";                          ///< "ok", "diverged" or "failed"
-  std::optional<std::string> error;                   ///< null exactly when status is "ok"
+  std::string status = "ok";                         ///< "ok", "diverged" or "failed"
+  std::optional<std::string> error;                  ///< null exactly when status is "ok"
   /// {"summary": {name: scalar|null}, "per_iteration", "segments", "context", "separation",
   /// "estimates": {"quantities": [...], name: components of a group reduction
   /// (metric_registry.h)}, ...}; continuous estimates (harness/recorders.h, EstimateRecorder).

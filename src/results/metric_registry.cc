@@ -81,9 +81,12 @@ constexpr std::array kMetrics = {
 
 const char* ToString(Direction d) {
   switch (d) {
-    case Direction::kLowerBetter: return "lower";
-    case Direction::kHigherBetter: return "higher";
-    case Direction::kNone: return "none";
+    case Direction::kLowerBetter:
+      return "lower";
+    case Direction::kHigherBetter:
+      return "higher";
+    case Direction::kNone:
+      return "none";
   }
   return "none";
 }

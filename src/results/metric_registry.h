@@ -44,15 +44,15 @@ enum class GroupReduction {
 /// One metric, or a family of metrics sharing a prefix (`context_accuracy_<offline estimate>`,
 /// `load_param_nmse.<param>`).
 struct MetricInfo {
-  std::string_view name;  ///< the metric name, or for a family its prefix
-  bool family;            ///< true: `name` is a prefix completed by a suffix
+  std::string_view name;   ///< the metric name, or for a family its prefix
+  bool family;             ///< true: `name` is a prefix completed by a suffix
   std::string_view title;  ///< for labels and table headers
   std::string_view unit;   ///< "" for dimensionless
   Direction direction;
   Scope scope;
   std::string_view cell_reduction;  ///< how a cell reduces its values to its summary scalar
   GroupReduction group_reduction;
-  bool log_scale;  ///< plots use a log axis
+  bool log_scale;               ///< plots use a log axis
   std::string_view definition;  ///< one line
 };
 

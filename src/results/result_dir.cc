@@ -104,9 +104,8 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
       if (doc.id != f.stem().string()) {
         throw ConfigError(file, "/id", "\"" + doc.id + "\" does not match the file name");
       }
-      const std::string key = doc.labels.robot + "\n" + doc.labels.method + "\n" +
-                              doc.labels.load + "\n" + doc.labels.noise + "\n" +
-                              std::to_string(doc.seed);
+      const std::string key = doc.labels.robot + "\n" + doc.labels.method + "\n" + doc.labels.load +
+                              "\n" + doc.labels.noise + "\n" + std::to_string(doc.seed);
       const auto [it, inserted] = by_labels.emplace(key, file);
       if (!inserted) {
         throw ConfigError(file, "/seed",
@@ -121,8 +120,8 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
         throw ConfigError(e.file(), e.path(), MessageOf(e) + options.invalid_hint);
       }
       unusable.insert(f.stem().string());
-      r.unreadable.push_back({file, e.path().empty() ? MessageOf(e)
-                                                     : e.path() + ": " + MessageOf(e)});
+      r.unreadable.push_back(
+          {file, e.path().empty() ? MessageOf(e) : e.path() + ": " + MessageOf(e)});
     }
   }
   // cells the sweep lists but no file holds
@@ -131,9 +130,9 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
       if (present.count(id) != 0 || unusable.count(id) != 0) continue;
       const std::string file = (cells_dir / (id + ".json")).string();
       if (!options.allow_invalid) {
-        throw ConfigError(file, "",
-                          "missing: sweep.json lists this cell but it has no file" +
-                              options.missing_hint);
+        throw ConfigError(
+            file, "",
+            "missing: sweep.json lists this cell but it has no file" + options.missing_hint);
       }
       r.unreadable.push_back({file, "missing: listed in sweep.json, no file (not run or lost)"});
     }

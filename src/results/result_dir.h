@@ -56,11 +56,11 @@ struct UnreadableCell {
 /// One result directory.
 struct ResultDir {
   std::filesystem::path dir;
-  std::optional<SweepIndex> index;      ///< sweep.json, when present
-  nlohmann::json index_json;            ///< as read (null when absent)
+  std::optional<SweepIndex> index;         ///< sweep.json, when present
+  nlohmann::json index_json;               ///< as read (null when absent)
   std::optional<SummaryDocument> summary;  ///< summary.json, when present
-  nlohmann::json summary_json;          ///< as read (null when absent)
-  std::vector<CellFile> cells;          ///< in sweep.json's order where it lists them, then by name
+  nlohmann::json summary_json;             ///< as read (null when absent)
+  std::vector<CellFile> cells;  ///< in sweep.json's order where it lists them, then by name
   std::vector<UnreadableCell> unreadable;
   /// The sweep's name ("default"), or the names of merged sweeps joined by "+"; "" if unknown.
   std::string sweep_name;

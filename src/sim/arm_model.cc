@@ -94,16 +94,21 @@ void ValidateArmModel(const ArmModel& model) {
   for (int i = 0; i < model.nq; ++i) {
     const JointModel& j = model.joints[i];
     const std::string where = "joint '" + j.name + "'";
-    if (std::abs(j.axis.norm() - 1.0) > 1e-9) throw ConfigError(file, where + ".axis", "is not a unit vector");
+    if (std::abs(j.axis.norm() - 1.0) > 1e-9)
+      throw ConfigError(file, where + ".axis", "is not a unit vector");
     if (!(j.lower < j.upper)) {
       throw ConfigError(file, where + ".limit",
                         "lower (" + Str(j.lower) + ") must be below upper (" + Str(j.upper) + ")");
     }
-    if (!(j.velocity_limit > 0.0)) throw ConfigError(file, where + ".limit.velocity", "must be > 0");
+    if (!(j.velocity_limit > 0.0))
+      throw ConfigError(file, where + ".limit.velocity", "must be > 0");
     if (!(j.effort_limit > 0.0)) throw ConfigError(file, where + ".limit.effort", "must be > 0");
-    if (!(j.damping >= 0.0)) throw ConfigError(file, where + ".dynamics.damping", "must be >= 0, got " + Str(j.damping));
-    if (!(j.friction >= 0.0)) throw ConfigError(file, where + ".dynamics.friction", "must be >= 0, got " + Str(j.friction));
-    ValidateInertia(model.links[i].inertia, file, "link '" + model.links[i].name + "'.inertial", false);
+    if (!(j.damping >= 0.0))
+      throw ConfigError(file, where + ".dynamics.damping", "must be >= 0, got " + Str(j.damping));
+    if (!(j.friction >= 0.0))
+      throw ConfigError(file, where + ".dynamics.friction", "must be >= 0, got " + Str(j.friction));
+    ValidateInertia(model.links[i].inertia, file, "link '" + model.links[i].name + "'.inertial",
+                    false);
   }
   if (!(model.coulomb_velocity_scale > 0.0)) {
     throw ConfigError(file, "coulomb_velocity_scale", "must be > 0");

@@ -15,9 +15,9 @@ namespace adb::sim {
 
 /// Mass properties of a rigid body in some frame F.
 struct SpatialInertia {
-  double mass = 0.0;                      // [kg]
-  Vector3d com = Vector3d::Zero();        // centre of mass in F [m]
-  Matrix3d inertia = Matrix3d::Zero();    // inertia about the COM, axes of F [kg m^2]
+  double mass = 0.0;                    // [kg]
+  Vector3d com = Vector3d::Zero();      // centre of mass in F [m]
+  Matrix3d inertia = Matrix3d::Zero();  // inertia about the COM, axes of F [kg m^2]
 };
 
 /// One actuated revolute joint; joint i moves link i.
@@ -49,14 +49,14 @@ struct FrameModel {
 
 /// A fixed-base serial arm. nq joints, nq links (link i moved by joint i).
 struct ArmModel {
-  std::string name;       // robot name from the URDF
-  std::string source;     // the file it was loaded from, for messages
-  int nq = 0;             // number of actuated joints (<= kMaxDof)
-  std::string base_link;  // the fixed root link
-  std::vector<JointModel> joints;  // (nq)
-  std::vector<LinkModel> links;    // (nq)
-  std::vector<FrameModel> frames;  // every named frame on a moving link (>= nq)
-  Isometry3d X_LE = Isometry3d::Identity();  // end effector in the last link's frame
+  std::string name;                              // robot name from the URDF
+  std::string source;                            // the file it was loaded from, for messages
+  int nq = 0;                                    // number of actuated joints (<= kMaxDof)
+  std::string base_link;                         // the fixed root link
+  std::vector<JointModel> joints;                // (nq)
+  std::vector<LinkModel> links;                  // (nq)
+  std::vector<FrameModel> frames;                // every named frame on a moving link (>= nq)
+  Isometry3d X_LE = Isometry3d::Identity();      // end effector in the last link's frame
   Vector3d gravity = Vector3d(0.0, 0.0, -9.81);  // in the base frame [m/s^2]
   /// Velocity scale of the smoothed Coulomb term: friction * tanh(qd / scale) [rad/s].
   double coulomb_velocity_scale = 0.1;

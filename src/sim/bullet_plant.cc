@@ -1,11 +1,11 @@
 #include "sim/bullet_plant.h"
 
-#include <btBulletDynamicsCommon.h>
-
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
+#include <btBulletDynamicsCommon.h>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -49,9 +49,9 @@ struct BulletPlant::Impl {
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
   std::unique_ptr<btMultiBody> body;
-  std::vector<int> link_index;   // Bullet link of moving link i (nq)
-  std::vector<int> slot_index;   // Bullet link of the payload slot of moving link i, or -1 (nq)
-  std::vector<Matrix3d> R_LB;    // principal frame of moving link i in its link frame (nq)
+  std::vector<int> link_index;  // Bullet link of moving link i (nq)
+  std::vector<int> slot_index;  // Bullet link of the payload slot of moving link i, or -1 (nq)
+  std::vector<Matrix3d> R_LB;   // principal frame of moving link i in its link frame (nq)
 
   ~Impl() {
     if (body) world.removeMultiBody(body.get());

@@ -21,9 +21,9 @@ namespace adb::sim {
 
 /// Simulation settings.
 struct PlantOptions {
-  double dt = 1e-3;                        // integration step [s]
-  bool rk4 = false;                        // Bullet's RK4 instead of semi-implicit Euler
-  double max_coordinate_velocity = 1e4;    // Bullet's joint velocity clamp [rad/s]
+  double dt = 1e-3;                      // integration step [s]
+  bool rk4 = false;                      // Bullet's RK4 instead of semi-implicit Euler
+  double max_coordinate_velocity = 1e4;  // Bullet's joint velocity clamp [rad/s]
   /// Moving links that get a payload slot; empty: every link. A payload on another link is an
   /// error. Fewer slots make a step cheaper.
   std::vector<int> payload_links;
@@ -42,7 +42,8 @@ class BulletPlant {
   BulletPlant& operator=(const BulletPlant&) = delete;
 
   /// Sets the joint state, time 0, last acceleration 0; keeps the payloads.
-  void Reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd);
+  void Reset(const Eigen::Ref<const Eigen::VectorXd>& q,
+             const Eigen::Ref<const Eigen::VectorXd>& qd);
 
   /// Mounts `payloads` (replacing the previous set); each must sit on a link with a slot.
   /// @throws std::exception if a payload's link has no slot.
@@ -52,15 +53,19 @@ class BulletPlant {
   /// Applies motor torques `tau` (nq) [N m] for one step of dt; joint friction opposes them.
   void Step(const Eigen::Ref<const Eigen::VectorXd>& tau);
 
-  const VectorUpTo7d& q() const { return q_; }      // joint positions [rad] (nq)
-  const VectorUpTo7d& qd() const { return qd_; }    // joint velocities [rad/s] (nq)
-  const VectorUpTo7d& qdd() const { return qdd_; }  // mean acceleration over the last step [rad/s^2]
+  const VectorUpTo7d& q() const { return q_; }    // joint positions [rad] (nq)
+  const VectorUpTo7d& qd() const { return qd_; }  // joint velocities [rad/s] (nq)
+  const VectorUpTo7d& qdd() const {
+    return qdd_;
+  }  // mean acceleration over the last step [rad/s^2]
   const VectorUpTo7d& tau_friction() const { return tau_friction_; }  // last friction [N m]
-  double time() const { return time_; }             // simulated time [s]
+  double time() const { return time_; }                               // simulated time [s]
   double dt() const { return options_.dt; }
   int nq() const { return nq_; }
   const int* warnings() const { return warnings_; }  // kNumPlantWarnings counters
-  bool healthy() const { return warnings_[kNonFiniteState] == 0 && warnings_[kNonFiniteTorque] == 0; }
+  bool healthy() const {
+    return warnings_[kNonFiniteState] == 0 && warnings_[kNonFiniteTorque] == 0;
+  }
 
  private:
   struct Impl;

@@ -160,8 +160,8 @@ Isometry3d EndEffectorPose(const ArmModel& model, DynamicsData* data,
   return FromKdl(d.frame);
 }
 
-void LinkPoses(const ArmModel& model, DynamicsData* data, const Eigen::Ref<const Eigen::VectorXd>& q,
-               std::vector<Isometry3d>* X_WL) {
+void LinkPoses(const ArmModel& model, DynamicsData* data,
+               const Eigen::Ref<const Eigen::VectorXd>& q, std::vector<Isometry3d>* X_WL) {
   DynamicsData::Impl& d = data->impl();
   Load(q, &d.q);
   X_WL->resize(model.nq);

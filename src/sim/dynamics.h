@@ -61,8 +61,8 @@ Isometry3d EndEffectorPose(const ArmModel& model, DynamicsData* data,
                            const Eigen::Ref<const Eigen::VectorXd>& q);
 
 /// The pose of every moving link in the world frame, X_WL (nq).
-void LinkPoses(const ArmModel& model, DynamicsData* data, const Eigen::Ref<const Eigen::VectorXd>& q,
-               std::vector<Isometry3d>* X_WL);
+void LinkPoses(const ArmModel& model, DynamicsData* data,
+               const Eigen::Ref<const Eigen::VectorXd>& q, std::vector<Isometry3d>* X_WL);
 
 /// The geometric Jacobian of the end effector: rows 0-2 linear velocity of the end-effector
 /// point, rows 3-5 angular velocity, both in the world frame (6 x nq).

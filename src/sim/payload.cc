@@ -24,8 +24,8 @@ Vector3d Vec3(const json& j, const std::string& file, const std::string& path) {
 
 Matrix3d ShapeInertia(const json& j, double m, const std::string& file, const std::string& path) {
   if (!j.is_object()) {
-    throw ConfigError(file, path, "must be a shape object (box, sphere, cylinder, point), got " +
-                                      j.dump());
+    throw ConfigError(file, path,
+                      "must be a shape object (box, sphere, cylinder, point), got " + j.dump());
   }
   if (j.size() != 1) {
     throw ConfigError(file, path, "must name exactly one of box, sphere, cylinder, point");
@@ -93,7 +93,8 @@ PayloadSpec ParsePayloadSpec(const json& j, const std::string& file, const std::
     } else {
       throw ConfigError(file, p,
                         "must be [ixx, iyy, izz], [ixx, ixy, ixz, iyy, iyz, izz] or a shape "
-                        "object, got " + in.dump());
+                        "object, got " +
+                            in.dump());
     }
   }
   ValidateInertia(spec.inertia, file, path, true);
@@ -145,9 +146,9 @@ Payload AttachPayload(const ArmModel& model, const PayloadSpec& spec, const std:
   if (f < 0) {
     std::string names;
     for (const FrameModel& fm : model.frames) names += (names.empty() ? "" : ", ") + fm.name;
-    throw ConfigError(file, path + ".link",
-                      "unknown link '" + spec.frame + "' on robot '" + model.name +
-                          "' (links: " + names + ")");
+    throw ConfigError(
+        file, path + ".link",
+        "unknown link '" + spec.frame + "' on robot '" + model.name + "' (links: " + names + ")");
   }
   out.link = model.frames[f].link;
   out.inertia = TransformInertia(spec.inertia, model.frames[f].X_LF);

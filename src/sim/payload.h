@@ -13,8 +13,9 @@
 ///           | {"box": [x, y, z]} | {"sphere": r} | {"cylinder": [r, h]} | {"point": true}}
 /// ```
 /// `link` names any frame of the arm (a moving link or one lumped into it), or `@k` for the link
-/// moved by joint k (1-based) on any robot; omitted, the payload sits in the end-effector frame. The inertia is about the payload's centre of mass; a shape
-/// gives that of a solid of uniform density (cylinder axis along z).
+/// moved by joint k (1-based) on any robot; omitted, the payload sits in the end-effector frame.
+/// The inertia is about the payload's centre of mass; a shape gives that of a solid of uniform
+/// density (cylinder axis along z).
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -28,8 +29,8 @@ namespace adb::sim {
 /// A payload as written in a file, before it is attached to a particular arm.
 struct PayloadSpec {
   std::string name;
-  std::string frame;         // frame name; empty: the end effector
-  SpatialInertia inertia;    // in that frame (inertia about the COM)
+  std::string frame;       // frame name; empty: the end effector
+  SpatialInertia inertia;  // in that frame (inertia about the COM)
 };
 
 /// A payload attached to one moving link of an ArmModel.

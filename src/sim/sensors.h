@@ -50,7 +50,8 @@ class SensorState {
   void Reset();
 
   /// Measures the true state (q, qd) and the applied torque; dt is the time since the last call.
-  void Measure(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+  void Measure(const Eigen::Ref<const Eigen::VectorXd>& q,
+               const Eigen::Ref<const Eigen::VectorXd>& qd,
                const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, Measurement* out);
 
   const SensorConfig& config() const { return config_; }

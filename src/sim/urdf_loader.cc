@@ -63,10 +63,14 @@ bool HasMovableJoint(const urdf::Link& link) {
 
 std::string JointTypeName(int type) {
   switch (type) {
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    default: return "unknown";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    default:
+      return "unknown";
   }
 }
 
@@ -153,8 +157,8 @@ ArmModel ParseArmModel(const std::string& urdf_xml, const std::string& source) {
   std::vector<std::pair<const urdf::Link*, Isometry3d>> leaves;
   SpatialInertia ignored_base;
   Isometry3d X_PJ_prefix = Isometry3d::Identity();  // fixed offsets before the first joint
-  const urdf::Joint* joint = Lump(root, Isometry3d::Identity(), -1, source, &model,
-                                  &ignored_base, &leaves);
+  const urdf::Joint* joint =
+      Lump(root, Isometry3d::Identity(), -1, source, &model, &ignored_base, &leaves);
   // fixed joints between the root and the first movable joint end up in the prefix
   if (joint != nullptr && joint->parent_link_name != root.name) {
     for (std::string name = joint->parent_link_name; name != root.name;) {

@@ -142,7 +142,8 @@ BootstrapInterval Bootstrap(std::size_t n, const ResampleStatistic& statistic, i
 MannWhitney MannWhitneyU(std::span<const double> a, std::span<const double> b, PMethod method) {
   for (const auto side : {a, b}) {
     for (const double v : side) {
-      if (!std::isfinite(v)) throw std::invalid_argument("MannWhitneyU: non-finite value " + std::to_string(v));
+      if (!std::isfinite(v))
+        throw std::invalid_argument("MannWhitneyU: non-finite value " + std::to_string(v));
     }
   }
   MannWhitney r;

@@ -33,7 +33,8 @@ std::string ErrorOf(const std::vector<std::string>& args, const char* what) {
 }
 
 TEST(ArgReaderTest, ReadsOptionsFlagsAndPositionals) {
-  const std::vector<std::string> args = {"in1", "--out", "x.json", "--alpha=0.25", "-j", "3", "--flag", "-", "in2"};
+  const std::vector<std::string> args = {"in1", "--out",  "x.json", "--alpha=0.25", "-j",
+                                         "3",   "--flag", "-",      "in2"};
   ArgReader a(args, "cmd");
   std::vector<std::string> positional;
   std::string out;
@@ -78,10 +79,13 @@ TEST(ArgReaderTest, MistakesNameTheOption) {
   EXPECT_EQ(ErrorOf({"--alpha", "x"}, "not a number"), "--alpha: must be a number, got 'x'");
   EXPECT_EQ(ErrorOf({"--alpha=1e999"}, "overflow"), "--alpha: must be a number, got '1e999'");
   EXPECT_EQ(ErrorOf({"--alpha", "0.5x"}, "trailing text"), "--alpha: must be a number, got '0.5x'");
-  EXPECT_EQ(ErrorOf({"--jobs", "0"}, "out of range"), "--jobs: expected an integer in [1, 64], got '0'");
-  EXPECT_EQ(ErrorOf({"--jobs", "2.5"}, "not an integer"), "--jobs: expected an integer in [1, 64], got '2.5'");
+  EXPECT_EQ(ErrorOf({"--jobs", "0"}, "out of range"),
+            "--jobs: expected an integer in [1, 64], got '0'");
+  EXPECT_EQ(ErrorOf({"--jobs", "2.5"}, "not an integer"),
+            "--jobs: expected an integer in [1, 64], got '2.5'");
   EXPECT_EQ(ErrorOf({"--flag=yes"}, "flag with a value"), "--flag: takes no value, got 'yes'");
-  EXPECT_EQ(ErrorOf({"--bogus", "1"}, "unknown"), "--bogus: unknown option (see 'adaptbench cmd --help')");
+  EXPECT_EQ(ErrorOf({"--bogus", "1"}, "unknown"),
+            "--bogus: unknown option (see 'adaptbench cmd --help')");
   EXPECT_EQ(ErrorOf({"--out", "a", "--flag"}, "fine"), "(no error: fine)");
 }
 

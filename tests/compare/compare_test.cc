@@ -168,8 +168,8 @@ TEST(CompareTest, PowerAndFalseAlarmRateOverRepeatedTrials) {
     const Comparison noise = CompareSamples("nmse", Direction::kLowerBetter, Noisy(rng, 5, 1, 0.1),
                                             Noisy(rng, 5, 1, 0.1), o);
     false_alarms += noise.verdict != Verdict::kUnchanged;
-    const Comparison planted = CompareSamples(
-        "nmse", Direction::kLowerBetter, Noisy(rng, 5, 1, 0.1), Noisy(rng, 5, 1.5, 0.1), o);
+    const Comparison planted = CompareSamples("nmse", Direction::kLowerBetter,
+                                              Noisy(rng, 5, 1, 0.1), Noisy(rng, 5, 1.5, 0.1), o);
     detected += planted.verdict == Verdict::kRegressed;
   }
   const double rate = static_cast<double>(false_alarms) / trials;
@@ -228,8 +228,8 @@ TEST(CompareTest, FalseDiscoveryRateControlKeepsWholeRunsQuiet) {
   const int trials = 200;
   const auto [plain_c, plain_r] = NoiseRates(0.10, trials, 19, 10);
   const auto [fdr_c, fdr_r] = NoiseRates(0.10, trials, 19, 10, fdr);
-  std::printf("10 seeds, noise 10 %%: runs exit 1: %.3f plain, %.3f with --fdr (%d trials)\n", plain_r,
-              fdr_r, trials);
+  std::printf("10 seeds, noise 10 %%: runs exit 1: %.3f plain, %.3f with --fdr (%d trials)\n",
+              plain_r, fdr_r, trials);
   RecordProperty("fdr_run_exit1_rate", std::to_string(fdr_r));
   EXPECT_GT(plain_r, 0.3);
   EXPECT_LE(fdr_r, 0.05 + 0.03);
@@ -297,7 +297,8 @@ class CompareFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("adb_compare_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("adb_compare_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "cells");
     Write(dir_ / "summary.json", R"({"schema_version": 1, "groups": []})");
@@ -330,7 +331,8 @@ const char* kLabels = R"({"robot": "arm3", "method": "pd", "load": "none", "nois
 
 TEST_F(CompareFilesTest, LoadsACell) {
   Write(dir_ / "cells/0123456789abcdef.json",
-        Cell(kLabels, R"("status": "ok", "metrics": {"summary": {"nmse": null, "tracking_error": 0.5}})"));
+        Cell(kLabels,
+             R"("status": "ok", "metrics": {"summary": {"nmse": null, "tracking_error": 0.5}})"));
   const ResultSet s = LoadResultSet(dir_);
   ASSERT_EQ(s.cells.size(), 1u);
   EXPECT_EQ(s.cells[0].scalars.size(), 1u);
@@ -357,8 +359,7 @@ TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
             std::string::npos)
       << LoadError();
   Write(dir_ / cell, Cell(kLabels, R"("status": "ok", "metrics": {})"));
-  EXPECT_NE(LoadError().find("0123456789abcdef.json: /metrics/summary: missing"),
-            std::string::npos)
+  EXPECT_NE(LoadError().find("0123456789abcdef.json: /metrics/summary: missing"), std::string::npos)
       << LoadError();
   // another schema version: the message every reader gives
   std::string v99 = Cell(kLabels, R"("status": "ok", "metrics": {"summary": {}})");
@@ -394,7 +395,9 @@ TEST_F(CompareFilesTest, BenchmarkFilesSkipAggregatesAndConvertUnits) {
   EXPECT_EQ(s.benchmarks[0].values.at("real_time"), (std::vector<double>{1000.0, 2000.0}));
   EXPECT_EQ(s.benchmarks[0].values.at("items_per_second"), (std::vector<double>{1000.0, 900.0}));
   EXPECT_EQ(s.benchmarks[1].error, "boom");
-  Write(dir_ / "c.json", R"({"benchmarks": [{"name": "BM_A", "real_time": 1, "cpu_time": 1, "time_unit": "fortnight"}]})");
+  Write(
+      dir_ / "c.json",
+      R"({"benchmarks": [{"name": "BM_A", "real_time": 1, "cpu_time": 1, "time_unit": "fortnight"}]})");
   try {
     LoadBenchSet(dir_ / "c.json");
     FAIL() << "no error";

@@ -50,7 +50,7 @@ TEST(ChangePointTest, TwoStepsAreBothFound) {
 }
 
 TEST(ChangePointTest, ShortFlatOrSmallChangesAreNone) {
-  EXPECT_TRUE(ChangePoints({1.0, 2.0, 3.0}, {}).empty());          // too short to split in 2 + 2
+  EXPECT_TRUE(ChangePoints({1.0, 2.0, 3.0}, {}).empty());  // too short to split in 2 + 2
   EXPECT_TRUE(ChangePoints(std::vector<double>(10, 1.0), {}).empty());  // all tied
   std::mt19937_64 rng(3);
   // a 2 % step: significant but below the 5 % minimum effect
@@ -66,7 +66,8 @@ TEST(ChangePointTest, FalseAlarmRateOnNoiseOverRepeatedTrials) {
   o.permutations = 199;
   const int trials = 300;
   int flagged = 0;
-  for (int t = 0; t < trials; ++t) flagged += !ChangePoints(Steps(rng, {{12, 1.0}}, 0.1), o).empty();
+  for (int t = 0; t < trials; ++t)
+    flagged += !ChangePoints(Steps(rng, {{12, 1.0}}, 0.1), o).empty();
   const double rate = static_cast<double>(flagged) / trials;
   std::printf("change points on noise: %.3f of series flagged (%d trials)\n", rate, trials);
   RecordProperty("change_point_false_alarm_rate", std::to_string(rate));
@@ -135,7 +136,8 @@ TEST(HistoryModelTest, LoadsCompleteEntriesInOrderAndSkipsUnfinishedOnes) {
     if (!nightly.empty()) std::ofstream(root / name / "nightly.json") << nightly;
   };
   entry("20260102T000000Z_bbbbbbbbbbbb", R"({"commit": "bbbb", "date": "2026-01-02T00:00:00Z"})");
-  entry("20260101T000000Z_aaaaaaaaaaaa", R"({"commit": "aaaa", "date": "2026-01-01T00:00:00Z", "subject": "s"})");
+  entry("20260101T000000Z_aaaaaaaaaaaa",
+        R"({"commit": "aaaa", "date": "2026-01-01T00:00:00Z", "subject": "s"})");
   entry("20260103T000000Z_cccccccccccc", "");
   std::vector<std::string> skipped;
   const std::vector<HistoryEntry> e = LoadHistory(root, &skipped);

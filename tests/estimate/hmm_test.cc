@@ -22,7 +22,8 @@ HmmModel Umbrella() {
   return MakeHmm(t, Eigen::Vector2d(0.5, 0.5));
 }
 Eigen::Vector2d UmbrellaLik(bool umbrella) {
-  return umbrella ? Eigen::Vector2d(std::log(0.9), std::log(0.2)) : Eigen::Vector2d(std::log(0.1), std::log(0.8));
+  return umbrella ? Eigen::Vector2d(std::log(0.9), std::log(0.2))
+                  : Eigen::Vector2d(std::log(0.1), std::log(0.8));
 }
 
 TEST(HmmTest, FilterMatchesHandComputedUmbrellaWorld) {
@@ -79,14 +80,16 @@ TEST(HmmTest, AllThreeMatchExhaustiveEnumeration) {
     for (int s = 0; s < n; ++s) lik(i, s) = rng.Uniform(-4.0, 0.0);
   }
   // enumerate: joint probability of every path (filtered marginals use prefixes)
-  Eigen::MatrixXd smooth_exact = Eigen::MatrixXd::Zero(k, n), filt_exact = Eigen::MatrixXd::Zero(k, n);
+  Eigen::MatrixXd smooth_exact = Eigen::MatrixXd::Zero(k, n),
+                  filt_exact = Eigen::MatrixXd::Zero(k, n);
   double best = -1.0, total = 0.0;
   std::vector<int> best_path(n), c(n, 0);
   std::function<void(int, double)> walk = [&](int s, double p) {
     for (int j = 0; j < k; ++j) {
       c[s] = j;
-      const double q = p * (s == 0 ? 0.2 * (j == 0) + 0.3 * (j == 1) + 0.5 * (j == 2) : t(c[s - 1], j)) *
-                       std::exp(lik(j, s));
+      const double q =
+          p * (s == 0 ? 0.2 * (j == 0) + 0.3 * (j == 1) + 0.5 * (j == 2) : t(c[s - 1], j)) *
+          std::exp(lik(j, s));
       filt_exact(j, s) += q;
       if (s + 1 < n) {
         walk(s + 1, q);
@@ -107,7 +110,9 @@ TEST(HmmTest, AllThreeMatchExhaustiveEnumeration) {
   HmmBelief b(m);
   for (int s = 0; s < n; ++s) {
     FilterStep(m, &b, lik.col(s));
-    EXPECT_TRUE(test::CompareMatrices(b.log_posterior().array().exp().matrix(), filt_exact.col(s), 1e-13)) << s;
+    EXPECT_TRUE(
+        test::CompareMatrices(b.log_posterior().array().exp().matrix(), filt_exact.col(s), 1e-13))
+        << s;
   }
   EXPECT_NEAR(b.log_evidence(), std::log(total), 1e-12);
   Eigen::MatrixXd post;
@@ -224,19 +229,26 @@ TEST(HmmTest, BadParametersAreClearErrors) {
     return "(no error)";
   };
   EXPECT_NE(message([] { MakeStayHmm(0); }).find("K: must be at least 1"), std::string::npos);
-  EXPECT_NE(message([] { MakeStayHmm(3, 1.5); }).find("stay_probability: must be in [0, 1]"), std::string::npos);
+  EXPECT_NE(message([] { MakeStayHmm(3, 1.5); }).find("stay_probability: must be in [0, 1]"),
+            std::string::npos);
   EXPECT_NE(message([] { MakeStayHmm(3, -0.1); }).find("stay_probability"), std::string::npos);
-  EXPECT_NE(message([] { MakeStayHmm(3, std::nan("")); }).find("stay_probability"), std::string::npos);
+  EXPECT_NE(message([] { MakeStayHmm(3, std::nan("")); }).find("stay_probability"),
+            std::string::npos);
   Eigen::MatrixXd t(2, 2);
   t << 0.5, 0.6, 0.5, 0.5;
-  EXPECT_NE(message([&] { MakeHmm(t, Eigen::Vector2d(0.5, 0.5)); }).find("transition[0]: must sum to 1"),
-            std::string::npos);
+  EXPECT_NE(
+      message([&] { MakeHmm(t, Eigen::Vector2d(0.5, 0.5)); }).find("transition[0]: must sum to 1"),
+      std::string::npos);
   t << 1.2, -0.2, 0.5, 0.5;
-  EXPECT_NE(message([&] { MakeHmm(t, Eigen::Vector2d(0.5, 0.5)); }).find("transition[0][0]: must be in [0, 1]"),
+  EXPECT_NE(message([&] {
+              MakeHmm(t, Eigen::Vector2d(0.5, 0.5));
+            }).find("transition[0][0]: must be in [0, 1]"),
             std::string::npos);
   t << 0.5, 0.5, 0.5, 0.5;
-  EXPECT_NE(message([&] { MakeHmm(t, Eigen::Vector2d(0.7, 0.5)); }).find("prior: must sum to 1"), std::string::npos);
-  EXPECT_NE(message([&] { MakeHmm(Eigen::MatrixXd(0, 0), Eigen::VectorXd(0)); }).find("K"), std::string::npos);
+  EXPECT_NE(message([&] { MakeHmm(t, Eigen::Vector2d(0.7, 0.5)); }).find("prior: must sum to 1"),
+            std::string::npos);
+  EXPECT_NE(message([&] { MakeHmm(Eigen::MatrixXd(0, 0), Eigen::VectorXd(0)); }).find("K"),
+            std::string::npos);
   HmmBelief three(MakeStayHmm(3));
   EXPECT_THROW(FilterStep(MakeStayHmm(2), &three, Eigen::Vector2d(0, 0)), std::exception);
 }

@@ -39,47 +39,73 @@ TEST(EpisodeConfigTest, RobotDefaultsDeriveFromTheModel) {
 }
 
 TEST(EpisodeConfigTest, AnyUrdfPathRuns) {
-  const json r = ResolveRobotEntry(json{{"urdf", test::AssetsDir() + "/robots/arm3.urdf"}, {"period", 2.0}}, "s.json",
-                                   "robots[0]", test::AssetsDir());
+  const json r =
+      ResolveRobotEntry(json{{"urdf", test::AssetsDir() + "/robots/arm3.urdf"}, {"period", 2.0}},
+                        "s.json", "robots[0]", test::AssetsDir());
   EXPECT_EQ(r["name"], "arm3");
   EXPECT_DOUBLE_EQ(r["period"].get<double>(), 2.0);
 }
 
 TEST(EpisodeConfigTest, BadRobotEntriesNameTheField) {
   const std::string a = test::AssetsDir();
-  EXPECT_NE(ErrorOf([&] { ResolveRobotEntry("nope", "s.json", "robots[1]", a); }).find("s.json: robots[1]"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ResolveRobotEntry(json{{"name", "arm3"}, {"gains", 1}}, "s.json", "robots[0]", a); })
-                .find("robots[0].gains: unknown key"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ResolveRobotEntry(json{{"name", "arm3"}, {"q0", {0, 0, 9}}}, "s.json", "robots[0]", a); })
-                .find("robots[0].q0[2]: outside the joint limits"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ResolveRobotEntry(json{{"name", "arm3"}, {"kp", {1, -1, 1}}}, "s.json", "robots[0]", a); })
-                .find("robots[0].kp[1]: must be > 0"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveRobotEntry("nope", "s.json", "robots[1]", a);
+            }).find("s.json: robots[1]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveRobotEntry(json{{"name", "arm3"}, {"gains", 1}}, "s.json", "robots[0]", a);
+            }).find("robots[0].gains: unknown key"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] {
+        ResolveRobotEntry(json{{"name", "arm3"}, {"q0", {0, 0, 9}}}, "s.json", "robots[0]", a);
+      }).find("robots[0].q0[2]: outside the joint limits"),
+      std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] {
+        ResolveRobotEntry(json{{"name", "arm3"}, {"kp", {1, -1, 1}}}, "s.json", "robots[0]", a);
+      }).find("robots[0].kp[1]: must be > 0"),
+      std::string::npos);
 }
 
 TEST(EpisodeConfigTest, LoadsResolveAndAreCheckedAgainstEveryRobot) {
   const std::string a = test::AssetsDir();
-  const std::vector<json> robots = {ResolveRobotEntry("arm3", "", "", a), ResolveRobotEntry("iiwa14", "", "", a)};
+  const std::vector<json> robots = {ResolveRobotEntry("arm3", "", "", a),
+                                    ResolveRobotEntry("iiwa14", "", "", a)};
   const json sw = ResolveLoadEntry("switch_3", "s.json", "loads[0]", a, robots);
   EXPECT_EQ(sw["type"], "random_switch");
   EXPECT_EQ(sw["payloads"].size(), 3u);
   EXPECT_TRUE(sw["payloads"][0].is_null());
   EXPECT_NE(ErrorOf([&] {
-              ResolveLoadEntry(json{{"type", "static"}, {"payload", {{"mass", 1}, {"link", "gripper"}}}}, "s.json",
-                               "loads[2]", a, robots);
-            }).find("unknown link 'gripper'"), std::string::npos);
+              ResolveLoadEntry(
+                  json{{"type", "static"}, {"payload", {{"mass", 1}, {"link", "gripper"}}}},
+                  "s.json", "loads[2]", a, robots);
+            }).find("unknown link 'gripper'"),
+            std::string::npos);
   EXPECT_NE(ErrorOf([&] {
-              ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}}, {"switch_probability", 2}},
+              ResolveLoadEntry(json{{"type", "random_switch"},
+                                    {"payloads", {"none", "point_1kg"}},
+                                    {"switch_probability", 2}},
                                "s.json", "loads[0]", a, robots);
-            }).find("loads[0].switch_probability: must be in (0, 1)"), std::string::npos);
+            }).find("loads[0].switch_probability: must be in (0, 1)"),
+            std::string::npos);
   EXPECT_NE(ErrorOf([&] {
-              ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}},
-                                    {"switch_probability", 0.1}, {"switch_interval", -0.01}},
+              ResolveLoadEntry(json{{"type", "random_switch"},
+                                    {"payloads", {"none", "point_1kg"}},
+                                    {"switch_probability", 0.1},
+                                    {"switch_interval", -0.01}},
                                "s.json", "loads[0]", a, robots);
-            }).find("s.json: loads[0].switch_interval: must be"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ResolveLoadEntry("no_such_schedule", "s.json", "loads[3]", a, robots); })
-                .find("s.json: loads[3]: unknown load schedule"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(json{{"type", "static"}, {"payload", {{"mass", -2}}}}, "s.json", "loads[0]", a, robots); })
-                .find("loads[0].payload.mass: must be >= 0"), std::string::npos);
+            }).find("s.json: loads[0].switch_interval: must be"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveLoadEntry("no_such_schedule", "s.json", "loads[3]", a, robots);
+            }).find("s.json: loads[3]: unknown load schedule"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveLoadEntry(json{{"type", "static"}, {"payload", {{"mass", -2}}}}, "s.json",
+                               "loads[0]", a, robots);
+            }).find("loads[0].payload.mass: must be >= 0"),
+            std::string::npos);
 }
 
 // random loads: the declared ranges are checked strictly, naming the file and the JSON path
@@ -88,13 +114,13 @@ TEST(EpisodeConfigTest, RandomLoadsAreValidatedWithTheirPath) {
   const std::vector<json> robots = {ResolveRobotEntry("arm3", "", "", a),
                                     ResolveRobotEntry("iiwa14", "", "", a)};
   const json ok = ResolveLoadEntry(
-      json{{"type", "random_static"}, {"name", "r"}, {"mass", {1, 2}}, {"link", "hand"}},
-      "s.json", "loads[0]", a, {robots[0]});
+      json{{"type", "random_static"}, {"name", "r"}, {"mass", {1, 2}}, {"link", "hand"}}, "s.json",
+      "loads[0]", a, {robots[0]});
   EXPECT_EQ(ok, json::parse(R"({"type": "random_static", "name": "r", "link": "hand",
       "mass": [1.0, 2.0], "com_axis": "z", "com": [0.0, 0.0], "shape": {"point": true}})"));
   const json rs = {{"type", "random_static"}, {"mass", {0.5, 2.0}}};
-  const json rc = {{"type", "random_switch_continuous"}, {"mass", {0.5, 2.0}},
-                   {"switch_interval", 1.0}};
+  const json rc = {
+      {"type", "random_switch_continuous"}, {"mass", {0.5, 2.0}}, {"switch_interval", 1.0}};
   const auto with = [](json j, const json& extra) {
     j.update(extra);
     return j;
@@ -127,15 +153,15 @@ TEST(EpisodeConfigTest, RandomLoadsAreValidatedWithTheirPath) {
       {with(rc, {{"mass", {3.0, 1.0}}}), "s.json: loads[1].mass: must be ordered"},
   };
   for (const auto& [entry, message] : cases) {
-    EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(entry, "s.json", "loads[1]", a, robots); })
-                  .find(message),
-              std::string::npos)
+    EXPECT_NE(
+        ErrorOf([&] { ResolveLoadEntry(entry, "s.json", "loads[1]", a, robots); }).find(message),
+        std::string::npos)
         << entry.dump() << " should fail with " << message;
   }
   // per-step draws are fine when the probability is below 1
-  const json per_step = ResolveLoadEntry(with(rc, {{"switch_interval", nullptr},
-                                                   {"switch_probability", 0.001}}),
-                                         "s.json", "loads[1]", a, robots);
+  const json per_step =
+      ResolveLoadEntry(with(rc, {{"switch_interval", nullptr}, {"switch_probability", 0.001}}),
+                       "s.json", "loads[1]", a, robots);
   EXPECT_TRUE(per_step["switch_interval"].is_null());
   // the shipped random schedules resolve on both robots; an error inside a file names it
   for (const char* name : {"random_tool_load", "random_tool_switching"}) {
@@ -149,8 +175,9 @@ TEST(EpisodeConfigTest, RandomLoadsAreValidatedWithTheirPath) {
     std::ofstream f(bad);
     f << R"({"type": "random_static", "mass": [0, 1], "com": [1, 0]})";
   }
-  EXPECT_NE(ErrorOf([&] { ResolveLoadEntry(bad.string(), "s.json", "loads[0]", a, robots); })
-                .find(bad.string() + ": load.com: must be ordered"),
+  EXPECT_NE(ErrorOf([&] {
+              ResolveLoadEntry(bad.string(), "s.json", "loads[0]", a, robots);
+            }).find(bad.string() + ": load.com: must be ordered"),
             std::string::npos);
 }
 
@@ -158,16 +185,25 @@ TEST(EpisodeConfigTest, NoiseAndEpisodeSettings) {
   const json n = ResolveNoiseEntry(0.002, "", "noise[0]");
   EXPECT_DOUBLE_EQ(n["q"].get<double>(), 0.002);
   EXPECT_EQ(n["name"], "0.002");
-  EXPECT_NE(ErrorOf([] { ResolveNoiseEntry(-0.1, "s.json", "noise[1]"); }).find("s.json: noise[1]: noise level must be >= 0"),
+  EXPECT_NE(ErrorOf([] {
+              ResolveNoiseEntry(-0.1, "s.json", "noise[1]");
+            }).find("s.json: noise[1]: noise level must be >= 0"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ResolveNoiseEntry(json{{"q", 0.1}, {"colour", 1}}, "s.json", "noise[0]"); }).find("noise[0].colour"),
+  EXPECT_NE(ErrorOf([] {
+              ResolveNoiseEntry(json{{"q", 0.1}, {"colour", 1}}, "s.json", "noise[0]");
+            }).find("noise[0].colour"),
             std::string::npos);
   const json e = ResolveEpisodeSettings(nullptr, "", "episode");
   EXPECT_EQ(e["iterations"], 20);
-  EXPECT_NE(ErrorOf([] { ResolveEpisodeSettings(json{{"iterations", 0}}, "s.json", "episode"); }).find("episode.iterations"),
+  EXPECT_NE(ErrorOf([] {
+              ResolveEpisodeSettings(json{{"iterations", 0}}, "s.json", "episode");
+            }).find("episode.iterations"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ResolveEpisodeSettings(json{{"iterations", 2}, {"pd_iterations", 3}}, "s.json", "episode"); })
-                .find("pd_iterations"), std::string::npos);
+  EXPECT_NE(
+      ErrorOf([] {
+        ResolveEpisodeSettings(json{{"iterations", 2}, {"pd_iterations", 3}}, "s.json", "episode");
+      }).find("pd_iterations"),
+      std::string::npos);
 }
 
 }  // namespace

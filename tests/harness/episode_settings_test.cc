@@ -79,7 +79,7 @@ std::string ErrorAfter(const std::function<void(json&)>& edit, const std::string
   return ErrorOf([&] { ParseEpisodeConfig(c, "s.json", path); });
 }
 
-#define EXPECT_ERROR(edit, needle) \
+#define EXPECT_ERROR(edit, needle)                                             \
   EXPECT_NE(ErrorAfter([](json& c) { edit; }).find(needle), std::string::npos) \
       << ErrorAfter([](json& c) { edit; })
 

@@ -22,8 +22,8 @@ class PdMethod final : public Method {
  public:
   explicit PdMethod(const RobotSettings& r) : kp_(r.kp), kd_(r.kd) {}
   void Control(const ControlInput& in, ControlOutput* out) override {
-    out->tau_fb = in.gain_scale *
-                  (kp_.cwiseProduct(in.q_des - in.q) + kd_.cwiseProduct(in.qd_des - in.qd));
+    out->tau_fb =
+        in.gain_scale * (kp_.cwiseProduct(in.q_des - in.q) + kd_.cwiseProduct(in.qd_des - in.qd));
   }
   bool Observe(const Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
 

@@ -13,8 +13,9 @@ namespace {
 
 using nlohmann::json;
 
-CellSpec MakeCell(const std::string& robot, const std::string& method, const json& load, const json& noise,
-                  std::uint64_t seed, const json& episode, const json& robot_overrides = json::object()) {
+CellSpec MakeCell(const std::string& robot, const std::string& method, const json& load,
+                  const json& noise, std::uint64_t seed, const json& episode,
+                  const json& robot_overrides = json::object()) {
   json r = robot_overrides;
   if (robot.find(".urdf") != std::string::npos) {
     r["urdf"] = robot;
@@ -25,21 +26,28 @@ CellSpec MakeCell(const std::string& robot, const std::string& method, const jso
   const MethodRegistry& reg = methods::BuiltinMethods();
   CellSpec c;
   c.id = "test";
-  c.config = {{"robot", canonical_robot},
-              {"method", {{"name", method}, {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
-              {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
-              {"noise", ResolveNoiseEntry(noise, "", "noise[0]")},
-              {"seed", seed},
-              {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
+  c.config = {
+      {"robot", canonical_robot},
+      {"method",
+       {{"name", method},
+        {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
+      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
+      {"noise", ResolveNoiseEntry(noise, "", "noise[0]")},
+      {"seed", seed},
+      {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
   return c;
 }
 
-double Summary(const CellOutcome& o, const char* key) { return o.metrics["summary"][key].get<double>(); }
+double Summary(const CellOutcome& o, const char* key) {
+  return o.metrics["summary"][key].get<double>();
+}
 
 TEST(EpisodeTest, OracleTracksFarBetterThanPd) {
   const json ep = {{"iterations", 3}, {"pd_iterations", 1}};
-  const CellOutcome pd = RunEpisode(MakeCell("arm3", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
-  const CellOutcome oracle = RunEpisode(MakeCell("arm3", "oracle", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome pd =
+      RunEpisode(MakeCell("arm3", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome oracle =
+      RunEpisode(MakeCell("arm3", "oracle", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
   ASSERT_EQ(pd.status, CellStatus::kOk) << pd.error;
   ASSERT_EQ(oracle.status, CellStatus::kOk) << oracle.error;
   EXPECT_LT(Summary(oracle, "tracking_error"), 0.01 * Summary(pd, "tracking_error"));
@@ -53,7 +61,8 @@ TEST(EpisodeTest, OracleTracksFarBetterThanPd) {
 // after the switch to composite control
 TEST(EpisodeTest, LwprLearnsTheThreeDofArmAndTakesOverFromFeedback) {
   const json ep = {{"iterations", 12}, {"pd_iterations", 3}};
-  const CellOutcome o = RunEpisode(MakeCell("arm3", "lwpr", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome o =
+      RunEpisode(MakeCell("arm3", "lwpr", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   const json& it = o.metrics["per_iteration"];
   ASSERT_EQ(it.size(), 12u);
@@ -78,13 +87,15 @@ TEST(EpisodeTest, SameCellSameNumbersDifferentSeedDifferent) {
   const CellOutcome o2 = RunEpisode(a, methods::BuiltinMethods());
   EXPECT_EQ(o1.metrics.dump(), o2.metrics.dump());
   EXPECT_EQ(o1.series.dump(), o2.series.dump());
-  const CellOutcome o3 = RunEpisode(MakeCell("arm3", "lwpr", "switch_3", 0.001, 8, ep), methods::BuiltinMethods());
+  const CellOutcome o3 =
+      RunEpisode(MakeCell("arm3", "lwpr", "switch_3", 0.001, 8, ep), methods::BuiltinMethods());
   EXPECT_NE(o1.metrics.dump(), o3.metrics.dump());
 }
 
 TEST(EpisodeTest, SuddenSwitchRecordsSegmentsAndAdaptationTime) {
   const json ep = {{"iterations", 4}, {"pd_iterations", 0}};
-  const CellOutcome o = RunEpisode(MakeCell("arm3", "oracle", "sudden_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome o =
+      RunEpisode(MakeCell("arm3", "oracle", "sudden_1kg", 0, 1, ep), methods::BuiltinMethods());
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   const json& seg = o.metrics["segments"];
   ASSERT_EQ(seg.size(), 2u);
@@ -99,8 +110,10 @@ TEST(EpisodeTest, SuddenSwitchRecordsSegmentsAndAdaptationTime) {
 
 TEST(EpisodeTest, SevenDofTaskSpaceErrorIsReported) {
   const json ep = {{"iterations", 1}, {"pd_iterations", 1}, {"series_points", 50}};
-  const CellOutcome pd = RunEpisode(MakeCell("iiwa14", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
-  const CellOutcome oracle = RunEpisode(MakeCell("iiwa14", "oracle", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome pd =
+      RunEpisode(MakeCell("iiwa14", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome oracle =
+      RunEpisode(MakeCell("iiwa14", "oracle", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
   ASSERT_EQ(pd.status, CellStatus::kOk) << pd.error;
   EXPECT_GT(Summary(pd, "task_space_error"), 0.01);
   EXPECT_LT(Summary(oracle, "task_space_error"), 0.1 * Summary(pd, "task_space_error"));
@@ -111,8 +124,9 @@ TEST(EpisodeTest, UnstableGainsAreRecordedAsDivergedNotThrown) {
   const json ep = {{"iterations", 2}, {"pd_iterations", 2}};
   const json stiff = {{"kp", {1e7, 1e7, 1e7}}, {"kd", {1e5, 1e5, 1e5}}};
   // an arm whose actuators never saturate, with gains far beyond explicit integration's bound
-  const CellOutcome o = RunEpisode(MakeCell(test::TestData("robots/arm3_unlimited.urdf"), "pd", "static_1kg", 0, 1, ep, stiff),
-                                   methods::BuiltinMethods());
+  const CellOutcome o = RunEpisode(
+      MakeCell(test::TestData("robots/arm3_unlimited.urdf"), "pd", "static_1kg", 0, 1, ep, stiff),
+      methods::BuiltinMethods());
   EXPECT_EQ(o.status, CellStatus::kDiverged);
   EXPECT_TRUE(o.metrics["diverged_at"].is_number());
   EXPECT_LT(o.metrics["diverged_at"].get<double>(), 8.0);
@@ -124,7 +138,8 @@ TEST(EpisodeTest, ComputedTorqueOracleTracksLikeTheCompositeOne) {
   CellSpec c = MakeCell("arm3", "oracle", "static_1kg", 0, 1, ep);
   c.config["method"]["params"]["controller"] = "computed_torque";
   const CellOutcome ct = RunEpisode(c, methods::BuiltinMethods());
-  const CellOutcome pd = RunEpisode(MakeCell("arm3", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
+  const CellOutcome pd =
+      RunEpisode(MakeCell("arm3", "pd", "static_1kg", 0, 1, ep), methods::BuiltinMethods());
   ASSERT_EQ(ct.status, CellStatus::kOk) << ct.error;
   EXPECT_LT(Summary(ct, "tracking_error"), 1e-3 * Summary(pd, "tracking_error"));
 }
@@ -164,7 +179,9 @@ TEST(EpisodeTest, LabeledTrainingPhasesRunUnderEachContextAndAreTimedSeparately)
   MethodRegistry registry;
   MethodInfo info;
   info.name = "recording";
-  info.make = [&sets](const MethodContext& ctx) { return std::make_unique<RecordingMethod>(ctx, &sets); };
+  info.make = [&sets](const MethodContext& ctx) {
+    return std::make_unique<RecordingMethod>(ctx, &sets);
+  };
   registry.Register(info);
   CellSpec c = MakeCell("arm3", "pd", "switch_3", 0, 1, {{"iterations", 1}, {"pd_iterations", 1}});
   c.config["method"] = {{"name", "recording"}, {"params", json::object()}};
@@ -220,8 +237,8 @@ TEST(EpisodeTest, TrainingAndTestStepsGiveTheSameSamplesForTheSameRun) {
 }
 
 TEST(EpisodeTest, MultiModelCellsWithTrainingPhasesAreDeterministic) {
-  const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 50},
-                   {"training_iterations", 1}};
+  const json ep = {
+      {"iterations", 2}, {"pd_iterations", 1}, {"series_points", 50}, {"training_iterations", 1}};
   const CellSpec a = MakeCell("arm3", "multi-model", "switch_3", 0.001, 3, ep);
   const CellOutcome o1 = RunEpisode(a, methods::BuiltinMethods());
   const CellOutcome o2 = RunEpisode(a, methods::BuiltinMethods());

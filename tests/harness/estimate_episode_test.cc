@@ -24,7 +24,8 @@ MethodRegistry ToyRegistry() {
 
 CellSpec MakeCell(const MethodRegistry& registry, const std::string& method, const json& load,
                   std::uint64_t seed, const json& params = json::object()) {
-  const json robot = ResolveRobotEntry({{"name", "arm3"}}, "", "robots[0]", ::adb::test::AssetsDir());
+  const json robot =
+      ResolveRobotEntry({{"name", "arm3"}}, "", "robots[0]", ::adb::test::AssetsDir());
   CellSpec c;
   c.id = "test";
   c.config = {
@@ -40,10 +41,14 @@ CellSpec MakeCell(const MethodRegistry& registry, const std::string& method, con
 }
 
 // piecewise-constant random loads, a new one every second
-const json kSwitching = {{"type", "random_switch_continuous"}, {"link", -1},
-                         {"mass", {0.5, 3.0}},                 {"com_axis", "z"},
-                         {"com", {0.0, 0.15}},                 {"shape", {{"box", {0.1, 0.1, 0.1}}}},
-                         {"switch_interval", 1.0},             {"switch_probability", 1.0}};
+const json kSwitching = {{"type", "random_switch_continuous"},
+                         {"link", -1},
+                         {"mass", {0.5, 3.0}},
+                         {"com_axis", "z"},
+                         {"com", {0.0, 0.15}},
+                         {"shape", {{"box", {0.1, 0.1, 0.1}}}},
+                         {"switch_interval", 1.0},
+                         {"switch_probability", 1.0}};
 
 TEST(EstimateEpisodeTest, ExactEstimatesScoreZeroAndSettleAtOnce) {
   const MethodRegistry registry = ToyRegistry();
@@ -95,8 +100,8 @@ TEST(EstimateEpisodeTest, AConstantEstimateScoresItsClosedForm) {
 
 TEST(EstimateEpisodeTest, AStationaryLoadGivesTheAcrossTrialsComponents) {
   const MethodRegistry registry = ToyRegistry();
-  const json load = {{"type", "random_static"}, {"link", -1},      {"mass", {0.5, 3.0}},
-                     {"com_axis", "z"},          {"com", {0.0, 0.15}}, {"shape", "point"}};
+  const json load = {{"type", "random_static"}, {"link", -1},         {"mass", {0.5, 3.0}},
+                     {"com_axis", "z"},         {"com", {0.0, 0.15}}, {"shape", "point"}};
   const CellOutcome o = RunEpisode(MakeCell(registry, "exact_load", load, 2), registry);
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   const json& s = o.metrics["summary"];

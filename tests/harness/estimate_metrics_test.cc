@@ -97,9 +97,9 @@ TEST(EstimateMetricsTest, LoadParamScoreOfANonStationaryTruthIsItsTimeSeriesNmse
 
 TEST(EstimateMetricsTest, AcrossTrialsNmseIsPaper001s) {
   // truths 1, 2, 3 (sum of squared deviations 2), squared errors 0.1, 0.2, 0.3
-  EXPECT_NEAR(*AcrossTrialsNmse(std::vector<double>{0.1, 0.2, 0.3},
-                                std::vector<double>{1.0, 2.0, 3.0}),
-              0.3, 1e-15);
+  EXPECT_NEAR(
+      *AcrossTrialsNmse(std::vector<double>{0.1, 0.2, 0.3}, std::vector<double>{1.0, 2.0, 3.0}),
+      0.3, 1e-15);
   // trials whose estimate is the mean truth of all trials: nMSE 1; exact ones: 0
   Rng rng(9);
   std::vector<double> truths, errors_of_mean, exact;
@@ -114,8 +114,8 @@ TEST(EstimateMetricsTest, AcrossTrialsNmseIsPaper001s) {
   EXPECT_EQ(*AcrossTrialsNmse(exact, truths), 0.0);
   // one trial, or trials of one truth, have no spread to normalise by
   EXPECT_FALSE(AcrossTrialsNmse(std::vector<double>{0.1}, std::vector<double>{1.0}).has_value());
-  EXPECT_FALSE(AcrossTrialsNmse(std::vector<double>{0.1, 0.2}, std::vector<double>{1.0, 1.0})
-                   .has_value());
+  EXPECT_FALSE(
+      AcrossTrialsNmse(std::vector<double>{0.1, 0.2}, std::vector<double>{1.0, 1.0}).has_value());
 }
 
 // a first-order response to each switch: e(t) = x1 + (x0 - x1) exp(-(t - ts) / tau) enters
@@ -167,8 +167,8 @@ TEST(EstimateMetricsTest, SettlingTimeIsCensoredWhenTheEstimateNeverSettles) {
   const std::vector<double> wobble = {1.0, 1.0, 2.0, 1.0, 2.0, 3.0};
   EXPECT_NEAR(EstimateSettlingTimes(t, wobble, truth, SettlingBand{})[0].time, 0.2, 1e-12);
   // no switch, no settling times
-  EXPECT_TRUE(EstimateSettlingTimes(t, estimate, std::vector<double>(6, 1.0), SettlingBand{})
-                  .empty());
+  EXPECT_TRUE(
+      EstimateSettlingTimes(t, estimate, std::vector<double>(6, 1.0), SettlingBand{}).empty());
   EXPECT_THROW(EstimateSettlingTimes(t, estimate, truth, SettlingBand{-1.0, 0.0}), std::exception);
 }
 

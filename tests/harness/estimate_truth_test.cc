@@ -116,10 +116,12 @@ TEST(ToyEstimatorsTest, ExactAndConstantEstimatesScoreTheirClosedForms) {
   ASSERT_EQ(truth_e.size(), 11);
   ASSERT_EQ(truth_c.size(), 3);
 
-  const json load = ResolveLoadEntry(
-      json{{"type", "random_switch_continuous"}, {"mass", {0.5, 3.0}}, {"com", {0.0, 0.1}},
-           {"shape", {{"box", {0.1, 0.1, 0.1}}}}, {"switch_interval", 0.5}},
-      "", "", adb::test::AssetsDir(), {robot});
+  const json load = ResolveLoadEntry(json{{"type", "random_switch_continuous"},
+                                          {"mass", {0.5, 3.0}},
+                                          {"com", {0.0, 0.1}},
+                                          {"shape", {{"box", {0.1, 0.1, 0.1}}}},
+                                          {"switch_interval", 0.5}},
+                                     "", "", adb::test::AssetsDir(), {robot});
   LoadSchedule schedule(load, arm, 11);
   const long steps = 20000;
   Eigen::VectorXd ve(11), te(11), vc(3), tc(3), pred(3);
@@ -161,8 +163,7 @@ TEST(ToyEstimatorsTest, ExactAndConstantEstimatesScoreTheirClosedForms) {
     EXPECT_EQ(*nmse, 0.0) << qe[i].name;
   }
   EXPECT_EQ(varying, (std::vector<std::string>{"mass", "load.hand.m", "load.hand.mcz",
-                                                "load.hand.ixx", "load.hand.iyy",
-                                                "load.hand.izz"}));
+                                               "load.hand.ixx", "load.hand.iyy", "load.hand.izz"}));
   double mean = 0.0, var = 0.0;
   for (const double x : tru_c) mean += x / steps;
   for (const double x : tru_c) var += (x - mean) * (x - mean) / steps;

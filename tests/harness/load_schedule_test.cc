@@ -28,10 +28,12 @@ std::vector<int> Contexts(const json& canonical, std::uint64_t seed, int steps) 
 
 TEST(LoadScheduleTest, RandomSwitchingIsSeededAndHasTheRightRate) {
   const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
-  const json sw = ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg", "point_2kg"}},
+  const json sw = ResolveLoadEntry(json{{"type", "random_switch"},
+                                        {"payloads", {"none", "point_1kg", "point_2kg"}},
                                         {"switch_probability", 0.01}},
                                    "", "", test::AssetsDir(), {robot});
-  const std::vector<int> a = Contexts(sw, 3, 20000), b = Contexts(sw, 3, 20000), c = Contexts(sw, 4, 20000);
+  const std::vector<int> a = Contexts(sw, 3, 20000), b = Contexts(sw, 3, 20000),
+                         c = Contexts(sw, 4, 20000);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   int switches = 0;
@@ -49,8 +51,10 @@ TEST(LoadScheduleTest, RandomSwitchingIsSeededAndHasTheRightRate) {
 // it, at the rate p per interval, and the schedule is still seeded
 TEST(LoadScheduleTest, SwitchIntervalSetsTheSwitchingClock) {
   const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
-  const json sw = ResolveLoadEntry(json{{"type", "random_switch"}, {"payloads", {"none", "point_1kg"}},
-                                        {"switch_probability", 0.05}, {"switch_interval", 0.01}},
+  const json sw = ResolveLoadEntry(json{{"type", "random_switch"},
+                                        {"payloads", {"none", "point_1kg"}},
+                                        {"switch_probability", 0.05},
+                                        {"switch_interval", 0.01}},
                                    "", "", test::AssetsDir(), {robot});
   EXPECT_DOUBLE_EQ(sw["switch_interval"].get<double>(), 0.01);
   const std::vector<int> a = Contexts(sw, 3, 100000), b = Contexts(sw, 3, 100000);
@@ -94,8 +98,11 @@ TEST(LoadScheduleTest, ContinuousMassStaysInItsRange) {
 // a 0.1 x 0.2 x 0.3 m box
 json RandomStatic(const json& extra = json::object()) {
   const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
-  json in = {{"type", "random_static"}, {"mass", {0.5, 3.0}}, {"com_axis", "z"},
-             {"com", {0.0, 0.2}}, {"shape", {{"box", {0.1, 0.2, 0.3}}}}};
+  json in = {{"type", "random_static"},
+             {"mass", {0.5, 3.0}},
+             {"com_axis", "z"},
+             {"com", {0.0, 0.2}},
+             {"shape", {{"box", {0.1, 0.2, 0.3}}}}};
   in.update(extra);
   return ResolveLoadEntry(in, "", "", test::AssetsDir(), {robot});
 }
@@ -168,10 +175,12 @@ TEST(LoadScheduleTest, RandomStaticHoldsItsLoadAndIsContinuous) {
 // random_switch's clock, seeded
 TEST(LoadScheduleTest, RandomSwitchContinuousDrawsAFreshLoadAtEverySwitch) {
   const json robot = ResolveRobotEntry("arm3", "", "", test::AssetsDir());
-  const json c = ResolveLoadEntry(
-      json{{"type", "random_switch_continuous"}, {"mass", {0.0, 2.0}}, {"com", {-0.1, 0.1}},
-           {"switch_interval", 0.5}, {"switch_probability", 0.5}},
-      "", "", test::AssetsDir(), {robot});
+  const json c = ResolveLoadEntry(json{{"type", "random_switch_continuous"},
+                                       {"mass", {0.0, 2.0}},
+                                       {"com", {-0.1, 0.1}},
+                                       {"switch_interval", 0.5},
+                                       {"switch_probability", 0.5}},
+                                  "", "", test::AssetsDir(), {robot});
   EXPECT_EQ(c["min_dwell"], 0.0);
   EXPECT_EQ(c["shape"], json::parse(R"({"point": true})"));
   const auto masses = [&](std::uint64_t seed) {

@@ -71,9 +71,16 @@ TEST_F(MethodParamsTest, DefaultsAreFilledInWithTheirKinds) {
 }
 
 TEST_F(MethodParamsTest, ValuesInsideTheBoundsAreKept) {
-  const json p = Validate({{"flag", false}, {"count", 1}, {"extra", 0}, {"sigma", 1e-9},
-                           {"p", 1.0}, {"f", 1e-12}, {"open", 2.4}, {"shape", "cylinder"},
-                           {"mode", "exact"}, {"learner", {{"w_gen", 0.1}}}});
+  const json p = Validate({{"flag", false},
+                           {"count", 1},
+                           {"extra", 0},
+                           {"sigma", 1e-9},
+                           {"p", 1.0},
+                           {"f", 1e-12},
+                           {"open", 2.4},
+                           {"shape", "cylinder"},
+                           {"mode", "exact"},
+                           {"learner", {{"w_gen", 0.1}}}});
   EXPECT_EQ(p.at("flag"), false);
   EXPECT_EQ(p.at("count"), 1);
   EXPECT_EQ(p.at("sigma"), 1e-9);
@@ -107,9 +114,8 @@ TEST_F(MethodParamsTest, AStringOutsideItsListNamesTheAllowedValues) {
   const std::string at = "sweep.json: methods[1].params.";
   EXPECT_EQ(Error({{"shape", "cone"}}),
             at + "shape: must be \"box\" or \"sphere\" or \"cylinder\", got "
-            "\"cone\"");
-  EXPECT_EQ(Error({{"mode", "Fast"}}),
-            at + "mode: must be \"fast\" or \"exact\", got \"Fast\"");
+                 "\"cone\"");
+  EXPECT_EQ(Error({{"mode", "Fast"}}), at + "mode: must be \"fast\" or \"exact\", got \"Fast\"");
   EXPECT_EQ(Error({{"shape", 2}}), at + "shape: must be a string, got 2");
 }
 

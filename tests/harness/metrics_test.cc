@@ -66,12 +66,19 @@ TEST(MetricsTest, WindowedRmsIsCausal) {
 }
 
 TEST(MetricsTest, SummaryTakesTheLastIterationAndUncensoredSwitches) {
-  const nlohmann::json it = nlohmann::json::array(
-      {{{"nmse", {0.5, 0.7}}, {"feedback_ratio", {1, 1}}, {"tracking_error", {1, 3}}, {"task_space_error", nullptr}},
-       {{"nmse", {0.1, 0.3}}, {"feedback_ratio", {0.2, nullptr}}, {"tracking_error", {2, 4}}, {"task_space_error", nullptr}}});
-  const nlohmann::json seg = nlohmann::json::array(
-      {{{"adaptation_time", nullptr}}, {{"adaptation_time", 0.4}, {"censored", false}},
-       {{"adaptation_time", 0.8}, {"censored", false}}, {{"adaptation_time", 5.0}, {"censored", true}}});
+  const nlohmann::json it = nlohmann::json::array({{{"nmse", {0.5, 0.7}},
+                                                    {"feedback_ratio", {1, 1}},
+                                                    {"tracking_error", {1, 3}},
+                                                    {"task_space_error", nullptr}},
+                                                   {{"nmse", {0.1, 0.3}},
+                                                    {"feedback_ratio", {0.2, nullptr}},
+                                                    {"tracking_error", {2, 4}},
+                                                    {"task_space_error", nullptr}}});
+  const nlohmann::json seg =
+      nlohmann::json::array({{{"adaptation_time", nullptr}},
+                             {{"adaptation_time", 0.4}, {"censored", false}},
+                             {{"adaptation_time", 0.8}, {"censored", false}},
+                             {{"adaptation_time", 5.0}, {"censored", true}}});
   const nlohmann::json s = SummaryScalars(it, seg);
   EXPECT_DOUBLE_EQ(s["nmse"].get<double>(), 0.2);
   EXPECT_DOUBLE_EQ(s["feedback_ratio"].get<double>(), 0.2);

@@ -2,12 +2,13 @@
 // captured state, and that capturing never changes a cell's numbers. No rendering here: the
 // writer is a fake that keeps the frames.
 
+#include "harness/snapshots.h"
+
 #include <gtest/gtest.h>
 
 #include "fixture.h"
 #include "harness/episode.h"
 #include "harness/episode_config.h"
-#include "harness/snapshots.h"
 #include "methods/builtin.h"
 #include "sim/dynamics.h"
 
@@ -22,12 +23,15 @@ CellSpec MakeCell(const std::string& robot, const std::string& method, const std
   const MethodRegistry& reg = methods::BuiltinMethods();
   CellSpec c;
   c.id = "0123456789abcdef";
-  c.config = {{"robot", canonical_robot},
-              {"method", {{"name", method}, {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
-              {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
-              {"noise", ResolveNoiseEntry(0.001, "", "noise[0]")},
-              {"seed", 3},
-              {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
+  c.config = {
+      {"robot", canonical_robot},
+      {"method",
+       {{"name", method},
+        {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
+      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
+      {"noise", ResolveNoiseEntry(0.001, "", "noise[0]")},
+      {"seed", 3},
+      {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
   return c;
 }
 
@@ -40,13 +44,17 @@ RunOptions CapturingOptions(const SnapshotSettings* settings, Captured* out) {
   RunOptions o;
   o.render = true;
   o.snapshots = settings;
-  o.write_snapshots = [out](const CellSpec& cell, const sim::ArmModel&, const std::vector<SnapshotFrame>& frames) {
+  o.write_snapshots = [out](const CellSpec& cell, const sim::ArmModel&,
+                            const std::vector<SnapshotFrame>& frames) {
     ++out->calls;
     out->frames = frames;
     SnapshotFiles f;
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      f.snapshots.push_back({{"file", "snapshots/" + cell.id + "/0" + std::to_string(i) + "_" + frames[i].label + ".png"},
-                             {"t", frames[i].t}, {"label", frames[i].label}, {"iteration", frames[i].iteration}});
+      f.snapshots.push_back({{"file", "snapshots/" + cell.id + "/0" + std::to_string(i) + "_" +
+                                          frames[i].label + ".png"},
+                             {"t", frames[i].t},
+                             {"label", frames[i].label},
+                             {"iteration", frames[i].iteration}});
     }
     f.filmstrip = "snapshots/" + cell.id + "/filmstrip.png";
     f.wall_s = 0.25;
@@ -57,10 +65,12 @@ RunOptions CapturingOptions(const SnapshotSettings* settings, Captured* out) {
 
 TEST(SnapshotCaptureTest, MomentsAndStatesOfASuddenSwitch) {
   // arm3: 4 s period, 1 PD iteration, the 1 kg mass arrives at 6 s
-  const CellSpec cell = MakeCell("arm3", "lwpr", "sudden_1kg", {{"iterations", 3}, {"pd_iterations", 1}});
+  const CellSpec cell =
+      MakeCell("arm3", "lwpr", "sudden_1kg", {{"iterations", 3}, {"pd_iterations", 1}});
   SnapshotSettings settings;
   Captured cap;
-  const CellOutcome o = RunEpisode(cell, methods::BuiltinMethods(), CapturingOptions(&settings, &cap));
+  const CellOutcome o =
+      RunEpisode(cell, methods::BuiltinMethods(), CapturingOptions(&settings, &cap));
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   ASSERT_EQ(cap.calls, 1);
   ASSERT_EQ(cap.frames.size(), 4u);
@@ -104,11 +114,13 @@ TEST(SnapshotCaptureTest, MomentsAndStatesOfASuddenSwitch) {
 }
 
 TEST(SnapshotCaptureTest, CapturingDoesNotChangeTheNumbers) {
-  const CellSpec cell = MakeCell("arm3", "lwpr", "switch_3", {{"iterations", 3}, {"pd_iterations", 1}});
+  const CellSpec cell =
+      MakeCell("arm3", "lwpr", "switch_3", {{"iterations", 3}, {"pd_iterations", 1}});
   const CellOutcome plain = RunEpisode(cell, methods::BuiltinMethods());
   SnapshotSettings settings;
   Captured cap;
-  const CellOutcome drawn = RunEpisode(cell, methods::BuiltinMethods(), CapturingOptions(&settings, &cap));
+  const CellOutcome drawn =
+      RunEpisode(cell, methods::BuiltinMethods(), CapturingOptions(&settings, &cap));
   ASSERT_GE(cap.frames.size(), 3u);
   EXPECT_EQ(plain.metrics, drawn.metrics);
   EXPECT_EQ(plain.series, drawn.series);
@@ -119,7 +131,8 @@ TEST(SnapshotCaptureTest, CapturingDoesNotChangeTheNumbers) {
 }
 
 TEST(SnapshotCaptureTest, OnlyTheChosenMomentsAndAtMostMaxSwitches) {
-  const CellSpec cell = MakeCell("arm3", "pd", "switch_3", {{"iterations", 4}, {"pd_iterations", 0}});
+  const CellSpec cell =
+      MakeCell("arm3", "pd", "switch_3", {{"iterations", 4}, {"pd_iterations", 0}});
   SnapshotSettings settings;
   settings.at = {"switch", "end"};
   settings.max_switches = 1;

@@ -144,7 +144,8 @@ TEST(SweepConfigTest, SnapshotsAreValidatedAndOutsideTheCells) {
   for (std::size_t i = 0; i < with.cells.size(); ++i) {
     EXPECT_EQ(with.cells[i].spec.id, without.cells[i].spec.id);
   }
-  const SnapshotSettings s = ParseSnapshotSettings(with.snapshots, "sweep.json", "snapshots", with.cells);
+  const SnapshotSettings s =
+      ParseSnapshotSettings(with.snapshots, "sweep.json", "snapshots", with.cells);
   EXPECT_EQ(s.width, 320);
   EXPECT_EQ(s.height, 200);
   EXPECT_EQ(s.supersample, 2);
@@ -158,14 +159,15 @@ TEST(SweepConfigTest, SnapshotsAreValidatedAndOutsideTheCells) {
   // the method by name selects it under any label; every other filter must match too
   int selected = 0;
   for (const SweepCell& c : with.cells) {
-    const bool expect = c.labels.robot == "arm3" && c.seed == 2 &&
-                        c.spec.config.at("method").at("name") == "lwpr";
+    const bool expect =
+        c.labels.robot == "arm3" && c.seed == 2 && c.spec.config.at("method").at("name") == "lwpr";
     EXPECT_EQ(SnapshotSelects(s, c), expect) << c.spec.id;
     selected += expect ? 1 : 0;
   }
   EXPECT_EQ(selected, 2 * 2);  // loads x noise
   // no filter: every cell; the defaults
-  const SnapshotSettings all = ParseSnapshotSettings(json::object(), "sweep.json", "snapshots", with.cells);
+  const SnapshotSettings all =
+      ParseSnapshotSettings(json::object(), "sweep.json", "snapshots", with.cells);
   for (const SweepCell& c : with.cells) EXPECT_TRUE(SnapshotSelects(all, c));
   EXPECT_EQ(all.at, (std::vector<std::string>{"start", "end_of_learning", "switch", "end"}));
   EXPECT_EQ(all.width, 640);
@@ -177,15 +179,20 @@ TEST(SweepConfigTest, BadSnapshotsNameFileAndPath) {
       {R"({"snapshots": {"method": ["pd"]}})", "sweep.json: snapshots.method: unknown key"},
       {R"({"snapshots": {"methods": ["mm"]}})",
        "sweep.json: snapshots.methods[0]: 'mm' is not one of the sweep's methods"},
-      {R"({"snapshots": {"methods": "pd"}})", "sweep.json: snapshots.methods: must be a non-empty array"},
+      {R"({"snapshots": {"methods": "pd"}})",
+       "sweep.json: snapshots.methods: must be a non-empty array"},
       {R"({"snapshots": {"at": ["start", "middle"]}})",
        "sweep.json: snapshots.at[1]: 'middle' is not one of the sweep's moments: end, "
        "end_of_learning, start, switch"},
-      {R"({"snapshots": {"at": ["end", "end"]}})", "sweep.json: snapshots.at[1]: 'end' is listed twice"},
-      {R"({"snapshots": {"seeds": [9]}})", "sweep.json: snapshots.seeds[0]: 9 is not a seed of the sweep"},
-      {R"({"snapshots": {"seeds": [-1]}})", "sweep.json: snapshots.seeds[0]: must be a non-negative integer"},
+      {R"({"snapshots": {"at": ["end", "end"]}})",
+       "sweep.json: snapshots.at[1]: 'end' is listed twice"},
+      {R"({"snapshots": {"seeds": [9]}})",
+       "sweep.json: snapshots.seeds[0]: 9 is not a seed of the sweep"},
+      {R"({"snapshots": {"seeds": [-1]}})",
+       "sweep.json: snapshots.seeds[0]: must be a non-negative integer"},
       {R"({"snapshots": {"width": 8}})", "sweep.json: snapshots.width: "},
-      {R"({"snapshots": {"height": 5000}})", "sweep.json: snapshots.height: must be at most 4096, got 5000"},
+      {R"({"snapshots": {"height": 5000}})",
+       "sweep.json: snapshots.height: must be at most 4096, got 5000"},
       {R"({"snapshots": {"supersample": 1.5}})", "sweep.json: snapshots.supersample: "},
       {R"({"snapshots": {"cells": ["0123456789abcdef"]}})",
        "sweep.json: snapshots.cells[0]: '0123456789abcdef' is not one of the sweep's cell ids"},
@@ -316,7 +323,8 @@ TEST(SweepConfigTest, DiscreteContextMethodsRejectEveryContinuousSchedule) {
       message = e.what();
     }
     EXPECT_EQ(message.rfind("sweep.json: loads[1]: method 'mm' (methods[1]) needs a load schedule "
-                            "with discrete contexts", 0),
+                            "with discrete contexts",
+                            0),
               0u)
         << message;
   }

@@ -344,7 +344,13 @@ TEST_F(SweepTest, ResumeAndMergeRefuseAnotherSchemaVersionWithTheOneMessage) {
   o.resume = true;
   int ran = 0;
   try {
-    RunSweep(sweep, [&](const CellSpec& c) { ++ran; return FakeOutcome(c); }, o);
+    RunSweep(
+        sweep,
+        [&](const CellSpec& c) {
+          ++ran;
+          return FakeOutcome(c);
+        },
+        o);
     ADD_FAILURE() << "resume kept going";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), cell.string() + want);

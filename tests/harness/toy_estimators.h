@@ -18,8 +18,8 @@ namespace adb::harness::test {
 // plain PD on the measured state, feed-forward zero
 inline void ToyPd(const MethodContext& ctx, const ControlInput& in, ControlOutput* out) {
   out->tau_ff.setZero(in.q.size());
-  out->tau_fb = in.gain_scale * (ctx.kp.cwiseProduct(in.q_des - in.q) +
-                                 ctx.kd.cwiseProduct(in.qd_des - in.qd));
+  out->tau_fb = in.gain_scale *
+                (ctx.kp.cwiseProduct(in.q_des - in.q) + ctx.kd.cwiseProduct(in.qd_des - in.qd));
 }
 
 /// Estimates the load exactly from the privileged true payloads.

@@ -41,7 +41,8 @@ TEST(TrajectoryTest, FigureEightIsTrackedByTheJointPathAndPeriodic) {
   double worst = 0;
   for (long k = 0; k < t.period_steps(); k += 97) {
     t.At(k, q, qd, qdd);
-    worst = std::max(worst, (sim::EndEffectorPose(arm, &dyn, q).translation() - t.TaskAt(k)).norm());
+    worst =
+        std::max(worst, (sim::EndEffectorPose(arm, &dyn, q).translation() - t.TaskAt(k)).norm());
   }
   EXPECT_LT(worst, 1e-4) << "the joint path must put the end effector on the figure-eight";
   // the path spans the figure: 0.3 m across in y, 0.2 m in z

@@ -27,7 +27,8 @@ class LearnCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("adb_learn_cmd_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("adb_learn_cmd_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -112,7 +113,9 @@ TEST_F(LearnCommandTest, BadCsvNamesLineAndColumn) {
   std::string e = ErrorOf({"--train", TestData("ragged.csv"), "--test", good, "--inputs", "2"});
   EXPECT_NE(e.find("ragged.csv: line 3: has 2 columns, expected 3"), std::string::npos) << e;
   e = ErrorOf({"--train", TestData("nonnumeric.csv"), "--test", good, "--inputs", "2"});
-  EXPECT_NE(e.find("nonnumeric.csv: line 2, column 2: not a finite number: 'abc'"), std::string::npos) << e;
+  EXPECT_NE(e.find("nonnumeric.csv: line 2, column 2: not a finite number: 'abc'"),
+            std::string::npos)
+      << e;
   e = ErrorOf({"--train", TestData("nan_cell.csv"), "--test", good, "--inputs", "2"});
   EXPECT_NE(e.find("nan_cell.csv: line 2, column 2"), std::string::npos) << e;
   e = ErrorOf({"--train", TestData("two_columns.csv"), "--test", good, "--inputs", "2"});
@@ -126,25 +129,31 @@ TEST_F(LearnCommandTest, BadCsvNamesLineAndColumn) {
 
 TEST_F(LearnCommandTest, BadFlagsAndConfigAreConfigErrors) {
   const std::string good = WriteCsv("good.csv", MakeCrossData(20, 0.1, 4), false);
-  EXPECT_NE(ErrorOf({"--train", good, "--inputs", "2"}).find("--test: is required"), std::string::npos);
-  EXPECT_NE(ErrorOf({"--train", good, "--test", good}).find("--inputs: is required"), std::string::npos);
-  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "two"}).find("--inputs: must be an integer"),
+  EXPECT_NE(ErrorOf({"--train", good, "--inputs", "2"}).find("--test: is required"),
             std::string::npos);
-  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--epochs", "0"}).find("--epochs"),
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good}).find("--inputs: is required"),
             std::string::npos);
-  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--bogus", "1"}).find("--bogus: unknown flag"),
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "two"})
+                .find("--inputs: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--epochs", "0"}).find("--epochs"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--bogus", "1"})
+                .find("--bogus: unknown flag"),
             std::string::npos);
   EXPECT_NE(ErrorOf({"--train", good, "--test", good, "--inputs"}).find("--inputs: needs a value"),
             std::string::npos);
-  const std::string e = ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--config",
-                                 TestData("bad_config.json")});
+  const std::string e = ErrorOf(
+      {"--train", good, "--test", good, "--inputs", "2", "--config", TestData("bad_config.json")});
   EXPECT_NE(e.find("bad_config.json: wgen: unknown key"), std::string::npos) << e;
 }
 
 TEST_F(LearnCommandTest, HelpPrintsUsage) {
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(RunLearnCommand(std::vector<std::string>{"--help"}), 0);
-  EXPECT_NE(::testing::internal::GetCapturedStdout().find("usage: adaptbench learn"), std::string::npos);
+  EXPECT_NE(::testing::internal::GetCapturedStdout().find("usage: adaptbench learn"),
+            std::string::npos);
 }
 
 }  // namespace

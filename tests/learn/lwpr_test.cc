@@ -18,10 +18,9 @@
 
 #include "common/config_error.h"
 #include "common/rng.h"
+#include "learn/alloc_counter.h"
 #include "learn/lwpr_internal.h"
 #include "learn/synthetic.h"
-
-#include "learn/alloc_counter.h"
 
 namespace adb::learn {
 namespace {
@@ -216,8 +215,10 @@ TEST(LwprTest, LoadRejectsAnotherFormatVersion) {
 
 TEST(LwprTest, SameSeedSameModel) {
   const LwprConfig cfg = CrossConfig();
-  EXPECT_EQ(LwprModelToJson(TrainedCross(cfg, 8)).dump(), LwprModelToJson(TrainedCross(cfg, 8)).dump());
-  EXPECT_NE(LwprModelToJson(TrainedCross(cfg, 8)).dump(), LwprModelToJson(TrainedCross(cfg, 9)).dump());
+  EXPECT_EQ(LwprModelToJson(TrainedCross(cfg, 8)).dump(),
+            LwprModelToJson(TrainedCross(cfg, 8)).dump());
+  EXPECT_NE(LwprModelToJson(TrainedCross(cfg, 8)).dump(),
+            LwprModelToJson(TrainedCross(cfg, 9)).dump());
 }
 
 TEST(LwprTest, NonFiniteSamplesAreRejectedAndLeaveTheModelUnchanged) {
@@ -227,17 +228,22 @@ TEST(LwprTest, NonFiniteSamplesAreRejectedAndLeaveTheModelUnchanged) {
   const std::string before = LwprModelToJson(model).dump();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, nan), Eigen::VectorXd::Constant(1, 0.5)),
-               std::invalid_argument);
-  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)),
-               std::invalid_argument);
-  EXPECT_THROW(Update(cfg, &model, &ws, Eigen::Vector2d(inf, 0.2), Eigen::VectorXd::Constant(1, 0.5)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      Update(cfg, &model, &ws, Eigen::Vector2d(0.1, nan), Eigen::VectorXd::Constant(1, 0.5)),
+      std::invalid_argument);
+  EXPECT_THROW(
+      Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)),
+      std::invalid_argument);
+  EXPECT_THROW(
+      Update(cfg, &model, &ws, Eigen::Vector2d(inf, 0.2), Eigen::VectorXd::Constant(1, 0.5)),
+      std::invalid_argument);
   EXPECT_EQ(LwprModelToJson(model).dump(), before);
   // skip mode counts instead
   cfg.nonfinite = LwprNonFinite::kSkip;
-  EXPECT_FALSE(Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)));
-  EXPECT_FALSE(Update(cfg, &model, &ws, Eigen::Vector2d(nan, nan), Eigen::VectorXd::Constant(1, 0.5)));
+  EXPECT_FALSE(
+      Update(cfg, &model, &ws, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, nan)));
+  EXPECT_FALSE(
+      Update(cfg, &model, &ws, Eigen::Vector2d(nan, nan), Eigen::VectorXd::Constant(1, 0.5)));
   EXPECT_EQ(model.n_rejected, 2);
   model.n_rejected = 0;
   EXPECT_EQ(LwprModelToJson(model).dump(), before);
@@ -353,7 +359,8 @@ TEST(LwprTest, ScanBoundDoesNotChangeFullDOrGenericSizeModels) {
   const Dataset arm4{arm9.x.topRows(4), arm9.y.topRows(2)};
   for (const Dataset* d : {&arm9, &arm4}) {
     for (bool diag : {true, false}) {
-      LwprConfig cfg = DefaultLwprConfig(static_cast<int>(d->x.rows()), static_cast<int>(d->y.rows()));
+      LwprConfig cfg =
+          DefaultLwprConfig(static_cast<int>(d->x.rows()), static_cast<int>(d->y.rows()));
       const Eigen::VectorXd mean = d->x.rowwise().mean();
       cfg.norm_in = (d->x.colwise() - mean).cwiseAbs2().rowwise().mean().cwiseSqrt();
       cfg.init_D = 2.0 * Eigen::MatrixXd::Identity(cfg.n_in, cfg.n_in);
@@ -414,8 +421,8 @@ TEST(LwprTest, SpecialisedCodePathsGiveTheGenericModel) {
           Update(cfg, &special, &ws_s, d.x.col(i), d.y.col(i));
           internal::UpdateGeneric(cfg, &generic, &ws_g, d.x.col(i), d.y.col(i));
         }
-        const std::string what = "n_in " + std::to_string(n_in) + " diag " +
-                                 std::to_string(diag) + " n_reg " + std::to_string(n_reg);
+        const std::string what = "n_in " + std::to_string(n_in) + " diag " + std::to_string(diag) +
+                                 " n_reg " + std::to_string(n_reg);
         // (compared as strings without printing them: a model is large)
         EXPECT_TRUE(LwprModelToJson(special).dump() == LwprModelToJson(generic).dump()) << what;
         // the models learned something with several fields of the intended projection counts

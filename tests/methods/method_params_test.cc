@@ -31,10 +31,10 @@ TEST(MethodParamsTest, MultiModelParamsRoundTrip) {
   EXPECT_EQ(d.variance, ObservationVariance::kLwpr);
   EXPECT_EQ(d.feedforward, Feedforward::kArgmax);
   EXPECT_EQ(d.stay_probability, 0.999);
-  const json given = {{"models", "true"},       {"temporal", "none"},
-                      {"variance", "constant"}, {"sigma", 0.3},
+  const json given = {{"models", "true"},        {"temporal", "none"},
+                      {"variance", "constant"},  {"sigma", 0.3},
                       {"stay_probability", 0.9}, {"feedforward", "mixture"},
-                      {"train_online", false},  {"lwpr", {{"w_gen", 0.3}}}};
+                      {"train_online", false},   {"lwpr", {{"w_gen", 0.3}}}};
   const json validated = Validate("multi-model", given);
   const MultiModelParams p = MultiModelParams::Parse(validated);
   EXPECT_EQ(p.models, ContextModels::kTrue);
@@ -64,10 +64,10 @@ TEST(MethodParamsTest, EveryVarianceRoundTrips) {
 TEST(MethodParamsTest, EmSeparationParamsRoundTrip) {
   const json defaults = Validate("em-separation", json::object());
   EXPECT_EQ(EmSeparationParams{}.ToJson(), defaults);
-  const json given = {{"em_iterations", 9},       {"collect_iterations", 4},
-                      {"em_restarts", 3},         {"em_initial", "sample"},
+  const json given = {{"em_iterations", 9},        {"collect_iterations", 4},
+                      {"em_restarts", 3},          {"em_initial", "sample"},
                       {"em_coarse_iterations", 2}, {"em_coarse_scale", 0.5},
-                      {"m_step_epochs", 2},       {"temporal", "none"}};
+                      {"m_step_epochs", 2},        {"temporal", "none"}};
   const json validated = Validate("em-separation", given);
   const EmSeparationParams p = EmSeparationParams::Parse(validated);
   EXPECT_EQ(p.em_iterations, 9);
@@ -118,9 +118,8 @@ TEST(MethodParamsTest, TheEmCountsAreIntegersAtLeastTheirMinimum) {
       Validate("em-separation", {{key, 0}});
       ADD_FAILURE() << key;
     } catch (const ConfigError& e) {
-      EXPECT_EQ(std::string(e.what()),
-                std::string("sweep.json: methods[0].params.") + key +
-                    ": must be at least 1, got 0");
+      EXPECT_EQ(std::string(e.what()), std::string("sweep.json: methods[0].params.") + key +
+                                           ": must be at least 1, got 0");
     }
     EXPECT_EQ(Validate("em-separation", {{key, 1}}).at(key), 1);
   }

@@ -22,12 +22,15 @@ using nlohmann::json;
 
 CellSpec MakeCell(const std::string& method, const json& params, const json& load, double noise,
                   std::uint64_t seed, const json& episode) {
-  const json robot = harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
+  const json robot =
+      harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
   const harness::MethodRegistry& reg = BuiltinMethods();
   CellSpec c;
   c.id = "test";
   c.config = {{"robot", robot},
-              {"method", {{"name", method}, {"params", reg.ValidateParams(*reg.Find(method), params, "", "methods[0]")}}},
+              {"method",
+               {{"name", method},
+                {"params", reg.ValidateParams(*reg.Find(method), params, "", "methods[0]")}}},
               {"load", harness::ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
               {"noise", harness::ResolveNoiseEntry(noise, "", "noise[0]")},
               {"seed", seed},
@@ -45,7 +48,8 @@ double Summary(const CellOutcome& o, const char* key) {
 TEST(MultiModelTest, TrueModelsWithHmmFindTheContext) {
   const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 200}};
   const json params = {{"models", "true"}, {"variance", "constant"}, {"temporal", "hmm"}};
-  const CellOutcome o = harness::RunEpisode(MakeCell("multi-model", params, "switch_3", 1e-4, 3, ep), BuiltinMethods());
+  const CellOutcome o = harness::RunEpisode(
+      MakeCell("multi-model", params, "switch_3", 1e-4, 3, ep), BuiltinMethods());
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   EXPECT_GT(Summary(o, "context_accuracy"), 0.95);
   EXPECT_GT(Summary(o, "context_accuracy_smoothed"), 0.95);
@@ -77,9 +81,10 @@ TEST(MultiModelTest, TrueModelsWithHmmFindTheContext) {
 
 // LWPR models learned in labeled phases tell two well-separated contexts apart online
 TEST(MultiModelTest, LearnedModelsTellTwoContextsApart) {
-  const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"training_iterations", 2}, {"series_points", 100}};
-  const CellOutcome o = harness::RunEpisode(MakeCell("multi-model", json::object(), "switch_2", 1e-3, 1, ep),
-                                            BuiltinMethods());
+  const json ep = {
+      {"iterations", 1}, {"pd_iterations", 0}, {"training_iterations", 2}, {"series_points", 100}};
+  const CellOutcome o = harness::RunEpisode(
+      MakeCell("multi-model", json::object(), "switch_2", 1e-3, 1, ep), BuiltinMethods());
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   EXPECT_GT(Summary(o, "context_accuracy"), 0.9);
   EXPECT_GT(Summary(o, "context_accuracy_viterbi"), 0.9);
@@ -94,8 +99,8 @@ TEST(MultiModelTest, EmImprovesOnRandomPerSampleStarts) {
   const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"series_points", 100}};
   const json params = {{"em_iterations", 4}, {"collect_iterations", 3}, {"em_initial", "sample"}};
   for (const std::uint64_t seed : {1, 2, 3}) {
-    const CellOutcome o = harness::RunEpisode(MakeCell("em-separation", params, "switch_2", 1e-3, seed, ep),
-                                              BuiltinMethods());
+    const CellOutcome o = harness::RunEpisode(
+        MakeCell("em-separation", params, "switch_2", 1e-3, seed, ep), BuiltinMethods());
     ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
     const json& acc = o.metrics["separation"]["accuracy"];
     ASSERT_EQ(acc.size(), 5u) << "the initial assignment and one entry per EM iteration";
@@ -104,7 +109,8 @@ TEST(MultiModelTest, EmImprovesOnRandomPerSampleStarts) {
     EXPECT_GT(Summary(o, "separation_accuracy"), 0.55) << "seed " << seed;
     EXPECT_DOUBLE_EQ(Summary(o, "separation_accuracy"), acc.back().get<double>());
     EXPECT_EQ(o.metrics["separation"]["samples"].get<long>(), 3 * 4000 - 1);
-    EXPECT_TRUE(o.metrics["summary"]["context_accuracy"].is_number()) << "online, through the matching";
+    EXPECT_TRUE(o.metrics["summary"]["context_accuracy"].is_number())
+        << "online, through the matching";
   }
 }
 
@@ -118,8 +124,8 @@ TEST(MultiModelTest, EmSeparatesTwoContextsAbove80Percent) {
   const json params = {{"em_iterations", 6}, {"collect_iterations", 3}};
   double sum = 0.0;
   for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6, 7, 8}) {
-    const CellOutcome o = harness::RunEpisode(MakeCell("em-separation", params, "switch_2", 1e-3, seed, ep),
-                                              BuiltinMethods());
+    const CellOutcome o = harness::RunEpisode(
+        MakeCell("em-separation", params, "switch_2", 1e-3, seed, ep), BuiltinMethods());
     ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
     const double a = Summary(o, "separation_accuracy");
     EXPECT_GT(a, 0.6) << "seed " << seed;
@@ -133,8 +139,8 @@ TEST(MultiModelTest, EmSeparatesTwoContextsAbove80Percent) {
 TEST(MultiModelTest, EmCoarseIterationsKeepConfiguredFinalModels) {
   const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"series_points", 100}};
   auto run = [&](const json& params, json* accuracy) {
-    const CellOutcome o = harness::RunEpisode(MakeCell("em-separation", params, "switch_2", 1e-3, 1, ep),
-                                              BuiltinMethods());
+    const CellOutcome o = harness::RunEpisode(
+        MakeCell("em-separation", params, "switch_2", 1e-3, 1, ep), BuiltinMethods());
     EXPECT_EQ(o.status, CellStatus::kOk) << o.error;
     *accuracy = o.metrics["separation"]["accuracy"];
     long n = 0;
@@ -144,8 +150,11 @@ TEST(MultiModelTest, EmCoarseIterationsKeepConfiguredFinalModels) {
     return n;
   };
   json acc_fine, acc_coarse;
-  const long fine = run({{"em_iterations", 3}, {"collect_iterations", 2}, {"train_online", false}}, &acc_fine);
-  const long coarse_then_fine = run({{"em_iterations", 3}, {"collect_iterations", 2}, {"train_online", false},
+  const long fine =
+      run({{"em_iterations", 3}, {"collect_iterations", 2}, {"train_online", false}}, &acc_fine);
+  const long coarse_then_fine = run({{"em_iterations", 3},
+                                     {"collect_iterations", 2},
+                                     {"train_online", false},
                                      {"em_coarse_iterations", 2}},
                                     &acc_coarse);
   ASSERT_EQ(acc_coarse.size(), 4u);
@@ -157,9 +166,11 @@ TEST(MultiModelTest, EmCoarseIterationsKeepConfiguredFinalModels) {
 
 // the pooled variance: every model is judged with the same input-dependent noise level
 TEST(MultiModelTest, PooledLwprVarianceTellsTwoContextsApart) {
-  const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"training_iterations", 2}, {"series_points", 100}};
+  const json ep = {
+      {"iterations", 1}, {"pd_iterations", 0}, {"training_iterations", 2}, {"series_points", 100}};
   const CellOutcome o = harness::RunEpisode(
-      MakeCell("multi-model", {{"variance", "lwpr_pooled"}}, "switch_2", 1e-3, 1, ep), BuiltinMethods());
+      MakeCell("multi-model", {{"variance", "lwpr_pooled"}}, "switch_2", 1e-3, 1, ep),
+      BuiltinMethods());
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
   EXPECT_GT(Summary(o, "context_accuracy"), 0.9);
 }
@@ -167,25 +178,28 @@ TEST(MultiModelTest, PooledLwprVarianceTellsTwoContextsApart) {
 // a method on discrete contexts paired with a continuous schedule is bad input when the
 // sweep is parsed, naming the load and the method
 TEST(MultiModelTest, ContinuousScheduleIsRejectedWhenTheSweepIsParsed) {
-  const json doc = {{"name", "x"},
-                    {"robots", {"arm3"}},
-                    {"methods", {"pd", {{"name", "em-separation"}, {"params", {{"em_iterations", 2}}}}}},
-                    {"loads", {"switch_2", "drifting_mass"}},
-                    {"noise", {0}},
-                    {"seeds", {1u}}};
+  const json doc = {
+      {"name", "x"},
+      {"robots", {"arm3"}},
+      {"methods", {"pd", {{"name", "em-separation"}, {"params", {{"em_iterations", 2}}}}}},
+      {"loads", {"switch_2", "drifting_mass"}},
+      {"noise", {0}},
+      {"seeds", {1u}}};
   try {
-    harness::ParseSweep(doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
+    harness::ParseSweep(doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(),
+                        test::AssetsDir());
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("sweep.json: loads[1]: method 'em-separation' (methods[1]) needs a load "
-                                         "schedule with discrete contexts"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "sweep.json: loads[1]: method 'em-separation' (methods[1]) needs a load "
+                  "schedule with discrete contexts"),
               std::string::npos)
         << e.what();
   }
   json ok = doc;
   ok["loads"] = {"switch_2"};
-  EXPECT_NO_THROW(
-      harness::ParseSweep(ok, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir()));
+  EXPECT_NO_THROW(harness::ParseSweep(ok, "sweep.json", BuiltinMethods(),
+                                      harness::BuiltinSweepResolvers(), test::AssetsDir()));
 }
 
 TEST(MultiModelTest, BadParametersAreClearErrors) {
@@ -200,33 +214,45 @@ TEST(MultiModelTest, BadParametersAreClearErrors) {
   };
   EXPECT_EQ(message("multi-model", {{"stay_probability", 1.5}}),
             "sweep.json: methods[2].params.stay_probability: must be in [0, 1], got 1.5");
-  EXPECT_NE(message("multi-model", {{"stay_probability", -0.1}}).find("stay_probability: must be in [0, 1]"),
+  EXPECT_NE(message("multi-model", {{"stay_probability", -0.1}})
+                .find("stay_probability: must be in [0, 1]"),
             std::string::npos);
-  EXPECT_EQ(message("multi-model", {{"sigma", 0}}), "sweep.json: methods[2].params.sigma: must be positive, got 0");
-  EXPECT_NE(message("em-separation", {{"sigma", -1.0}}).find("sigma: must be positive"), std::string::npos);
-  EXPECT_NE(message("multi-model", {{"variance", "pooled"}}).find("variance: must be \"lwpr\" or \"lwpr_pooled\" or \"constant\""),
+  EXPECT_EQ(message("multi-model", {{"sigma", 0}}),
+            "sweep.json: methods[2].params.sigma: must be positive, got 0");
+  EXPECT_NE(message("em-separation", {{"sigma", -1.0}}).find("sigma: must be positive"),
             std::string::npos);
-  EXPECT_NE(message("em-separation", {{"em_coarse_scale", 0}}).find("em_coarse_scale: must be in (0, 1]"),
+  EXPECT_NE(message("multi-model", {{"variance", "pooled"}})
+                .find("variance: must be \"lwpr\" or \"lwpr_pooled\" or \"constant\""),
             std::string::npos);
-  EXPECT_NE(message("em-separation", {{"em_coarse_iterations", -1}}).find("em_coarse_iterations: must be at least 0"),
+  EXPECT_NE(
+      message("em-separation", {{"em_coarse_scale", 0}}).find("em_coarse_scale: must be in (0, 1]"),
+      std::string::npos);
+  EXPECT_NE(message("em-separation", {{"em_coarse_iterations", -1}})
+                .find("em_coarse_iterations: must be at least 0"),
             std::string::npos);
-  EXPECT_NE(message("em-separation", {{"em_initial", "block"}}).find("em_initial: must be \"period\" or \"sample\""),
+  EXPECT_NE(message("em-separation", {{"em_initial", "block"}})
+                .find("em_initial: must be \"period\" or \"sample\""),
             std::string::npos);
-  EXPECT_NE(message("multi-model", {{"temporal", "kalman"}}).find("temporal: must be \"hmm\" or \"none\""),
+  EXPECT_NE(message("multi-model", {{"temporal", "kalman"}})
+                .find("temporal: must be \"hmm\" or \"none\""),
             std::string::npos);
-  EXPECT_NE(message("multi-model", {{"models", "true"}}).find("params: variance: must be \"constant\""),
-            std::string::npos);
-  EXPECT_NE(message("em-separation", {{"em_iterations", 0}}).find("em_iterations: must be at least 1"),
-            std::string::npos);
+  EXPECT_NE(
+      message("multi-model", {{"models", "true"}}).find("params: variance: must be \"constant\""),
+      std::string::npos);
+  EXPECT_NE(
+      message("em-separation", {{"em_iterations", 0}}).find("em_iterations: must be at least 1"),
+      std::string::npos);
   EXPECT_NE(message("multi-model", {{"lwpr", {{"w_gen", 1.5}}}}).find("w_gen"), std::string::npos);
   // K = 0: a continuous schedule has no discrete contexts
   const json ep = {{"iterations", 1}, {"pd_iterations", 0}};
   try {
-    harness::RunEpisode(MakeCell("multi-model", json::object(), "drifting_mass", 0, 1, ep), BuiltinMethods());
+    harness::RunEpisode(MakeCell("multi-model", json::object(), "drifting_mass", 0, 1, ep),
+                        BuiltinMethods());
     ADD_FAILURE() << "no error for K = 0";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("K: the method needs a load schedule with discrete contexts"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("K: the method needs a load schedule with discrete contexts"),
+        std::string::npos)
         << e.what();
   }
 }
@@ -234,16 +260,19 @@ TEST(MultiModelTest, BadParametersAreClearErrors) {
 // Control and Observe of a trained multi-model allocate nothing (Eigen and std containers)
 TEST(MultiModelTest, PerStepCodeDoesNotAllocate) {
   const sim::ArmModel arm = test::MakeThreeLinkArm();
-  const json robot = harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
-  const json load = harness::ResolveLoadEntry("switch_3", "", "loads[0]", test::AssetsDir(), {robot});
+  const json robot =
+      harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
+  const json load =
+      harness::ResolveLoadEntry("switch_3", "", "loads[0]", test::AssetsDir(), {robot});
   harness::LoadSchedule schedule(load, arm, 1);
   for (const char* temporal : {"hmm", "none"}) {
     for (const char* ff : {"argmax", "mixture"}) {
       const harness::MethodRegistry& reg = BuiltinMethods();
       harness::MethodContext ctx;
       ctx.arm = &arm;
-      ctx.params = reg.ValidateParams(*reg.Find("multi-model"),
-                                      {{"temporal", temporal}, {"feedforward", ff}, {"train_online", false}}, "", "");
+      ctx.params = reg.ValidateParams(
+          *reg.Find("multi-model"),
+          {{"temporal", temporal}, {"feedforward", ff}, {"train_online", false}}, "", "");
       ctx.kp = VectorUpTo7d::Constant(3, 100.0);
       ctx.kd = VectorUpTo7d::Constant(3, 10.0);
       ctx.state_scale = Eigen::VectorXd::Ones(9);

@@ -1,5 +1,7 @@
 // The offscreen renderer: image size, the arm where forward kinematics puts it, row order, PNG.
 
+#include "render/renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include "common/json_io.h"
 #include "fixture.h"
 #include "render/image.h"
-#include "render/renderer.h"
 #include "render/scene.h"
 #include "sim/dynamics.h"
 
@@ -24,7 +25,8 @@ struct Rgb {
 Rgb PixelAt(const Image& image, double x, double y) {
   const int xi = static_cast<int>(x), yi = static_cast<int>(y);
   EXPECT_TRUE(xi >= 0 && xi < image.width && yi >= 0 && yi < image.height) << x << ", " << y;
-  const std::uint8_t* p = image.at(std::clamp(xi, 0, image.width - 1), std::clamp(yi, 0, image.height - 1));
+  const std::uint8_t* p =
+      image.at(std::clamp(xi, 0, image.width - 1), std::clamp(yi, 0, image.height - 1));
   return {p[0], p[1], p[2]};
 }
 
@@ -96,7 +98,8 @@ void CheckArmWhereKinematicsPutsIt(const sim::ArmModel& arm, const Eigen::Vector
   const Vector3d floor = Vector3d(-0.9, 0.9, 0.0) * scene.floor_half_width();
   const Vector3d pf = ProjectToPixel(camera, image.width, image.height, floor);
   if (pf.x() >= 0 && pf.x() < image.width && pf.y() >= 0 && pf.y() < image.height) {
-    EXPECT_TRUE(IsBackground(PixelAt(image, pf.x(), pf.y()))) << Describe(PixelAt(image, pf.x(), pf.y()));
+    EXPECT_TRUE(IsBackground(PixelAt(image, pf.x(), pf.y())))
+        << Describe(PixelAt(image, pf.x(), pf.y()));
   }
   EXPECT_TRUE(IsBackground(PixelAt(image, 2, 2))) << Describe(PixelAt(image, 2, 2));
 }
@@ -156,7 +159,8 @@ TEST_F(RendererTest, RowsAreTopDown) {
   const Vector3d high = X_WL[2] * Vector3d(0.15, 0.0, 0.0);  // the hand, high above the floor
   const Vector3d ph = ProjectToPixel(camera, 240, 240, high);
   ASSERT_LT(ph.y(), 100.0) << "the test needs the hand in the upper part of the image";
-  EXPECT_TRUE(IsLinkColour(PixelAt(image, ph.x(), ph.y()))) << Describe(PixelAt(image, ph.x(), ph.y()));
+  EXPECT_TRUE(IsLinkColour(PixelAt(image, ph.x(), ph.y())))
+      << Describe(PixelAt(image, ph.x(), ph.y()));
   // flipped, the hand would appear at the mirrored row
   EXPECT_FALSE(IsLinkColour(PixelAt(image, ph.x(), 239 - ph.y())));
   // the sky's gradient: the top row is bluer than the horizon
@@ -184,7 +188,8 @@ TEST_F(RendererTest, PayloadIsDrawnAtItsCentreOfMass) {
   const Vector3d c = X_WL[2] * p.inertia.com;
   const Vector3d towards = (camera.eye - c).normalized() * 0.45 * PayloadCubeEdge(2.0);
   const Vector3d px = ProjectToPixel(camera, 320, 240, c + towards);
-  EXPECT_TRUE(IsPayloadColour(PixelAt(image, px.x(), px.y()))) << Describe(PixelAt(image, px.x(), px.y()));
+  EXPECT_TRUE(IsPayloadColour(PixelAt(image, px.x(), px.y())))
+      << Describe(PixelAt(image, px.x(), px.y()));
   EXPECT_NEAR(PayloadCubeEdge(1.0), 0.1, 1e-12);
   EXPECT_EQ(PayloadCubeEdge(0.0), 0.0);
 }

@@ -96,20 +96,20 @@ TEST(PageTest, MissingNodeModulesSaysToRunSetup) {
 // (tests/report/CMakeLists.txt: report_page_browser).
 TEST(PageTest, WritesSamplePageWithRealAssets) {
   const char* out = std::getenv("ADB_PAGE_SAMPLE_DIR");
-  const fs::path dir = out != nullptr ? fs::path(out) : fs::temp_directory_path() / "adb_page_sample";
+  const fs::path dir =
+      out != nullptr ? fs::path(out) : fs::temp_directory_path() / "adb_page_sample";
   const PageAssets assets = LoadPageAssets(DefaultReportsDir());
   EXPECT_NE(assets.versions.find("vega-lite 6."), std::string::npos) << assets.versions;
   Page page("Sample page");
   nlohmann::json values = nlohmann::json::array();
   for (int i = 0; i < 20; ++i) values.push_back({{"x", i}, {"y", i * i}, {"s", i % 2 ? "a" : "b"}});
-  const nlohmann::json line = {
-      {"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
-      {"data", {{"values", values}}},
-      {"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
-      {"encoding",
-       {{"x", {{"field", "x"}, {"type", "quantitative"}}},
-        {"y", {{"field", "y"}, {"type", "quantitative"}}},
-        {"color", {{"field", "s"}, {"type", "nominal"}}}}}};
+  const nlohmann::json line = {{"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
+                               {"data", {{"values", values}}},
+                               {"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
+                               {"encoding",
+                                {{"x", {{"field", "x"}, {"type", "quantitative"}}},
+                                 {"y", {{"field", "y"}, {"type", "quantitative"}}},
+                                 {"color", {{"field", "s"}, {"type", "nominal"}}}}}};
   nlohmann::json bars = line;
   bars["mark"] = {{"type", "bar"}, {"tooltip", true}};
   bars["encoding"]["x"]["type"] = "ordinal";

@@ -149,8 +149,9 @@ TEST(CellDocumentTest, RealSmokeCellRoundTripsByteForByte) {
 
 // the one message a document of another schema version gets, whatever the document
 TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
-  const std::string want = "f.json: /schema_version: 99 is not supported (this adaptbench "
-                           "reads version 1)";
+  const std::string want =
+      "f.json: /schema_version: 99 is not supported (this adaptbench "
+      "reads version 1)";
   json cell = ValidCell();
   cell["schema_version"] = 99;
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(cell, "f.json"); }), want);
@@ -159,11 +160,15 @@ TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
   EXPECT_EQ(ErrorOf([&] { SummaryDocument::FromJson(summary, "f.json"); }), want);
   const json index = {{"schema_version", 99}, {"grid", json::array()}, {"cells", json::array()}};
   EXPECT_EQ(ErrorOf([&] { SweepIndex::FromJson(index, "f.json"); }), want);
-  EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(json{{"schema_version", "1"}}, "f.json"); }),
+  EXPECT_EQ(ErrorOf([&] {
+              CheckSchemaVersion(json{{"schema_version", "1"}}, "f.json");
+            }),
             "f.json: /schema_version: \"1\" is not supported (this adaptbench reads version 1)");
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(json::object(), "f.json"); }),
             "f.json: /schema_version: missing (required)");
-  EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(json{{"schema_version", 1}}, "f.json"); }),
+  EXPECT_EQ(ErrorOf([&] {
+              CheckSchemaVersion(json{{"schema_version", 1}}, "f.json");
+            }),
             "no error");
 }
 

@@ -23,20 +23,19 @@ TEST(MetricRegistryTest, NamesAreUniqueAndEveryEntryIsComplete) {
     EXPECT_FALSE(m.title.empty()) << m.name;
     EXPECT_FALSE(m.cell_reduction.empty()) << m.name;
     EXPECT_FALSE(m.definition.empty()) << m.name;
-    EXPECT_EQ(FindMetric(m.family ? std::string(m.name) + "x" : std::string(m.name)), &m)
-        << m.name;
+    EXPECT_EQ(FindMetric(m.family ? std::string(m.name) + "x" : std::string(m.name)), &m) << m.name;
   }
 }
 
 TEST(MetricRegistryTest, DirectionsOfTheHarnessMetrics) {
-  for (const char* lower : {"nmse", "feedback_ratio", "tracking_error", "task_space_error",
-                            "adaptation_time", "adaptation_censored", "mass_nmse",
-                            "load_param_nmse.m", "estimate_settling_time"}) {
+  for (const char* lower :
+       {"nmse", "feedback_ratio", "tracking_error", "task_space_error", "adaptation_time",
+        "adaptation_censored", "mass_nmse", "load_param_nmse.m", "estimate_settling_time"}) {
     EXPECT_EQ(MetricDirection(lower), Direction::kLowerBetter) << lower;
   }
-  for (const char* higher : {"context_accuracy", "context_accuracy_smoothed",
-                             "context_accuracy_viterbi", "context_accuracy_online2",
-                             "separation_accuracy"}) {
+  for (const char* higher :
+       {"context_accuracy", "context_accuracy_smoothed", "context_accuracy_viterbi",
+        "context_accuracy_online2", "separation_accuracy"}) {
     EXPECT_EQ(MetricDirection(higher), Direction::kHigherBetter) << higher;
   }
   EXPECT_EQ(MetricDirection("no_such_metric"), Direction::kNone);
@@ -99,12 +98,14 @@ TEST(MetricRegistryTest, TheCellSchemaListsExactlyTheRegistry) {
   EXPECT_EQ(patterns, want_patterns);
   // the summary schema says where the names come from
   const json sum_schema = ReadJsonFile("assets/schema/summary.schema.json");
-  const std::string description = sum_schema.at("properties").at("groups").at("items")
-                                      .at("properties").at("metrics").at("description");
+  const std::string description = sum_schema.at("properties")
+                                      .at("groups")
+                                      .at("items")
+                                      .at("properties")
+                                      .at("metrics")
+                                      .at("description");
   for (const MetricInfo& m : Metrics()) {
-    EXPECT_NE(description.find(std::string(m.name)),
-              std::string::npos)
-        << m.name;
+    EXPECT_NE(description.find(std::string(m.name)), std::string::npos) << m.name;
   }
 }
 

@@ -22,14 +22,19 @@ CellDocument Cell(const std::string& id, std::uint64_t seed, const std::string& 
   d.id = id;
   d.labels = {"arm3", "pd", "a", "0"};
   d.seed = seed;
-  d.config = {{"robot", json::object()}, {"method", json::object()}, {"load", json::object()},
+  d.config = {{"robot", json::object()}, {"method", json::object()},  {"load", json::object()},
               {"noise", json::object()}, {"episode", json::object()}, {"seed", seed}};
   d.status = status;
   if (status != "ok") d.error = "why";
   d.metrics = {{"summary", {{"nmse", 0.1 * static_cast<double>(seed)}}}};
-  d.meta = {{"adaptbench_version", "0.1.0"}, {"compiler", "GNU"}, {"cxx_flags", ""},
-            {"build_type", "Release"}, {"start_time", "2026-01-01T00:00:00.000Z"},
-            {"git", {{"commit", nullptr}}}, {"host", nullptr}, {"duration_s", 0.0}};
+  d.meta = {{"adaptbench_version", "0.1.0"},
+            {"compiler", "GNU"},
+            {"cxx_flags", ""},
+            {"build_type", "Release"},
+            {"start_time", "2026-01-01T00:00:00.000Z"},
+            {"git", {{"commit", nullptr}}},
+            {"host", nullptr},
+            {"duration_s", 0.0}};
   return d;
 }
 
@@ -42,8 +47,8 @@ class ResultDirTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "cells");
     // three cells; sweep.json lists them in the order c, a, b
-    for (const auto& [id, seed] : {std::pair{"000000000000000a", 1}, {"000000000000000b", 2},
-                                   {"000000000000000c", 3}}) {
+    for (const auto& [id, seed] :
+         {std::pair{"000000000000000a", 1}, {"000000000000000b", 2}, {"000000000000000c", 3}}) {
       WriteCell(Cell(id, seed));
     }
     SweepIndex index;
@@ -91,8 +96,9 @@ TEST_F(ResultDirTest, InvalidAndMissingCellsAreErrorsOrListed) {
   const std::string file_a = (dir_ / "cells" / "000000000000000a.json").string();
   ReadOptions o;
   o.invalid_hint = "; try harder";
-  EXPECT_EQ(ErrorOf(o), file_a + ": /status: must be one of \"ok\", \"diverged\", \"failed\", "
-                                 "got 3; try harder");
+  EXPECT_EQ(ErrorOf(o), file_a +
+                            ": /status: must be one of \"ok\", \"diverged\", \"failed\", "
+                            "got 3; try harder");
   o.allow_invalid = true;
   const ResultDir r = ReadResultDir(dir_, o);
   ASSERT_EQ(r.cells.size(), 1u);
@@ -131,7 +137,8 @@ TEST_F(ResultDirTest, DuplicateLabelsAndSeedOrAForeignIdAreRefused) {
             std::string::npos)
       << ErrorOf();
   fs::remove(dir_ / "cells" / "000000000000000d.json");
-  WriteFileAtomic(dir_ / "cells" / "000000000000000e.json", Cell("000000000000000f", 7).ToJson().dump());
+  WriteFileAtomic(dir_ / "cells" / "000000000000000e.json",
+                  Cell("000000000000000f", 7).ToJson().dump());
   EXPECT_NE(ErrorOf().find("000000000000000e.json: /id: \"000000000000000f\" does not match"),
             std::string::npos)
       << ErrorOf();

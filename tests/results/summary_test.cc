@@ -97,7 +97,8 @@ TEST(SummaryTest, LoadParameterNmseIsARatioOverTheTrials) {
   EXPECT_LE(m.ci95->first, m.ci95->second);
   EXPECT_GT(m.std, 0.0);
   // the bootstrap is seeded: the same cells give the same interval
-  const GroupMetric again = Summarize(docs, nullptr, nullptr).groups[0].metrics.at("load_param_nmse.m");
+  const GroupMetric again =
+      Summarize(docs, nullptr, nullptr).groups[0].metrics.at("load_param_nmse.m");
   EXPECT_EQ(again.ci95, m.ci95);
   EXPECT_EQ(again.std, m.std);
 }
@@ -105,7 +106,8 @@ TEST(SummaryTest, LoadParameterNmseIsARatioOverTheTrials) {
 TEST(SummaryTest, RatioOverTrialsMatchesABootstrapComputedByHand) {
   // a perfect estimator: every replicate is 0, whatever the resample
   std::vector<CellDocument> docs;
-  for (std::uint64_t s = 1; s <= 6; ++s) docs.push_back(Trial(s, 0.0, 0.5 * static_cast<double>(s)));
+  for (std::uint64_t s = 1; s <= 6; ++s)
+    docs.push_back(Trial(s, 0.0, 0.5 * static_cast<double>(s)));
   std::vector<const CellDocument*> ptrs;
   for (const CellDocument& d : docs) ptrs.push_back(&d);
   const auto m = RatioOverTrials("load_param_nmse.m", ptrs);
@@ -126,7 +128,8 @@ TEST(SummaryTest, RatioOverTrialsFallsBackToTheMeanWithoutComponentsOrVariance) 
   partial[1].metrics.erase("estimates");
   std::vector<const CellDocument*> ptrs = {&partial[0], &partial[1]};
   EXPECT_FALSE(RatioOverTrials("load_param_nmse.m", ptrs).has_value());
-  const GroupMetric p = Summarize(partial, nullptr, nullptr).groups[0].metrics.at("load_param_nmse.m");
+  const GroupMetric p =
+      Summarize(partial, nullptr, nullptr).groups[0].metrics.at("load_param_nmse.m");
   EXPECT_DOUBLE_EQ(*p.mean, 0.5 * (0.4 + 0.8));
 }
 

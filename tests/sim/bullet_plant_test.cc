@@ -67,20 +67,23 @@ INSTANTIATE_TEST_SUITE_P(LastAndMiddleLink, BulletPlantPayloadTest,
                          ::testing::Values(Case{3, -2}, Case{3, 1}, Case{7, -2}, Case{7, 3}),
                          [](const auto& p) {
                            return "Dof" + std::to_string(p.param.dof) + "Link" +
-                                  (p.param.payload_link == -2 ? std::string("Last")
-                                                              : std::to_string(p.param.payload_link));
+                                  (p.param.payload_link == -2
+                                       ? std::string("Last")
+                                       : std::to_string(p.param.payload_link));
                          });
 
-INSTANTIATE_TEST_SUITE_P(
-    ArmsAndPayloads, BulletPlantTest,
-    ::testing::Values(Case{3, -1}, Case{3, -2}, Case{3, 1}, Case{7, -1}, Case{7, -2}, Case{7, 3}),
-    [](const auto& p) {
-      const Case& c = p.param;
-      const std::string where = c.payload_link == -1 ? "NoPayload"
-                                : c.payload_link == -2 ? "PayloadOnLastLink"
-                                                       : "PayloadOnLink" + std::to_string(c.payload_link);
-      return "Dof" + std::to_string(c.dof) + where;
-    });
+INSTANTIATE_TEST_SUITE_P(ArmsAndPayloads, BulletPlantTest,
+                         ::testing::Values(Case{3, -1}, Case{3, -2}, Case{3, 1}, Case{7, -1},
+                                           Case{7, -2}, Case{7, 3}),
+                         [](const auto& p) {
+                           const Case& c = p.param;
+                           const std::string where =
+                               c.payload_link == -1 ? "NoPayload"
+                               : c.payload_link == -2
+                                   ? "PayloadOnLastLink"
+                                   : "PayloadOnLink" + std::to_string(c.payload_link);
+                           return "Dof" + std::to_string(c.dof) + where;
+                         });
 
 // free motion under RK4 conserves energy (no friction)
 TEST(BulletPlantEnergyTest, Rk4ConservesEnergyInFreeMotion) {
@@ -97,7 +100,8 @@ TEST(BulletPlantEnergyTest, Rk4ConservesEnergyInFreeMotion) {
   for (int k = 0; k < 10000; ++k) {
     plant.Step(zero);
     if (k % 100 == 99) {
-      max_drift = std::max(max_drift, std::abs(ComputeEnergy(arm, &dyn, plant.q(), plant.qd()).total() - e0));
+      max_drift = std::max(max_drift,
+                           std::abs(ComputeEnergy(arm, &dyn, plant.q(), plant.qd()).total() - e0));
     }
   }
   EXPECT_LT(max_drift, 1e-3) << "energy " << e0;

@@ -15,7 +15,9 @@ using test::CompareMatrices;
 
 class DynamicsTest : public ::testing::TestWithParam<int> {
  protected:
-  ArmModel Arm() const { return GetParam() == 3 ? test::MakeThreeLinkArm() : test::MakeSevenDofArm(); }
+  ArmModel Arm() const {
+    return GetParam() == 3 ? test::MakeThreeLinkArm() : test::MakeSevenDofArm();
+  }
 };
 
 // tau(payload) = tau_0 + Y_link pi for random states and payloads, on the last and a middle link
@@ -70,11 +72,11 @@ TEST_P(DynamicsTest, RegressorTimesLinkParametersIsTheLinksTorque) {
       LinkRegressor(arm, &data, link, s.q, s.qd, s.qdd, &Y);
       const Vector10d pi_load = PayloadInertialParameters(all, link);
       const Vector10d pi_link = LinkInertialParameters(arm, all, link);
-      EXPECT_TRUE(CompareMatrices(Eigen::VectorXd(Y * pi_load), Eigen::VectorXd(tau - tau_others),
-                                  1e-9))
+      EXPECT_TRUE(
+          CompareMatrices(Eigen::VectorXd(Y * pi_load), Eigen::VectorXd(tau - tau_others), 1e-9))
           << "link " << link << " trial " << trial;
-      EXPECT_TRUE(CompareMatrices(Eigen::VectorXd(Y * pi_link),
-                                  Eigen::VectorXd(tau - tau_stripped), 1e-9))
+      EXPECT_TRUE(
+          CompareMatrices(Eigen::VectorXd(Y * pi_link), Eigen::VectorXd(tau - tau_stripped), 1e-9))
           << "link " << link << " trial " << trial;
       // the two payloads and the link all weigh in, so the comparison means something
       EXPECT_GT((tau - tau_others).norm(), 1e-3);
@@ -129,8 +131,9 @@ TEST_P(DynamicsTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
     Eigen::VectorXd qp = s.q, qm = s.q;
     qp[i] += h;
     qm[i] -= h;
-    const Eigen::Vector3d v =
-        (EndEffectorPose(arm, &data, qp).translation() - EndEffectorPose(arm, &data, qm).translation()) / (2 * h);
+    const Eigen::Vector3d v = (EndEffectorPose(arm, &data, qp).translation() -
+                               EndEffectorPose(arm, &data, qm).translation()) /
+                              (2 * h);
     EXPECT_TRUE(CompareMatrices(v, Eigen::Vector3d(J.col(i).head<3>()), 1e-8)) << "joint " << i;
   }
 }
@@ -149,7 +152,8 @@ TEST_P(DynamicsTest, GravityTorqueIsTheGradientOfPotentialEnergy) {
     qp[i] += h;
     qm[i] -= h;
     const double dV = (ComputeEnergy(arm, &data, qp, zero).potential -
-                       ComputeEnergy(arm, &data, qm, zero).potential) / (2 * h);
+                       ComputeEnergy(arm, &data, qm, zero).potential) /
+                      (2 * h);
     EXPECT_NEAR(dV, g[i], 1e-6) << "joint " << i;
   }
 }

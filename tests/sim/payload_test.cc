@@ -24,7 +24,8 @@ std::string ErrorOf(const json& j) {
 
 TEST(PayloadTest, ParsesShapesAndMatrices) {
   const PayloadSpec s = ParsePayloadSpec(
-      json::parse(R"({"name": "b", "mass": 2, "com": [0, 0, 0.1], "inertia": {"sphere": 0.1}})"), "", "");
+      json::parse(R"({"name": "b", "mass": 2, "com": [0, 0, 0.1], "inertia": {"sphere": 0.1}})"),
+      "", "");
   EXPECT_DOUBLE_EQ(s.inertia.mass, 2.0);
   EXPECT_NEAR(s.inertia.inertia(0, 0), 0.4 * 2 * 0.01, 1e-15);
   const PayloadSpec f = ParsePayloadSpec(
@@ -33,12 +34,19 @@ TEST(PayloadTest, ParsesShapesAndMatrices) {
 }
 
 TEST(PayloadTest, BadPayloadsNameTheField) {
-  EXPECT_NE(ErrorOf(json::parse(R"({"mass": -1})")).find("loads[0].mass: must be >= 0"), std::string::npos);
-  EXPECT_NE(ErrorOf(json::parse(R"({"mass": 1, "colour": "red"})")).find("loads[0].colour: unknown key"), std::string::npos);
-  EXPECT_NE(ErrorOf(json::parse(R"({"mass": 1, "com": [0, 0]})")).find("loads[0].com"), std::string::npos);
-  EXPECT_NE(ErrorOf(json::parse(R"({"mass": 1, "inertia": [1, 0, 0, -1, 0, 1]})")).find("positive definite"), std::string::npos);
+  EXPECT_NE(ErrorOf(json::parse(R"({"mass": -1})")).find("loads[0].mass: must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(json::parse(R"({"mass": 1, "colour": "red"})")).find("loads[0].colour: unknown key"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf(json::parse(R"({"mass": 1, "com": [0, 0]})")).find("loads[0].com"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(json::parse(R"({"mass": 1, "inertia": [1, 0, 0, -1, 0, 1]})"))
+                .find("positive definite"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(json::parse(R"({})")).find("loads[0].mass: missing"), std::string::npos);
-  EXPECT_NE(ErrorOf(json::parse(R"({"mass": "heavy"})")).find("must be a number"), std::string::npos);
+  EXPECT_NE(ErrorOf(json::parse(R"({"mass": "heavy"})")).find("must be a number"),
+            std::string::npos);
 }
 
 TEST(PayloadTest, AttachesToNamedFramesIndexesAndTheEndEffector) {
@@ -58,8 +66,10 @@ TEST(PayloadTest, AttachesToNamedFramesIndexesAndTheEndEffector) {
     AttachPayload(arm, s, "sweep.json", "loads[1].payload");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("sweep.json: loads[1].payload.link: unknown link 'gripper'"),
-              std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("sweep.json: loads[1].payload.link: unknown link 'gripper'"),
+        std::string::npos)
+        << e.what();
   }
 }
 

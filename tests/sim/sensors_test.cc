@@ -32,7 +32,8 @@ TEST(SensorsTest, NoNoiseMeasuresTheTruthAndDifferentiatesVelocity) {
   Measurement m;
   s.Measure(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(4, 5, 6), 1e-3, &m);
   EXPECT_TRUE(m.qdd.isZero());
-  s.Measure(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.001, -0.002, 0), Eigen::Vector3d(4, 5, 6), 1e-3, &m);
+  s.Measure(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.001, -0.002, 0), Eigen::Vector3d(4, 5, 6),
+            1e-3, &m);
   EXPECT_TRUE(test::CompareMatrices(m.q, Eigen::Vector3d(1, 2, 3), 0.0));
   EXPECT_TRUE(test::CompareMatrices(m.tau, Eigen::Vector3d(4, 5, 6), 0.0));
   EXPECT_TRUE(test::CompareMatrices(m.qdd, Eigen::Vector3d(1, -2, 0), 1e-12));
@@ -45,7 +46,8 @@ TEST(SensorsTest, LowPassReducesAccelerationNoise) {
     Measurement m;
     double sum2 = 0;
     for (int k = 0; k < 2000; ++k) {
-      s.Measure(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1e-3, &m);
+      s.Measure(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1e-3,
+                &m);
       if (k > 100) sum2 += m.qdd[0] * m.qdd[0];
     }
     return std::sqrt(sum2 / 1899);

@@ -17,7 +17,8 @@ using test::MakeSevenDofArm;
 using test::MakeThreeLinkArm;
 
 // a two-link arm whose pieces the tests below break one at a time
-std::string TwoLink(const std::string& mass1 = "1.0", const std::string& inertia1 =
+std::string TwoLink(const std::string& mass1 = "1.0",
+                    const std::string& inertia1 =
                         "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"",
                     const std::string& type2 = "revolute", const std::string& extra = "") {
   return R"(<?xml version="1.0"?>
@@ -26,13 +27,17 @@ std::string TwoLink(const std::string& mass1 = "1.0", const std::string& inertia
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
     <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="3"/>
     <dynamics damping="0.1" friction="0.2"/></joint>
-  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value=")" + mass1 + R"("/>
-    <inertia )" + inertia1 + R"(/></inertial></link>
-  <joint name="j2" type=")" + type2 + R"("><parent link="l1"/><child link="l2"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value=")" +
+         mass1 + R"("/>
+    <inertia )" +
+         inertia1 + R"(/></inertial></link>
+  <joint name="j2" type=")" +
+         type2 + R"("><parent link="l1"/><child link="l2"/>
     <origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="3"/></joint>
   <link name="l2"><inertial><mass value="0.5"/>
     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
-  )" + extra + R"(
+  )" + extra +
+         R"(
 </robot>)";
 }
 
@@ -76,7 +81,10 @@ TEST(UrdfLoaderTest, LumpsFixedLinksIntoTheirParent) {
     <origin xyz="0 0 0.1"/></joint>
     <link name="tool"><inertial><origin xyz="0 0 0"/><mass value="0.5"/>
     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>)";
-  const ArmModel m = ParseArmModel(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"", "revolute", extra), "t.urdf");
+  const ArmModel m = ParseArmModel(
+      TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"",
+              "revolute", extra),
+      "t.urdf");
   ASSERT_EQ(m.nq, 2);
   EXPECT_DOUBLE_EQ(m.links[1].inertia.mass, 1.0);
   EXPECT_TRUE(m.links[1].inertia.com.isApprox(Vector3d(0, 0, 0.05)));
@@ -106,30 +114,34 @@ TEST(UrdfLoaderTest, NegativeMassNamesTheLink) {
 }
 
 TEST(UrdfLoaderTest, NonPositiveDefiniteInertiaNamesTheLink) {
-  const std::string what =
-      ErrorOf(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"-0.01\" iyz=\"0\" izz=\"0.01\""));
+  const std::string what = ErrorOf(
+      TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"-0.01\" iyz=\"0\" izz=\"0.01\""));
   EXPECT_NE(what.find("link 'l1'"), std::string::npos) << what;
   EXPECT_NE(what.find("positive definite"), std::string::npos) << what;
 }
 
 TEST(UrdfLoaderTest, TriangleInequalityIsChecked) {
-  const std::string what =
-      ErrorOf(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.05\""));
+  const std::string what = ErrorOf(
+      TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.05\""));
   EXPECT_NE(what.find("triangle inequality"), std::string::npos) << what;
 }
 
 TEST(UrdfLoaderTest, UnsupportedJointTypeNamesTheJoint) {
-  const std::string what = ErrorOf(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"", "prismatic"));
+  const std::string what = ErrorOf(TwoLink(
+      "1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"", "prismatic"));
   EXPECT_NE(what.find("joint 'j2'"), std::string::npos) << what;
   EXPECT_NE(what.find("prismatic"), std::string::npos) << what;
 }
 
 TEST(UrdfLoaderTest, BranchingChainIsNotSerial) {
-  const std::string extra = R"(<joint name="j3" type="revolute"><parent link="l1"/><child link="l3"/>
+  const std::string extra =
+      R"(<joint name="j3" type="revolute"><parent link="l1"/><child link="l3"/>
     <origin xyz="0 0.1 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="3"/></joint>
     <link name="l3"><inertial><mass value="0.5"/>
     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>)";
-  const std::string what = ErrorOf(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"", "revolute", extra));
+  const std::string what =
+      ErrorOf(TwoLink("1.0", "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"",
+                      "revolute", extra));
   EXPECT_NE(what.find("not serial"), std::string::npos) << what;
   EXPECT_NE(what.find("link 'l1'"), std::string::npos) << what;
 }

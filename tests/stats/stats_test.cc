@@ -59,7 +59,8 @@ TEST(MannWhitneyTest, ExactPWithTiesMatchesEnumeration) {
     const int n1 = 2 + trial % 5, n2 = 3 + trial % 4;
     std::vector<double> pooled(n1 + n2);
     for (double& v : pooled) v = value(gen);
-    const std::vector<double> a(pooled.begin(), pooled.begin() + n1), b(pooled.begin() + n1, pooled.end());
+    const std::vector<double> a(pooled.begin(), pooled.begin() + n1),
+        b(pooled.begin() + n1, pooled.end());
     const MannWhitney r = MannWhitneyU(a, b);
     // reference: U of every subset of size n1 by direct pair counting
     const auto u_of = [&](unsigned mask) {
@@ -83,7 +84,8 @@ TEST(MannWhitneyTest, ExactPWithTiesMatchesEnumeration) {
       lower += u <= u_obs + 1e-12;
       upper += u >= u_obs - 1e-12;
     }
-    const bool all_tied = std::all_of(pooled.begin(), pooled.end(), [&](double v) { return v == pooled[0]; });
+    const bool all_tied =
+        std::all_of(pooled.begin(), pooled.end(), [&](double v) { return v == pooled[0]; });
     const double expected = all_tied ? 1.0 : std::min(1.0, 2.0 * std::min(lower, upper) / all);
     EXPECT_NEAR(r.p_value, expected, 1e-12) << "trial " << trial;
   }
@@ -153,7 +155,7 @@ TEST(SampleStatsTest, MeanStdAndIntervalAgainstHandComputedValues) {
   const SampleStats s = ComputeStats(v);
   EXPECT_EQ(s.n, 4);
   EXPECT_DOUBLE_EQ(s.mean, 2.5);
-  EXPECT_NEAR(s.std, 1.2909944487358056, 1e-12);  // sqrt(5/3)
+  EXPECT_NEAR(s.std, 1.2909944487358056, 1e-12);   // sqrt(5/3)
   EXPECT_NEAR(s.ci_lo, 0.4457397434226116, 1e-9);  // 2.5 -/+ t(3) s / 2
   EXPECT_NEAR(s.ci_hi, 4.554260256577388, 1e-9);
   const SampleStats one = ComputeStats(std::vector<double>{0.5});
@@ -193,9 +195,9 @@ TEST(BootstrapTest, PercentileIntervalOfTheMeanIsReproducibleAndCoversIt) {
   const BootstrapInterval c = Bootstrap(x.size(), mean, 4000, 43);
   EXPECT_NE(c.lo + c.hi, a.lo + a.hi);  // another seed, other resamples
   // replicates that are not finite are dropped
-  const BootstrapInterval nan = Bootstrap(x.size(), [](std::span<const std::size_t>) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }, 10, 1);
+  const BootstrapInterval nan = Bootstrap(
+      x.size(),
+      [](std::span<const std::size_t>) { return std::numeric_limits<double>::quiet_NaN(); }, 10, 1);
   EXPECT_EQ(nan.resamples, 0);
   EXPECT_EQ(Bootstrap(0, mean, 10, 1).resamples, 0);
 }
