@@ -869,7 +869,10 @@ struct Builder {
         "truth over the episode, one seed (the lowest) per method, robot, load and noise "
         "level: the true context dashed black, the estimate red; the posterior stacked per "
         "model. Context indices are the method's own model indices matched to the true "
-        "contexts where the method reports a matching.</p>";
+        "contexts where the method reports a matching. Continuous estimates (a payload's mass, "
+        "a link's inertial parameters): the lowest seed's estimate (red) against its truth "
+        "(dashed), and beside it the error estimate - truth over all seeds (mean, min-max "
+        "band).</p>";
     int charts = 0;
     for (const std::string& robot : axes.robots) {
       for (const std::string& load : axes.loads) {
@@ -1018,7 +1021,7 @@ struct Builder {
                     {"title", nullptr},
                     {"scale",
                      {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
-                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
+                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr}}},
                   {"tooltip",
                    Tooltip({tip_t,
                             Field("which", "nominal"),
