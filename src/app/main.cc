@@ -7,7 +7,10 @@
 
 #include "app/commands.h"
 #include "common/config_error.h"
+#include "common/terminal.h"
+#include "harness/sweep.h"
 #include "learn/learn_command.h"
+#include "results/document.h"
 
 namespace {
 
@@ -34,7 +37,23 @@ constexpr Command kCommands[] = {
 void PrintUsage(std::FILE* out) {
   std::fprintf(out, "usage: adaptbench <command> [options]\n\ncommands:\n");
   for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
-  std::fprintf(out, "\n'adaptbench <command> --help' describes one command.\n");
+  std::fprintf(out,
+               "\n'adaptbench <command> --help' describes one command; "
+               "'adaptbench --version' says which build this is.\n");
+}
+
+// "adaptbench 0.1.0 (commit 1a2b3c4d5e6f, modified), result schema 1"
+void PrintVersion() {
+  const nlohmann::json meta = adb::harness::CollectRunMeta();
+  const nlohmann::json& git = meta.at("git");
+  std::string commit = "unknown commit";
+  if (git.at("commit").is_string()) {
+    commit = "commit " + git.at("commit").get<std::string>().substr(0, 12);
+    if (git.at("dirty") == true) commit += ", modified";
+  }
+  std::printf("adaptbench %s (%s), result schema %d\n",
+              meta.at("adaptbench_version").get<std::string>().c_str(), commit.c_str(),
+              adb::results::kSchemaVersion);
 }
 
 }  // namespace
@@ -49,6 +68,10 @@ int main(int argc, char** argv) {
     PrintUsage(stdout);
     return 0;
   }
+  if (name == "--version" || name == "version") {
+    PrintVersion();
+    return 0;
+  }
   const std::vector<std::string> args(argv + 2, argv + argc);
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
@@ -56,14 +79,16 @@ int main(int argc, char** argv) {
     try {
       return c.run(args);
     } catch (const adb::ConfigError& e) {
-      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name, e.what());
+      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name,
+                   adb::TerminalSafe(e.what()).c_str());
       return 2;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name, e.what());
+      std::fprintf(stderr, "adaptbench %s: error: %s\n", c.name,
+                   adb::TerminalSafe(e.what()).c_str());
       return 1;
     }
   }
-  std::fprintf(stderr, "adaptbench: unknown command '%s'\n\n", name.c_str());
+  std::fprintf(stderr, "adaptbench: unknown command '%s'\n\n", adb::TerminalSafe(name).c_str());
   PrintUsage(stderr);
   return 2;
 }

@@ -11,6 +11,7 @@
 #include "app/commands.h"
 #include "common/args.h"
 #include "common/config_error.h"
+#include "common/terminal.h"
 #include "harness/episode.h"
 #include "harness/snapshots.h"
 #include "harness/sweep.h"
@@ -25,6 +26,17 @@ namespace adb::app {
 namespace {
 
 namespace fs = std::filesystem;
+
+// a word the shell reads back as it is: quoted when it holds anything but safe characters
+std::string ShellWord(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                        "0123456789_-./+=:,@%") == std::string::npos) {
+    return s;
+  }
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
 
 void PrintHelp() {
   std::printf(
@@ -154,8 +166,11 @@ int RunSweepCommand(Args args) {
   std::printf(
       "%s: %d cells (%d ok, %d diverged, %d failed; %d kept from an earlier run) in %.1f s "
       "(cells' CPU time %.1f s)\n",
-      sweep.name.c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall, r.cpu_s);
-  std::printf("results: %s/cells/\nsummary: %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+      TerminalSafe(sweep.name).c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall,
+      r.cpu_s);
+  const std::string dir = TerminalSafe(out_dir);
+  std::printf("results: %s/cells/\nsummary: %s/summary.json\n", dir.c_str(), dir.c_str());
+  std::printf("report:  adaptbench report %s\n", ShellWord(dir).c_str());
   return r.ExitCode();
 }
 

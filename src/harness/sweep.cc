@@ -22,6 +22,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "common/terminal.h"
 #include "results/result_dir.h"
 #include "results/summary.h"
 
@@ -179,17 +180,18 @@ class Progress {
     const std::string counts = "[" + std::to_string(done_) + "/" + std::to_string(total_) + "]";
     const std::string times = "failed " + std::to_string(failed_) + " | elapsed " +
                               FormatDuration(elapsed) + " | ETA " + FormatDuration(eta);
-    const std::string what = cell.spec.id + " " + cell.labels.robot + " " + cell.labels.method +
-                             " " + cell.labels.load + " " + cell.labels.noise + " seed " +
-                             std::to_string(cell.seed);
+    // labels come from the sweep file: no control character reaches the terminal
+    const std::string what = TerminalSafe(cell.spec.id + " " + cell.labels.robot + " " +
+                                          cell.labels.method + " " + cell.labels.load + " " +
+                                          cell.labels.noise + " seed " + std::to_string(cell.seed));
+    const std::string why = TerminalSafe(error);
     if (mode_ == ProgressMode::kLines) {
       std::fprintf(out_, "%s %-8s %s (%s) | %s\n", counts.c_str(), ToString(status), what.c_str(),
                    FormatDuration(wall_s).c_str(), times.c_str());
-      if (status != CellStatus::kOk && !error.empty())
-        std::fprintf(out_, "    %s\n", error.c_str());
+      if (status != CellStatus::kOk && !why.empty()) std::fprintf(out_, "    %s\n", why.c_str());
     } else {
       if (status != CellStatus::kOk) {
-        std::fprintf(out_, "\r\x1b[K%s %s: %s\n", ToString(status), what.c_str(), error.c_str());
+        std::fprintf(out_, "\r\x1b[K%s %s: %s\n", ToString(status), what.c_str(), why.c_str());
       }
       std::fprintf(out_, "\r\x1b[K%s %s", counts.c_str(), times.c_str());
     }

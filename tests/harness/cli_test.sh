@@ -74,6 +74,22 @@ expect 2 "nowhere: no such result directory" "$bin" merge "$work/nowhere" --out 
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --jobs 2
 grep -qF "summary: $work/full/summary.json" "$work/stdout" || fail "run does not say where the summary is"
 grep -qE "^\[6/6\] " "$work/stderr" || fail "no per-cell progress lines on a non-terminal stderr"
+grep -qxF "report:  adaptbench report $work/full" "$work/stdout" || fail "run does not print the report command"
+
+# --- the version, and labels that would drive the terminal
+"$bin" --version | grep -qE "^adaptbench [0-9]+\.[0-9]+\.[0-9]+ \((commit [0-9a-f]{12}(, modified)?|unknown commit)\), result schema [0-9]+$" ||
+  fail "--version: $("$bin" --version)"
+python3 - "$sweeps/tiny.json" "$work/escape.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["methods"] = ["pd"]
+s["loads"] = [{"name": "evil\u001b]0;PWNED\u0007\u001b[2J", "type": "static", "payload": "none"}]
+s["seeds"] = s["seeds"][:1]
+json.dump(s, open(sys.argv[2], "w"))
+PY
+expect 0 "" "$bin" run --sweep "$work/escape.json" --out "$work/escape" --jobs 1
+grep -qF 'evil\x1b]0;PWNED\x07\x1b[2J' "$work/stderr" || fail "the progress line does not escape the label: $(cat -v "$work/stderr")"
+LC_ALL=C grep -q $'\x1b' "$work/stderr" "$work/stdout" && fail "an escape character reached the terminal"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
