@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "common/config_error.h"
 
@@ -31,25 +32,109 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return os.str();
 }
 
+namespace {
+
+// "line L, column C" of byte `offset` of `text`
+std::string LineColumn(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// A SAX pass that keeps the JSON path of the value being read (`loads[3].time`), to name the
+// field of an error the DOM parser reports without one (a number that overflows a double).
+class PathTracker {
+ public:
+  using json = nlohmann::json;
+  bool null() { return Value(); }
+  bool boolean(bool) { return Value(); }
+  bool number_integer(json::number_integer_t) { return Value(); }
+  bool number_unsigned(json::number_unsigned_t) { return Value(); }
+  bool number_float(json::number_float_t, const json::string_t&) { return Value(); }
+  bool string(json::string_t&) { return Value(); }
+  bool binary(json::binary_t&) { return Value(); }
+  bool start_object(std::size_t) {
+    frames_.push_back({false, 0, ""});
+    return true;
+  }
+  bool key(json::string_t& k) {
+    frames_.back().key = k;
+    return true;
+  }
+  bool end_object() { return End(); }
+  bool start_array(std::size_t) {
+    frames_.push_back({true, 0, ""});
+    return true;
+  }
+  bool end_array() { return End(); }
+  bool parse_error(std::size_t position, const std::string& token,
+                   const nlohmann::detail::exception&) {
+    error_end = position;
+    error_token = token;
+    error_path = Path();
+    return false;
+  }
+
+  std::size_t error_end = 0;  // the byte after the offending token
+  std::string error_token, error_path;
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t index;
+    std::string key;
+  };
+  // a scalar completed: the next array element
+  bool Value() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    return true;
+  }
+  bool End() {
+    frames_.pop_back();
+    return Value();
+  }
+  std::string Path() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.array) {
+        p += "[" + std::to_string(f.index) + "]";
+      } else {
+        p += (p.empty() ? "" : ".") + f.key;
+      }
+    }
+    return p;
+  }
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
 nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
   const std::string text = ReadTextFile(path);
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     // locate the byte offset as line:column for the message
-    const std::size_t offset = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i < offset; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    std::ostringstream os;
-    os << "malformed JSON at line " << line << ", column " << column << ": " << e.what();
-    throw ConfigError(path.string(), "", os.str());
+    const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+    throw ConfigError(path.string(), "",
+                      "malformed JSON at " + LineColumn(text, offset) + ": " + e.what());
+  } catch (const nlohmann::json::out_of_range&) {
+    // a number beyond the range of a double: find its field and place
+    PathTracker tracker;
+    nlohmann::json::sax_parse(text, &tracker);
+    const std::size_t size = tracker.error_token.size();
+    const std::size_t begin = tracker.error_end >= size ? tracker.error_end - size : 0;
+    throw ConfigError(path.string(), tracker.error_path,
+                      "number out of range (beyond a double's largest, 1.8e308): " +
+                          tracker.error_token + " at " + LineColumn(text, begin));
   }
 }
 

@@ -51,6 +51,31 @@ TEST_F(JsonIoTest, MalformedJsonGivesLineAndColumn) {
   }
 }
 
+TEST_F(JsonIoTest, NumberOverflowNamesTheFieldAndThePlace) {
+  const fs::path p = dir_ / "overflow.json";
+  std::ofstream(p) << "{\"loads\": [1, {\"name\": \"x\", \"time\": [0, 2]},\n"
+                      "  {\"type\": \"sudden\", \"time\": 1e400}], \"seeds\": [1]}\n";
+  try {
+    ReadJsonFile(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.path(), "loads[2].time");
+    const std::string what = e.what();
+    EXPECT_NE(what.find("1e400 at line 2, column 30"), std::string::npos) << what;
+  }
+  // at the top level and in an array of arrays
+  std::ofstream(p) << "[[1, 2], [3, -1E+999]]";
+  try {
+    ReadJsonFile(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "[1][1]");
+    EXPECT_NE(std::string(e.what()).find("-1E+999 at line 1, column 14"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(JsonIoTest, AtomicWriteReplacesAndLeavesNoTemporary) {
   const fs::path p = dir_ / "out.json";
   WriteFileAtomic(p, "{\"v\": 1}");

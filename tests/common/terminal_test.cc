@@ -13,8 +13,11 @@ TEST(TerminalSafeTest, EscapesControlCharactersAndKeepsTheRest) {
   EXPECT_EQ(TerminalSafe("line\nnext\ttab\r\x7f"), "line\\nnext\\ttab\\x0d\\x7f");
   EXPECT_EQ(TerminalSafe(std::string_view("nul\0end", 7)), "nul\\x00end");
   // C1 controls (CSI as U+009B) escaped; other UTF-8 kept
-  EXPECT_EQ(TerminalSafe("x\xc2\x9b" "2J"), "x\\u009b2J");
-  EXPECT_EQ(TerminalSafe("m\xc2\xb2 \xe2\x80\xa8 caf\xc3\xa9"), "m\xc2\xb2 \xe2\x80\xa8 caf\xc3\xa9");
+  EXPECT_EQ(TerminalSafe("x\xc2\x9b"
+                         "2J"),
+            "x\\u009b2J");
+  EXPECT_EQ(TerminalSafe("m\xc2\xb2 \xe2\x80\xa8 caf\xc3\xa9"),
+            "m\xc2\xb2 \xe2\x80\xa8 caf\xc3\xa9");
   EXPECT_EQ(TerminalSafe("plain label [k=1]"), "plain label [k=1]");
   EXPECT_EQ(TerminalSafe(""), "");
 }

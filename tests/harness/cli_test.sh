@@ -90,6 +90,11 @@ PY
 expect 0 "" "$bin" run --sweep "$work/escape.json" --out "$work/escape" --jobs 1
 grep -qF 'evil\x1b]0;PWNED\x07\x1b[2J' "$work/stderr" || fail "the progress line does not escape the label: $(cat -v "$work/stderr")"
 LC_ALL=C grep -q $'\x1b' "$work/stderr" "$work/stdout" && fail "an escape character reached the terminal"
+# a number beyond a double: the file and the field, exit 2, nothing written
+sed 's/"noise": \[0\]/"noise": [1e400]/' "$sweeps/tiny.json" >"$work/overflow.json"
+expect 2 "overflow.json: noise[0]: number out of range (beyond a double's largest, 1.8e308): 1e400" \
+  "$bin" run --sweep "$work/overflow.json" --out "$work/overflow"
+[[ -e $work/overflow ]] && fail "an overflowing sweep created its result directory"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
