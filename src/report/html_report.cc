@@ -974,114 +974,16 @@ struct Builder {
       for (const std::string& load : axes.loads) {
         for (const std::string& noise : axes.noises) {
           for (const std::string& method : axes.methods) {
-            std::vector<const json*> cells;
-            for (const json& c : r.cells) {
-              const GroupKey k = KeyOfCell(c);
-              if (k.robot != robot || k.load != load || k.noise != noise || k.method != method ||
-                  !Finished(c) || !c.at("series").contains("estimates") ||
-                  !c.at("series").at("estimates").is_object()) {
-                continue;
-              }
-              cells.push_back(&c);
-            }
+            const std::vector<const json*> cells = EstimatingCells(robot, method, load, noise);
             if (cells.empty()) continue;
-            std::sort(cells.begin(), cells.end(), [](const json* a, const json* b) {
-              return a->at("seed").get<long long>() < b->at("seed").get<long long>();
-            });
             const std::string where = robot + ", " + method + ", " + load + ", noise " + noise;
             *h += "<h3>" + Esc(where) + ": continuous estimates</h3>\n<div class=\"charts\">";
-            const json& first = cells.front()->at("series");
-            for (const auto& [name, e0] : first.at("estimates").items()) {
+            for (const auto& [name, e0] : cells.front()->at("series").at("estimates").items()) {
               if (!e0.is_object() || !e0.contains("estimate")) continue;
-              const std::string unit = e0.value("unit", std::string());
-              const std::string axis = name + (unit.empty() ? "" : " [" + unit + "]");
-              const json& t = first.at("t");
-              const bool has_truth = e0.contains("truth") && e0.at("truth").is_array();
-              // the lowest seed: estimate and truth
-              json values = json::array();
-              const std::size_t n = std::min(t.size(), e0.at("estimate").size());
-              const std::size_t step = std::max<std::size_t>(1, n / kMaxSeriesPoints);
-              for (std::size_t i = 0; i < n; i += step) {
-                values.push_back(
-                    {{"t", t[i]}, {"which", "estimate"}, {"value", e0.at("estimate")[i]}});
-                if (has_truth && i < e0.at("truth").size()) {
-                  values.push_back({{"t", t[i]}, {"which", "truth"}, {"value", e0.at("truth")[i]}});
-                }
-              }
-              const json tip_t = {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}};
-              json spec =
-                  BaseSpec(name + " (seed " + cells.front()->at("seed").dump() + ")", values);
-              spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"tooltip", true}};
-              spec["encoding"] = {
-                  {"x", Field("t", "quantitative", "time [s]")},
-                  {"y", Field("value", "quantitative", axis)},
-                  {"color",
-                   {{"field", "which"},
-                    {"type", "nominal"},
-                    {"title", nullptr},
-                    {"scale",
-                     {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
-                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr}}},
-                  {"tooltip",
-                   Tooltip({tip_t,
-                            Field("which", "nominal"),
-                            {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
-              spec["width"] = 360;
-              spec["height"] = 140;
-              *h += page.Chart(spec);
+              *h += page.Chart(EstimateChart(name, *cells.front()));
               ++charts;
-              if (!has_truth) continue;
-              // the error over the seeds, at the lowest seed's series points
-              json band = json::array();
-              for (std::size_t i = 0; i < n; i += step) {
-                double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
-                int seeds = 0;
-                for (const json* c : cells) {
-                  const json& s = c->at("series");
-                  if (!s.at("estimates").contains(name)) continue;
-                  const json& e = s.at("estimates").at(name);
-                  if (!e.contains("truth") || !e.at("truth").is_array() ||
-                      i >= e.at("truth").size() || i >= e.at("estimate").size() ||
-                      !e.at("truth")[i].is_number() || !e.at("estimate")[i].is_number()) {
-                    continue;
-                  }
-                  const double err =
-                      e.at("estimate")[i].get<double>() - e.at("truth")[i].get<double>();
-                  sum += err;
-                  lo = std::min(lo, err);
-                  hi = std::max(hi, err);
-                  ++seeds;
-                }
-                if (seeds == 0) continue;
-                band.push_back({{"t", t[i]},
-                                {"mean", sum / seeds},
-                                {"min", lo},
-                                {"max", hi},
-                                {"seeds", seeds}});
-              }
-              json bspec = BaseSpec(
-                  name + ": estimate - truth over " + std::to_string(cells.size()) + " seeds",
-                  band);
-              const json x = Field("t", "quantitative", "time [s]");
-              const json tip =
-                  Tooltip({tip_t,
-                           {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
-                           {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
-                           {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
-                           Field("seeds", "quantitative")});
-              bspec["layer"] = {
-                  {{"mark", {{"type", "area"}, {"opacity", 0.25}, {"color", "#e45756"}}},
-                   {"encoding",
-                    {{"x", x},
-                     {"y", Field("min", "quantitative",
-                                 "error" + (unit.empty() ? "" : " [" + unit + "]"))},
-                     {"y2", {{"field", "max"}}}}}},
-                  {{"mark", {{"type", "line"}, {"color", "#e45756"}, {"tooltip", true}}},
-                   {"encoding",
-                    {{"x", x}, {"y", Field("mean", "quantitative")}, {"tooltip", tip}}}}};
-              bspec["width"] = 360;
-              bspec["height"] = 140;
-              *h += page.Chart(bspec);
+              if (!e0.contains("truth") || !e0.at("truth").is_array()) continue;
+              *h += page.Chart(EstimateErrorChart(name, cells));
               ++charts;
             }
             *h += "</div>";
@@ -1090,6 +992,117 @@ struct Builder {
       }
     }
     return charts;
+  }
+
+  // the finished cells of a group whose series hold continuous estimates, by seed
+  std::vector<const json*> EstimatingCells(const std::string& robot, const std::string& method,
+                                           const std::string& load,
+                                           const std::string& noise) const {
+    std::vector<const json*> cells;
+    for (const json& c : r.cells) {
+      const GroupKey k = KeyOfCell(c);
+      if (k.robot != robot || k.load != load || k.noise != noise || k.method != method ||
+          !Finished(c) || !c.at("series").contains("estimates") ||
+          !c.at("series").at("estimates").is_object()) {
+        continue;
+      }
+      cells.push_back(&c);
+    }
+    std::sort(cells.begin(), cells.end(), [](const json* a, const json* b) {
+      return a->at("seed").get<long long>() < b->at("seed").get<long long>();
+    });
+    return cells;
+  }
+
+  // the series points of a cell shown in a chart: every step-th of the first n
+  static std::size_t PointStep(std::size_t n) {
+    return std::max<std::size_t>(1, n / kMaxSeriesPoints);
+  }
+
+  // one cell's estimate `name` against its truth over the episode
+  static json EstimateChart(const std::string& name, const json& cell) {
+    const json& s = cell.at("series");
+    const json& e = s.at("estimates").at(name);
+    const json& t = s.at("t");
+    const std::string unit = e.value("unit", std::string());
+    const bool has_truth = e.contains("truth") && e.at("truth").is_array();
+    json values = json::array();
+    const std::size_t n = std::min(t.size(), e.at("estimate").size());
+    for (std::size_t i = 0; i < n; i += PointStep(n)) {
+      values.push_back({{"t", t[i]}, {"which", "estimate"}, {"value", e.at("estimate")[i]}});
+      if (has_truth && i < e.at("truth").size()) {
+        values.push_back({{"t", t[i]}, {"which", "truth"}, {"value", e.at("truth")[i]}});
+      }
+    }
+    const json tip_t = {{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}};
+    json spec = BaseSpec(name + " (seed " + cell.at("seed").dump() + ")", values);
+    spec["mark"] = {{"type", "line"}, {"interpolate", "step-after"}, {"tooltip", true}};
+    spec["encoding"] = {
+        {"x", Field("t", "quantitative", "time [s]")},
+        {"y", Field("value", "quantitative", name + (unit.empty() ? "" : " [" + unit + "]"))},
+        {"color",
+         {{"field", "which"},
+          {"type", "nominal"},
+          {"title", nullptr},
+          {"scale", {{"domain", {"truth", "estimate"}}, {"range", {"#444", "#e45756"}}}}}},
+        {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"title", nullptr}}},
+        {"tooltip", Tooltip({tip_t,
+                             Field("which", "nominal"),
+                             {{"field", "value"}, {"type", "quantitative"}, {"format", ".4g"}}})}};
+    spec["width"] = 360;
+    spec["height"] = 140;
+    return spec;
+  }
+
+  // the error estimate - truth of `name` over the seeds (mean, min-max band), at the lowest
+  // seed's series points
+  static json EstimateErrorChart(const std::string& name, const std::vector<const json*>& cells) {
+    const json& first = cells.front()->at("series");
+    const json& t = first.at("t");
+    const std::string unit = first.at("estimates").at(name).value("unit", std::string());
+    const std::size_t n = std::min(t.size(), first.at("estimates").at(name).at("estimate").size());
+    json band = json::array();
+    for (std::size_t i = 0; i < n; i += PointStep(n)) {
+      double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      int seeds = 0;
+      for (const json* c : cells) {
+        const json& s = c->at("series");
+        if (!s.at("estimates").contains(name)) continue;
+        const json& e = s.at("estimates").at(name);
+        if (!e.contains("truth") || !e.at("truth").is_array() || i >= e.at("truth").size() ||
+            i >= e.at("estimate").size() || !e.at("truth")[i].is_number() ||
+            !e.at("estimate")[i].is_number()) {
+          continue;
+        }
+        const double err = e.at("estimate")[i].get<double>() - e.at("truth")[i].get<double>();
+        sum += err;
+        lo = std::min(lo, err);
+        hi = std::max(hi, err);
+        ++seeds;
+      }
+      if (seeds == 0) continue;
+      band.push_back(
+          {{"t", t[i]}, {"mean", sum / seeds}, {"min", lo}, {"max", hi}, {"seeds", seeds}});
+    }
+    json spec =
+        BaseSpec(name + ": estimate - truth over " + std::to_string(cells.size()) + " seeds", band);
+    const json x = Field("t", "quantitative", "time [s]");
+    const json tip = Tooltip({{{"field", "t"}, {"type", "quantitative"}, {"format", ".3f"}},
+                              {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                              {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
+                              {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
+                              Field("seeds", "quantitative")});
+    spec["layer"] = {
+        {{"mark", {{"type", "area"}, {"opacity", 0.25}, {"color", "#e45756"}}},
+         {"encoding",
+          {{"x", x},
+           {"y", Field("min", "quantitative", "error" + (unit.empty() ? "" : " [" + unit + "]"))},
+           {"y2", {{"field", "max"}}}}}},
+        {{"mark", {{"type", "line"}, {"color", "#e45756"}, {"tooltip", true}}},
+         {"encoding", {{"x", x}, {"y", Field("mean", "quantitative")}, {"tooltip", tip}}}}};
+    spec["width"] = 360;
+    spec["height"] = 140;
+    return spec;
   }
 
   // confusion matrices of the context estimates (online, smoothed, Viterbi), summed over the
