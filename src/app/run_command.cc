@@ -126,7 +126,7 @@ int RunSweepCommand(Args args) {
   // validate everything before the first file is written
   const harness::MethodRegistry& registry = methods::BuiltinMethods();
   const harness::Sweep sweep = harness::LoadSweepFile(
-      sweep_file, registry, harness::BuiltinSweepResolvers(), AssetsDir(assets));
+      sweep_file, registry, harness::BuiltinSweepResolvers(registry), AssetsDir(assets));
 
   // snapshots of the cells the sweep selects, when rendering is built in and not turned off
   harness::SnapshotSettings snapshot_settings;

@@ -1,4 +1,6 @@
-# Discrete context estimation: HMM filtering, smoothing and Viterbi in log space, label matching.
+# Estimators, robot-agnostic: discrete contexts (HMM filtering, smoothing and Viterbi in log
+# space, label matching) and linear parameters (square-root information least squares and RLS,
+# the regressor from reference models, identifiability by SVD).
 adb_add_library(estimate
-  SOURCES hmm.cc labels.cc
+  SOURCES hmm.cc labels.cc least_squares.cc reference_regressor.cc identifiability.cc
   DEPS adb::common Eigen3::Eigen)

@@ -8,6 +8,7 @@
 #include <optional>
 #include <utility>
 
+#include "common/config_error.h"
 #include "harness/episode_settings.h"
 #include "harness/episode_step.h"
 #include "harness/load_schedule.h"
@@ -120,6 +121,16 @@ MethodContext MakeMethodContext(Episode* ep) {
   }
   ctx.training_iterations = cfg.episode.training_iterations;
   ctx.episode_steps = ep->test_steps();
+  {
+    const long period_steps = ep->period_steps();
+    const long stride = std::max<long>(1, (period_steps + 499) / 500);
+    const long samples = (period_steps + stride - 1) / stride;
+    ctx.desired_states.resize(3 * n, samples);
+    for (long k = 0; k < samples; ++k) {
+      auto col = ctx.desired_states.col(k);
+      ep->trajectory.At(k * stride, col.segment(0, n), col.segment(n, n), col.segment(2 * n, n));
+    }
+  }
   return ctx;
 }
 
@@ -408,6 +419,19 @@ void DrawSnapshots(const CellSpec& cell, const Episode& ep, const RunOptions& op
 }
 
 }  // namespace
+
+void ProbeMethod(const nlohmann::json& config, const std::string& file,
+                 const MethodRegistry& registry) {
+  Episode ep(ParseEpisodeConfig(config, file, ""));
+  try {
+    MakeMethod(registry, &ep);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(file, "method.params",
+                      std::string(e.what()) + " (robot " + ep.config.robot.name + ")");
+  }
+}
 
 CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                        const RunOptions& options) {

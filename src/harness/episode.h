@@ -28,4 +28,11 @@ struct RunOptions {
 CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                        const RunOptions& options = {});
 
+/// Makes the method of the cell configuration `config` on its robot, trajectory and load (no
+/// simulation): what the sweep parser runs to find parameters that cannot work on a robot.
+/// @throws ConfigError naming `file` and "method.params" (with the robot) when the method's
+///         constructor rejects its parameters (std::invalid_argument).
+void ProbeMethod(const nlohmann::json& config, const std::string& file,
+                 const MethodRegistry& registry);
+
 }  // namespace adb::harness

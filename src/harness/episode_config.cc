@@ -290,6 +290,15 @@ void ResolveRandomLoad(const json& in, const std::string& file, const std::strin
 
 }  // namespace
 
+json ResolvePayloadEntry(const json& entry, const std::string& file, const std::string& path,
+                         const fs::path& assets_dir, const std::vector<json>& robots) {
+  std::vector<sim::ArmModel> arms;
+  for (const json& r : robots) arms.push_back(RobotModel(r));
+  const json p = ResolvePayload(entry, file, path, assets_dir, robots, arms);
+  if (p.is_null()) throw ConfigError(file, path, "must be a payload, got " + entry.dump());
+  return p;
+}
+
 json ResolveLoadEntry(const json& entry, const std::string& file, const std::string& path,
                       const fs::path& assets_dir, const std::vector<json>& robots) {
   json in = entry;

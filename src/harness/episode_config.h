@@ -47,6 +47,16 @@ nlohmann::json ResolveEpisodeSettings(const nlohmann::json& episode, const std::
                                       const std::string& path);
 
 /// The ArmModel of a canonical robot entry (parsed from its embedded URDF text).
+/// A payload entry (a name of assets/payloads/<name>.json, a path, or an inline object) checked
+/// against every robot of `robots` (canonical entries): its canonical object {"name", "link",
+/// "mass", "com", "inertia": [ixx, ixy, ixz, iyy, iyz, izz]}, the form AttachCanonicalPayload
+/// (load_schedule.h) reads.
+/// @throws std::exception (ConfigError) naming `file` and `path` for a missing or invalid payload
+///         or one that does not fit a robot.
+nlohmann::json ResolvePayloadEntry(const nlohmann::json& entry, const std::string& file,
+                                   const std::string& path, const std::filesystem::path& assets_dir,
+                                   const std::vector<nlohmann::json>& robots);
+
 sim::ArmModel RobotModel(const nlohmann::json& canonical_robot);
 
 /// The label of a canonical robot, load or noise entry in results and summaries.

@@ -116,6 +116,26 @@ ParamSpec JsonObject(std::string name, std::string description) {
   return {std::move(name), nlohmann::json::object(), std::move(description), {}};
 }
 
+ParamSpec PayloadList(std::string name, std::vector<std::string> default_names, int min_count,
+                      std::string description) {
+  ParamSpec spec{std::move(name), nlohmann::json(default_names), std::move(description),
+                 [min_count](const nlohmann::json& v) -> std::string {
+                   if (static_cast<int>(v.size()) < min_count) {
+                     return "must list at least " + std::to_string(min_count) + " payloads, got " +
+                            std::to_string(v.size());
+                   }
+                   for (std::size_t i = 0; i < v.size(); ++i) {
+                     if (!v[i].is_string() && !v[i].is_object()) {
+                       return "[" + std::to_string(i) +
+                              "]: must be a payload name or a payload object, got " + v[i].dump();
+                     }
+                   }
+                   return "";
+                 }};
+  spec.payloads = true;
+  return spec;
+}
+
 const char* ToString(CellStatus status) {
   switch (status) {
     case CellStatus::kOk:
@@ -167,7 +187,7 @@ nlohmann::json MethodRegistry::ValidateParams(const MethodInfo& info, const nloh
                           "unknown parameter of method '" + info.name +
                               "' (allowed: " + (allowed.empty() ? "none" : allowed) + ")");
       }
-      if (!SameKind(spec->default_value, value)) {
+      if (!spec->any_kind && !SameKind(spec->default_value, value)) {
         throw ConfigError(file, where,
                           "must be " + KindName(spec->default_value) + ", got " + value.dump());
       }

@@ -45,6 +45,10 @@ struct MethodContext {
   int training_iterations = 3;
   /// Control steps of the test episode (iterations x period), for methods that record it.
   long episode_steps = 0;
+  /// The desired trajectory over one period, sampled every few steps (at most 500 samples):
+  /// column k is (q, qd, qdd) (3 nq), for methods that precompute along it (e.g. which
+  /// parameters it identifies).
+  Eigen::MatrixXd desired_states;
 };
 
 /// One control step's inputs. Everything measured is what the sensors report (noisy).
@@ -224,6 +228,13 @@ struct ParamSpec {
   nlohmann::json default_value;
   std::string description;
   std::function<std::string(const nlohmann::json&)> check;  // may be empty
+  /// The value may be of any JSON kind (the check decides); otherwise it must be the default's.
+  bool any_kind = false;
+  /// The value is a list of payloads (names of assets/payloads/<name>.json or inline payload
+  /// objects): the sweep parser checks each against every robot and replaces it by its
+  /// canonical object {"name", "link", "mass", "com", "inertia": [6]}, which the method reads
+  /// with AttachCanonicalPayload (load_schedule.h). Two entries of the same payload are an error.
+  bool payloads = false;
 };
 
 /// Typed parameter specifications: each builds a ParamSpec whose default fixes the JSON kind
@@ -256,6 +267,10 @@ std::string NotOneOfMessage(const std::vector<std::string>& allowed, const nlohm
 /// One of the strings `allowed` (which must hold `default_value`).
 ParamSpec OneOf(std::string name, std::string default_value, std::vector<std::string> allowed,
                 std::string description);
+/// A list of at least `min_count` payloads (see ParamSpec::payloads); the default lists names.
+ParamSpec PayloadList(std::string name, std::vector<std::string> default_names, int min_count,
+                      std::string description);
+
 /// A JSON object, checked by MethodInfo::check_all (e.g. an embedded learner configuration);
 /// the default is {}.
 ParamSpec JsonObject(std::string name, std::string description);

@@ -193,6 +193,37 @@ void CheckDistinct(const std::vector<json>& canonical, const std::vector<std::st
   }
 }
 
+// the payload-list parameters of a parsed method entry, each payload replaced by its canonical
+// object; the same payload twice in one list is an error
+void ResolvePayloadParams(const MethodRegistry& registry, const SweepResolvers& resolvers,
+                          const std::string& file, const std::string& path,
+                          const std::filesystem::path& assets_dir, const std::vector<json>& robots,
+                          json* method) {
+  if (!resolvers.payload) return;
+  const MethodInfo* info = registry.Find(method->at("name").get<std::string>());
+  for (const ParamSpec& spec : info->params) {
+    if (!spec.payloads) continue;
+    json& list = (*method)["params"][spec.name];
+    const std::string where = path + ".params." + spec.name;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      list[i] = resolvers.payload(list[i], file, Elem(where, i), assets_dir, robots);
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        json a = list[i], b = list[j];
+        a.erase("name");
+        b.erase("name");
+        if (a == b) {
+          throw ConfigError(file, Elem(where, i),
+                            "the same payload as " + Elem(where, j) + " ('" +
+                                list[j].at("name").get<std::string>() +
+                                "'): every entry must be a different load");
+        }
+      }
+    }
+  }
+}
+
 // runs the cell check of `resolvers`, naming a bad field at the sweep entry the cell's
 // configuration took it from: "robot.kp[1]" -> "robots[2].kp[1]"
 void CheckCell(const SweepResolvers& resolvers, const json& config, const std::string& file,
@@ -279,6 +310,8 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
   std::vector<std::string> method_labels;
   for (std::size_t i = 0; i < methods_in.size(); ++i) {
     methods.push_back(ParseMethodEntry(methods_in[i], file, Elem("methods", i), registry));
+    ResolvePayloadParams(registry, resolvers, file, Elem("methods", i), assets_dir, robots,
+                         &methods.back());
     method_keys.push_back(
         json{{"name", methods.back()["name"]}, {"params", methods.back()["params"]}});
     method_labels.push_back(methods.back()["label"].get<std::string>());

@@ -46,6 +46,12 @@ struct SweepResolvers {
   std::function<nlohmann::json(const nlohmann::json& episode, const std::string& file,
                                const std::string& path)>
       episode;
+  /// Optional: a payload entry of a method parameter (ParamSpec::payloads) -> its canonical
+  /// object, checked against every robot (ResolvePayloadEntry). Unset, such entries stay as given.
+  std::function<nlohmann::json(const nlohmann::json& entry, const std::string& file,
+                               const std::string& path, const std::filesystem::path& assets_dir,
+                               const std::vector<nlohmann::json>& robots)>
+      payload;
   /// The results label of a canonical robot, load or noise entry.
   std::function<std::string(const nlohmann::json& canonical)> label;
   /// Optional: checks each cell's canonical configuration once the grid is built, throwing
@@ -54,9 +60,13 @@ struct SweepResolvers {
   std::function<void(const nlohmann::json& config, const std::string& file)> cell;
 };
 
-/// ResolveRobotEntry, ResolveLoadEntry, ResolveNoiseEntry, ResolveEpisodeSettings, EntryLabel,
-/// and ParseEpisodeConfig (episode_settings.h) for every cell.
+/// ResolveRobotEntry, ResolveLoadEntry, ResolveNoiseEntry, ResolveEpisodeSettings,
+/// ResolvePayloadEntry, EntryLabel, and ParseEpisodeConfig (episode_settings.h) for every cell.
 SweepResolvers BuiltinSweepResolvers();
+/// The same, and every cell's method is also made once per distinct configuration (seeds aside)
+/// on its robot, trajectory and load (ProbeMethod, episode.h), so that parameters that do not fit
+/// the robot or the load (an unknown link, too few reference loads) stop the sweep at parse time.
+SweepResolvers BuiltinSweepResolvers(const MethodRegistry& registry);
 
 /// The labels that group a cell in summaries: the robot, method, load and noise labels.
 struct CellLabels {

@@ -8,6 +8,9 @@ void RegisterBuiltinMethods(harness::MethodRegistry* registry) {
   registry->Register(LwprMethodInfo());
   registry->Register(MultiModelMethodInfo());
   registry->Register(EmSeparationMethodInfo());
+  registry->Register(LoadEstMethodInfo());
+  registry->Register(LoadEstUnlabeledMethodInfo());
+  registry->Register(AdaptiveAnalyticMethodInfo());
 }
 
 const harness::MethodRegistry& BuiltinMethods() {

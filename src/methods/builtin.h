@@ -23,5 +23,8 @@ harness::MethodInfo OracleMethodInfo();
 harness::MethodInfo LwprMethodInfo();
 harness::MethodInfo MultiModelMethodInfo();
 harness::MethodInfo EmSeparationMethodInfo();
+harness::MethodInfo LoadEstMethodInfo();
+harness::MethodInfo LoadEstUnlabeledMethodInfo();
+harness::MethodInfo AdaptiveAnalyticMethodInfo();
 
 }  // namespace adb::methods

@@ -1,0 +1,572 @@
+// Load estimation (paper 001): `load-est` turns m LWPR models learned under reference loads of
+// known inertial parameters into the regressor of the compound link (001 eq. 13), estimates the
+// current load online by least squares or RLS and controls with tau = Y^(x_des) [1, pi^] + PD
+// (eq. 14); `load-est-unlabeled` does the same from l + 1 models without their parameters (eq.
+// 18), estimating a transformed load; `adaptive-analytic` is the classic adaptive baseline on the
+// arm's true analytic regressor (001 §II).
+//
+// Which parameters are estimated: by default those the desired trajectory identifies, from the
+// SVD of the analytic regressor stacked over one period (001 §II-A); or a given list.
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "estimate/identifiability.h"
+#include "estimate/least_squares.h"
+#include "estimate/reference_regressor.h"
+#include "harness/load_schedule.h"
+#include "learn/lwpr.h"
+#include "methods/builtin.h"
+#include "methods/feedback.h"
+#include "methods/lwpr_id.h"
+#include "methods/multi_model_params.h"
+#include "sim/dynamics.h"
+
+namespace adb::methods {
+namespace {
+
+using nlohmann::json;
+
+enum class Estimator { kLs, kRls };
+const harness::EnumNames<Estimator>& EstimatorNames() {
+  static const harness::EnumNames<Estimator> names{{"ls", Estimator::kLs},
+                                                   {"rls", Estimator::kRls}};
+  return names;
+}
+
+// where the regressor comes from
+enum class Regressor {
+  kLabeled,    // load-est: reference models with known parameters (eq. 13)
+  kUnlabeled,  // load-est-unlabeled: l + 1 reference models, A Pi~ upper triangular (eq. 18)
+  kAnalytic,   // adaptive-analytic: the true analytic regressor of the compound link
+};
+
+// The parameters of the three methods (the analytic one has no references, models or lwpr).
+struct LoadEstParams {
+  std::vector<json> reference_loads;  // canonical payload objects (the sweep parser resolves)
+  int training_iterations = 0;        // per reference load; 0: the episode's
+  std::string link;                   // the estimated link; "": the last moving link
+  Estimator estimator = Estimator::kLs;
+  double forgetting = 0.999;
+  json parameters = "identifiable";
+  double ridge = 1e-6;
+  ContextModels models = ContextModels::kLwpr;
+  json lwpr = json::object();
+
+  static LoadEstParams Parse(const json& params, Regressor regressor) {
+    LoadEstParams p;
+    if (regressor != Regressor::kAnalytic) {
+      for (const json& r : params.at("reference_loads")) p.reference_loads.push_back(r);
+      p.training_iterations = params.at("training_iterations").get<int>();
+      p.models = ContextModelsNames().Parse(params.at("models"));
+      p.lwpr = params.at("lwpr");
+    }
+    p.link = params.at("link").get<std::string>();
+    p.estimator = EstimatorNames().Parse(params.at("estimator"));
+    p.forgetting = params.at("forgetting").get<double>();
+    p.ridge = params.at("ridge").get<double>();
+    if (regressor != Regressor::kUnlabeled) p.parameters = params.at("parameters");
+    return p;
+  }
+};
+
+// "parameters": "identifiable" or a list of distinct inertial parameter names
+std::string CheckParameterList(const json& v) {
+  if (v.is_string()) {
+    return v.get<std::string>() == "identifiable"
+               ? ""
+               : "must be \"identifiable\" or a list of parameter names, got " + v.dump();
+  }
+  if (!v.is_array() || v.empty()) {
+    return "must be \"identifiable\" or a non-empty list of parameter names, got " + v.dump();
+  }
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    bool known = false;
+    for (const char* name : harness::kInertialParamNames) {
+      known = known || (v[i].is_string() && v[i].get<std::string>() == name);
+    }
+    if (!known) {
+      std::string names;
+      for (const char* name : harness::kInertialParamNames) {
+        names += (names.empty() ? "" : ", ") + std::string(name);
+      }
+      return "[" + std::to_string(i) + "]: unknown parameter " + v[i].dump() + " (known: " + names +
+             ")";
+    }
+    if (!seen.insert(v[i].get<std::string>()).second) {
+      return "[" + std::to_string(i) + "]: " + v[i].dump() + " is listed twice";
+    }
+  }
+  return "";
+}
+
+std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
+  std::vector<harness::ParamSpec> specs;
+  if (regressor != Regressor::kAnalytic) {
+    specs.push_back(harness::PayloadList(
+        "reference_loads",
+        regressor == Regressor::kLabeled
+            ? std::vector<std::string>{"ref_load_a", "ref_load_b", "ref_load_c", "ref_load_d",
+                                       "ref_load_e", "ref_load_f"}
+            : std::vector<std::string>{"ref_load_a", "ref_load_b", "ref_load_c", "ref_load_d"},
+        2,
+        regressor == Regressor::kLabeled
+            ? "the loads the reference models are learned under, with known parameters"
+            : "the loads the l + 1 reference models are learned under; their parameters are not "
+              "used"));
+    specs.push_back(harness::IntAtLeast(
+        "training_iterations", 0, 0,
+        "trajectory periods of training per reference load; 0: the episode's training_iterations"));
+    specs.push_back(harness::OneOf(
+        "models", ContextModels::kLwpr, ContextModelsNames(),
+        "the reference models: learned (lwpr) or the arm's true dynamics under each load (true)"));
+    specs.push_back(harness::JsonObject("lwpr", "LWPR configuration overrides"));
+  }
+  specs.push_back({"link", "", "the moving link whose parameters (with its loads) are estimated; "
+                               "empty: the last", {}});
+  specs.push_back(harness::OneOf("estimator", Estimator::kLs, EstimatorNames(),
+                                 "batch least squares (stationary loads) or RLS with forgetting"));
+  specs.push_back(harness::NumberInRange("forgetting", 0.999, {0.0, 1.0, true, false},
+                                         "RLS forgetting factor lambda; memory 1 / (1 - lambda)"));
+  specs.push_back(harness::NumberInRange(
+      "ridge", 1e-6, {0.0, 1e6, false, false},
+      "weight of the prior (the references' mean) in scaled units; keeps unexcited directions"));
+  if (regressor != Regressor::kUnlabeled) {
+    harness::ParamSpec p{"parameters", "identifiable",
+                         "the parameters estimated: those the trajectory identifies (SVD of the "
+                         "analytic regressor) and the reference loads differ in, or a list of "
+                         "names (m, mcx, ..., izz)",
+                         CheckParameterList};
+    p.any_kind = true;
+    specs.push_back(p);
+  }
+  return specs;
+}
+
+// floors of the parameters' scales by unit: kg, kg m, kg m^2
+double ScaleFloor(int param) { return param == 0 ? 0.1 : param < 4 ? 0.01 : 1e-3; }
+
+class LoadEstimationMethod final : public harness::Method {
+ public:
+  LoadEstimationMethod(const harness::MethodContext& ctx, const LoadEstParams& params,
+                       Regressor regressor)
+      : arm_(*ctx.arm),
+        n_(ctx.arm->nq),
+        regressor_(regressor),
+        true_models_(params.models == ContextModels::kTrue),
+        kp_(ctx.kp),
+        kd_(ctx.kd),
+        dyn_nominal_(arm_),
+        x_(3 * n_) {
+    // the link
+    link_ = params.link.empty() ? n_ - 1 : arm_.FindLink(params.link);
+    if (link_ < 0) {
+      std::string names;
+      for (const auto& l : arm_.links) names += (names.empty() ? "" : ", ") + l.name;
+      throw std::invalid_argument("link: '" + params.link +
+                                  "' is not a link of the robot (its moving links: " + names + ")");
+    }
+    link_name_ = arm_.links[link_].name;
+    own_ = sim::LinkInertialParameters(arm_, {}, link_);
+    // which parameters the desired trajectory identifies, on the analytic regressor
+    {
+      estimate::IdentifiabilityAccumulator acc(harness::kNumInertialParams);
+      MatrixUpTo7x10d Y;
+      for (Eigen::Index k = 0; k < ctx.desired_states.cols(); ++k) {
+        const auto s = ctx.desired_states.col(k);
+        sim::LinkRegressor(arm_, &dyn_nominal_, link_, s.segment(0, n_), s.segment(n_, n_),
+                           s.segment(2 * n_, n_), &Y);
+        acc.Add(Y);
+      }
+      analytic_id_ = acc.Classify();
+    }
+    // the references
+    const int m = static_cast<int>(params.reference_loads.size());
+    for (int i = 0; i < m; ++i) {
+      const std::vector<sim::Payload> p =
+          harness::AttachCanonicalPayload(arm_, params.reference_loads[i]);
+      if (p.size() != 1 || p[0].link != link_) {
+        throw std::invalid_argument(
+            "reference_loads[" + std::to_string(i) + "]: '" + p[0].name + "' sits on link '" +
+            arm_.links[p[0].link].name + "', not on the estimated link '" + link_name_ + "'");
+      }
+      ref_payloads_.push_back(p);
+      ref_names_.push_back(p[0].name);
+    }
+    // the estimated parameters
+    if (regressor_ == Regressor::kUnlabeled) {
+      ref_ = std::make_unique<estimate::ReferenceRegressor>(
+          estimate::ReferenceRegressor::Unlabeled(m));
+      p_ = m - 1;
+    } else {
+      if (params.parameters.is_string()) {
+        // identifiable, and (with references) one in which the references differ: the others
+        // stay at the references' common value, inside the load-free part
+        for (const int k : analytic_id_.identifiable()) {
+          if (regressor_ == Regressor::kAnalytic || ReferencesDiffer(k)) chosen_.push_back(k);
+        }
+        if (chosen_.empty()) {
+          throw std::invalid_argument(
+              "parameters: the trajectory identifies no parameter of link '" + link_name_ +
+              "' in which the reference loads differ");
+        }
+      } else {
+        for (const json& name : params.parameters) {
+          for (int k = 0; k < harness::kNumInertialParams; ++k) {
+            if (name.get<std::string>() == harness::kInertialParamNames[k]) chosen_.push_back(k);
+          }
+        }
+      }
+      p_ = static_cast<int>(chosen_.size());
+    }
+    if (regressor_ == Regressor::kLabeled) {
+      // a parameter left out must not differ between the references, unless it has no effect
+      for (int k = 0; k < harness::kNumInertialParams; ++k) {
+        const bool chosen = std::find(chosen_.begin(), chosen_.end(), k) != chosen_.end();
+        if (chosen || !ReferencesDiffer(k) ||
+            analytic_id_.classes[k] == estimate::Identifiability::kUnidentifiable) {
+          continue;
+        }
+        throw std::invalid_argument(
+            std::string("parameters: the reference loads differ in ") +
+            harness::kInertialParamNames[k] + ", which moves the torques (" +
+            estimate::IdentifiabilityName(analytic_id_.classes[k]) +
+            ") but is not estimated: estimate it too, or give references equal in it");
+      }
+      Eigen::MatrixXd P(p_, m);
+      for (int i = 0; i < m; ++i) {
+        const Vector10d pi = sim::LinkInertialParameters(arm_, ref_payloads_[i], link_);
+        for (int k = 0; k < p_; ++k) P(k, i) = pi[chosen_[k]];
+      }
+      try {
+        ref_ = std::make_unique<estimate::ReferenceRegressor>(
+            estimate::ReferenceRegressor::Labeled(P));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("reference_loads: ") + e.what() + " (estimating " +
+                                    ChosenNames() + ")");
+      }
+    }
+    // prior and scales
+    Eigen::VectorXd mean(p_), scale(p_);
+    if (regressor_ == Regressor::kAnalytic) {
+      for (int k = 0; k < p_; ++k) {
+        mean[k] = own_[chosen_[k]];
+        scale[k] = std::max(std::abs(mean[k]), ScaleFloor(chosen_[k]));
+      }
+    } else {
+      const Eigen::MatrixXd refs = ref_->references().bottomRows(p_);
+      mean = refs.rowwise().mean();
+      for (int k = 0; k < p_; ++k) {
+        const double spread = (refs.row(k).array() - mean[k]).abs().maxCoeff();
+        const double floor = regressor_ == Regressor::kUnlabeled ? 1e-3 : ScaleFloor(chosen_[k]);
+        scale[k] = std::max({spread, 0.1 * std::abs(mean[k]), floor});
+      }
+    }
+    estimate::LeastSquaresOptions options;
+    options.forgetting = params.estimator == Estimator::kRls ? params.forgetting : 1.0;
+    options.ridge = params.ridge;
+    ls_ = std::make_unique<estimate::SqrtInformationLeastSquares>(p_, options, mean, scale);
+    theta_ = mean;
+    // the models
+    if (regressor_ != Regressor::kAnalytic) {
+      training_iterations_ =
+          params.training_iterations > 0 ? params.training_iterations : ctx.training_iterations;
+      if (true_models_) {
+        for (int i = 0; i < m; ++i) {
+          ref_dyn_.push_back(std::make_unique<sim::DynamicsData>(arm_));
+          sim::SetPayloads(arm_, ref_dyn_.back().get(), ref_payloads_[i]);
+        }
+      } else {
+        config_ = MakeLwprIdConfig(ctx, params.lwpr);
+        for (int i = 0; i < m; ++i) models_.emplace_back(config_);
+        for (int i = 0; i < m; ++i) ws_.emplace_back(models_[i]);
+      }
+    }
+    G_.resize(n_, m);
+    Y_.resize(n_, 1 + p_);
+    Yp_.resize(n_, p_);
+    Y10_.resize(n_, harness::kNumInertialParams);
+    r_.resize(n_);
+    tau_.resize(n_);
+    learned_acc_ = std::make_unique<estimate::IdentifiabilityAccumulator>(p_);
+    ref_err_.assign(m, Eigen::VectorXd::Zero(n_));
+    ref_sum_.assign(m, Eigen::VectorXd::Zero(n_));
+    ref_sum2_.assign(m, Eigen::VectorXd::Zero(n_));
+    ref_count_.assign(m, 0);
+  }
+
+  std::vector<harness::TrainingRequest> TrainingPhases() const override {
+    std::vector<harness::TrainingRequest> r;
+    if (regressor_ == Regressor::kAnalytic || true_models_) return r;
+    for (std::size_t i = 0; i < ref_payloads_.size(); ++i) {
+      r.push_back({ref_names_[i], ref_payloads_[i], -1, training_iterations_});
+    }
+    return r;
+  }
+
+  // each reference model learns every other sample of its phase; the rest measures its nMSE
+  void Train(const std::vector<harness::TrainingSet>& sets) override {
+    if (regressor_ == Regressor::kAnalytic || true_models_) return;
+    for (std::size_t i = 0; i < sets.size() && i < models_.size(); ++i) {
+      long k = 0;
+      for (const harness::Sample& s : sets[i].samples) {
+        x_ << s.q, s.qd, s.qdd;
+        if (k++ % 2 == 0) {
+          learn::Update(config_, &models_[i], &ws_[i], x_, s.tau);
+        } else {
+          learn::Predict(models_[i], &ws_[i], x_, tau_);
+          ref_err_[i].array() += (s.tau - tau_).array().square();
+          ref_sum_[i] += s.tau;
+          ref_sum2_[i].array() += s.tau.array().square();
+          ++ref_count_[i];
+        }
+      }
+    }
+  }
+
+  void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
+    out->tau_ff.setZero(n_);
+    if (in.feedforward_enabled) {
+      x_ << in.q_des, in.qd_des, in.qdd_des;
+      RegressorAt(x_);
+      out->tau_ff.noalias() = Y_.col(0) + Y_.rightCols(p_) * theta_;
+      if (!out->tau_ff.allFinite()) {
+        out->tau_ff.setZero(n_);
+        ++warnings_;
+      }
+    }
+    PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
+  }
+
+  bool Observe(const harness::Sample& s, bool train,
+               Eigen::Ref<Eigen::VectorXd> predicted) override {
+    x_ << s.q, s.qd, s.qdd;
+    RegressorAt(x_);
+    if (train) {
+      r_ = s.tau - Y_.col(0);
+      Yp_ = Y_.rightCols(p_);
+      ls_->Update(Yp_, r_);
+      ls_->Estimate(theta_);
+      learned_acc_->Add(Yp_);
+      return false;
+    }
+    predicted.noalias() = Y_.col(0) + Y_.rightCols(p_) * theta_;
+    return true;
+  }
+
+  std::vector<harness::EstimatedQuantity> EstimatedQuantities() const override {
+    if (regressor_ == Regressor::kUnlabeled) {
+      return {harness::VectorQuantity("transformed_load", p_)};
+    }
+    std::vector<harness::EstimatedQuantity> q;
+    for (const int k : chosen_) q.push_back(harness::LoadParamQuantity(link_name_, k));
+    return q;
+  }
+
+  void ReadEstimates(Eigen::Ref<Eigen::VectorXd> values) const override { values = theta_; }
+
+  int warnings() const override {
+    int rejected = 0;
+    for (const learn::LwprModel& m : models_) rejected += static_cast<int>(m.n_rejected);
+    return warnings_ + rejected;
+  }
+
+  json Diagnostics() const override {
+    json d;
+    d["link"] = link_name_;
+    d["identifiability"]["analytic"] = ToJson(analytic_id_, AllNames());
+    if (regressor_ == Regressor::kUnlabeled) {
+      std::vector<std::string> names;
+      for (int k = 0; k < p_; ++k) names.push_back("transformed_load[" + std::to_string(k) + "]");
+      d["identifiability"]["estimated"] = ToJson(learned_acc_->Classify(), names);
+    } else {
+      d["estimated_parameters"] = ChosenNameList();
+      d["identifiability"]["estimated"] = ToJson(learned_acc_->Classify(), ChosenNameList());
+    }
+    if (ref_) {
+      d["references"] = json::array();
+      for (std::size_t i = 0; i < ref_names_.size(); ++i) {
+        json r{{"name", ref_names_[i]}};
+        if (!models_.empty()) {
+          r["updates"] = models_[i].n_data;
+          json fields = json::array();
+          for (int o = 0; o < n_; ++o) fields.push_back(models_[i].n_rf(o));
+          r["fields"] = fields;
+          if (ref_count_[i] > 1) {
+            const double c = static_cast<double>(ref_count_[i]);
+            const Eigen::ArrayXd var =
+                (ref_sum2_[i].array() / c - (ref_sum_[i].array() / c).square()).max(1e-12);
+            r["nmse"] = ((ref_err_[i].array() / c) / var).mean();
+          }
+        }
+        d["references"].push_back(r);
+      }
+      d["reference_singular_values"] =
+          std::vector<double>(ref_->singular_values().data(),
+                              ref_->singular_values().data() + ref_->singular_values().size());
+    }
+    d["updates"] = ls_->updates();
+    return d;
+  }
+
+ private:
+  // Y_ = [c^, Y^_S] at x
+  void RegressorAt(const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const auto q = x.segment(0, n_), qd = x.segment(n_, n_), qdd = x.segment(2 * n_, n_);
+    if (regressor_ == Regressor::kAnalytic) {
+      sim::InverseDynamics(arm_, &dyn_nominal_, q, qd, qdd, tau_);
+      sim::LinkRegressor(arm_, &dyn_nominal_, link_, q, qd, qdd, &Y10_);
+      Y_.col(0) = tau_;
+      for (int k = 0; k < p_; ++k) {
+        Y_.col(1 + k) = Y10_.col(chosen_[k]);
+        Y_.col(0) -= Y10_.col(chosen_[k]) * own_[chosen_[k]];
+      }
+      return;
+    }
+    for (int i = 0; i < static_cast<int>(G_.cols()); ++i) {
+      if (true_models_) {
+        sim::InverseDynamics(arm_, ref_dyn_[i].get(), q, qd, qdd, tau_);
+      } else {
+        learn::Predict(models_[i], &ws_[i], x, tau_);
+      }
+      G_.col(i) = tau_;
+    }
+    if (!G_.allFinite()) {
+      // an input outside every field of some model: no regressor there
+      Y_.setZero();
+      ++warnings_;
+      return;
+    }
+    ref_->Apply(G_, Y_);
+  }
+
+  // whether reference loads differ in parameter k of the compound link
+  bool ReferencesDiffer(int k) const {
+    double lo = 0.0, hi = 0.0;
+    double size = 0.0;
+    for (std::size_t i = 0; i < ref_payloads_.size(); ++i) {
+      const double v = sim::LinkInertialParameters(arm_, ref_payloads_[i], link_)[k];
+      lo = i == 0 ? v : std::min(lo, v);
+      hi = i == 0 ? v : std::max(hi, v);
+      size = std::max(size, std::abs(v));
+    }
+    return hi - lo > 1e-9 * std::max(size, ScaleFloor(k));
+  }
+
+  std::vector<std::string> AllNames() const {
+    return {std::begin(harness::kInertialParamNames), std::end(harness::kInertialParamNames)};
+  }
+  std::vector<std::string> ChosenNameList() const {
+    std::vector<std::string> names;
+    for (const int k : chosen_) names.push_back(harness::kInertialParamNames[k]);
+    return names;
+  }
+  std::string ChosenNames() const {
+    std::string s;
+    for (const std::string& n : ChosenNameList()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }
+  static json ToJson(const estimate::IdentifiabilityReport& r,
+                     const std::vector<std::string>& names) {
+    json classes = json::object();
+    for (std::size_t k = 0; k < r.classes.size() && k < names.size(); ++k) {
+      classes[names[k]] = estimate::IdentifiabilityName(r.classes[k]);
+    }
+    return json{{"classes", classes},
+                {"rank", r.rank},
+                {"singular_values", std::vector<double>(r.singular_values.data(),
+                                                        r.singular_values.data() +
+                                                            r.singular_values.size())}};
+  }
+
+  const sim::ArmModel& arm_;
+  int n_;
+  Regressor regressor_;
+  bool true_models_;
+  VectorUpTo7d kp_, kd_;
+  sim::DynamicsData dyn_nominal_;  // the arm without loads: analytic regressor and torques
+  int link_ = -1;
+  std::string link_name_;
+  Vector10d own_;  // the link's own parameters, without loads
+  estimate::IdentifiabilityReport analytic_id_;
+  std::vector<std::vector<sim::Payload>> ref_payloads_;
+  std::vector<std::string> ref_names_;
+  std::vector<int> chosen_;  // estimated parameters (labeled, analytic)
+  int p_ = 0;
+  std::unique_ptr<estimate::ReferenceRegressor> ref_;
+  std::unique_ptr<estimate::SqrtInformationLeastSquares> ls_;
+  estimate::ParamVector theta_;
+  int training_iterations_ = 0;
+  learn::LwprConfig config_;
+  std::vector<learn::LwprModel> models_;
+  std::vector<learn::LwprWorkspace> ws_;
+  std::vector<std::unique_ptr<sim::DynamicsData>> ref_dyn_;  // models "true"
+  Eigen::VectorXd x_;
+  estimate::ModelOutputs G_;
+  estimate::RegressorEstimate Y_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, estimate::kMaxUpdateRows,
+                estimate::kMaxLinearParams>
+      Yp_;
+  MatrixUpTo7x10d Y10_;
+  VectorUpTo7d r_, tau_;
+  std::unique_ptr<estimate::IdentifiabilityAccumulator> learned_acc_;
+  // each reference model's held-out error on its own phase
+  std::vector<Eigen::VectorXd> ref_err_, ref_sum_, ref_sum2_;
+  std::vector<long> ref_count_;
+  int warnings_ = 0;
+};
+
+std::string CheckLoadEst(const json& params, Regressor regressor) {
+  try {
+    LoadEstParams::Parse(params, regressor);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  if (regressor == Regressor::kAnalytic) return "";
+  if (params.at("models").get<std::string>() == "true") return "";
+  return CheckLwprIdOverrides(params.at("lwpr"));
+}
+
+harness::MethodInfo Info(const char* name, const char* description, Regressor regressor) {
+  harness::MethodInfo info;
+  info.name = name;
+  info.description = description;
+  info.params = LoadEstSpecs(regressor);
+  info.check_all = [regressor](const json& p) { return CheckLoadEst(p, regressor); };
+  info.make = [regressor](const harness::MethodContext& ctx) {
+    return std::make_unique<LoadEstimationMethod>(ctx, LoadEstParams::Parse(ctx.params, regressor),
+                                                  regressor);
+  };
+  return info;
+}
+
+}  // namespace
+
+harness::MethodInfo LoadEstMethodInfo() {
+  return Info("load-est",
+              "the regressor of the compound last link from LWPR models learned under reference "
+              "loads of known parameters (001 eq. 13); the load estimated online by least squares "
+              "or RLS; tau = Y^(x_des) [1, pi^] + PD",
+              Regressor::kLabeled);
+}
+
+harness::MethodInfo LoadEstUnlabeledMethodInfo() {
+  return Info("load-est-unlabeled",
+              "load-est from l + 1 reference models without their parameters (001 eq. 18): a "
+              "transformed load is estimated and used for control",
+              Regressor::kUnlabeled);
+}
+
+harness::MethodInfo AdaptiveAnalyticMethodInfo() {
+  return Info("adaptive-analytic",
+              "classic adaptive control on the arm's true analytic regressor of the compound link: "
+              "tau = c + Y pi^ + PD with the same estimators (001 §II); a bound for load-est",
+              Regressor::kAnalytic);
+}
+
+}  // namespace adb::methods
