@@ -86,11 +86,12 @@ IdentifiabilityReport IdentifiabilityAccumulator::Classify(double rank_tolerance
     if (sv[i] > rank_tolerance * smax) ++rank;
   }
   report.rank = rank;
-  const Eigen::MatrixXd null_space = svd.matrixV().rightCols(static_cast<Eigen::Index>(live.size()) - rank);
+  const Eigen::MatrixXd null_space =
+      svd.matrixV().rightCols(static_cast<Eigen::Index>(live.size()) - rank);
   for (std::size_t c = 0; c < live.size(); ++c) {
     const double along = null_space.cols() > 0 ? null_space.row(c).norm() : 0.0;
-    report.classes[live[c]] =
-        along > null_tolerance ? Identifiability::kLinearCombination : Identifiability::kIdentifiable;
+    report.classes[live[c]] = along > null_tolerance ? Identifiability::kLinearCombination
+                                                     : Identifiability::kIdentifiable;
   }
   return report;
 }

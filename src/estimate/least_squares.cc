@@ -11,8 +11,8 @@ SqrtInformationLeastSquares::SqrtInformationLeastSquares(
     const Eigen::Ref<const Eigen::VectorXd>& scale)
     : n_(n), options_(options) {
   if (n < 1 || n > kMaxLinearParams) {
-    throw std::invalid_argument("least squares: " + std::to_string(n) +
-                                " parameters, must be 1.." + std::to_string(kMaxLinearParams));
+    throw std::invalid_argument("least squares: " + std::to_string(n) + " parameters, must be 1.." +
+                                std::to_string(kMaxLinearParams));
   }
   if (!(options.forgetting > 0.0 && options.forgetting <= 1.0)) {
     throw std::invalid_argument("forgetting must be in (0, 1], got " +

@@ -57,7 +57,8 @@ class SqrtInformationLeastSquares {
   /// One update with the rows `Y` (rows x n, rows <= kMaxUpdateRows) and targets `r` (rows):
   /// first the old information is discounted by lambda, then the rows are added.
   /// Non-finite rows are skipped (counted in skipped()). Allocation-free.
-  void Update(const Eigen::Ref<const Eigen::MatrixXd>& Y, const Eigen::Ref<const Eigen::VectorXd>& r);
+  void Update(const Eigen::Ref<const Eigen::MatrixXd>& Y,
+              const Eigen::Ref<const Eigen::VectorXd>& r);
 
   /// The current estimate (n). Directions with no information (ridge 0, never excited) read as
   /// the prior mean. Allocation-free.

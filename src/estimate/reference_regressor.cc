@@ -56,8 +56,9 @@ ReferenceRegressor ReferenceRegressor::Labeled(const Eigen::Ref<const Eigen::Mat
   }
   if (m < p + 1) {
     throw std::invalid_argument(std::to_string(m) + " reference loads cannot determine " +
-                                std::to_string(p) + " parameters and the load-free part: need at "
-                                                    "least " +
+                                std::to_string(p) +
+                                " parameters and the load-free part: need at "
+                                "least " +
                                 std::to_string(p + 1));
   }
   if (!params.allFinite()) throw std::invalid_argument("a reference parameter is not finite");
@@ -69,9 +70,10 @@ ReferenceRegressor ReferenceRegressor::Labeled(const Eigen::Ref<const Eigen::Mat
 
 ReferenceRegressor ReferenceRegressor::Unlabeled(int m) {
   if (m < 2 || m > std::min(kMaxReferenceModels, kMaxLinearParams + 1)) {
-    throw std::invalid_argument("unlabeled references: need 2.." +
-                                std::to_string(std::min(kMaxReferenceModels, kMaxLinearParams + 1)) +
-                                " models, got " + std::to_string(m));
+    throw std::invalid_argument(
+        "unlabeled references: need 2.." +
+        std::to_string(std::min(kMaxReferenceModels, kMaxLinearParams + 1)) + " models, got " +
+        std::to_string(m));
   }
   Eigen::MatrixXd ref = Eigen::MatrixXd::Zero(m, m);
   ref.triangularView<Eigen::Upper>().setOnes();

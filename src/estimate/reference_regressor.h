@@ -29,8 +29,8 @@ inline constexpr int kMaxReferenceModels = 16;
 
 using ModelOutputs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUpdateRows,
                                    kMaxReferenceModels>;  // G: joints x models
-using RegressorEstimate = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
-                                        kMaxUpdateRows, kMaxLinearParams + 1>;  // joints x (1 + p)
+using RegressorEstimate = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUpdateRows,
+                                        kMaxLinearParams + 1>;  // joints x (1 + p)
 
 /// Immutable: the weights that turn m model outputs into the regressor of p parameters.
 class ReferenceRegressor {

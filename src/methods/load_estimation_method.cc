@@ -127,8 +127,11 @@ std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
         "the reference models: learned (lwpr) or the arm's true dynamics under each load (true)"));
     specs.push_back(harness::JsonObject("lwpr", "LWPR configuration overrides"));
   }
-  specs.push_back({"link", "", "the moving link whose parameters (with its loads) are estimated; "
-                               "empty: the last", {}});
+  specs.push_back({"link",
+                   "",
+                   "the moving link whose parameters (with its loads) are estimated; "
+                   "empty: the last",
+                   {}});
   specs.push_back(harness::OneOf("estimator", Estimator::kLs, EstimatorNames(),
                                  "batch least squares (stationary loads) or RLS with forgetting"));
   specs.push_back(harness::NumberInRange("forgetting", 0.999, {0.0, 1.0, true, false},
@@ -191,9 +194,9 @@ class LoadEstimationMethod final : public harness::Method {
       const std::vector<sim::Payload> p =
           harness::AttachCanonicalPayload(arm_, params.reference_loads[i]);
       if (p.size() != 1 || p[0].link != link_) {
-        throw std::invalid_argument(
-            "reference_loads[" + std::to_string(i) + "]: '" + p[0].name + "' sits on link '" +
-            arm_.links[p[0].link].name + "', not on the estimated link '" + link_name_ + "'");
+        throw std::invalid_argument("reference_loads[" + std::to_string(i) + "]: '" + p[0].name +
+                                    "' sits on link '" + arm_.links[p[0].link].name +
+                                    "', not on the estimated link '" + link_name_ + "'");
       }
       ref_payloads_.push_back(p);
       ref_names_.push_back(p[0].name);
@@ -479,9 +482,9 @@ class LoadEstimationMethod final : public harness::Method {
     }
     return json{{"classes", classes},
                 {"rank", r.rank},
-                {"singular_values", std::vector<double>(r.singular_values.data(),
-                                                        r.singular_values.data() +
-                                                            r.singular_values.size())}};
+                {"singular_values",
+                 std::vector<double>(r.singular_values.data(),
+                                     r.singular_values.data() + r.singular_values.size())}};
   }
 
   const sim::ArmModel& arm_;

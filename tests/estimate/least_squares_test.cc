@@ -112,9 +112,9 @@ TEST(LeastSquaresTest, RejectsBadOptions) {
   EXPECT_THROW(SqrtInformationLeastSquares(2, o, z, one), std::invalid_argument);
   EXPECT_THROW(SqrtInformationLeastSquares(2, {}, z, Eigen::Vector2d(1.0, 0.0)),
                std::invalid_argument);
-  EXPECT_THROW(SqrtInformationLeastSquares(11, {}, Eigen::VectorXd::Zero(11),
-                                           Eigen::VectorXd::Ones(11)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      SqrtInformationLeastSquares(11, {}, Eigen::VectorXd::Zero(11), Eigen::VectorXd::Ones(11)),
+      std::invalid_argument);
 }
 
 // eq. 13: from G = Y [1; P] the regressor comes back exactly, for any m >= p + 1 references
