@@ -175,11 +175,13 @@ struct TrainingResult {
 // Records a training phase's samples (and, unlabeled, their true contexts).
 class TrainingObserver final : public StepObserver {
  public:
-  TrainingObserver(TrainingSet* set, std::vector<int>* truth, const LoadSchedule* schedule)
-      : set_(*set), truth_(truth), schedule_(schedule) {}
+  TrainingObserver(TrainingSet* set, std::vector<int>* truth, const LoadSchedule* schedule,
+                   Method* online, int phase)
+      : set_(*set), truth_(truth), schedule_(schedule), online_(online), phase_(phase) {}
   void Observe(const StepState& s) override {
     if (s.has_sample) {
       set_.samples.push_back(*s.sample);
+      if (online_ != nullptr) online_->ObserveTraining(phase_, *s.sample);
       if (truth_ != nullptr) truth_->push_back(prev_context_);
     }
     if (schedule_ != nullptr) prev_context_ = schedule_->context();
@@ -189,6 +191,8 @@ class TrainingObserver final : public StepObserver {
   TrainingSet& set_;
   std::vector<int>* truth_;
   const LoadSchedule* schedule_;
+  Method* online_;  // the method, when the phase learns online
+  int phase_;
   int prev_context_ = -1;
 };
 
@@ -217,12 +221,16 @@ TrainingResult RunTrainingPhases(Episode* ep) {
     set.samples.reserve(static_cast<std::size_t>(std::max<long>(0, steps - 1)));
     if (unlabeled) training.separation_truth.reserve(training.separation_truth.size() + steps);
     TrainingObserver observer(&set, unlabeled ? &training.separation_truth : nullptr,
-                              unlabeled ? &*phase_schedule : nullptr);
+                              unlabeled ? &*phase_schedule : nullptr,
+                              request.online ? ep->method.get() : nullptr, static_cast<int>(r));
     for (long k = 0; k < steps; ++k) {
       if (unlabeled && phase_schedule->Advance(k * dt, dt)) {
         ep->step->SetPayloads(phase_schedule->payloads());
       }
-      const StepCommand command{static_cast<int>(k / period_steps), 1.0, false};
+      const int iteration = static_cast<int>(k / period_steps);
+      const bool feedforward = request.online && iteration >= request.pd_iterations;
+      const StepCommand command{iteration, 1.0, feedforward,
+                                request.online ? static_cast<int>(r) : -1};
       if (!ep->step->Run(k, command, &observer, &training.why)) {
         training.diverged = true;
         break;

@@ -63,6 +63,7 @@ bool EpisodeStep::Run(long k, const StepCommand& command, StepObserver* observer
   in_.qdd_des = qdd_des_;
   in_.gain_scale = command.gain_scale;
   in_.feedforward_enabled = command.feedforward;
+  in_.training_phase = command.training_phase;
   out_.tau_ff.setZero(n_);
   out_.tau_fb.setZero(n_);
   method_.Control(in_, &out_);

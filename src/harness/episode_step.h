@@ -23,6 +23,7 @@ struct StepCommand {
   int iteration = 0;         // trajectory period index
   double gain_scale = 1.0;   // the gain schedule's factor
   bool feedforward = false;  // false under pure PD
+  int training_phase = -1;   // the training phase's index (ControlInput::training_phase)
 };
 
 /// What one step measured and commanded, before the plant advances. References stay valid

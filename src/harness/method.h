@@ -59,6 +59,9 @@ struct ControlInput {
   VectorUpTo7d q_des, qd_des, qdd_des;  // desired trajectory (nq)
   double gain_scale = 1.0;              // the gain schedule's factor on kp, kd this iteration
   bool feedforward_enabled = true;      // false in the pure-PD opening iterations
+  /// In a training phase that learns online (TrainingRequest::online): its index in
+  /// TrainingPhases(); -1 in the test episode and in the other phases.
+  int training_phase = -1;
 };
 
 /// One control step's outputs; tau = tau_ff + tau_fb is applied.
@@ -92,6 +95,12 @@ struct TrainingRequest {
   /// contexts stay with the harness (for the separation accuracy); `payloads` and `context`
   /// are ignored.
   bool unlabeled_schedule = false;
+  /// The method learns during the phase, as it would online: the harness shows it each sample
+  /// as it is measured (ObserveTraining) and, after `pd_iterations` periods of pure PD, uses its
+  /// feed-forward (Control sees ControlInput::training_phase). The samples are still recorded for
+  /// Train(). Off: the whole phase is pure PD and the method only learns in Train().
+  bool online = false;
+  int pd_iterations = 0;
 };
 
 /// Context estimates of a recorded episode computed after it (e.g. HMM smoothing, Viterbi):
@@ -166,6 +175,9 @@ class Method {
   virtual std::vector<TrainingRequest> TrainingPhases() const { return {}; }
   /// Called once with the data of every requested phase, before the episode.
   virtual void Train(const std::vector<TrainingSet>& /*sets*/) {}
+  /// In an online training phase (TrainingRequest::online): the sample measured after each step
+  /// of phase `phase` (its index in TrainingPhases()), to learn from as it comes.
+  virtual void ObserveTraining(int /*phase*/, const Sample& /*sample*/) {}
 
   /// The torque for this step.
   virtual void Control(const ControlInput& in, ControlOutput* out) = 0;

@@ -49,6 +49,8 @@ enum class Regressor {
 struct LoadEstParams {
   std::vector<json> reference_loads;  // canonical payload objects (the sweep parser resolves)
   int training_iterations = 0;        // per reference load; 0: the episode's
+  bool online_training = true;        // composite control with the model being learned
+  int training_pd_iterations = 3;     // periods of pure PD first in each reference phase
   std::string link;                   // the estimated link; "": the last moving link
   Estimator estimator = Estimator::kLs;
   double forgetting = 0.999;
@@ -62,6 +64,8 @@ struct LoadEstParams {
     if (regressor != Regressor::kAnalytic) {
       for (const json& r : params.at("reference_loads")) p.reference_loads.push_back(r);
       p.training_iterations = params.at("training_iterations").get<int>();
+      p.online_training = params.at("online_training").get<bool>();
+      p.training_pd_iterations = params.at("training_pd_iterations").get<int>();
       p.models = ContextModelsNames().Parse(params.at("models"));
       p.lwpr = params.at("lwpr");
     }
@@ -122,6 +126,14 @@ std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
     specs.push_back(harness::IntAtLeast(
         "training_iterations", 0, 0,
         "trajectory periods of training per reference load; 0: the episode's training_iterations"));
+    specs.push_back(harness::Bool(
+        "online_training", true,
+        "each reference model learns online in its phase and, after training_pd_iterations "
+        "periods of PD, gives the feed-forward (the paper's protocol); false: pure PD throughout, "
+        "learned after the phase"));
+    specs.push_back(harness::IntAtLeast(
+        "training_pd_iterations", 3, 0,
+        "periods of pure PD at the start of each online reference phase"));
     specs.push_back(harness::OneOf(
         "models", ContextModels::kLwpr, ContextModelsNames(),
         "the reference models: learned (lwpr) or the arm's true dynamics under each load (true)"));
@@ -279,6 +291,8 @@ class LoadEstimationMethod final : public harness::Method {
     if (regressor_ != Regressor::kAnalytic) {
       training_iterations_ =
           params.training_iterations > 0 ? params.training_iterations : ctx.training_iterations;
+      online_training_ = params.online_training;
+      training_pd_iterations_ = params.training_pd_iterations;
       if (true_models_) {
         for (int i = 0; i < m; ++i) {
           ref_dyn_.push_back(std::make_unique<sim::DynamicsData>(arm_));
@@ -301,40 +315,44 @@ class LoadEstimationMethod final : public harness::Method {
     ref_sum_.assign(m, Eigen::VectorXd::Zero(n_));
     ref_sum2_.assign(m, Eigen::VectorXd::Zero(n_));
     ref_count_.assign(m, 0);
+    ref_seen_.assign(m, 0);
   }
 
   std::vector<harness::TrainingRequest> TrainingPhases() const override {
     std::vector<harness::TrainingRequest> r;
     if (regressor_ == Regressor::kAnalytic || true_models_) return r;
     for (std::size_t i = 0; i < ref_payloads_.size(); ++i) {
-      r.push_back({ref_names_[i], ref_payloads_[i], -1, training_iterations_});
+      harness::TrainingRequest t{ref_names_[i], ref_payloads_[i], -1, training_iterations_};
+      t.online = online_training_;
+      t.pd_iterations = training_pd_iterations_;
+      r.push_back(t);
     }
     return r;
   }
 
-  // each reference model learns every other sample of its phase; the rest measures its nMSE
+  // offline: each reference model learns its phase's samples after it
   void Train(const std::vector<harness::TrainingSet>& sets) override {
-    if (regressor_ == Regressor::kAnalytic || true_models_) return;
+    if (regressor_ == Regressor::kAnalytic || true_models_ || online_training_) return;
     for (std::size_t i = 0; i < sets.size() && i < models_.size(); ++i) {
-      long k = 0;
-      for (const harness::Sample& s : sets[i].samples) {
-        x_ << s.q, s.qd, s.qdd;
-        if (k++ % 2 == 0) {
-          learn::Update(config_, &models_[i], &ws_[i], x_, s.tau);
-        } else {
-          learn::Predict(models_[i], &ws_[i], x_, tau_);
-          ref_err_[i].array() += (s.tau - tau_).array().square();
-          ref_sum_[i] += s.tau;
-          ref_sum2_[i].array() += s.tau.array().square();
-          ++ref_count_[i];
-        }
-      }
+      for (const harness::Sample& s : sets[i].samples) LearnReference(static_cast<int>(i), s);
     }
+  }
+
+  // online: as the samples come
+  void ObserveTraining(int phase, const harness::Sample& s) override {
+    if (phase >= 0 && phase < static_cast<int>(models_.size())) LearnReference(phase, s);
   }
 
   void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
     out->tau_ff.setZero(n_);
-    if (in.feedforward_enabled) {
+    if (in.training_phase >= 0 && in.training_phase < static_cast<int>(models_.size())) {
+      // an online reference phase: composite control with the model being learned
+      if (in.feedforward_enabled) {
+        x_ << in.q_des, in.qd_des, in.qdd_des;
+        learn::Predict(models_[in.training_phase], &ws_[in.training_phase], x_, tau_);
+        if (tau_.allFinite()) out->tau_ff = tau_;
+      }
+    } else if (in.feedforward_enabled) {
       x_ << in.q_des, in.qd_des, in.qdd_des;
       RegressorAt(x_);
       out->tau_ff.noalias() = Y_.col(0) + Y_.rightCols(p_) * theta_;
@@ -418,6 +436,20 @@ class LoadEstimationMethod final : public harness::Method {
   }
 
  private:
+  // reference model i learns every other sample of its phase; the rest measures its nMSE
+  void LearnReference(int i, const harness::Sample& s) {
+    x_ << s.q, s.qd, s.qdd;
+    if (ref_seen_[i]++ % 2 == 0) {
+      learn::Update(config_, &models_[i], &ws_[i], x_, s.tau);
+      return;
+    }
+    learn::Predict(models_[i], &ws_[i], x_, tau_);
+    ref_err_[i].array() += (s.tau - tau_).array().square();
+    ref_sum_[i] += s.tau;
+    ref_sum2_[i].array() += s.tau.array().square();
+    ++ref_count_[i];
+  }
+
   // Y_ = [c^, Y^_S] at x
   void RegressorAt(const Eigen::Ref<const Eigen::VectorXd>& x) {
     const auto q = x.segment(0, n_), qd = x.segment(n_, n_), qdd = x.segment(2 * n_, n_);
@@ -505,6 +537,8 @@ class LoadEstimationMethod final : public harness::Method {
   std::unique_ptr<estimate::SqrtInformationLeastSquares> ls_;
   estimate::ParamVector theta_;
   int training_iterations_ = 0;
+  bool online_training_ = true;
+  int training_pd_iterations_ = 3;
   learn::LwprConfig config_;
   std::vector<learn::LwprModel> models_;
   std::vector<learn::LwprWorkspace> ws_;
@@ -520,7 +554,7 @@ class LoadEstimationMethod final : public harness::Method {
   std::unique_ptr<estimate::IdentifiabilityAccumulator> learned_acc_;
   // each reference model's held-out error on its own phase
   std::vector<Eigen::VectorXd> ref_err_, ref_sum_, ref_sum2_;
-  std::vector<long> ref_count_;
+  std::vector<long> ref_count_, ref_seen_;
   int warnings_ = 0;
 };
 
