@@ -428,6 +428,23 @@ void DrawSnapshots(const CellSpec& cell, const Episode& ep, const RunOptions& op
 
 }  // namespace
 
+struct CellMethod::State {
+  explicit State(const nlohmann::json& config) : ep(ParseEpisodeConfig(config, "", "")) {}
+  Episode ep;
+};
+
+CellMethod::CellMethod(const nlohmann::json& config, const MethodRegistry& registry)
+    : state_(std::make_unique<State>(config)) {
+  MakeMethod(registry, &state_->ep);
+}
+CellMethod::~CellMethod() = default;
+Method& CellMethod::method() { return *state_->ep.method; }
+const sim::ArmModel& CellMethod::arm() const { return state_->ep.arm; }
+const Trajectory& CellMethod::trajectory() const { return state_->ep.trajectory; }
+const std::vector<TrainingRequest>& CellMethod::training_phases() const {
+  return state_->ep.requests;
+}
+
 void ProbeMethod(const nlohmann::json& config, const std::string& file,
                  const MethodRegistry& registry) {
   Episode ep(ParseEpisodeConfig(config, file, ""));

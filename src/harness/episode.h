@@ -11,6 +11,7 @@
 #include "harness/cell.h"
 #include "harness/method.h"
 #include "harness/snapshots.h"
+#include "harness/trajectory.h"
 
 namespace adb::harness {
 
@@ -27,6 +28,27 @@ struct RunOptions {
 /// throws for errors (a bad configuration that slipped through, an I/O failure).
 CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                        const RunOptions& options = {});
+
+/// A cell's method made on its robot, trajectory and load, without a plant: for benchmarks and
+/// tests that drive a method step by step. Owns everything the method refers to.
+class CellMethod {
+ public:
+  /// @throws std::exception for a configuration that does not parse or a method that rejects it.
+  CellMethod(const nlohmann::json& config, const MethodRegistry& registry);
+  ~CellMethod();
+  CellMethod(const CellMethod&) = delete;
+  CellMethod& operator=(const CellMethod&) = delete;
+
+  Method& method();
+  const sim::ArmModel& arm() const;
+  const Trajectory& trajectory() const;
+  /// The training phases the method asked for.
+  const std::vector<TrainingRequest>& training_phases() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 /// Makes the method of the cell configuration `config` on its robot, trajectory and load (no
 /// simulation): what the sweep parser runs to find parameters that cannot work on a robot.

@@ -131,9 +131,9 @@ std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
         "each reference model learns online in its phase and, after training_pd_iterations "
         "periods of PD, gives the feed-forward (the paper's protocol); false: pure PD throughout, "
         "learned after the phase"));
-    specs.push_back(harness::IntAtLeast(
-        "training_pd_iterations", 3, 0,
-        "periods of pure PD at the start of each online reference phase"));
+    specs.push_back(
+        harness::IntAtLeast("training_pd_iterations", 3, 0,
+                            "periods of pure PD at the start of each online reference phase"));
     specs.push_back(harness::OneOf(
         "models", ContextModels::kLwpr, ContextModelsNames(),
         "the reference models: learned (lwpr) or the arm's true dynamics under each load (true)"));

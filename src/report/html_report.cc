@@ -958,11 +958,105 @@ struct Builder {
     charts += ContinuousEstimates(&h);
     charts += Confusions(&h);
     charts += Separations(&h);
-    if (charts == 0) {
+    const int tables = Identifiability(&h);
+    if (charts == 0 && tables == 0) {
       h += "<p>No method in these results reports a context or load estimate (series "
            "<code>estimated_context</code>, <code>posterior</code>, <code>estimates</code>).</p>";
     }
     page.AddSection("estimates", "Estimated vs true context and load", h);
+  }
+
+  // load identification (metrics.method.identifiability of the load-estimation methods): per
+  // robot and method, each parameter's class on the analytic regressor over the desired
+  // trajectory and on the regressor the method used over the episode (how many seeds agree),
+  // the singular values, and the reference models' own nMSE; returns the number of tables
+  int Identifiability(std::string* h) {
+    int tables = 0;
+    for (const std::string& robot : axes.robots) {
+      std::map<std::string, std::vector<const json*>> by_method;
+      for (const json* c : CellsOf(robot)) {
+        if (!Finished(*c) || !c->at("metrics").contains("method")) continue;
+        const json& m = c->at("metrics").at("method");
+        if (!m.is_object() || !m.contains("identifiability")) continue;
+        by_method[c->at("labels").at("method").get<std::string>()].push_back(c);
+      }
+      for (const auto& [method, cells] : by_method) {
+        const json& first = cells.front()->at("metrics").at("method");
+        const json& analytic = first.at("identifiability").at("analytic");
+        // classes on the method's regressor: per parameter, the counts of each class over cells
+        std::map<std::string, std::map<std::string, int>> estimated;
+        for (const json* c : cells) {
+          const json& e = c->at("metrics").at("method").at("identifiability").at("estimated");
+          for (const auto& [param, cls] : e.at("classes").items()) {
+            ++estimated[param][cls.get<std::string>()];
+          }
+        }
+        *h += "<h3>" + Esc(robot) + ", <code>" + Esc(method) +
+              "</code>: identifiability of link <code>" +
+              Esc(first.value("link", std::string("?"))) + "</code></h3>\n";
+        *h += TableOpen({Th("parameter", true), Th("analytic regressor (desired trajectory)", true),
+                         Th("the method's regressor over the episode (cells)", true)},
+                        "identifiability");
+        std::set<std::string> params;
+        for (const auto& [param, cls] : analytic.at("classes").items()) params.insert(param);
+        for (const auto& [param, counts] : estimated) params.insert(param);
+        for (const std::string& param : params) {
+          std::string est;
+          if (estimated.count(param) != 0) {
+            for (const auto& [cls, n] : estimated.at(param)) {
+              est += (est.empty() ? "" : ", ") + cls + " (" + std::to_string(n) + "/" +
+                     std::to_string(cells.size()) + ")";
+            }
+          }
+          const std::string an = analytic.at("classes").contains(param)
+                                     ? analytic.at("classes").at(param).get<std::string>()
+                                     : std::string("\u2013");
+          *h += "<tr data-param=\"" + Esc(param) + "\">" + TdL("<code>" + Esc(param) + "</code>") +
+                TdL(Esc(an)) + TdL(est.empty() ? "not estimated" : Esc(est)) + "</tr>\n";
+        }
+        *h += kTableClose;
+        auto values = [](const json& v) {
+          std::string out;
+          for (const json& x : v) out += (out.empty() ? "" : ", ") + Num(x.get<double>());
+          return out;
+        };
+        *h +=
+            "<p class=\"note\">Singular values of the column-normalised stacked regressor: "
+            "analytic (rank " +
+            std::to_string(analytic.value("rank", 0)) + ") " +
+            values(analytic.at("singular_values")) + "; the method's regressor, lowest seed: " +
+            values(first.at("identifiability").at("estimated").at("singular_values")) + ".";
+        if (first.contains("references") && first.at("references").is_array()) {
+          std::string refs;
+          for (const json& ref : first.at("references")) {
+            if (!ref.contains("nmse")) continue;
+            double sum = 0.0;
+            int n = 0;
+            for (const json* c : cells) {
+              for (const json& rc : c->at("metrics").at("method").at("references")) {
+                if (rc.at("name") == ref.at("name") && rc.contains("nmse")) {
+                  sum += rc.at("nmse").get<double>();
+                  ++n;
+                }
+              }
+            }
+            if (n > 0) {
+              refs += (refs.empty() ? "" : ", ") + Esc(ref.at("name").get<std::string>()) + " " +
+                      Num(sum / n);
+            }
+          }
+          if (!refs.empty()) {
+            *h +=
+                " Reference models' own nMSE (held-out samples of their phase, mean over "
+                "cells): " +
+                refs + ".";
+          }
+        }
+        *h += "</p>\n";
+        ++tables;
+      }
+    }
+    return tables;
   }
 
   // continuous estimates (series.estimates) of every method that reports them: per group and

@@ -236,6 +236,74 @@ TEST(EpisodeTest, TrainingAndTestStepsGiveTheSameSamplesForTheSameRun) {
   EXPECT_GT(sets[0].samples.back().tau.norm(), 0.0);
 }
 
+// a method with two online training phases of 2 periods, the first under PD: it records what
+// the harness showed it and when the feed-forward was on
+class OnlineTrainingMethod final : public Method {
+ public:
+  struct Log {
+    std::vector<int> observed_per_phase = std::vector<int>(2, 0);
+    std::vector<int> ff_steps_per_phase = std::vector<int>(2, 0);
+    std::vector<int> first_ff_iteration = std::vector<int>(2, -1);
+    std::vector<std::size_t> recorded;
+  };
+  OnlineTrainingMethod(const MethodContext& ctx, Log* log)
+      : ctx_(ctx), kp_(ctx.kp), kd_(ctx.kd), log_(log) {}
+  std::vector<TrainingRequest> TrainingPhases() const override {
+    std::vector<TrainingRequest> r;
+    for (int k = 0; k < 2; ++k) {
+      TrainingRequest t{"phase" + std::to_string(k), {}, -1, 2};
+      t.online = true;
+      t.pd_iterations = 1;
+      r.push_back(t);
+    }
+    return r;
+  }
+  void ObserveTraining(int phase, const Sample&) override { ++log_->observed_per_phase[phase]; }
+  void Train(const std::vector<TrainingSet>& sets) override {
+    for (const TrainingSet& s : sets) log_->recorded.push_back(s.samples.size());
+  }
+  void Control(const ControlInput& in, ControlOutput* out) override {
+    out->tau_ff.setZero(kp_.size());
+    if (in.training_phase >= 0 && in.feedforward_enabled) {
+      ++log_->ff_steps_per_phase[in.training_phase];
+      if (log_->first_ff_iteration[in.training_phase] < 0) {
+        log_->first_ff_iteration[in.training_phase] = in.iteration;
+      }
+    }
+    out->tau_fb = kp_.cwiseProduct(in.q_des - in.q) + kd_.cwiseProduct(in.qd_des - in.qd);
+  }
+  bool Observe(const Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
+
+ private:
+  MethodContext ctx_;
+  VectorUpTo7d kp_, kd_;
+  Log* log_;
+};
+
+// online phases: every sample reaches ObserveTraining as it comes and is still recorded for
+// Train; the feed-forward is on from period pd_iterations, with the phase's index
+TEST(EpisodeTest, OnlineTrainingPhasesShowEverySampleAndEnableTheFeedForwardAfterPd) {
+  OnlineTrainingMethod::Log log;
+  MethodRegistry registry;
+  MethodInfo info;
+  info.name = "online";
+  info.make = [&log](const MethodContext& ctx) {
+    return std::make_unique<OnlineTrainingMethod>(ctx, &log);
+  };
+  registry.Register(info);
+  CellSpec c =
+      MakeCell("arm3", "pd", "static_1kg", 0, 1, {{"iterations", 1}, {"pd_iterations", 1}});
+  c.config["method"] = {{"name", "online"}, {"params", json::object()}};
+  const CellOutcome o = RunEpisode(c, registry);
+  ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
+  // two periods of 4 s at 1 ms, less the first step
+  EXPECT_EQ(log.observed_per_phase, (std::vector<int>{7999, 7999}));
+  EXPECT_EQ(log.recorded, (std::vector<std::size_t>{7999, 7999}));
+  // the second period of each phase under the method's feed-forward
+  EXPECT_EQ(log.ff_steps_per_phase, (std::vector<int>{4000, 4000}));
+  EXPECT_EQ(log.first_ff_iteration, (std::vector<int>{1, 1}));
+}
+
 TEST(EpisodeTest, MultiModelCellsWithTrainingPhasesAreDeterministic) {
   const json ep = {
       {"iterations", 2}, {"pd_iterations", 1}, {"series_points", 50}, {"training_iterations", 1}};

@@ -18,6 +18,7 @@
 #include "harness/method.h"
 #include "harness/sweep_config.h"
 #include "harness/trajectory.h"
+#include "learn/alloc_counter.h"  // tests/learn
 #include "methods/builtin.h"
 #include "sim/dynamics.h"
 
@@ -196,6 +197,50 @@ TEST(LoadEstimationTest, TrueModelsEstimateARandomLoadInAnEpisode) {
                truth = mass["truth"].back().get<double>();
   EXPECT_NEAR(est, truth, 0.02 * truth);
   EXPECT_LT(s["feedback_ratio"].get<double>(), 0.2);
+}
+
+// Control and Observe of the load-estimation methods allocate nothing per step, with learned
+// reference models (trained online for a period) and with the analytic regressor, LS and RLS
+TEST(LoadEstimationTest, ControlStepsDoNotAllocate) {
+  if (!test::AllocationsAreCounted()) GTEST_SKIP() << "allocations are not counted here";
+  const json ep = {{"iterations", 1}, {"pd_iterations", 0}};
+  for (const auto& [method, params] :
+       std::vector<std::pair<std::string, json>>{{"load-est", {{"estimator", "rls"}}},
+                                                 {"load-est", {{"estimator", "ls"}}},
+                                                 {"load-est-unlabeled", json::object()},
+                                                 {"adaptive-analytic", {{"estimator", "rls"}}}}) {
+    harness::CellMethod cm(LoadEstCell(method, params, "paper001_random_load", 0.0, 1, ep).config,
+                           methods::BuiltinMethods());
+    harness::Method& m = cm.method();
+    const int n = cm.arm().nq;
+    Eigen::VectorXd q(n), qd(n), qdd(n), predicted(n);
+    harness::Sample s;
+    for (std::size_t i = 0; i < cm.training_phases().size(); ++i) {
+      for (long k = 0; k < 2000; ++k) {
+        cm.trajectory().At(k, q, qd, qdd);
+        s.q = q;
+        s.qd = qd;
+        s.qdd = qdd;
+        s.tau = Eigen::VectorXd::Constant(n, 0.1 * static_cast<double>(i + 1));
+        m.ObserveTraining(static_cast<int>(i), s);
+      }
+    }
+    harness::ControlInput in;
+    harness::ControlOutput out;
+    auto step = [&](long k) {
+      cm.trajectory().At(k, q, qd, qdd);
+      in.q = in.q_des = s.q = q;
+      in.qd = in.qd_des = s.qd = qd;
+      in.qdd = in.qdd_des = s.qdd = qdd;
+      s.tau = Eigen::VectorXd::Constant(n, 0.3);
+      m.Control(in, &out);
+      m.Observe(s, (k & 1) == 0, predicted);
+    };
+    step(0);
+    test::StartCountingAllocations();
+    for (long k = 1; k < 300; ++k) step(k);
+    EXPECT_EQ(test::StopCountingAllocations(), 0) << method << " " << params.dump();
+  }
 }
 
 // A sweep with a bad load-est entry stops at parse time naming the entry

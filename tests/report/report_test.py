@@ -391,6 +391,13 @@ def check_estimates_and_snapshots(adaptbench, results, work):
                                   "confusion": [[90, 10], [40, 60]],
                                   "viterbi": {"accuracy": 0.9, "confusion": [[95, 5], [15, 85]]}}
     cell["metrics"]["separation"] = {"accuracy": [0.5, 0.7, 0.85], "samples": 200}
+    cell["metrics"]["method"] = {
+        "link": "hand",
+        "identifiability": {
+            "analytic": {"classes": {"m": "identifiable", "mcz": "unidentifiable"}, "rank": 1,
+                         "singular_values": [1.5, 0.0]},
+            "estimated": {"classes": {"m": "identifiable"}, "rank": 1, "singular_values": [1.25]}},
+        "references": [{"name": "ref_a", "nmse": 0.02}, {"name": "ref_b", "nmse": 0.04}]}
     cid = cell["id"]
     snaps = []
     os.makedirs(os.path.join(d, "snapshots", cid))
@@ -438,6 +445,13 @@ def check_estimates_and_snapshots(adaptbench, results, work):
         check(est_values == cell["series"]["estimated_context"][: len(est_values)] and len(est_values) == n,
               "estimated context values as in the cell")
         check(true_values == cell["series"]["context"], "true context values as in the cell")
+    # the identifiability table: one row per parameter, the analytic class and the method's
+    ident = [t for t in page.tables if t["section"] == "estimates" and "identifiability" in t["class"]]
+    if check(len(ident) == 1, f"one identifiability table, got {len(ident)}"):
+        rows = {r["cells"][0]["text"]: [c["text"] for c in r["cells"][1:]] for r in ident[0]["rows"][1:]}
+        check(rows.get("m") == ["identifiable", "identifiable (1/1)"], f"identifiability row m: {rows.get('m')}")
+        check(rows.get("mcz") == ["unidentifiable", "not estimated"], f"identifiability row mcz: {rows.get('mcz')}")
+    check("ref_a 0.02, ref_b 0.04" in page.text, "the reference models' nMSE listed")
     for s_ in snaps + [{"file": cell["filmstrip"]}]:
         check(s_["file"] in page.images, f"snapshot {s_['file']} shown")
         copied = os.path.join(out, s_["file"])

@@ -1,0 +1,158 @@
+// The per-control-step cost of the load-estimation methods (paper 001): Control (m reference
+// model predictions at the desired state, the regressor, the feed-forward) and Observe (m
+// predictions at the measured state, the regressor, the least-squares or RLS update and the
+// estimate), with reference models trained as in a sweep; beside the analytic baseline and the
+// estimators' core alone.
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "estimate/least_squares.h"
+#include "estimate/reference_regressor.h"
+#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "methods/builtin.h"
+#include "sim/dynamics.h"
+
+namespace adb {
+namespace {
+
+using nlohmann::json;
+
+const char* kAssets = ADB_SOURCE_DIR "/assets";
+
+// a cell of `method` on arm3 under a random static load, noise-free
+json MakeConfig(const std::string& method, const json& params) {
+  const json robot = harness::ResolveRobotEntry("arm3", "", "robots[0]", kAssets);
+  const harness::MethodRegistry& reg = methods::BuiltinMethods();
+  json p = reg.ValidateParams(*reg.Find(method), params, "", "methods[0]");
+  if (p.contains("reference_loads")) {
+    for (json& r : p["reference_loads"]) {
+      r = harness::ResolvePayloadEntry(r, "", "reference_loads", kAssets, {robot});
+    }
+  }
+  return {{"robot", robot},
+          {"method", {{"name", method}, {"params", p}}},
+          {"load", harness::ResolveLoadEntry("paper001_random_load", "", "loads[0]", kAssets,
+                                             {robot})},
+          {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
+          {"seed", 1},
+          {"episode", harness::ResolveEpisodeSettings(nullptr, "", "episode")}};
+}
+
+// the sample of step k along the trajectory with `payloads` mounted (true torques)
+struct SampleSource {
+  SampleSource(const harness::CellMethod& cm, const std::vector<sim::Payload>& payloads)
+      : traj(cm.trajectory()), arm(cm.arm()), dyn(arm), q(arm.nq), qd(arm.nq), qdd(arm.nq),
+        tau(arm.nq) {
+    sim::SetPayloads(arm, &dyn, payloads);
+  }
+  void At(long k, harness::Sample* s) {
+    traj.At(k, q, qd, qdd);
+    sim::InverseDynamics(arm, &dyn, q, qd, qdd, tau);
+    s->q = q;
+    s->qd = qd;
+    s->qdd = qdd;
+    s->tau = tau;
+  }
+  const harness::Trajectory& traj;
+  const sim::ArmModel& arm;
+  sim::DynamicsData dyn;
+  Eigen::VectorXd q, qd, qdd, tau;
+};
+
+// Control + Observe of one step, after each reference model learned two periods online
+void RunMethodStep(benchmark::State& state, const std::string& method, const json& params) {
+  harness::CellMethod cm(MakeConfig(method, params), methods::BuiltinMethods());
+  harness::Method& m = cm.method();
+  harness::Sample s;
+  const long period = cm.trajectory().period_steps();
+  for (std::size_t i = 0; i < cm.training_phases().size(); ++i) {
+    SampleSource phase(cm, cm.training_phases()[i].payloads);
+    for (long k = 0; k < 2 * period; ++k) {
+      phase.At(k, &s);
+      m.ObserveTraining(static_cast<int>(i), s);
+    }
+  }
+  sim::Payload load;
+  load.name = "load";
+  load.link = cm.arm().nq - 1;
+  load.inertia.mass = 1.2;
+  load.inertia.com = Eigen::Vector3d(0.32, 0.0, 0.0);
+  load.inertia.inertia = 1.2 * 6e-4 * Eigen::Matrix3d::Identity();
+  SampleSource test(cm, {load});
+  harness::ControlInput in;
+  harness::ControlOutput out;
+  Eigen::VectorXd predicted(cm.arm().nq);
+  long k = 0;
+  for (auto _ : state) {
+    test.At(k, &s);
+    in.q = in.q_des = s.q;
+    in.qd = in.qd_des = s.qd;
+    in.qdd = in.qdd_des = s.qdd;
+    m.Control(in, &out);
+    benchmark::DoNotOptimize(out.tau_ff.data());
+    m.Observe(s, (k & 1) == 0, predicted);
+    k = (k + 1) % period;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+const json kFive = {"m", "mcx", "ixx", "iyy", "izz"};
+
+void BM_LoadEstStepLs(benchmark::State& st) {
+  RunMethodStep(st, "load-est", {{"parameters", kFive}});
+}
+void BM_LoadEstStepRls(benchmark::State& st) {
+  RunMethodStep(st, "load-est", {{"parameters", kFive}, {"estimator", "rls"}});
+}
+void BM_LoadEstUnlabeledStep(benchmark::State& st) {
+  RunMethodStep(st, "load-est-unlabeled",
+                {{"reference_loads", {"ref_load_a", "ref_load_b", "ref_load_c", "ref_load_d",
+                                      "ref_load_e", "ref_load_f"}}});
+}
+void BM_AdaptiveAnalyticStep(benchmark::State& st) {
+  RunMethodStep(st, "adaptive-analytic", {{"parameters", kFive}, {"estimator", "rls"}});
+}
+BENCHMARK(BM_LoadEstStepLs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LoadEstStepRls)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LoadEstUnlabeledStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AdaptiveAnalyticStep)->Unit(benchmark::kMicrosecond);
+
+// the estimators' core alone: the regressor from m = p + 1 model outputs and one RLS update
+// and estimate, for p parameters, 3 joints
+void BM_RegressorAndRlsUpdate(benchmark::State& st) {
+  const int p = static_cast<int>(st.range(0)), m = p + 1, n = 3;
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Random(p, m);
+  const estimate::ReferenceRegressor ref = estimate::ReferenceRegressor::Labeled(P);
+  estimate::LeastSquaresOptions options;
+  options.forgetting = 0.999;
+  options.ridge = 1e-6;
+  estimate::SqrtInformationLeastSquares ls(p, options, Eigen::VectorXd::Zero(p),
+                                           Eigen::VectorXd::Ones(p));
+  estimate::ModelOutputs G = estimate::ModelOutputs::Random(n, m);
+  estimate::RegressorEstimate Y(n, p + 1);
+  estimate::ParamVector theta(p);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, estimate::kMaxUpdateRows,
+                estimate::kMaxLinearParams>
+      rows(n, p);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, estimate::kMaxUpdateRows, 1> r(n);
+  const Eigen::VectorXd tau = Eigen::VectorXd::Random(n);
+  for (auto _ : st) {
+    ref.Apply(G, Y);
+    rows = Y.rightCols(p);
+    r = tau - Y.col(0);
+    ls.Update(rows, r);
+    ls.Estimate(theta);
+    benchmark::DoNotOptimize(theta.data());
+    G(0, 0) += 1e-9;
+  }
+}
+BENCHMARK(BM_RegressorAndRlsUpdate)->Arg(3)->Arg(5)->Arg(10);
+
+}  // namespace
+}  // namespace adb
+
+BENCHMARK_MAIN();
