@@ -33,19 +33,24 @@ json MakeConfig(const std::string& method, const json& params) {
       r = harness::ResolvePayloadEntry(r, "", "reference_loads", kAssets, {robot});
     }
   }
-  return {{"robot", robot},
-          {"method", {{"name", method}, {"params", p}}},
-          {"load", harness::ResolveLoadEntry("paper001_random_load", "", "loads[0]", kAssets,
-                                             {robot})},
-          {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
-          {"seed", 1},
-          {"episode", harness::ResolveEpisodeSettings(nullptr, "", "episode")}};
+  return {
+      {"robot", robot},
+      {"method", {{"name", method}, {"params", p}}},
+      {"load", harness::ResolveLoadEntry("paper001_random_load", "", "loads[0]", kAssets, {robot})},
+      {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
+      {"seed", 1},
+      {"episode", harness::ResolveEpisodeSettings(nullptr, "", "episode")}};
 }
 
 // the sample of step k along the trajectory with `payloads` mounted (true torques)
 struct SampleSource {
   SampleSource(const harness::CellMethod& cm, const std::vector<sim::Payload>& payloads)
-      : traj(cm.trajectory()), arm(cm.arm()), dyn(arm), q(arm.nq), qd(arm.nq), qdd(arm.nq),
+      : traj(cm.trajectory()),
+        arm(cm.arm()),
+        dyn(arm),
+        q(arm.nq),
+        qd(arm.nq),
+        qdd(arm.nq),
         tau(arm.nq) {
     sim::SetPayloads(arm, &dyn, payloads);
   }
@@ -109,9 +114,10 @@ void BM_LoadEstStepRls(benchmark::State& st) {
   RunMethodStep(st, "load-est", {{"parameters", kFive}, {"estimator", "rls"}});
 }
 void BM_LoadEstUnlabeledStep(benchmark::State& st) {
-  RunMethodStep(st, "load-est-unlabeled",
-                {{"reference_loads", {"ref_load_a", "ref_load_b", "ref_load_c", "ref_load_d",
-                                      "ref_load_e", "ref_load_f"}}});
+  RunMethodStep(
+      st, "load-est-unlabeled",
+      {{"reference_loads",
+        {"ref_load_a", "ref_load_b", "ref_load_c", "ref_load_d", "ref_load_e", "ref_load_f"}}});
 }
 void BM_AdaptiveAnalyticStep(benchmark::State& st) {
   RunMethodStep(st, "adaptive-analytic", {{"parameters", kFive}, {"estimator", "rls"}});

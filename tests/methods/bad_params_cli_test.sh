@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Tests for the multi-model and em-separation parameter checks through the real CLI: a bad
+# Tests for the multi-model, em-separation and load-estimation parameter checks through the real CLI: a bad
 # parameter in a sweep file exits 2 and names the file and the JSON path; nothing is written.
 #
 # usage: bad_params_cli_test.sh ADAPTBENCH SOURCE_DIR WORK_DIR
@@ -44,8 +44,20 @@ expect_bad 'methods[0].params.variance: must be "lwpr" or "lwpr_pooled" or "cons
 expect_bad 'methods[0].params.em_iterations: must be at least 1, got 0' \
   "{$head, \"methods\": [{\"name\": \"em-separation\", \"params\": {\"em_iterations\": 0}}]}"
 
+# load estimation: checks that need the robot run while the sweep is read
+head='"robots": ["arm3"], "loads": ["paper001_random_load"], "noise": [0], "seeds": [1]'
+expect_bad "methods[1].params: link: 'elbow' is not a link of the robot" \
+  "{$head, \"methods\": [\"pd\", {\"name\": \"load-est\", \"params\": {\"link\": \"elbow\"}}]}"
+expect_bad 'methods[0].params: reference_loads: 3 reference loads cannot determine 5 parameters' \
+  "{$head, \"methods\": [{\"name\": \"load-est\", \"params\": {\"reference_loads\": [\"ref_load_a\", \"ref_load_b\", \"ref_load_c\"]}}]}"
+expect_bad 'methods[0].params.forgetting: must be in (0, 1], got 0' \
+  "{$head, \"methods\": [{\"name\": \"adaptive-analytic\", \"params\": {\"estimator\": \"rls\", \"forgetting\": 0}}]}"
+expect_bad "methods[0].params.reference_loads[1]: the same payload as methods[0].params.reference_loads[0]" \
+  "{$head, \"methods\": [{\"name\": \"load-est-unlabeled\", \"params\": {\"reference_loads\": [\"ref_load_a\", {\"name\": \"again\", \"mass\": 0.5, \"com\": [0, 0, 0], \"inertia\": {\"sphere\": 0.04}}]}}]}"
+
 # the replication sweeps parse (a bad path would exit 2 before any cell runs)
-for s in paper000-fig6 paper000-em; do
+for s in paper000-fig6 paper000-em paper001-stationary paper001-nonstationary paper001-imperfect \
+  paper001-unlabeled paper001-iiwa; do
   "$bin" run --sweep "$src/assets/sweeps/$s.json" --out "$work/$s" --shard 99999/100000 >"$work/stdout" 2>"$work/stderr"
   got=$?
   if [[ $got -ne 0 ]]; then
