@@ -1689,17 +1689,19 @@ struct Builder {
     std::string h =
         "<p>For each replication sweep in these results, the headline numbers the papers "
         "report (design.md \u00a77) beside ours: the matching method's mean over seeds \u00b1 "
-        "half its 95 % confidence interval, per load and noise level. The simulators differ, so "
-        "a replication reproduces orderings and rough magnitudes, not the digits.</p>";
+        "half its 95 % confidence interval, per load and noise level, and their ratio. The "
+        "simulators differ, so a replication reproduces orderings and rough magnitudes, not the "
+        "digits.</p>";
     int tables = 0;
     for (const std::string& sweep : names) {
       if (!figures.contains("sweeps") || !figures.at("sweeps").contains(sweep)) continue;
       const json& f = figures.at("sweeps").at(sweep);
       h += "<h3>" + Esc(sweep) + ": " + Esc(f.value("title", std::string())) + "</h3>";
       if (f.contains("note")) h += "<p>" + Esc(f.at("note").get<std::string>()) + "</p>";
-      h += TableOpen({Th("quantity", true), Th("paper", true), Th("paper value"),
-                      Th("our method", true), Th("robot, load, noise", true), Th("ours")},
-                     "paper");
+      h += TableOpen(
+          {Th("quantity", true), Th("paper", true), Th("paper value"), Th("our method", true),
+           Th("robot, load, noise", true), Th("ours"), Th("ours / paper")},
+          "paper");
       for (const json& e : f.at("figures")) {
         const std::string metric = e.at("metric").get<std::string>();
         const std::set<std::string> labels = MatchMethods(e.at("method"));
@@ -1711,14 +1713,18 @@ struct Builder {
           if (labels.count(k.method) == 0) continue;
           const auto s = StatOf(g, metric);
           h += "<tr data-metric=\"" + Esc(metric) + "\" data-method=\"" + Esc(method) + "\">" +
-               TdL(Esc(e.at("quantity").get<std::string>())) +
+               TdW(Esc(e.at("quantity").get<std::string>())) +
                TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
                Num(e.at("value").get<double>(), "%.4g") + "</td>" +
-               TdL("<code>" + Esc(k.method) + "</code>") +
-               TdL(Esc(k.robot + ", " + k.load + ", " + k.noise)) + "<td" +
+               TdW("<code>" + Esc(k.method) + "</code>") +
+               TdW(Esc(k.robot + ", " + k.load + ", " + k.noise)) + "<td" +
                (s ? " data-mean=\"" + Exact(s->mean) + "\">" + StatHtml(*s)
                   : std::string(" class=\"na\">not measured")) +
-               "</td></tr>\n";
+               "</td>" +
+               (s && e.at("value").get<double>() != 0.0
+                    ? "<td>" + Num(s->mean / e.at("value").get<double>(), "%.2g") + "</td>"
+                    : std::string("<td class=\"na\">\u2013</td>")) +
+               "</tr>\n";
           any = true;
         }
         if (!any) {
@@ -1726,7 +1732,8 @@ struct Builder {
                TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
                Num(e.at("value").get<double>(), "%.4g") + "</td>" +
                TdL("<code>" + Esc(method) + "</code>") +
-               "<td class=\"na l\">not in these results</td><td class=\"na\">\u2013</td></tr>\n";
+               "<td class=\"na l\">not in these results</td><td class=\"na\">\u2013</td>"
+               "<td class=\"na\">\u2013</td></tr>\n";
         }
       }
       h += kTableClose;
