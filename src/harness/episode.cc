@@ -121,6 +121,7 @@ MethodContext MakeMethodContext(Episode* ep) {
   }
   ctx.training_iterations = cfg.episode.training_iterations;
   ctx.episode_steps = ep->test_steps();
+  ctx.period_steps = ep->period_steps();
   {
     const long period_steps = ep->period_steps();
     const long stride = std::max<long>(1, (period_steps + 499) / 500);

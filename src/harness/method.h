@@ -45,6 +45,8 @@ struct MethodContext {
   int training_iterations = 3;
   /// Control steps of the test episode (iterations x period), for methods that record it.
   long episode_steps = 0;
+  /// Control steps of one trajectory period.
+  long period_steps = 0;
   /// The desired trajectory over one period, sampled every few steps (at most 500 samples):
   /// column k is (q, qd, qdd) (3 nq), for methods that precompute along it (e.g. which
   /// parameters it identifies).

@@ -292,6 +292,7 @@ class LoadEstimationMethod final : public harness::Method {
       training_iterations_ =
           params.training_iterations > 0 ? params.training_iterations : ctx.training_iterations;
       online_training_ = params.online_training;
+      period_steps_ = ctx.period_steps;
       training_pd_iterations_ = params.training_pd_iterations;
       if (true_models_) {
         for (int i = 0; i < m; ++i) {
@@ -436,13 +437,16 @@ class LoadEstimationMethod final : public harness::Method {
   }
 
  private:
-  // reference model i learns every other sample of its phase; the rest measures its nMSE
+  // reference model i learns every other sample of its phase; the rest of the last period
+  // measures its nMSE (as the harness measures a model in the last iteration)
   void LearnReference(int i, const harness::Sample& s) {
     x_ << s.q, s.qd, s.qdd;
-    if (ref_seen_[i]++ % 2 == 0) {
+    const long k = ref_seen_[i]++;
+    if (k % 2 == 0) {
       learn::Update(config_, &models_[i], &ws_[i], x_, s.tau);
       return;
     }
+    if (k < static_cast<long>(training_iterations_ - 1) * period_steps_) return;
     learn::Predict(models_[i], &ws_[i], x_, tau_);
     ref_err_[i].array() += (s.tau - tau_).array().square();
     ref_sum_[i] += s.tau;
@@ -539,6 +543,7 @@ class LoadEstimationMethod final : public harness::Method {
   int training_iterations_ = 0;
   bool online_training_ = true;
   int training_pd_iterations_ = 3;
+  long period_steps_ = 0;
   learn::LwprConfig config_;
   std::vector<learn::LwprModel> models_;
   std::vector<learn::LwprWorkspace> ws_;

@@ -1047,7 +1047,8 @@ struct Builder {
           }
           if (!refs.empty()) {
             *h +=
-                " Reference models' own nMSE (held-out samples of their phase, mean over "
+                " Reference models' own nMSE (held-out samples of their phase's last period, mean "
+                "over "
                 "cells): " +
                 refs + ".";
           }
