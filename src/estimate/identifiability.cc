@@ -35,27 +35,11 @@ IdentifiabilityAccumulator::IdentifiabilityAccumulator(int n) : n_(n) {
   a_.resize(n);
 }
 
-void IdentifiabilityAccumulator::AddRow(ParamVector& a) {
-  for (int k = 0; k < n_; ++k) {
-    const double ak = a[k];
-    if (ak == 0.0) continue;
-    const double rkk = R_(k, k);
-    const double h = std::hypot(rkk, ak);
-    const double c = rkk / h, s = ak / h;
-    R_(k, k) = h;
-    for (int j = k + 1; j < n_; ++j) {
-      const double rkj = R_(k, j), aj = a[j];
-      R_(k, j) = c * rkj + s * aj;
-      a[j] = -s * rkj + c * aj;
-    }
-  }
-}
-
 void IdentifiabilityAccumulator::Add(const Eigen::Ref<const Eigen::MatrixXd>& Y) {
   for (Eigen::Index i = 0; i < Y.rows(); ++i) {
     a_ = Y.row(i).transpose();
     if (!a_.allFinite()) continue;
-    AddRow(a_);
+    RotateRowIntoFactor(n_, a_, 0.0, &R_, nullptr);
     ++rows_;
   }
 }

@@ -52,7 +52,6 @@ class IdentifiabilityAccumulator {
   IdentifiabilityReport Classify(double rank_tolerance = 1e-7, double null_tolerance = 1e-4) const;
 
  private:
-  void AddRow(ParamVector& a);
   int n_;
   ParamMatrix R_;
   ParamVector a_;

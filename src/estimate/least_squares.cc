@@ -42,22 +42,25 @@ void SqrtInformationLeastSquares::Reset() {
   updates_ = skipped_ = 0;
 }
 
-void SqrtInformationLeastSquares::AddRow(ParamVector& a, double b) {
-  for (int k = 0; k < n_; ++k) {
+void RotateRowIntoFactor(int n, ParamVector& a, double b, ParamMatrix* R, ParamVector* z) {
+  ParamMatrix& r = *R;
+  for (int k = 0; k < n; ++k) {
     const double ak = a[k];
     if (ak == 0.0) continue;
-    const double rkk = R_(k, k);
+    const double rkk = r(k, k);
     const double h = std::hypot(rkk, ak);
     const double c = rkk / h, s = ak / h;
-    R_(k, k) = h;
-    for (int j = k + 1; j < n_; ++j) {
-      const double rkj = R_(k, j), aj = a[j];
-      R_(k, j) = c * rkj + s * aj;
+    r(k, k) = h;
+    for (int j = k + 1; j < n; ++j) {
+      const double rkj = r(k, j), aj = a[j];
+      r(k, j) = c * rkj + s * aj;
       a[j] = -s * rkj + c * aj;
     }
-    const double zk = z_[k];
-    z_[k] = c * zk + s * b;
-    b = -s * zk + c * b;
+    if (z != nullptr) {
+      const double zk = (*z)[k];
+      (*z)[k] = c * zk + s * b;
+      b = -s * zk + c * b;
+    }
   }
 }
 
@@ -74,7 +77,7 @@ void SqrtInformationLeastSquares::Update(const Eigen::Ref<const Eigen::MatrixXd>
       for (int k = 0; k < n_; ++k) {
         a_.setZero();
         a_[k] = w;
-        AddRow(a_, 0.0);
+        RotateRowIntoFactor(n_, a_, 0.0, &R_, &z_);
       }
     }
   }
@@ -87,7 +90,7 @@ void SqrtInformationLeastSquares::Update(const Eigen::Ref<const Eigen::MatrixXd>
       ++skipped_;
       continue;
     }
-    AddRow(a_, b);
+    RotateRowIntoFactor(n_, a_, b, &R_, &z_);
   }
   ++updates_;
 }

@@ -38,6 +38,11 @@ struct LeastSquaresOptions {
   double ridge = 0.0;
 };
 
+/// Rotates the row (a, b) into the upper-triangular `R` (n x n) and right-hand side `z` by Givens
+/// rotations, so that R^T R gains a a^T and R^T z gains a b; `a` is overwritten. `z` may be null
+/// (only the factor is kept; `b` is ignored). Allocation-free.
+void RotateRowIntoFactor(int n, ParamVector& a, double b, ParamMatrix* R, ParamVector* z);
+
 /// Square-root information least squares; one per estimation problem; not thread-safe.
 class SqrtInformationLeastSquares {
  public:
@@ -70,9 +75,6 @@ class SqrtInformationLeastSquares {
   long skipped() const { return skipped_; }
 
  private:
-  // rotates the row (a, b) into (R_, z_)
-  void AddRow(ParamVector& a, double b);
-
   int n_;
   LeastSquaresOptions options_;
   ParamVector prior_mean_, scale_, a_;

@@ -14,6 +14,14 @@ inline void PdFeedback(const VectorUpTo7d& kp, const VectorUpTo7d& kd, double sc
       scale * (kp.cwiseProduct(in.q_des - in.q) + kd.cwiseProduct(in.qd_des - in.qd));
 }
 
+/// Zeroes a feed-forward torque that is not finite (a model outside its data): returns 1 when it
+/// did, for the method's warning count, else 0.
+inline int ZeroIfNonFinite(VectorUpTo7d* tau_ff) {
+  if (tau_ff->allFinite()) return 0;
+  tau_ff->setZero();
+  return 1;
+}
+
 /// The reference acceleration of computed-torque control (paper 002, eq. 2):
 /// qdd_ref = qdd_des + s (w^2 (q_des - q) + 2 zeta w (qd_des - qd)).
 inline void ReferenceAcceleration(double w, double zeta, double scale,

@@ -357,10 +357,7 @@ class LoadEstimationMethod final : public harness::Method {
       x_ << in.q_des, in.qd_des, in.qdd_des;
       RegressorAt(x_);
       out->tau_ff.noalias() = Y_.col(0) + Y_.rightCols(p_) * theta_;
-      if (!out->tau_ff.allFinite()) {
-        out->tau_ff.setZero(n_);
-        ++warnings_;
-      }
+      warnings_ += ZeroIfNonFinite(&out->tau_ff);
     }
     PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
   }

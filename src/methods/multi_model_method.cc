@@ -103,10 +103,7 @@ class MultiModelMethod : public harness::Method {
         PredictModel(context_, x_, y_);
         out->tau_ff = y_;
       }
-      if (!out->tau_ff.allFinite()) {
-        out->tau_ff.setZero(n_);
-        ++warnings_;
-      }
+      warnings_ += ZeroIfNonFinite(&out->tau_ff);
     }
     PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
   }
