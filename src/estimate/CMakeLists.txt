@@ -1,6 +1,7 @@
 # Estimators, robot-agnostic: discrete contexts (HMM filtering, smoothing and Viterbi in log
 # space, label matching) and linear parameters (square-root information least squares and RLS,
-# the regressor from reference models, identifiability by SVD).
+# the regressor from reference models, identifiability by SVD) and continuous contexts (a
+# random-walk Kalman filter and its RTS smoother).
 adb_add_library(estimate
-  SOURCES hmm.cc labels.cc least_squares.cc reference_regressor.cc identifiability.cc
+  SOURCES hmm.cc labels.cc least_squares.cc reference_regressor.cc identifiability.cc kalman.cc
   DEPS adb::common Eigen3::Eigen)
