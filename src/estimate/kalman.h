@@ -21,8 +21,8 @@
 
 namespace adb::estimate {
 
-using ObservationMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
-                                        kMaxUpdateRows, kMaxLinearParams>;  // B: n x d
+using ObservationMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUpdateRows,
+                                        kMaxLinearParams>;  // B: n x d
 using ObservationVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxUpdateRows, 1>;
 
 /// A Gaussian belief over the context: mean (d) and covariance (d x d).
@@ -66,9 +66,10 @@ class RandomWalkKalman {
 
  private:
   // the Joseph-form update of `b` with one observation; false if it was skipped
-  bool Update(const Eigen::Ref<const Eigen::VectorXd>& y, const Eigen::Ref<const Eigen::VectorXd>& a,
-              const Eigen::Ref<const Eigen::MatrixXd>& B, const Eigen::Ref<const Eigen::VectorXd>& r,
-              GaussianBelief* b) const;
+  bool Update(const Eigen::Ref<const Eigen::VectorXd>& y,
+              const Eigen::Ref<const Eigen::VectorXd>& a,
+              const Eigen::Ref<const Eigen::MatrixXd>& B,
+              const Eigen::Ref<const Eigen::VectorXd>& r, GaussianBelief* b) const;
 
   int d_;
   GaussianBelief prior_, belief_;

@@ -24,6 +24,7 @@
 #include "methods/feedback.h"
 #include "methods/lwpr_id.h"
 #include "methods/multi_model_params.h"
+#include "methods/reference_models.h"
 #include "sim/dynamics.h"
 
 namespace adb::methods {
@@ -173,7 +174,6 @@ class LoadEstimationMethod final : public harness::Method {
       : arm_(*ctx.arm),
         n_(ctx.arm->nq),
         regressor_(regressor),
-        true_models_(params.models == ContextModels::kTrue),
         kp_(ctx.kp),
         kd_(ctx.kd),
         dyn_nominal_(arm_),
@@ -289,21 +289,13 @@ class LoadEstimationMethod final : public harness::Method {
     theta_ = mean;
     // the models
     if (regressor_ != Regressor::kAnalytic) {
-      training_iterations_ =
-          params.training_iterations > 0 ? params.training_iterations : ctx.training_iterations;
-      online_training_ = params.online_training;
-      period_steps_ = ctx.period_steps;
-      training_pd_iterations_ = params.training_pd_iterations;
-      if (true_models_) {
-        for (int i = 0; i < m; ++i) {
-          ref_dyn_.push_back(std::make_unique<sim::DynamicsData>(arm_));
-          sim::SetPayloads(arm_, ref_dyn_.back().get(), ref_payloads_[i]);
-        }
-      } else {
-        config_ = MakeLwprIdConfig(ctx, params.lwpr);
-        for (int i = 0; i < m; ++i) models_.emplace_back(config_);
-        for (int i = 0; i < m; ++i) ws_.emplace_back(models_[i]);
-      }
+      ReferenceModelSettings settings;
+      settings.true_models = params.models == ContextModels::kTrue;
+      settings.lwpr = params.lwpr;
+      settings.training_iterations = params.training_iterations;
+      settings.online = params.online_training;
+      settings.pd_iterations = params.training_pd_iterations;
+      models_ = std::make_unique<ReferenceModels>(ctx, ref_payloads_, ref_names_, settings);
     }
     G_.resize(n_, m);
     Y_.resize(n_, 1 + p_);
@@ -312,47 +304,24 @@ class LoadEstimationMethod final : public harness::Method {
     r_.resize(n_);
     tau_.resize(n_);
     learned_acc_ = std::make_unique<estimate::IdentifiabilityAccumulator>(p_);
-    ref_err_.assign(m, Eigen::VectorXd::Zero(n_));
-    ref_sum_.assign(m, Eigen::VectorXd::Zero(n_));
-    ref_sum2_.assign(m, Eigen::VectorXd::Zero(n_));
-    ref_count_.assign(m, 0);
-    ref_seen_.assign(m, 0);
   }
 
   std::vector<harness::TrainingRequest> TrainingPhases() const override {
-    std::vector<harness::TrainingRequest> r;
-    if (regressor_ == Regressor::kAnalytic || true_models_) return r;
-    for (std::size_t i = 0; i < ref_payloads_.size(); ++i) {
-      harness::TrainingRequest t{ref_names_[i], ref_payloads_[i], -1, training_iterations_};
-      t.online = online_training_;
-      t.pd_iterations = training_pd_iterations_;
-      r.push_back(t);
-    }
-    return r;
+    return models_ ? models_->TrainingPhases() : std::vector<harness::TrainingRequest>{};
   }
 
-  // offline: each reference model learns its phase's samples after it
   void Train(const std::vector<harness::TrainingSet>& sets) override {
-    if (regressor_ == Regressor::kAnalytic || true_models_ || online_training_) return;
-    for (std::size_t i = 0; i < sets.size() && i < models_.size(); ++i) {
-      for (const harness::Sample& s : sets[i].samples) LearnReference(static_cast<int>(i), s);
-    }
+    if (models_) models_->Train(sets);
   }
 
-  // online: as the samples come
   void ObserveTraining(int phase, const harness::Sample& s) override {
-    if (phase >= 0 && phase < static_cast<int>(models_.size())) LearnReference(phase, s);
+    if (models_) models_->ObserveTraining(phase, s);
   }
 
   void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
     out->tau_ff.setZero(n_);
-    if (in.training_phase >= 0 && in.training_phase < static_cast<int>(models_.size())) {
+    if (models_ && models_->PhaseFeedforward(in, &out->tau_ff)) {
       // an online reference phase: composite control with the model being learned
-      if (in.feedforward_enabled) {
-        x_ << in.q_des, in.qd_des, in.qdd_des;
-        learn::Predict(models_[in.training_phase], &ws_[in.training_phase], x_, tau_);
-        if (tau_.allFinite()) out->tau_ff = tau_;
-      }
     } else if (in.feedforward_enabled) {
       x_ << in.q_des, in.qd_des, in.qdd_des;
       RegressorAt(x_);
@@ -389,11 +358,7 @@ class LoadEstimationMethod final : public harness::Method {
 
   void ReadEstimates(Eigen::Ref<Eigen::VectorXd> values) const override { values = theta_; }
 
-  int warnings() const override {
-    int rejected = 0;
-    for (const learn::LwprModel& m : models_) rejected += static_cast<int>(m.n_rejected);
-    return warnings_ + rejected;
-  }
+  int warnings() const override { return warnings_ + (models_ ? models_->rejected() : 0); }
 
   json Diagnostics() const override {
     json d;
@@ -408,23 +373,7 @@ class LoadEstimationMethod final : public harness::Method {
       d["identifiability"]["estimated"] = ToJson(learned_acc_->Classify(), ChosenNameList());
     }
     if (ref_) {
-      d["references"] = json::array();
-      for (std::size_t i = 0; i < ref_names_.size(); ++i) {
-        json r{{"name", ref_names_[i]}};
-        if (!models_.empty()) {
-          r["updates"] = models_[i].n_data;
-          json fields = json::array();
-          for (int o = 0; o < n_; ++o) fields.push_back(models_[i].n_rf(o));
-          r["fields"] = fields;
-          if (ref_count_[i] > 1) {
-            const double c = static_cast<double>(ref_count_[i]);
-            const Eigen::ArrayXd var =
-                (ref_sum2_[i].array() / c - (ref_sum_[i].array() / c).square()).max(1e-12);
-            r["nmse"] = ((ref_err_[i].array() / c) / var).mean();
-          }
-        }
-        d["references"].push_back(r);
-      }
+      if (models_) d["references"] = models_->Diagnostics();
       d["reference_singular_values"] =
           std::vector<double>(ref_->singular_values().data(),
                               ref_->singular_values().data() + ref_->singular_values().size());
@@ -434,23 +383,6 @@ class LoadEstimationMethod final : public harness::Method {
   }
 
  private:
-  // reference model i learns every other sample of its phase; the rest of the last period
-  // measures its nMSE (as the harness measures a model in the last iteration)
-  void LearnReference(int i, const harness::Sample& s) {
-    x_ << s.q, s.qd, s.qdd;
-    const long k = ref_seen_[i]++;
-    if (k % 2 == 0) {
-      learn::Update(config_, &models_[i], &ws_[i], x_, s.tau);
-      return;
-    }
-    if (k < static_cast<long>(training_iterations_ - 1) * period_steps_) return;
-    learn::Predict(models_[i], &ws_[i], x_, tau_);
-    ref_err_[i].array() += (s.tau - tau_).array().square();
-    ref_sum_[i] += s.tau;
-    ref_sum2_[i].array() += s.tau.array().square();
-    ++ref_count_[i];
-  }
-
   // Y_ = [c^, Y^_S] at x
   void RegressorAt(const Eigen::Ref<const Eigen::VectorXd>& x) {
     const auto q = x.segment(0, n_), qd = x.segment(n_, n_), qdd = x.segment(2 * n_, n_);
@@ -464,14 +396,7 @@ class LoadEstimationMethod final : public harness::Method {
       }
       return;
     }
-    for (int i = 0; i < static_cast<int>(G_.cols()); ++i) {
-      if (true_models_) {
-        sim::InverseDynamics(arm_, ref_dyn_[i].get(), q, qd, qdd, tau_);
-      } else {
-        learn::Predict(models_[i], &ws_[i], x, tau_);
-      }
-      G_.col(i) = tau_;
-    }
+    models_->Predict(x, &G_);
     if (!G_.allFinite()) {
       // an input outside every field of some model: no regressor there
       Y_.setZero();
@@ -523,7 +448,6 @@ class LoadEstimationMethod final : public harness::Method {
   const sim::ArmModel& arm_;
   int n_;
   Regressor regressor_;
-  bool true_models_;
   VectorUpTo7d kp_, kd_;
   sim::DynamicsData dyn_nominal_;  // the arm without loads: analytic regressor and torques
   int link_ = -1;
@@ -536,15 +460,8 @@ class LoadEstimationMethod final : public harness::Method {
   int p_ = 0;
   std::unique_ptr<estimate::ReferenceRegressor> ref_;
   std::unique_ptr<estimate::SqrtInformationLeastSquares> ls_;
+  std::unique_ptr<ReferenceModels> models_;  // none for the analytic regressor
   estimate::ParamVector theta_;
-  int training_iterations_ = 0;
-  bool online_training_ = true;
-  int training_pd_iterations_ = 3;
-  long period_steps_ = 0;
-  learn::LwprConfig config_;
-  std::vector<learn::LwprModel> models_;
-  std::vector<learn::LwprWorkspace> ws_;
-  std::vector<std::unique_ptr<sim::DynamicsData>> ref_dyn_;  // models "true"
   Eigen::VectorXd x_;
   estimate::ModelOutputs G_;
   estimate::RegressorEstimate Y_;
@@ -554,9 +471,6 @@ class LoadEstimationMethod final : public harness::Method {
   MatrixUpTo7x10d Y10_;
   VectorUpTo7d r_, tau_;
   std::unique_ptr<estimate::IdentifiabilityAccumulator> learned_acc_;
-  // each reference model's held-out error on its own phase
-  std::vector<Eigen::VectorXd> ref_err_, ref_sum_, ref_sum2_;
-  std::vector<long> ref_count_, ref_seen_;
   int warnings_ = 0;
 };
 

@@ -117,8 +117,7 @@ TEST(KalmanTest, RtsSmootherMatchesTheBatchGaussianSolve) {
   ASSERT_EQ(smoothed.size(), static_cast<std::size_t>(T));
   for (int t = 0; t < T; ++t) {
     EXPECT_LT((smoothed[t].mean - mean.segment(d * t, d)).cwiseAbs().maxCoeff(), 1e-10) << t;
-    EXPECT_LT((smoothed[t].cov - cov.block(d * t, d * t, d, d)).cwiseAbs().maxCoeff(), 1e-10)
-        << t;
+    EXPECT_LT((smoothed[t].cov - cov.block(d * t, d * t, d, d)).cwiseAbs().maxCoeff(), 1e-10) << t;
   }
   // the last smoothed belief is the last filtered one
   EXPECT_LT((smoothed.back().mean - filtered.back().mean).cwiseAbs().maxCoeff(), 1e-15);
@@ -126,8 +125,9 @@ TEST(KalmanTest, RtsSmootherMatchesTheBatchGaussianSolve) {
 
 // the non-temporal estimate is the prior updated by one step's evidence, whatever came before
 TEST(KalmanTest, StaticPosteriorUsesThePriorAndOneStepOnly) {
-  RandomWalkKalman kf(Belief(Eigen::VectorXd::Constant(1, 1.0), Eigen::MatrixXd::Constant(1, 1, 4.0)),
-                      Eigen::MatrixXd::Constant(1, 1, 1e-3));
+  RandomWalkKalman kf(
+      Belief(Eigen::VectorXd::Constant(1, 1.0), Eigen::MatrixXd::Constant(1, 1, 4.0)),
+      Eigen::MatrixXd::Constant(1, 1, 1e-3));
   const Eigen::MatrixXd B = Eigen::MatrixXd::Constant(1, 1, 2.0);
   const Eigen::VectorXd a = Eigen::VectorXd::Zero(1), r = Eigen::VectorXd::Constant(1, 1.0);
   for (int k = 0; k < 50; ++k) kf.Step(Eigen::VectorXd::Constant(1, 6.0), a, B, r);
@@ -140,8 +140,7 @@ TEST(KalmanTest, StaticPosteriorUsesThePriorAndOneStepOnly) {
 }
 
 TEST(KalmanTest, RejectsBadModelsAndSkipsBadObservations) {
-  const GaussianBelief prior =
-      Belief(Eigen::VectorXd::Zero(2), Eigen::MatrixXd::Identity(2, 2));
+  const GaussianBelief prior = Belief(Eigen::VectorXd::Zero(2), Eigen::MatrixXd::Identity(2, 2));
   Eigen::MatrixXd Qneg = Eigen::MatrixXd::Zero(2, 2);
   Qneg(1, 1) = -0.1;
   EXPECT_THROW(RandomWalkKalman(prior, Qneg), std::invalid_argument);
@@ -151,8 +150,7 @@ TEST(KalmanTest, RejectsBadModelsAndSkipsBadObservations) {
   EXPECT_THROW(RandomWalkKalman(prior, Eigen::MatrixXd::Zero(3, 3)), std::invalid_argument);
   RandomWalkKalman kf(prior, Eigen::MatrixXd::Zero(2, 2));
   const Eigen::MatrixXd B = Eigen::MatrixXd::Ones(1, 2);
-  kf.Step(Eigen::VectorXd::Constant(1, NAN), Eigen::VectorXd::Zero(1), B,
-          Eigen::VectorXd::Ones(1));
+  kf.Step(Eigen::VectorXd::Constant(1, NAN), Eigen::VectorXd::Zero(1), B, Eigen::VectorXd::Ones(1));
   kf.Step(Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), B, Eigen::VectorXd::Zero(1));
   EXPECT_EQ(kf.skipped(), 2);
   EXPECT_EQ(kf.belief().mean, prior.mean);
