@@ -11,6 +11,7 @@ void RegisterBuiltinMethods(harness::MethodRegistry* registry) {
   registry->Register(LoadEstMethodInfo());
   registry->Register(LoadEstUnlabeledMethodInfo());
   registry->Register(AdaptiveAnalyticMethodInfo());
+  registry->Register(AugmentedMethodInfo());
 }
 
 const harness::MethodRegistry& BuiltinMethods() {

@@ -26,5 +26,6 @@ harness::MethodInfo EmSeparationMethodInfo();
 harness::MethodInfo LoadEstMethodInfo();
 harness::MethodInfo LoadEstUnlabeledMethodInfo();
 harness::MethodInfo AdaptiveAnalyticMethodInfo();
+harness::MethodInfo AugmentedMethodInfo();
 
 }  // namespace adb::methods

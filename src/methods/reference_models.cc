@@ -74,8 +74,8 @@ bool ReferenceModels::PhaseFeedforward(const harness::ControlInput& in, VectorUp
   return true;
 }
 
-void ReferenceModels::Predict(const Eigen::Ref<const Eigen::VectorXd>& x,
-                              estimate::ModelOutputs* G, estimate::ModelOutputs* conf) {
+void ReferenceModels::Predict(const Eigen::Ref<const Eigen::VectorXd>& x, estimate::ModelOutputs* G,
+                              estimate::ModelOutputs* conf) {
   const auto q = x.segment(0, n_), qd = x.segment(n_, n_), qdd = x.segment(2 * n_, n_);
   for (int i = 0; i < size(); ++i) {
     if (settings_.true_models) {

@@ -24,11 +24,11 @@ namespace adb::methods {
 
 /// How the reference models are made.
 struct ReferenceModelSettings {
-  bool true_models = false;        // the arm's true dynamics under each load
-  nlohmann::json lwpr;             // LWPR configuration overrides (methods/lwpr_id.h)
-  int training_iterations = 0;     // periods per load; 0: the episode's
-  bool online = true;              // learn during the phase, composite control after PD
-  int pd_iterations = 3;           // PD periods at the start of an online phase
+  bool true_models = false;     // the arm's true dynamics under each load
+  nlohmann::json lwpr;          // LWPR configuration overrides (methods/lwpr_id.h)
+  int training_iterations = 0;  // periods per load; 0: the episode's
+  bool online = true;           // learn during the phase, composite control after PD
+  int pd_iterations = 3;        // PD periods at the start of an online phase
 };
 
 class ReferenceModels {

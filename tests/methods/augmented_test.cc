@@ -1,0 +1,124 @@
+// The augmented model with Kalman estimation of the payload's mass (paper 000 §IV,
+// methods/augmented_method.cc) through real episodes, and its parameter checks.
+
+#include <gtest/gtest.h>
+
+#include "common/config_error.h"
+#include "fixture.h"
+#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "harness/sweep_config.h"
+#include "methods/builtin.h"
+
+namespace adb {
+namespace {
+
+using nlohmann::json;
+
+harness::CellSpec AugmentedCell(json params, const json& load, double noise, const json& episode) {
+  const json robot =
+      harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
+  const harness::MethodRegistry& reg = methods::BuiltinMethods();
+  json validated = reg.ValidateParams(*reg.Find("augmented"), params, "", "methods[0]");
+  for (json& c : validated["contexts"]) {
+    c = harness::ResolvePayloadEntry(c, "", "contexts", test::AssetsDir(), {robot});
+  }
+  harness::CellSpec cell;
+  cell.id = "test";
+  cell.config = {{"robot", robot},
+                 {"method", {{"name", "augmented"}, {"params", validated}}},
+                 {"load", harness::ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
+                 {"noise", harness::ResolveNoiseEntry(noise, "", "noise[0]")},
+                 {"seed", 1},
+                 {"episode", harness::ResolveEpisodeSettings(episode, "", "episode")}};
+  return cell;
+}
+
+const json kContexts = {"sphere_0.75kg", "sphere_2.25kg"};
+
+// with the arm's true dynamics at the two labeled masses and no sensor noise, the filtered
+// mass of a static payload of the same shape converges to its true mass (interpolated and
+// extrapolated), under pure feedback and with the estimate in the feed-forward
+TEST(AugmentedTest, TrueModelsFindTheMassOfAStaticLoad) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 200}};
+  for (const char* control : {"feedback", "augmented"}) {
+    for (const auto& [payload, mass] :
+         std::vector<std::pair<std::string, double>>{{"sphere_1.75kg", 1.75}, {"sphere_3.25kg", 3.25}}) {
+      const harness::CellOutcome o = harness::RunEpisode(
+          AugmentedCell({{"models", "true"}, {"contexts", kContexts}, {"control", control}},
+                        json{{"type", "static"}, {"payload", payload}}, 0.0, ep),
+          methods::BuiltinMethods());
+      ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+      const json& m = o.series["estimates"]["mass"];
+      ASSERT_FALSE(m.is_null());
+      EXPECT_NEAR(m["estimate"].back().get<double>(), mass, 1e-3 * mass) << control << " " << payload;
+      EXPECT_DOUBLE_EQ(m["truth"].back().get<double>(), mass);
+    }
+  }
+}
+
+// a mass step: the filter follows with the lag its random walk implies (a larger transition
+// noise follows faster), and the smoothed estimate is offered offline
+TEST(AugmentedTest, AMassStepIsFollowedFasterWithMoreTransitionNoise) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 0}, {"series_points", 800}};
+  const json load = {{"type", "sudden"}, {"before", "sphere_0.75kg"}, {"after", "sphere_2.25kg"},
+                     {"time", 2.0}};
+  auto error_after = [&](double transition_std, double dt_after) {
+    const harness::CellOutcome o = harness::RunEpisode(
+        AugmentedCell({{"models", "true"},
+                       {"contexts", kContexts},
+                       {"control", "feedback"},
+                       {"transition_std", transition_std}},
+                      load, 0.0, ep),
+        methods::BuiltinMethods());
+    EXPECT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    const json& t = o.series["t"];
+    const json& m = o.series["estimates"]["mass"];
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i].get<double>() >= 2.0 + dt_after) {
+        return std::abs(m["estimate"][i].get<double>() - 2.25);
+      }
+    }
+    return 1e9;
+  };
+  const double slow = error_after(1e-4, 0.05), fast = error_after(1e-2, 0.05);
+  EXPECT_LT(fast, 0.5 * slow) << "fast " << fast << " slow " << slow;
+  EXPECT_LT(error_after(1e-2, 1.0), 0.01);
+}
+
+TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
+  auto expect_error = [](const json& params, const std::string& path, const std::string& text) {
+    const json doc = {{"robots", json::array({"arm3"})},
+                      {"methods", json::array({json{{"name", "augmented"}, {"params", params}}})},
+                      {"loads", json::array({"static_1kg"})},
+                      {"noise", json::array({0.0})},
+                      {"seeds", json::array({1u})}};
+    try {
+      harness::ParseSweep(doc, "bad.json", methods::BuiltinMethods(),
+                          harness::BuiltinSweepResolvers(methods::BuiltinMethods()),
+                          test::AssetsDir());
+      ADD_FAILURE() << "no error for " << params.dump();
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.json: " + path), std::string::npos) << what;
+      EXPECT_NE(what.find(text), std::string::npos) << what;
+    }
+  };
+  expect_error({{"transition_std", -0.1}}, "methods[0].params.transition_std", "must be in");
+  expect_error({{"contexts", {"sphere_0.75kg"}}}, "methods[0].params.contexts",
+               "at least 2 payloads");
+  expect_error({{"contexts", {"sphere_0.75kg", "point_1kg"}}}, "methods[0].params",
+               "is not the shape of contexts[0]");
+  expect_error({{"contexts", {"sphere_0.75kg",
+                              {{"name", "same"}, {"mass", 0.75}, {"com", {0.05, 0, 0}},
+                               {"inertia", {{"box", {0.1, 0.1, 0.1}}}}}}}},
+               "methods[0].params", "is not the shape");
+  // two labeled contexts of the same mass and shape are the same payload
+  expect_error({{"contexts", {"sphere_0.75kg",
+                              {{"name", "again"}, {"mass", 0.75}, {"com", {0.05, 0, 0}},
+                               {"inertia", {{"sphere", 0.04}}}}}}},
+               "methods[0].params.contexts[1]", "the same payload as");
+}
+
+}  // namespace
+}  // namespace adb
