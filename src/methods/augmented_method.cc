@@ -40,7 +40,7 @@ const harness::EnumNames<Temporal>& TemporalNames() {
 enum class ControlMode { kFeedback, kAugmented };
 const harness::EnumNames<ControlMode>& ControlNames() {
   static const harness::EnumNames<ControlMode> names{{"feedback", ControlMode::kFeedback},
-                                                 {"augmented", ControlMode::kAugmented}};
+                                                     {"augmented", ControlMode::kAugmented}};
   return names;
 }
 
@@ -48,8 +48,8 @@ struct AugmentedParams {
   std::vector<json> contexts;  // canonical payloads at known masses, one shape
   ReferenceModelSettings models;
   Temporal temporal = Temporal::kKalman;
-  double transition_std = 0.003;  // random walk per step [kg]
-  double prior_std = 1.0;         // about the labeled masses' midpoint [kg]
+  double transition_std = 0.003;      // random walk per step [kg]
+  double prior_std = 1.0;             // about the labeled masses' midpoint [kg]
   double min_observation_std = 0.01;  // [N m]
   ControlMode control = ControlMode::kAugmented;
 
@@ -121,7 +121,8 @@ class AugmentedMethod final : public harness::Method {
     std::vector<std::string> names;
     Eigen::MatrixXd masses(1, static_cast<Eigen::Index>(params.contexts.size()));
     for (std::size_t i = 0; i < params.contexts.size(); ++i) {
-      const std::vector<sim::Payload> p = harness::AttachCanonicalPayload(*ctx.arm, params.contexts[i]);
+      const std::vector<sim::Payload> p =
+          harness::AttachCanonicalPayload(*ctx.arm, params.contexts[i]);
       const sim::Payload& a = p.at(0);
       const std::string where = "contexts[" + std::to_string(i) + "]";
       if (!(a.inertia.mass > 0.0)) {
@@ -255,8 +256,8 @@ class AugmentedMethod final : public harness::Method {
     out.values.resize(observed_, 1);
     for (long k = 0; k < observed_; ++k) {
       const long t = step_of_observation_[static_cast<std::size_t>(k)];
-      out.values(k, 0) = t >= 0 ? smoothed[static_cast<std::size_t>(t)].mean[0]
-                                : kf_->belief().mean[0];
+      out.values(k, 0) =
+          t >= 0 ? smoothed[static_cast<std::size_t>(t)].mean[0] : kf_->belief().mean[0];
     }
     return {out};
   }

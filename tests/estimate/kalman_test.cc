@@ -21,6 +21,23 @@ GaussianBelief Belief(const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov) {
   return b;
 }
 
+// a random observation model of n values over d: B, a and the noise variances r (positive)
+struct Observation {
+  Eigen::MatrixXd B;
+  Eigen::VectorXd a, r;
+};
+Observation RandomObservation(int n, int d, double r_min, double r_scale, std::mt19937* gen) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  Observation o{Eigen::MatrixXd(n, d), Eigen::VectorXd(n), Eigen::VectorXd(n)};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < d; ++j) o.B(i, j) = N(*gen);
+  for (int i = 0; i < n; ++i) {
+    o.a[i] = N(*gen);
+    o.r[i] = r_min + r_scale * std::abs(N(*gen));
+  }
+  return o;
+}
+
 // a scalar random walk observed directly with constant noise: the covariance converges to
 // the steady state of the Riccati recursion, P = (-q + sqrt(q^2 + 4 q r)) / 2
 TEST(KalmanTest, ScalarRandomWalkReachesTheSteadyStateRiccatiSolution) {
@@ -54,15 +71,8 @@ TEST(KalmanTest, WithoutTransitionNoiseTheFilterIsTheBatchMapEstimate) {
   Eigen::VectorXd rhs = info * m0;
   const Eigen::Vector3d c_true(1.0, 0.2, -0.7);
   for (int t = 0; t < T; ++t) {
-    Eigen::MatrixXd B(n, d);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < d; ++j) B(i, j) = N(gen);
-    Eigen::VectorXd a(n), r(n), y(n);
-    for (int i = 0; i < n; ++i) {
-      a[i] = N(gen);
-      r[i] = 0.1 + 0.5 * std::abs(N(gen));
-    }
-    y = a + B * c_true;
+    const auto [B, a, r] = RandomObservation(n, d, 0.1, 0.5, &gen);
+    Eigen::VectorXd y = a + B * c_true;
     for (int i = 0; i < n; ++i) y[i] += std::sqrt(r[i]) * N(gen);
     kf.Step(y, a, B, r);
     info += B.transpose() * r.cwiseInverse().asDiagonal() * B;
@@ -91,15 +101,9 @@ TEST(KalmanTest, RtsSmootherMatchesTheBatchGaussianSolve) {
   const Eigen::MatrixXd Qi = Q.inverse();
   std::vector<GaussianBelief> filtered;
   for (int t = 0; t < T; ++t) {
-    Eigen::MatrixXd B(n, d);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < d; ++j) B(i, j) = N(gen);
-    Eigen::VectorXd a(n), r(n), y(n);
-    for (int i = 0; i < n; ++i) {
-      a[i] = N(gen);
-      r[i] = 0.2 + std::abs(N(gen));
-      y[i] = N(gen);
-    }
+    const auto [B, a, r] = RandomObservation(n, d, 0.2, 1.0, &gen);
+    Eigen::VectorXd y(n);
+    for (int i = 0; i < n; ++i) y[i] = N(gen);
     kf.Step(y, a, B, r);
     filtered.push_back(kf.belief());
     H.block(d * t, d * t, d, d) += B.transpose() * r.cwiseInverse().asDiagonal() * B;

@@ -25,12 +25,13 @@ harness::CellSpec AugmentedCell(json params, const json& load, double noise, con
   }
   harness::CellSpec cell;
   cell.id = "test";
-  cell.config = {{"robot", robot},
-                 {"method", {{"name", "augmented"}, {"params", validated}}},
-                 {"load", harness::ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
-                 {"noise", harness::ResolveNoiseEntry(noise, "", "noise[0]")},
-                 {"seed", 1},
-                 {"episode", harness::ResolveEpisodeSettings(episode, "", "episode")}};
+  cell.config = {
+      {"robot", robot},
+      {"method", {{"name", "augmented"}, {"params", validated}}},
+      {"load", harness::ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
+      {"noise", harness::ResolveNoiseEntry(noise, "", "noise[0]")},
+      {"seed", 1},
+      {"episode", harness::ResolveEpisodeSettings(episode, "", "episode")}};
   return cell;
 }
 
@@ -42,8 +43,8 @@ const json kContexts = {"sphere_0.75kg", "sphere_2.25kg"};
 TEST(AugmentedTest, TrueModelsFindTheMassOfAStaticLoad) {
   const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 200}};
   for (const char* control : {"feedback", "augmented"}) {
-    for (const auto& [payload, mass] :
-         std::vector<std::pair<std::string, double>>{{"sphere_1.75kg", 1.75}, {"sphere_3.25kg", 3.25}}) {
+    for (const auto& [payload, mass] : std::vector<std::pair<std::string, double>>{
+             {"sphere_1.75kg", 1.75}, {"sphere_3.25kg", 3.25}}) {
       const harness::CellOutcome o = harness::RunEpisode(
           AugmentedCell({{"models", "true"}, {"contexts", kContexts}, {"control", control}},
                         json{{"type", "static"}, {"payload", payload}}, 0.0, ep),
@@ -51,7 +52,8 @@ TEST(AugmentedTest, TrueModelsFindTheMassOfAStaticLoad) {
       ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
       const json& m = o.series["estimates"]["mass"];
       ASSERT_FALSE(m.is_null());
-      EXPECT_NEAR(m["estimate"].back().get<double>(), mass, 1e-3 * mass) << control << " " << payload;
+      EXPECT_NEAR(m["estimate"].back().get<double>(), mass, 1e-3 * mass)
+          << control << " " << payload;
       EXPECT_DOUBLE_EQ(m["truth"].back().get<double>(), mass);
     }
   }
@@ -61,16 +63,16 @@ TEST(AugmentedTest, TrueModelsFindTheMassOfAStaticLoad) {
 // noise follows faster), and the smoothed estimate is offered offline
 TEST(AugmentedTest, AMassStepIsFollowedFasterWithMoreTransitionNoise) {
   const json ep = {{"iterations", 2}, {"pd_iterations", 0}, {"series_points", 800}};
-  const json load = {{"type", "sudden"}, {"before", "sphere_0.75kg"}, {"after", "sphere_2.25kg"},
-                     {"time", 2.0}};
+  const json load = {
+      {"type", "sudden"}, {"before", "sphere_0.75kg"}, {"after", "sphere_2.25kg"}, {"time", 2.0}};
   auto error_after = [&](double transition_std, double dt_after) {
-    const harness::CellOutcome o = harness::RunEpisode(
-        AugmentedCell({{"models", "true"},
-                       {"contexts", kContexts},
-                       {"control", "feedback"},
-                       {"transition_std", transition_std}},
-                      load, 0.0, ep),
-        methods::BuiltinMethods());
+    const harness::CellOutcome o =
+        harness::RunEpisode(AugmentedCell({{"models", "true"},
+                                           {"contexts", kContexts},
+                                           {"control", "feedback"},
+                                           {"transition_std", transition_std}},
+                                          load, 0.0, ep),
+                            methods::BuiltinMethods());
     EXPECT_EQ(o.status, harness::CellStatus::kOk) << o.error;
     const json& t = o.series["t"];
     const json& m = o.series["estimates"]["mass"];
@@ -109,14 +111,20 @@ TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
                "at least 2 payloads");
   expect_error({{"contexts", {"sphere_0.75kg", "point_1kg"}}}, "methods[0].params",
                "is not the shape of contexts[0]");
-  expect_error({{"contexts", {"sphere_0.75kg",
-                              {{"name", "same"}, {"mass", 0.75}, {"com", {0.05, 0, 0}},
-                               {"inertia", {{"box", {0.1, 0.1, 0.1}}}}}}}},
+  expect_error({{"contexts",
+                 {"sphere_0.75kg",
+                  {{"name", "same"},
+                   {"mass", 0.75},
+                   {"com", {0.05, 0, 0}},
+                   {"inertia", {{"box", {0.1, 0.1, 0.1}}}}}}}},
                "methods[0].params", "is not the shape");
   // two labeled contexts of the same mass and shape are the same payload
-  expect_error({{"contexts", {"sphere_0.75kg",
-                              {{"name", "again"}, {"mass", 0.75}, {"com", {0.05, 0, 0}},
-                               {"inertia", {{"sphere", 0.04}}}}}}},
+  expect_error({{"contexts",
+                 {"sphere_0.75kg",
+                  {{"name", "again"},
+                   {"mass", 0.75},
+                   {"com", {0.05, 0, 0}},
+                   {"inertia", {{"sphere", 0.04}}}}}}},
                "methods[0].params.contexts[1]", "the same payload as");
 }
 
