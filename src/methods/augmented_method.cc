@@ -21,7 +21,6 @@
 #include "harness/load_schedule.h"
 #include "methods/builtin.h"
 #include "methods/feedback.h"
-#include "methods/lwpr_id.h"
 #include "methods/multi_model_params.h"
 #include "methods/reference_models.h"
 
@@ -224,7 +223,9 @@ class AugmentedMethod final : public harness::Method {
       } else {
         kf_->StaticPosterior(y_, a_, B_, r_, &belief_);
       }
-      if (filtered_.size() < filtered_.capacity()) filtered_.push_back(kf_->belief());
+      if (temporal_ == Temporal::kKalman && filtered_.size() < filtered_.capacity()) {
+        filtered_.push_back(kf_->belief());
+      }
     }
     if (step_of_observation_.size() < step_of_observation_.capacity()) {
       step_of_observation_.push_back(static_cast<long>(filtered_.size()) - 1);
@@ -298,8 +299,7 @@ std::string CheckAugmented(const json& params) {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
-  if (params.at("models").get<std::string>() == "true") return "";
-  return CheckLwprIdOverrides(params.at("lwpr"));
+  return CheckReferenceModelLwpr(params);
 }
 
 }  // namespace

@@ -12,17 +12,14 @@
 #include <cmath>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "estimate/identifiability.h"
 #include "estimate/least_squares.h"
 #include "estimate/reference_regressor.h"
 #include "harness/load_schedule.h"
-#include "learn/lwpr.h"
 #include "methods/builtin.h"
 #include "methods/feedback.h"
-#include "methods/lwpr_id.h"
 #include "methods/multi_model_params.h"
 #include "methods/reference_models.h"
 #include "sim/dynamics.h"
@@ -178,115 +175,12 @@ class LoadEstimationMethod final : public harness::Method {
         kd_(ctx.kd),
         dyn_nominal_(arm_),
         x_(3 * n_) {
-    // the link
-    link_ = params.link.empty() ? n_ - 1 : arm_.FindLink(params.link);
-    if (link_ < 0) {
-      std::string names;
-      for (const auto& l : arm_.links) names += (names.empty() ? "" : ", ") + l.name;
-      throw std::invalid_argument("link: '" + params.link +
-                                  "' is not a link of the robot (its moving links: " + names + ")");
-    }
-    link_name_ = arm_.links[link_].name;
-    own_ = sim::LinkInertialParameters(arm_, {}, link_);
-    // which parameters the desired trajectory identifies, on the analytic regressor
-    {
-      estimate::IdentifiabilityAccumulator acc(harness::kNumInertialParams);
-      MatrixUpTo7x10d Y;
-      for (Eigen::Index k = 0; k < ctx.desired_states.cols(); ++k) {
-        const auto s = ctx.desired_states.col(k);
-        sim::LinkRegressor(arm_, &dyn_nominal_, link_, s.segment(0, n_), s.segment(n_, n_),
-                           s.segment(2 * n_, n_), &Y);
-        acc.Add(Y);
-      }
-      analytic_id_ = acc.Classify();
-    }
-    // the references
-    const int m = static_cast<int>(params.reference_loads.size());
-    for (int i = 0; i < m; ++i) {
-      const std::vector<sim::Payload> p =
-          harness::AttachCanonicalPayload(arm_, params.reference_loads[i]);
-      if (p.size() != 1 || p[0].link != link_) {
-        throw std::invalid_argument("reference_loads[" + std::to_string(i) + "]: '" + p[0].name +
-                                    "' sits on link '" + arm_.links[p[0].link].name +
-                                    "', not on the estimated link '" + link_name_ + "'");
-      }
-      ref_payloads_.push_back(p);
-      ref_names_.push_back(p[0].name);
-    }
-    // the estimated parameters
-    if (regressor_ == Regressor::kUnlabeled) {
-      ref_ = std::make_unique<estimate::ReferenceRegressor>(
-          estimate::ReferenceRegressor::Unlabeled(m));
-      p_ = m - 1;
-    } else {
-      if (params.parameters.is_string()) {
-        // identifiable, and (with references) one in which the references differ: the others
-        // stay at the references' common value, inside the load-free part
-        for (const int k : analytic_id_.identifiable()) {
-          if (regressor_ == Regressor::kAnalytic || ReferencesDiffer(k)) chosen_.push_back(k);
-        }
-        if (chosen_.empty()) {
-          throw std::invalid_argument(
-              "parameters: the trajectory identifies no parameter of link '" + link_name_ +
-              "' in which the reference loads differ");
-        }
-      } else {
-        for (const json& name : params.parameters) {
-          for (int k = 0; k < harness::kNumInertialParams; ++k) {
-            if (name.get<std::string>() == harness::kInertialParamNames[k]) chosen_.push_back(k);
-          }
-        }
-      }
-      p_ = static_cast<int>(chosen_.size());
-    }
-    if (regressor_ == Regressor::kLabeled) {
-      // a parameter left out must not differ between the references, unless it has no effect
-      for (int k = 0; k < harness::kNumInertialParams; ++k) {
-        const bool chosen = std::find(chosen_.begin(), chosen_.end(), k) != chosen_.end();
-        if (chosen || !ReferencesDiffer(k) ||
-            analytic_id_.classes[k] == estimate::Identifiability::kUnidentifiable) {
-          continue;
-        }
-        throw std::invalid_argument(
-            std::string("parameters: the reference loads differ in ") +
-            harness::kInertialParamNames[k] + ", which moves the torques (" +
-            estimate::IdentifiabilityName(analytic_id_.classes[k]) +
-            ") but is not estimated: estimate it too, or give references equal in it");
-      }
-      Eigen::MatrixXd P(p_, m);
-      for (int i = 0; i < m; ++i) {
-        const Vector10d pi = sim::LinkInertialParameters(arm_, ref_payloads_[i], link_);
-        for (int k = 0; k < p_; ++k) P(k, i) = pi[chosen_[k]];
-      }
-      try {
-        ref_ = std::make_unique<estimate::ReferenceRegressor>(
-            estimate::ReferenceRegressor::Labeled(P));
-      } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument(std::string("reference_loads: ") + e.what() + " (estimating " +
-                                    ChosenNames() + ")");
-      }
-    }
-    // prior and scales
-    Eigen::VectorXd mean(p_), scale(p_);
-    if (regressor_ == Regressor::kAnalytic) {
-      for (int k = 0; k < p_; ++k) {
-        mean[k] = own_[chosen_[k]];
-        scale[k] = std::max(std::abs(mean[k]), ScaleFloor(chosen_[k]));
-      }
-    } else {
-      const Eigen::MatrixXd refs = ref_->references().bottomRows(p_);
-      mean = refs.rowwise().mean();
-      for (int k = 0; k < p_; ++k) {
-        const double spread = (refs.row(k).array() - mean[k]).abs().maxCoeff();
-        const double floor = regressor_ == Regressor::kUnlabeled ? 1e-3 : ScaleFloor(chosen_[k]);
-        scale[k] = std::max({spread, 0.1 * std::abs(mean[k]), floor});
-      }
-    }
-    estimate::LeastSquaresOptions options;
-    options.forgetting = params.estimator == Estimator::kRls ? params.forgetting : 1.0;
-    options.ridge = params.ridge;
-    ls_ = std::make_unique<estimate::SqrtInformationLeastSquares>(p_, options, mean, scale);
-    theta_ = mean;
+    ResolveLink(params.link);
+    ClassifyOnDesiredTrajectory(ctx.desired_states);
+    AttachReferences(params.reference_loads);
+    ChooseParameters(params.parameters);
+    if (regressor_ == Regressor::kLabeled) BuildLabeledRegressor();
+    MakeEstimator(params);
     // the models
     if (regressor_ != Regressor::kAnalytic) {
       ReferenceModelSettings settings;
@@ -297,7 +191,7 @@ class LoadEstimationMethod final : public harness::Method {
       settings.pd_iterations = params.training_pd_iterations;
       models_ = std::make_unique<ReferenceModels>(ctx, ref_payloads_, ref_names_, settings);
     }
-    G_.resize(n_, m);
+    G_.resize(n_, static_cast<Eigen::Index>(ref_payloads_.size()));
     Y_.resize(n_, 1 + p_);
     Yp_.resize(n_, p_);
     Y10_.resize(n_, harness::kNumInertialParams);
@@ -383,6 +277,134 @@ class LoadEstimationMethod final : public harness::Method {
   }
 
  private:
+  // the estimated link
+  void ResolveLink(const std::string& name) {
+    link_ = name.empty() ? n_ - 1 : arm_.FindLink(name);
+    if (link_ < 0) {
+      std::string names;
+      for (const auto& l : arm_.links) names += (names.empty() ? "" : ", ") + l.name;
+      throw std::invalid_argument("link: '" + name +
+                                  "' is not a link of the robot (its moving links: " + names + ")");
+    }
+    link_name_ = arm_.links[link_].name;
+    own_ = sim::LinkInertialParameters(arm_, {}, link_);
+  }
+
+  // which parameters the desired trajectory identifies, on the analytic regressor
+  void ClassifyOnDesiredTrajectory(const Eigen::MatrixXd& desired) {
+    estimate::IdentifiabilityAccumulator acc(harness::kNumInertialParams);
+    MatrixUpTo7x10d Y;
+    for (Eigen::Index k = 0; k < desired.cols(); ++k) {
+      const auto s = desired.col(k);
+      sim::LinkRegressor(arm_, &dyn_nominal_, link_, s.segment(0, n_), s.segment(n_, n_),
+                         s.segment(2 * n_, n_), &Y);
+      acc.Add(Y);
+    }
+    analytic_id_ = acc.Classify();
+  }
+
+  // the reference loads (all on the estimated link) and the compound link's parameters under each
+  void AttachReferences(const std::vector<json>& reference_loads) {
+    const int m = static_cast<int>(reference_loads.size());
+    for (int i = 0; i < m; ++i) {
+      const std::vector<sim::Payload> p = harness::AttachCanonicalPayload(arm_, reference_loads[i]);
+      if (p.size() != 1 || p[0].link != link_) {
+        throw std::invalid_argument("reference_loads[" + std::to_string(i) + "]: '" + p[0].name +
+                                    "' sits on link '" + arm_.links[p[0].link].name +
+                                    "', not on the estimated link '" + link_name_ + "'");
+      }
+      ref_payloads_.push_back(p);
+      ref_names_.push_back(p[0].name);
+    }
+    // the compound link's parameters under each reference (10 x m)
+    ref_params_.resize(harness::kNumInertialParams, m);
+    for (int i = 0; i < m; ++i) {
+      ref_params_.col(i) = sim::LinkInertialParameters(arm_, ref_payloads_[i], link_);
+    }
+  }
+
+  // the estimated parameters: the unlabeled references' transformed ones, the identifiable ones
+  // the references differ in, or the given list
+  void ChooseParameters(const json& parameters) {
+    const int m = static_cast<int>(ref_payloads_.size());
+    if (regressor_ == Regressor::kUnlabeled) {
+      ref_ = std::make_unique<estimate::ReferenceRegressor>(
+          estimate::ReferenceRegressor::Unlabeled(m));
+      p_ = m - 1;
+    } else {
+      if (parameters.is_string()) {
+        // identifiable, and (with references) one in which the references differ: the others
+        // stay at the references' common value, inside the load-free part
+        for (const int k : analytic_id_.identifiable()) {
+          if (regressor_ == Regressor::kAnalytic || ReferencesDiffer(k)) chosen_.push_back(k);
+        }
+        if (chosen_.empty()) {
+          throw std::invalid_argument(
+              "parameters: the trajectory identifies no parameter of link '" + link_name_ +
+              "' in which the reference loads differ");
+        }
+      } else {
+        for (const json& name : parameters) {
+          for (int k = 0; k < harness::kNumInertialParams; ++k) {
+            if (name.get<std::string>() == harness::kInertialParamNames[k]) chosen_.push_back(k);
+          }
+        }
+      }
+      p_ = static_cast<int>(chosen_.size());
+    }
+  }
+
+  // eq. 13's weights from the references' chosen parameters; a parameter left out must not
+  // differ between the references, unless it has no effect
+  void BuildLabeledRegressor() {
+    const int m = static_cast<int>(ref_payloads_.size());
+    for (int k = 0; k < harness::kNumInertialParams; ++k) {
+      const bool chosen = std::find(chosen_.begin(), chosen_.end(), k) != chosen_.end();
+      if (chosen || !ReferencesDiffer(k) ||
+          analytic_id_.classes[k] == estimate::Identifiability::kUnidentifiable) {
+        continue;
+      }
+      throw std::invalid_argument(
+          std::string("parameters: the reference loads differ in ") +
+          harness::kInertialParamNames[k] + ", which moves the torques (" +
+          estimate::IdentifiabilityName(analytic_id_.classes[k]) +
+          ") but is not estimated: estimate it too, or give references equal in it");
+    }
+    Eigen::MatrixXd P(p_, m);
+    for (int k = 0; k < p_; ++k) P.row(k) = ref_params_.row(chosen_[k]);
+    try {
+      ref_ =
+          std::make_unique<estimate::ReferenceRegressor>(estimate::ReferenceRegressor::Labeled(P));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("reference_loads: ") + e.what() + " (estimating " +
+                                  ChosenNames() + ")");
+    }
+  }
+
+  // the estimator, with its prior (the link's own parameters, or the references' mean) and scales
+  void MakeEstimator(const LoadEstParams& params) {
+    Eigen::VectorXd mean(p_), scale(p_);
+    if (regressor_ == Regressor::kAnalytic) {
+      for (int k = 0; k < p_; ++k) {
+        mean[k] = own_[chosen_[k]];
+        scale[k] = std::max(std::abs(mean[k]), ScaleFloor(chosen_[k]));
+      }
+    } else {
+      const Eigen::MatrixXd refs = ref_->references().bottomRows(p_);
+      mean = refs.rowwise().mean();
+      for (int k = 0; k < p_; ++k) {
+        const double spread = (refs.row(k).array() - mean[k]).abs().maxCoeff();
+        const double floor = regressor_ == Regressor::kUnlabeled ? 1e-3 : ScaleFloor(chosen_[k]);
+        scale[k] = std::max({spread, 0.1 * std::abs(mean[k]), floor});
+      }
+    }
+    estimate::LeastSquaresOptions options;
+    options.forgetting = params.estimator == Estimator::kRls ? params.forgetting : 1.0;
+    options.ridge = params.ridge;
+    ls_ = std::make_unique<estimate::SqrtInformationLeastSquares>(p_, options, mean, scale);
+    theta_ = mean;
+  }
+
   // Y_ = [c^, Y^_S] at x
   void RegressorAt(const Eigen::Ref<const Eigen::VectorXd>& x) {
     const auto q = x.segment(0, n_), qd = x.segment(n_, n_), qdd = x.segment(2 * n_, n_);
@@ -408,15 +430,9 @@ class LoadEstimationMethod final : public harness::Method {
 
   // whether reference loads differ in parameter k of the compound link
   bool ReferencesDiffer(int k) const {
-    double lo = 0.0, hi = 0.0;
-    double size = 0.0;
-    for (std::size_t i = 0; i < ref_payloads_.size(); ++i) {
-      const double v = sim::LinkInertialParameters(arm_, ref_payloads_[i], link_)[k];
-      lo = i == 0 ? v : std::min(lo, v);
-      hi = i == 0 ? v : std::max(hi, v);
-      size = std::max(size, std::abs(v));
-    }
-    return hi - lo > 1e-9 * std::max(size, ScaleFloor(k));
+    if (ref_params_.cols() == 0) return false;
+    const auto v = ref_params_.row(k).array();
+    return v.maxCoeff() - v.minCoeff() > 1e-9 * std::max(v.abs().maxCoeff(), ScaleFloor(k));
   }
 
   std::vector<std::string> AllNames() const {
@@ -456,7 +472,8 @@ class LoadEstimationMethod final : public harness::Method {
   estimate::IdentifiabilityReport analytic_id_;
   std::vector<std::vector<sim::Payload>> ref_payloads_;
   std::vector<std::string> ref_names_;
-  std::vector<int> chosen_;  // estimated parameters (labeled, analytic)
+  Eigen::MatrixXd ref_params_;  // the compound link's ten parameters per reference (10 x m)
+  std::vector<int> chosen_;     // estimated parameters (labeled, analytic)
   int p_ = 0;
   std::unique_ptr<estimate::ReferenceRegressor> ref_;
   std::unique_ptr<estimate::SqrtInformationLeastSquares> ls_;
@@ -480,9 +497,7 @@ std::string CheckLoadEst(const json& params, Regressor regressor) {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
-  if (regressor == Regressor::kAnalytic) return "";
-  if (params.at("models").get<std::string>() == "true") return "";
-  return CheckLwprIdOverrides(params.at("lwpr"));
+  return CheckReferenceModelLwpr(params);
 }
 
 harness::MethodInfo Info(const char* name, const char* description, Regressor regressor) {

@@ -7,6 +7,11 @@
 
 namespace adb::methods {
 
+std::string CheckReferenceModelLwpr(const nlohmann::json& params) {
+  if (!params.contains("lwpr") || params.value("models", std::string()) == "true") return "";
+  return CheckLwprIdOverrides(params.at("lwpr"));
+}
+
 ReferenceModels::ReferenceModels(const harness::MethodContext& ctx,
                                  std::vector<std::vector<sim::Payload>> loads,
                                  std::vector<std::string> names,

@@ -31,6 +31,11 @@ struct ReferenceModelSettings {
   int pd_iterations = 3;        // PD periods at the start of an online phase
 };
 
+/// The part of a check_all (harness::MethodInfo) that methods built on reference models share:
+/// "" or the message of the `lwpr` overrides, unless the parameters take the true models
+/// (`models: "true"`) or have no learner.
+std::string CheckReferenceModelLwpr(const nlohmann::json& params);
+
 class ReferenceModels {
  public:
   /// One model per entry of `loads` (each a payload set), named by `names`.
