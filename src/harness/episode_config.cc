@@ -294,7 +294,10 @@ json ResolvePayloadEntry(const json& entry, const std::string& file, const std::
                          const fs::path& assets_dir, const std::vector<json>& robots) {
   std::vector<sim::ArmModel> arms;
   for (const json& r : robots) arms.push_back(RobotModel(r));
-  const json p = ResolvePayload(entry, file, path, assets_dir, robots, arms);
+  // "none" in a list of payloads is the empty condition: a payload of no mass
+  const bool none = entry.is_string() && entry.get<std::string>() == "none";
+  const json p = ResolvePayload(none ? json{{"name", "none"}, {"mass", 0.0}} : entry, file, path,
+                                assets_dir, robots, arms);
   if (p.is_null()) throw ConfigError(file, path, "must be a payload, got " + entry.dump());
   return p;
 }

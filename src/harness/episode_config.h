@@ -50,7 +50,7 @@ nlohmann::json ResolveEpisodeSettings(const nlohmann::json& episode, const std::
 /// A payload entry (a name of assets/payloads/<name>.json, a path, or an inline object) checked
 /// against every robot of `robots` (canonical entries): its canonical object {"name", "link",
 /// "mass", "com", "inertia": [ixx, ixy, ixz, iyy, iyz, izz]}, the form AttachCanonicalPayload
-/// (load_schedule.h) reads.
+/// (load_schedule.h) reads. "none" is a payload of no mass (the empty condition of a list).
 /// @throws std::exception (ConfigError) naming `file` and `path` for a missing or invalid payload
 ///         or one that does not fit a robot.
 nlohmann::json ResolvePayloadEntry(const nlohmann::json& entry, const std::string& file,

@@ -16,21 +16,29 @@
 #include "common/json_io.h"
 #include "common/rng.h"
 #include "learn/lwpr.h"
+#include "learn/spgp.h"
 
 namespace adb::learn {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: adaptbench learn --train TRAIN.csv --test TEST.csv --inputs N [--config lwpr.json]\n"
-    "                        [--epochs E] [--seed S] [--save model.json]\n"
-    "Trains LWPR on TRAIN.csv (first N columns inputs, the rest outputs; optional header line)\n"
-    "and prints test nMSE, field counts and timings as JSON.\n";
+    "usage: adaptbench learn --train TRAIN.csv --test TEST.csv --inputs N [--learner lwpr|spgp]\n"
+    "                        [--config CONFIG.json] [--epochs E] [--seed S] [--save model.json]\n"
+    "Trains a learner on TRAIN.csv (first N columns inputs, the rest outputs; optional header\n"
+    "line) and prints test nMSE and timings as JSON.\n"
+    "  --learner lwpr  LWPR (the default), incremental: E epochs (default 1) in an order\n"
+    "                  shuffled by seed S (default 0); --config takes an LWPR config\n"
+    "  --learner spgp  the sparse GP SPGP / FITC, batch: --config takes an SPGP config,\n"
+    "                  --seed S overrides its \"seed\", --epochs is rejected\n";
 
 struct Options {
   std::string train, test, config, save;
+  std::string learner = "lwpr";
   int inputs = -1;
   long epochs = 1;
+  bool epochs_given = false;
   unsigned long long seed = 0;
+  bool seed_given = false;
 };
 
 // a whole-string integer, or a ConfigError naming the flag
@@ -67,20 +75,32 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
       o.save = a.Value();
     } else if (a.Is("--inputs")) {
       o.inputs = static_cast<int>(ParseInteger(a.arg(), a.Value(), 1, 100000));
+    } else if (a.Is("--learner")) {
+      o.learner = a.Value();
+      if (o.learner != "lwpr" && o.learner != "spgp") {
+        throw ConfigError("", "--learner", "must be lwpr or spgp, got '" + o.learner + "'");
+      }
     } else if (a.Is("--epochs")) {
       o.epochs = static_cast<long>(ParseInteger(a.arg(), a.Value(), 1, 1000000));
+      o.epochs_given = true;
     } else if (a.Is("--seed")) {
       o.seed = static_cast<unsigned long long>(
           ParseInteger(a.arg(), a.Value(), 0, 9223372036854775807LL));
+      o.seed_given = true;
     } else {
       throw ConfigError("", a.arg(),
-                        "unknown flag; allowed: --train --test --inputs --config --epochs --seed "
-                        "--save");
+                        "unknown flag; allowed: --train --test --inputs --learner --config "
+                        "--epochs --seed --save");
     }
   }
   if (o.train.empty()) throw ConfigError("", "--train", "is required");
   if (o.test.empty()) throw ConfigError("", "--test", "is required");
   if (o.inputs < 0) throw ConfigError("", "--inputs", "is required");
+  if (o.learner == "spgp" && o.epochs_given) {
+    throw ConfigError("", "--epochs",
+                      "does not apply to --learner spgp (a batch learner; set \"iterations\" in "
+                      "its --config instead)");
+  }
   return o;
 }
 
@@ -181,18 +201,31 @@ Eigen::VectorXd Scales(const Eigen::MatrixXd& m) {
   return sd;
 }
 
-}  // namespace
-
-int RunLearnCommand(std::span<const std::string> args) {
-  bool help = false;
-  const Options o = ParseOptions(args, &help);
-  if (help) {
-    std::fputs(kUsage, stdout);
-    return 0;
+// the report fields every learner shares: nmse per output (null for a constant test target)
+// and the sizes
+void AddCommonReport(const Options& o, const Table& train, const Table& test,
+                     const Eigen::VectorXd& squared_error, nlohmann::json* out) {
+  const double n_test = static_cast<double>(test.x.cols());
+  const Eigen::VectorXd mean = test.y.rowwise().mean();
+  const Eigen::VectorXd var = (test.y.colwise() - mean).cwiseAbs2().rowwise().mean();
+  (*out)["nmse"] = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < squared_error.size(); ++k) {
+    const double mse = squared_error(k) / n_test;
+    if (var(k) > 0.0) {
+      (*out)["nmse"].push_back(mse / var(k));
+    } else {
+      (*out)["nmse"].push_back(nullptr);
+    }
   }
-  const Table train = ReadCsv(o.train, o.inputs, -1);
+  (*out)["n_train"] = train.x.cols();
+  (*out)["n_test"] = test.x.cols();
+  (*out)["n_in"] = o.inputs;
+  (*out)["n_out"] = train.y.rows();
+}
+
+// LWPR: incremental training over seeded shuffled epochs, then the test rows
+nlohmann::json RunLwpr(const Options& o, const Table& train, const Table& test) {
   const int n_out = static_cast<int>(train.y.rows());
-  const Table test = ReadCsv(o.test, o.inputs, o.inputs + n_out);
   // the configuration, with data-derived normalisation unless it sets its own
   nlohmann::json jc = nlohmann::json::object();
   if (!o.config.empty()) jc = ReadJsonFile(o.config);
@@ -224,34 +257,86 @@ int RunLearnCommand(std::span<const std::string> args) {
     se += (yp - test.y.col(i)).cwiseAbs2();
   }
   const auto t2 = std::chrono::steady_clock::now();
-  const double n_test = static_cast<double>(test.x.cols());
-  const Eigen::VectorXd mean = test.y.rowwise().mean();
-  const Eigen::VectorXd var = (test.y.colwise() - mean).cwiseAbs2().rowwise().mean();
   if (!o.save.empty()) SaveLwprModel(model, o.save);
   // report
   nlohmann::json out;
-  out["nmse"] = nlohmann::json::array();
+  out["learner"] = "lwpr";
+  AddCommonReport(o, train, test, se, &out);
   out["fields"] = nlohmann::json::array();
-  for (int k = 0; k < n_out; ++k) {
-    const double mse = se(k) / n_test;
-    // a constant test target has no variance: report the MSE itself as null nMSE
-    if (var(k) > 0.0) {
-      out["nmse"].push_back(mse / var(k));
-    } else {
-      out["nmse"].push_back(nullptr);
-    }
-    out["fields"].push_back(model.n_rf(k));
-  }
+  for (int k = 0; k < n_out; ++k) out["fields"].push_back(model.n_rf(k));
   const double train_s = std::chrono::duration<double>(t1 - t0).count();
   const double test_s = std::chrono::duration<double>(t2 - t1).count();
   out["updates"] = updates;
   out["wall_s"] = std::chrono::duration<double>(t2 - t0).count();
   out["us_per_update"] = updates > 0 ? 1e6 * train_s / static_cast<double>(updates) : 0.0;
-  out["us_per_predict"] = 1e6 * test_s / n_test;
-  out["n_train"] = train.x.cols();
-  out["n_test"] = test.x.cols();
-  out["n_in"] = o.inputs;
-  out["n_out"] = n_out;
+  out["us_per_predict"] = 1e6 * test_s / static_cast<double>(test.x.cols());
+  return out;
+}
+
+// SPGP: batch training, then the test rows with the mean, then again with mean and stddev
+nlohmann::json RunSpgp(const Options& o, const Table& train, const Table& test) {
+  const int n_out = static_cast<int>(train.y.rows());
+  nlohmann::json jc = nlohmann::json::object();
+  if (!o.config.empty()) jc = ReadJsonFile(o.config);
+  SpgpConfig cfg = ParseSpgpConfig(jc, o.config, "");
+  if (o.seed_given) cfg.seed = o.seed;
+  // train
+  const auto t0 = std::chrono::steady_clock::now();
+  const SpgpModel model = TrainSpgp(cfg, train.x, train.y);
+  const auto t1 = std::chrono::steady_clock::now();
+  // predict the test rows: the mean only, then the mean and the standard deviation
+  SpgpWorkspace ws(model);
+  Eigen::VectorXd yp(n_out), sd(n_out);
+  Eigen::VectorXd se = Eigen::VectorXd::Zero(n_out);
+  for (Eigen::Index i = 0; i < test.x.cols(); ++i) {
+    Predict(model, &ws, test.x.col(i), yp);
+    se += (yp - test.y.col(i)).cwiseAbs2();
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  double sd_sum = 0.0;
+  for (Eigen::Index i = 0; i < test.x.cols(); ++i) {
+    Predict(model, &ws, test.x.col(i), yp, sd);
+    sd_sum += sd.sum();
+  }
+  const auto t3 = std::chrono::steady_clock::now();
+  if (!o.save.empty()) SaveSpgpModel(model, o.save);
+  // report
+  const double n_test = static_cast<double>(test.x.cols());
+  nlohmann::json out;
+  out["learner"] = "spgp";
+  AddCommonReport(o, train, test, se, &out);
+  out["log_marginal_likelihood"] = nlohmann::json::array();
+  out["iterations"] = nlohmann::json::array();
+  out["stop"] = nlohmann::json::array();
+  for (const SpgpOutputModel& m : model.out) {
+    out["log_marginal_likelihood"].push_back(m.fit.log_marginal_likelihood);
+    out["iterations"].push_back(m.fit.iterations);
+    out["stop"].push_back(m.fit.stop);
+  }
+  out["mean_stddev"] = sd_sum / (n_test * n_out);
+  out["n_pseudo"] = model.n_pseudo();
+  out["train_s"] = std::chrono::duration<double>(t1 - t0).count();
+  out["wall_s"] = std::chrono::duration<double>(t2 - t0).count();
+  out["us_per_predict"] = 1e6 * std::chrono::duration<double>(t2 - t1).count() / n_test;
+  out["us_per_predict_stddev"] = 1e6 * std::chrono::duration<double>(t3 - t2).count() / n_test;
+  out["config"] = SpgpConfigToJson(cfg);
+  return out;
+}
+
+}  // namespace
+
+int RunLearnCommand(std::span<const std::string> args) {
+  bool help = false;
+  const Options o = ParseOptions(args, &help);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  const Table train = ReadCsv(o.train, o.inputs, -1);
+  const int n_out = static_cast<int>(train.y.rows());
+  const Table test = ReadCsv(o.test, o.inputs, o.inputs + n_out);
+  const nlohmann::json out =
+      o.learner == "spgp" ? RunSpgp(o, train, test) : RunLwpr(o, train, test);
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }

@@ -7,7 +7,9 @@
 // noise from the LWPR confidence bounds of the models the augmented model is made of (000
 // Table II), or estimated per step from the prior alone (`temporal: none`); offline, the RTS
 // smoother. Control either leaves the estimate out (pure feedback) or uses it in the
-// feed-forward tau = A(x_des) + B(x_des) c^ + PD.
+// feed-forward tau = A(x_des) + B(x_des) c^ + PD. With `context: true` the model's predictions
+// and feed-forward take the payload's true mass instead of the estimate (privileged, like the
+// oracle: the augmented model's accuracy alone, on labeled and unlabeled masses).
 
 #include <algorithm>
 #include <cmath>
@@ -36,6 +38,13 @@ const harness::EnumNames<Temporal>& TemporalNames() {
   return names;
 }
 
+enum class ContextSource { kEstimated, kTrue };
+const harness::EnumNames<ContextSource>& ContextSourceNames() {
+  static const harness::EnumNames<ContextSource> names{{"estimated", ContextSource::kEstimated},
+                                                       {"true", ContextSource::kTrue}};
+  return names;
+}
+
 enum class ControlMode { kFeedback, kAugmented };
 const harness::EnumNames<ControlMode>& ControlNames() {
   static const harness::EnumNames<ControlMode> names{{"feedback", ControlMode::kFeedback},
@@ -51,6 +60,7 @@ struct AugmentedParams {
   double prior_std = 1.0;             // about the labeled masses' midpoint [kg]
   double min_observation_std = 0.01;  // [N m]
   ControlMode control = ControlMode::kAugmented;
+  ContextSource context = ContextSource::kEstimated;
 
   static std::vector<harness::ParamSpec> Specs() {
     return {harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
@@ -78,7 +88,10 @@ struct AugmentedParams {
             harness::PositiveNumber("min_observation_std", 0.01,
                                     "floor of the observation noise per joint [N m]"),
             harness::OneOf("control", ControlMode::kAugmented, ControlNames(),
-                           "feedback: estimate only, pure PD; augmented: tau = A + B c^ + PD")};
+                           "feedback: estimate only, pure PD; augmented: tau = A + B c^ + PD"),
+            harness::OneOf("context", ContextSource::kEstimated, ContextSourceNames(),
+                           "the mass the model predicts and feeds forward with: the estimate, or "
+                           "the payload's true mass (privileged: the model's accuracy alone)")};
   }
 
   static AugmentedParams Parse(const json& p) {
@@ -94,6 +107,7 @@ struct AugmentedParams {
     a.prior_std = p.at("prior_std").get<double>();
     a.min_observation_std = p.at("min_observation_std").get<double>();
     a.control = ControlNames().Parse(p.at("control"));
+    a.context = ContextSourceNames().Parse(p.at("context"));
     return a;
   }
 };
@@ -110,6 +124,7 @@ class AugmentedMethod final : public harness::Method {
       : n_(ctx.arm->nq),
         temporal_(params.temporal),
         control_(params.control),
+        true_context_(params.context == ContextSource::kTrue),
         min_r_(params.min_observation_std * params.min_observation_std),
         kp_(ctx.kp),
         kd_(ctx.kd),
@@ -149,6 +164,7 @@ class AugmentedMethod final : public harness::Method {
         }
       }
       masses(0, static_cast<Eigen::Index>(i)) = a.inertia.mass;
+      link_ = a.link;
       loads.push_back(p);
       names.push_back(a.name);
     }
@@ -192,7 +208,7 @@ class AugmentedMethod final : public harness::Method {
       x_ << in.q_des, in.qd_des, in.qdd_des;
       models_->Predict(x_, &G_);
       ref_->Apply(G_, Y_);
-      out->tau_ff.noalias() = Y_.col(0) + Y_.col(1) * belief_.mean[0];
+      out->tau_ff.noalias() = Y_.col(0) + Y_.col(1) * ContextValue();
       warnings_ += ZeroIfNonFinite(&out->tau_ff);
     }
     PdFeedback(kp_, kd_, in.gain_scale, in, &out->tau_fb);
@@ -232,8 +248,16 @@ class AugmentedMethod final : public harness::Method {
     }
     ++observed_;
     if (train) return false;
-    predicted.noalias() = Y_.col(0) + Y_.col(1) * belief_.mean[0];
+    predicted.noalias() = Y_.col(0) + Y_.col(1) * ContextValue();
     return true;
+  }
+
+  // privileged, read only with `context: true`: the mass on the labeled contexts' link
+  void SetTruePayloads(const std::vector<sim::Payload>& payloads) override {
+    true_mass_ = 0.0;
+    for (const sim::Payload& p : payloads) {
+      if (p.link == link_) true_mass_ += p.inertia.mass;
+    }
   }
 
   std::vector<harness::EstimatedQuantity> EstimatedQuantities() const override {
@@ -272,9 +296,14 @@ class AugmentedMethod final : public harness::Method {
   }
 
  private:
+  double ContextValue() const { return true_context_ ? true_mass_ : belief_.mean[0]; }
+
   int n_;
   Temporal temporal_;
   ControlMode control_;
+  bool true_context_;
+  int link_ = 0;
+  double true_mass_ = 0.0;
   double min_r_, q_ = 0.0;
   VectorUpTo7d kp_, kd_;
   std::unique_ptr<estimate::ReferenceRegressor> ref_;

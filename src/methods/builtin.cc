@@ -12,6 +12,8 @@ void RegisterBuiltinMethods(harness::MethodRegistry* registry) {
   registry->Register(LoadEstUnlabeledMethodInfo());
   registry->Register(AdaptiveAnalyticMethodInfo());
   registry->Register(AugmentedMethodInfo());
+  registry->Register(PidmMethodInfo());
+  registry->Register(SpgpTestMethodInfo());
 }
 
 const harness::MethodRegistry& BuiltinMethods() {

@@ -27,5 +27,7 @@ harness::MethodInfo LoadEstMethodInfo();
 harness::MethodInfo LoadEstUnlabeledMethodInfo();
 harness::MethodInfo AdaptiveAnalyticMethodInfo();
 harness::MethodInfo AugmentedMethodInfo();
+harness::MethodInfo PidmMethodInfo();
+harness::MethodInfo SpgpTestMethodInfo();
 
 }  // namespace adb::methods

@@ -1709,9 +1709,15 @@ struct Builder {
         const std::string method =
             e.at("method").at("name").get<std::string>() +
             (e.at("method").contains("params") ? " " + e.at("method").at("params").dump() : "");
+        // an optional "loads" list limits the figure to the loads it was measured on
+        std::set<std::string> loads;
+        if (e.contains("loads")) {
+          for (const json& l : e.at("loads")) loads.insert(l.get<std::string>());
+        }
         bool any = false;
         for (const auto& [k, g] : groups) {
           if (labels.count(k.method) == 0) continue;
+          if (!loads.empty() && loads.count(k.load) == 0) continue;
           const auto s = StatOf(g, metric);
           h += "<tr data-metric=\"" + Esc(metric) + "\" data-method=\"" + Esc(method) + "\">" +
                TdW(Esc(e.at("quantity").get<std::string>())) +

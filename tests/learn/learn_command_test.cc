@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 
 #include "common/config_error.h"
 #include "learn/lwpr.h"
+#include "learn/spgp.h"
 #include "learn/synthetic.h"
 
 namespace adb::learn {
@@ -149,11 +151,100 @@ TEST_F(LearnCommandTest, BadFlagsAndConfigAreConfigErrors) {
   EXPECT_NE(e.find("bad_config.json: wgen: unknown key"), std::string::npos) << e;
 }
 
+TEST_F(LearnCommandTest, TrainsSpgpAndReportsItsFields) {
+  const std::string train = WriteCsv("train.csv", MakeCrossData(200, 0.1, 5), true);
+  const std::string test = WriteCsv("test.csv", MakeCrossGrid(), false);
+  const fs::path cfg = dir_ / "spgp.json";
+  std::ofstream(cfg) << R"({"pseudo_inputs": 15, "iterations": 40, "init": "kmeans"})";
+  const std::string model = (dir_ / "model.json").string();
+  const std::vector<std::string> args = {"--train",  train,        "--test",    test,
+                                         "--inputs", "2",          "--learner", "spgp",
+                                         "--config", cfg.string(), "--seed",    "3"};
+  std::vector<std::string> with_save = args;
+  with_save.insert(with_save.end(), {"--save", model});
+  int rc = -1;
+  const nlohmann::json out = Run(with_save, &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(out["learner"], "spgp");
+  ASSERT_EQ(out["nmse"].size(), 1u);
+  // 200 noisy samples do not resolve the cross's thin ridges (measured 0.18)
+  EXPECT_LT(out["nmse"][0].get<double>(), 0.3);
+  ASSERT_EQ(out["log_marginal_likelihood"].size(), 1u);
+  EXPECT_TRUE(std::isfinite(out["log_marginal_likelihood"][0].get<double>()));
+  EXPECT_GT(out["iterations"][0].get<int>(), 0);
+  EXPECT_EQ(out["stop"].size(), 1u);
+  EXPECT_GT(out["train_s"].get<double>(), 0.0);
+  EXPECT_GE(out["wall_s"].get<double>(), out["train_s"].get<double>());
+  EXPECT_GT(out["us_per_predict"].get<double>(), 0.0);
+  EXPECT_GT(out["us_per_predict_stddev"].get<double>(), 0.0);
+  EXPECT_GT(out["mean_stddev"].get<double>(), 0.0);
+  EXPECT_EQ(out["n_pseudo"].get<int>(), 15);
+  EXPECT_EQ(out["n_train"].get<long>(), 200);
+  EXPECT_EQ(out["n_test"].get<long>(), 41 * 41);
+  EXPECT_EQ(out["n_in"].get<int>(), 2);
+  EXPECT_EQ(out["n_out"].get<int>(), 1);
+  // the configuration used, with --seed in it
+  EXPECT_EQ(out["config"]["pseudo_inputs"].get<int>(), 15);
+  EXPECT_EQ(out["config"]["init"], "kmeans");
+  EXPECT_EQ(out["config"]["seed"].get<int>(), 3);
+  EXPECT_FALSE(out.contains("fields"));
+  // the saved model is the one measured
+  const SpgpModel m = LoadSpgpModel(model);
+  EXPECT_EQ(m.n_pseudo(), 15);
+  EXPECT_EQ(m.out[0].fit.log_marginal_likelihood, out["log_marginal_likelihood"][0].get<double>());
+  // the same seed gives the same result
+  int rc2 = -1;
+  const nlohmann::json again = Run(args, &rc2);
+  EXPECT_EQ(again["nmse"], out["nmse"]);
+  EXPECT_EQ(again["log_marginal_likelihood"], out["log_marginal_likelihood"]);
+}
+
+TEST_F(LearnCommandTest, SpgpConfigKeysDefault) {
+  // only "iterations" set (kept small): M is the default 100, the seed the default 0
+  const std::string train = WriteCsv("train.csv", MakeCrossData(110, 0.1, 6), false);
+  const fs::path cfg = dir_ / "spgp.json";
+  std::ofstream(cfg) << R"({"iterations": 3})";
+  int rc = -1;
+  const nlohmann::json out = Run({"--train", train, "--test", train, "--inputs", "2",
+                                  "--learner=spgp", "--config", cfg.string()},
+                                 &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(out["config"]["pseudo_inputs"].get<int>(), 100);
+  EXPECT_EQ(out["config"]["seed"].get<int>(), 0);
+  EXPECT_EQ(out["config"]["jitter"].get<double>(), 1e-6);
+  EXPECT_LE(out["iterations"][0].get<int>(), 3);
+  EXPECT_LT(out["nmse"][0].get<double>(), 1.0);
+}
+
+TEST_F(LearnCommandTest, BadLearnerAndSpgpFlagsAreConfigErrors) {
+  const std::string good = WriteCsv("good.csv", MakeCrossData(20, 0.1, 7), false);
+  const std::vector<std::string> base = {"--train", good, "--test", good, "--inputs", "2"};
+  const auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return ErrorOf(a);
+  };
+  std::string e = with({"--learner", "gp"});
+  EXPECT_NE(e.find("--learner: must be lwpr or spgp, got 'gp'"), std::string::npos) << e;
+  e = with({"--learner", "spgp", "--epochs", "2"});
+  EXPECT_NE(e.find("--epochs: does not apply to --learner spgp"), std::string::npos) << e;
+  const fs::path bad = dir_ / "spgp.json";
+  std::ofstream(bad) << R"({"pseudo_input": 5})";
+  e = with({"--learner", "spgp", "--config", bad.string()});
+  EXPECT_NE(e.find("spgp.json: pseudo_input: unknown key"), std::string::npos) << e;
+  // the default M = 100 needs at least 100 training rows
+  e = with({"--learner", "spgp"});
+  EXPECT_NE(e.find("pseudo_inputs: is 100 but there are only 20 training samples"),
+            std::string::npos)
+      << e;
+}
+
 TEST_F(LearnCommandTest, HelpPrintsUsage) {
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(RunLearnCommand(std::vector<std::string>{"--help"}), 0);
-  EXPECT_NE(::testing::internal::GetCapturedStdout().find("usage: adaptbench learn"),
-            std::string::npos);
+  const std::string usage = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(usage.find("usage: adaptbench learn"), std::string::npos);
+  EXPECT_NE(usage.find("[--learner lwpr|spgp]"), std::string::npos);
 }
 
 }  // namespace

@@ -88,6 +88,30 @@ TEST(AugmentedTest, AMassStepIsFollowedFasterWithMoreTransitionNoise) {
   EXPECT_LT(error_after(1e-2, 1.0), 0.01);
 }
 
+// `context: true` evaluates the model at the payload's true mass: with the true dynamics at
+// two labeled masses the augmented model is exact for any mass of the shape (the dynamics are
+// linear in it), so its torque prediction beats the same model at an estimate held far off by a
+// tight prior
+TEST(AugmentedTest, TheTrueContextMeasuresTheModelAlone) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 1}};
+  const json load = {{"type", "static"}, {"payload", "sphere_3.25kg"}};
+  auto nmse = [&](const char* context) {
+    const harness::CellOutcome o = harness::RunEpisode(AugmentedCell({{"models", "true"},
+                                                                      {"contexts", kContexts},
+                                                                      {"control", "feedback"},
+                                                                      {"temporal", "none"},
+                                                                      {"prior_std", 1e-3},
+                                                                      {"context", context}},
+                                                                     load, 0.0, ep),
+                                                       methods::BuiltinMethods());
+    EXPECT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    return o.metrics.at("summary").at("nmse").get<double>();
+  };
+  const double exact = nmse("true"), estimated = nmse("estimated");
+  EXPECT_LT(exact, 1e-6);
+  EXPECT_GT(estimated, 100.0 * exact) << "exact " << exact;
+}
+
 TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
   auto expect_error = [](const json& params, const std::string& path, const std::string& text) {
     const json doc = {{"robots", json::array({"arm3"})},
@@ -107,6 +131,8 @@ TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
     }
   };
   expect_error({{"transition_std", -0.1}}, "methods[0].params.transition_std", "must be in");
+  expect_error({{"context", "guessed"}}, "methods[0].params.context",
+               "must be \"estimated\" or \"true\"");
   expect_error({{"contexts", {"sphere_0.75kg"}}}, "methods[0].params.contexts",
                "at least 2 payloads");
   expect_error({{"contexts", {"sphere_0.75kg", "point_1kg"}}}, "methods[0].params",

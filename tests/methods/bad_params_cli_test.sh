@@ -56,8 +56,8 @@ expect_bad "methods[0].params.reference_loads[1]: the same payload as methods[0]
   "{$head, \"methods\": [{\"name\": \"load-est-unlabeled\", \"params\": {\"reference_loads\": [\"ref_load_a\", {\"name\": \"again\", \"mass\": 0.5, \"com\": [0, 0, 0], \"inertia\": {\"sphere\": 0.04}}]}}]}"
 
 # the replication sweeps parse (a bad path would exit 2 before any cell runs)
-for s in paper000-fig6 paper000-em paper000-augmented paper001-stationary paper001-nonstationary paper001-imperfect \
-  paper001-unlabeled paper001-iiwa; do
+for s in paper000-fig6 paper000-em paper000-augmented paper000-augmented-discrete paper000-augmented-iiwa paper001-stationary paper001-nonstationary paper001-imperfect \
+  paper001-unlabeled paper001-iiwa paper002; do
   "$bin" run --sweep "$src/assets/sweeps/$s.json" --out "$work/$s" --shard 99999/100000 >"$work/stdout" 2>"$work/stderr"
   got=$?
   if [[ $got -ne 0 ]]; then

@@ -1,0 +1,127 @@
+// The parametric inverse-dynamics model (paper 002, methods/pidm_method.cc) through real
+// episodes with the arm's true dynamics in place of the sparse GPs, and its parameter checks.
+
+#include <gtest/gtest.h>
+
+#include "common/config_error.h"
+#include "fixture.h"
+#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "harness/sweep_config.h"
+#include "methods/builtin.h"
+
+namespace adb {
+namespace {
+
+using nlohmann::json;
+
+harness::CellSpec Cell(const std::string& method, json params, const json& load,
+                       const json& episode) {
+  const json robot =
+      harness::ResolveRobotEntry(json{{"name", "arm3"}}, "", "robots[0]", test::AssetsDir());
+  const harness::MethodRegistry& reg = methods::BuiltinMethods();
+  json validated = reg.ValidateParams(*reg.Find(method), params, "", "methods[0]");
+  if (validated.contains("conditions")) {
+    for (json& c : validated["conditions"]) {
+      c = harness::ResolvePayloadEntry(c, "", "conditions", test::AssetsDir(), {robot});
+    }
+  }
+  harness::CellSpec cell;
+  cell.id = "test";
+  cell.config = {
+      {"robot", robot},
+      {"method", {{"name", method}, {"params", validated}}},
+      {"load", harness::ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {robot})},
+      {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
+      {"seed", 1},
+      {"episode", harness::ResolveEpisodeSettings(episode, "", "episode")}};
+  return cell;
+}
+
+double LastIteration(const harness::CellOutcome& o, const char* metric) {
+  const json& it = o.metrics.at("per_iteration");
+  double sum = 0.0;
+  for (const json& v : it.back().at(metric)) sum += v.get<double>();
+  return sum;
+}
+
+// The sphere's dynamics are affine in its mass, so a 1.25 kg sphere is inside the span of the
+// conditions none, 0.75 kg and 2.25 kg: with the true dynamics as eigen-models the aligned
+// torques have rank 2, the weights' RLS from zero recovers the test condition's weights (its
+// mass's affine combination of the conditions'), and computed-torque tracking converges to the
+// oracle's under the same law.
+TEST(PidmTest, TrueEigenModelsRecoverAConditionInTheirSpan) {
+  const json ep = {{"iterations", 3}, {"pd_iterations", 0}, {"series_points", 100}};
+  const json load = {{"type", "static"}, {"payload", "sphere_1.25kg"}};
+  const harness::CellOutcome o = harness::RunEpisode(
+      Cell("pidm",
+           {{"models", "true"},
+            {"conditions", {"none", "sphere_0.75kg", "sphere_2.25kg"}},
+            {"explained", 1.0}},
+           load, ep),
+      methods::BuiltinMethods());
+  ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+  const json& d = o.metrics.at("method");
+  ASSERT_EQ(d.at("dimensions").get<int>(), 2) << d.dump();
+  // the test condition's weights: (1 - 1.25 / 2.25) of none's and 1.25 / 2.25 of 2.25 kg's
+  const json& w = d.at("condition_weights");
+  const double b = 1.25 / 2.25;
+  for (int j = 0; j < 2; ++j) {
+    const double want = (1.0 - b) * w[0][j].get<double>() + b * w[2][j].get<double>();
+    const json& got = o.series.at("estimates").at("weights[" + std::to_string(j) + "]");
+    EXPECT_NEAR(got.at("estimate").back().get<double>(), want, 1e-3 * std::abs(want) + 1e-6)
+        << "weight " << j;
+  }
+  EXPECT_LT(o.metrics.at("summary").at("nmse").get<double>(), 1e-3);
+
+  const harness::CellOutcome oracle = harness::RunEpisode(
+      Cell("oracle", {{"controller", "computed_torque"}}, load, ep), methods::BuiltinMethods());
+  ASSERT_EQ(oracle.status, harness::CellStatus::kOk) << oracle.error;
+  const harness::CellOutcome pd =
+      harness::RunEpisode(Cell("pd", json::object(), load, ep), methods::BuiltinMethods());
+  const double pidm_err = LastIteration(o, "tracking_error");
+  const double oracle_err = LastIteration(oracle, "tracking_error");
+  const double pd_err = LastIteration(pd, "tracking_error");
+  EXPECT_LT(pidm_err, 1.5 * oracle_err + 1e-9) << "oracle " << oracle_err;
+  EXPECT_LT(pidm_err, 0.01 * pd_err) << "pd " << pd_err;
+}
+
+TEST(PidmTest, BadParametersNameTheSweepEntry) {
+  auto expect_error = [](const std::string& method, const json& params, const std::string& load,
+                         const std::string& path, const std::string& text) {
+    const json doc = {{"robots", json::array({"arm3"})},
+                      {"methods", json::array({json{{"name", method}, {"params", params}}})},
+                      {"loads", json::array({load})},
+                      {"noise", json::array({0.0})},
+                      {"seeds", json::array({1u})}};
+    try {
+      harness::ParseSweep(doc, "bad.json", methods::BuiltinMethods(),
+                          harness::BuiltinSweepResolvers(methods::BuiltinMethods()),
+                          test::AssetsDir());
+      ADD_FAILURE() << "no error for " << params.dump();
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.json: " + path), std::string::npos) << what;
+      EXPECT_NE(what.find(text), std::string::npos) << what;
+    }
+  };
+  const json three = {"none", "sphere_0.75kg", "sphere_2.25kg"};
+  expect_error("pidm", {{"conditions", three}, {"dimensions", 4}}, "static_1kg",
+               "methods[0].params", "J = 4 is more than the 3 conditions");
+  expect_error("pidm", {{"forgetting", 0.0}}, "static_1kg", "methods[0].params.forgetting",
+               "must be in (0, 1]");
+  expect_error("pidm", {{"forgetting", 1.5}}, "static_1kg", "methods[0].params.forgetting",
+               "must be in (0, 1]");
+  expect_error("pidm", {{"conditions", json::array()}}, "static_1kg",
+               "methods[0].params.conditions", "at least 2 payloads");
+  expect_error("pidm", {{"explained", 0.0}}, "static_1kg", "methods[0].params.explained",
+               "must be in (0, 1]");
+  expect_error("pidm", {{"spgp", {{"pseudo_inputs", 0}}}}, "static_1kg", "methods[0].params",
+               "spgp.pseudo_inputs");
+  expect_error("pidm", {{"sample_interval", 1.0}}, "static_1kg", "methods[0].params",
+               "fewer than spgp.pseudo_inputs");
+  expect_error("spgp-test", json::object(), "drifting_mass", "loads[0]", "discrete contexts");
+}
+
+}  // namespace
+}  // namespace adb
