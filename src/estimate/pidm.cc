@@ -1,14 +1,13 @@
 #include "estimate/pidm.h"
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <nanoflann.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/SVD>
-#include <nanoflann.hpp>
 
 namespace adb::estimate {
 namespace {
@@ -127,9 +126,9 @@ AlignedData AlignConditions(const std::vector<ConditionData>& conditions,
     if (far2 <= max_d2) kept.push_back(t);
   }
   if (kept.empty()) {
-    throw std::invalid_argument("alignment: no input is within max_distance " +
-                                Show(options.max_distance) + " of every condition (the closest: " +
-                                Show(worst.minCoeff()) + ")");
+    throw std::invalid_argument(
+        "alignment: no input is within max_distance " + Show(options.max_distance) +
+        " of every condition (the closest: " + Show(worst.minCoeff()) + ")");
   }
 
   const Eigen::Index C = static_cast<Eigen::Index>(kept.size());
@@ -192,8 +191,7 @@ Eigen::MatrixXd BasisTargets(const EigenModels& models, int j, int n) {
   }
   if (n <= 0 || models.basis.cols() % n != 0) {
     throw std::invalid_argument("eigen-models: " + std::to_string(models.basis.cols()) +
-                                " targets are not a multiple of " + std::to_string(n) +
-                                " outputs");
+                                " targets are not a multiple of " + std::to_string(n) + " outputs");
   }
   const Eigen::RowVectorXd row = models.basis.row(j);
   return Eigen::Map<const Eigen::MatrixXd>(row.data(), n, models.basis.cols() / n);

@@ -21,10 +21,9 @@
 /// Eigen::MatrixXd targets = BasisTargets(eig, j, n);   // n x C: eigen-model j at the contents
 /// ```
 
+#include <Eigen/Core>
 #include <limits>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace adb::estimate {
 
@@ -46,12 +45,12 @@ struct AlignmentOptions {
 };
 
 struct AlignedData {
-  Eigen::MatrixXd contents;     // X_c: d x C, the reference condition's kept inputs
-  Eigen::MatrixXd torques;      // U_all: M x nC, (m, c n + i) = output i of condition m at c
-  Eigen::MatrixXi neighbours;   // M x C: the sample of condition m aligned with content c
-  Eigen::VectorXd distance;     // C: the farthest neighbour's distance (scaled) per content
-  Eigen::VectorXd scale;        // d: the scale used
-  long candidates = 0;          // the reference condition's samples
+  Eigen::MatrixXd contents;    // X_c: d x C, the reference condition's kept inputs
+  Eigen::MatrixXd torques;     // U_all: M x nC, (m, c n + i) = output i of condition m at c
+  Eigen::MatrixXi neighbours;  // M x C: the sample of condition m aligned with content c
+  Eigen::VectorXd distance;    // C: the farthest neighbour's distance (scaled) per content
+  Eigen::VectorXd scale;       // d: the scale used
+  long candidates = 0;         // the reference condition's samples
 };
 
 /// Aligns the conditions' data (002 §III-B-1).

@@ -119,19 +119,30 @@ std::vector<std::uint64_t> ParseSeeds(const json& doc, const std::string& file) 
   return out;
 }
 
-// one method entry: "name" or {"name": ..., "params": {...}} -> {"name", "params", "label"}
+// one method entry: "name" or {"name": ..., "params": {...}, "label": ...} -> {"name", "params",
+// "label"}; the label defaults to the name with the parameters given
 json ParseMethodEntry(const json& entry, const std::string& file, const std::string& path,
                       const MethodRegistry& registry) {
   std::string name;
   std::string name_path = path;
   json given = json::object();
+  std::string label;
   if (entry.is_string()) {
     name = entry.get<std::string>();
   } else if (entry.is_object()) {
     for (const auto& [key, value] : entry.items()) {
-      if (key != "name" && key != "params") {
-        throw ConfigError(file, path + "." + key, "unknown key; allowed: name, params");
+      if (key != "name" && key != "params" && key != "label") {
+        throw ConfigError(file, path + "." + key, "unknown key; allowed: name, params, label");
       }
+    }
+    if (entry.contains("label")) {
+      const json& l = entry.at("label");
+      if (!l.is_string() || l.get<std::string>().empty()) {
+        throw ConfigError(
+            file, path + ".label",
+            "must be a non-empty string (the method's name in results), got " + l.dump());
+      }
+      label = l.get<std::string>();
     }
     if (!entry.contains("name")) throw ConfigError(file, path + ".name", "missing");
     name_path = path + ".name";
@@ -159,7 +170,8 @@ json ParseMethodEntry(const json& entry, const std::string& file, const std::str
         "unknown method '" + name + "'; known methods: " + JoinNames(registry.Names()));
   }
   json params = registry.ValidateParams(*info, given, file, path);
-  return json{{"name", name}, {"params", std::move(params)}, {"label", MethodLabel(name, given)}};
+  if (label.empty()) label = MethodLabel(name, given);
+  return json{{"name", name}, {"params", std::move(params)}, {"label", label}};
 }
 
 // a negative number in a noise entry, caught before the resolver sees it

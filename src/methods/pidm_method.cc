@@ -9,7 +9,9 @@
 // (002 eq. 2), plus the low-gain PD.
 //
 // `spgp-test`: the paper's lower bound, one SPGP inverse model learned from one period of the
-// test condition itself (the load schedule's last context), under the same control law.
+// test condition itself (the load schedule's last context), recorded along the nominal
+// trajectory (tracked with the true dynamics: privileged) or under PD, then the same control
+// law.
 
 #include <algorithm>
 #include <chrono>
@@ -75,7 +77,7 @@ struct ModelParams {
 struct PidmParams {
   std::vector<json> conditions;  // canonical payloads, one per training condition
   ModelParams model;
-  int dimensions = 0;   // J; 0: by `explained`
+  int dimensions = 0;  // J; 0: by `explained`
   double explained = 0.9;
   double max_alignment_distance = 0.0;  // 0: no limit
   EigenModelKind models = EigenModelKind::kSpgp;
@@ -103,8 +105,7 @@ struct PidmParams {
                        "conditions (a bound)"),
         harness::NumberInRange("forgetting", 0.99, {0.0, 1.0, true, false},
                                "the weights' RLS forgetting factor per update"),
-        harness::PositiveNumber("update_interval", 0.01,
-                                "time between the weights' updates [s]"),
+        harness::PositiveNumber("update_interval", 0.01, "time between the weights' updates [s]"),
         harness::NumberInRange("ridge", 1e-6,
                                {0.0, std::numeric_limits<double>::max(), false, false},
                                "the weights' prior weight (at their initial value, in units of "
@@ -135,10 +136,28 @@ struct PidmParams {
   }
 };
 
+enum class Recording { kPd, kOracle };
+const harness::EnumNames<Recording>& RecordingNames() {
+  static const harness::EnumNames<Recording> names{{"pd", Recording::kPd},
+                                                   {"oracle", Recording::kOracle}};
+  return names;
+}
+
 struct SpgpTestParams {
   ModelParams model;
-  static std::vector<harness::ParamSpec> Specs() { return ModelParams::Specs(); }
-  static SpgpTestParams Parse(const json& p) { return {ModelParams::Parse(p)}; }
+  Recording recording = Recording::kOracle;
+  static std::vector<harness::ParamSpec> Specs() {
+    std::vector<harness::ParamSpec> specs = ModelParams::Specs();
+    specs.push_back(harness::OneOf(
+        "recording", Recording::kOracle, RecordingNames(),
+        "how the test condition's period is tracked while it is recorded: oracle (composite "
+        "control with the true dynamics, so the data lie along the nominal trajectory: "
+        "privileged, as befits a bound) or pd"));
+    return specs;
+  }
+  static SpgpTestParams Parse(const json& p) {
+    return {ModelParams::Parse(p), RecordingNames().Parse(p.at("recording"))};
+  }
 };
 
 // "" or the message of the `spgp` overrides
@@ -161,11 +180,11 @@ void CheckSamples(const harness::MethodContext& ctx, const ModelParams& model, i
                   const learn::SpgpConfig& spgp) {
   const long samples = (ctx.period_steps * model.training_iterations + stride - 1) / stride;
   if (ctx.period_steps > 0 && samples < spgp.pseudo_inputs) {
-    throw std::invalid_argument(
-        "sample_interval: " + std::to_string(model.training_iterations) +
-        " period(s) recorded every " + std::to_string(stride) + " steps give " +
-        std::to_string(samples) + " samples per condition, fewer than spgp.pseudo_inputs (" +
-        std::to_string(spgp.pseudo_inputs) + ")");
+    throw std::invalid_argument("sample_interval: " + std::to_string(model.training_iterations) +
+                                " period(s) recorded every " + std::to_string(stride) +
+                                " steps give " + std::to_string(samples) +
+                                " samples per condition, fewer than spgp.pseudo_inputs (" +
+                                std::to_string(spgp.pseudo_inputs) + ")");
   }
 }
 
@@ -278,8 +297,8 @@ class PidmMethod final : public harness::Method {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<estimate::ConditionData> data;
     for (const harness::TrainingSet& s : sets) data.push_back(Recorded(s, n_, stride_));
+    // alignment in inputs normalised by their spread over all the conditions' data
     estimate::AlignmentOptions align;
-    align.scale = ctx_.state_scale;
     if (params_.max_alignment_distance > 0.0) align.max_distance = params_.max_alignment_distance;
     aligned_ = estimate::AlignConditions(data, align);
     if (params_.models == EigenModelKind::kTrue) {
@@ -376,19 +395,18 @@ class PidmMethod final : public harness::Method {
       w.push_back(std::move(row));
     }
     const Eigen::VectorXd& sv = eigen_.singular_values;
-    return json{
-        {"dimensions", eigen_.dimensions()},
-        {"explained", eigen_.explained},
-        {"singular_values", std::vector<double>(sv.data(), sv.data() + sv.size())},
-        {"condition_weights", w},
-        {"alignment",
-         {{"candidates", aligned_.candidates},
-          {"contents", aligned_.contents.cols()},
-          {"distance_mean", aligned_.distance.size() ? aligned_.distance.mean() : 0.0},
-          {"distance_max", aligned_.distance.size() ? aligned_.distance.maxCoeff() : 0.0}}},
-        {"eigen_models", eidm},
-        {"train_s", train_s_},
-        {"weight_updates", rls_ ? rls_->updates() : 0}};
+    return json{{"dimensions", eigen_.dimensions()},
+                {"explained", eigen_.explained},
+                {"singular_values", std::vector<double>(sv.data(), sv.data() + sv.size())},
+                {"condition_weights", w},
+                {"alignment",
+                 {{"candidates", aligned_.candidates},
+                  {"contents", aligned_.contents.cols()},
+                  {"distance_mean", aligned_.distance.size() ? aligned_.distance.mean() : 0.0},
+                  {"distance_max", aligned_.distance.size() ? aligned_.distance.maxCoeff() : 0.0}}},
+                {"eigen_models", eidm},
+                {"train_s", train_s_},
+                {"weight_updates", rls_ ? rls_->updates() : 0}};
   }
 
  private:
@@ -402,8 +420,7 @@ class PidmMethod final : public harness::Method {
   // the true torque of each condition at x into the columns of u_
   void TrueTorques(const Eigen::Ref<const Eigen::VectorXd>& x) {
     for (std::size_t m = 0; m < dyn_.size(); ++m) {
-      sim::InverseDynamics(arm_, dyn_[m].get(), x.head(n_), x.segment(n_, n_), x.tail(n_),
-                           tau_m_);
+      sim::InverseDynamics(arm_, dyn_[m].get(), x.head(n_), x.segment(n_, n_), x.tail(n_), tau_m_);
       u_.col(static_cast<Eigen::Index>(m)) = tau_m_;
     }
   }
@@ -453,6 +470,7 @@ class SpgpTestMethod final : public harness::Method {
         control_(ctx, params.model.controller),
         stride_(StepsOf(params.model.sample_interval, ctx.dt)),
         config_(learn::ParseSpgpConfig(params.model.spgp, "", "spgp")),
+        dyn_(*ctx.arm),
         x_(3 * ctx.arm->nq) {
     if (ctx.contexts.empty()) {
       throw std::invalid_argument("spgp-test needs a load schedule with discrete contexts");
@@ -480,10 +498,18 @@ class SpgpTestMethod final : public harness::Method {
     samples_ = d.inputs.cols();
   }
 
+  // privileged, read only while recording with `recording: oracle`
+  void SetTruePayloads(const std::vector<sim::Payload>& payloads) override {
+    sim::SetPayloads(*ctx_.arm, &dyn_, payloads);
+  }
+
   void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
-    if (!model_) {
+    if (!model_) {  // the recording phase
       PdFeedback(ctx_.kp, ctx_.kd, in.gain_scale, in, &out->tau_fb);
       out->tau_ff.setZero(n_);
+      if (params_.recording == Recording::kOracle) {
+        sim::InverseDynamics(*ctx_.arm, &dyn_, in.q_des, in.qd_des, in.qdd_des, out->tau_ff);
+      }
       return;
     }
     warnings_ += control_.Apply(in, out, [this](const Eigen::VectorXd& x, VectorUpTo7d* tau) {
@@ -521,6 +547,7 @@ class SpgpTestMethod final : public harness::Method {
   ModelControl control_;
   int stride_;
   learn::SpgpConfig config_;
+  sim::DynamicsData dyn_;
   std::unique_ptr<learn::SpgpModel> model_;
   std::unique_ptr<learn::SpgpWorkspace> ws_;
   Eigen::VectorXd x_;

@@ -1663,6 +1663,8 @@ struct Builder {
     for (const json& c : r.cells) {
       const json& m = c.at("config").at("method");
       if (!m.contains("name") || m.at("name") != want.at("name")) continue;
+      // a label (the sweep's methods[j].label) picks one entry when parameters cannot
+      if (want.contains("label") && c.at("labels").at("method") != want.at("label")) continue;
       bool match = true;
       if (want.contains("params")) {
         for (const auto& [key, value] : want.at("params").items()) {

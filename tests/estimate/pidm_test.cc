@@ -148,10 +148,9 @@ TEST(PidmEigenModelsTest, FindsTheNumberOfMixedModelsAndReconstructs) {
       e.basis.transpose().colPivHouseholderQr().solve(F0.transpose());  // J x J
   EXPECT_LT((e.basis.transpose() * coeffs - F0.transpose()).cwiseAbs().maxCoeff(), 1e-8);
   // the weights are orthonormal columns (the left singular vectors)
-  EXPECT_LT((e.weights.transpose() * e.weights - Eigen::MatrixXd::Identity(J, J))
-                .cwiseAbs()
-                .maxCoeff(),
-            1e-12);
+  EXPECT_LT(
+      (e.weights.transpose() * e.weights - Eigen::MatrixXd::Identity(J, J)).cwiseAbs().maxCoeff(),
+      1e-12);
   // eigen-model j's targets, reshaped per content
   const Eigen::MatrixXd t1 = BasisTargets(e, 1, kOut);
   ASSERT_EQ(t1.rows(), kOut);

@@ -87,6 +87,17 @@ TEST(SweepConfigTest, ExpandsTheGridRobotMajorSeedFastest) {
   EXPECT_EQ(s.id, ConfigId(s.resolved));
 }
 
+// a method entry may name itself: results carry the given label instead of name[params]
+TEST(SweepConfigTest, AGivenMethodLabelNamesItsCells) {
+  json doc = SmallSweepDoc();
+  doc["methods"] = json::parse(R"(["pd", {"name": "lwpr", "params": {"w_gen": 0.1},
+                                          "label": "lwpr wide"}])");
+  const Sweep s = Parse(doc);
+  EXPECT_EQ(s.cells[0].labels.method, "pd");
+  EXPECT_EQ(s.cells[12].labels.method, "lwpr wide");
+  EXPECT_EQ(s.cells[12].spec.config.at("method").at("label"), "lwpr wide");
+}
+
 TEST(SweepConfigTest, IdsAreStableUniqueAndIndependentOfKeyOrder) {
   const Sweep a = Parse(SmallSweepDoc());
   const Sweep b = Parse(SmallSweepDoc());
@@ -238,7 +249,17 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
        "sweep.json: methods[0].params.wgen: unknown parameter of method 'lwpr' (allowed: w_gen, "
        "init_D)"},
       {"unknown method entry key", R"({"methods": [{"name": "lwpr", "parms": {}}]})",
-       "sweep.json: methods[0].parms: unknown key; allowed: name, params"},
+       "sweep.json: methods[0].parms: unknown key; allowed: name, params, label"},
+      {"empty method label", R"({"methods": [{"name": "lwpr", "label": ""}]})",
+       "sweep.json: methods[0].label: must be a non-empty string (the method's name in results), "
+       "got \"\""},
+      {"method label not a string", R"({"methods": [{"name": "lwpr", "label": 3}]})",
+       "sweep.json: methods[0].label: must be a non-empty string (the method's name in results), "
+       "got 3"},
+      {"two methods one label",
+       R"({"methods": [{"name": "lwpr", "label": "x"}, {"name": "pd", "label": "x"}]})",
+       "sweep.json: methods[1]: its label 'x' is also that of methods[0]; results could not tell "
+       "them apart (give one another name)"},
       {"method params not an object", R"({"methods": [{"name": "lwpr", "params": [1]}]})",
        "sweep.json: methods[0].params: must be an object, got array"},
       {"method entry a number", R"({"methods": [3]})",

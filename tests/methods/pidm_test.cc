@@ -53,13 +53,13 @@ double LastIteration(const harness::CellOutcome& o, const char* metric) {
 TEST(PidmTest, TrueEigenModelsRecoverAConditionInTheirSpan) {
   const json ep = {{"iterations", 3}, {"pd_iterations", 0}, {"series_points", 100}};
   const json load = {{"type", "static"}, {"payload", "sphere_1.25kg"}};
-  const harness::CellOutcome o = harness::RunEpisode(
-      Cell("pidm",
-           {{"models", "true"},
-            {"conditions", {"none", "sphere_0.75kg", "sphere_2.25kg"}},
-            {"explained", 1.0}},
-           load, ep),
-      methods::BuiltinMethods());
+  const harness::CellOutcome o =
+      harness::RunEpisode(Cell("pidm",
+                               {{"models", "true"},
+                                {"conditions", {"none", "sphere_0.75kg", "sphere_2.25kg"}},
+                                {"explained", 1.0}},
+                               load, ep),
+                          methods::BuiltinMethods());
   ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
   const json& d = o.metrics.at("method");
   ASSERT_EQ(d.at("dimensions").get<int>(), 2) << d.dump();
