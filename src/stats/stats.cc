@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -60,7 +61,88 @@ double ExactPValue(const std::vector<int>& ranks2, int n1, long w2) {
   return std::min(1.0, 2.0 * std::min(lower, upper) / all);
 }
 
+// the continued fraction of the incomplete beta function (Numerical Recipes' betacf, modified
+// Lentz's method)
+double BetaContinuedFraction(double a, double b, double x) {
+  constexpr double kTiny = 1e-300, kEps = 1e-15;
+  const double qab = a + b, qap = a + 1.0, qam = a - 1.0;
+  double c = 1.0, d = 1.0 - qab * x / qap;
+  if (std::abs(d) < kTiny) d = kTiny;
+  d = 1.0 / d;
+  double h = d;
+  for (int m = 1; m <= 500; ++m) {
+    const double m2 = 2.0 * m;
+    // the even step
+    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+    d = 1.0 + aa * d;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = 1.0 + aa / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    h *= d * c;
+    // the odd step
+    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+    d = 1.0 + aa * d;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = 1.0 + aa / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1.0) < kEps) break;
+  }
+  return h;
+}
+
 }  // namespace
+
+double RegularizedIncompleteBeta(double a, double b, double x) {
+  if (!(a > 0.0) || !(b > 0.0) || !(x >= 0.0 && x <= 1.0)) {
+    throw std::invalid_argument(
+        "RegularizedIncompleteBeta: needs a, b > 0 and x in [0, 1], got a " + std::to_string(a) +
+        ", b " + std::to_string(b) + ", x " + std::to_string(x));
+  }
+  if (x == 0.0 || x == 1.0) return x;
+  // the prefactor x^a (1 - x)^b / (a B(a, b)), in logs
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  // the continued fraction converges fast for x < (a + 1) / (a + b + 2); use the symmetry beyond
+  if (x < (a + 1.0) / (a + b + 2.0))
+    return std::exp(log_front) * BetaContinuedFraction(a, b, x) / a;
+  return 1.0 - std::exp(log_front) * BetaContinuedFraction(b, a, 1.0 - x) / b;
+}
+
+double StudentTCdf(double t, double df) {
+  if (!(df > 0.0) || std::isnan(t)) {
+    throw std::invalid_argument("StudentTCdf: needs df > 0 and a number t, got df " +
+                                std::to_string(df) + ", t " + std::to_string(t));
+  }
+  if (std::isinf(t)) return t > 0 ? 1.0 : 0.0;
+  // the two-sided tail 2 P(T > |t|) = I_{df / (df + t^2)}(df / 2, 1 / 2)
+  const double tail = RegularizedIncompleteBeta(0.5 * df, 0.5, df / (df + t * t));
+  return t >= 0.0 ? 1.0 - 0.5 * tail : 0.5 * tail;
+}
+
+double StudentTQuantile(double p, double df) {
+  if (!(p > 0.0 && p < 1.0) || !(df > 0.0)) {
+    throw std::invalid_argument("StudentTQuantile: needs p in (0, 1) and df > 0, got p " +
+                                std::to_string(p) + ", df " + std::to_string(df));
+  }
+  // closed forms: Cauchy (df 1) and df 2
+  if (df == 1.0) return std::tan(std::numbers::pi * (p - 0.5));
+  if (df == 2.0) return (2.0 * p - 1.0) / std::sqrt(2.0 * p * (1.0 - p));
+  if (p == 0.5) return 0.0;
+  // bisection on the upper half (the distribution is symmetric)
+  const double q = p > 0.5 ? p : 1.0 - p;
+  double lo = 0.0, hi = 1.0;
+  while (StudentTCdf(hi, df) < q && hi < 1e300) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (StudentTCdf(mid, df) < q ? lo : hi) = mid;
+  }
+  const double t = 0.5 * (lo + hi);
+  return p > 0.5 ? t : -t;
+}
 
 double StudentT975(int df) {
   static constexpr double kTable[30] = {

@@ -25,6 +25,20 @@ SampleStats ComputeStats(std::span<const double> values);
 /// to 30, the Cornish-Fisher expansion beyond). Throws std::invalid_argument for df < 1.
 double StudentT975(int df);
 
+/// The regularised incomplete beta function I_x(a, b) for a, b > 0 and x in [0, 1] (continued
+/// fraction, Lentz's method, accurate to about 1e-14). Throws std::invalid_argument otherwise.
+double RegularizedIncompleteBeta(double a, double b, double x);
+
+/// The cumulative distribution function of Student's t distribution with `df` > 0 degrees of
+/// freedom (df need not be an integer): P(T <= t) = 1 - I_{df/(df+t^2)}(df/2, 1/2) / 2 for
+/// t >= 0. Throws std::invalid_argument for df <= 0 or a NaN t.
+double StudentTCdf(double t, double df);
+
+/// The quantile of Student's t distribution: the t with StudentTCdf(t, df) = p, for p in (0, 1)
+/// and df > 0 (closed forms for df 1 and 2, bisection on the CDF otherwise). Throws
+/// std::invalid_argument outside those ranges.
+double StudentTQuantile(double p, double df);
+
 /// The median (the mean of the two middle values for an even count); NaN when empty.
 double Median(std::span<const double> values);
 

@@ -50,6 +50,10 @@ expect_bad "methods[1].params: link: 'elbow' is not a link of the robot" \
   "{$head, \"methods\": [\"pd\", {\"name\": \"load-est\", \"params\": {\"link\": \"elbow\"}}]}"
 expect_bad 'methods[0].params: reference_loads: 3 reference loads cannot determine 5 parameters' \
   "{$head, \"methods\": [{\"name\": \"load-est\", \"params\": {\"reference_loads\": [\"ref_load_a\", \"ref_load_b\", \"ref_load_c\"]}}]}"
+expect_bad 'methods[0].params: dimensions: J = 5 is more than the 4 conditions' \
+  "{$head, \"methods\": [{\"name\": \"pidm\", \"params\": {\"dimensions\": 5}}]}"
+expect_bad 'methods[0].params.forgetting: must be in (0, 1], got 1.5' \
+  "{$head, \"methods\": [{\"name\": \"pidm\", \"params\": {\"forgetting\": 1.5}}]}"
 expect_bad 'methods[0].params.forgetting: must be in (0, 1], got 0' \
   "{$head, \"methods\": [{\"name\": \"adaptive-analytic\", \"params\": {\"estimator\": \"rls\", \"forgetting\": 0}}]}"
 expect_bad "methods[0].params.reference_loads[1]: the same payload as methods[0].params.reference_loads[0]" \

@@ -8,6 +8,7 @@
 #include "harness/episode.h"
 #include "harness/episode_config.h"
 #include "harness/sweep_config.h"
+#include "learn/alloc_counter.h"  // tests/learn
 #include "methods/builtin.h"
 
 namespace adb {
@@ -84,6 +85,65 @@ TEST(PidmTest, TrueEigenModelsRecoverAConditionInTheirSpan) {
   const double pd_err = LastIteration(pd, "tracking_error");
   EXPECT_LT(pidm_err, 1.5 * oracle_err + 1e-9) << "oracle " << oracle_err;
   EXPECT_LT(pidm_err, 0.01 * pd_err) << "pd " << pd_err;
+}
+
+// Control and Observe allocate nothing per step once trained, with the true eigen-models and
+// with learned ones (a small SPGP), under computed torque and composite control
+TEST(PidmTest, ControlStepsDoNotAllocate) {
+  if (!test::AllocationsAreCounted()) GTEST_SKIP() << "allocations are not counted here";
+  const json ep = {{"iterations", 1}, {"pd_iterations", 0}};
+  const json conditions = {"none", "sphere_0.75kg", "sphere_2.25kg"};
+  const json small_spgp = {{"pseudo_inputs", 10}, {"iterations", 3}};
+  for (const json& params :
+       {json{{"models", "true"}, {"conditions", conditions}},
+        json{{"models", "spgp"}, {"conditions", conditions}, {"spgp", small_spgp}},
+        json{{"models", "spgp"},
+             {"conditions", conditions},
+             {"spgp", small_spgp},
+             {"controller", "composite"},
+             {"dimensions", 2}}}) {
+    harness::CellMethod cm(
+        Cell("pidm", params, json{{"type", "static"}, {"payload", "sphere_1.25kg"}}, ep).config,
+        methods::BuiltinMethods());
+    harness::Method& m = cm.method();
+    const int n = cm.arm().nq;
+    Eigen::VectorXd q(n), qd(n), qdd(n), predicted(n);
+    // each condition one period of samples, its torques a smooth function of the state
+    std::vector<harness::TrainingSet> sets;
+    for (std::size_t i = 0; i < cm.training_phases().size(); ++i) {
+      harness::TrainingSet set;
+      set.request = cm.training_phases()[i];
+      for (long k = 0; k < cm.trajectory().period_steps(); ++k) {
+        harness::Sample s;
+        cm.trajectory().At(k, q, qd, qdd);
+        s.q = q;
+        s.qd = qd;
+        s.qdd = qdd;
+        s.tau =
+            (1.0 + 0.5 * static_cast<double>(i)) * (q.array().sin() + 0.1 * qdd.array()).matrix();
+        set.samples.push_back(s);
+      }
+      sets.push_back(std::move(set));
+    }
+    m.Train(sets);
+    harness::ControlInput in;
+    harness::ControlOutput out;
+    harness::Sample s;
+    auto step = [&](long k) {
+      cm.trajectory().At(k, q, qd, qdd);
+      in.q = in.q_des = s.q = q;
+      in.qd = in.qd_des = s.qd = qd;
+      in.qdd = in.qdd_des = s.qdd = qdd;
+      s.tau = q.array().sin().matrix();
+      m.Control(in, &out);
+      m.Observe(s, (k & 1) == 0, predicted);
+    };
+    step(0);
+    test::StartCountingAllocations();
+    for (long k = 1; k < 300; ++k) step(k);
+    EXPECT_EQ(test::StopCountingAllocations(), 0) << params.dump();
+    EXPECT_TRUE(out.tau_ff.allFinite());
+  }
 }
 
 TEST(PidmTest, BadParametersNameTheSweepEntry) {
