@@ -2,7 +2,7 @@
 // model predictions at the desired state, the regressor, the feed-forward) and Observe (m
 // predictions at the measured state, the regressor, the least-squares or RLS update and the
 // estimate), with reference models trained as in a sweep; beside the analytic baseline and the
-// estimators' core alone.
+// estimators' core alone; and the step of pidm (paper 002) on the iiwa14.
 
 #include <benchmark/benchmark.h>
 
@@ -23,23 +23,23 @@ using nlohmann::json;
 
 const char* kAssets = ADB_SOURCE_DIR "/assets";
 
-// a cell of `method` on arm3 under a random static load, noise-free
-json MakeConfig(const std::string& method, const json& params) {
-  const json robot = harness::ResolveRobotEntry("arm3", "", "robots[0]", kAssets);
+// a cell of `method` on `robot` under `load`, noise-free
+json MakeConfig(const std::string& method, const json& params,
+                const std::string& robot_name = "arm3",
+                const std::string& load = "paper001_random_load") {
+  const json robot = harness::ResolveRobotEntry(robot_name, "", "robots[0]", kAssets);
   const harness::MethodRegistry& reg = methods::BuiltinMethods();
   json p = reg.ValidateParams(*reg.Find(method), params, "", "methods[0]");
-  if (p.contains("reference_loads")) {
-    for (json& r : p["reference_loads"]) {
-      r = harness::ResolvePayloadEntry(r, "", "reference_loads", kAssets, {robot});
-    }
+  for (const char* list : {"reference_loads", "conditions"}) {
+    if (!p.contains(list)) continue;
+    for (json& r : p[list]) r = harness::ResolvePayloadEntry(r, "", list, kAssets, {robot});
   }
-  return {
-      {"robot", robot},
-      {"method", {{"name", method}, {"params", p}}},
-      {"load", harness::ResolveLoadEntry("paper001_random_load", "", "loads[0]", kAssets, {robot})},
-      {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
-      {"seed", 1},
-      {"episode", harness::ResolveEpisodeSettings(nullptr, "", "episode")}};
+  return {{"robot", robot},
+          {"method", {{"name", method}, {"params", p}}},
+          {"load", harness::ResolveLoadEntry(load, "", "loads[0]", kAssets, {robot})},
+          {"noise", harness::ResolveNoiseEntry(0.0, "", "noise[0]")},
+          {"seed", 1},
+          {"episode", harness::ResolveEpisodeSettings(nullptr, "", "episode")}};
 }
 
 // the sample of step k along the trajectory with `payloads` mounted (true torques)
@@ -126,6 +126,60 @@ BENCHMARK(BM_LoadEstStepLs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LoadEstStepRls)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LoadEstUnlabeledStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AdaptiveAnalyticStep)->Unit(benchmark::kMicrosecond);
+
+// pidm (paper 002) on the iiwa14 with the ten hand conditions, each recorded for one period:
+// Control (computed torque: the J eigen-models at two inputs) and Observe (at the measured
+// state, an RLS update of the weights every 10 steps)
+void RunPidmStep(benchmark::State& state, const json& params) {
+  json p = params;
+  json conditions = json::array();
+  for (int c = 1; c <= 10; ++c) conditions.push_back("p002_hand_c" + std::to_string(c));
+  p["conditions"] = conditions;
+  harness::CellMethod cm(MakeConfig("pidm", p, "iiwa14", "paper002_hand_bag"),
+                         methods::BuiltinMethods());
+  harness::Method& m = cm.method();
+  const long period = cm.trajectory().period_steps();
+  std::vector<harness::TrainingSet> sets;
+  for (const harness::TrainingRequest& r : cm.training_phases()) {
+    SampleSource phase(cm, r.payloads);
+    harness::TrainingSet set;
+    set.request = r;
+    set.samples.resize(static_cast<std::size_t>(period));
+    for (long k = 0; k < period; ++k) phase.At(k, &set.samples[static_cast<std::size_t>(k)]);
+    sets.push_back(std::move(set));
+  }
+  m.Train(sets);
+  SampleSource test(cm, cm.training_phases()[5].payloads);
+  harness::Sample s;
+  harness::ControlInput in;
+  harness::ControlOutput out;
+  Eigen::VectorXd predicted(cm.arm().nq);
+  long k = 0;
+  for (auto _ : state) {
+    test.At(k, &s);
+    in.q = in.q_des = s.q;
+    in.qd = in.qd_des = s.qd;
+    in.qdd = in.qdd_des = s.qdd;
+    m.Control(in, &out);
+    benchmark::DoNotOptimize(out.tau_ff.data());
+    m.Observe(s, (k & 1) == 0, predicted);
+    k = (k + 1) % period;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+void BM_PidmStepSpgp(benchmark::State& st) {
+  RunPidmStep(st, {{"dimensions", st.range(0)},
+                   {"spgp", {{"pseudo_inputs", st.range(1)}, {"iterations", 10}}}});
+}
+void BM_PidmStepTrueModels(benchmark::State& st) {
+  RunPidmStep(st, {{"dimensions", 3}, {"models", "true"}});
+}
+BENCHMARK(BM_PidmStepSpgp)
+    ->Args({1, 50})
+    ->Args({3, 50})
+    ->Args({3, 100})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PidmStepTrueModels)->Unit(benchmark::kMicrosecond);
 
 // the estimators' core alone: the regressor from m = p + 1 model outputs and one RLS update
 // and estimate, for p parameters, 3 joints

@@ -4,20 +4,28 @@
 /// Comparing two result sets, or two Google Benchmark JSON files, with a statistical gate.
 ///
 /// Every compared quantity (a metric of one (robot, method, load, noise) group over its seeds,
-/// or a time or counter of one benchmark over its repetitions) gets
-/// - its direction (lower or higher is better; unknown metrics get none),
-/// - the relative change of the medians, (median_new - median_base) / |median_base|,
-/// - a two-sided Mann–Whitney U test of the new values against the base values (stats.h),
-/// - a verdict: *regressed* or *improved* when p < alpha AND |relative change| > min_effect,
-///   *unchanged* otherwise, *insufficient data* when the sample sizes cannot reach p < alpha at
-///   all (the exact test's smallest p, 2 / C(n1 + n2, n1), is 0.1 with 3 values per side and
-///   0.33 with 2) or a side has no value.
-/// Cells that finished on one side and diverged or failed on the other (same labels and seed),
-/// and benchmarks that report an error on one side, are status changes: a regression when the
-/// new side is the broken one. Groups, seeds, metrics and benchmarks present on one side only
-/// are listed. The overall verdict is the geometric mean over the conclusive comparisons of the
-/// cost ratio (new / base when lower is better, base / new when higher is better): regressed
-/// when above 1 + min_effect, improved when below 1 / (1 + min_effect).
+/// or a time or counter of one benchmark over its repetitions) gets its direction (lower or
+/// higher is better; unknown metrics get none) and the verdict of the regression gate
+/// (stats/gate.h, the one verdict function compare, report --baseline and history share):
+/// - result cells of the same configuration pair by seed and are tested per seed (a paired t
+///   test of the log ratios new/base, with the ratio's confidence interval; a consistent
+///   zero-variance change such as x3 on every seed has p = 0), other values by the two-sided
+///   Mann–Whitney U test;
+/// - *identical* when every pair (or the multisets) are equal, *unchanged* within min_effect,
+///   *regressed* / *improved* (*changed* without a direction) beyond min_effect with p < alpha
+///   (or by effect alone with fail_on_effect), *insufficient data* when the test cannot reach
+///   alpha at all (unpaired: 0.1 with 3 values per side, 0.33 with 2; paired: one pair),
+///   *inconclusive* otherwise; the last two are listed with their reason whenever the change is
+///   beyond min_effect.
+/// Groups whose cells of the same labels and seed ran different configurations (the cells'
+/// resolved `config`, seed aside: iterations, episode, robot, load, method parameters) are not
+/// compared: they are listed with the differences. Cells that finished on one side and diverged
+/// or failed on the other (same labels and seed), and benchmarks that report an error on one
+/// side, are status changes: a regression when the new side is the broken one. Groups, seeds,
+/// metrics and benchmarks present on one side only are listed. The overall verdict is the
+/// geometric mean over the conclusive comparisons of the cost ratio (new / base when lower is
+/// better, base / new when higher is better): regressed when above 1 + min_effect, improved when
+/// below 1 / (1 + min_effect), identical when every one of them is identical.
 
 #include <filesystem>
 #include <map>
@@ -27,12 +35,13 @@
 #include <string_view>
 #include <vector>
 
+#include "stats/gate.h"
 #include "stats/stats.h"
 
 namespace adb::compare {
 
 /// Which way is better for a quantity.
-enum class Direction { kLowerBetter, kHigherBetter, kUnknown };
+using Direction = stats::Direction;
 
 /// "lower", "higher" or "unknown".
 const char* ToString(Direction d);
@@ -41,11 +50,11 @@ const char* ToString(Direction d);
 /// (results/metric_registry.h); kUnknown for a name it does not know.
 Direction MetricDirection(std::string_view metric);
 
-/// The verdict of one comparison (or of a status change, or overall).
-enum class Verdict { kImproved, kRegressed, kUnchanged, kInsufficientData, kChanged };
+/// The verdict of one comparison (or of a status change, or overall): stats::Verdict.
+using Verdict = stats::Verdict;
 
-/// "improved", "regressed", "unchanged", "insufficient data", "changed" (significant and large,
-/// but the quantity has no known direction).
+/// stats::VerdictName: "improved", "regressed", "unchanged", "insufficient data", "changed",
+/// "identical", "inconclusive".
 const char* ToString(Verdict v);
 
 struct CompareOptions {
@@ -56,6 +65,9 @@ struct CompareOptions {
   /// and many values per side (benchmark repetitions); with 5 seeds per side the smallest p,
   /// 0.0079, rarely survives it.
   bool fdr = false;
+  /// Decide by effect size alone: every change beyond min_effect regresses or improves whatever
+  /// p is (deterministic sweeps: a paired change is never noise).
+  bool fail_on_effect = false;
 };
 
 /// Checks alpha in (0, 1) and min_effect >= 0.
@@ -67,21 +79,32 @@ struct Comparison {
   std::string quantity;  // metric, "real_time", "cpu_time" or a counter name
   std::string unit;      // "" for result metrics, "ns" for benchmark times
   Direction direction = Direction::kUnknown;
-  std::vector<double> base, next;  // the values of each side (seeds or repetitions)
+  /// The values tested: when paired, base[i] and next[i] are seed seeds[i]; else every value of
+  /// each side (seeds or repetitions).
+  std::vector<double> base, next;
+  std::vector<std::uint64_t> seeds;
+  bool paired = false;
+  std::string test_name;  // stats::Decision::test
   double base_median = 0.0, new_median = 0.0;
-  /// (new_median - base_median) / |base_median|; +-inf when the base median is 0 and the new
-  /// one not, 0 when both are 0.
+  /// stats::Decision::rel_change: paired, the geometric-mean ratio - 1; unpaired,
+  /// (new_median - base_median) / |base_median|; +-inf when the base is 0 and the new one not,
+  /// 0 when both are 0.
   double rel_change = 0.0;
+  double ratio = 0.0, ratio_lo = 0.0, ratio_hi = 0.0;  // new / base and its interval (or NaN)
+  double p_value = 1.0;     // of the test used (paired t or Mann–Whitney)
   stats::MannWhitney test;  // a = new values, b = base values: effect > 0 when new is larger
   double min_p = 1.0;       // the smallest p the sample sizes allow
   double q_value = 1.0;  // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
+  bool beyond_min_effect = false;
   Verdict verdict = Verdict::kInsufficientData;
-  std::string note;  // why, when insufficient data
+  std::string note;  // why, when the change is beyond min_effect but not a verdict of change
 };
 
-/// Compares two samples of one quantity (values must be finite).
+/// Compares two samples of one quantity (values must be finite) by the gate (stats::Decide);
+/// `paired`: base[i] and next[i] are the same seed of the same configuration.
 Comparison CompareSamples(std::string quantity, Direction direction, std::vector<double> base,
-                          std::vector<double> next, const CompareOptions& options);
+                          std::vector<double> next, const CompareOptions& options,
+                          bool paired = false);
 
 /// A change of status of one cell (same labels and seed) or benchmark.
 struct StatusChange {
@@ -101,6 +124,9 @@ struct Item {
   std::vector<StatusChange> status_changes;
   std::vector<std::string> only_base, only_new;  // seeds or quantities present on one side
   std::vector<std::string> notes;
+  /// Same labels and seed, different configurations (stats::ConfigDifferences): the item is
+  /// not compared.
+  std::vector<std::string> config_differences;
 };
 
 /// The outcome of a comparison of two result sets or benchmark files.
@@ -114,6 +140,8 @@ struct Report {
   std::vector<std::string> notes;
   // totals over comparisons and status changes
   int improved = 0, regressed = 0, unchanged = 0, insufficient = 0, changed = 0;
+  int identical = 0, inconclusive = 0;
+  std::vector<std::string> different_config;  // items not compared: different configurations
   double geomean = 1.0;  // the geometric-mean cost ratio
   int geomean_n = 0;     // comparisons in it
   Verdict overall = Verdict::kInsufficientData;
@@ -132,6 +160,7 @@ struct CellRecord {
   std::string status;  // "ok", "diverged" or "failed"
   std::string error;
   std::map<std::string, double> scalars;  // results::CellScalars (ok cells only)
+  nlohmann::json config;                  // the resolved configuration (null when unknown)
 };
 
 /// A result directory written by `adaptbench run` or `adaptbench merge`.
@@ -202,6 +231,10 @@ std::string FormatMarkdown(const Report& report, bool all);
 
 /// Everything, as JSON (the format `adaptbench history` reads back).
 nlohmann::json ToJson(const Report& report);
+
+/// A label made safe for a Markdown table cell: `|` escaped, `<`, `>` and `&` as entities,
+/// line breaks as spaces.
+std::string EscapeMarkdown(std::string_view text);
 
 /// Exit code of `adaptbench compare`: 1 when anything regressed, else 0.
 inline int ExitCode(const Report& report) { return report.AnyRegression() ? 1 : 0; }
