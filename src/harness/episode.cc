@@ -4,8 +4,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <string>
 #include <utility>
 
 #include "common/config_error.h"
@@ -38,13 +42,43 @@ double ThreadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-Trajectory BuildTrajectory(const RobotSettings& robot, const sim::ArmModel& arm, double dt) {
-  if (robot.trajectory == TrajectoryKind::kFigureEight) {
-    const Eigen::Vector3d* center =
-        robot.figure_eight_center ? &*robot.figure_eight_center : nullptr;
-    return Trajectory::FigureEight(arm, robot.q0, center, robot.figure_eight_width,
-                                   robot.figure_eight_height, robot.period, dt);
+std::string ExactText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g ", v);
+  return buf;
+}
+
+// The figure-eight is a pure function of the robot, its pose, the eight's geometry and dt, and
+// its inverse kinematics costs far more than the rest of a cell's set-up (a sweep's parse makes
+// each method once per configuration, every cell of a robot has the same trajectory), so each
+// distinct one is solved once per process and copied out: the same numbers either way.
+Trajectory FigureEight(const RobotSettings& robot, const sim::ArmModel& arm, double dt) {
+  const Eigen::Vector3d* center = robot.figure_eight_center ? &*robot.figure_eight_center : nullptr;
+  std::string key = robot.urdf + '\n' + robot.urdf_xml + '\n';
+  for (Eigen::Index i = 0; i < robot.q0.size(); ++i) key += ExactText(robot.q0[i]);
+  if (center != nullptr) {
+    for (int i = 0; i < 3; ++i) key += ExactText((*center)[i]);
   }
+  key += ExactText(robot.figure_eight_width) + ExactText(robot.figure_eight_height) +
+         ExactText(robot.period) + ExactText(dt);
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const Trajectory>> solved;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = solved.find(key);
+    if (it != solved.end()) return *it->second;
+  }
+  auto t = std::make_shared<const Trajectory>(
+      Trajectory::FigureEight(arm, robot.q0, center, robot.figure_eight_width,
+                              robot.figure_eight_height, robot.period, dt));
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (solved.size() >= 16) solved.clear();  // a bound on the memory kept (about 1 MB each)
+  solved.emplace(std::move(key), t);
+  return *t;
+}
+
+Trajectory BuildTrajectory(const RobotSettings& robot, const sim::ArmModel& arm, double dt) {
+  if (robot.trajectory == TrajectoryKind::kFigureEight) return FigureEight(robot, arm, dt);
   return Trajectory::JointSines(robot.q0, robot.amplitude, robot.period, dt);
 }
 

@@ -14,7 +14,6 @@
 // law.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -294,7 +293,6 @@ class PidmMethod final : public harness::Method {
   }
 
   void Train(const std::vector<harness::TrainingSet>& sets) override {
-    const auto t0 = std::chrono::steady_clock::now();
     std::vector<estimate::ConditionData> data;
     for (const harness::TrainingSet& s : sets) data.push_back(Recorded(s, n_, stride_));
     // alignment in inputs normalised by their spread over all the conditions' data
@@ -337,7 +335,6 @@ class PidmMethod final : public harness::Method {
     rls_ = std::make_unique<estimate::SqrtInformationLeastSquares>(J, ls, w0, scale);
     w_ = w0;
     phi_.resize(n_, J);
-    train_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   void Control(const harness::ControlInput& in, harness::ControlOutput* out) override {
@@ -378,15 +375,16 @@ class PidmMethod final : public harness::Method {
   int warnings() const override { return warnings_; }
 
   json Diagnostics() const override {
+    // no wall times here (a cell's metrics repeat for its configuration and seed): the
+    // training's time is the cell's timing.training_wall_s
     json eidm = json::array();
     for (const learn::SpgpModel& m : eidm_) {
-      json lml = json::array();
-      double train_s = 0.0;
+      json lml = json::array(), iterations = json::array();
       for (const auto& o : m.out) {
         lml.push_back(o.fit.log_marginal_likelihood);
-        train_s += o.fit.train_s;
+        iterations.push_back(o.fit.iterations);
       }
-      eidm.push_back({{"log_marginal_likelihood", lml}, {"train_s", train_s}});
+      eidm.push_back({{"log_marginal_likelihood", lml}, {"iterations", iterations}});
     }
     json w = json::array();
     for (Eigen::Index m = 0; m < eigen_.weights.rows(); ++m) {
@@ -405,7 +403,6 @@ class PidmMethod final : public harness::Method {
                   {"distance_mean", aligned_.distance.size() ? aligned_.distance.mean() : 0.0},
                   {"distance_max", aligned_.distance.size() ? aligned_.distance.maxCoeff() : 0.0}}},
                 {"eigen_models", eidm},
-                {"train_s", train_s_},
                 {"weight_updates", rls_ ? rls_->updates() : 0}};
   }
 
@@ -458,7 +455,6 @@ class PidmMethod final : public harness::Method {
   VectorUpTo7d tau_m_;
   long observed_ = 0;
   int warnings_ = 0;
-  double train_s_ = 0.0;
 };
 
 class SpgpTestMethod final : public harness::Method {
@@ -529,15 +525,15 @@ class SpgpTestMethod final : public harness::Method {
   int warnings() const override { return warnings_; }
 
   json Diagnostics() const override {
-    json lml = json::array();
-    double train_s = 0.0;
+    json lml = json::array(), iterations = json::array();
     if (model_) {
       for (const auto& o : model_->out) {
         lml.push_back(o.fit.log_marginal_likelihood);
-        train_s += o.fit.train_s;
+        iterations.push_back(o.fit.iterations);
       }
     }
-    return json{{"samples", samples_}, {"log_marginal_likelihood", lml}, {"train_s", train_s}};
+    return json{
+        {"samples", samples_}, {"log_marginal_likelihood", lml}, {"iterations", iterations}};
   }
 
  private:
