@@ -21,18 +21,24 @@ void PrintHelp() {
   std::printf(
       "usage: adaptbench compare BASE NEW [--alpha 0.05] [--min-effect 0.05]\n"
       "                          [--format text|markdown|json] [--all] [--strict] [--fdr]\n"
-      "                          [--out FILE]\n"
+      "                          [--fail-on-effect] [--out FILE]\n"
       "       adaptbench compare --bench BASE.json NEW.json [--counter NAME[:higher|:lower]]...\n\n"
       "Compares two result directories of 'adaptbench run' (or 'adaptbench merge'): for every\n"
       "(robot, method, load, noise) group and summary metric, the seeds' values of NEW against\n"
-      "BASE by a two-sided Mann-Whitney U test. A metric regressed or improved when p < alpha\n"
-      "and the medians differ by more than min-effect (relative); lower is better for nmse,\n"
+      "BASE. Cells of the same configuration pair by seed (deterministic simulation) and are\n"
+      "tested per seed: a paired t test of the log ratios new/base, with the ratio's confidence\n"
+      "interval (the same ratio on every seed, e.g. x3, is a consistent change: p = 0); values\n"
+      "that do not pair get a two-sided Mann-Whitney U test. A metric regressed or improved\n"
+      "when p < alpha and the change exceeds min-effect (relative); lower is better for nmse,\n"
       "feedback_ratio, tracking_error, task_space_error, adaptation_time, higher for the\n"
-      "context and separation accuracies. With too few seeds for p < alpha (3 per side give at\n"
-      "best p = 0.1) the verdict is 'insufficient data'. A cell finished in BASE that diverged or\n"
-      "failed in NEW is a regression. Groups, seeds and metrics on one side only are listed.\n"
-      "The overall verdict is the geometric mean of the cost ratios (new/base, or base/new when\n"
-      "higher is better).\n\n"
+      "context and separation accuracies. Equal values on every seed are 'identical'; a change\n"
+      "beyond min-effect the test cannot confirm is listed as 'inconclusive' or 'insufficient\n"
+      "data' (too few values for p < alpha: 3 unpaired seeds per side give at best p = 0.1)\n"
+      "with the reason. Groups whose cells ran different configurations (iterations, episode,\n"
+      "robot, load, method parameters) are listed with the differences and not compared. A cell\n"
+      "finished in BASE that diverged or failed in NEW is a regression. Groups, seeds and\n"
+      "metrics on one side only are listed. The overall verdict is the geometric mean of the\n"
+      "cost ratios (new/base, or base/new when higher is better).\n\n"
       "With --bench, BASE and NEW are Google Benchmark JSON files (--benchmark_format=json\n"
       "--benchmark_repetitions=N): per benchmark, the repetitions' real_time and cpu_time, and\n"
       "every --counter (rates, *_per_second, are higher-better unless :lower is given).\n\n"
@@ -41,9 +47,12 @@ void PrintHelp() {
       "  --min-effect E   smallest relative change of the medians that counts (default 0.05)\n"
       "  --format F       text (default), markdown or json\n"
       "  --all            list every comparison, not only the conclusive ones\n"
-      "  --strict         items (groups, seeds, benchmarks) missing in NEW count as regressions\n"
+      "  --strict         items (groups, seeds, benchmarks) missing in NEW, and groups of\n"
+      "                   different configurations, count as regressions\n"
       "  --fdr            control the false-discovery rate over all comparisons (Benjamini-\n"
       "                   Hochberg): a change counts when its adjusted p is below alpha\n"
+      "  --fail-on-effect gate on effect size alone: every change beyond min-effect regresses or\n"
+      "                   improves whatever p is (for deterministic sweeps)\n"
       "  --out FILE       also write the report in --format to FILE (atomically)\n\n"
       "exit status: 0 nothing regressed, 1 something regressed, 2 bad input.\n");
 }
@@ -82,6 +91,8 @@ int RunCompareCommand(Args args) {
       strict = true;
     } else if (a.Is("--fdr")) {
       options.fdr = true;
+    } else if (a.Is("--fail-on-effect")) {
+      options.fail_on_effect = true;
     } else if (a.IsOption()) {
       a.Unknown();
     } else {
@@ -120,10 +131,17 @@ int RunCompareCommand(Args args) {
   // missing in NEW: a regression only with --strict
   bool missing = !report.only_base.empty();
   for (const compare::Item& item : report.items) missing = missing || !item.only_base.empty();
+  const bool different = !report.different_config.empty();
   if (strict && missing) {
     std::fprintf(stderr, "adaptbench compare: items missing in %s (--strict)\n", inputs[1].c_str());
-    return 1;
   }
+  if (strict && different) {
+    std::fprintf(stderr,
+                 "adaptbench compare: %zu groups ran different configurations in %s and %s "
+                 "(--strict)\n",
+                 report.different_config.size(), inputs[0].c_str(), inputs[1].c_str());
+  }
+  if (strict && (missing || different)) return 1;
   return compare::ExitCode(report);
 }
 

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -40,8 +41,8 @@ std::string ShellWord(const std::string& s) {
 
 void PrintHelp() {
   std::printf(
-      "usage: adaptbench run --sweep SWEEP.json --out DIR [--jobs N] [--shard i/N] [--resume]\n"
-      "                      [--no-render] [--assets DIR]\n\n"
+      "usage: adaptbench run --sweep SWEEP.json --out DIR [--jobs N] [--shard i/N]\n"
+      "                      [--resume | --overwrite] [--no-render] [--assets DIR]\n\n"
       "Runs every cell of the sweep's grid robot x method x load x noise x seed and writes\n"
       "  DIR/cells/<id>.json   one file per cell (assets/schema/cell.schema.json)\n"
       "  DIR/summary.json      mean, std and 95%% CI over seeds per (robot, method, load, noise)\n"
@@ -53,12 +54,18 @@ void PrintHelp() {
       "  --jobs N       cells run in parallel (default: the number of hardware threads)\n"
       "  --shard i/N    run only cells k with k mod N = i (0 <= i < N); merge the shards'\n"
       "                 directories with 'adaptbench merge'\n"
-      "  --resume       keep the finished cells of an earlier run into DIR, run the others\n"
+      "  --resume       keep the finished cells of an earlier run of this sweep into DIR, run\n"
+      "                 the others; cells of another configuration are moved to DIR/set_aside/\n"
+      "  --overwrite    DIR holds an earlier run's results: delete them first (without\n"
+      "                 --resume or --overwrite such a DIR is refused)\n"
       "  --no-render    skip the snapshots the sweep asks for\n"
       "  --assets DIR   robots, loads and payloads (default: $ADB_ASSETS, else the source\n"
       "                 tree's assets/)\n\n"
+      "Ctrl-C (SIGINT) or SIGTERM stops the run: no new cell starts, the running ones finish\n"
+      "(a second signal abandons them), the summary of the finished cells is written and the\n"
+      "command to resume printed.\n\n"
       "exit status: 0 every cell finished (diverged cells count as finished), 1 some cell\n"
-      "failed, 2 bad input.\n");
+      "failed, 2 bad input, 130 / 143 interrupted by SIGINT / SIGTERM.\n");
 }
 
 int ParseJobs(const std::string& text) {
@@ -111,6 +118,8 @@ int RunSweepCommand(Args args) {
       options.shard = harness::ParseShard(a.Value());
     } else if (a.Is("--resume")) {
       options.resume = true;
+    } else if (a.Is("--overwrite")) {
+      options.overwrite = true;
     } else if (a.Is("--no-render")) {
       render = false;
     } else if (a.Is("--assets")) {
@@ -121,7 +130,11 @@ int RunSweepCommand(Args args) {
   }
   if (sweep_file.empty()) throw ConfigError("", "--sweep", "required: the sweep file to run");
   if (out_dir.empty()) throw ConfigError("", "--out", "required: the result directory");
+  if (options.resume && options.overwrite) {
+    throw ConfigError("", "--overwrite", "contradicts --resume: keep the earlier cells or not");
+  }
   options.out_dir = out_dir;
+  options.handle_signals = true;
 
   // validate everything before the first file is written
   const harness::MethodRegistry& registry = methods::BuiltinMethods();
@@ -169,8 +182,25 @@ int RunSweepCommand(Args args) {
       TerminalSafe(sweep.name).c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall,
       r.cpu_s);
   const std::string dir = TerminalSafe(out_dir);
+  if (r.set_aside > 0) {
+    std::printf("set aside: %d cell files of another configuration, moved to %s\n", r.set_aside,
+                TerminalSafe(r.set_aside_dir.string()).c_str());
+  }
   std::printf("results: %s/cells/\nsummary: %s/summary.json\n", dir.c_str(), dir.c_str());
   std::printf("report:  adaptbench report %s\n", ShellWord(dir).c_str());
+  if (r.interrupted_by != 0) {
+    const char* what = r.interrupted_by == SIGTERM ? "SIGTERM" : "SIGINT";
+    std::string resume = "adaptbench run --sweep " + ShellWord(TerminalSafe(sweep_file)) +
+                         " --out " + ShellWord(dir) + " --resume";
+    if (options.shard.count > 1) {
+      resume += " --shard " + std::to_string(options.shard.index) + "/" +
+                std::to_string(options.shard.count);
+    }
+    std::fprintf(stderr,
+                 "interrupted by %s: %d of %d cells finished (%d kept from an earlier run), %d "
+                 "not run; the summary covers the finished ones\nresume:  %s\n",
+                 what, r.total - r.not_run, r.total, r.resumed, r.not_run, resume.c_str());
+  }
   return r.ExitCode();
 }
 

@@ -29,12 +29,12 @@ std::string Number(double x) {
 
 // the cost ratio of a comparison (> 1 is worse), or nullopt when it has none
 std::optional<double> CostRatio(const Comparison& c) {
-  if (c.verdict == Verdict::kInsufficientData || c.direction == Direction::kUnknown) {
+  if (c.verdict == Verdict::kInsufficientData || c.verdict == Verdict::kInconclusive ||
+      c.direction == Direction::kUnknown) {
     return std::nullopt;
   }
-  if (!(c.base_median > 0.0) || !(c.new_median > 0.0)) return std::nullopt;
-  return c.direction == Direction::kLowerBetter ? c.new_median / c.base_median
-                                                : c.base_median / c.new_median;
+  if (!(c.ratio > 0.0) || !std::isfinite(c.ratio)) return std::nullopt;
+  return c.direction == Direction::kLowerBetter ? c.ratio : 1.0 / c.ratio;
 }
 
 void Count(Verdict v, Report* r) {
@@ -54,32 +54,38 @@ void Count(Verdict v, Report* r) {
     case Verdict::kChanged:
       ++r->changed;
       break;
+    case Verdict::kIdentical:
+      ++r->identical;
+      break;
+    case Verdict::kInconclusive:
+      ++r->inconclusive;
+      break;
   }
 }
 
 // with options.fdr: Benjamini–Hochberg adjusted p over the comparisons that could reach alpha;
-// a change whose q is not below alpha is unchanged
+// a change whose q is not below alpha is inconclusive
 void ApplyFdr(Report* r) {
   std::vector<Comparison*> tested;
   for (Item& item : r->items) {
     for (Comparison& c : item.comparisons) {
-      c.q_value = c.test.p_value;
-      if (c.verdict != Verdict::kInsufficientData) tested.push_back(&c);
+      c.q_value = c.p_value;
+      if (c.min_p < r->options.alpha && c.verdict != Verdict::kIdentical) tested.push_back(&c);
     }
   }
   if (!r->options.fdr || tested.empty()) return;
-  std::sort(tested.begin(), tested.end(), [](const Comparison* a, const Comparison* b) {
-    return a->test.p_value < b->test.p_value;
-  });
+  std::sort(tested.begin(), tested.end(),
+            [](const Comparison* a, const Comparison* b) { return a->p_value < b->p_value; });
   const double m = static_cast<double>(tested.size());
   double running = 1.0;
   for (std::size_t i = tested.size(); i-- > 0;) {
-    running = std::min(running, tested[i]->test.p_value * m / static_cast<double>(i + 1));
+    running = std::min(running, tested[i]->p_value * m / static_cast<double>(i + 1));
     tested[i]->q_value = running;
   }
   for (Comparison* c : tested) {
-    if (c->verdict != Verdict::kUnchanged && !(c->q_value < r->options.alpha)) {
-      c->verdict = Verdict::kUnchanged;
+    if (stats::IsChange(c->verdict) && !r->options.fail_on_effect &&
+        !(c->q_value < r->options.alpha)) {
+      c->verdict = Verdict::kInconclusive;
       c->note = "not significant after the false-discovery-rate adjustment (q " +
                 Number(c->q_value) + ")";
     }
@@ -90,13 +96,14 @@ void ApplyFdr(Report* r) {
 void Finish(Report* r) {
   ApplyFdr(r);
   double log_sum = 0.0;
-  int n = 0;
+  int n = 0, identical = 0;
   for (const Item& item : r->items) {
     for (const Comparison& c : item.comparisons) {
       Count(c.verdict, r);
       if (const auto ratio = CostRatio(c)) {
         log_sum += std::log(*ratio);
         ++n;
+        identical += c.verdict == Verdict::kIdentical;
       }
     }
     for (const StatusChange& s : item.status_changes) Count(s.verdict, r);
@@ -106,6 +113,8 @@ void Finish(Report* r) {
   const double bound = std::log1p(r->options.min_effect);
   if (n == 0) {
     r->overall = Verdict::kInsufficientData;
+  } else if (identical == n) {
+    r->overall = Verdict::kIdentical;
   } else if (std::log(r->geomean) > bound) {
     r->overall = Verdict::kRegressed;
   } else if (std::log(r->geomean) < -bound) {
@@ -164,21 +173,7 @@ const char* ToString(Direction d) {
   return "unknown";
 }
 
-const char* ToString(Verdict v) {
-  switch (v) {
-    case Verdict::kImproved:
-      return "improved";
-    case Verdict::kRegressed:
-      return "regressed";
-    case Verdict::kUnchanged:
-      return "unchanged";
-    case Verdict::kInsufficientData:
-      return "insufficient data";
-    case Verdict::kChanged:
-      return "changed";
-  }
-  return "unknown";
-}
+const char* ToString(Verdict v) { return stats::VerdictName(v); }
 
 Direction MetricDirection(std::string_view metric) {
   switch (results::MetricDirection(metric)) {
@@ -202,52 +197,30 @@ void ValidateOptions(const CompareOptions& options) {
 }
 
 Comparison CompareSamples(std::string quantity, Direction direction, std::vector<double> base,
-                          std::vector<double> next, const CompareOptions& options) {
+                          std::vector<double> next, const CompareOptions& options, bool paired) {
   Comparison c;
   c.quantity = std::move(quantity);
   c.direction = direction;
   c.base = std::move(base);
   c.next = std::move(next);
-  const int n1 = static_cast<int>(c.next.size()), n2 = static_cast<int>(c.base.size());
   c.base_median = stats::Median(c.base);
   c.new_median = stats::Median(c.next);
-  if (n1 == 0 || n2 == 0) {
-    c.rel_change = std::numeric_limits<double>::quiet_NaN();
-    c.verdict = Verdict::kInsufficientData;
-    c.note = n2 == 0 ? "no base values" : "no new values";
-    return c;
-  }
-  // the relative change of the medians
-  const double diff = c.new_median - c.base_median;
-  if (c.base_median != 0.0) {
-    c.rel_change = diff / std::abs(c.base_median);
-  } else {
-    c.rel_change = diff == 0.0 ? 0.0 : std::copysign(std::numeric_limits<double>::infinity(), diff);
-  }
-  // the test, and whether these sample sizes can reach alpha at all
-  c.test = stats::MannWhitneyU(c.next, c.base);
-  c.min_p = stats::MinimumPValue(n1, n2);
-  if (!(c.min_p < options.alpha)) {
-    c.verdict = Verdict::kInsufficientData;
-    c.note = std::to_string(n2) + " base vs " + std::to_string(n1) +
-             " new values: the smallest attainable p is " + Number(c.min_p) + ", not below alpha " +
-             Number(options.alpha);
-    return c;
-  }
-  const bool significant = c.test.p_value < options.alpha;
-  const bool large = std::abs(c.rel_change) > options.min_effect;
-  // the rank effect and the median change must point the same way
-  const bool consistent = (c.rel_change > 0) == (c.test.effect > 0) && c.test.effect != 0.0;
-  if (!significant || !large || !consistent) {
-    c.verdict = Verdict::kUnchanged;
-    return c;
-  }
-  if (direction == Direction::kUnknown) {
-    c.verdict = Verdict::kChanged;
-  } else {
-    const bool worse = (direction == Direction::kLowerBetter) == (c.rel_change > 0);
-    c.verdict = worse ? Verdict::kRegressed : Verdict::kImproved;
-  }
+  // the gate's verdict (stats/gate.h)
+  const stats::GateOptions gate{options.alpha, options.min_effect, options.fail_on_effect};
+  const stats::Decision d = stats::Decide(c.base, c.next, paired, direction, gate);
+  c.paired = d.paired;
+  c.test_name = d.test;
+  c.rel_change = d.rel_change;
+  c.ratio = d.ratio;
+  c.ratio_lo = d.ratio_lo;
+  c.ratio_hi = d.ratio_hi;
+  c.p_value = d.p_value;
+  c.test = d.mann_whitney;
+  c.min_p = d.min_p;
+  c.q_value = d.p_value;
+  c.beyond_min_effect = d.beyond_min_effect;
+  c.verdict = d.verdict;
+  c.note = d.note;
   return c;
 }
 
@@ -270,6 +243,7 @@ ResultSet LoadResultSet(const fs::path& dir) {
     c.status = doc.status;
     c.error = doc.error.value_or("");
     if (c.status == "ok") c.scalars = results::CellScalars(doc);
+    c.config = doc.config;
     set.cells.push_back(std::move(c));
   }
   set.meta = ResultMeta(in.cells);
@@ -339,6 +313,29 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
     };
     item.base_counts = counts(b);
     item.new_counts = counts(n);
+    // the same configuration on both sides? (the cells of the same seed, else the first cells)
+    for (const auto& [seed, bc] : b.by_seed) {
+      const auto it = n.by_seed.find(seed);
+      if (it == n.by_seed.end()) continue;
+      for (std::string& d : stats::ConfigDifferences(bc->config, it->second->config)) {
+        if (std::find(item.config_differences.begin(), item.config_differences.end(), d) ==
+            item.config_differences.end()) {
+          item.config_differences.push_back(std::move(d));
+        }
+      }
+    }
+    bool common_seed = false;
+    for (const auto& [seed, bc] : b.by_seed) common_seed = common_seed || n.by_seed.count(seed);
+    if (!common_seed) {
+      item.config_differences = stats::ConfigDifferences(b.by_seed.begin()->second->config,
+                                                         n.by_seed.begin()->second->config);
+    }
+    if (!item.config_differences.empty()) {
+      r.different_config.push_back(name);
+      r.items.push_back(std::move(item));
+      continue;
+    }
+    // seeds on one side, status changes
     for (const auto& [seed, bc] : b.by_seed) {
       const auto it = n.by_seed.find(seed);
       if (it == n.by_seed.end()) {
@@ -360,15 +357,17 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
     for (const auto& [seed, nc] : n.by_seed) {
       if (b.by_seed.count(seed) == 0) item.only_new.push_back("seed " + std::to_string(seed));
     }
-    // the metrics over the finished cells of each side
-    std::map<std::string, std::vector<double>> bv, nv;
+    // the metrics of the finished cells of each side, by seed
+    using BySeed = std::map<std::uint64_t, double>;
+    std::map<std::string, BySeed> bv, nv;
     for (const auto& [seed, c] : b.by_seed)
-      for (const auto& [m, v] : c->scalars) bv[m].push_back(v);
+      for (const auto& [m, v] : c->scalars) bv[m][seed] = v;
     for (const auto& [seed, c] : n.by_seed)
-      for (const auto& [m, v] : c->scalars) nv[m].push_back(v);
+      for (const auto& [m, v] : c->scalars) nv[m][seed] = v;
     std::set<std::string> metrics;
     for (const auto& [m, v] : bv) metrics.insert(m);
     for (const auto& [m, v] : nv) metrics.insert(m);
+    const stats::GateOptions gate{options.alpha, options.min_effect, options.fail_on_effect};
     for (const std::string& m : metrics) {
       const bool in_b = bv.count(m) > 0, in_n = nv.count(m) > 0;
       if (!in_b && item.base_counts.at("ok").get<int>() > 0) {
@@ -376,9 +375,13 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
       } else if (!in_n && item.new_counts.at("ok").get<int>() > 0) {
         item.only_base.push_back(m);
       }
-      if (in_b && in_n) {
-        item.comparisons.push_back(CompareSamples(m, MetricDirection(m), bv[m], nv[m], options));
-      }
+      if (!in_b || !in_n) continue;
+      // paired by seed (same configuration), else unpaired
+      stats::SeedDecision sd = stats::DecideBySeed(bv[m], nv[m], true, MetricDirection(m), gate);
+      Comparison c = CompareSamples(m, MetricDirection(m), std::move(sd.base), std::move(sd.next),
+                                    options, sd.decision.paired);
+      c.seeds = std::move(sd.seeds);
+      item.comparisons.push_back(std::move(c));
     }
     r.items.push_back(std::move(item));
   }
@@ -583,29 +586,65 @@ std::string Label(const Report& r, bool base) {
   return out;
 }
 
-bool Conclusive(Verdict v) {
-  return v == Verdict::kImproved || v == Verdict::kRegressed || v == Verdict::kChanged;
-}
+// listed without --all: the changes, and every comparison beyond min effect (with its reason)
+bool Listed(const Comparison& c) { return stats::IsChange(c.verdict) || c.beyond_min_effect; }
 
 std::string Values(const Comparison& c) {
   return Number(c.base_median) + " -> " + Number(c.new_median) +
          (c.unit.empty() ? "" : " " + c.unit);
 }
 
-// how many comparisons had insufficient data, by reason
-std::map<std::string, int> InsufficientReasons(const Report& r) {
+// "ratio 3 [3, 3]" for a paired comparison on log ratios
+std::string RatioText(const Comparison& c) {
+  if (!c.paired || !std::isfinite(c.ratio_lo)) return "";
+  return "ratio " + Number(c.ratio) + " [" + Number(c.ratio_lo) + ", " + Number(c.ratio_hi) + "]";
+}
+
+// "2 seeds paired" or "3/3 seeds"
+std::string SampleText(const Comparison& c, const char* unit) {
+  if (c.paired) return std::to_string(c.seeds.size()) + " " + unit + " paired";
+  return std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " " + unit;
+}
+
+// how many comparisons had insufficient data or were inconclusive, by reason
+std::map<std::string, int> Reasons(const Report& r, Verdict v) {
   std::map<std::string, int> reasons;
   for (const Item& item : r.items)
     for (const Comparison& c : item.comparisons)
-      if (c.verdict == Verdict::kInsufficientData) ++reasons[c.note];
+      if (c.verdict == v) ++reasons[c.note.empty() ? "within the minimum effect" : c.note];
   return reasons;
+}
+
+// the items of different configurations, grouped by their differences
+std::vector<std::pair<std::string, std::vector<std::string>>> ConfigGroups(const Report& r) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  for (const Item& item : r.items) {
+    if (item.config_differences.empty()) continue;
+    std::string diff;
+    for (std::size_t i = 0; i < item.config_differences.size() && i < 6; ++i) {
+      diff += (i ? "; " : "") + item.config_differences[i];
+    }
+    if (item.config_differences.size() > 6) {
+      diff += "; and " + std::to_string(item.config_differences.size() - 6) + " more";
+    }
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& g) { return g.first == diff; });
+    if (it == out.end()) it = out.insert(out.end(), {diff, {}});
+    it->second.push_back(item.name);
+  }
+  return out;
 }
 
 std::string Totals(const Report& r) {
   std::string s = std::to_string(r.regressed) + " regressed, " + std::to_string(r.improved) +
                   " improved, " + std::to_string(r.unchanged) + " unchanged, " +
                   std::to_string(r.insufficient) + " insufficient data";
+  if (r.identical > 0) s += ", " + std::to_string(r.identical) + " identical";
+  if (r.inconclusive > 0) s += ", " + std::to_string(r.inconclusive) + " inconclusive";
   if (r.changed > 0) s += ", " + std::to_string(r.changed) + " changed (no direction)";
+  if (!r.different_config.empty()) {
+    s += ", " + std::to_string(r.different_config.size()) +
+         " groups not compared (different configurations)";
+  }
   return s;
 }
 
@@ -613,19 +652,58 @@ std::string Overall(const Report& r) {
   if (r.geomean_n == 0) {
     return std::string("overall: insufficient data (no conclusive comparison)");
   }
+  if (r.overall == Verdict::kIdentical) {
+    return "overall: identical (all " + std::to_string(r.geomean_n) +
+           " comparisons have the same value on every seed)";
+  }
   return std::string("overall: ") + ToString(r.overall) + " (geometric-mean cost ratio " +
          Fmt("%.4f", r.geomean) + " over " + std::to_string(r.geomean_n) +
          " comparisons; > 1 is worse)";
 }
 
+std::string TestsText(const Report& r) {
+  std::string s = r.kind == "bench" ? "two-sided Mann-Whitney U"
+                                    : "paired t on per-seed log ratios when seeds pair, else "
+                                      "two-sided Mann-Whitney U";
+  if (r.options.fdr) s += ", false-discovery rate controlled";
+  if (r.options.fail_on_effect) s += ", gating on effect size alone";
+  return s;
+}
+
 }  // namespace
+
+std::string EscapeMarkdown(std::string_view text) {
+  std::string out;
+  for (const char ch : text) {
+    switch (ch) {
+      case '|':
+        out += "\\|";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '\n':
+      case '\r':
+        out += ' ';
+        break;
+      default:
+        out += ch;
+    }
+  }
+  return out;
+}
 
 std::string FormatText(const Report& r, bool all) {
   std::ostringstream out;
   out << "compare " << (r.kind == "bench" ? "benchmarks" : "results")
       << "\n  base: " << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha "
-      << Number(r.options.alpha) << " (two-sided Mann-Whitney U"
-      << (r.options.fdr ? ", false-discovery rate controlled" : "") << "), min effect "
+      << Number(r.options.alpha) << " (" << TestsText(r) << "), min effect "
       << Percent(r.options.min_effect).substr(1) << "\n\n";
   const char* unit = r.kind == "bench" ? "repetitions" : "seeds";
   for (const Item& item : r.items) {
@@ -635,12 +713,14 @@ std::string FormatText(const Report& r, bool all) {
                       " -> " + s.new_status + (s.error.empty() ? "" : " (" + s.error + ")"));
     }
     for (const Comparison& c : item.comparisons) {
-      if (!all && !Conclusive(c.verdict)) continue;
+      if (!all && !Listed(c)) continue;
+      const std::string ratio = RatioText(c);
       std::string line = std::string(ToString(c.verdict)) + "  " + c.quantity + " " + Values(c) +
-                         " (" + Percent(c.rel_change) + ", p " + Fmt("%.3g", c.test.p_value) +
+                         " (" + Percent(c.rel_change) + (ratio.empty() ? "" : ", " + ratio) +
+                         ", p " + Fmt("%.3g", c.p_value) +
                          (r.options.fdr ? ", q " + Fmt("%.3g", c.q_value) : std::string()) + ", " +
-                         std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " " +
-                         unit + ", " + ToString(c.direction) + " is better)";
+                         SampleText(c, unit) + ", " + ToString(c.direction) + " is better)";
+      if (!c.note.empty()) line += ": " + c.note;
       lines.push_back(line);
     }
     for (const std::string& s : item.only_base) lines.push_back("missing in new: " + s);
@@ -650,12 +730,24 @@ std::string FormatText(const Report& r, bool all) {
     out << item.name << "\n";
     for (const std::string& l : lines) out << "  " << l << "\n";
   }
+  for (const auto& [diff, names] : ConfigGroups(r)) {
+    out << "different configurations, not compared (" << names.size() << " group"
+        << (names.size() == 1 ? "" : "s") << ": " << diff << "):";
+    for (const std::string& n : names) out << "\n  " << n;
+    out << "\n";
+  }
   for (const std::string& s : r.only_base) out << "missing in new: " << s << "\n";
   for (const std::string& s : r.only_new) out << "missing in base: " << s << "\n";
   for (const std::string& s : r.notes) out << "note: " << s << "\n";
-  for (const auto& [reason, n] : InsufficientReasons(r)) {
-    out << "insufficient data: " << n << " comparison" << (n == 1 ? "" : "s") << " (" << reason
-        << ")\n";
+  for (const Verdict v : {Verdict::kInsufficientData, Verdict::kInconclusive}) {
+    for (const auto& [reason, n] : Reasons(r, v)) {
+      out << ToString(v) << ": " << n << " comparison" << (n == 1 ? "" : "s") << " (" << reason
+          << ")\n";
+    }
+  }
+  if (r.identical > 0) {
+    out << "identical: " << r.identical << " comparison" << (r.identical == 1 ? "" : "s")
+        << " (the same value on every seed)\n";
   }
   out << "\n" << Totals(r) << "\n" << Overall(r) << "\n";
   if (r.AnyRegression()) out << "result: REGRESSION\n";
@@ -663,10 +755,16 @@ std::string FormatText(const Report& r, bool all) {
 }
 
 std::string FormatMarkdown(const Report& r, bool all) {
+  // code spans cannot hold backticks or line breaks
+  auto code = [](std::string s) {
+    for (char& ch : s)
+      if (ch == '`' || ch == '\n' || ch == '\r') ch = '\'';
+    return "`" + s + "`";
+  };
   std::ostringstream out;
   out << "## adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"
-      << "- base: `" << Label(r, true) << "`\n- new: `" << Label(r, false) << "`\n- alpha "
-      << Number(r.options.alpha) << " (two-sided Mann–Whitney U), min effect "
+      << "- base: " << code(Label(r, true)) << "\n- new: " << code(Label(r, false)) << "\n- alpha "
+      << Number(r.options.alpha) << " (" << TestsText(r) << "), min effect "
       << Percent(r.options.min_effect).substr(1) << "\n- **" << Totals(r) << "**\n- " << Overall(r)
       << "\n\n";
   const char* unit = r.kind == "bench" ? "reps" : "seeds";
@@ -675,21 +773,29 @@ std::string FormatMarkdown(const Report& r, bool all) {
       << "|---|---|---|---|---|---|---|---|\n";
   int rows = 0;
   for (const Item& item : r.items) {
+    const std::string name = EscapeMarkdown(item.name);
     for (const StatusChange& s : item.status_changes) {
-      out << "| " << item.name << " | status " << s.what << " | " << ToString(s.verdict) << " | "
-          << s.base_status << " | " << s.new_status << " | | | |\n";
+      out << "| " << name << " | status " << EscapeMarkdown(s.what) << " | " << ToString(s.verdict)
+          << " | " << EscapeMarkdown(s.base_status) << " | " << EscapeMarkdown(s.new_status)
+          << " | | | |\n";
       ++rows;
     }
     for (const Comparison& c : item.comparisons) {
-      if (!all && !Conclusive(c.verdict)) continue;
-      out << "| " << item.name << " | " << c.quantity << " | " << ToString(c.verdict) << " | "
-          << Number(c.base_median) << " | " << Number(c.new_median) << " | "
-          << Percent(c.rel_change) << " | " << Fmt("%.3g", c.test.p_value) << " | " << c.base.size()
-          << "/" << c.next.size() << " |\n";
+      if (!all && !Listed(c)) continue;
+      const std::string ratio = RatioText(c);
+      std::string verdict = ToString(c.verdict);
+      if (!c.note.empty()) verdict += ": " + c.note;
+      out << "| " << name << " | " << EscapeMarkdown(c.quantity) << " | " << EscapeMarkdown(verdict)
+          << " | " << Number(c.base_median) << " | " << Number(c.new_median) << " | "
+          << Percent(c.rel_change) << (ratio.empty() ? "" : " (" + ratio + ")") << " | "
+          << Fmt("%.3g", c.p_value) << " | "
+          << (c.paired ? std::to_string(c.seeds.size()) + " paired"
+                       : std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()))
+          << " |\n";
       ++rows;
     }
   }
-  if (rows == 0) out << "| (no conclusive change) | | | | | | | |\n";
+  if (rows == 0) out << "| (no change beyond the minimum effect) | | | | | | | |\n";
   out << "\n";
   std::vector<std::string> missing;
   for (const std::string& s : r.only_base) missing.push_back("missing in new: " + s);
@@ -700,11 +806,21 @@ std::string FormatMarkdown(const Report& r, bool all) {
     for (const std::string& s : item.only_new)
       missing.push_back(item.name + ": missing in base: " + s);
   }
-  for (const std::string& s : missing) out << "- " << s << "\n";
-  for (const auto& [reason, n] : InsufficientReasons(r)) {
-    out << "- insufficient data: " << n << " comparisons (" << reason << ")\n";
+  for (const auto& [diff, names] : ConfigGroups(r)) {
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + names[i];
+    out << "- **different configurations, not compared** (" << names.size()
+        << " groups: " << EscapeMarkdown(diff) << "): " << EscapeMarkdown(list) << "\n";
   }
-  for (const std::string& s : r.notes) out << "- note: " << s << "\n";
+  for (const std::string& s : missing) out << "- " << EscapeMarkdown(s) << "\n";
+  for (const Verdict v : {Verdict::kInsufficientData, Verdict::kInconclusive}) {
+    for (const auto& [reason, n] : Reasons(r, v)) {
+      out << "- " << ToString(v) << ": " << n << " comparisons (" << EscapeMarkdown(reason)
+          << ")\n";
+    }
+  }
+  if (r.identical > 0) out << "- identical: " << r.identical << " comparisons\n";
+  for (const std::string& s : r.notes) out << "- note: " << EscapeMarkdown(s) << "\n";
   return out.str();
 }
 
@@ -724,7 +840,14 @@ json ToJson(const Report& r) {
                              {"new_median", num(c.new_median)},
                              {"rel_change", num(c.rel_change)},
                              {"rel_change_text", Percent(c.rel_change)},
-                             {"p_value", c.test.p_value},
+                             {"p_value", c.p_value},
+                             {"test", c.test_name},
+                             {"paired", c.paired},
+                             {"seeds", c.seeds},
+                             {"ratio", num(c.ratio)},
+                             {"ratio_ci", json::array({num(c.ratio_lo), num(c.ratio_hi)})},
+                             {"mann_whitney_p", c.test.p_value},
+                             {"beyond_min_effect", c.beyond_min_effect},
                              {"exact", c.test.exact},
                              {"effect", c.test.effect},
                              {"min_p", c.min_p},
@@ -747,7 +870,8 @@ json ToJson(const Report& r) {
                      {"status_changes", status},
                      {"only_base", item.only_base},
                      {"only_new", item.only_new},
-                     {"notes", item.notes}});
+                     {"notes", item.notes},
+                     {"config_differences", item.config_differences}});
   }
   return json{{"kind", r.kind},
               {"base", r.base_label},
@@ -757,6 +881,7 @@ json ToJson(const Report& r) {
               {"alpha", r.options.alpha},
               {"min_effect", r.options.min_effect},
               {"fdr", r.options.fdr},
+              {"fail_on_effect", r.options.fail_on_effect},
               {"items", items},
               {"only_base", r.only_base},
               {"only_new", r.only_new},
@@ -766,7 +891,10 @@ json ToJson(const Report& r) {
                 {"improved", r.improved},
                 {"unchanged", r.unchanged},
                 {"insufficient_data", r.insufficient},
-                {"changed", r.changed}}},
+                {"changed", r.changed},
+                {"identical", r.identical},
+                {"inconclusive", r.inconclusive}}},
+              {"different_config", r.different_config},
               {"geomean", r.geomean},
               {"geomean_n", r.geomean_n},
               {"overall", ToString(r.overall)},

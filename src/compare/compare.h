@@ -142,8 +142,8 @@ struct Report {
   int improved = 0, regressed = 0, unchanged = 0, insufficient = 0, changed = 0;
   int identical = 0, inconclusive = 0;
   std::vector<std::string> different_config;  // items not compared: different configurations
-  double geomean = 1.0;  // the geometric-mean cost ratio
-  int geomean_n = 0;     // comparisons in it
+  double geomean = 1.0;                       // the geometric-mean cost ratio
+  int geomean_n = 0;                          // comparisons in it
   Verdict overall = Verdict::kInsufficientData;
 
   /// True when any comparison or status change regressed, or the overall verdict did.

@@ -220,7 +220,7 @@ HistoryModel BuildHistory(std::vector<HistoryEntry> entries, const CompareOption
         for (HistoryPoint& p : m.series[it->second].points) {
           if (p.entry != entry) continue;
           p.verdict = c.verdict;
-          p.p_value = c.test.p_value;
+          p.p_value = c.p_value;
           p.rel_change = c.rel_change;
         }
       }
@@ -230,12 +230,18 @@ HistoryModel BuildHistory(std::vector<HistoryEntry> entries, const CompareOption
   for (std::size_t i = 1; i < m.entries.size(); ++i) {
     const HistoryEntry& a = m.entries[i - 1];
     const HistoryEntry& b = m.entries[i];
-    json counts = {{"regressed", 0}, {"improved", 0}, {"unchanged", 0}, {"insufficient_data", 0}};
+    json counts = {{"regressed", 0},         {"improved", 0},  {"unchanged", 0},
+                   {"insufficient_data", 0}, {"identical", 0}, {"inconclusive", 0},
+                   {"different_config", 0}};
     auto add = [&](const Report& r) {
       counts["regressed"] = counts["regressed"].get<int>() + r.regressed;
       counts["improved"] = counts["improved"].get<int>() + r.improved;
       counts["unchanged"] = counts["unchanged"].get<int>() + r.unchanged;
       counts["insufficient_data"] = counts["insufficient_data"].get<int>() + r.insufficient;
+      counts["identical"] = counts["identical"].get<int>() + r.identical;
+      counts["inconclusive"] = counts["inconclusive"].get<int>() + r.inconclusive;
+      counts["different_config"] =
+          counts["different_config"].get<int>() + static_cast<int>(r.different_config.size());
     };
     if (a.has_results && b.has_results) {
       const Report r = CompareResultSets(a.results, b.results, options);

@@ -160,18 +160,21 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
   std::string table =
       "<table class=\"sortable\"><thead><tr><th>nightly</th><th>date</th><th>commit</th>"
       "<th>subject</th><th>regressed</th><th>improved</th><th>unchanged</th>"
-      "<th>insufficient data</th></tr></thead><tbody>";
+      "<th>insufficient data</th><th>identical</th><th>inconclusive</th>"
+      "<th>different configuration</th></tr></thead><tbody>";
   for (std::size_t i = 0; i < n; ++i) {
     const HistoryEntry& e = m.entries[i];
     const json& c = m.step_counts[i];
     auto cell = [&](const char* k) {
-      return c.is_object() ? std::to_string(c.at(k).get<int>()) : std::string("&ndash;");
+      return c.is_object() && c.contains(k) ? std::to_string(c.at(k).get<int>())
+                                            : std::string("&ndash;");
     };
     table += "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(e.date) +
              "</td><td><code>" + EscapeHtml(Short(e.commit)) + (e.dirty ? " (dirty)" : "") +
              "</code></td><td>" + EscapeHtml(e.subject) + "</td><td>" + cell("regressed") +
              "</td><td>" + cell("improved") + "</td><td>" + cell("unchanged") + "</td><td>" +
-             cell("insufficient_data") + "</td></tr>";
+             cell("insufficient_data") + "</td><td>" + cell("identical") + "</td><td>" +
+             cell("inconclusive") + "</td><td>" + cell("different_config") + "</td></tr>";
   }
   table += "</tbody></table>";
   page.AddSection("nightlies", "Nightlies", table);

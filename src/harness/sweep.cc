@@ -1,6 +1,7 @@
 #include "harness/sweep.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -274,6 +275,90 @@ void CheckOutDir(const fs::path& dir) {
   }
 }
 
+// the cell files (<id>.json) of a cells/ directory
+std::vector<fs::path> CellFiles(const fs::path& cells_dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::is_directory(cells_dir, ec)) return out;
+  for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".json" && !IsStaleTemp(e.path())) {
+      out.push_back(e.path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Without --resume a directory that holds results is refused, or emptied of them with
+// --overwrite (the cell files and the summary; sweep.json is written anew)
+void ClaimOutDir(const fs::path& dir, const SweepOptions& options) {
+  if (options.resume) return;
+  const std::vector<fs::path> cells = CellFiles(dir / "cells");
+  std::error_code ec;
+  const bool summary = fs::exists(dir / "summary.json", ec);
+  if (cells.empty() && !summary) return;
+  if (!options.overwrite) {
+    throw ConfigError(
+        "", "--out",
+        dir.string() + " holds the results of an earlier run (" + std::to_string(cells.size()) +
+            " cell files): --resume keeps the finished cells of this sweep and runs the rest, "
+            "--overwrite deletes them and starts afresh");
+  }
+  for (const fs::path& c : cells) fs::remove(c);
+  fs::remove(dir / "summary.json", ec);
+}
+
+// With --resume, the cell files of another configuration (not in this sweep's grid) are moved
+// to set_aside/ so that cells/ holds this sweep's alone, for report, merge and compare alike
+int SetAsideForeignCells(const fs::path& dir, const Sweep& sweep, fs::path* where) {
+  std::set<std::string> ids;
+  for (const SweepCell& c : sweep.cells) ids.insert(c.spec.id);
+  int moved = 0;
+  for (const fs::path& f : CellFiles(dir / "cells")) {
+    if (ids.count(f.stem().string()) > 0) continue;
+    *where = dir / "set_aside";
+    fs::create_directories(*where);
+    fs::rename(f, *where / f.filename());
+    ++moved;
+  }
+  return moved;
+}
+
+// SIGINT / SIGTERM: the first asks the run to stop (and restores the default action, so a
+// second one kills the process: the atomic writes leave no partial file either way)
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void OnStopSignal(int sig) {
+  g_stop_signal.store(sig);
+  ::signal(sig, SIG_DFL);
+}
+
+class StopSignals {
+ public:
+  explicit StopSignals(bool install) : installed_(install) {
+    g_stop_signal.store(0);
+    if (!installed_) return;
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    if (!installed_) return;
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  bool installed_;
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
 }  // namespace
 
 json CollectRunMeta() {
@@ -328,17 +413,23 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   const DirLock dir_lock(options.out_dir);
   RemoveStaleTemps(options.out_dir);
   RemoveStaleTemps(cells_dir);
+  ClaimOutDir(options.out_dir, options);
 
-  // keep the finished cells of an earlier run
+  // keep the finished cells of an earlier run of this configuration, set the others aside
   SweepResult result;
   result.total = static_cast<int>(cells.size());
+  if (options.resume) {
+    result.set_aside = SetAsideForeignCells(options.out_dir, sweep, &result.set_aside_dir);
+  }
   std::vector<CellDocument> docs(cells.size());
+  std::vector<char> finished(cells.size(), 0);
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     std::optional<CellDocument> kept;
     if (options.resume) kept = ReadFinishedCell(cells_dir / (cells[i].spec.id + ".json"), cells[i]);
     if (kept) {
       docs[i] = std::move(*kept);
+      finished[i] = 1;
       ++result.resumed;
     } else {
       todo.push_back(i);
@@ -368,8 +459,13 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   std::atomic<bool> stop{false};
   std::mutex error_mu;
   std::exception_ptr error;
+  const StopSignals signals(options.handle_signals);
+  auto stop_requested = [&] {
+    return g_stop_signal.load() != 0 ||
+           (options.stop_request != nullptr && options.stop_request->load());
+  };
   auto worker = [&] {
-    while (!stop.load()) {
+    while (!stop.load() && !stop_requested()) {
       const std::size_t k = next.fetch_add(1);
       if (k >= todo.size()) return;
       const std::size_t i = todo[k];
@@ -382,6 +478,7 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
         CellDocument doc = MakeCellDocument(cell, outcome, run_meta, start, wall_s);
         WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc.ToJson()));
         docs[i] = std::move(doc);
+        finished[i] = 1;
         progress.CellDone(cell, outcome.status, outcome.error, wall_s);
       } catch (...) {
         const std::lock_guard lock(error_mu);
@@ -396,11 +493,22 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   for (std::jthread& t : threads) t.join();
   progress.Finish();
   if (error) std::rethrow_exception(error);
+  if (stop_requested()) {
+    result.interrupted_by = g_stop_signal.load() != 0 ? g_stop_signal.load() : -1;
+  }
 
-  // the summary over seeds
-  for (const CellDocument& doc : docs) Tally(doc, &result);
+  // the summary over seeds, of the cells that finished
+  std::vector<CellDocument> done;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (finished[i]) {
+      done.push_back(std::move(docs[i]));
+    } else {
+      ++result.not_run;
+    }
+  }
+  for (const CellDocument& doc : done) Tally(doc, &result);
   WriteFileAtomic(options.out_dir / "summary.json",
-                  Pretty(results::Summarize(docs, sweep.name, sweep.id).ToJson()));
+                  Pretty(results::Summarize(done, sweep.name, sweep.id).ToJson()));
   return result;
 }
 

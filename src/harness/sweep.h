@@ -13,6 +13,7 @@
 /// Every file carries `"schema_version": kSchemaVersion`; the documents and their reader are in
 /// src/results.
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -41,7 +42,15 @@ struct SweepOptions {
   int jobs = 0;                   // worker threads; 0: std::thread::hardware_concurrency()
   Shard shard;                    // the 1/N of the grid to run
   bool resume = false;            // keep valid finished cell files, run the others
-  std::FILE* progress = stderr;   // where progress goes
+  /// Without resume, a directory that holds an earlier run's results is refused unless this is
+  /// set; then its cell files and summary are removed first.
+  bool overwrite = false;
+  /// SIGINT and SIGTERM stop the run cleanly (the command line sets it): no new cell starts,
+  /// the running ones finish, the summary of what finished is written. A second signal kills.
+  bool handle_signals = false;
+  /// Polled like a signal (for tests): set, the run stops as on SIGINT.
+  const std::atomic<bool>* stop_request = nullptr;
+  std::FILE* progress = stderr;  // where progress goes
   ProgressMode progress_mode = ProgressMode::kAuto;
 };
 
@@ -55,8 +64,19 @@ struct SweepResult {
   /// Sum of the cells' CPU time (timing.cpu_s), including resumed ones [s]: divided by the
   /// number of cores, the wall time the sweep needs on an otherwise idle machine.
   double cpu_s = 0.0;
-  /// 0 when every cell finished (ok or diverged), 1 when some failed.
-  int ExitCode() const { return failed > 0 ? 1 : 0; }
+  /// The signal that stopped the run (SIGINT, SIGTERM; -1 for a stop_request), 0 if none.
+  int interrupted_by = 0;
+  int not_run = 0;  // cells of the shard left to run when it was interrupted
+  /// Cell files of another configuration moved out of cells/ by --resume, and where to.
+  int set_aside = 0;
+  std::filesystem::path set_aside_dir;
+  /// 128 + the signal when interrupted (130 SIGINT, 143 SIGTERM), else 0 when every cell
+  /// finished (ok or diverged), 1 when some failed.
+  int ExitCode() const {
+    if (interrupted_by > 0) return 128 + interrupted_by;
+    if (interrupted_by < 0) return 130;
+    return failed > 0 ? 1 : 0;
+  }
 };
 
 /// Metadata of this build and host, collected once per run: {"adaptbench_version",

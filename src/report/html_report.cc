@@ -19,6 +19,7 @@
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "results/metric_registry.h"
+#include "stats/gate.h"
 #include "stats/stats.h"
 
 namespace adb::report {
@@ -28,7 +29,9 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kVegaLiteSchema = "https://vega.github.io/schema/vega-lite/v6.json";
-constexpr int kMaxSeriesPoints = 400;  // per line in time-series charts (bin maxima beyond)
+constexpr int kMaxSeriesPoints = 400;
+// the baseline comparison's minimum effect: `adaptbench compare`'s default --min-effect
+constexpr double kBaselineMinEffect = 0.05;  // per line in time-series charts (bin maxima beyond)
 
 // ---------------------------------------------------------------------------------------------
 // metrics: display names, units, axes and the order of the table columns come from the metric
@@ -191,21 +194,6 @@ std::map<GroupKey, const json*> GroupsOf(const Results& r) {
   std::map<GroupKey, const json*> m;
   for (const json& g : r.summary.at("groups")) m[KeyOfGroup(g)] = &g;
   return m;
-}
-
-// the per-seed values of every metric of every group, from the finished cells
-using Samples = std::map<GroupKey, std::map<std::string, std::vector<double>>>;
-Samples SamplesOf(const Results& r) {
-  Samples s;
-  for (const json& c : r.cells) {
-    if (!Finished(c) || !c.at("metrics").contains("summary")) continue;
-    for (const auto& [name, v] : c.at("metrics").at("summary").items()) {
-      if (v.is_number() && std::isfinite(v.get<double>())) {
-        s[KeyOfCell(c)][name].push_back(v.get<double>());
-      }
-    }
-  }
-  return s;
 }
 
 // a metric's mean and confidence interval from a summary group; nullopt when absent or null
@@ -1550,102 +1538,232 @@ struct Builder {
     page.AddSection("metadata", "Run metadata", h);
   }
 
-  // ----- comparison with a baseline
+  // ----- comparison with a baseline: the gate of `adaptbench compare` (stats/gate.h) on the
+  // cells' per-seed values, paired by seed when the configurations match
+  struct BaselineSide {
+    std::map<std::uint64_t, const json*> by_seed;  // the cells of a group
+  };
+  static std::map<GroupKey, BaselineSide> BaselineCells(const Results& res) {
+    std::map<GroupKey, BaselineSide> m;
+    for (const json& c : res.cells) m[KeyOfCell(c)].by_seed[c.at("seed").get<std::uint64_t>()] = &c;
+    return m;
+  }
+  // the finite summary scalars of an ok cell (results::CellScalars' rule)
+  static std::map<std::string, double> BaselineScalars(const json& cell) {
+    std::map<std::string, double> out;
+    if (cell.at("status") != "ok" || !cell.at("metrics").contains("summary")) return out;
+    for (const auto& [name, v] : cell.at("metrics").at("summary").items()) {
+      if (v.is_number() && std::isfinite(v.get<double>())) out[name] = v.get<double>();
+    }
+    return out;
+  }
+  static stats::Direction GateDirection(const std::string& metric) {
+    switch (results::MetricDirection(metric)) {
+      case results::Direction::kLowerBetter:
+        return stats::Direction::kLowerBetter;
+      case results::Direction::kHigherBetter:
+        return stats::Direction::kHigherBetter;
+      case results::Direction::kNone:
+        break;
+    }
+    return stats::Direction::kUnknown;
+  }
+
   void Baseline() {
-    const Samples ours = SamplesOf(r);
-    const Samples theirs = SamplesOf(*base);
-    const auto base_groups = GroupsOf(*base);
+    const auto ours = BaselineCells(r);
+    const auto theirs = BaselineCells(*base);
+    const stats::GateOptions gate{kAlpha, kBaselineMinEffect, false};
     std::string h =
         "<p>Every metric of every group (robot, method, load, noise) present in both result "
         "sets: this run beside the baseline <code>" +
         Esc(base->dir.string()) + "</code>" +
         (base->sweep_name.empty() ? std::string() : " (sweep " + Esc(base->sweep_name) + ")") +
-        ", the difference, and a two-sided <b>Mann\u2013Whitney U test</b> (Wilcoxon rank-sum; "
-        "exact permutation distribution with midranks for ties up to 40 values, normal "
-        "approximation beyond) over the per-seed values of the finished cells. A difference "
-        "is significant at p &lt; " +
-        Num(kAlpha) +
-        "; a significant change for the worse is "
-        "a <b>regression</b> (red), for the better an improvement (green). Lower is better "
-        "except for accuracies. \u201ctoo few seeds\u201d: even completely separated samples "
-        "could not reach p &lt; " +
-        Num(kAlpha) + " with that many seeds.</p>";
-    int regressions = 0, improvements = 0, rows = 0;
-    std::string body;
+        ", decided by the gate of <code>adaptbench compare</code> on the cells' per-seed values "
+        "(the finished cells). Cells of the same configuration pair by seed and get a "
+        "<b>paired t test of the log ratios</b> this run / baseline, with the 95 % interval of "
+        "the ratio (the same ratio on every seed is a consistent change, p = 0); values that do "
+        "not pair get a two-sided <b>Mann\u2013Whitney U test</b>. A change beyond " +
+        Num(100.0 * kBaselineMinEffect, "%.0f") + " % with p &lt; " + Num(kAlpha) +
+        " is a <b>regression</b> (red) when it is for the worse, an <b>improvement</b> (green) "
+        "for the better; lower is better except for accuracies. Equal values on every seed are "
+        "<i>identical</i>; a change beyond the minimum effect the test cannot confirm is "
+        "<i>inconclusive</i> or <i>insufficient data</i>, with the reason.</p>";
+    struct Row {
+      int rank = 0;  // 0 regression, 1 improvement, 2 changed, 3 large but unconfirmed, 4 rest
+      std::string html;
+    };
+    std::vector<Row> rows;
+    std::map<std::string, int> counts, reasons;
+    std::vector<std::string> only_ours, only_base;
+    std::vector<std::pair<std::string, std::string>> different;  // group, differences
     std::set<GroupKey> keys;
-    for (const auto& [k, g] : groups) keys.insert(k);
-    for (const auto& [k, g] : base_groups) keys.insert(k);
+    for (const auto& [k, g] : ours) keys.insert(k);
+    for (const auto& [k, g] : theirs) keys.insert(k);
     std::vector<GroupKey> sorted(keys.begin(), keys.end());
     std::stable_sort(sorted.begin(), sorted.end(),
                      [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
-    std::vector<std::string> only_ours, only_base;
+    auto row_attrs = [&](const GroupKey& k, const std::string& metric, const std::string& cls,
+                         const std::string& verdict, double p) {
+      return "<tr" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " data-robot=\"" +
+             Esc(k.robot) + "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
+             "\" data-noise=\"" + Esc(k.noise) + "\" data-metric=\"" + Esc(metric) +
+             "\" data-verdict=\"" + Esc(verdict) + "\" data-p=\"" + Exact(p) + "\">" +
+             TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise));
+    };
     for (const GroupKey& k : sorted) {
-      const json* g = groups.count(k) ? groups.at(k) : nullptr;
-      const json* bg = base_groups.count(k) ? base_groups.at(k) : nullptr;
       const std::string label = k.robot + " " + k.method + " " + k.load + " " + k.noise;
-      if (g == nullptr) {
+      const auto a = ours.find(k), b = theirs.find(k);
+      if (a == ours.end()) {
         only_base.push_back(label);
         continue;
       }
-      if (bg == nullptr) {
+      if (b == theirs.end()) {
         only_ours.push_back(label);
         continue;
       }
+      const auto& na = a->second.by_seed;
+      const auto& nb = b->second.by_seed;
+      // the same configuration (the cells of the same seed, else the first cells)
+      std::vector<std::string> diffs;
+      bool common = false;
+      for (const auto& [seed, bc] : nb) {
+        const auto it = na.find(seed);
+        if (it == na.end()) continue;
+        common = true;
+        for (const std::string& d :
+             stats::ConfigDifferences(bc->at("config"), it->second->at("config")))
+          if (std::find(diffs.begin(), diffs.end(), d) == diffs.end()) diffs.push_back(d);
+      }
+      if (!common)
+        diffs = stats::ConfigDifferences(nb.begin()->second->at("config"),
+                                         na.begin()->second->at("config"));
+      if (!diffs.empty()) {
+        std::string text;
+        for (std::size_t i = 0; i < diffs.size() && i < 4; ++i) text += (i ? "; " : "") + diffs[i];
+        if (diffs.size() > 4) text += "; and " + std::to_string(diffs.size() - 4) + " more";
+        different.emplace_back(label, text);
+        continue;
+      }
+      // status changes: a cell finished in the baseline and broken here is a regression
+      for (const auto& [seed, bc] : nb) {
+        const auto it = na.find(seed);
+        if (it == na.end() || bc->at("status") == it->second->at("status")) continue;
+        const std::string from = bc->at("status").get<std::string>();
+        const std::string to = it->second->at("status").get<std::string>();
+        auto rank = [](const std::string& st) { return st == "ok" ? 2 : st == "diverged" ? 1 : 0; };
+        const bool worse = rank(to) < rank(from);
+        const std::string verdict = worse ? "regressed" : "improved";
+        ++counts[verdict];
+        rows.push_back({worse ? 0 : 1,
+                        row_attrs(k, "status", worse ? "regression" : "improvement", verdict, 1.0) +
+                            TdL("status of seed " + std::to_string(seed)) + "<td>" + Esc(to) +
+                            "</td><td>" + Esc(from) +
+                            "</td><td>\u2013</td><td>\u2013</td><td>"
+                            "\u2013</td>" +
+                            TdL(Tag(worse ? "worse" : "better") + " " + Esc(verdict)) + "</tr>\n"});
+      }
+      // the metrics, by seed
+      std::map<std::string, std::map<std::uint64_t, double>> va, vb;
+      for (const auto& [seed, c] : na)
+        for (const auto& [m, v] : BaselineScalars(*c)) va[m][seed] = v;
+      for (const auto& [seed, c] : nb)
+        for (const auto& [m, v] : BaselineScalars(*c)) vb[m][seed] = v;
       std::set<std::string> names;
-      for (const auto& [n, m] : g->at("metrics").items()) names.insert(n);
-      for (const auto& [n, m] : bg->at("metrics").items()) names.insert(n);
+      for (const auto& [m, v] : va) names.insert(m);
+      for (const auto& [m, v] : vb) names.insert(m);
       std::vector<std::string> metrics(names.begin(), names.end());
       SortMetrics(&metrics);
       for (const std::string& m : metrics) {
-        const auto a = StatOf(g, m), b = StatOf(bg, m);
-        if (!a && !b) continue;
-        const std::vector<double> sa =
-            ours.count(k) && ours.at(k).count(m) ? ours.at(k).at(m) : std::vector<double>();
-        const std::vector<double> sb =
-            theirs.count(k) && theirs.at(k).count(m) ? theirs.at(k).at(m) : std::vector<double>();
-        std::string verdict = "\u2013", cls, p_html = "\u2013";
-        double p = 1.0;
-        if (a && b && !sa.empty() && !sb.empty()) {
-          const stats::MannWhitney t = stats::MannWhitneyU(sa, sb);
-          p = t.p_value;
-          p_html = Num(p, "%.3g") + (t.exact ? "" : " (approx.)");
-          const bool worse = LowerIsBetter(m) ? a->mean > b->mean : a->mean < b->mean;
-          if (p < kAlpha) {
-            verdict = worse ? "<span class=\"tag worse\">regression</span>"
-                            : "<span class=\"tag better\">improvement</span>";
-            cls = worse ? "regression" : "improvement";
-            (worse ? regressions : improvements) += 1;
-          } else if (stats::MinimumPValue(static_cast<int>(sa.size()),
-                                          static_cast<int>(sb.size())) >= kAlpha) {
-            verdict = "too few seeds";
-          } else {
-            verdict = "not significant";
-          }
+        if (!va.count(m) || !vb.count(m)) continue;
+        const stats::SeedDecision sd =
+            stats::DecideBySeed(vb[m], va[m], true, GateDirection(m), gate);
+        const stats::Decision& d = sd.decision;
+        const std::string verdict = stats::VerdictName(d.verdict);
+        ++counts[verdict];
+        int rank = 4;
+        std::string cls, tag = Esc(verdict);
+        if (d.verdict == stats::Verdict::kRegressed) {
+          rank = 0;
+          cls = "regression";
+          tag = "<span class=\"tag worse\">regression</span>";
+        } else if (d.verdict == stats::Verdict::kImproved) {
+          rank = 1;
+          cls = "improvement";
+          tag = "<span class=\"tag better\">improvement</span>";
+        } else if (d.verdict == stats::Verdict::kChanged) {
+          rank = 2;
+          cls = "changed";
+        } else if (d.beyond_min_effect) {
+          rank = 3;
+          cls = "unconfirmed";
+          ++reasons[verdict + ": " + d.note];
         }
-        const std::string delta = a && b ? Num(a->mean - b->mean) : "\u2013";
+        if (!d.note.empty() && rank >= 2) tag += " <span class=\"note\">" + Esc(d.note) + "</span>";
         const std::string rel =
-            a && b && b->mean != 0.0
-                ? Num(100.0 * (a->mean - b->mean) / std::fabs(b->mean), "%+.1f") + " %"
+            std::isfinite(d.rel_change) ? Num(100.0 * d.rel_change, "%+.1f") + " %" : "\u2013";
+        const std::string ratio =
+            std::isfinite(d.ratio_lo)
+                ? Num(d.ratio) + " [" + Num(d.ratio_lo) + ", " + Num(d.ratio_hi) + "]"
                 : "\u2013";
-        body += "<tr" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") +
-                " data-robot=\"" + Esc(k.robot) + "\" data-method=\"" + Esc(k.method) +
-                "\" data-load=\"" + Esc(k.load) + "\" data-noise=\"" + Esc(k.noise) +
-                "\" data-metric=\"" + Esc(m) + "\" data-p=\"" + Exact(p) + "\">" +
-                TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise)) +
-                TdL(Esc(MetricTitle(m))) + "<td>" + (a ? StatHtml(*a) : "\u2013") + "</td><td>" +
-                (b ? StatHtml(*b) : "\u2013") + "</td><td>" + delta + "</td><td>" + rel +
-                "</td><td>" + p_html + "</td>" + TdL(verdict) + "</tr>\n";
-        ++rows;
+        const std::string n =
+            d.paired ? std::to_string(sd.seeds.size()) + " paired"
+                     : std::to_string(sd.next.size()) + " / " + std::to_string(sd.base.size());
+        rows.push_back({rank, row_attrs(k, m, cls, verdict, d.p_value) + TdL(Esc(MetricTitle(m))) +
+                                  "<td>" + Num(stats::Median(sd.next)) + "</td><td>" +
+                                  Num(stats::Median(sd.base)) + "</td><td>" + rel + "</td><td>" +
+                                  ratio + "</td><td>" + Num(d.p_value, "%.3g") +
+                                  " <span "
+                                  "class=\"n\">" +
+                                  Esc(d.test) + ", " + n + "</span></td>" + TdL(tag) + "</tr>\n"});
       }
     }
-    h += "<p><b>" + std::to_string(regressions) + " regressions</b>, " +
-         std::to_string(improvements) + " improvements in " + std::to_string(rows) +
-         " comparisons.</p>";
-    h += TableOpen({Th("robot", true), Th("method", true), Th("load", true), Th("noise", true),
-                    Th("metric", true), Th("this run"), Th("baseline"), Th("\u0394"),
-                    Th("\u0394 %"), Th("p (Mann\u2013Whitney)"), Th("verdict", true)},
-                   "sortable baseline") +
-         body + kTableClose;
+    std::stable_sort(rows.begin(), rows.end(),
+                     [](const Row& x, const Row& y) { return x.rank < y.rank; });
+    // the counts, and why comparisons were not conclusive
+    int total = 0, listed = 0;
+    for (const auto& [v, n] : counts) total += n;
+    for (const Row& row : rows) listed += row.rank <= 3;
+    h += "<p><b>" + std::to_string(counts["regressed"]) + " regressions</b>, " +
+         std::to_string(counts["improved"]) + " improvements";
+    for (const char* v :
+         {"changed", "inconclusive", "insufficient data", "unchanged", "identical"}) {
+      if (counts[v] > 0) h += ", " + std::to_string(counts[v]) + " " + v;
+    }
+    h += " in " + std::to_string(total) + " comparisons.</p>";
+    if (!reasons.empty()) {
+      h += "<ul class=\"baseline-reasons\">";
+      for (const auto& [reason, n] : reasons) {
+        h += "<li>" + std::to_string(n) + " \u00d7 " + Esc(reason) + "</li>";
+      }
+      h += "</ul>";
+    }
+    const std::vector<std::string> heads = {
+        Th("robot", true),     Th("method", true),    Th("load", true),   Th("noise", true),
+        Th("metric", true),    Th("this run"),        Th("baseline"),     Th("\u0394 %"),
+        Th("ratio [95 % CI]"), Th("p (test, seeds)"), Th("verdict", true)};
+    // the changed rows first; every row behind a toggle
+    if (listed > 0) {
+      std::string changed;
+      for (const Row& row : rows)
+        if (row.rank <= 3) changed += row.html;
+      h += "<h3>Changes beyond " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %</h3>" +
+           TableOpen(heads, "sortable baseline-changes") + changed + kTableClose;
+    } else {
+      h += "<p>No change beyond " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %.</p>";
+    }
+    std::string all;
+    for (const Row& row : rows) all += row.html;
+    h += "<details class=\"baseline-all\"><summary>All " + std::to_string(rows.size()) +
+         " comparisons</summary>" + TableOpen(heads, "sortable baseline") + all + kTableClose +
+         "</details>";
+    if (!different.empty()) {
+      h += "<p class=\"note warn\">" + std::to_string(different.size()) +
+           " groups ran different configurations under the same labels and are not compared:";
+      for (std::size_t i = 0; i < different.size(); ++i) {
+        h += (i ? "; " : " ") + Esc(different[i].first) + " (" + Esc(different[i].second) + ")";
+      }
+      h += ".</p>";
+    }
     auto list = [&](const std::vector<std::string>& v, const std::string& what) {
       if (v.empty()) return;
       h += "<p class=\"note warn\">" + std::to_string(v.size()) + " groups " + what + ": ";

@@ -12,17 +12,11 @@ namespace {
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRoundingSpread = 1e-9;  // relative spread of the d_i taken as zero
 
 std::string Num(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
-std::string Pct(double rel) {
-  if (std::isinf(rel)) return rel > 0 ? "+inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * rel);
   return buf;
 }
 
@@ -65,14 +59,14 @@ void Diff(const json& a, const json& b, const std::string& path, std::vector<std
       }
     }
     for (const auto& [k, v] : b.items()) {
-      if (!a.contains(k)) out->push_back((path.empty() ? k : path + "." + k) + ": missing -> " +
-                                         Shown(v));
+      if (!a.contains(k))
+        out->push_back((path.empty() ? k : path + "." + k) + ": missing -> " + Shown(v));
     }
     return;
   }
   const std::string sa = Shown(a), sb = Shown(b);
-  out->push_back(path + (sa == "(differs)" || sb == "(differs)" ? ": differs"
-                                                                 : ": " + sa + " -> " + sb));
+  out->push_back(path +
+                 (sa == "(differs)" || sb == "(differs)" ? ": differs" : ": " + sa + " -> " + sb));
 }
 
 }  // namespace
@@ -123,9 +117,10 @@ PairedTest PairedTTest(std::span<const double> base, std::span<const double> nex
   r.sd = s.std;
   r.ci_lo = r.ci_hi = r.mean;
   if (r.n < 2) return r;
-  // zero variance: every pair changed by the same amount, a consistent change (or none)
+  // zero variance: every pair changed by the same amount, a consistent change (or none); a
+  // spread below 1e-9 of the mean is rounding (x3 computed per seed differs in the last bits)
   const bool all_equal = std::all_of(d.begin(), d.end(), [&](double x) { return x == d[0]; });
-  if (all_equal || r.sd == 0.0) {
+  if (all_equal || r.sd <= kRoundingSpread * std::abs(r.mean)) {
     r.sd = 0.0;
     r.t = r.mean == 0.0 ? 0.0 : std::copysign(std::numeric_limits<double>::infinity(), r.mean);
     r.p_value = r.mean == 0.0 ? 1.0 : 0.0;
@@ -217,8 +212,8 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
     consistent = (d.rel_change > 0) == (d.mann_whitney.effect > 0) && d.mann_whitney.effect != 0.0;
     if (!reachable) {
       cannot = std::to_string(base.size()) + " base vs " + std::to_string(next.size()) +
-               " new values: the smallest attainable p is " + Num(d.min_p) +
-               ", not below alpha " + Num(options.alpha);
+               " new values: the smallest attainable p is " + Num(d.min_p) + ", not below alpha " +
+               Num(options.alpha);
     }
   }
 
@@ -248,12 +243,9 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
   if (!consistent) {
     d.note = "the medians and the ranks disagree on the direction";
   } else if (paired) {
-    d.note = Pct(d.rel_change) + " but p " + Num(d.p_value) + " is not below alpha " +
-             Num(options.alpha) + ": the seeds disagree (ratio " + Num(d.ratio_lo) + " to " +
-             Num(d.ratio_hi) + ")";
+    d.note = "the seeds disagree: p not below alpha, the ratio's interval includes 1";
   } else {
-    d.note = Pct(d.rel_change) + " but p " + Num(d.p_value) + " is not below alpha " +
-             Num(options.alpha);
+    d.note = "p not below alpha";
   }
   return d;
 }

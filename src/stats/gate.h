@@ -13,8 +13,9 @@
 ///   new_i - base_i) get a one-sample Student t test of mean 0 with n - 1 degrees of freedom; the
 ///   effect is the geometric-mean ratio exp(mean d) - 1 (differences: mean d / |mean base|), with
 ///   its two-sided (1 - alpha) confidence interval exp(mean d +- t_{1-alpha/2, n-1} s / sqrt n);
-/// - all d equal and not zero (sample standard deviation 0: a deterministic, consistent change,
-///   e.g. x3 on every seed): p = 0;
+/// - all d equal and not zero (sample standard deviation 0, or below 1e-9 |mean d|, which is
+///   rounding: a deterministic, consistent change, e.g. x3 on every seed): p = 0 and the
+///   interval is the ratio itself;
 /// - one pair only: the test cannot be done (insufficient data).
 /// Values that do not pair (other seeds, no configuration) get the two-sided Mann–Whitney U test
 /// (stats.h) and the relative change of the medians; identical multisets are *identical*.
@@ -76,8 +77,8 @@ struct PairedTest {
   int n = 0;               ///< pairs
   bool log_ratio = false;  ///< true: d = ln(new / base); false: d = new - base
   double mean = 0.0, sd = 0.0;
-  double t = 0.0;        ///< mean / (sd / sqrt n); +-inf when sd is 0 and mean is not
-  double p_value = 1.0;  ///< two-sided; 0 for a zero-variance non-zero mean; 1 for n < 2
+  double t = 0.0;                   ///< mean / (sd / sqrt n); +-inf when sd is 0 and mean is not
+  double p_value = 1.0;             ///< two-sided; 0 for a zero-variance non-zero mean; 1 for n < 2
   double ci_lo = 0.0, ci_hi = 0.0;  ///< the (1 - alpha) interval of the mean of d
 };
 

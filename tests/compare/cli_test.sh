@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Tests for app/compare_command.cc through the real CLI: exit codes and messages on synthetic
 # result sets (planted regression, planted improvement, noise, divergence, missing groups,
-# too few seeds, bad input) and on real Google Benchmark JSON files from sim_bench.
+# seeds that pair and seeds that do not, too few seeds, different configurations, bad input)
+# and on real Google Benchmark JSON files from sim_bench.
 #
 # usage: cli_test.sh ADAPTBENCH SOURCE_DIR WORK_DIR [SIM_BENCH]
 set -uo pipefail
@@ -47,10 +48,13 @@ $make_results "$work/diverged" --seeds 6 --noise-seed 1 --status "arm3 lwpr stat
 $make_results "$work/dropped" --seeds 6 --noise-seed 1 --drop "arm3 pd sudden_1kg 0"
 $make_results "$work/three_a" --seeds 3 --noise-seed 5
 $make_results "$work/three_b" --seeds 3 --noise-seed 6 --scale "arm3 lwpr sudden_1kg 0:nmse:2"
+$make_results "$work/three_c" --seeds 3 --first-seed 4 --noise-seed 6 --scale "arm3 lwpr sudden_1kg 0:nmse:2"
+$make_results "$work/other_config" --seeds 6 --noise-seed 1 --iterations 2
 
-expect 0 "0 regressed, 0 improved, 12 unchanged" "$bin" compare "$work/base" "$work/base"
+expect 0 "0 regressed, 0 improved, 0 unchanged, 0 insufficient data, 12 identical" "$bin" compare "$work/base" "$work/base"
+grep -qF "overall: identical" "$work/stdout" || fail "a set against itself is not identical: $(cat "$work/stdout")"
 expect 0 "0 regressed" "$bin" compare "$work/base" "$work/noise"
-expect 1 "regressed  nmse 0.09645 -> 0.1484 (+53.8%" "$bin" compare "$work/base" "$work/regressed"
+expect 1 "regressed  nmse 0.09645 -> 0.1484 (+53.9%, ratio 1.539 [1.391, 1.704]" "$bin" compare "$work/base" "$work/regressed"
 grep -qF "arm3 lwpr sudden_1kg 0" "$work/stdout" || fail "the regressed group is not named"
 grep -qF "1 regressed, 0 improved" "$work/stdout" || fail "not exactly one regression: $(cat "$work/stdout")"
 grep -qF "result: REGRESSION" "$work/stdout" || fail "no REGRESSION line"
@@ -62,12 +66,22 @@ expect 1 "regressed  seed 3: ok -> diverged (synthetic diverged)" "$bin" compare
 expect 0 "missing in new: arm3 pd sudden_1kg 0" "$bin" compare "$work/base" "$work/dropped"
 expect 1 "(--strict)" "$bin" compare "$work/base" "$work/dropped" --strict
 expect 0 "missing in base: arm3 pd sudden_1kg 0" "$bin" compare "$work/dropped" "$work/base"
-# 3 seeds per side: a doubled nmse cannot be significant at 0.05; said, not hidden
-expect 0 "smallest attainable p is 0.1, not below alpha 0.05" "$bin" compare "$work/three_a" "$work/three_b"
-grep -qF "12 insufficient data" "$work/stdout" || fail "3 seeds are not reported as insufficient data"
-expect 1 "regressed  nmse" "$bin" compare "$work/three_a" "$work/three_b" --alpha 0.2
+# 3 seeds per side that pair (same configuration, same seeds): the doubled nmse is found
+expect 1 "regressed  nmse" "$bin" compare "$work/three_a" "$work/three_b"
+grep -qF "3 seeds paired" "$work/stdout" || fail "3 seeds do not pair: $(cat "$work/stdout")"
+# 3 seeds per side that do not pair (other seeds): a doubled nmse cannot be significant at 0.05
+# by the U test; said, not hidden
+expect 0 "smallest attainable p is 0.1, not below alpha 0.05" "$bin" compare "$work/three_a" "$work/three_c"
+grep -qF "insufficient data  nmse" "$work/stdout" || fail "the doubled nmse is not listed: $(cat "$work/stdout")"
+expect 1 "regressed  nmse" "$bin" compare "$work/three_a" "$work/three_c" --alpha 0.2
+expect 1 "by effect size alone (--fail-on-effect" "$bin" compare "$work/three_a" "$work/three_c" --fail-on-effect
+# the same labels and seeds under another configuration: listed, not compared; --strict exits 1
+expect 0 "different configurations, not compared (4 groups: episode.iterations: missing -> 2)" \
+  "$bin" compare "$work/base" "$work/other_config"
+grep -qF "0 regressed, 0 improved, 0 unchanged" "$work/stdout" || fail "different configurations were compared"
+expect 1 "4 groups ran different configurations" "$bin" compare "$work/base" "$work/other_config" --strict
 # the false-discovery-rate adjustment over the 12 comparisons keeps it (q = 12 p)
-expect 1 "p 0.00216, q 0.026" "$bin" compare "$work/base" "$work/regressed" --fdr
+expect 1 "p 0.000111, q 0.00133" "$bin" compare "$work/base" "$work/regressed" --fdr
 # a larger minimum effect hides the 50 % regression
 expect 0 "0 regressed" "$bin" compare "$work/base" "$work/regressed" --min-effect 0.6
 
@@ -121,7 +135,7 @@ if [[ -n $sim_bench ]]; then
     --benchmark_repetitions=6 --benchmark_format=json --benchmark_context=commit=abc123 \
     >"$work/bench_a.json" 2>"$work/bench_stderr" || fail "sim_bench failed: $(cat "$work/bench_stderr")"
   # the same file: no difference at all
-  expect 0 "0 regressed, 0 improved, 3 unchanged" "$bin" compare --bench "$work/bench_a.json" "$work/bench_a.json" \
+  expect 0 "0 regressed, 0 improved, 0 unchanged, 0 insufficient data, 3 identical" "$bin" compare --bench "$work/bench_a.json" "$work/bench_a.json" \
     --counter items_per_second
   grep -qF "commit abc123" "$work/stdout" || fail "the benchmark context's commit is not shown"
   # a second real run: whatever the machine's noise says, a well-formed answer (0 or 1)

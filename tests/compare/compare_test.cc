@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -121,10 +122,12 @@ TEST(CompareTest, ThreeSeedsPerSideAreInsufficientData) {
             Verdict::kInsufficientData);
 }
 
-TEST(CompareTest, IdenticalDeterministicResultsAreUnchanged) {
+TEST(CompareTest, IdenticalDeterministicResultsAreIdentical) {
   const std::vector<double> v{0.1, 0.2, 0.3, 0.4, 0.5};
   const Comparison c = CompareSamples("nmse", Direction::kLowerBetter, v, v, {});
-  EXPECT_EQ(c.verdict, Verdict::kUnchanged);
+  EXPECT_EQ(c.verdict, Verdict::kIdentical);
+  EXPECT_EQ(CompareSamples("nmse", Direction::kLowerBetter, v, v, {}, true).verdict,
+            Verdict::kIdentical);
   EXPECT_EQ(c.rel_change, 0.0);
   EXPECT_DOUBLE_EQ(c.test.p_value, 1.0);
 }
@@ -167,7 +170,7 @@ TEST(CompareTest, PowerAndFalseAlarmRateOverRepeatedTrials) {
   for (int t = 0; t < trials; ++t) {
     const Comparison noise = CompareSamples("nmse", Direction::kLowerBetter, Noisy(rng, 5, 1, 0.1),
                                             Noisy(rng, 5, 1, 0.1), o);
-    false_alarms += noise.verdict != Verdict::kUnchanged;
+    false_alarms += stats::IsChange(noise.verdict);
     const Comparison planted = CompareSamples("nmse", Direction::kLowerBetter,
                                               Noisy(rng, 5, 1, 0.1), Noisy(rng, 5, 1.5, 0.1), o);
     detected += planted.verdict == Verdict::kRegressed;
@@ -195,7 +198,8 @@ std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed, 
     const Report r = CompareResultSets(a, b, options);
     runs_flagged += ExitCode(r);
     flagged += r.regressed + r.improved;
-    comparisons += r.regressed + r.improved + r.unchanged + r.insufficient;
+    comparisons +=
+        r.regressed + r.improved + r.unchanged + r.insufficient + r.identical + r.inconclusive;
     EXPECT_NE(r.overall, Verdict::kRegressed);
   }
   return {static_cast<double>(flagged) / comparisons, static_cast<double>(runs_flagged) / trials};
@@ -291,6 +295,197 @@ TEST(CompareTest, StatusChangesAndMissingItemsAreReported) {
   const nlohmann::json j = ToJson(r);
   EXPECT_EQ(j.at("regression"), true);
   EXPECT_EQ(j.at("only_base").size(), 1u);
+}
+
+// a deterministic result set: `groups` groups x `seeds` seeds, nmse spread over seeds, each cell
+// with the configuration {"episode": {"iterations": iterations}, "seed": seed}
+ResultSet DeterministicSet(int groups, int seeds, int iterations, double factor_group0 = 1.0) {
+  ResultSet set;
+  set.dir = "deterministic";
+  for (int g = 0; g < groups; ++g) {
+    for (int s = 1; s <= seeds; ++s) {
+      CellRecord c = Proto();
+      c.load = std::string("l").append(std::to_string(g));
+      c.seed = static_cast<std::uint64_t>(s);
+      c.config = {{"episode", {{"iterations", iterations}}}, {"seed", s}};
+      const double v = 0.01 * (g + 1) * (1.0 + 0.7 * s);
+      c.scalars = {{"nmse", g == 0 ? v * factor_group0 : v}, {"context_accuracy", 0.5 + 0.1 * s}};
+      set.cells.push_back(c);
+    }
+  }
+  return set;
+}
+
+TEST(CompareTest, DeterministicSweepsPairBySeed) {
+  for (const int seeds : {2, 3}) {
+    const ResultSet base = DeterministicSet(4, seeds, 10);
+    // the same set: identical, exit 0
+    const Report same = CompareResultSets(base, base, {});
+    EXPECT_EQ(same.identical, 8);
+    EXPECT_EQ(same.overall, Verdict::kIdentical);
+    EXPECT_EQ(ExitCode(same), 0);
+    EXPECT_NE(FormatText(same, false).find("8 identical"), std::string::npos);
+    // x3 on group 0's nmse: a regression with 2 or 3 seeds, p 0, ratio 3
+    const Report x3 = CompareResultSets(base, DeterministicSet(4, seeds, 10, 3.0), {});
+    EXPECT_EQ(x3.regressed, 1);
+    EXPECT_EQ(x3.identical, 7);
+    EXPECT_EQ(ExitCode(x3), 1);
+    const Comparison* c = Find(x3, "arm3 lwpr l0 0", "nmse");
+    ASSERT_NE(c, nullptr);
+    EXPECT_TRUE(c->paired);
+    EXPECT_EQ(c->seeds.size(), static_cast<std::size_t>(seeds));
+    EXPECT_EQ(c->p_value, 0.0);
+    EXPECT_NEAR(c->ratio, 3.0, 1e-12);
+    const std::string text = FormatText(x3, false);
+    EXPECT_NE(text.find("regressed  nmse"), std::string::npos) << text;
+    EXPECT_NE(text.find("ratio 3 [3, 3]"), std::string::npos) << text;
+    const nlohmann::json j = ToJson(x3);
+    EXPECT_EQ(j.at("counts").at("identical"), 7);
+    EXPECT_EQ(j.at("items")[0].at("comparisons")[1].at("test"), "paired t (log ratio)");
+  }
+}
+
+TEST(CompareTest, DifferentConfigurationsAreReportedNotCompared) {
+  const Report r =
+      CompareResultSets(DeterministicSet(3, 3, 10), DeterministicSet(3, 2, 2, 3.0), {});
+  EXPECT_EQ(r.different_config.size(), 3u);
+  EXPECT_EQ(r.regressed + r.identical + r.unchanged + r.insufficient, 0);
+  ASSERT_EQ(r.items.size(), 3u);
+  EXPECT_EQ(r.items[0].config_differences, std::vector<std::string>{"episode.iterations: 10 -> 2"});
+  EXPECT_TRUE(r.items[0].comparisons.empty());
+  EXPECT_EQ(ExitCode(r), 0);
+  const std::string text = FormatText(r, false);
+  EXPECT_NE(text.find("different configurations, not compared (3 groups: episode.iterations: 10 "
+                      "-> 2)"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(ToJson(r).at("different_config").size(), 3u);
+}
+
+TEST(CompareTest, ChangesBeyondTheMinimumEffectAreListedWithTheReason) {
+  // 3 seeds that disagree: +22 % on average, p 0.074: inconclusive, listed without --all
+  ResultSet base = DeterministicSet(1, 3, 10), next = base;
+  const double logs[] = {0.1, 0.2, 0.3};
+  for (std::size_t i = 0; i < next.cells.size(); ++i)
+    next.cells[i].scalars["nmse"] *= std::exp(logs[i]);
+  const Report r = CompareResultSets(base, next, {});
+  EXPECT_EQ(r.inconclusive, 1);
+  EXPECT_EQ(ExitCode(r), 0);
+  const std::string text = FormatText(r, false);
+  EXPECT_NE(text.find("inconclusive  nmse"), std::string::npos) << text;
+  EXPECT_NE(text.find("the seeds disagree"), std::string::npos) << text;
+  // gated on the effect alone, a regression
+  CompareOptions effect;
+  effect.fail_on_effect = true;
+  const Report e = CompareResultSets(base, next, effect);
+  EXPECT_EQ(e.regressed, 1);
+  EXPECT_EQ(ExitCode(e), 1);
+}
+
+TEST(CompareTest, MarkdownEscapesLabels) {
+  EXPECT_EQ(EscapeMarkdown("a|b <script>&\n"), "a\\|b &lt;script&gt;&amp; ");
+  ResultSet base = DeterministicSet(1, 2, 10);
+  for (CellRecord& c : base.cells) c.load = "a|b<i>x</i>";
+  ResultSet next = base;
+  for (CellRecord& c : next.cells) c.scalars["nmse"] *= 3.0;
+  const std::string md = FormatMarkdown(CompareResultSets(base, next, {}), false);
+  EXPECT_NE(md.find("| arm3 lwpr a\\|b&lt;i&gt;x&lt;/i&gt; 0 | nmse | regressed"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("<i>"), std::string::npos) << md;
+}
+
+// The gate's false-alarm rate and power, measured: per seed a base value with a large seed
+// effect (log-normal, sigma 0.5) and a new value = base x effect x log-normal run noise (sigma
+// `noise`, the noise of the per-seed log ratio), tested paired as compare does for pairing
+// seeds. Per comparison over `trials` draws; per run, the share of runs of 162 comparisons (the
+// default sweep's count) with any change flagged.
+struct GateRates {
+  double false_alarm = 0.0, run_false_alarm = 0.0;
+  double power_20 = 0.0, power_50 = 0.0, power_x3 = 0.0;
+};
+GateRates MeasureGate(int seeds, double noise, bool paired, std::uint64_t rng_seed,
+                      const CompareOptions& options = {}) {
+  std::mt19937_64 rng(rng_seed);
+  std::normal_distribution<double> seed_effect(0.0, 0.5), run_noise(0.0, 1.0);
+  auto draw = [&](double effect) {
+    std::vector<double> base(seeds), next(seeds);
+    for (int i = 0; i < seeds; ++i) {
+      base[i] = std::exp(seed_effect(rng));
+      next[i] = base[i] * effect * std::exp(noise * run_noise(rng));
+    }
+    return CompareSamples("nmse", Direction::kLowerBetter, base, next, options, paired);
+  };
+  // 4000 draws per rate in the unit test (its bounds hold at that size); the README's figures
+  // are of ADB_GATE_TRIALS=20000
+  const char* env = std::getenv("ADB_GATE_TRIALS");
+  const int trials = env != nullptr ? std::max(100, std::atoi(env)) : 4000;
+  const int runs = trials / 20, per_run = 162;
+  GateRates g;
+  int fa = 0, p20 = 0, p50 = 0, p3 = 0, run_fa = 0;
+  for (int t = 0; t < trials; ++t) {
+    fa += stats::IsChange(draw(1.0).verdict);
+    p20 += draw(1.2).verdict == Verdict::kRegressed;
+    p50 += draw(1.5).verdict == Verdict::kRegressed;
+    p3 += draw(3.0).verdict == Verdict::kRegressed;
+  }
+  for (int r = 0; r < runs; ++r) {
+    bool any = false;
+    for (int c = 0; c < per_run; ++c) any = stats::IsChange(draw(1.0).verdict) || any;
+    run_fa += any;
+  }
+  g.false_alarm = static_cast<double>(fa) / trials;
+  g.run_false_alarm = static_cast<double>(run_fa) / runs;
+  g.power_20 = static_cast<double>(p20) / trials;
+  g.power_50 = static_cast<double>(p50) / trials;
+  g.power_x3 = static_cast<double>(p3) / trials;
+  return g;
+}
+
+TEST(GateSimulationTest, FalseAlarmRateAndPowerOfThePairedGate) {
+  std::printf("test     seeds noise  false alarm  per run of 162  power +20%%  +50%%    x3\n");
+  for (const double noise : {0.0, 0.02, 0.10}) {
+    for (const int seeds : {2, 3, 5}) {
+      const GateRates g = MeasureGate(seeds, noise, true, 100 + seeds);
+      std::printf("paired   %d     %4.0f%%  %.4f       %.3f           %.3f     %.3f  %.3f\n", seeds,
+                  100 * noise, g.false_alarm, g.run_false_alarm, g.power_20, g.power_50,
+                  g.power_x3);
+      RecordProperty("paired_" + std::to_string(seeds) + "_" + std::to_string(noise),
+                     std::to_string(g.false_alarm) + " " + std::to_string(g.run_false_alarm) + " " +
+                         std::to_string(g.power_20) + " " + std::to_string(g.power_50) + " " +
+                         std::to_string(g.power_x3));
+      // at most alpha per comparison (binomial sd 0.0015 at 20,000 trials)
+      EXPECT_LE(g.false_alarm, 0.05 + 0.005);
+      if (noise == 0.0) {
+        // deterministic: no false alarm at all, every change beyond min effect found
+        EXPECT_EQ(g.false_alarm, 0.0);
+        EXPECT_EQ(g.power_20, 1.0);
+        EXPECT_EQ(g.power_x3, 1.0);
+      }
+      if (noise == 0.02) {
+        EXPECT_GE(g.power_x3, 0.99);
+      }
+      if (seeds == 5) {
+        EXPECT_GE(g.power_50, 0.95);
+      }
+    }
+  }
+  // the unpaired U test on the same data, for contrast: it cannot flag anything with 2 or 3
+  // seeds, and the seed effect hides most changes at 5
+  for (const int seeds : {2, 3, 5}) {
+    const GateRates g = MeasureGate(seeds, 0.10, false, 200 + seeds);
+    std::printf("U test   %d     %4.0f%%  %.4f       %.3f           %.3f     %.3f  %.3f\n", seeds,
+                10.0, g.false_alarm, g.run_false_alarm, g.power_20, g.power_50, g.power_x3);
+    if (seeds < 5) {
+      EXPECT_EQ(g.power_x3, 0.0);
+    }
+  }
+  // gating on effect size alone on noisy data: every noise excursion beyond min effect counts
+  CompareOptions fail;
+  fail.fail_on_effect = true;
+  const GateRates e = MeasureGate(3, 0.02, true, 300, fail);
+  std::printf("--fail-on-effect, 3 seeds, 2 %% noise: false alarm %.4f, per run %.3f\n",
+              e.false_alarm, e.run_false_alarm);
 }
 
 class CompareFilesTest : public ::testing::Test {

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """Writes a synthetic adaptbench result directory (cells/<id>.json and summary.json) for tests.
 
-usage: make_results.py OUT_DIR --seeds N [--noise-seed S] [--cv CV] [--scale GROUP:METRIC:FACTOR]...
-                       [--status GROUP:SEED:STATUS]... [--drop GROUP]
+usage: make_results.py OUT_DIR --seeds N [--first-seed F] [--iterations I] [--noise-seed S] [--cv CV]
+                       [--scale GROUP:METRIC:FACTOR]... [--status GROUP:SEED:STATUS]... [--drop GROUP]
 
 Groups are arm3 x {pd, lwpr} x {static_1kg, sudden_1kg} x noise 0 ("arm3 lwpr sudden_1kg 0"
 names one); every ok cell has the summary metrics nmse, tracking_error and context_accuracy,
 log-normal around fixed medians with coefficient of variation CV (default 0.05). --scale
 multiplies one group's metric, --status sets one cell's status, --drop leaves a group out.
+Seeds are F .. F + N - 1 (default 1); --iterations sets the cells' config.episode.iterations (a
+different configuration under the same labels).
 """
 
 import argparse
@@ -24,6 +26,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
     ap.add_argument("--seeds", type=int, required=True)
+    ap.add_argument("--first-seed", type=int, default=1)
+    ap.add_argument("--iterations", type=int, default=None)
     ap.add_argument("--noise-seed", type=int, default=1)
     ap.add_argument("--cv", type=float, default=0.05)
     ap.add_argument("--scale", action="append", default=[])
@@ -49,7 +53,7 @@ def main():
             if name in args.drop:
                 continue
             groups.append({**labels, "metrics": {}})
-            for seed in range(1, args.seeds + 1):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 st = status.get((name, seed), "ok")
                 summary = {}
                 for metric, median in MEDIANS.items():
@@ -60,7 +64,8 @@ def main():
                        "status": st, "error": None if st == "ok" else "synthetic " + st,
                        "config": {"robot": {"name": labels["robot"]}, "method": {"name": labels["method"]},
                                   "load": {"name": labels["load"]}, "noise": {"name": labels["noise"]},
-                                  "seed": seed, "episode": {}},
+                                  "seed": seed,
+                                  "episode": {} if args.iterations is None else {"iterations": args.iterations}},
                        "metrics": {"summary": summary if st == "ok" else {}},
                        "series": {}, "timing": {},
                        "meta": {"adaptbench_version": "0.1.0", "compiler": "synthetic", "cxx_flags": "",

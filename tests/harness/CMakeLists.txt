@@ -13,7 +13,7 @@ if(TARGET adaptbench)
   # assets/sweeps/smoke.json through the CLI, and its outputs against assets/schema
   add_test(NAME harness_smoke_run
            COMMAND $<TARGET_FILE:adaptbench> run --sweep ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.json
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_out)
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_out --overwrite)
   add_test(NAME harness_smoke_schema
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/validate_schema.py
                    ${CMAKE_CURRENT_BINARY_DIR}/smoke_out)

@@ -105,6 +105,50 @@ rm "$work/resumed/cells/$(ls "$work/resumed/cells" | head -1)"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/resumed" --resume
 grep -qF "5 kept from an earlier run" "$work/stdout" || fail "resume did not keep 5 cells: $(cat "$work/stdout")"
 
+# --- a directory with results: refused without --resume or --overwrite; --overwrite reruns
+expect 2 "holds the results of an earlier run (6 cell files)" \
+  "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --jobs 1
+expect 2 "--overwrite: contradicts --resume" \
+  "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --resume --overwrite
+cp -r "$work/full" "$work/overwritten"
+expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/overwritten" --jobs 1 --overwrite
+grep -qF "0 kept from an earlier run" "$work/stdout" || fail "--overwrite kept cells: $(cat "$work/stdout")"
+# --- an edited sweep resumed into the directory: the old cells are set aside, not mixed in
+sed 's/"iterations": 2/"iterations": 3/' "$sweeps/tiny.json" >"$work/tiny3.json"
+cp -r "$work/full" "$work/edited"
+expect 0 "" "$bin" run --sweep "$work/tiny3.json" --out "$work/edited" --jobs 2 --resume
+grep -qF "set aside: 6 cell files of another configuration, moved to $work/edited/set_aside" \
+  "$work/stdout" || fail "resume of an edited sweep did not set the old cells aside: $(cat "$work/stdout")"
+[[ $(ls "$work/edited/cells" | wc -l) -eq 6 ]] || fail "cells/ of the edited sweep: $(ls "$work/edited/cells")"
+# --- SIGINT: no new cell, the finished ones summarised, exit 130, the resume command printed
+python3 - "$sweeps/tiny.json" "$work/long.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["methods"] = ["lwpr"]
+s["seeds"] = list(range(1, 41))
+s["episode"]["iterations"] = 6
+json.dump(s, open(sys.argv[2], "w"))
+PY
+"$bin" run --sweep "$work/long.json" --out "$work/interrupted" --jobs 1 >"$work/stdout" 2>"$work/stderr" &
+pid=$!
+for _ in $(seq 100); do
+  [[ $(ls "$work/interrupted/cells" 2>/dev/null | grep -c json) -ge 2 ]] && break
+  sleep 0.1
+done
+kill -INT "$pid"
+wait "$pid"
+code=$?
+[[ $code -eq 130 ]] || fail "SIGINT: exit $code, expected 130: $(cat "$work/stderr")"
+grep -qF "interrupted by SIGINT:" "$work/stderr" || fail "SIGINT: no message: $(cat "$work/stderr")"
+grep -qF "resume:  adaptbench run --sweep $work/long.json --out $work/interrupted --resume" \
+  "$work/stderr" || fail "SIGINT: no resume command: $(cat "$work/stderr")"
+finished=$(ls "$work/interrupted/cells" | grep -c '^[0-9a-f]*\.json$')
+python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['counts']; assert c['total']==int(sys.argv[2]), c" \
+  "$work/interrupted/summary.json" "$finished" || fail "SIGINT: summary does not cover the $finished finished cells"
+((finished < 40)) || fail "SIGINT: every cell ran"
+expect 0 "" "$bin" run --sweep "$work/long.json" --out "$work/interrupted" --jobs 2 --resume
+grep -qF "$finished kept from an earlier run" "$work/stdout" || fail "resume after SIGINT: $(cat "$work/stdout")"
+
 python3 "$src/tests/harness/validate_schema.py" "$work/full" "$work/merged" "$work/resumed" ||
   fail "outputs do not validate against assets/schema"
 python3 - "$work" <<'EOF' || fail "result sets differ"

@@ -397,22 +397,93 @@ TEST_F(SweepTest, ASecondRunIntoALockedDirectoryIsRefused) {
   EXPECT_NE(inner_error.find("is in use by another adaptbench run"), std::string::npos)
       << inner_error;
   // released afterwards
-  EXPECT_EQ(RunSweep(sweep, FakeOutcome, Options(dir_ / "out", 1)).ok, 2);
+  SweepOptions again = Options(dir_ / "out", 1);
+  again.overwrite = true;
+  EXPECT_EQ(RunSweep(sweep, FakeOutcome, again).ok, 2);
 }
 
-TEST_F(SweepTest, WithoutResumeEveryCellRunsAgain) {
+// a directory with results is refused without --resume or --overwrite, and left as it was;
+// with --overwrite every cell runs again
+TEST_F(SweepTest, ADirectoryWithResultsIsRefusedWithoutResumeOrOverwrite) {
   const Sweep sweep = ParseDoc(SmallSweepDoc());
   RunSweep(sweep, FakeOutcome, Options(dir_ / "out"));
+  const std::map<std::string, json> before = ResultSet(dir_ / "out");
   std::atomic<int> ran{0};
+  const CellRunner counting = [&](const CellSpec& c) {
+    ++ran;
+    return FakeOutcome(c);
+  };
+  try {
+    RunSweep(sweep, counting, Options(dir_ / "out"));
+    ADD_FAILURE() << "a second run without --resume or --overwrite was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds the results of an earlier run (48 cell files)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(ran.load(), 0);
+  EXPECT_EQ(ResultSet(dir_ / "out"), before);
+  SweepOptions overwrite = Options(dir_ / "out");
+  overwrite.overwrite = true;
+  const SweepResult r = RunSweep(sweep, counting, overwrite);
+  EXPECT_EQ(ran.load(), 48);
+  EXPECT_EQ(r.resumed, 0);
+  EXPECT_EQ(ResultSet(dir_ / "out"), before);
+}
+
+// a stop request (what SIGINT and SIGTERM make) starts no new cell: the finished ones are kept
+// and summarised, exit 130, and --resume completes the run to the uninterrupted one's results
+TEST_F(SweepTest, AnInterruptedRunStopsCleanlyAndResumes) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  RunSweep(sweep, FakeOutcome, Options(dir_ / "full"));
+  std::atomic<bool> stop{false};
+  std::atomic<int> ran{0};
+  SweepOptions options = Options(dir_ / "run", 1);
+  options.stop_request = &stop;
   const SweepResult r = RunSweep(
       sweep,
       [&](const CellSpec& c) {
-        ++ran;
+        if (++ran == 5) stop.store(true);
         return FakeOutcome(c);
       },
-      Options(dir_ / "out"));
-  EXPECT_EQ(ran.load(), 48);
+      options);
+  EXPECT_EQ(r.interrupted_by, -1);
+  EXPECT_EQ(r.ExitCode(), 130);
+  EXPECT_EQ(ran.load(), 5);
+  EXPECT_EQ(r.not_run, 43);
+  EXPECT_EQ(ResultSet(dir_ / "run").size(), 5u);
+  EXPECT_TRUE(TempFiles(dir_ / "run").empty());
+  const json summary = ReadJsonFile(dir_ / "run" / "summary.json");
+  EXPECT_EQ(summary.at("counts").at("total"), 5) << summary.at("counts").dump();
+  SweepOptions resume = Options(dir_ / "run");
+  resume.resume = true;
+  const SweepResult r2 = RunSweep(sweep, FakeOutcome, resume);
+  EXPECT_EQ(r2.resumed, 5);
+  EXPECT_EQ(r2.interrupted_by, 0);
+  EXPECT_EQ(ResultSet(dir_ / "run"), ResultSet(dir_ / "full"));
+}
+
+// --resume into a directory of another configuration (here a longer episode) sets its cells
+// aside instead of mixing them in
+TEST_F(SweepTest, ResumeSetsAsideTheCellsOfAnotherConfiguration) {
+  RunSweep(ParseDoc(SmallSweepDoc()), FakeOutcome, Options(dir_ / "out"));
+  json changed = SmallSweepDoc();
+  changed["episode"] = {{"duration", 3.0}};
+  const Sweep sweep = ParseDoc(changed);
+  SweepOptions resume = Options(dir_ / "out");
+  resume.resume = true;
+  const SweepResult r = RunSweep(sweep, FakeOutcome, resume);
+  EXPECT_EQ(r.set_aside, 48);
   EXPECT_EQ(r.resumed, 0);
+  EXPECT_EQ(r.set_aside_dir, dir_ / "out" / "set_aside");
+  const std::map<std::string, json> cells = ResultSet(dir_ / "out");
+  ASSERT_EQ(cells.size(), 48u);
+  for (const auto& [id, c] : cells) EXPECT_EQ(c.at("config").at("episode"), changed["episode"]);
+  int aside = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "out" / "set_aside")) {
+    aside += e.path().extension() == ".json" ? 1 : 0;
+  }
+  EXPECT_EQ(aside, 48);
 }
 
 TEST_F(SweepTest, ShardUnionEqualsTheFullSweepAndMergeRebuildsIt) {

@@ -283,18 +283,27 @@ def make_baseline_pair(results, work):
     return dirs, proto
 
 
+def baseline_rows(page, cls="baseline"):
+    return [row for t in page.tables if cls in t["class"].split() for row in t["rows"][1:]]
+
+
 def check_baseline(adaptbench, results, work):
-    # a run against itself: every comparison, no regression
+    # a run against itself: every comparison identical, no regression, nothing listed as changed
     out = os.path.join(work, "self")
     r = run([adaptbench, "report", results, "--baseline", results, "--out", out])
     if check(r.returncode == 0, f"--baseline itself: exit {r.returncode} {r.stderr}"):
         page = parse_page(os.path.join(out, "index.html"))
         check("baseline" in page.sections, "baseline section present")
         check("Mann" in page.text and "Whitney" in page.text, "the page names the test")
-        rows = [row for t in page.tables if "baseline" in t["class"].split() for row in t["rows"][1:]]
+        check("paired t test" in page.text, "the page names the paired test")
+        rows = baseline_rows(page)
         check(rows and not any("regression" in row["attrs"].get("class", "") for row in rows),
               "a run compared with itself has comparisons and no regression")
-    # five seeds each, 3x worse baseline: ours is an improvement; reversed, a regression
+        check(all(row["attrs"].get("data-verdict") == "identical" for row in rows),
+              f"a run compared with itself is identical: {set(r['attrs'].get('data-verdict') for r in rows)}")
+        check(not baseline_rows(page, "baseline-changes"), "no changed rows against itself")
+    # five seeds each, 3x worse baseline on every seed (same configuration: pairs by seed): ours is
+    # an improvement; reversed, a regression; the paired test's p is 0 (the same ratio every seed)
     (better, worse), proto = make_baseline_pair(results, work)
     for ours, base, want in ((worse, better, "regression"), (better, worse, "improvement")):
         out = os.path.join(work, "cmp_" + want)
@@ -302,13 +311,39 @@ def check_baseline(adaptbench, results, work):
         if not check(r.returncode == 0, f"baseline {want}: exit {r.returncode} {r.stderr}"):
             continue
         page = parse_page(os.path.join(out, "index.html"))
-        rows = [row for t in page.tables if "baseline" in t["class"].split() for row in t["rows"][1:]
-                if row["attrs"].get("data-metric") == "tracking_error"]
+        rows = [row for row in baseline_rows(page) if row["attrs"].get("data-metric") == "tracking_error"]
         check(len(rows) == 1 and want in rows[0]["attrs"].get("class", ""),
               f"tracking_error 3x apart over 5 seeds is a {want}: {[r['attrs'] for r in rows]}")
         if rows:
             p = float(rows[0]["attrs"]["data-p"])
-            check(close(p, 2 / 252), f"exact Mann-Whitney p for complete separation 5 vs 5: {p}")
+            check(p == 0.0, f"paired t p for the same ratio on every seed: {p}")
+        changed = baseline_rows(page, "baseline-changes")
+        check(len(changed) == 1 and changed[0]["attrs"].get("data-metric") == "tracking_error",
+              f"only the changed row is listed first: {[r['attrs'] for r in changed]}")
+    # the smoke results with every lwpr cell's tracking_error x3 (2 seeds): the lwpr rows are
+    # regressions, listed first, and every other row is identical
+    planted = os.path.join(work, "planted_x3")
+    shutil.rmtree(planted, ignore_errors=True)
+    shutil.copytree(results, planted, ignore=shutil.ignore_patterns("report*"))
+    for f in glob.glob(os.path.join(planted, "cells", "*.json")):
+        c = json.load(open(f))
+        v = c["metrics"].get("summary", {}).get("tracking_error")
+        if c["labels"]["method"] == "lwpr" and c["status"] == "ok" and isinstance(v, (int, float)):
+            c["metrics"]["summary"]["tracking_error"] = 3 * v
+            json.dump(c, open(f, "w"))
+    out = os.path.join(work, "cmp_planted")
+    r = run([adaptbench, "report", planted, "--baseline", results, "--out", out])
+    if check(r.returncode == 0, f"planted x3: exit {r.returncode} {r.stderr}"):
+        page = parse_page(os.path.join(out, "index.html"))
+        changed = baseline_rows(page, "baseline-changes")
+        check(changed and all(row["attrs"].get("data-method") == "lwpr" and
+                              row["attrs"].get("data-metric") == "tracking_error" and
+                              row["attrs"].get("data-verdict") == "regressed" and
+                              "regression" in row["attrs"].get("class", "") for row in changed),
+              f"the planted x3 rows are the changed rows, marked: {[r['attrs'] for r in changed]}")
+        rest = [row for row in baseline_rows(page) if row not in changed]
+        check(all(row["attrs"].get("data-verdict") == "identical" for row in rest),
+              "every other row is identical")
 
 
 def check_bad_input(adaptbench, results, work):

@@ -1,5 +1,6 @@
 // Tests for stats/stats.cc: the Mann–Whitney U test against hand-computed and published values
-// and against brute-force enumeration of the permutation distribution.
+// and against brute-force enumeration of the permutation distribution; the Student t
+// distribution and the incomplete beta function against closed forms and the t table.
 
 #include "stats/stats.h"
 
@@ -200,6 +201,54 @@ TEST(BootstrapTest, PercentileIntervalOfTheMeanIsReproducibleAndCoversIt) {
       [](std::span<const std::size_t>) { return std::numeric_limits<double>::quiet_NaN(); }, 10, 1);
   EXPECT_EQ(nan.resamples, 0);
   EXPECT_EQ(Bootstrap(0, mean, 10, 1).resamples, 0);
+}
+
+TEST(IncompleteBetaTest, MatchesClosedForms) {
+  for (const double x : {0.0, 0.01, 0.3, 0.5, 0.77, 0.999, 1.0}) {
+    EXPECT_NEAR(RegularizedIncompleteBeta(1.0, 1.0, x), x, 1e-14);
+    EXPECT_NEAR(RegularizedIncompleteBeta(2.5, 1.0, x), std::pow(x, 2.5), 1e-13);
+    EXPECT_NEAR(RegularizedIncompleteBeta(1.0, 3.0, x), 1.0 - std::pow(1.0 - x, 3.0), 1e-13);
+    // the symmetry I_x(a, b) = 1 - I_{1-x}(b, a)
+    EXPECT_NEAR(RegularizedIncompleteBeta(0.7, 4.2, x),
+                1.0 - RegularizedIncompleteBeta(4.2, 0.7, 1.0 - x), 1e-13);
+  }
+  EXPECT_NEAR(RegularizedIncompleteBeta(6.0, 6.0, 0.5), 0.5, 1e-14);
+  EXPECT_THROW(RegularizedIncompleteBeta(0.0, 1.0, 0.5), std::invalid_argument);
+  EXPECT_THROW(RegularizedIncompleteBeta(1.0, 1.0, 1.5), std::invalid_argument);
+}
+
+TEST(StudentTTest, CdfMatchesClosedFormsAndIntegration) {
+  const double pi = 3.14159265358979323846;
+  for (const double t : {-30.0, -2.0, -0.3, 0.0, 0.5, 1.0, 4.0, 100.0}) {
+    // df 1 (Cauchy) and df 2 have closed forms
+    EXPECT_NEAR(StudentTCdf(t, 1.0), 0.5 + std::atan(t) / pi, 1e-13) << t;
+    EXPECT_NEAR(StudentTCdf(t, 2.0), 0.5 + t / (2.0 * std::sqrt(2.0 + t * t)), 1e-13) << t;
+  }
+  // Simpson integration of the density (200,000 intervals)
+  EXPECT_NEAR(StudentTCdf(2.0, 5.0), 0.9490302605850673, 1e-12);
+  EXPECT_NEAR(StudentTCdf(1.0, 3.0), 0.8044988905221144, 1e-12);
+  EXPECT_NEAR(StudentTCdf(3.0, 10.0), 0.9933281724887024, 1e-12);
+  EXPECT_NEAR(StudentTCdf(-3.0, 10.0), 1.0 - 0.9933281724887024, 1e-12);
+  // many degrees of freedom: the normal distribution
+  EXPECT_NEAR(StudentTCdf(1.959963984540054, 1e7), 0.975, 1e-6);
+  EXPECT_EQ(StudentTCdf(std::numeric_limits<double>::infinity(), 3.0), 1.0);
+  EXPECT_THROW(StudentTCdf(1.0, 0.0), std::invalid_argument);
+}
+
+TEST(StudentTTest, QuantileInvertsTheCdfAndMatchesTheTable) {
+  for (int df = 1; df <= 40; ++df) {
+    EXPECT_NEAR(StudentTQuantile(0.975, df), StudentT975(df), 2e-6 * StudentT975(df)) << df;
+  }
+  EXPECT_NEAR(StudentTQuantile(0.975, 1.0), 12.706204736174707, 1e-9);
+  EXPECT_NEAR(StudentTQuantile(0.975, 2.0), 4.302652729749464, 1e-12);
+  EXPECT_NEAR(StudentTQuantile(0.995, 4.0), 4.604094871349993, 1e-9);
+  for (const double df : {1.0, 1.5, 2.0, 3.0, 7.3, 50.0}) {
+    for (const double p : {0.001, 0.025, 0.3, 0.5, 0.9, 0.999}) {
+      EXPECT_NEAR(StudentTCdf(StudentTQuantile(p, df), df), p, 1e-10) << df << " " << p;
+    }
+  }
+  EXPECT_THROW(StudentTQuantile(1.0, 3.0), std::invalid_argument);
+  EXPECT_THROW(StudentTQuantile(0.5, -1.0), std::invalid_argument);
 }
 
 }  // namespace
