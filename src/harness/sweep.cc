@@ -507,6 +507,13 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
     }
   }
   for (const CellDocument& doc : done) Tally(doc, &result);
+  if (result.not_run > 0) {
+    // sweep.json says which cells are still to run, so that readers tell them from lost ones
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (!finished[i]) index.not_run.push_back(cells[i].spec.id);
+    }
+    WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
+  }
   WriteFileAtomic(options.out_dir / "summary.json",
                   Pretty(results::Summarize(done, sweep.name, sweep.id).ToJson()));
   return result;

@@ -376,6 +376,7 @@ struct Builder {
          std::to_string(diverged) + " diverged, " + std::to_string(failed) + " failed";
     if (!r.unreadable.empty())
       h += ", <b>" + std::to_string(r.unreadable.size()) + " unreadable</b>";
+    if (!r.not_run.empty()) h += ", <b>" + std::to_string(r.not_run.size()) + " not run</b>";
     h += ")";
     if (base != nullptr) h += "; compared with <code>" + Esc(base->dir.string()) + "</code>";
     h += ".</p>";
@@ -384,6 +385,12 @@ struct Builder {
         r.sweep.at("sweep").at("description").is_string()) {
       h += "<p class=\"intro\">" + Esc(r.sweep.at("sweep").at("description").get<std::string>()) +
            "</p>";
+    }
+    if (!r.not_run.empty()) {
+      h += "<p class=\"note warn\">The run was interrupted: " + std::to_string(r.not_run.size()) +
+           " cells are still to run (<a href=\"#failures\">listed</a>); <code>adaptbench run "
+           "--resume</code> into this directory runs them. The tables cover the finished "
+           "cells.</p>";
     }
     if (failed + diverged + static_cast<int>(r.unreadable.size()) > 0) {
       h += "<p class=\"note warn\">Some cells did not finish cleanly: see <a href=\"#failures\">"
@@ -1413,7 +1420,7 @@ struct Builder {
     for (const json& c : r.cells) {
       if (c.at("status") != "ok") bad.push_back(&c);
     }
-    if (bad.empty() && r.unreadable.empty() && snapshot_problems.empty()) {
+    if (bad.empty() && r.unreadable.empty() && r.not_run.empty() && snapshot_problems.empty()) {
       h += "<p>Every cell finished (status ok); none diverged, failed or was unreadable.</p>";
     }
     if (!bad.empty()) {
@@ -1444,6 +1451,30 @@ struct Builder {
       for (const UnreadableCell& u : r.unreadable) {
         h += "<tr>" + TdL(Tag("invalid")) + TdL("<code>" + Esc(u.file) + "</code>") +
              TdW(Esc(u.error)) + "</tr>\n";
+      }
+      h += kTableClose;
+    }
+    if (!r.not_run.empty()) {
+      h += "<p class=\"note warn\">" + std::to_string(r.not_run.size()) +
+           " cells were not run: the run was interrupted before it reached them "
+           "(<code>--resume</code> runs them).</p>" +
+           TableOpen({Th("robot", true), Th("method", true), Th("load", true), Th("noise", true),
+                      Th("seed"), Th("cell", true)},
+                     "sortable not-run");
+      std::map<std::string, const json*> grid;
+      if (r.sweep.is_object() && r.sweep.contains("grid")) {
+        for (const json& g : r.sweep.at("grid")) grid[g.value("id", std::string())] = &g;
+      }
+      for (const std::string& id : r.not_run) {
+        const auto it = grid.find(id);
+        auto field = [&](const char* key) {
+          return it == grid.end() ? std::string() : it->second->value(key, std::string());
+        };
+        const std::string seed =
+            it != grid.end() && it->second->contains("seed") ? it->second->at("seed").dump() : "";
+        h += "<tr>" + TdL(Esc(field("robot"))) + TdL(Esc(field("method"))) +
+             TdL(Esc(field("load"))) + TdL(Esc(field("noise"))) + "<td>" + Esc(seed) + "</td>" +
+             TdL("<code>cells/" + Esc(id) + ".json</code>") + "</tr>\n";
       }
       h += kTableClose;
     }

@@ -21,6 +21,7 @@ Results ReadResults(const std::filesystem::path& dir, bool allow_invalid) {
   r.schema_version = in.summary->schema_version;
   r.sweep_name = std::move(in.sweep_name);
   r.unreadable = std::move(in.unreadable);
+  r.not_run = std::move(in.not_run);
   r.cells.reserve(in.cells.size());
   for (const results::CellFile& c : in.cells) r.cells.push_back(c.doc.ToJson());
   if (r.cells.empty() && r.unreadable.empty()) {

@@ -24,6 +24,8 @@ struct Results {
   nlohmann::json summary;             ///< summary.json
   std::vector<nlohmann::json> cells;  ///< the valid cell documents, in sweep order where known
   std::vector<UnreadableCell> unreadable;
+  /// Cells an interrupted run did not reach (ids; sweep.json's not_run without a file).
+  std::vector<std::string> not_run;
   int schema_version = 0;
   /// The sweep's name ("default", "paper000-fig6"), or the names of merged sweeps joined by
   /// "+"; empty when unknown.

@@ -381,6 +381,7 @@ json SweepIndex::ToJson() const {
            {"grid", grid},
            {"shard", shard},
            {"cells", cells}};
+  if (!not_run.empty()) doc["not_run"] = not_run;
   if (start_time) doc["start_time"] = *start_time;
   if (!meta.is_null()) doc["meta"] = meta;
   if (!merged_from.is_null()) doc["merged_from"] = merged_from;
@@ -415,6 +416,17 @@ SweepIndex SweepIndex::FromJson(const json& doc, const std::string& file) {
       throw ConfigError(file, "/cells/" + std::to_string(i), "must be a string, got " + id.dump());
     }
     if (seen.insert(id.get<std::string>()).second) s.cells.push_back(id.get<std::string>());
+  }
+  if (doc.contains("not_run")) {
+    const json& n = doc.at("not_run");
+    if (!n.is_array()) throw ConfigError(file, "/not_run", "must be an array of cell ids");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!n[i].is_string() || seen.count(n[i].get<std::string>()) == 0) {
+        throw ConfigError(file, "/not_run/" + std::to_string(i),
+                          "must be the id of a listed cell, got " + n[i].dump());
+      }
+      s.not_run.push_back(n[i].get<std::string>());
+    }
   }
   s.shard = doc.value("shard", json());
   if (doc.contains("start_time") && doc.at("start_time").is_string()) {

@@ -130,9 +130,12 @@ struct SweepIndex {
   nlohmann::json grid = nlohmann::json::array();  ///< [{"id", "index", "seed", labels...}]
   nlohmann::json shard;                           ///< {"index", "count"} or null
   std::vector<std::string> cells;                 ///< the ids this directory holds
-  std::optional<std::string> start_time;          ///< written only when set
-  nlohmann::json meta;                            ///< written only when not null
-  nlohmann::json merged_from;                     ///< written only when not null
+  /// Of `cells`, those an interrupted run did not reach (written only when not empty): the
+  /// run stopped cleanly, their files are not missing but still to run (--resume).
+  std::vector<std::string> not_run;
+  std::optional<std::string> start_time;  ///< written only when set
+  nlohmann::json meta;                    ///< written only when not null
+  nlohmann::json merged_from;             ///< written only when not null
 
   nlohmann::json ToJson() const;
   /// Checks the schema version, `grid` (objects with a string id) and `cells` (strings).

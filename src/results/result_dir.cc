@@ -124,10 +124,16 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
           {file, e.path().empty() ? MessageOf(e) : e.path() + ": " + MessageOf(e)});
     }
   }
-  // cells the sweep lists but no file holds
+  // cells the sweep lists but no file holds: still to run when an interrupted run said so,
+  // else missing
   if (r.index) {
+    const std::set<std::string> not_run(r.index->not_run.begin(), r.index->not_run.end());
     for (const std::string& id : r.index->cells) {
       if (present.count(id) != 0 || unusable.count(id) != 0) continue;
+      if (not_run.count(id) != 0) {
+        r.not_run.push_back(id);
+        continue;
+      }
       const std::string file = (cells_dir / (id + ".json")).string();
       if (!options.allow_invalid) {
         throw ConfigError(

@@ -62,6 +62,8 @@ struct ResultDir {
   nlohmann::json summary_json;             ///< as read (null when absent)
   std::vector<CellFile> cells;  ///< in sweep.json's order where it lists them, then by name
   std::vector<UnreadableCell> unreadable;
+  /// Cells sweep.json lists as not reached by an interrupted run, that have no file (ids).
+  std::vector<std::string> not_run;
   /// The sweep's name ("default"), or the names of merged sweeps joined by "+"; "" if unknown.
   std::string sweep_name;
 };

@@ -146,6 +146,11 @@ finished=$(ls "$work/interrupted/cells" | grep -c '^[0-9a-f]*\.json$')
 python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['counts']; assert c['total']==int(sys.argv[2]), c" \
   "$work/interrupted/summary.json" "$finished" || fail "SIGINT: summary does not cover the $finished finished cells"
 ((finished < 40)) || fail "SIGINT: every cell ran"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['not_run'])==40-int(sys.argv[2]), d.get('not_run')" \
+  "$work/interrupted/sweep.json" "$finished" || fail "SIGINT: sweep.json does not list the cells not run"
+expect 0 "" "$bin" report "$work/interrupted" --out "$work/interrupted_report"
+grep -qF "cells were not run: the run was interrupted" "$work/interrupted_report/index.html" ||
+  fail "the report of an interrupted run does not list the cells still to run"
 expect 0 "" "$bin" run --sweep "$work/long.json" --out "$work/interrupted" --jobs 2 --resume
 grep -qF "$finished kept from an earlier run" "$work/stdout" || fail "resume after SIGINT: $(cat "$work/stdout")"
 

@@ -22,6 +22,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "results/result_dir.h"
 #include "sweep_fakes.h"
 
 namespace adb::harness {
@@ -455,12 +456,19 @@ TEST_F(SweepTest, AnInterruptedRunStopsCleanlyAndResumes) {
   EXPECT_TRUE(TempFiles(dir_ / "run").empty());
   const json summary = ReadJsonFile(dir_ / "run" / "summary.json");
   EXPECT_EQ(summary.at("counts").at("total"), 5) << summary.at("counts").dump();
+  // sweep.json says which cells are still to run; readers take them as such, not as lost
+  EXPECT_EQ(ReadJsonFile(dir_ / "run" / "sweep.json").at("not_run").size(), 43u);
+  const results::ResultDir read = results::ReadResultDir(dir_ / "run");
+  EXPECT_EQ(read.cells.size(), 5u);
+  EXPECT_EQ(read.not_run.size(), 43u);
+  EXPECT_TRUE(read.unreadable.empty());
   SweepOptions resume = Options(dir_ / "run");
   resume.resume = true;
   const SweepResult r2 = RunSweep(sweep, FakeOutcome, resume);
   EXPECT_EQ(r2.resumed, 5);
   EXPECT_EQ(r2.interrupted_by, 0);
   EXPECT_EQ(ResultSet(dir_ / "run"), ResultSet(dir_ / "full"));
+  EXPECT_FALSE(ReadJsonFile(dir_ / "run" / "sweep.json").contains("not_run"));
 }
 
 // --resume into a directory of another configuration (here a longer episode) sets its cells
