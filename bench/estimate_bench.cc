@@ -68,6 +68,28 @@ struct SampleSource {
   Eigen::VectorXd q, qd, qdd, tau;
 };
 
+// the timed loop: Control and Observe (every other sample held out) along the trajectory
+void StepLoop(benchmark::State& state, harness::CellMethod& cm, SampleSource* test) {
+  harness::Method& m = cm.method();
+  const long period = cm.trajectory().period_steps();
+  harness::Sample s;
+  harness::ControlInput in;
+  harness::ControlOutput out;
+  Eigen::VectorXd predicted(cm.arm().nq);
+  long k = 0;
+  for (auto _ : state) {
+    test->At(k, &s);
+    in.q = in.q_des = s.q;
+    in.qd = in.qd_des = s.qd;
+    in.qdd = in.qdd_des = s.qdd;
+    m.Control(in, &out);
+    benchmark::DoNotOptimize(out.tau_ff.data());
+    m.Observe(s, (k & 1) == 0, predicted);
+    k = (k + 1) % period;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 // Control + Observe of one step, after each reference model learned two periods online
 void RunMethodStep(benchmark::State& state, const std::string& method, const json& params) {
   harness::CellMethod cm(MakeConfig(method, params), methods::BuiltinMethods());
@@ -88,21 +110,7 @@ void RunMethodStep(benchmark::State& state, const std::string& method, const jso
   load.inertia.com = Eigen::Vector3d(0.32, 0.0, 0.0);
   load.inertia.inertia = 1.2 * 6e-4 * Eigen::Matrix3d::Identity();
   SampleSource test(cm, {load});
-  harness::ControlInput in;
-  harness::ControlOutput out;
-  Eigen::VectorXd predicted(cm.arm().nq);
-  long k = 0;
-  for (auto _ : state) {
-    test.At(k, &s);
-    in.q = in.q_des = s.q;
-    in.qd = in.qd_des = s.qd;
-    in.qdd = in.qdd_des = s.qdd;
-    m.Control(in, &out);
-    benchmark::DoNotOptimize(out.tau_ff.data());
-    m.Observe(s, (k & 1) == 0, predicted);
-    k = (k + 1) % period;
-  }
-  state.SetItemsProcessed(state.iterations());
+  StepLoop(state, cm, &test);
 }
 
 const json kFive = {"m", "mcx", "ixx", "iyy", "izz"};
@@ -150,22 +158,7 @@ void RunPidmStep(benchmark::State& state, const json& params) {
   }
   m.Train(sets);
   SampleSource test(cm, cm.training_phases()[5].payloads);
-  harness::Sample s;
-  harness::ControlInput in;
-  harness::ControlOutput out;
-  Eigen::VectorXd predicted(cm.arm().nq);
-  long k = 0;
-  for (auto _ : state) {
-    test.At(k, &s);
-    in.q = in.q_des = s.q;
-    in.qd = in.qd_des = s.qd;
-    in.qdd = in.qdd_des = s.qdd;
-    m.Control(in, &out);
-    benchmark::DoNotOptimize(out.tau_ff.data());
-    m.Observe(s, (k & 1) == 0, predicted);
-    k = (k + 1) % period;
-  }
-  state.SetItemsProcessed(state.iterations());
+  StepLoop(state, cm, &test);
 }
 void BM_PidmStepSpgp(benchmark::State& st) {
   RunPidmStep(st, {{"dimensions", st.range(0)},

@@ -1,6 +1,7 @@
 #include "common/json_fields.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "common/config_error.h"
 
@@ -34,6 +35,22 @@ int JsonInteger(const nlohmann::json& j, int lo, const std::string& file, const 
     throw ConfigError(file, path, "must be >= " + std::to_string(lo) + ", got " + j.dump());
   }
   return static_cast<int>(v);
+}
+
+bool JsonBool(const nlohmann::json& j, const std::string& file, const std::string& path) {
+  if (!j.is_boolean()) throw ConfigError(file, path, "must be true or false, got " + j.dump());
+  return j.get<bool>();
+}
+
+std::string JsonPathJoin(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+std::string ExactNumberText(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
 }
 
 void JsonCheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed,

@@ -18,6 +18,12 @@ double JsonPositive(const nlohmann::json& j, const std::string& file, const std:
 double JsonNonNegative(const nlohmann::json& j, const std::string& file, const std::string& path);
 /// An integer >= lo (and <= 1e9).
 int JsonInteger(const nlohmann::json& j, int lo, const std::string& file, const std::string& path);
+/// true or false.
+bool JsonBool(const nlohmann::json& j, const std::string& file, const std::string& path);
+/// The key path of `key` inside `path` ("path.key", or "key" when path is empty).
+std::string JsonPathJoin(const std::string& path, const std::string& key);
+/// A number as messages show it: all 17 significant digits when it needs them.
+std::string ExactNumberText(double v);
 /// Throws for the first key of the object `j` that is not in `allowed`, listing the allowed ones.
 void JsonCheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed,
                    const std::string& file, const std::string& path);

@@ -2,26 +2,15 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <sstream>
 
 #include "common/check.h"
 #include "common/config_error.h"
+#include "common/json_fields.h"
 
 namespace adb::learn {
 namespace {
 
 using nlohmann::json;
-
-std::string Join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // reads a finite number or throws naming the key
 double GetNumber(const json& v, const std::string& file, const std::string& key) {
@@ -29,11 +18,6 @@ double GetNumber(const json& v, const std::string& file, const std::string& key)
   const double d = v.get<double>();
   if (!std::isfinite(d)) throw ConfigError(file, key, "must be finite, got " + v.dump());
   return d;
-}
-
-bool GetBool(const json& v, const std::string& file, const std::string& key) {
-  if (!v.is_boolean()) throw ConfigError(file, key, "must be true or false, got " + v.dump());
-  return v.get<bool>();
 }
 
 int GetInt(const json& v, const std::string& file, const std::string& key) {
@@ -107,7 +91,8 @@ json VectorToJson(const Eigen::VectorXd& v) {
 }
 
 void RequireOpen01(double v, const std::string& file, const std::string& key) {
-  if (!(v > 0.0 && v < 1.0)) throw ConfigError(file, key, "must be in (0, 1), got " + Num(v));
+  if (!(v > 0.0 && v < 1.0))
+    throw ConfigError(file, key, "must be in (0, 1), got " + ExactNumberText(v));
 }
 
 }  // namespace
@@ -134,7 +119,7 @@ LwprConfig ParseLwprConfig(const json& j, int n_in, int n_out, const std::string
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     const json& v = it.value();
-    const std::string key = Join(path, k);
+    const std::string key = JsonPathJoin(path, k);
     if (k == "n_in" || k == "n_out") {
       const int given = GetInt(v, file, key);
       const int expected = k == "n_in" ? n_in : n_out;
@@ -148,11 +133,11 @@ LwprConfig ParseLwprConfig(const json& j, int n_in, int n_out, const std::string
     } else if (k == "init_alpha") {
       c.init_alpha = GetSquare(v, n_in, true, file, key);
     } else if (k == "diag_only") {
-      c.diag_only = GetBool(v, file, key);
+      c.diag_only = JsonBool(v, file, key);
     } else if (k == "update_D") {
-      c.update_D = GetBool(v, file, key);
+      c.update_D = JsonBool(v, file, key);
     } else if (k == "meta") {
-      c.meta = GetBool(v, file, key);
+      c.meta = JsonBool(v, file, key);
     } else if (k == "meta_rate") {
       c.meta_rate = GetNumber(v, file, key);
     } else if (k == "penalty") {
@@ -192,7 +177,7 @@ LwprConfig ParseLwprConfig(const json& j, int n_in, int n_out, const std::string
     } else if (k == "max_fields") {
       c.max_fields = GetInt(v, file, key);
     } else if (k == "scan_bound") {
-      c.scan_bound = GetBool(v, file, key);
+      c.scan_bound = JsonBool(v, file, key);
     } else if (k == "nonfinite") {
       if (v == "throw") {
         c.nonfinite = LwprNonFinite::kThrow;
@@ -215,7 +200,7 @@ LwprConfig ParseLwprConfig(const json& j, int n_in, int n_out, const std::string
 }
 
 void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std::string& path) {
-  const auto key = [&](const char* k) { return Join(path, k); };
+  const auto key = [&](const char* k) { return JsonPathJoin(path, k); };
   if (c.n_in < 1)
     throw ConfigError(file, key("n_in"), "must be >= 1, got " + std::to_string(c.n_in));
   if (c.n_out < 1) {
@@ -259,31 +244,35 @@ void ValidateLwprConfig(const LwprConfig& c, const std::string& file, const std:
   RequireOpen01(c.w_gen, file, key("w_gen"));
   if (!(c.w_prune > c.w_gen && c.w_prune <= 1.0)) {
     throw ConfigError(file, key("w_prune"),
-                      "must be in (w_gen, 1] = (" + Num(c.w_gen) + ", 1], got " + Num(c.w_prune));
+                      "must be in (w_gen, 1] = (" + ExactNumberText(c.w_gen) + ", 1], got " +
+                          ExactNumberText(c.w_prune));
   }
   if (!(c.w_cutoff > 0.0 && c.w_cutoff <= 0.1 * c.w_gen)) {
-    throw ConfigError(
-        file, key("w_cutoff"),
-        "must be in (0, 0.1 w_gen] = (0, " + Num(0.1 * c.w_gen) + "], got " + Num(c.w_cutoff));
+    throw ConfigError(file, key("w_cutoff"),
+                      "must be in (0, 0.1 w_gen] = (0, " + ExactNumberText(0.1 * c.w_gen) +
+                          "], got " + ExactNumberText(c.w_cutoff));
   }
   if (!(c.meta_rate >= 0.0)) {
-    throw ConfigError(file, key("meta_rate"), "must be >= 0, got " + Num(c.meta_rate));
+    throw ConfigError(file, key("meta_rate"), "must be >= 0, got " + ExactNumberText(c.meta_rate));
   }
   if (!(c.penalty >= 0.0))
-    throw ConfigError(file, key("penalty"), "must be >= 0, got " + Num(c.penalty));
+    throw ConfigError(file, key("penalty"), "must be >= 0, got " + ExactNumberText(c.penalty));
   const auto lambda = [&](double v, const char* k) {
-    if (!(v > 0.0 && v <= 1.0)) throw ConfigError(file, key(k), "must be in (0, 1], got " + Num(v));
+    if (!(v > 0.0 && v <= 1.0))
+      throw ConfigError(file, key(k), "must be in (0, 1], got " + ExactNumberText(v));
   };
   lambda(c.init_lambda, "init_lambda");
   lambda(c.final_lambda, "final_lambda");
   if (!(c.tau_lambda >= 0.0 && c.tau_lambda <= 1.0)) {
-    throw ConfigError(file, key("tau_lambda"), "must be in [0, 1], got " + Num(c.tau_lambda));
+    throw ConfigError(file, key("tau_lambda"),
+                      "must be in [0, 1], got " + ExactNumberText(c.tau_lambda));
   }
   if (!(c.add_threshold > 0.0 && c.add_threshold <= 1.0)) {
-    throw ConfigError(file, key("add_threshold"), "must be in (0, 1], got " + Num(c.add_threshold));
+    throw ConfigError(file, key("add_threshold"),
+                      "must be in (0, 1], got " + ExactNumberText(c.add_threshold));
   }
   if (!(c.init_S2 > 0.0))
-    throw ConfigError(file, key("init_S2"), "must be > 0, got " + Num(c.init_S2));
+    throw ConfigError(file, key("init_S2"), "must be > 0, got " + ExactNumberText(c.init_S2));
   if (c.max_reg < 0 || c.max_reg > c.n_in) {
     throw ConfigError(file, key("max_reg"),
                       "must be in [0, n_in] = [0, " + std::to_string(c.n_in) + "], got " +

@@ -1,7 +1,6 @@
 #include "learn/spgp_config.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "common/config_error.h"
 #include "common/json_fields.h"
@@ -14,22 +13,6 @@ using nlohmann::json;
 constexpr const char* kAllowedKeys =
     "pseudo_inputs, iterations, seed, init, jitter, init_length_scale, init_signal_variance, "
     "init_noise_variance, gradient_tolerance, learn_pseudo_inputs, kmeans_iterations";
-
-std::string Join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-bool GetBool(const json& v, const std::string& file, const std::string& key) {
-  if (!v.is_boolean()) throw ConfigError(file, key, "must be true or false, got " + v.dump());
-  return v.get<bool>();
-}
 
 // a seed: an integer in [0, 2^63)
 std::uint64_t GetSeed(const json& v, const std::string& file, const std::string& key) {
@@ -50,7 +33,7 @@ SpgpConfig ParseSpgpConfig(const json& j, const std::string& file, const std::st
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     const json& v = it.value();
-    const std::string key = Join(path, k);
+    const std::string key = JsonPathJoin(path, k);
     if (k == "pseudo_inputs") {
       c.pseudo_inputs = JsonInteger(v, 1, file, key);
     } else if (k == "iterations") {
@@ -82,7 +65,7 @@ SpgpConfig ParseSpgpConfig(const json& j, const std::string& file, const std::st
     } else if (k == "gradient_tolerance") {
       c.gradient_tolerance = JsonNonNegative(v, file, key);
     } else if (k == "learn_pseudo_inputs") {
-      c.learn_pseudo_inputs = GetBool(v, file, key);
+      c.learn_pseudo_inputs = JsonBool(v, file, key);
     } else if (k == "kmeans_iterations") {
       c.kmeans_iterations = JsonInteger(v, 0, file, key);
     } else {
@@ -94,7 +77,7 @@ SpgpConfig ParseSpgpConfig(const json& j, const std::string& file, const std::st
 }
 
 void ValidateSpgpConfig(const SpgpConfig& c, const std::string& file, const std::string& path) {
-  const auto key = [&](const char* k) { return Join(path, k); };
+  const auto key = [&](const char* k) { return JsonPathJoin(path, k); };
   if (c.pseudo_inputs < 1) {
     throw ConfigError(file, key("pseudo_inputs"),
                       "must be >= 1, got " + std::to_string(c.pseudo_inputs));
@@ -103,24 +86,25 @@ void ValidateSpgpConfig(const SpgpConfig& c, const std::string& file, const std:
     throw ConfigError(file, key("iterations"), "must be >= 0, got " + std::to_string(c.iterations));
   }
   if (!(c.jitter >= 0.0) || !std::isfinite(c.jitter)) {
-    throw ConfigError(file, key("jitter"), "must be finite and >= 0, got " + Num(c.jitter));
+    throw ConfigError(file, key("jitter"),
+                      "must be finite and >= 0, got " + ExactNumberText(c.jitter));
   }
   if (c.init_length_scale &&
       (!(*c.init_length_scale > 0.0) || !std::isfinite(*c.init_length_scale))) {
     throw ConfigError(file, key("init_length_scale"),
-                      "must be finite and > 0, got " + Num(*c.init_length_scale));
+                      "must be finite and > 0, got " + ExactNumberText(*c.init_length_scale));
   }
   if (!(c.init_signal_variance > 0.0) || !std::isfinite(c.init_signal_variance)) {
     throw ConfigError(file, key("init_signal_variance"),
-                      "must be finite and > 0, got " + Num(c.init_signal_variance));
+                      "must be finite and > 0, got " + ExactNumberText(c.init_signal_variance));
   }
   if (!(c.init_noise_variance > 0.0) || !std::isfinite(c.init_noise_variance)) {
     throw ConfigError(file, key("init_noise_variance"),
-                      "must be finite and > 0, got " + Num(c.init_noise_variance));
+                      "must be finite and > 0, got " + ExactNumberText(c.init_noise_variance));
   }
   if (!(c.gradient_tolerance >= 0.0) || !std::isfinite(c.gradient_tolerance)) {
     throw ConfigError(file, key("gradient_tolerance"),
-                      "must be finite and >= 0, got " + Num(c.gradient_tolerance));
+                      "must be finite and >= 0, got " + ExactNumberText(c.gradient_tolerance));
   }
   if (c.kmeans_iterations < 0) {
     throw ConfigError(file, key("kmeans_iterations"),

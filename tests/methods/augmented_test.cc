@@ -9,6 +9,7 @@
 #include "harness/episode_config.h"
 #include "harness/sweep_config.h"
 #include "methods/builtin.h"
+#include "sweep_errors.h"
 
 namespace adb {
 namespace {
@@ -114,21 +115,7 @@ TEST(AugmentedTest, TheTrueContextMeasuresTheModelAlone) {
 
 TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
   auto expect_error = [](const json& params, const std::string& path, const std::string& text) {
-    const json doc = {{"robots", json::array({"arm3"})},
-                      {"methods", json::array({json{{"name", "augmented"}, {"params", params}}})},
-                      {"loads", json::array({"static_1kg"})},
-                      {"noise", json::array({0.0})},
-                      {"seeds", json::array({1u})}};
-    try {
-      harness::ParseSweep(doc, "bad.json", methods::BuiltinMethods(),
-                          harness::BuiltinSweepResolvers(methods::BuiltinMethods()),
-                          test::AssetsDir());
-      ADD_FAILURE() << "no error for " << params.dump();
-    } catch (const ConfigError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("bad.json: " + path), std::string::npos) << what;
-      EXPECT_NE(what.find(text), std::string::npos) << what;
-    }
+    test::ExpectMethodEntryError("augmented", params, "static_1kg", path, text);
   };
   expect_error({{"transition_std", -0.1}}, "methods[0].params.transition_std", "must be in");
   expect_error({{"context", "guessed"}}, "methods[0].params.context",

@@ -10,6 +10,7 @@
 #include "harness/sweep_config.h"
 #include "learn/alloc_counter.h"  // tests/learn
 #include "methods/builtin.h"
+#include "sweep_errors.h"
 
 namespace adb {
 namespace {
@@ -147,24 +148,7 @@ TEST(PidmTest, ControlStepsDoNotAllocate) {
 }
 
 TEST(PidmTest, BadParametersNameTheSweepEntry) {
-  auto expect_error = [](const std::string& method, const json& params, const std::string& load,
-                         const std::string& path, const std::string& text) {
-    const json doc = {{"robots", json::array({"arm3"})},
-                      {"methods", json::array({json{{"name", method}, {"params", params}}})},
-                      {"loads", json::array({load})},
-                      {"noise", json::array({0.0})},
-                      {"seeds", json::array({1u})}};
-    try {
-      harness::ParseSweep(doc, "bad.json", methods::BuiltinMethods(),
-                          harness::BuiltinSweepResolvers(methods::BuiltinMethods()),
-                          test::AssetsDir());
-      ADD_FAILURE() << "no error for " << params.dump();
-    } catch (const ConfigError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("bad.json: " + path), std::string::npos) << what;
-      EXPECT_NE(what.find(text), std::string::npos) << what;
-    }
-  };
+  const auto expect_error = test::ExpectMethodEntryError;
   const json three = {"none", "sphere_0.75kg", "sphere_2.25kg"};
   expect_error("pidm", {{"conditions", three}, {"dimensions", 4}}, "static_1kg",
                "methods[0].params", "J = 4 is more than the 3 conditions");
