@@ -125,7 +125,7 @@ python3 - "$sweeps/tiny.json" "$work/long.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 s["methods"] = ["lwpr"]
-s["seeds"] = list(range(1, 41))
+s["seeds"] = list(range(1, 13))
 s["episode"]["iterations"] = 6
 json.dump(s, open(sys.argv[2], "w"))
 PY
@@ -145,8 +145,8 @@ grep -qF "resume:  adaptbench run --sweep $work/long.json --out $work/interrupte
 finished=$(ls "$work/interrupted/cells" | grep -c '^[0-9a-f]*\.json$')
 python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['counts']; assert c['total']==int(sys.argv[2]), c" \
   "$work/interrupted/summary.json" "$finished" || fail "SIGINT: summary does not cover the $finished finished cells"
-((finished < 40)) || fail "SIGINT: every cell ran"
-python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['not_run'])==40-int(sys.argv[2]), d.get('not_run')" \
+((finished < 12)) || fail "SIGINT: every cell ran"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['not_run'])==12-int(sys.argv[2]), d.get('not_run')" \
   "$work/interrupted/sweep.json" "$finished" || fail "SIGINT: sweep.json does not list the cells not run"
 expect 0 "" "$bin" report "$work/interrupted" --out "$work/interrupted_report"
 grep -qF "cells were not run: the run was interrupted" "$work/interrupted_report/index.html" ||
