@@ -138,11 +138,18 @@ std::string EscapeHtml(std::string_view text) {
 std::string ScriptSafeJson(const nlohmann::json& spec) {
   // '<' occurs in JSON text only inside strings, where \u003c means the same character
   const std::string text = spec.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  // U+2028 and U+2029 (line and paragraph separators) end a line in older JavaScript engines:
+  // inside a string they are written \u2028, \u2029
   std::string out;
   out.reserve(text.size());
-  for (const char c : text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
     if (c == '<') {
       out += "\\u003c";
+    } else if (c == '\xE2' && i + 2 < text.size() && text[i + 1] == '\x80' &&
+               (text[i + 2] == '\xA8' || text[i + 2] == '\xA9')) {
+      out += text[i + 2] == '\xA8' ? "\\u2028" : "\\u2029";
+      i += 2;
     } else {
       out += c;
     }

@@ -38,7 +38,8 @@ PageAssets LoadPageAssets(const std::filesystem::path& reports_dir);
 /// `text` with &, <, >, " and ' replaced by HTML entities.
 std::string EscapeHtml(std::string_view text);
 
-/// `spec` as JSON text that is safe inside a <script> element ('<' written as \u003c).
+/// `spec` as JSON text that is safe inside a <script> element ('<' written as \u003c, the line
+/// and paragraph separators U+2028 and U+2029 as \u2028 and \u2029).
 std::string ScriptSafeJson(const nlohmann::json& spec);
 
 /// One page being assembled: sections of HTML in order, with charts placed in them.

@@ -75,6 +75,10 @@ TEST(PageTest, UnknownPlaceholderIsAnError) {
 TEST(PageTest, EscapeHtml) {
   EXPECT_EQ(EscapeHtml("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
   EXPECT_EQ(ScriptSafeJson(nlohmann::json("</script>")), "\"\\u003c/script>\"");
+  // the line and paragraph separators, which end a line in older JavaScript, escaped; other
+  // multi-byte characters (here U+2027 and an e acute) as they are
+  EXPECT_EQ(ScriptSafeJson(nlohmann::json("a\u2028b\u2029c\u2027\u00e9")),
+            "\"a\\u2028b\\u2029c\u2027\u00e9\"");
 }
 
 TEST(PageTest, MissingNodeModulesSaysToRunSetup) {
