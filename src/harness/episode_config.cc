@@ -459,11 +459,33 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
   return out;
 }
 
+namespace {
+
+// physical bounds of sensor noise: beyond them a "measurement" says nothing of the state
+constexpr double kMaxAngleNoise = 0.5;      // rad
+constexpr double kMaxVelocityNoise = 10.0;  // rad/s
+constexpr double kMaxTorqueNoise = 100.0;   // N m
+
+double BoundedNoise(const json& v, double max, const char* unit, const std::string& file,
+                    const std::string& path) {
+  const double s = JsonNonNegative(v, file, path);
+  if (s > max) {
+    throw ConfigError(file, path,
+                      "must be at most " + Str(max) + " " + unit +
+                          " (no sensor is that noisy; the noise is a standard deviation), got " +
+                          v.dump());
+  }
+  return s;
+}
+
+}  // namespace
+
 json ResolveNoiseEntry(const json& entry, const std::string& file, const std::string& path) {
   json out;
   if (entry.is_number()) {
     const double s = JsonNumber(entry, file, path);
     if (s < 0.0) throw ConfigError(file, path, "noise level must be >= 0, got " + entry.dump());
+    BoundedNoise(entry, kMaxAngleNoise, "(rad and rad/s)", file, path);
     out = {{"name", entry.dump()},
            {"q", s},
            {"qd", s},
@@ -476,9 +498,15 @@ json ResolveNoiseEntry(const json& entry, const std::string& file, const std::st
                       "must be a number (a noise level) or an object, got " + entry.dump());
   }
   JsonCheckKeys(entry, {"name", "q", "qd", "tau", "qdd_cutoff_hz"}, file, path);
-  out["q"] = entry.contains("q") ? JsonNonNegative(entry["q"], file, path + ".q") : 0.0;
-  out["qd"] = entry.contains("qd") ? JsonNonNegative(entry["qd"], file, path + ".qd") : 0.0;
-  out["tau"] = entry.contains("tau") ? JsonNonNegative(entry["tau"], file, path + ".tau") : 0.0;
+  out["q"] = entry.contains("q")
+                 ? BoundedNoise(entry["q"], kMaxAngleNoise, "rad", file, path + ".q")
+                 : 0.0;
+  out["qd"] = entry.contains("qd")
+                  ? BoundedNoise(entry["qd"], kMaxVelocityNoise, "rad/s", file, path + ".qd")
+                  : 0.0;
+  out["tau"] = entry.contains("tau")
+                   ? BoundedNoise(entry["tau"], kMaxTorqueNoise, "N m", file, path + ".tau")
+                   : 0.0;
   out["qdd_cutoff_hz"] =
       entry.contains("qdd_cutoff_hz")
           ? JsonNonNegative(entry["qdd_cutoff_hz"], file, path + ".qdd_cutoff_hz")

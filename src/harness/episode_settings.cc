@@ -1,5 +1,6 @@
 #include "harness/episode_settings.h"
 
+#include <cstdio>
 #include <set>
 
 #include "common/config_error.h"
@@ -179,6 +180,20 @@ EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
   }
   c.seed = seed.get<std::uint64_t>();
   c.episode = ParseEpisode(config["episode"], file, Join(path, "episode"));
+  // a sudden switch after the end of the test episode would never happen
+  if (c.load.type == "sudden" && c.load.canonical.contains("time") &&
+      c.load.canonical.at("time").is_number()) {
+    const double t = c.load.canonical.at("time").get<double>();
+    const double end = c.episode.iterations * c.robot.period;
+    if (!(t < end)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "the switch at %g s is not within the test episode (%d periods of %g s: "
+                    "%g s)",
+                    t, c.episode.iterations, c.robot.period, end);
+      throw ConfigError(file, Join(path, "load.time"), buf);
+    }
+  }
   return c;
 }
 

@@ -95,6 +95,19 @@ sed 's/"noise": \[0\]/"noise": [1e400]/' "$sweeps/tiny.json" >"$work/overflow.js
 expect 2 "overflow.json: noise[0]: number out of range (beyond a double's largest, 1.8e308): 1e400" \
   "$bin" run --sweep "$work/overflow.json" --out "$work/overflow"
 [[ -e $work/overflow ]] && fail "an overflowing sweep created its result directory"
+# values that parse but make no sense: a noise level no sensor has, a switch after the episode
+sed 's/"noise": \[0\]/"noise": [1e300]/' "$sweeps/tiny.json" >"$work/noisy.json"
+expect 2 "noisy.json: noise[0]: must be at most 0.5 (rad and rad/s)" \
+  "$bin" run --sweep "$work/noisy.json" --out "$work/noisy"
+python3 - "$sweeps/tiny.json" "$work/late.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["loads"] = [{"name": "late", "type": "sudden", "before": "none", "after": "point_1kg", "time": 1e6}]
+json.dump(s, open(sys.argv[2], "w"))
+PY
+expect 2 "late.json: loads[0].time: the switch at 1e+06 s is not within the test episode (2 periods of 4 s: 8 s)" \
+  "$bin" run --sweep "$work/late.json" --out "$work/late"
+[[ -e $work/noisy || -e $work/late ]] && fail "a sweep refused at parse time created its directory"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
