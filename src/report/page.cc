@@ -157,9 +157,23 @@ std::string ScriptSafeJson(const nlohmann::json& spec) {
   return out;
 }
 
+nlohmann::json WithoutLineSeparators(nlohmann::json spec) {
+  if (spec.is_string()) {
+    std::string& s = spec.get_ref<std::string&>();
+    for (std::size_t i = 0; i + 2 < s.size(); ++i) {
+      if (s[i] == '\xE2' && s[i + 1] == '\x80' && (s[i + 2] == '\xA8' || s[i + 2] == '\xA9')) {
+        s.replace(i, 3, " ");
+      }
+    }
+  } else if (spec.is_structured()) {
+    for (auto& v : spec) v = WithoutLineSeparators(std::move(v));
+  }
+  return spec;
+}
+
 std::string Page::Chart(nlohmann::json spec, std::string_view caption_html) {
   const int n = chart_count();
-  specs_.push_back(std::move(spec));
+  specs_.push_back(WithoutLineSeparators(std::move(spec)));
   std::string html =
       "<figure class=\"chart\"><div class=\"vis\" data-chart=\"" + std::to_string(n) + "\"></div>";
   if (!caption_html.empty()) {

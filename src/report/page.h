@@ -42,6 +42,12 @@ std::string EscapeHtml(std::string_view text);
 /// and paragraph separators U+2028 and U+2029 as \u2028 and \u2029).
 std::string ScriptSafeJson(const nlohmann::json& spec);
 
+/// `spec` with the line and paragraph separators (U+2028, U+2029) in its strings replaced by
+/// spaces: vega builds expressions from data values (a nominal axis's sort order, for one) and
+/// its expression parser rejects them however the JSON writes them. Data and sort values are
+/// replaced alike, so they still match; tables keep the labels as they are.
+nlohmann::json WithoutLineSeparators(nlohmann::json spec);
+
 /// One page being assembled: sections of HTML in order, with charts placed in them.
 ///
 ///     Page page("adaptbench report");

@@ -29,4 +29,7 @@ if(TARGET adaptbench)
   # context and load estimates and snapshots (added to a copy of the smoke results)
   adb_add_browser_test(report_estimates_browser PAGE ${_work}/estimates/report/index.html
                        CHARTS @${_work}/estimates/report/expected_charts FIXTURES report_smoke)
+  # a load label with U+2028, U+2029 and markup leaves every chart drawn
+  adb_add_browser_test(report_labels_browser PAGE ${_work}/labels/report/index.html
+                       CHARTS @${_work}/labels/report/expected_charts FIXTURES report_smoke)
 endif()

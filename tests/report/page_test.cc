@@ -79,6 +79,13 @@ TEST(PageTest, EscapeHtml) {
   // multi-byte characters (here U+2027 and an e acute) as they are
   EXPECT_EQ(ScriptSafeJson(nlohmann::json("a\u2028b\u2029c\u2027\u00e9")),
             "\"a\\u2028b\\u2029c\u2027\u00e9\"");
+  // in chart specs they become spaces, in data and sort values alike
+  const nlohmann::json spec = {{"data", {{"values", {{{"load", "x\u2028y"}}}}}},
+                               {"sort", {"x\u2028y", "z\u2029"}},
+                               {"n", 3}};
+  const nlohmann::json want = {
+      {"data", {{"values", {{{"load", "x y"}}}}}}, {"sort", {"x y", "z "}}, {"n", 3}};
+  EXPECT_EQ(WithoutLineSeparators(spec), want);
 }
 
 TEST(PageTest, MissingNodeModulesSaysToRunSetup) {

@@ -14,6 +14,7 @@ import copy
 import glob
 import html.parser
 import json
+import re
 import math
 import os
 import shutil
@@ -496,6 +497,43 @@ def check_estimates_and_snapshots(adaptbench, results, work):
         f.write(f"{len(page.specs)}\n")
 
 
+def check_hostile_labels(adaptbench, results, work):
+    """A copy of the results whose first load is named with the line and paragraph separators
+    (U+2028, U+2029) and markup: the page escapes the markup, writes the separators as spaces in
+    its chart specs, so every chart still draws (report_labels_browser)."""
+    d = os.path.join(work, "labels")
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
+    first = json.load(open(sorted(glob.glob(os.path.join(d, "cells", "*.json")))[0]))["labels"]["load"]
+    hostile = first + " \u2028line\u2029para </script><b>bold</b>"
+
+    def rename(v):
+        if isinstance(v, dict):
+            return {k: rename(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [rename(x) for x in v]
+        return hostile if v == first else v
+
+    for f in glob.glob(os.path.join(d, "cells", "*.json")) + [os.path.join(d, "summary.json"),
+                                                              os.path.join(d, "sweep.json")]:
+        if os.path.isfile(f):
+            json.dump(rename(json.load(open(f))), open(f, "w"))
+    out = os.path.join(d, "report")
+    r = run([adaptbench, "report", d, "--out", out])
+    if not check(r.returncode == 0, f"hostile labels: exit {r.returncode} {r.stderr}"):
+        return
+    html = open(os.path.join(out, "index.html"), encoding="utf-8").read()
+    scripts = re.findall(r"<script[^>]*>(.*?)</script>", html, flags=re.S)
+    check(not any("\u2028" in sc or "\u2029" in sc for sc in scripts),
+          "no raw U+2028 / U+2029 inside a <script>")
+    check(any("line para" in sc for sc in scripts),
+          "the label's separators are spaces in the chart specs (vega's expressions reject them)")
+    check("<b>bold</b>" not in html, "the label's markup is escaped in the page")
+    page = parse_page(os.path.join(out, "index.html"))
+    with open(os.path.join(out, "expected_charts"), "w") as f:
+        f.write(f"{len(page.specs)}\n")
+
+
 def main():
     adaptbench, results, work = sys.argv[1:4]
     shutil.rmtree(work, ignore_errors=True)
@@ -507,6 +545,7 @@ def main():
             f.write(f"{len(page.specs)}\n")
     check_baseline(adaptbench, results, work)
     check_estimates_and_snapshots(adaptbench, results, work)
+    check_hostile_labels(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
     print(f"report_test: {len(FAILURES)} failures")
     return 1 if FAILURES else 0
