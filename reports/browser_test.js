@@ -1,7 +1,10 @@
 #!/usr/bin/env node
 // Opens an adaptbench page (index.html) from file:// in headless Chromium and checks that it
 // works offline: every chart drawn (an SVG with data marks), the expected number of charts, no
-// console errors, no page errors and no request beyond file://. Saves a full-page screenshot.
+// console errors, no page errors and no request beyond file://; at 1280 px no table is wider
+// than its column, every line chart with more than one coloured series has a legend, every
+// link in a table resolves (an id in the page, or a file next to it), and a report page (one
+// with a summary) opens with its headline. Saves a full-page screenshot.
 //
 //   node reports/browser_test.js PAGE.html EXPECTED_CHARTS|@FILE SCREENSHOT.png
 //
@@ -36,7 +39,7 @@ async function main() {
       headless: true,
       args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--disable-background-networking',
              '--disable-component-update', '--disable-sync', '--no-first-run'],
-      viewport: {width: 1360, height: 900},
+      viewport: {width: 1280, height: 900},
     });
     const page = await context.newPage();
     page.on('console', (msg) => {
@@ -66,6 +69,34 @@ async function main() {
         })),
         images: Array.from(document.images).map((img) => ({
           src: img.getAttribute('src'), ok: img.complete && img.naturalWidth > 0})),
+        // tables wider than their column (the wrapper scrolls)
+        overflowing: Array.from(document.querySelectorAll('.table-wrap'))
+            .filter((w) => w.scrollWidth > w.clientWidth + 1)
+            .map((w) => {
+              const s = w.closest('section');
+              return `${s ? s.id : '?'}: table ${w.scrollWidth} px in ${w.clientWidth} px`;
+            }),
+        pageWidth: document.documentElement.scrollWidth,
+        // line charts: the distinct stroke colours of their lines, and whether a legend is drawn
+        lines: charts.map((el) => {
+          const strokes = new Set();
+          el.querySelectorAll('svg g.mark-line path').forEach((p) => {
+            const c = p.getAttribute('stroke');
+            if (c && c !== 'none') strokes.add(c);
+          });
+          return {id: el.dataset.chart, colours: strokes.size,
+                  legend: el.querySelectorAll('svg g.role-legend').length > 0,
+                  title: (el.querySelector('svg g.role-title text') || {}).textContent || ''};
+        }),
+        links: Array.from(document.querySelectorAll('table a[href]')).map((a) => a.getAttribute('href')),
+        ids: Array.from(document.querySelectorAll('[id]')).map((e) => e.id),
+        summary: document.getElementById('summary') !== null,
+        headline: (() => {
+          const h = document.getElementById('headline');
+          const first = document.querySelector('main section');
+          return {present: h !== null, first: first !== null && first.id === 'headline',
+                  rows: h ? h.querySelectorAll('table tbody tr').length : 0};
+        })(),
       };
     });
     if (result.charts.length !== expected) {
@@ -83,11 +114,36 @@ async function main() {
     for (const img of result.images) {
       if (!img.ok) failures.push(`image not loaded: ${img.src}`);
     }
+    for (const o of result.overflowing) failures.push(`table overflows at 1280 px: ${o}`);
+    if (result.pageWidth > 1280) failures.push(`the page is ${result.pageWidth} px wide at 1280 px`);
+    for (const l of result.lines) {
+      if (l.colours > 1 && !l.legend) {
+        failures.push(`chart ${l.id} (${l.title}): ${l.colours} coloured lines and no legend`);
+      }
+    }
+    const ids = new Set(result.ids);
+    const pageDir = path.dirname(path.resolve(page_path));
+    let resolved = 0;
+    for (const href of new Set(result.links)) {
+      if (href.startsWith('#')) {
+        if (!ids.has(decodeURIComponent(href.slice(1)))) failures.push(`link ${href}: no such id`);
+      } else if (!/^[a-z]+:/.test(href)) {
+        const file = path.resolve(pageDir, decodeURIComponent(href.split('#')[0]));
+        if (!fs.existsSync(file)) failures.push(`link ${href}: no such file`);
+      }
+      ++resolved;
+    }
+    if (result.summary) {
+      if (!result.headline.present || !result.headline.first || result.headline.rows === 0) {
+        failures.push(`headline: present ${result.headline.present}, first section ` +
+                      `${result.headline.first}, ${result.headline.rows} rows`);
+      }
+    }
     fs.mkdirSync(path.dirname(path.resolve(shot)), {recursive: true});
     await page.screenshot({path: shot, fullPage: true});
     const marks = result.charts.reduce((s, c) => s + c.marks, 0);
     console.log(`${page_path}: ${result.charts.length} charts drawn (${marks} marks), ` +
-                `${result.images.length} images, screenshot ${shot}`);
+                `${result.images.length} images, ${resolved} table links, screenshot ${shot}`);
   } finally {
     if (context) await context.close();
     fs.rmSync(profile, {recursive: true, force: true});

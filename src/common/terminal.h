@@ -14,4 +14,8 @@ namespace adb {
 /// `C2 80`–`C2 9F`) as `\u00NN`. Everything else, other UTF-8 included, is kept.
 std::string TerminalSafe(std::string_view text);
 
+/// `text` made safe for a Markdown table cell: `|` escaped, `<`, `>` and `&` as entities, line
+/// breaks as spaces.
+std::string EscapeMarkdown(std::string_view text);
+
 }  // namespace adb

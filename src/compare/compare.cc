@@ -672,33 +672,6 @@ std::string TestsText(const Report& r) {
 
 }  // namespace
 
-std::string EscapeMarkdown(std::string_view text) {
-  std::string out;
-  for (const char ch : text) {
-    switch (ch) {
-      case '|':
-        out += "\\|";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '\n':
-      case '\r':
-        out += ' ';
-        break;
-      default:
-        out += ch;
-    }
-  }
-  return out;
-}
-
 std::string FormatText(const Report& r, bool all) {
   std::ostringstream out;
   out << "compare " << (r.kind == "bench" ? "benchmarks" : "results")

@@ -35,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/terminal.h"
 #include "stats/gate.h"
 #include "stats/stats.h"
 
@@ -232,9 +233,8 @@ std::string FormatMarkdown(const Report& report, bool all);
 /// Everything, as JSON (the format `adaptbench history` reads back).
 nlohmann::json ToJson(const Report& report);
 
-/// A label made safe for a Markdown table cell: `|` escaped, `<`, `>` and `&` as entities,
-/// line breaks as spaces.
-std::string EscapeMarkdown(std::string_view text);
+/// A label made safe for a Markdown table cell (common/terminal.h).
+using adb::EscapeMarkdown;
 
 /// Exit code of `adaptbench compare`: 1 when anything regressed, else 0.
 inline int ExitCode(const Report& report) { return report.AnyRegression() ? 1 : 0; }

@@ -118,6 +118,8 @@ std::vector<std::pair<std::string, json>> HistoryCharts(const HistoryModel& m) {
         {"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
         {"width", 860},
         {"height", 280},
+        // below the plot: long series labels would push a legend on the right off the page
+        {"config", {{"legend", {{"orient", "bottom"}, {"columns", 2}, {"labelLimit", 560}}}}},
         {"data", {{"values", rows}}},
         {"layer",
          json::array(
@@ -158,7 +160,8 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
 
   // the nightlies
   std::string table =
-      "<table class=\"sortable\"><thead><tr><th>nightly</th><th>date</th><th>commit</th>"
+      "<div class=\"table-wrap\"><table "
+      "class=\"sortable\"><thead><tr><th>nightly</th><th>date</th><th>commit</th>"
       "<th>subject</th><th>regressed</th><th>improved</th><th>unchanged</th>"
       "<th>insufficient data</th><th>identical</th><th>inconclusive</th>"
       "<th>different configuration</th></tr></thead><tbody>";
@@ -169,14 +172,15 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
       return c.is_object() && c.contains(k) ? std::to_string(c.at(k).get<int>())
                                             : std::string("&ndash;");
     };
-    table += "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(e.date) +
+    table += "<tr><td class=\"l wrap\">" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(e.date) +
              "</td><td><code>" + EscapeHtml(Short(e.commit)) + (e.dirty ? " (dirty)" : "") +
-             "</code></td><td>" + EscapeHtml(e.subject) + "</td><td>" + cell("regressed") +
-             "</td><td>" + cell("improved") + "</td><td>" + cell("unchanged") + "</td><td>" +
-             cell("insufficient_data") + "</td><td>" + cell("identical") + "</td><td>" +
-             cell("inconclusive") + "</td><td>" + cell("different_config") + "</td></tr>";
+             "</code></td><td class=\"l wrap\">" + EscapeHtml(e.subject) + "</td><td>" +
+             cell("regressed") + "</td><td>" + cell("improved") + "</td><td>" + cell("unchanged") +
+             "</td><td>" + cell("insufficient_data") + "</td><td>" + cell("identical") +
+             "</td><td>" + cell("inconclusive") + "</td><td>" + cell("different_config") +
+             "</td></tr>";
   }
-  table += "</tbody></table>";
+  table += "</tbody></table></div>";
   page.AddSection("nightlies", "Nightlies", table);
 
   // regressions and change points, as lists
@@ -201,15 +205,16 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
     }
   }
   const std::string head =
-      "<table class=\"sortable\"><thead><tr><th>nightly</th><th>item</th><th>quantity</th>";
+      "<div class=\"table-wrap\"><table "
+      "class=\"sortable\"><thead><tr><th>nightly</th><th>item</th><th>quantity</th>";
   page.AddSection("regressions", "Regressions (" + std::to_string(n_reg) + ")",
                   n_reg ? head + "<th>change</th><th>p</th></tr></thead><tbody>" + regressions +
-                              "</tbody></table>"
+                              "</tbody></table></div>"
                         : "<p>None.</p>");
   page.AddSection("change-points", "Change points (" + std::to_string(n_cp) + ")",
                   n_cp
                       ? head + "<th>median before &rarr; after</th><th>p</th></tr></thead><tbody>" +
-                            changes + "</tbody></table>"
+                            changes + "</tbody></table></div>"
                       : "<p>None.</p>");
 
   // one chart per tracked quantity

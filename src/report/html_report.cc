@@ -18,6 +18,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "report/report_data.h"
 #include "results/metric_registry.h"
 #include "stats/gate.h"
 #include "stats/stats.h"
@@ -33,214 +34,7 @@ constexpr int kMaxSeriesPoints = 400;
 // the baseline comparison's minimum effect: `adaptbench compare`'s default --min-effect
 constexpr double kBaselineMinEffect = 0.05;  // per line in time-series charts (bin maxima beyond)
 
-// ---------------------------------------------------------------------------------------------
-// metrics: display names, units, axes and the order of the table columns come from the metric
-// registry (results/metric_registry.h)
-
-// the headline metrics: learning curves, heatmaps and noise curves are drawn for these
-constexpr const char* kCurveMetrics[] = {"nmse", "feedback_ratio", "tracking_error",
-                                         "task_space_error"};
-
-using results::MetricLogScale;
-using results::MetricRank;
-using results::MetricTitle;
-
-std::string MetricAxis(const std::string& name) { return results::MetricAxisTitle(name); }
-
-// best is the smallest value unless the registry says higher is better
-bool LowerIsBetter(const std::string& name) {
-  return results::MetricDirection(name) != results::Direction::kHigherBetter;
-}
-
-void SortMetrics(std::vector<std::string>* names) {
-  std::sort(names->begin(), names->end(), [](const std::string& a, const std::string& b) {
-    const std::size_t ra = MetricRank(a), rb = MetricRank(b);
-    return ra != rb ? ra < rb : a < b;
-  });
-}
-
-// ---------------------------------------------------------------------------------------------
-// formatting
-
-std::string Num(double x, const char* fmt = "%.3g") {
-  if (!std::isfinite(x)) return std::isnan(x) ? "NaN" : (x > 0 ? "inf" : "-inf");
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, x);
-  return buf;
-}
-
-// full precision, for data-* attributes that tests and scripts read back
-std::string Exact(double x) { return Num(x, "%.17g"); }
-
-std::string Esc(const std::string& s) { return EscapeHtml(s); }
-
-std::optional<double> OptNumber(const json& v) {
-  if (v.is_number()) return v.get<double>();
-  return std::nullopt;
-}
-
-// mean of a number or of the numbers in an array (per joint); nullopt when there are none
-std::optional<double> JointMean(const json& v) {
-  if (v.is_number()) return v.get<double>();
-  if (!v.is_array()) return std::nullopt;
-  double sum = 0.0;
-  int n = 0;
-  for (const json& x : v) {
-    if (x.is_number()) {
-      sum += x.get<double>();
-      ++n;
-    }
-  }
-  if (n == 0) return std::nullopt;
-  return sum / n;
-}
-
-std::string Tag(const std::string& status) {
-  return "<span class=\"tag " + Esc(status) + "\">" + Esc(status) + "</span>";
-}
-
-std::string TableOpen(const std::vector<std::string>& heads, const std::string& cls = "sortable") {
-  std::string h = "<div class=\"table-wrap\"><table class=\"" + cls + "\"><thead><tr>";
-  for (const std::string& c : heads) h += c;
-  return h + "</tr></thead><tbody>\n";
-}
-const char* kTableClose = "</tbody></table></div>\n";
-
-std::string Th(const std::string& text, bool left = false) {
-  return std::string("<th") + (left ? " class=\"l\"" : "") + ">" + Esc(text) + "</th>";
-}
-std::string TdL(const std::string& html) { return "<td class=\"l\">" + html + "</td>"; }
-std::string TdW(const std::string& html) { return "<td class=\"l wrap\">" + html + "</td>"; }
-
-// ---------------------------------------------------------------------------------------------
-// groups of cells: (robot, method, load, noise)
-
-struct GroupKey {
-  std::string robot, method, load, noise;
-  auto Tie() const { return std::tie(robot, method, load, noise); }
-  bool operator<(const GroupKey& o) const { return Tie() < o.Tie(); }
-  bool operator==(const GroupKey& o) const { return Tie() == o.Tie(); }
-};
-
-GroupKey KeyOfCell(const json& cell) {
-  const json& l = cell.at("labels");
-  return {l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
-          l.at("load").get<std::string>(), l.at("noise").get<std::string>()};
-}
-
-GroupKey KeyOfGroup(const json& g) {
-  return {g.at("robot").get<std::string>(), g.at("method").get<std::string>(),
-          g.at("load").get<std::string>(), g.at("noise").get<std::string>()};
-}
-
-bool Finished(const json& cell) { return cell.at("status") != "failed"; }
-
-// the order in which the sweep lists robots, methods, loads and noise levels
-struct Axes {
-  std::vector<std::string> robots, methods, loads, noises;
-  std::map<std::string, double> noise_value;  // noise label -> a number for the x axis
-
-  static void Add(std::vector<std::string>* v, const std::string& s) {
-    if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
-  }
-  static int Index(const std::vector<std::string>& v, const std::string& s) {
-    return static_cast<int>(std::find(v.begin(), v.end(), s) - v.begin());
-  }
-  bool Less(const GroupKey& a, const GroupKey& b) const {
-    auto k = [&](const GroupKey& g) {
-      return std::make_tuple(Index(robots, g.robot), Index(loads, g.load), Index(noises, g.noise),
-                             Index(methods, g.method));
-    };
-    return k(a) < k(b);
-  }
-};
-
-Axes AxesOf(const Results& r) {
-  Axes a;
-  for (const json& c : r.cells) {
-    const GroupKey k = KeyOfCell(c);
-    Axes::Add(&a.robots, k.robot);
-    Axes::Add(&a.methods, k.method);
-    Axes::Add(&a.loads, k.load);
-    Axes::Add(&a.noises, k.noise);
-    // the noise level as a number: its label when numeric, else the joint-angle noise
-    char* end = nullptr;
-    const double v = std::strtod(k.noise.c_str(), &end);
-    if (end != nullptr && *end == '\0' && !k.noise.empty()) {
-      a.noise_value[k.noise] = v;
-    } else if (c.at("config").at("noise").contains("q") &&
-               c.at("config").at("noise").at("q").is_number()) {
-      a.noise_value[k.noise] = c.at("config").at("noise").at("q").get<double>();
-    }
-  }
-  for (const json& g : r.summary.at("groups")) {
-    const GroupKey k = KeyOfGroup(g);
-    Axes::Add(&a.robots, k.robot);
-    Axes::Add(&a.methods, k.method);
-    Axes::Add(&a.loads, k.load);
-    Axes::Add(&a.noises, k.noise);
-  }
-  std::stable_sort(a.noises.begin(), a.noises.end(),
-                   [&](const std::string& x, const std::string& y) {
-                     const bool hx = a.noise_value.count(x) != 0, hy = a.noise_value.count(y) != 0;
-                     if (hx && hy) return a.noise_value.at(x) < a.noise_value.at(y);
-                     return hx && !hy;
-                   });
-  return a;
-}
-
-// summary.json groups by key
-std::map<GroupKey, const json*> GroupsOf(const Results& r) {
-  std::map<GroupKey, const json*> m;
-  for (const json& g : r.summary.at("groups")) m[KeyOfGroup(g)] = &g;
-  return m;
-}
-
-// a metric's mean and confidence interval from a summary group; nullopt when absent or null
-struct Stat {
-  double mean = 0.0, lo = 0.0, hi = 0.0;
-  int n = 0;
-  bool has_ci = false;
-};
-std::optional<Stat> StatOf(const json* group, const std::string& metric) {
-  if (group == nullptr || !group->at("metrics").contains(metric)) return std::nullopt;
-  const json& m = group->at("metrics").at(metric);
-  if (!m.at("mean").is_number()) return std::nullopt;
-  Stat s;
-  s.mean = m.at("mean").get<double>();
-  s.n = m.at("n").get<int>();
-  if (m.contains("ci95") && m.at("ci95").is_array() && m.at("ci95")[0].is_number() &&
-      m.at("ci95")[1].is_number()) {
-    s.lo = m.at("ci95")[0].get<double>();
-    s.hi = m.at("ci95")[1].get<double>();
-    s.has_ci = true;
-  } else {
-    s.lo = s.hi = s.mean;
-  }
-  return s;
-}
-
-std::string StatHtml(const Stat& s) {
-  std::string h = Num(s.mean);
-  if (s.has_ci && s.n > 1)
-    h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
-  h += " <span class=\"n\">n=" + std::to_string(s.n) + "</span>";
-  return h;
-}
-
-// metrics with at least one mean in the groups of `robot`
-std::vector<std::string> MetricsOfRobot(const Results& r, const std::string& robot) {
-  std::set<std::string> names;
-  for (const json& g : r.summary.at("groups")) {
-    if (g.at("robot") != robot) continue;
-    for (const auto& [name, m] : g.at("metrics").items()) {
-      if (m.is_object() && m.contains("mean") && m.at("mean").is_number()) names.insert(name);
-    }
-  }
-  std::vector<std::string> v(names.begin(), names.end());
-  SortMetrics(&v);
-  return v;
-}
+using namespace internal;  // NOLINT(google-build-using-namespace): the report's own parts
 
 // ---------------------------------------------------------------------------------------------
 // Vega-Lite building blocks
@@ -269,17 +63,55 @@ json YScale(const std::string& metric) {
   return {{"zero", false}};
 }
 
+// A log axis spans at most this many decades below its largest value ("floor 1e-07" in its title):
+// an exact zero or a 1e-29 (the oracle's nMSE without noise) would otherwise stretch it and squash
+// every other line. Smaller values are drawn at the floor, which the axis title states; tooltips
+// keep them.
+constexpr int kLogDecades = 6;
+
+// the floor of a log axis over `fields` of `values`, if any value lies below it
+std::optional<double> LogFloor(const json& values, std::initializer_list<const char*> fields) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const json& v : values) {
+    for (const char* f : fields) {
+      if (!v.contains(f) || !v.at(f).is_number()) continue;
+      const double x = v.at(f).get<double>();
+      if (!std::isfinite(x)) continue;
+      hi = std::max(hi, x);
+      if (x > 0) lo = std::min(lo, x);
+    }
+  }
+  if (!(hi > 0)) return std::nullopt;
+  const double floor = std::pow(10.0, std::floor(std::log10(hi)) - kLogDecades);
+  bool below = false;
+  for (const json& v : values) {
+    for (const char* f : fields) {
+      if (v.contains(f) && v.at(f).is_number() && v.at(f).get<double>() < floor) below = true;
+    }
+  }
+  if (!below && lo >= floor) return std::nullopt;
+  return floor;
+}
+
+// the y scale of `metric` over `values`: logarithmic with a floor where the registry says so
+json YScaleOver(const std::string& metric, const json& values,
+                std::initializer_list<const char*> fields, std::string* axis_title) {
+  json scale = YScale(metric);
+  if (!MetricLogScale(metric)) return scale;
+  if (const auto floor = LogFloor(values, fields)) {
+    scale["domainMin"] = *floor;
+    scale["clamp"] = true;
+    *axis_title += " (floor " + Num(*floor, "%.0e") + ")";
+  }
+  return scale;
+}
+
 json MethodColor(const Axes& axes) {
   return {{"field", "method"},
           {"type", "nominal"},
           {"title", "method"},
           {"scale", {{"domain", axes.methods}}},
           {"legend", {{"orient", "bottom"}, {"columns", 2}, {"labelLimit", 400}}}};
-}
-
-json NoLegend(json encoding) {
-  encoding["legend"] = nullptr;
-  return encoding;
 }
 
 // one point of a per-iteration curve: its labels with the mean, minimum and maximum over the
@@ -324,7 +156,7 @@ json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, cons
           {{"x", x},
            {"y", band_y},
            {"y2", {{"field", "max"}}},
-           {"color", NoLegend(MethodColor(axes))},
+           {"color", MethodColor(axes)},
            {"tooltip", tip}}}},
         {{"mark", {{"type", "line"}, {"point", true}}},
          {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
@@ -338,16 +170,22 @@ struct Builder {
   const Results& r;
   const Results* base;
   fs::path reports_dir;
-  Axes axes;
-  std::map<GroupKey, const json*> groups;
+  ReportData data;
+  const Axes& axes;
+  const std::map<GroupKey, const json*>& groups;
   Page page;
+  // filled by ComputeBaseline(), shown by the headline and the baseline section
+  std::string baseline_html;
+  int regressions = 0, improvements = 0;
+  std::string paper_markdown;  // paper_figures.md
 
-  Builder(const Results& results, const Results* baseline, fs::path reports)
+  Builder(const Results& results, const Results* baseline, fs::path reports, std::string href)
       : r(results),
         base(baseline),
         reports_dir(std::move(reports)),
-        axes(AxesOf(results)),
-        groups(GroupsOf(results)),
+        data(results, baseline, std::move(href)),
+        axes(data.axes),
+        groups(data.groups),
         page("adaptbench report: " + Title()) {}
 
   std::string Title() const {
@@ -400,12 +238,50 @@ struct Builder {
   }
 
   // ----- summary tables
+  // at most this many metric columns per table, so that a table fits a 1280 px page; more
+  // metrics continue in a second table with the same rows
+  static constexpr std::size_t kMetricsPerTable = 6;
+
+  // the notes a robot's numbers need where they would surprise
+  std::string SurprisingMetrics(const std::string& robot) const {
+    bool oracle_noise = false, large_nmse = false;
+    for (const auto& [k, g] : groups) {
+      if (k.robot != robot) continue;
+      const auto s = StatOf(g, "nmse");
+      if (!s) continue;
+      const bool noisy = axes.noise_value.count(k.noise) && axes.noise_value.at(k.noise) > 0;
+      if (data.BoundKind(k.method) == "oracle" && noisy && s->mean > 1e-6) oracle_noise = true;
+      if (s->mean > 1.0) large_nmse = true;
+    }
+    std::string h;
+    if (oracle_noise) {
+      h += "<p class=\"note\"><b>Why the oracle's nMSE is not zero under sensor noise:</b> the "
+           "oracle predicts the torque from the <i>measured</i> joint angles, velocities and "
+           "accelerations, which carry the sensor noise (the accelerations differentiated from "
+           "noisy angles, so amplified). Its nMSE measures the sensor, not a model; a learned "
+           "model averages the noise over many samples and can predict better. Its control "
+           "uses the desired trajectory and stays the lower bound on tracking error.</p>";
+    }
+    if (large_nmse) {
+      h += "<p class=\"note\"><b>nMSE above 1:</b> nMSE is the squared torque error over the "
+           "variance of the true torque, per joint, averaged over joints. A joint whose torque "
+           "hardly varies along the trajectory (the last wrist joints of a 7-joint arm) has a "
+           "tiny variance, so small absolute errors give a large nMSE there and dominate the "
+           "average. Read it with the tracking and task-space errors.</p>";
+    }
+    return h;
+  }
+
   void SummaryTables() {
     std::string h =
-        "<p>Mean over seeds \u00b1 half the 95 % confidence interval of the mean (Student t), "
-        "and the number of seeds n, from <code>summary.json</code>. \u2605 marks the best "
-        "method of each load and noise level per column (lower is better, except accuracies). "
-        "Click a column to sort.</p>";
+        "<p>Mean over seeds, with half the 95 % confidence interval of the mean (Student t) "
+        "below it, from <code>summary.json</code>; n is shown where fewer seeds than the row's "
+        "cells have the value. \u2605 marks the best learned method of each load and noise level "
+        "per column (lower is better, except accuracies); <span class=\"bound-tag\">bound"
+        "</span> marks <code>pd</code> and <code>oracle</code>, which are never starred. The "
+        "cells column links each seed's cell file; \u2197 goes to the row's charts. Click a "
+        "column to sort. Download: <a href=\"summary.csv\" download>summary.csv</a>, "
+        "<a href=\"cells.csv\" download>cells.csv</a>.</p>";
     for (const std::string& robot : axes.robots) {
       const std::vector<std::string> metrics = MetricsOfRobot(r, robot);
       std::vector<GroupKey> keys;
@@ -414,16 +290,17 @@ struct Builder {
       }
       std::sort(keys.begin(), keys.end(),
                 [&](const GroupKey& a, const GroupKey& b) { return axes.Less(a, b); });
-      // the best mean per (load, noise) and metric
-      std::map<std::tuple<std::string, std::string, std::string>, double> best;
-      std::map<std::tuple<std::string, std::string, std::string>, int> count;
-      std::map<std::tuple<std::string, std::string, std::string>, bool> all_equal;
-      std::map<std::tuple<std::string, std::string, std::string>, double> first;
+      // the best learned mean per (load, noise) and metric, and whether the learned differ
+      using Block = std::tuple<std::string, std::string, std::string>;
+      std::map<Block, double> best, first;
+      std::map<Block, int> count;
+      std::map<Block, bool> all_equal;
       for (const GroupKey& k : keys) {
+        if (data.IsBound(k.method)) continue;
         for (const std::string& m : metrics) {
           const auto s = StatOf(groups.at(k), m);
           if (!s) continue;
-          const auto bk = std::make_tuple(k.load, k.noise, m);
+          const Block bk = std::make_tuple(k.load, k.noise, m);
           count[bk] += 1;
           if (first.count(bk) == 0) {
             first[bk] = s->mean;
@@ -438,46 +315,89 @@ struct Builder {
           }
         }
       }
-      std::vector<std::string> heads = {Th("method", true), Th("load", true), Th("noise", true),
-                                        Th("cells")};
-      for (const std::string& m : metrics) heads.push_back(Th(MetricAxis(m)));
-      h += "<h3>" + Esc(robot) + "</h3>\n" + TableOpen(heads, "sortable summary");
-      for (const GroupKey& k : keys) {
-        const json& g = *groups.at(k);
-        std::string cells = "";
-        if (g.contains("cells") && g.at("cells").is_object()) {
-          const json& c = g.at("cells");
-          cells = std::to_string(c.value("ok", 0));
-          if (c.value("diverged", 0) > 0)
-            cells += " + " + std::to_string(c.value("diverged", 0)) + " div.";
-          if (c.value("failed", 0) > 0)
-            cells += " + " + std::to_string(c.value("failed", 0)) + " failed";
+      h += "<h3 id=\"" + Anchor("summary", {robot}) + "\">" + Esc(robot) + "</h3>\n";
+      const std::size_t parts =
+          std::max<std::size_t>(1, (metrics.size() + kMetricsPerTable - 1) / kMetricsPerTable);
+      for (std::size_t part = 0; part < parts; ++part) {
+        const auto from = metrics.begin() + static_cast<std::ptrdiff_t>(part * kMetricsPerTable);
+        const auto to = metrics.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                              metrics.size(), (part + 1) * kMetricsPerTable));
+        const std::vector<std::string> shown(from, to);
+        if (parts > 1) {
+          h += "<h4>" + Esc(robot) + ", table " + std::to_string(part + 1) + " of " +
+               std::to_string(parts) + ": " + Esc(MetricTitle(shown.front())) + " to " +
+               Esc(MetricTitle(shown.back())) + "</h4>\n";
         }
-        const bool block =
-            &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
-        h += std::string("<tr") + (block ? " class=\"block\"" : "") + " data-robot=\"" +
-             Esc(k.robot) + "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
-             "\" data-noise=\"" + Esc(k.noise) + "\">" + TdL(Esc(k.method)) + TdL(Esc(k.load)) +
-             TdL(Esc(k.noise)) + "<td>" + cells + "</td>";
-        for (const std::string& m : metrics) {
-          const auto s = StatOf(&g, m);
-          if (!s) {
-            h += "<td class=\"na\" data-metric=\"" + Esc(m) + "\">\u2013</td>";
-            continue;
+        std::vector<std::string> heads = {Th("method", true), Th("load", true), Th("noise", true),
+                                          Th("cells", true)};
+        for (const std::string& m : shown) heads.push_back(Th(MetricAxis(m)));
+        h += TableOpen(heads, "sortable summary");
+        for (const GroupKey& k : keys) {
+          const json& g = *groups.at(k);
+          int ok = 0;
+          std::string cells;
+          if (g.contains("cells") && g.at("cells").is_object()) {
+            const json& c = g.at("cells");
+            ok = c.value("ok", 0);
+            cells = std::to_string(ok) + " ok";
+            if (c.value("diverged", 0) > 0)
+              cells += ", " + std::to_string(c.value("diverged", 0)) + " div.";
+            if (c.value("failed", 0) > 0)
+              cells += ", " + std::to_string(c.value("failed", 0)) + " failed";
           }
-          const auto bk = std::make_tuple(k.load, k.noise, m);
-          const bool is_best =
-              count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] && m != "adaptation_censored";
-          h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" +
-               Esc(m) + "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) +
-               "\">" + StatHtml(*s) + "</td>";
+          const std::string links = data.CellLinks(k);
+          if (!links.empty()) cells += "<br><span class=\"links\">" + links + "</span>";
+          const bool block =
+              &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
+          const std::string bound = data.BoundKind(k.method);
+          const std::string method =
+              Esc(k.method) +
+              (bound.empty() ? std::string() : " <span class=\"bound-tag\">bound</span>") +
+              " <a class=\"to-charts\" href=\"#" + ChartAnchor(k) +
+              "\" title=\"this row's charts\">\u2197</a>";
+          h += std::string("<tr") +
+               (part == 0 ? " id=\"" + Anchor("row", {k.robot, k.method, k.load, k.noise}) + "\""
+                          : std::string()) +
+               (block ? " class=\"block\"" : "") + " data-robot=\"" + Esc(k.robot) +
+               "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
+               "\" data-noise=\"" + Esc(k.noise) + "\"" +
+               (bound.empty() ? std::string() : " data-bound=\"" + bound + "\"") + ">" +
+               TdW(method) + TdW(Esc(k.load)) + TdL(Esc(k.noise)) + TdL(cells);
+          for (const std::string& m : shown) {
+            const auto s = StatOf(&g, m);
+            if (!s) {
+              h += "<td class=\"na\" data-metric=\"" + Esc(m) + "\">\u2013</td>";
+              continue;
+            }
+            const Block bk = std::make_tuple(k.load, k.noise, m);
+            const bool is_best = bound.empty() && count[bk] > 1 && s->mean == best[bk] &&
+                                 !all_equal[bk] && m != "adaptation_censored";
+            std::string v = Num(s->mean);
+            if (s->has_ci && s->n > 1)
+              v += "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>";
+            if (s->n != ok) v += " <span class=\"n\">n=" + std::to_string(s->n) + "</span>";
+            h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" +
+                 Esc(m) + "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) +
+                 "\">" + v + "</td>";
+          }
+          h += "</tr>\n";
         }
-        h += "</tr>\n";
+        h += kTableClose;
       }
-      h += kTableClose;
+      h += SurprisingMetrics(robot);
     }
     page.AddSection("summary", "Summary", h);
   }
+
+  // where a summary row's \u2197 goes: the tracking error around the switches of its load and
+  // noise when it switches, else the robot's learning curves
+  std::string ChartAnchor(const GroupKey& k) const {
+    if (switch_charts.count({k.robot, k.load, k.noise}) != 0)
+      return Anchor("switch", {k.robot, k.load, k.noise});
+    return Anchor("learning", {k.robot});
+  }
+  // (robot, load, noise) with a chart of the tracking error around switches
+  std::set<std::tuple<std::string, std::string, std::string>> switch_charts;
 
   // ----- learning curves
   void LearningCurves() {
@@ -510,17 +430,20 @@ struct Builder {
       std::vector<std::string> metrics(present.begin(), present.end());
       SortMetrics(&metrics);
       if (metrics.empty()) continue;
-      h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
+      h += "<h3 id=\"" + Anchor("learning", {robot}) + "\">" + Esc(robot) +
+           "</h3>\n<div class=\"charts\">";
       for (const std::string& metric : metrics) {
         json values = json::array();
         for (const auto& [key, v] : acc) {
           const auto& [method, load, noise, iteration, name] = key;
           if (name == metric) values.push_back(SeedPoint(method, load, noise, iteration, v));
         }
-        json y = Field("mean", "quantitative", MetricAxis(metric));
-        y["scale"] = YScale(metric);
+        std::string title = MetricAxis(metric);
+        const json scale = YScaleOver(metric, values, {"mean", "min", "max"}, &title);
+        json y = Field("mean", "quantitative", title);
+        y["scale"] = scale;
         json band_y = Field("min", "quantitative");
-        band_y["scale"] = YScale(metric);
+        band_y["scale"] = scale;
         json spec =
             SeedBandChart(BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values),
                           axes, "iteration", y, band_y, ".4g", 220, 150);
@@ -571,6 +494,27 @@ struct Builder {
     return v;
   }
 
+  // one cell per method of (robot, load, noise) when the load switches and a cell has the
+  // windowed tracking error, else none
+  std::vector<const json*> SwitchCells(const std::string& robot, const std::string& load,
+                                       const std::string& noise) const {
+    const std::vector<const json*> cells = OnePerMethod(robot, load, noise);
+    bool switching = false, series = false;
+    for (const json* c : cells) {
+      const json& m = c->at("metrics");
+      if (m.contains("segments") && m.at("segments").size() > 1) switching = true;
+      const json& s = c->at("series");
+      if (s.contains("tracking_error_rms") && s.contains("t")) series = true;
+    }
+    return switching && series ? cells : std::vector<const json*>{};
+  }
+  void FindSwitchCharts() {
+    for (const std::string& robot : axes.robots)
+      for (const std::string& load : axes.loads)
+        for (const std::string& noise : axes.noises)
+          if (!SwitchCells(robot, load, noise).empty()) switch_charts.insert({robot, load, noise});
+  }
+
   void Switches() {
     std::string h =
         "<p>The windowed RMS tracking error over the episode for the loads that switch, one "
@@ -581,13 +525,8 @@ struct Builder {
     for (const std::string& robot : axes.robots) {
       for (const std::string& load : axes.loads) {
         for (const std::string& noise : axes.noises) {
-          const std::vector<const json*> cells = OnePerMethod(robot, load, noise);
-          bool switching = false;
-          for (const json* c : cells) {
-            const json& m = c->at("metrics");
-            if (m.contains("segments") && m.at("segments").size() > 1) switching = true;
-          }
-          if (!switching) continue;
+          const std::vector<const json*> cells = SwitchCells(robot, load, noise);
+          if (cells.empty()) continue;
           json lines = json::array(), switches = json::array(), settled = json::array();
           std::set<double> switch_times;
           for (const json* c : cells) {
@@ -633,8 +572,14 @@ struct Builder {
                                        {"type", "quantitative"},
                                        {"title", "switch [s]"},
                                        {"format", ".3f"}}})}}}});
-          json y = Field("error", "quantitative", "RMS tracking error [rad]");
+          std::string y_title = "RMS tracking error [rad]";
+          json y = Field("error", "quantitative", y_title);
           y["scale"] = {{"type", "log"}};
+          if (const auto floor = LogFloor(lines, {"error"})) {
+            y["scale"]["domainMin"] = *floor;
+            y["scale"]["clamp"] = true;
+            y["title"] = y_title + " (floor " + Num(*floor, "%.0e") + ")";
+          }
           layers.push_back(
               {{"data", {{"values", lines}}},
                {"mark",
@@ -679,7 +624,8 @@ struct Builder {
           spec["layer"] = layers;
           spec["width"] = 880;
           spec["height"] = 220;
-          h += page.Chart(spec);
+          h += "<div id=\"" + Anchor("switch", {robot, load, noise}) + "\">" + page.Chart(spec) +
+               "</div>";
           ++charts;
         }
       }
@@ -748,10 +694,12 @@ struct Builder {
                                       {"type", "ordinal"},
                                       {"sort", axes.noises},
                                       {"title", "noise"}};
-        json y = Field("mean", "quantitative", MetricAxis(metric));
-        y["scale"] = YScale(metric);
+        std::string title = MetricAxis(metric);
+        const json scale = YScaleOver(metric, values, {"mean", "lo_drawn", "hi"}, &title);
+        json y = Field("mean", "quantitative", title);
+        y["scale"] = scale;
         json lo = Field("lo_drawn", "quantitative");
-        lo["scale"] = YScale(metric);
+        lo["scale"] = scale;
         const json tip = Tooltip(
             {Field("method", "nominal"),
              Field("load", "nominal"),
@@ -813,10 +761,33 @@ struct Builder {
                             {"label", Num(s->mean, "%.2g")}});
         }
         if (values.empty()) continue;
-        json spec = BaseSpec(robot + ": " + MetricTitle(metric), values);
-        json color = Field("mean", "quantitative", MetricAxis(metric));
+        std::string color_title = MetricAxis(metric);
+        json color = Field("mean", "quantitative", "");
         color["scale"] = {{"scheme", LowerIsBetter(metric) ? "yelloworangered" : "blues"}};
-        if (positive && MetricLogScale(metric)) color["scale"]["type"] = "log";
+        const bool log = positive && MetricLogScale(metric);
+        std::optional<double> floor;
+        if (log) {
+          color["scale"]["type"] = "log";
+          floor = LogFloor(values, {"mean"});
+          if (floor) {
+            color["scale"]["domainMin"] = *floor;
+            color["scale"]["clamp"] = true;
+            color_title += " (floor " + Num(*floor, "%.0e") + ")";
+          }
+        }
+        color["title"] = color_title;
+        // the text is white where the colour is dark: both schemes darken towards the top
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        auto pos = [&](double x) { return log ? std::log10(std::max(x, floor.value_or(x))) : x; };
+        for (const json& v : values) {
+          lo = std::min(lo, pos(v.at("mean").get<double>()));
+          hi = std::max(hi, pos(v.at("mean").get<double>()));
+        }
+        for (json& v : values) {
+          const double t = hi > lo ? (pos(v.at("mean").get<double>()) - lo) / (hi - lo) : 0.0;
+          v["ink"] = t > 0.55 ? "white" : "black";
+        }
+        json spec = BaseSpec(robot + ": " + MetricTitle(metric), values);
         const json tip = Tooltip(
             {Field("method", "nominal"),
              Field("load", "nominal"),
@@ -847,7 +818,13 @@ struct Builder {
                {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
               {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
                {"encoding",
-                {{"x", x}, {"y", y}, {"text", {{"field", "label"}}}, {"tooltip", tip}}}}}}};
+                {{"x", x},
+                 {"y", y},
+                 {"text", {{"field", "label"}}},
+                 {"color",
+                  {{"condition", {{"test", "datum.ink === 'white'"}, {"value", "white"}}},
+                   {"value", "black"}}},
+                 {"tooltip", tip}}}}}}};
         h += page.Chart(spec);
         ++charts;
       }
@@ -858,6 +835,34 @@ struct Builder {
   }
 
   // ----- estimated vs true context and load
+  // `names` as a JavaScript array literal's items for a vega expression
+  static std::string LabelList(const std::vector<std::string>& names) {
+    std::string out;
+    for (const std::string& n : names) {
+      if (!out.empty()) out += ',';
+      out += json(n).dump();
+    }
+    return out;
+  }
+
+  // the names of a cell's K models: the contexts (loads) they were matched to, else "model k"
+  static std::vector<std::string> ModelNames(const json& cell, std::size_t k) {
+    std::vector<std::string> out;
+    const json ctx = cell.at("metrics").value("context", json());
+    std::vector<std::string> names;
+    if (ctx.is_object() && ctx.contains("names") && ctx.at("names").is_array())
+      names = ctx.at("names").get<std::vector<std::string>>();
+    const json matching = ctx.is_object() ? ctx.value("matching", json()) : json();
+    for (std::size_t i = 0; i < k; ++i) {
+      std::size_t c = i;
+      if (matching.is_array() && i < matching.size() && matching[i].is_number_integer())
+        c = matching[i].get<std::size_t>();
+      out.push_back(c < names.size() ? std::to_string(i) + ": " + names[c]
+                                     : "model " + std::to_string(i));
+    }
+    return out;
+  }
+
   void Estimates() {
     std::string h =
         "<p>For the methods that estimate the context or the load: the estimate against the "
@@ -885,11 +890,26 @@ struct Builder {
               const std::size_t n =
                   std::min({t.size(), s.at("context").size(), s.at("estimated_context").size()});
               const std::size_t step = std::max<std::size_t>(1, n / (2 * kMaxSeriesPoints));
+              const json ctx = c->at("metrics").value("context", json());
+              const std::vector<std::string> names =
+                  ctx.is_object() && ctx.contains("names") && ctx.at("names").is_array()
+                      ? ctx.at("names").get<std::vector<std::string>>()
+                      : std::vector<std::string>{};
+              auto name = [&](const json& v) -> json {
+                if (!v.is_number_integer()) return nullptr;
+                const long long i = v.get<long long>();
+                return i >= 0 && i < static_cast<long long>(names.size()) ? json(names[i])
+                                                                          : json(nullptr);
+              };
               for (std::size_t i = 0; i < n; i += step) {
-                values.push_back({{"t", t[i]}, {"which", "true"}, {"context", s.at("context")[i]}});
+                values.push_back({{"t", t[i]},
+                                  {"which", "true"},
+                                  {"context", s.at("context")[i]},
+                                  {"load", name(s.at("context")[i])}});
                 values.push_back({{"t", t[i]},
                                   {"which", "estimated"},
-                                  {"context", s.at("estimated_context")[i]}});
+                                  {"context", s.at("estimated_context")[i]},
+                                  {"load", name(s.at("estimated_context")[i])}});
               }
               json spec = BaseSpec(where + ": context", values);
               spec["mark"] = {{"type", "line"},
@@ -898,16 +918,30 @@ struct Builder {
                               {"tooltip", true}};
               spec["encoding"] = {
                   {"x", Field("t", "quantitative", "time [s]")},
-                  {"y", Field("context", "quantitative", "context")},
+                  {"y",
+                   {{"field", "context"},
+                    {"type", "quantitative"},
+                    {"title", "context"},
+                    {"axis",
+                     {{"tickMinStep", 1},
+                      {"labelExpr", names.empty() ? json("datum.label")
+                                                  : json("[" + LabelList(names) +
+                                                         "][datum.value] || datum.label")},
+                      {"labelLimit", 200}}}}},
                   {"color",
                    {{"field", "which"},
                     {"type", "nominal"},
                     {"title", nullptr},
                     {"scale",
                      {{"domain", {"true", "estimated"}}, {"range", {"#444", "#e45756"}}}}}},
-                  {"strokeDash", {{"field", "which"}, {"type", "nominal"}, {"legend", nullptr}}},
+                  {"strokeDash",
+                   {{"field", "which"},
+                    {"type", "nominal"},
+                    {"title", nullptr},
+                    {"scale", {{"domain", {"true", "estimated"}}, {"range", {{4, 3}, {1, 0}}}}}}},
                   {"tooltip",
-                   Tooltip({tip_t, Field("which", "nominal"), Field("context", "quantitative")})}};
+                   Tooltip({tip_t, Field("which", "nominal"), Field("context", "quantitative"),
+                            Field("load", "nominal")})}};
               spec["width"] = 600;
               spec["height"] = 130;
               h += page.Chart(spec);
@@ -919,11 +953,12 @@ struct Builder {
                 s.at("posterior")[0].is_array()) {
               json values = json::array();
               const std::size_t step = std::max<std::size_t>(1, t.size() / kMaxSeriesPoints);
+              const std::vector<std::string> names = ModelNames(*c, s.at("posterior")[0].size());
               for (std::size_t i = 0; i < t.size(); i += step) {
                 const json& p = s.at("posterior")[i];
-                for (std::size_t k = 0; k < p.size(); ++k) {
+                for (std::size_t k = 0; k < p.size() && k < names.size(); ++k) {
                   if (p[k].is_number())
-                    values.push_back({{"t", t[i]}, {"model", static_cast<int>(k)}, {"p", p[k]}});
+                    values.push_back({{"t", t[i]}, {"model", names[k]}, {"p", p[k]}});
                 }
               }
               json spec = BaseSpec(where + ": posterior over the models", values);
@@ -936,7 +971,12 @@ struct Builder {
                     {"stack", "zero"},
                     {"title", "probability"},
                     {"scale", {{"domain", {0, 1}}}}}},
-                  {"color", Field("model", "nominal", "model")},
+                  {"color",
+                   {{"field", "model"},
+                    {"type", "nominal"},
+                    {"title", "model of"},
+                    {"sort", names},
+                    {"legend", {{"labelLimit", 300}}}}},
                   {"tooltip",
                    Tooltip({tip_t,
                             Field("model", "nominal"),
@@ -1803,124 +1843,50 @@ struct Builder {
     };
     list(only_ours, "only in this run");
     list(only_base, "only in the baseline");
-    page.AddSection("baseline", "Comparison with the baseline", h);
+    regressions = counts["regressed"];
+    improvements = counts["improved"];
+    baseline_html = std::move(h);
   }
 
-  // the method labels of the cells whose method has `want`'s name and parameters
-  std::set<std::string> MatchMethods(const json& want) const {
-    std::set<std::string> labels;
-    for (const json& c : r.cells) {
-      const json& m = c.at("config").at("method");
-      if (!m.contains("name") || m.at("name") != want.at("name")) continue;
-      // a label (the sweep's methods[j].label) picks one entry when parameters cannot
-      if (want.contains("label") && c.at("labels").at("method") != want.at("label")) continue;
-      bool match = true;
-      if (want.contains("params")) {
-        for (const auto& [key, value] : want.at("params").items()) {
-          if (!m.contains("params") || !m.at("params").contains(key) ||
-              m.at("params").at(key) != value)
-            match = false;
-        }
-      }
-      if (match) labels.insert(c.at("labels").at("method").get<std::string>());
-    }
-    return labels;
-  }
-
-  // ----- the papers' headline figures beside ours
+  // ----- the papers' headline figures beside ours (paper_figures.cc)
   void PaperFigures() {
-    const fs::path file = reports_dir / "paper_figures.json";
-    const json figures = ReadJsonFile(file);
-    std::vector<std::string> names;
-    std::string rest = r.sweep_name;
-    while (!rest.empty()) {
-      const std::size_t plus = rest.find('+');
-      names.push_back(rest.substr(0, plus));
-      rest = plus == std::string::npos ? "" : rest.substr(plus + 1);
-    }
-    std::string h =
-        "<p>For each replication sweep in these results, the headline numbers the papers "
-        "report (design.md \u00a77) beside ours: the matching method's mean over seeds \u00b1 "
-        "half its 95 % confidence interval, per load and noise level, and their ratio. The "
-        "simulators differ, so a replication reproduces orderings and rough magnitudes, not the "
-        "digits.</p>";
-    int tables = 0;
-    for (const std::string& sweep : names) {
-      if (!figures.contains("sweeps") || !figures.at("sweeps").contains(sweep)) continue;
-      const json& f = figures.at("sweeps").at(sweep);
-      h += "<h3>" + Esc(sweep) + ": " + Esc(f.value("title", std::string())) + "</h3>";
-      if (f.contains("note")) h += "<p>" + Esc(f.at("note").get<std::string>()) + "</p>";
-      h += TableOpen(
-          {Th("quantity", true), Th("paper", true), Th("paper value"), Th("our method", true),
-           Th("robot, load, noise", true), Th("ours"), Th("ours / paper")},
-          "paper");
-      for (const json& e : f.at("figures")) {
-        const std::string metric = e.at("metric").get<std::string>();
-        const std::set<std::string> labels = MatchMethods(e.at("method"));
-        const std::string method =
-            e.at("method").at("name").get<std::string>() +
-            (e.at("method").contains("params") ? " " + e.at("method").at("params").dump() : "");
-        // an optional "loads" list limits the figure to the loads it was measured on
-        std::set<std::string> loads;
-        if (e.contains("loads")) {
-          for (const json& l : e.at("loads")) loads.insert(l.get<std::string>());
-        }
-        bool any = false;
-        for (const auto& [k, g] : groups) {
-          if (labels.count(k.method) == 0) continue;
-          if (!loads.empty() && loads.count(k.load) == 0) continue;
-          const auto s = StatOf(g, metric);
-          h += "<tr data-metric=\"" + Esc(metric) + "\" data-method=\"" + Esc(method) + "\">" +
-               TdW(Esc(e.at("quantity").get<std::string>())) +
-               TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
-               Num(e.at("value").get<double>(), "%.4g") + "</td>" +
-               TdW("<code>" + Esc(k.method) + "</code>") +
-               TdW(Esc(k.robot + ", " + k.load + ", " + k.noise)) + "<td" +
-               (s ? " data-mean=\"" + Exact(s->mean) + "\">" + StatHtml(*s)
-                  : std::string(" class=\"na\">not measured")) +
-               "</td>" +
-               (s && e.at("value").get<double>() != 0.0
-                    ? "<td>" + Num(s->mean / e.at("value").get<double>(), "%.2g") + "</td>"
-                    : std::string("<td class=\"na\">\u2013</td>")) +
-               "</tr>\n";
-          any = true;
-        }
-        if (!any) {
-          h += "<tr>" + TdL(Esc(e.at("quantity").get<std::string>())) +
-               TdL(Esc(e.at("source").get<std::string>())) + "<td>" +
-               Num(e.at("value").get<double>(), "%.4g") + "</td>" +
-               TdL("<code>" + Esc(method) + "</code>") +
-               "<td class=\"na l\">not in these results</td><td class=\"na\">\u2013</td>"
-               "<td class=\"na\">\u2013</td></tr>\n";
-        }
-      }
-      h += kTableClose;
-      ++tables;
-    }
-    if (tables == 0) {
-      h += "<p>No replication sweep in these results (sweep <b>" +
-           Esc(r.sweep_name.empty() ? "unknown" : r.sweep_name) +
-           "</b>; the replication sweeps are ";
-      bool first = true;
-      if (figures.contains("sweeps")) {
-        for (const auto& [name, f] : figures.at("sweeps").items()) {
-          h += (first ? "" : ", ") + std::string("<code>") + Esc(name) + "</code>";
-          first = false;
-        }
-      }
-      h += ").</p>";
-    }
-    page.AddSection("papers", "Paper figures", h);
+    const json figures = ReadJsonFile(reports_dir / "paper_figures.json");
+    page.AddSection("papers", "Paper figures", PaperFiguresHtml(data, figures, &paper_markdown));
+  }
+
+  // ----- the headline (headline.cc)
+  void Headline() {
+    page.AddSection("headline", "Headline", HeadlineHtml(data, regressions, improvements));
   }
 };
 
-}  // namespace
+// the link from a page in `out` to the cells of `results`; the report in DIR/report when
+// `out` is empty
+std::string CellsHref(const Results& results, const fs::path& out) {
+  if (out.empty()) return "../cells/";
+  const fs::path from = fs::weakly_canonical(fs::absolute(out));
+  const fs::path to = fs::weakly_canonical(fs::absolute(results.dir / "cells"));
+  fs::path rel = to.lexically_relative(from);
+  if (rel.empty()) rel = to;
+  std::string href = rel.generic_string();
+  return href.empty() || href.back() == '/' ? href : href + "/";
+}
 
-Page BuildReport(const Results& results, const Results* baseline, const fs::path& reports_dir) {
-  Builder b(results, baseline, reports_dir);
-  b.Intro();
-  b.SummaryTables();
+struct Built {
+  Page page;
+  std::string paper_markdown;
+};
+
+Built Build(const Results& results, const Results* baseline, const fs::path& reports_dir,
+            const fs::path& out) {
+  Builder b(results, baseline, reports_dir, CellsHref(results, out));
+  b.FindSwitchCharts();
   if (baseline != nullptr) b.Baseline();
+  b.Intro();
+  b.Headline();
+  b.SummaryTables();
+  if (baseline != nullptr)
+    b.page.AddSection("baseline", "Comparison with the baseline", b.baseline_html);
   b.PaperFigures();
   b.LearningCurves();
   b.Switches();
@@ -1931,14 +1897,21 @@ Page BuildReport(const Results& results, const Results* baseline, const fs::path
   b.Snapshots(&snapshot_problems);
   b.Failures(snapshot_problems);
   b.Metadata();
-  return std::move(b.page);
+  return {std::move(b.page), std::move(b.paper_markdown)};
+}
+
+}  // namespace
+
+Page BuildReport(const Results& results, const Results* baseline, const fs::path& reports_dir) {
+  return Build(results, baseline, reports_dir, {}).page;
 }
 
 ReportSummary WriteReport(const Results& results, const Results* baseline, const fs::path& out,
                           const fs::path& reports_dir) {
   // everything that can fail on input first, then the files
   const PageAssets assets = LoadPageAssets(reports_dir);
-  const Page page = BuildReport(results, baseline, reports_dir);
+  const Built built = Build(results, baseline, reports_dir, out);
+  const Page& page = built.page;
   const std::string html = page.Render(assets);
   ReportSummary s;
   fs::create_directories(out);
@@ -1961,6 +1934,14 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
       fs::copy_file(results.dir / rel, out / rel, fs::copy_options::overwrite_existing);
       ++s.snapshots;
     }
+  }
+  WriteFileAtomic(out / "summary.csv", SummaryCsv(results));
+  WriteFileAtomic(out / "cells.csv", CellsCsv(results));
+  if (!built.paper_markdown.empty()) {
+    WriteFileAtomic(out / "paper_figures.md", "# Paper figures: " + results.sweep_name +
+                                                  "\n\nWritten by `adaptbench report " +
+                                                  results.dir.string() + "`.\n\n" +
+                                                  built.paper_markdown);
   }
   s.index = out / "index.html";
   WriteFileAtomic(s.index, html);

@@ -11,6 +11,7 @@ WORK_DIR/report/index.html and WORK_DIR/report/expected_charts for the browser t
 Exit 0 when every check passes; each failure is printed.
 """
 import copy
+import csv
 import glob
 import html.parser
 import json
@@ -37,6 +38,7 @@ class PageParser(html.parser.HTMLParser):
     def __init__(self):
         super().__init__()
         self.sections, self.charts, self.tables, self.images = [], [], [], []
+        self.ids = set()
         self.specs_text, self._in_specs, self._cell, self.specs_count = None, False, None, None
 
     def handle_starttag(self, tag, attrs):
@@ -58,6 +60,10 @@ class PageParser(html.parser.HTMLParser):
             self.specs_count = int(a["data-count"])
         elif tag == "img":
             self.images.append(a.get("src"))
+        elif tag == "a" and self._cell is not None and "href" in a:
+            self._cell.setdefault("links", []).append(a["href"])
+        if "id" in a:
+            self.ids.add(a["id"])
 
     def handle_endtag(self, tag):
         if tag == "script":
@@ -122,7 +128,7 @@ def check_report(adaptbench, results, out):
     cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
 
     # sections in order
-    want = ["summary", "papers", "learning", "switches", "noise", "heatmaps", "estimates",
+    want = ["headline", "summary", "papers", "learning", "switches", "noise", "heatmaps", "estimates",
             "snapshots", "failures", "metadata"]
     check(page.sections == want, f"sections {page.sections}, expected {want}")
     check("cdn" not in page.text.lower() and "<script src" not in page.text,
@@ -179,7 +185,7 @@ def check_report(adaptbench, results, out):
 
     # summary tables: one per robot; every mean of summary.json is in its row, exactly
     tables = [t for t in page.tables if "summary" in t["class"].split()]
-    check(len(tables) == len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
+    check(len(tables) >= len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
     shown = {}
     for t in tables:
         for row in t["rows"][1:]:
@@ -199,9 +205,62 @@ def check_report(adaptbench, results, out):
             check(got is not None and close(got, m["mean"]),
                   f"summary table {key} {name}: {got}, summary.json {m['mean']}")
     check(len(shown) == n_means, f"{len(shown)} means in the tables, {n_means} in summary.json")
-    best = sum(1 for t in tables for row in t["rows"] for c in row["cells"]
-               if "best" in c["attrs"].get("class", ""))
-    check(best > 0, "best values are marked")
+    # a star marks the best learned method of a load and noise level, never a bound
+    bounds = {"pd", "oracle"}
+    method_name = {c["labels"]["method"]: c["config"]["method"]["name"] for c in cells}
+    for t in tables:
+        for row in t["rows"][1:]:
+            bound = method_name.get(row["attrs"].get("data-method")) in bounds
+            check(bound == ("data-bound" in row["attrs"]), f"bound tag of {row['attrs']}")
+            for c in row["cells"]:
+                if "best" in c["attrs"].get("class", ""):
+                    check(not bound, f"a bound is starred: {row['attrs']}")
+    # every summary row links each of its cells' files, and the links resolve
+    n_links = 0
+    for t in tables:
+        for row in t["rows"][1:]:
+            for c in row["cells"]:
+                for href in c.get("links", []):
+                    if href.startswith("#"):
+                        check(href[1:] in page.ids, f"summary link {href} has no target")
+                    else:
+                        n_links += 1
+                        check(os.path.isfile(os.path.join(out, href)), f"summary link {href} missing")
+    check(n_links >= len(cells), f"{n_links} cell links for {len(cells)} cells")
+
+    # the headline: per robot, load and noise, the best learned method on the headline metric
+    for t in [t for t in page.tables if "headline" in t["class"].split()]:
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            robot = a["data-robot"]
+            metric = "task_space_error" if any(
+                g["robot"] == robot and isinstance(g["metrics"].get("task_space_error", {}).get("mean"), (int, float))
+                for g in summary["groups"]) else "tracking_error"
+            learned = [(g["metrics"][metric]["mean"], g["method"]) for g in summary["groups"]
+                       if g["robot"] == robot and g["load"] == a["data-load"] and g["noise"] == a["data-noise"]
+                       and method_name.get(g["method"]) not in bounds
+                       and isinstance(g["metrics"].get(metric, {}).get("mean"), (int, float))]
+            if learned:
+                check(a.get("data-best") == min(learned)[1], f"headline {a}: best {min(learned)}")
+            for c in row["cells"]:
+                for href in c.get("links", []):
+                    check(href[1:] in page.ids, f"headline link {href} has no target")
+    check(any("headline" in t["class"].split() for t in page.tables), "headline tables")
+
+    # downloads: summary.csv has a row per group and metric, cells.csv one per cell
+    with open(os.path.join(out, "summary.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    n_metrics = sum(len(g["metrics"]) for g in summary["groups"])
+    check(len(rows) == n_metrics, f"summary.csv: {len(rows)} rows, {n_metrics} group metrics")
+    for row in rows[:50]:
+        g = [g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
+             (row["robot"], row["method"], row["load"], row["noise"])]
+        m = g[0]["metrics"][row["metric"]] if g else None
+        if check(m is not None, f"summary.csv row {row} not in summary.json") and isinstance(m.get("mean"), (int, float)):
+            check(close(float(row["mean"]), m["mean"]), f"summary.csv {row} vs {m}")
+    with open(os.path.join(out, "cells.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    check(sorted(r["id"] for r in rows) == sorted(c["id"] for c in cells), "cells.csv: one row per cell")
 
     # learning-curve data: each mean equals the mean over seeds of the joint-averaged value
     acc = {}

@@ -1,0 +1,331 @@
+#pragma once
+
+/// @file
+/// The report's building blocks shared by its sections (internal to src/report): formatting,
+/// the groups of cells (robot, method, load, noise), the sweep's axes in order, a summary
+/// group's statistics, table markup and the methods that are bounds rather than learners.
+
+#include <algorithm>
+#include <cstdint>
+#include <initializer_list>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "report/page.h"
+#include "report/results.h"
+#include "results/metric_registry.h"
+
+namespace adb::report::internal {
+
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// metrics: display names, units, axes and the order of the table columns come from the metric
+// registry (results/metric_registry.h)
+
+// the headline metrics: learning curves, heatmaps and noise curves are drawn for these
+inline constexpr const char* kCurveMetrics[] = {"nmse", "feedback_ratio", "tracking_error",
+                                         "task_space_error"};
+
+using results::MetricLogScale;
+using results::MetricRank;
+using results::MetricTitle;
+
+inline std::string MetricAxis(const std::string& name) { return results::MetricAxisTitle(name); }
+
+// best is the smallest value unless the registry says higher is better
+inline bool LowerIsBetter(const std::string& name) {
+  return results::MetricDirection(name) != results::Direction::kHigherBetter;
+}
+
+inline void SortMetrics(std::vector<std::string>* names) {
+  std::sort(names->begin(), names->end(), [](const std::string& a, const std::string& b) {
+    const std::size_t ra = MetricRank(a), rb = MetricRank(b);
+    return ra != rb ? ra < rb : a < b;
+  });
+}
+
+// ---------------------------------------------------------------------------------------------
+// formatting
+
+inline std::string Num(double x, const char* fmt = "%.3g") {
+  if (!std::isfinite(x)) return std::isnan(x) ? "NaN" : (x > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+// full precision, for data-* attributes that tests and scripts read back
+inline std::string Exact(double x) { return Num(x, "%.17g"); }
+
+inline std::string Esc(const std::string& s) { return EscapeHtml(s); }
+
+inline std::optional<double> OptNumber(const json& v) {
+  if (v.is_number()) return v.get<double>();
+  return std::nullopt;
+}
+
+// mean of a number or of the numbers in an array (per joint); nullopt when there are none
+inline std::optional<double> JointMean(const json& v) {
+  if (v.is_number()) return v.get<double>();
+  if (!v.is_array()) return std::nullopt;
+  double sum = 0.0;
+  int n = 0;
+  for (const json& x : v) {
+    if (x.is_number()) {
+      sum += x.get<double>();
+      ++n;
+    }
+  }
+  if (n == 0) return std::nullopt;
+  return sum / n;
+}
+
+inline std::string Tag(const std::string& status) {
+  return "<span class=\"tag " + Esc(status) + "\">" + Esc(status) + "</span>";
+}
+
+inline std::string TableOpen(const std::vector<std::string>& heads, const std::string& cls = "sortable") {
+  std::string h = "<div class=\"table-wrap\"><table class=\"" + cls + "\"><thead><tr>";
+  for (const std::string& c : heads) h += c;
+  return h + "</tr></thead><tbody>\n";
+}
+inline const char* kTableClose = "</tbody></table></div>\n";
+
+inline std::string Th(const std::string& text, bool left = false) {
+  return std::string("<th") + (left ? " class=\"l\"" : "") + ">" + Esc(text) + "</th>";
+}
+inline std::string TdL(const std::string& html) { return "<td class=\"l\">" + html + "</td>"; }
+inline std::string TdW(const std::string& html) { return "<td class=\"l wrap\">" + html + "</td>"; }
+
+// ---------------------------------------------------------------------------------------------
+// groups of cells: (robot, method, load, noise)
+
+struct GroupKey {
+  std::string robot, method, load, noise;
+  auto Tie() const { return std::tie(robot, method, load, noise); }
+  bool operator<(const GroupKey& o) const { return Tie() < o.Tie(); }
+  bool operator==(const GroupKey& o) const { return Tie() == o.Tie(); }
+};
+
+inline GroupKey KeyOfCell(const json& cell) {
+  const json& l = cell.at("labels");
+  return {l.at("robot").get<std::string>(), l.at("method").get<std::string>(),
+          l.at("load").get<std::string>(), l.at("noise").get<std::string>()};
+}
+
+inline GroupKey KeyOfGroup(const json& g) {
+  return {g.at("robot").get<std::string>(), g.at("method").get<std::string>(),
+          g.at("load").get<std::string>(), g.at("noise").get<std::string>()};
+}
+
+inline bool Finished(const json& cell) { return cell.at("status") != "failed"; }
+
+// the order in which the sweep lists robots, methods, loads and noise levels
+struct Axes {
+  std::vector<std::string> robots, methods, loads, noises;
+  std::map<std::string, double> noise_value;  // noise label -> a number for the x axis
+
+  static void Add(std::vector<std::string>* v, const std::string& s) {
+    if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
+  }
+  static int Index(const std::vector<std::string>& v, const std::string& s) {
+    return static_cast<int>(std::find(v.begin(), v.end(), s) - v.begin());
+  }
+  bool Less(const GroupKey& a, const GroupKey& b) const {
+    auto k = [&](const GroupKey& g) {
+      return std::make_tuple(Index(robots, g.robot), Index(loads, g.load), Index(noises, g.noise),
+                             Index(methods, g.method));
+    };
+    return k(a) < k(b);
+  }
+};
+
+inline Axes AxesOf(const Results& r) {
+  Axes a;
+  for (const json& c : r.cells) {
+    const GroupKey k = KeyOfCell(c);
+    Axes::Add(&a.robots, k.robot);
+    Axes::Add(&a.methods, k.method);
+    Axes::Add(&a.loads, k.load);
+    Axes::Add(&a.noises, k.noise);
+    // the noise level as a number: its label when numeric, else the joint-angle noise
+    char* end = nullptr;
+    const double v = std::strtod(k.noise.c_str(), &end);
+    if (end != nullptr && *end == '\0' && !k.noise.empty()) {
+      a.noise_value[k.noise] = v;
+    } else if (c.at("config").at("noise").contains("q") &&
+               c.at("config").at("noise").at("q").is_number()) {
+      a.noise_value[k.noise] = c.at("config").at("noise").at("q").get<double>();
+    }
+  }
+  for (const json& g : r.summary.at("groups")) {
+    const GroupKey k = KeyOfGroup(g);
+    Axes::Add(&a.robots, k.robot);
+    Axes::Add(&a.methods, k.method);
+    Axes::Add(&a.loads, k.load);
+    Axes::Add(&a.noises, k.noise);
+  }
+  std::stable_sort(a.noises.begin(), a.noises.end(),
+                   [&](const std::string& x, const std::string& y) {
+                     const bool hx = a.noise_value.count(x) != 0, hy = a.noise_value.count(y) != 0;
+                     if (hx && hy) return a.noise_value.at(x) < a.noise_value.at(y);
+                     return hx && !hy;
+                   });
+  return a;
+}
+
+// summary.json groups by key
+inline std::map<GroupKey, const json*> GroupsOf(const Results& r) {
+  std::map<GroupKey, const json*> m;
+  for (const json& g : r.summary.at("groups")) m[KeyOfGroup(g)] = &g;
+  return m;
+}
+
+// a metric's mean and confidence interval from a summary group; nullopt when absent or null
+struct Stat {
+  double mean = 0.0, lo = 0.0, hi = 0.0;
+  int n = 0;
+  bool has_ci = false;
+};
+inline std::optional<Stat> StatOf(const json* group, const std::string& metric) {
+  if (group == nullptr || !group->at("metrics").contains(metric)) return std::nullopt;
+  const json& m = group->at("metrics").at(metric);
+  if (!m.at("mean").is_number()) return std::nullopt;
+  Stat s;
+  s.mean = m.at("mean").get<double>();
+  s.n = m.at("n").get<int>();
+  if (m.contains("ci95") && m.at("ci95").is_array() && m.at("ci95")[0].is_number() &&
+      m.at("ci95")[1].is_number()) {
+    s.lo = m.at("ci95")[0].get<double>();
+    s.hi = m.at("ci95")[1].get<double>();
+    s.has_ci = true;
+  } else {
+    s.lo = s.hi = s.mean;
+  }
+  return s;
+}
+
+inline std::string StatHtml(const Stat& s) {
+  std::string h = Num(s.mean);
+  if (s.has_ci && s.n > 1)
+    h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
+  h += " <span class=\"n\">n=" + std::to_string(s.n) + "</span>";
+  return h;
+}
+
+// metrics with at least one mean in the groups of `robot`
+inline std::vector<std::string> MetricsOfRobot(const Results& r, const std::string& robot) {
+  std::set<std::string> names;
+  for (const json& g : r.summary.at("groups")) {
+    if (g.at("robot") != robot) continue;
+    for (const auto& [name, m] : g.at("metrics").items()) {
+      if (m.is_object() && m.contains("mean") && m.at("mean").is_number()) names.insert(name);
+    }
+  }
+  std::vector<std::string> v(names.begin(), names.end());
+  SortMetrics(&v);
+  return v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// links and bounds
+
+/// An HTML id from `prefix` and a hash of `parts` (FNV-1a, stable across runs and builds):
+/// labels may hold any character, ids may not.
+inline std::string Anchor(const std::string& prefix, std::initializer_list<std::string> parts) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const std::string& p : parts) {
+    for (const unsigned char c : p) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0x1fu) * 1099511628211ull;  // a separator: ("ab", "c") differs from ("a", "bc")
+  }
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%012llx", static_cast<unsigned long long>(h & 0xffffffffffffull));
+  return prefix + "-" + buf;
+}
+
+/// What every section reads: the results, the sweep's axes, the summary groups, the cells of
+/// each group and how the page links to a cell's file.
+struct ReportData {
+  const Results& r;
+  const Results* base;
+  Axes axes;
+  std::map<GroupKey, const json*> groups;
+  std::map<GroupKey, std::vector<const json*>> cells;  // the cells of a group, in seed order
+  std::map<std::string, std::string> method_name;      // method label -> the method's name
+  std::string cells_href;                              // a cell file's link is this + id + ".json"
+
+  ReportData(const Results& results, const Results* baseline, std::string href)
+      : r(results), base(baseline), axes(AxesOf(results)), groups(GroupsOf(results)),
+        cells_href(std::move(href)) {
+    for (const json& c : results.cells) {
+      cells[KeyOfCell(c)].push_back(&c);
+      const json& m = c.at("config").at("method");
+      if (m.contains("name") && m.at("name").is_string())
+        method_name[c.at("labels").at("method").get<std::string>()] =
+            m.at("name").get<std::string>();
+    }
+    for (auto& [k, v] : cells) {
+      std::stable_sort(v.begin(), v.end(), [](const json* a, const json* b) {
+        return a->at("seed").get<std::uint64_t>() < b->at("seed").get<std::uint64_t>();
+      });
+    }
+  }
+
+  /// `pd` (no model: the upper bound on error) and `oracle` (the true model: the lower bound)
+  /// bound what a learned method can do; they are shown as bounds and never ranked.
+  bool IsBound(const std::string& method_label) const {
+    const auto it = method_name.find(method_label);
+    const std::string& name = it == method_name.end() ? method_label : it->second;
+    return name == "pd" || name == "oracle";
+  }
+  /// "pd" or "oracle" for a bound, else "".
+  std::string BoundKind(const std::string& method_label) const {
+    if (!IsBound(method_label)) return "";
+    const auto it = method_name.find(method_label);
+    return it == method_name.end() ? method_label : it->second;
+  }
+
+  /// Links to the cell files of a group: one per seed, titled by seed and status.
+  std::string CellLinks(const GroupKey& k) const {
+    const auto it = cells.find(k);
+    if (it == cells.end()) return "";
+    std::string h;
+    for (const json* c : it->second) {
+      const std::string id = c->at("id").get<std::string>();
+      const std::string seed = std::to_string(c->at("seed").get<std::uint64_t>());
+      const std::string status = c->at("status").get<std::string>();
+      h += std::string(h.empty() ? "" : " ") + "<a class=\"cell-link" +
+           (status == "ok" ? "" : " " + Esc(status)) + "\" href=\"" + Esc(cells_href + id) +
+           ".json\" title=\"seed " + seed + " (" + Esc(status) + "): cells/" + Esc(id) +
+           ".json\">s" + seed + "</a>";
+    }
+    return h;
+  }
+};
+
+/// The headline metric of a robot: the task-space error where measured, else the joint-space
+/// tracking error; "" when neither is.
+inline std::string HeadlineMetric(const ReportData& d, const std::string& robot) {
+  const std::vector<std::string> m = MetricsOfRobot(d.r, robot);
+  for (const char* name : {"task_space_error", "tracking_error"}) {
+    if (std::find(m.begin(), m.end(), name) != m.end()) return name;
+  }
+  return "";
+}
+
+/// The sections written in their own files.
+std::string HeadlineHtml(const ReportData& d, int regressions, int improvements);
+std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
+/// summary.csv (one row per group and metric) and cells.csv (one row per cell, its scalars).
+std::string SummaryCsv(const Results& r);
+std::string CellsCsv(const Results& r);
+
+}  // namespace adb::report::internal

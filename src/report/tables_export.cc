@@ -1,0 +1,98 @@
+// The report's downloads: summary.csv (one row per group and metric, from summary.json) and
+// cells.csv (one row per cell with its summary scalars), RFC 4180 quoting.
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "report/report_data.h"
+
+namespace adb::report::internal {
+namespace {
+
+// a field quoted when it holds a comma, a quote, a line break or leading/trailing space
+std::string Csv(const std::string& s) {
+  const bool quote = s.find_first_of(",\"\r\n") != std::string::npos ||
+                     (!s.empty() && (s.front() == ' ' || s.back() == ' '));
+  if (!quote) return s;
+  std::string q = "\"";
+  for (const char c : s) {
+    q += c;
+    if (c == '"') q += c;
+  }
+  return q + "\"";
+}
+
+std::string CsvNumber(const json& v) {
+  if (!v.is_number()) return "";
+  return Exact(v.get<double>());
+}
+
+std::string Line(const std::vector<std::string>& fields) {
+  std::string l;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i > 0) l += ',';
+    l += Csv(fields[i]);
+  }
+  return l + "\r\n";
+}
+
+}  // namespace
+
+std::string SummaryCsv(const Results& r) {
+  std::string out =
+      Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high",
+            "n"});
+  for (const json& g : r.summary.at("groups")) {
+    std::vector<std::string> names;
+    for (const auto& [name, m] : g.at("metrics").items()) names.push_back(name);
+    SortMetrics(&names);
+    for (const std::string& name : names) {
+      const json& m = g.at("metrics").at(name);
+      if (!m.is_object()) continue;
+      const json ci = m.value("ci95", json());
+      out += Line({g.at("robot").get<std::string>(), g.at("method").get<std::string>(),
+                   g.at("load").get<std::string>(), g.at("noise").get<std::string>(), name,
+                   CsvNumber(m.value("mean", json())), CsvNumber(m.value("std", json())),
+                   ci.is_array() && ci.size() == 2 ? CsvNumber(ci[0]) : "",
+                   ci.is_array() && ci.size() == 2 ? CsvNumber(ci[1]) : "",
+                   m.contains("n") && m.at("n").is_number() ? m.at("n").dump() : ""});
+    }
+  }
+  return out;
+}
+
+std::string CellsCsv(const Results& r) {
+  std::set<std::string> present;
+  for (const json& c : r.cells) {
+    if (!c.at("metrics").contains("summary")) continue;
+    for (const auto& [name, v] : c.at("metrics").at("summary").items()) {
+      if (v.is_number()) present.insert(name);
+    }
+  }
+  std::vector<std::string> metrics(present.begin(), present.end());
+  SortMetrics(&metrics);
+  std::vector<std::string> head = {"id", "robot", "method", "load", "noise", "seed", "status",
+                                   "cpu_s"};
+  head.insert(head.end(), metrics.begin(), metrics.end());
+  std::string out = Line(head);
+  for (const json& c : r.cells) {
+    const json& l = c.at("labels");
+    std::vector<std::string> row = {c.at("id").get<std::string>(),
+                                    l.at("robot").get<std::string>(),
+                                    l.at("method").get<std::string>(),
+                                    l.at("load").get<std::string>(),
+                                    l.at("noise").get<std::string>(),
+                                    c.at("seed").dump(),
+                                    c.at("status").get<std::string>(),
+                                    c.contains("timing") && c.at("timing").is_object()
+                                        ? CsvNumber(c.at("timing").value("cpu_s", json()))
+                                        : ""};
+    const json summary = c.at("metrics").value("summary", json::object());
+    for (const std::string& m : metrics) row.push_back(CsvNumber(summary.value(m, json())));
+    out += Line(row);
+  }
+  return out;
+}
+
+}  // namespace adb::report::internal
