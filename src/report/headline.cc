@@ -25,10 +25,9 @@ std::string StatTd(const Stat& s, const std::string& cls = "") {
          "</td>";
 }
 
-std::string MethodCell(const std::string& robot, const std::string& method,
-                       const std::string& load, const std::string& noise) {
-  return "<a href=\"#" + Anchor("row", {robot, method, load, noise}) + "\">" + Esc(method) +
-         "</a>";
+std::string MethodCell(const std::string& robot, const std::string& method, const std::string& load,
+                       const std::string& noise) {
+  return "<a href=\"#" + Anchor("row", {robot, method, load, noise}) + "\">" + Esc(method) + "</a>";
 }
 
 // do the 95 % intervals of two means overlap?
@@ -59,11 +58,11 @@ std::string RobotTable(const ReportData& d, const std::string& robot) {
       std::stable_sort(learned.begin(), learned.end(), [&](const Ranked& a, const Ranked& b) {
         return lower ? a.stat.mean < b.stat.mean : a.stat.mean > b.stat.mean;
       });
-      std::string r = "<tr data-robot=\"" + Esc(robot) + "\" data-load=\"" + Esc(load) +
-                      "\" data-noise=\"" + Esc(noise) + "\"" +
-                      (learned.empty() ? std::string()
-                                       : " data-best=\"" + Esc(learned[0].method) + "\"") +
-                      ">" + TdW(Esc(load)) + TdL(Esc(noise));
+      std::string r =
+          "<tr data-robot=\"" + Esc(robot) + "\" data-load=\"" + Esc(load) + "\" data-noise=\"" +
+          Esc(noise) + "\"" +
+          (learned.empty() ? std::string() : " data-best=\"" + Esc(learned[0].method) + "\"") +
+          ">" + TdW(Esc(load)) + TdL(Esc(noise));
       if (learned.empty()) {
         r += "<td class=\"na l\" colspan=\"4\">no learned method</td>";
       } else {
@@ -73,8 +72,7 @@ std::string RobotTable(const ReportData& d, const std::string& robot) {
           note = " <span class=\"n\">(interval overlaps the next)</span>";
         r += TdW(MethodCell(robot, best.method, load, noise) + note) + StatTd(best.stat);
         if (learned.size() > 1) {
-          r += TdW(MethodCell(robot, learned[1].method, load, noise)) +
-               StatTd(learned[1].stat);
+          r += TdW(MethodCell(robot, learned[1].method, load, noise)) + StatTd(learned[1].stat);
         } else {
           r += "<td class=\"na l\">\u2013</td><td class=\"na\">\u2013</td>";
         }
@@ -109,26 +107,25 @@ std::string HeadlineHtml(const ReportData& d, int regressions, int improvements)
   };
   std::string h = "<ul class=\"counts\">";
   if (d.base != nullptr) {
-    h += count(regressions, regressions == 1 ? "regression" : "regressions", "#baseline",
-               "bad") +
+    h += count(regressions, regressions == 1 ? "regression" : "regressions", "#baseline", "bad") +
          count(improvements, improvements == 1 ? "improvement" : "improvements", "#baseline",
                "good");
   } else {
     h += "<li class=\"zero\">no baseline (<code>adaptbench report DIR --baseline OTHER</code> "
          "compares)</li>";
   }
-  h += count(failed, "failed", "#failures", "bad") + count(diverged, "diverged", "#failures", "warn") +
+  h += count(failed, "failed", "#failures", "bad") +
+       count(diverged, "diverged", "#failures", "warn") +
        count(static_cast<int>(d.r.unreadable.size()), "unreadable", "#failures", "bad") +
        count(static_cast<int>(d.r.not_run.size()), "not run", "#failures", "warn") +
        count(ok, "ok", "", "zero") + "</ul>";
-  h +=
-      "<p>Per robot, load and noise level: the best learned method on the robot's headline "
-      "metric and the next best, mean over seeds \u00b1 half the 95 % confidence interval, beside "
-      "the bounds \u2014 <code>pd</code> (feedback only: what no model gives) and "
-      "<code>oracle</code> (the simulator's true dynamics: what a perfect model gives). Bounds "
-      "are never ranked. A method links to its row in the summary; the data download as "
-      "<a href=\"summary.csv\" download>summary.csv</a> (per group and metric) and "
-      "<a href=\"cells.csv\" download>cells.csv</a> (per cell).</p>";
+  h += "<p>Per robot, load and noise level: the best learned method on the robot's headline "
+       "metric and the next best, mean over seeds \u00b1 half the 95 % confidence interval, beside "
+       "the bounds \u2014 <code>pd</code> (feedback only: what no model gives) and "
+       "<code>oracle</code> (the simulator's true dynamics: what a perfect model gives). Bounds "
+       "are never ranked. A method links to its row in the summary; the data download as "
+       "<a href=\"summary.csv\" download>summary.csv</a> (per group and metric) and "
+       "<a href=\"cells.csv\" download>cells.csv</a> (per cell).</p>";
   std::string tables;
   for (const std::string& robot : d.axes.robots) tables += RobotTable(d, robot);
   if (tables.empty()) tables = "<p>No headline metric in these results.</p>";

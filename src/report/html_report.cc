@@ -132,6 +132,22 @@ json SeedPoint(const std::string& method, const std::string& load, const std::st
 
 // a chart of SeedPoint values against the iteration: per load (columns) and noise level (rows),
 // the seeds' min-max band under the line through the means, coloured by method
+// The width [px] a chart's facet columns must fit in (the page's content less a row header),
+// and what each column adds to its plot width (the y axis, its labels and title, padding).
+constexpr int kPageWidth = 1120;
+constexpr int kPanelExtra = 90;
+constexpr int kMinPanelWidth = 130;
+
+// the plot width of `columns` facet columns of at most `width` px that fit the page; nullopt
+// when even kMinPanelWidth does not (wrap the panels instead)
+std::optional<int> FittingWidth(std::size_t columns, int width) {
+  const int n = static_cast<int>(std::max<std::size_t>(columns, 1));
+  const int fit = kPageWidth / n - kPanelExtra;
+  if (fit >= width) return width;
+  if (fit >= kMinPanelWidth) return fit;
+  return std::nullopt;
+}
+
 json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, const json& y,
                    const json& band_y, const char* format, int width, int height) {
   const json x = Field("iteration", "quantitative", x_title);
@@ -143,10 +159,25 @@ json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, cons
                             {{"field", "min"}, {"type", "quantitative"}, {"format", format}},
                             {{"field", "max"}, {"type", "quantitative"}, {"format", format}},
                             Field("seeds", "quantitative")});
-  spec["facet"] = {
-      {"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
-      {"row",
-       {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+  // loads as columns and noise levels as rows, narrower panels for many loads; too many for
+  // the page: one panel per (load, noise) wrapped into rows
+  const std::optional<int> fit = FittingWidth(axes.loads.size(), width);
+  if (fit) {
+    spec["facet"] = {
+        {"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}},
+        {"row",
+         {{"field", "noise"}, {"type", "nominal"}, {"title", "noise"}, {"sort", axes.noises}}}};
+    width = *fit;
+  } else {
+    std::vector<std::string> order;
+    for (const std::string& l : axes.loads)
+      for (const std::string& n : axes.noises) order.push_back(l + ", noise " + n);
+    for (json& v : spec.at("data").at("values"))
+      v["panel"] = v.at("load").get<std::string>() + ", noise " + v.at("noise").get<std::string>();
+    width = kMinPanelWidth;
+    spec["facet"] = {{"field", "panel"}, {"type", "nominal"}, {"title", nullptr}, {"sort", order}};
+    spec["columns"] = kPageWidth / (kMinPanelWidth + kPanelExtra);
+  }
   spec["spec"] = {
       {"width", width},
       {"height", height},
@@ -708,11 +739,13 @@ struct Builder {
              {{"field", "lo"}, {"type", "quantitative"}, {"title", "ci95 low"}, {"format", ".4g"}},
              {{"field", "hi"}, {"type", "quantitative"}, {"title", "ci95 high"}, {"format", ".4g"}},
              Field("n", "quantitative")});
-        spec["facet"] = {
-            {"column", {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}}}};
+        spec["facet"] = {{"field", "load"}, {"type", "nominal"}, {"sort", axes.loads}};
+        spec["columns"] =
+            kPageWidth /
+            (FittingWidth(axes.loads.size(), 200).value_or(kMinPanelWidth) + kPanelExtra);
         spec["resolve"] = {{"scale", {{"y", "independent"}}}};
         spec["spec"] = {
-            {"width", 200},
+            {"width", FittingWidth(axes.loads.size(), 200).value_or(kMinPanelWidth)},
             {"height", 150},
             {"layer",
              {{{"mark", {{"type", "rule"}, {"tooltip", true}}},
@@ -807,11 +840,15 @@ struct Builder {
                         {"title", nullptr},
                         {"axis", {{"labelLimit", 260}}}};
         color["legend"] = {{"format", ".2g"}};
+        // one panel per noise level, side by side while they fit, wrapped beyond
+        const int n_loads = static_cast<int>(std::max<std::size_t>(axes.loads.size(), 1));
+        const int n_noises = static_cast<int>(std::max<std::size_t>(axes.noises.size(), 1));
+        const int step = std::clamp((kPageWidth - 300) / (n_loads * n_noises), 40, 64);
         spec["facet"] = {
-            {"column",
-             {{"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}}}};
+            {"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}};
+        spec["columns"] = std::max(1, (kPageWidth - 300) / (step * n_loads + 40));
         spec["spec"] = {
-            {"width", {{"step", 64}}},
+            {"width", {{"step", step}}},
             {"height", {{"step", 24}}},
             {"layer",
              {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
@@ -1475,8 +1512,8 @@ struct Builder {
         const GroupKey k = KeyOfCell(*c);
         const auto at = OptNumber(c->at("metrics").value("diverged_at", json()));
         h += "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" +
-             TdL(Tag(c->at("status").get<std::string>())) + TdL(Esc(k.robot)) + TdL(Esc(k.method)) +
-             TdL(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() + "</td><td>" +
+             TdL(Tag(c->at("status").get<std::string>())) + TdL(Esc(k.robot)) + TdW(Esc(k.method)) +
+             TdW(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() + "</td><td>" +
              (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
              TdW(Esc(c->at("error").is_string() ? c->at("error").get<std::string>() : "")) +
              TdL("<code>cells/" + Esc(c->at("id").get<std::string>()) + ".json</code>") + "</tr>\n";
@@ -1512,8 +1549,8 @@ struct Builder {
         };
         const std::string seed =
             it != grid.end() && it->second->contains("seed") ? it->second->at("seed").dump() : "";
-        h += "<tr>" + TdL(Esc(field("robot"))) + TdL(Esc(field("method"))) +
-             TdL(Esc(field("load"))) + TdL(Esc(field("noise"))) + "<td>" + Esc(seed) + "</td>" +
+        h += "<tr>" + TdL(Esc(field("robot"))) + TdW(Esc(field("method"))) +
+             TdW(Esc(field("load"))) + TdL(Esc(field("noise"))) + "<td>" + Esc(seed) + "</td>" +
              TdL("<code>cells/" + Esc(id) + ".json</code>") + "</tr>\n";
       }
       h += kTableClose;
@@ -1598,7 +1635,7 @@ struct Builder {
         double rsum = 0.0;
         const auto& rv = rate[{robot, method}];
         for (double x : rv) rsum += x;
-        h += "<tr>" + TdL(Esc(robot)) + TdL(Esc(method)) + "<td>" +
+        h += "<tr>" + TdL(Esc(robot)) + TdW(Esc(method)) + "<td>" +
              std::to_string(it->second.size()) + "</td><td>" + Num(sum / it->second.size()) +
              "</td><td>" + Num(*std::max_element(it->second.begin(), it->second.end())) +
              "</td><td>" + Num(sum, "%.1f") + "</td><td>" +
@@ -1679,7 +1716,7 @@ struct Builder {
              Esc(k.robot) + "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
              "\" data-noise=\"" + Esc(k.noise) + "\" data-metric=\"" + Esc(metric) +
              "\" data-verdict=\"" + Esc(verdict) + "\" data-p=\"" + Exact(p) + "\">" +
-             TdL(Esc(k.robot)) + TdL(Esc(k.method)) + TdL(Esc(k.load)) + TdL(Esc(k.noise));
+             TdL(Esc(k.robot)) + TdW(Esc(k.method)) + TdW(Esc(k.load)) + TdL(Esc(k.noise));
     };
     for (const GroupKey& k : sorted) {
       const std::string label = k.robot + " " + k.method + " " + k.load + " " + k.noise;

@@ -153,17 +153,18 @@ std::string Where(const GroupKey& k) { return k.robot + ", " + k.load + ", noise
 std::string HtmlTable(const ReportData& d, const PaperTable& t) {
   std::string h = "<h3>" + Esc(t.sweep) + ": " + Esc(t.title) + "</h3>";
   if (!t.note.empty()) h += "<p>" + Esc(t.note) + "</p>";
-  h += TableOpen({Th("quantity", true), Th("paper"), Th("ours (mean \u00b1 CI)"),
-                  Th("ours / paper"), Th("paper's ordering", true), Th("our method and group", true)},
-                 "paper");
+  h +=
+      TableOpen({Th("quantity", true), Th("paper"), Th("ours (mean \u00b1 CI)"), Th("ours / paper"),
+                 Th("paper's ordering", true), Th("our method and group", true)},
+                "paper");
   for (const PaperRow& row : t.rows) {
     std::string where = "<code>" + Esc(row.method_wanted) + "</code>";
     if (row.group) {
-      where = "<a href=\"#" +
-              Anchor("row", {row.group->robot, row.group->method, row.group->load,
-                             row.group->noise}) +
-              "\"><code>" + Esc(row.group->method) + "</code></a><br><span class=\"n\">" +
-              Esc(Where(*row.group)) + "</span>";
+      where =
+          "<a href=\"#" +
+          Anchor("row", {row.group->robot, row.group->method, row.group->load, row.group->noise}) +
+          "\"><code>" + Esc(row.group->method) + "</code></a><br><span class=\"n\">" +
+          Esc(Where(*row.group)) + "</span>";
       if (!row.also.empty()) {
         where += "<br><span class=\"n\">also matches " + std::to_string(row.also.size()) +
                  " other groups (the first in sweep order is shown)</span>";
@@ -183,10 +184,10 @@ std::string HtmlTable(const ReportData& d, const PaperTable& t) {
              (row.note.empty() ? std::string() : "; " + Esc(row.note)) + "</span>") +
          (row.paper ? "<td>" + Num(*row.paper, "%.4g") + "</td>"
                     : std::string("<td class=\"na\">in a figure only</td>")) +
-         (row.ours ? "<td data-mean=\"" + Exact(row.ours->mean) + "\">" + StatHtml(*row.ours) +
-                         "</td>"
-                   : std::string("<td class=\"na\">") +
-                         (row.group ? "not measured" : "not in these results") + "</td>") +
+         (row.ours
+              ? "<td data-mean=\"" + Exact(row.ours->mean) + "\">" + StatHtml(*row.ours) + "</td>"
+              : std::string("<td class=\"na\">") +
+                    (row.group ? "not measured" : "not in these results") + "</td>") +
          (RatioText(row).empty() ? std::string("<td class=\"na\">\u2013</td>")
                                  : "<td>" + RatioText(row) + "</td>") +
          order + TdW(where) + "</tr>\n";
@@ -197,16 +198,17 @@ std::string HtmlTable(const ReportData& d, const PaperTable& t) {
 
 std::string MarkdownTable(const PaperTable& t) {
   std::string m = "### " + EscapeMarkdown(t.sweep) + ": " + EscapeMarkdown(t.title) + "\n\n";
-  m += "| quantity | paper | ours (mean ± CI) | ours / paper | paper's ordering | our method, group |\n";
+  m += "| quantity | paper | ours (mean ± CI) | ours / paper | paper's ordering | our method, "
+       "group |\n";
   m += "|---|---:|---:|---:|---|---|\n";
   for (const PaperRow& row : t.rows) {
     m += "| " + EscapeMarkdown(row.quantity) + " | " +
          (row.paper ? Num(*row.paper, "%.4g") : std::string("figure only")) + " | " +
-         (row.ours ? OursText(row) : std::string(row.group ? "not measured" : "not run")) +
-         " | " + RatioText(row) + " | " + OrderText(row) + " | " +
-         (row.group ? "`" + EscapeMarkdown(row.group->method) + "`, " +
-                          EscapeMarkdown(Where(*row.group))
-                    : "`" + EscapeMarkdown(row.method_wanted) + "`") +
+         (row.ours ? OursText(row) : std::string(row.group ? "not measured" : "not run")) + " | " +
+         RatioText(row) + " | " + OrderText(row) + " | " +
+         (row.group
+              ? "`" + EscapeMarkdown(row.group->method) + "`, " + EscapeMarkdown(Where(*row.group))
+              : "`" + EscapeMarkdown(row.method_wanted) + "`") +
          " |\n";
   }
   return m + "\n";

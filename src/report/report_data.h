@@ -6,10 +6,10 @@
 /// group's statistics, table markup and the methods that are bounds rather than learners.
 
 #include <algorithm>
-#include <cstdint>
-#include <initializer_list>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -32,7 +32,7 @@ using nlohmann::json;
 
 // the headline metrics: learning curves, heatmaps and noise curves are drawn for these
 inline constexpr const char* kCurveMetrics[] = {"nmse", "feedback_ratio", "tracking_error",
-                                         "task_space_error"};
+                                                "task_space_error"};
 
 using results::MetricLogScale;
 using results::MetricRank;
@@ -92,7 +92,8 @@ inline std::string Tag(const std::string& status) {
   return "<span class=\"tag " + Esc(status) + "\">" + Esc(status) + "</span>";
 }
 
-inline std::string TableOpen(const std::vector<std::string>& heads, const std::string& cls = "sortable") {
+inline std::string TableOpen(const std::vector<std::string>& heads,
+                             const std::string& cls = "sortable") {
   std::string h = "<div class=\"table-wrap\"><table class=\"" + cls + "\"><thead><tr>";
   for (const std::string& c : heads) h += c;
   return h + "</tr></thead><tbody>\n";
@@ -263,7 +264,10 @@ struct ReportData {
   std::string cells_href;                              // a cell file's link is this + id + ".json"
 
   ReportData(const Results& results, const Results* baseline, std::string href)
-      : r(results), base(baseline), axes(AxesOf(results)), groups(GroupsOf(results)),
+      : r(results),
+        base(baseline),
+        axes(AxesOf(results)),
+        groups(GroupsOf(results)),
         cells_href(std::move(href)) {
     for (const json& c : results.cells) {
       cells[KeyOfCell(c)].push_back(&c);

@@ -40,9 +40,8 @@ std::string Line(const std::vector<std::string>& fields) {
 }  // namespace
 
 std::string SummaryCsv(const Results& r) {
-  std::string out =
-      Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high",
-            "n"});
+  std::string out = Line(
+      {"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high", "n"});
   for (const json& g : r.summary.at("groups")) {
     std::vector<std::string> names;
     for (const auto& [name, m] : g.at("metrics").items()) names.push_back(name);
@@ -72,8 +71,8 @@ std::string CellsCsv(const Results& r) {
   }
   std::vector<std::string> metrics(present.begin(), present.end());
   SortMetrics(&metrics);
-  std::vector<std::string> head = {"id", "robot", "method", "load", "noise", "seed", "status",
-                                   "cpu_s"};
+  std::vector<std::string> head = {"id",    "robot", "method", "load",
+                                   "noise", "seed",  "status", "cpu_s"};
   head.insert(head.end(), metrics.begin(), metrics.end());
   std::string out = Line(head);
   for (const json& c : r.cells) {
