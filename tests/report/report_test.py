@@ -593,6 +593,48 @@ def check_hostile_labels(adaptbench, results, work):
         f.write(f"{len(page.specs)}\n")
 
 
+def check_paper_figures(adaptbench, results, work):
+    """A front end whose paper_figures.json holds figures for the smoke sweep: one row per
+    figure with the summary's mean, the ratio, the paper's ordering checked (held for pd above
+    lwpr, broken for an oracle the 'paper' puts above pd), and the same rows in paper_figures.md."""
+    src = os.environ.get("ADB_REPORTS_DIR") or os.path.join(os.path.dirname(__file__), "..", "..", "reports")
+    front = os.path.join(work, "front")
+    shutil.rmtree(front, ignore_errors=True)
+    os.makedirs(front)
+    for name in os.listdir(src):
+        if name != "paper_figures.json":
+            os.symlink(os.path.abspath(os.path.join(src, name)), os.path.join(front, name))
+    summary = json.load(open(os.path.join(results, "summary.json")))
+    load = summary["groups"][0]["load"]
+    fig = lambda q, v, m: {"quantity": q, "source": "test", "value": v, "metric": "tracking_error",
+                           "method": {"name": m}, "loads": [load]}
+    json.dump({"sweeps": {"smoke": {"title": "test figures", "figures": [
+        fig("pd error", 0.01, "pd"), fig("lwpr error", 0.001, "lwpr"), fig("oracle error", 0.1, "oracle"),
+        fig("lwpr in a figure", None, "lwpr")]}}}, open(os.path.join(front, "paper_figures.json"), "w"))
+    out = os.path.join(work, "papers")
+    r = run([adaptbench, "report", results, "--out", out], env=dict(os.environ, ADB_REPORTS_DIR=front))
+    if not check(r.returncode == 0, f"paper figures: exit {r.returncode} {r.stderr}"):
+        return
+    page = parse_page(os.path.join(out, "index.html"))
+    rows = [row for t in page.tables if "paper" in t["class"].split() for row in t["rows"][1:]]
+    check(len(rows) == 4, f"paper figures: {len(rows)} rows for 4 figures")
+    robot = summary["groups"][0]["robot"]
+    mean = {g["method"]: g["metrics"]["tracking_error"]["mean"] for g in summary["groups"]
+            if g["robot"] == robot and g["load"] == load and g["noise"] == summary["groups"][0]["noise"]}
+    texts = [[c["text"] for c in row["cells"]] for row in rows]
+    for row, (method, paper) in zip(rows, [("pd", 0.01), ("lwpr", 0.001), ("oracle", 0.1)]):
+        got = [float(c["attrs"]["data-mean"]) for c in row["cells"] if "data-mean" in c["attrs"]]
+        check(got and close(got[0], mean[method]), f"paper figure {method}: {got} vs {mean[method]}")
+    order = [t[4] for t in texts]
+    # pd > lwpr as in the 'paper'; oracle < pd and < lwpr against the paper's order
+    check(order[0].startswith("broken (1 of 2)") and order[1].startswith("broken (1 of 2)") and
+          order[2].startswith("broken (0 of 2)"), f"paper orderings {order}")
+    check("in a figure only" in texts[3][1], f"a figure without a value: {texts[3]}")
+    md = open(os.path.join(out, "paper_figures.md"), encoding="utf-8").read()
+    check(md.count("\n| ") == 5 and "pd error" in md and "broken (0 of 2)" in md,
+          f"paper_figures.md: {md}")
+
+
 def main():
     adaptbench, results, work = sys.argv[1:4]
     shutil.rmtree(work, ignore_errors=True)
@@ -605,6 +647,7 @@ def main():
     check_baseline(adaptbench, results, work)
     check_estimates_and_snapshots(adaptbench, results, work)
     check_hostile_labels(adaptbench, results, work)
+    check_paper_figures(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
     print(f"report_test: {len(FAILURES)} failures")
     return 1 if FAILURES else 0
