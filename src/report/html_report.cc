@@ -111,7 +111,11 @@ json MethodColor(const Axes& axes) {
           {"type", "nominal"},
           {"title", "method"},
           {"scale", {{"domain", axes.methods}}},
-          {"legend", {{"orient", "bottom"}, {"columns", 2}, {"labelLimit", 400}}}};
+          {"legend",
+           {{"orient", "bottom"},
+            {"columns", 2},
+            {"labelLimit", 400},
+            {"labelExpr", ShortLabelExpr(axes.methods)}}}};
 }
 
 // one point of a per-iteration curve: its labels with the mean, minimum and maximum over the
@@ -147,6 +151,9 @@ std::optional<int> FittingWidth(std::size_t columns, int width) {
   if (fit >= kMinPanelWidth) return fit;
   return std::nullopt;
 }
+
+// More methods than this are faceted (a panel each) rather than overlaid.
+constexpr std::size_t kMaxOverlaid = 6;
 
 json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, const json& y,
                    const json& band_y, const char* format, int width, int height) {
@@ -191,6 +198,46 @@ json SeedBandChart(json spec, const Axes& axes, const std::string& x_title, cons
            {"tooltip", tip}}}},
         {{"mark", {{"type", "line"}, {"point", true}}},
          {"encoding", {{"x", x}, {"y", y}, {"color", MethodColor(axes)}, {"tooltip", tip}}}}}}};
+  return spec;
+}
+
+// many methods: a panel per method (wrapped to fit the page), a line per load with its seeds'
+// band, the same y scale in every panel so that they compare
+json MethodPanels(json spec, const Axes& axes, const json& y, const json& band_y) {
+  const json x = Field("iteration", "quantitative", "iteration");
+  const json tip = Tooltip({Field("method", "nominal"),
+                            Field("load", "nominal"),
+                            Field("noise", "nominal"),
+                            Field("iteration", "quantitative"),
+                            {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
+                            {{"field", "min"}, {"type", "quantitative"}, {"format", ".4g"}},
+                            {{"field", "max"}, {"type", "quantitative"}, {"format", ".4g"}},
+                            Field("seeds", "quantitative")});
+  const json color = {{"field", "load"},
+                      {"type", "nominal"},
+                      {"title", "load"},
+                      {"scale", {{"domain", axes.loads}}},
+                      {"legend", {{"orient", "bottom"}, {"columns", 4}, {"labelLimit", 300}}}};
+  constexpr int kWidth = 190;
+  spec["facet"] = {
+      {"field", "method"},
+      {"type", "nominal"},
+      {"title", nullptr},
+      {"sort", axes.methods},
+      {"header", {{"labelLimit", kWidth + 40}, {"labelExpr", ShortLabelExpr(axes.methods)}}}};
+  spec["columns"] = kPageWidth / (kWidth + kPanelExtra);
+  spec["spec"] = {{"width", kWidth},
+                  {"height", 110},
+                  {"layer",
+                   {{{"mark", {{"type", "area"}, {"opacity", 0.15}, {"tooltip", true}}},
+                     {"encoding",
+                      {{"x", x},
+                       {"y", band_y},
+                       {"y2", {{"field", "max"}}},
+                       {"color", color},
+                       {"tooltip", tip}}}},
+                    {{"mark", {{"type", "line"}, {"point", true}}},
+                     {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}}}};
   return spec;
 }
 
@@ -475,12 +522,26 @@ struct Builder {
         y["scale"] = scale;
         json band_y = Field("min", "quantitative");
         band_y["scale"] = scale;
-        json spec =
-            SeedBandChart(BaseSpec(robot + ": " + MetricTitle(metric) + " per iteration", values),
-                          axes, "iteration", y, band_y, ".4g", 220, 150);
-        spec["resolve"] = {{"scale", {{"y", "independent"}}}};
-        h += page.Chart(spec);
-        ++charts;
+        const std::string name = robot + ": " + MetricTitle(metric) + " per iteration";
+        if (axes.methods.size() <= kMaxOverlaid) {
+          json spec =
+              SeedBandChart(BaseSpec(name, values), axes, "iteration", y, band_y, ".4g", 220, 150);
+          spec["resolve"] = {{"scale", {{"y", "independent"}}}};
+          h += page.Chart(spec);
+          ++charts;
+          continue;
+        }
+        // many methods: a chart per noise level, a row of panels per method
+        for (const std::string& noise : axes.noises) {
+          json part = json::array();
+          for (const json& v : values) {
+            if (v.at("noise") == noise) part.push_back(v);
+          }
+          if (part.empty()) continue;
+          json spec = MethodPanels(BaseSpec(name + ", noise " + noise, part), axes, y, band_y);
+          h += page.Chart(spec);
+          ++charts;
+        }
       }
       h += "</div>";
     }

@@ -325,6 +325,76 @@ inline std::string HeadlineMetric(const ReportData& d, const std::string& robot)
   return "";
 }
 
+/// Method labels shortened for legends and panel headers: of the `key=value` parameters in
+/// "name[key=value,...]", those every label of the same name shares are dropped (tooltips and
+/// tables keep the full label). A label that is not of that form stays as it is.
+inline std::map<std::string, std::string> ShortMethodLabels(
+    const std::vector<std::string>& labels) {
+  struct Parsed {
+    std::string name;
+    std::vector<std::string> params;
+    bool ok = false;
+  };
+  auto parse = [](const std::string& l) {
+    Parsed p;
+    const std::size_t open = l.find('[');
+    if (open == std::string::npos || l.back() != ']') return p;
+    p.name = l.substr(0, open);
+    int depth = 0;
+    std::string cur;
+    for (std::size_t i = open + 1; i + 1 < l.size(); ++i) {
+      const char c = l[i];
+      if (c == '[' || c == '{') ++depth;
+      if (c == ']' || c == '}') --depth;
+      if (c == ',' && depth == 0) {
+        p.params.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    if (!cur.empty()) p.params.push_back(cur);
+    p.ok = depth == 0;
+    return p;
+  };
+  std::map<std::string, std::vector<Parsed>> by_name;
+  std::map<std::string, Parsed> parsed;
+  for (const std::string& l : labels) {
+    parsed[l] = parse(l);
+    if (parsed[l].ok) by_name[parsed[l].name].push_back(parsed[l]);
+  }
+  std::map<std::string, std::string> out;
+  for (const std::string& l : labels) {
+    const Parsed& p = parsed[l];
+    if (!p.ok || by_name[p.name].size() < 2) {
+      out[l] = l;
+      continue;
+    }
+    std::string kept;
+    for (const std::string& kv : p.params) {
+      bool shared = true;
+      for (const Parsed& o : by_name[p.name])
+        shared = shared && std::find(o.params.begin(), o.params.end(), kv) != o.params.end();
+      if (shared) continue;
+      if (!kept.empty()) kept += ',';
+      kept += kv;
+    }
+    out[l] = kept.empty() ? l : p.name + "[" + kept + "]";
+  }
+  return out;
+}
+
+/// A vega expression that maps a full method label (datum.label, or `field`) to its short one.
+inline std::string ShortLabelExpr(const std::vector<std::string>& labels,
+                                  const std::string& field = "datum.label") {
+  json m = json::object();
+  for (const auto& [full, brief] : ShortMethodLabels(labels)) {
+    if (full != brief) m[full] = brief;
+  }
+  if (m.empty()) return field;
+  return m.dump() + "[" + field + "] || " + field;
+}
+
 /// The sections written in their own files.
 std::string HeadlineHtml(const ReportData& d, int regressions, int improvements);
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
