@@ -343,7 +343,7 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
   } else if (type == "random_switch") {
     JsonCheckKeys(in,
                   {"name", "type", "description", "payloads", "switch_probability",
-                   "switch_interval", "initial", "min_dwell"},
+                   "switch_interval", "initial", "min_dwell", "min_dwell_periods"},
                   in_file, in_path);
     if (!in.contains("payloads") || !in["payloads"].is_array() || in["payloads"].size() < 2) {
       throw ConfigError(in_file, in_path + ".payloads", "must be an array of at least 2 payloads");
@@ -373,17 +373,37 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
                         "must index payloads (0.." + std::to_string(ps.size() - 1) + ")");
     }
     out["initial"] = initial;
+    // the least dwell in seconds, or in trajectory periods of the robot (the episode resolves
+    // it: robots' periods differ)
+    if (in.contains("min_dwell") && in.contains("min_dwell_periods")) {
+      throw ConfigError(in_file, in_path + ".min_dwell_periods",
+                        "give min_dwell (seconds) or min_dwell_periods, not both");
+    }
     out["min_dwell"] = in.contains("min_dwell")
                            ? JsonNonNegative(in["min_dwell"], in_file, in_path + ".min_dwell")
                            : 0.0;
+    if (in.contains("min_dwell_periods")) {
+      out["min_dwell_periods"] =
+          JsonPositive(in["min_dwell_periods"], in_file, in_path + ".min_dwell_periods");
+    }
   } else if (type == "sudden") {
-    JsonCheckKeys(in, {"name", "type", "description", "before", "after", "time"}, in_file, in_path);
+    JsonCheckKeys(in, {"name", "type", "description", "before", "after", "time", "periods"},
+                  in_file, in_path);
     out["before"] = payload(in.value("before", json(nullptr)), "before");
     if (!in.contains("after")) throw ConfigError(in_file, in_path + ".after", "missing");
     out["after"] = payload(in["after"], "after");
-    if (!in.contains("time"))
-      throw ConfigError(in_file, in_path + ".time", "missing (seconds into the test episode)");
-    out["time"] = JsonPositive(in["time"], in_file, in_path + ".time");
+    // the switch time in seconds, or in trajectory periods of the robot
+    if (in.contains("time") == in.contains("periods")) {
+      throw ConfigError(in_file, in_path + ".time",
+                        in.contains("time") ? "give time (seconds) or periods, not both"
+                                            : "missing (seconds into the test episode, or "
+                                              "periods: trajectory periods)");
+    }
+    if (in.contains("time")) {
+      out["time"] = JsonPositive(in["time"], in_file, in_path + ".time");
+    } else {
+      out["periods"] = JsonPositive(in["periods"], in_file, in_path + ".periods");
+    }
   } else if (type == "continuous") {
     JsonCheckKeys(in,
                   {"name", "type", "description", "payload", "mass_min", "mass_max", "mass_rate",

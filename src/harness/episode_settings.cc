@@ -180,6 +180,15 @@ EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
   }
   c.seed = seed.get<std::uint64_t>();
   c.episode = ParseEpisode(config["episode"], file, Join(path, "episode"));
+  // times given in trajectory periods, in seconds of this robot's trajectory
+  if (c.load.canonical.contains("periods") && c.load.canonical.at("periods").is_number()) {
+    c.load.canonical["time"] = c.load.canonical.at("periods").get<double>() * c.robot.period;
+  }
+  if (c.load.canonical.contains("min_dwell_periods") &&
+      c.load.canonical.at("min_dwell_periods").is_number()) {
+    c.load.canonical["min_dwell"] =
+        c.load.canonical.at("min_dwell_periods").get<double>() * c.robot.period;
+  }
   // a sudden switch after the end of the test episode would never happen
   if (c.load.type == "sudden" && c.load.canonical.contains("time") &&
       c.load.canonical.at("time").is_number()) {
@@ -191,7 +200,9 @@ EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
                     "the switch at %g s is not within the test episode (%d periods of %g s: "
                     "%g s)",
                     t, c.episode.iterations, c.robot.period, end);
-      throw ConfigError(file, Join(path, "load.time"), buf);
+      throw ConfigError(
+          file, Join(path, c.load.canonical.contains("periods") ? "load.periods" : "load.time"),
+          buf);
     }
   }
   return c;

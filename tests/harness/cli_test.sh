@@ -107,7 +107,30 @@ json.dump(s, open(sys.argv[2], "w"))
 PY
 expect 2 "late.json: loads[0].time: the switch at 1e+06 s is not within the test episode (2 periods of 4 s: 8 s)" \
   "$bin" run --sweep "$work/late.json" --out "$work/late"
-[[ -e $work/noisy || -e $work/late ]] && fail "a sweep refused at parse time created its directory"
+# a switch in trajectory periods: refused past the episode, never together with a time; the
+# robot's period makes the seconds (1 period of arm3: the switch at 4 s)
+python3 - "$sweeps/tiny.json" "$work" <<'PY'
+import json, os, sys
+s = json.load(open(sys.argv[1]))
+base = {"name": "p", "type": "sudden", "before": "none", "after": "point_1kg"}
+for name, extra in (("late_periods", {"periods": 3}), ("both", {"periods": 1, "time": 2.0}),
+                    ("periods", {"periods": 1})):
+    s["loads"] = [dict(base, **extra)]
+    json.dump(s, open(os.path.join(sys.argv[2], name + ".json"), "w"))
+PY
+expect 2 "late_periods.json: loads[0].periods: the switch at 12 s is not within the test episode (2 periods of 4 s: 8 s)" \
+  "$bin" run --sweep "$work/late_periods.json" --out "$work/late_periods"
+expect 2 "both.json: loads[0].time: give time (seconds) or periods, not both" \
+  "$bin" run --sweep "$work/both.json" --out "$work/both"
+expect 0 "" "$bin" run --sweep "$work/periods.json" --out "$work/periods" --jobs 1
+python3 - "$work/periods" <<'PY' || fail "a switch at 1 period did not come at 4 s on arm3"
+import glob, json, sys
+starts = {json.load(open(f))["labels"]["robot"]: json.load(open(f))["metrics"]["segments"][1]["start"]
+          for f in glob.glob(sys.argv[1] + "/cells/*.json")}
+sys.exit(0 if abs(starts["arm3"] - 4.0) < 1e-9 else 1)
+PY
+[[ -e $work/noisy || -e $work/late || -e $work/late_periods || -e $work/both ]] &&
+  fail "a sweep refused at parse time created its directory"
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/again" --jobs 1
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s0" --shard 0/2
 expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/s1" --shard 1/2
