@@ -1,5 +1,5 @@
 adb_add_test(report_test
-  SOURCES page_test.cc
+  SOURCES page_test.cc report_data_test.cc
   DEPS adb::report
   LABELS report)
 
