@@ -1572,12 +1572,15 @@ struct Builder {
       for (const json* c : bad) {
         const GroupKey k = KeyOfCell(*c);
         const auto at = OptNumber(c->at("metrics").value("diverged_at", json()));
-        h += "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" +
-             TdL(Tag(c->at("status").get<std::string>())) + TdL(Esc(k.robot)) + TdW(Esc(k.method)) +
-             TdW(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() + "</td><td>" +
-             (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
-             TdW(Esc(c->at("error").is_string() ? c->at("error").get<std::string>() : "")) +
-             TdL("<code>cells/" + Esc(c->at("id").get<std::string>()) + ".json</code>") + "</tr>\n";
+        h +=
+            "<tr class=\"" + Esc(c->at("status").get<std::string>()) + "\">" +
+            TdL(Tag(c->at("status").get<std::string>())) + TdL(Esc(k.robot)) + TdW(Esc(k.method)) +
+            TdW(Esc(k.load)) + TdL(Esc(k.noise)) + "<td>" + c->at("seed").dump() + "</td><td>" +
+            (at ? Num(*at, "%.3f") : "\u2013") + "</td>" +
+            TdW(Esc(c->at("error").is_string() ? c->at("error").get<std::string>() : "")) +
+            TdL("<a href=\"" + Esc(data.cells_href + c->at("id").get<std::string>()) +
+                ".json\"><code>cells/" + Esc(c->at("id").get<std::string>()) + ".json</code></a>") +
+            "</tr>\n";
       }
       h += kTableClose;
     }
@@ -1777,7 +1780,10 @@ struct Builder {
              Esc(k.robot) + "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
              "\" data-noise=\"" + Esc(k.noise) + "\" data-metric=\"" + Esc(metric) +
              "\" data-verdict=\"" + Esc(verdict) + "\" data-p=\"" + Exact(p) + "\">" +
-             TdL(Esc(k.robot)) + TdW(Esc(k.method)) + TdW(Esc(k.load)) + TdL(Esc(k.noise));
+             TdL(Esc(k.robot)) +
+             TdW("<a href=\"#" + Anchor("row", {k.robot, k.method, k.load, k.noise}) + "\">" +
+                 Esc(k.method) + "</a>") +
+             TdW(Esc(k.load)) + TdL(Esc(k.noise));
     };
     for (const GroupKey& k : sorted) {
       const std::string label = k.robot + " " + k.method + " " + k.load + " " + k.noise;
