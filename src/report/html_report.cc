@@ -1992,6 +1992,9 @@ Built Build(const Results& results, const Results* baseline, const fs::path& rep
   if (baseline != nullptr)
     b.page.AddSection("baseline", "Comparison with the baseline", b.baseline_html);
   b.PaperFigures();
+  if (HasMethodCosts(results)) {
+    b.page.AddSection("compared", "Methods compared", MethodsComparedHtml(b.data, &b.page));
+  }
   b.LearningCurves();
   b.Switches();
   b.NoiseCurves();

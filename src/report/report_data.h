@@ -398,6 +398,9 @@ inline std::string ShortLabelExpr(const std::vector<std::string>& labels,
 /// The sections written in their own files.
 std::string HeadlineHtml(const ReportData& d, int regressions, int improvements);
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
+/// "Methods compared" (methods_compared.cc), when the cells record their methods' costs.
+bool HasMethodCosts(const Results& r);
+std::string MethodsComparedHtml(const ReportData& d, Page* page);
 /// summary.csv (one row per group and metric) and cells.csv (one row per cell, its scalars).
 std::string SummaryCsv(const Results& r);
 std::string CellsCsv(const Results& r);
