@@ -6,7 +6,10 @@
 # history page. Exits 1 on a regression (results or benchmarks), 2 on an error.
 #
 # usage: ci/nightly.sh [options]        (each option also has an environment variable)
-#   --sweep FILE        SWEEP            the sweep (default assets/sweeps/nightly.json)
+#   --sweep FILE        SWEEP            a sweep of the nightly grid (repeatable; SWEEP: files
+#                                        separated by spaces); default assets/sweeps/nightly.json
+#                                        and assets/sweeps/compare-all-nightly.json, each run into
+#                                        parts/<name>/ and merged into results/ (adaptbench merge)
 #   --history DIR       HISTORY          the history root (default out/history)
 #   --jobs N            JOBS             cells in parallel (default: hardware threads)
 #   --repetitions N     BENCH_REPS       benchmark repetitions (default 10)
@@ -21,7 +24,8 @@
 # A test run: SWEEP=assets/sweeps/smoke.json BENCH_REPS=3 BENCH_MIN_TIME=0.01 ci/nightly.sh
 #
 # An entry is HISTORY/<YYYYMMDDTHHMMSSZ>_<commit12>/ with
-#   results/           the sweep's result directory (adaptbench run)
+#   results/           the sweep's result directory (adaptbench run; with several sweeps the
+#                      merge of parts/<name>/, one result directory per sweep)
 #   bench/<name>.json  Google Benchmark JSON (context: commit, date)
 #   compare.md, compare.json, bench_compare_<name>.md|json   against the baseline (if any)
 #   report/            adaptbench report (when the binary has it)
@@ -35,7 +39,8 @@ root=$(pwd)
 # relative paths in the arguments and variables are the caller's
 rel() { if [[ -z $1 || $1 == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
 
-sweep=${SWEEP:-assets/sweeps/nightly.json}
+read -r -a sweeps <<<"${SWEEP:-assets/sweeps/nightly.json assets/sweeps/compare-all-nightly.json}"
+sweeps_given=()
 history=${HISTORY:-out/history}
 jobs=${JOBS:-}
 reps=${BENCH_REPS:-10}
@@ -48,7 +53,7 @@ build=${BUILD_DIR:-$root/build/release}
 compare_opts=()
 while (($#)); do
   case $1 in
-    --sweep) sweep=$2; shift 2 ;;
+    --sweep) sweeps_given+=("$2"); shift 2 ;;
     --history) history=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --repetitions) reps=$2; shift 2 ;;
@@ -58,12 +63,17 @@ while (($#)); do
     --slurm) slurm_shards=$2; shift 2 ;;
     --skip-build) skip_build=1; shift ;;
     --alpha | --min-effect) compare_opts+=("$1" "$2"); shift 2 ;;
-    -h | --help) sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,37p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "nightly: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-sweep=$(rel "$sweep"); history=$(rel "$history"); baseline=$(rel "$baseline"); build=$(rel "$build")
-[[ -f $sweep ]] || { echo "nightly: $sweep: no such sweep file" >&2; exit 2; }
+((${#sweeps_given[@]})) && sweeps=("${sweeps_given[@]}")
+((${#sweeps[@]})) || { echo "nightly: no sweep given" >&2; exit 2; }
+for i in "${!sweeps[@]}"; do
+  sweeps[i]=$(rel "${sweeps[i]}")
+  [[ -f ${sweeps[i]} ]] || { echo "nightly: ${sweeps[i]}: no such sweep file" >&2; exit 2; }
+done
+history=$(rel "$history"); baseline=$(rel "$baseline"); build=$(rel "$build")
 [[ $reps =~ ^[1-9][0-9]*$ ]] || { echo "nightly: --repetitions must be a positive integer, got '$reps'" >&2; exit 2; }
 
 # the build
@@ -101,20 +111,45 @@ if [[ -z $baseline ]]; then
 fi
 [[ -n $baseline ]] && echo "nightly: baseline $baseline" || echo "nightly: no earlier nightly; no baseline"
 
-# the sweep (exit 1: some cell failed, recorded in the results)
+# the sweeps (exit 1: some cell failed, recorded in the results); one sweep runs into results/,
+# several into parts/<name>/, merged into results/
 sweep_code=0
 set +e
-if [[ -n $slurm_shards ]]; then
-  read -r -a slurm_args <<<"${SLURM_ARGS:-}"
-  ci/slurm/submit.sh --sweep "$sweep" --out "$entry/slurm" --shards "$slurm_shards" --bin "$bin" \
-    --wait -- "${slurm_args[@]}"
+run_sweep() {  # run_sweep SWEEP OUT [SLURM_DIR]
+  local code
+  if [[ -n $slurm_shards ]]; then
+    read -r -a slurm_args <<<"${SLURM_ARGS:-}"
+    ci/slurm/submit.sh --sweep "$1" --out "$3" --shards "$slurm_shards" --bin "$bin" \
+      --wait -- "${slurm_args[@]}"
+    code=$?
+    [[ -d $3/results ]] && mv "$3/results" "$2"
+  else
+    run_args=(--sweep "$1" --out "$2")
+    [[ -n $jobs ]] && run_args+=(--jobs "$jobs")
+    "$bin" run "${run_args[@]}"
+    code=$?
+  fi
+  return "$code"
+}
+if ((${#sweeps[@]} == 1)); then
+  run_sweep "${sweeps[0]}" "$entry/results" "$entry/slurm"
   sweep_code=$?
-  [[ -d $entry/slurm/results ]] && mv "$entry/slurm/results" "$entry/results"
 else
-  run_args=(--sweep "$sweep" --out "$entry/results")
-  [[ -n $jobs ]] && run_args+=(--jobs "$jobs")
-  "$bin" run "${run_args[@]}"
-  sweep_code=$?
+  parts=()
+  for s in "${sweeps[@]}"; do
+    name=$(basename "$s" .json)
+    echo "nightly: sweep $s"
+    run_sweep "$s" "$entry/parts/$name" "$entry/slurm-$name"
+    code=$?
+    ((code > sweep_code)) && sweep_code=$code
+    if ((code >= 2)) || [[ ! -f $entry/parts/$name/summary.json ]]; then
+      echo "nightly: the sweep $s did not run (exit $code)" >&2
+      exit 2
+    fi
+    parts+=("$entry/parts/$name")
+  done
+  "$bin" merge "${parts[@]}" --out "$entry/results" ||
+    { echo "nightly: merging the sweeps' results failed" >&2; exit 2; }
 fi
 set -e
 if ((sweep_code >= 2)) || [[ ! -f $entry/results/summary.json ]]; then
@@ -188,7 +223,7 @@ fi
 # the entry is complete: nightly.json last (written atomically)
 bench_codes_text=$(for n in "${!bench_codes[@]}"; do printf '%s=%s\n' "$n" "${bench_codes[$n]}"; done)
 N_COMMIT=$commit N_DIRTY=$dirty N_SUBJECT=$subject N_COMMIT_DATE=$commit_date N_DATE=$iso \
-N_SWEEP=$sweep N_BASELINE=$([[ -n $baseline ]] && basename "$baseline") N_SWEEP_EXIT=$sweep_code \
+N_SWEEP="${sweeps[*]}" N_BASELINE=$([[ -n $baseline ]] && basename "$baseline") N_SWEEP_EXIT=$sweep_code \
 N_COMPARE_EXIT=$results_code N_BENCH_CODES=$bench_codes_text N_REPORT_EXIT=$report_code \
 N_REGRESSION=$regression N_BENCH="${bench_names[*]}" python3 - "$entry/nightly.json" <<'PY'
 import json, os, sys

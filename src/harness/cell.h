@@ -55,6 +55,10 @@ struct CellOutcome {
   /// Durations and rates measured by the runner: {"wall_s", "sim_s", "sim_per_wall",
   /// "training_wall_s", ...}.
   nlohmann::json timing = nlohmann::json::object();
+  /// What the method needed and keeps and the CPU time it took (cell.schema.json, "costs"):
+  /// the method's MethodCosts (method.h) with {"cpu": {"training_s", "test_s", "test_steps",
+  /// "test_per_step_us"}}; null when the runner records none.
+  nlohmann::json costs;
   /// The snapshots written for this cell (snapshots.h): [{"file", "t", "label", "iteration"}],
   /// files relative to the result directory; empty when none were taken.
   nlohmann::json snapshots = nlohmann::json::array();

@@ -203,6 +203,7 @@ struct TrainingResult {
   std::vector<TrainingSet> sets;
   std::vector<int> separation_truth;  // true context of every unlabeled training sample
   double wall_s = 0.0;
+  double cpu_end = 0.0;  // the thread's CPU time once the method is trained [s]
   bool diverged = false;
   std::string why;
 };
@@ -275,6 +276,7 @@ TrainingResult RunTrainingPhases(Episode* ep) {
   }
   training.wall_s = Seconds(t_train, Clock::now());
   if (!training.diverged && !ep->requests.empty()) ep->method->Train(training.sets);
+  training.cpu_end = ThreadCpuSeconds();
   return training;
 }
 
@@ -373,11 +375,13 @@ struct TestResult {
   double diverged_at = -1.0;  // [s]; negative: it did not
   std::string why;
   double wall_s = 0.0;
+  double cpu_s = 0.0;
 };
 
 // The test episode under the cell's load schedule and the gain schedule.
 TestResult RunTestEpisode(Episode* ep, Recorders* recorders) {
   const auto t_test = Clock::now();
+  const double cpu_test = ThreadCpuSeconds();
   const EpisodeSettings& settings = ep->config.episode;
   const double dt = settings.dt;
   const long period_steps = ep->period_steps();
@@ -408,6 +412,7 @@ TestResult RunTestEpisode(Episode* ep, Recorders* recorders) {
     observer.Completed();
   }
   test.wall_s = Seconds(t_test, Clock::now());
+  test.cpu_s = ThreadCpuSeconds() - cpu_test;
   return test;
 }
 
@@ -449,6 +454,20 @@ CellOutcome AssembleOutcome(const Episode& ep, const TestResult& test, Recorders
     outcome.error = test.why;
   }
   return outcome;
+}
+
+// What the method needed and keeps, with the CPU time of its training (the cell's set-up, the
+// training phases and Train) and of the test episode (simulation, sensors and method).
+json CostsJson(const Method& method, double training_cpu_s, const TestResult* test) {
+  json costs = ToJson(method.Costs());
+  const long steps = test != nullptr ? test->steps_run : 0;
+  const double test_s = test != nullptr ? test->cpu_s : 0.0;
+  costs["cpu"] = {
+      {"training_s", training_cpu_s},
+      {"test_s", test_s},
+      {"test_steps", steps},
+      {"test_per_step_us", steps > 0 ? 1e6 * test_s / static_cast<double>(steps) : 0.0}};
+  return costs;
 }
 
 // The captured frames drawn by the writer (not part of the episode's cost).
@@ -506,8 +525,10 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
   // run the training phases the method asks for, then train it
   const TrainingResult training = RunTrainingPhases(&ep);
   if (training.diverged) {
-    return TrainingDivergedOutcome(training, Seconds(t_start, Clock::now()),
-                                   ThreadCpuSeconds() - cpu_start);
+    CellOutcome outcome = TrainingDivergedOutcome(training, Seconds(t_start, Clock::now()),
+                                                  ThreadCpuSeconds() - cpu_start);
+    outcome.costs = CostsJson(*ep.method, training.cpu_end - cpu_start, nullptr);
+    return outcome;
   }
   // run the test episode under its recorders
   Recorders recorders = MakeRecorders(ep, options, training.separation_truth);
@@ -521,6 +542,7 @@ CellOutcome RunEpisode(const CellSpec& cell, const MethodRegistry& registry,
                     {"sim_s", sim_s},
                     {"sim_per_wall", test.wall_s > 0 ? sim_s / test.wall_s : 0.0},
                     {"cpu_s", ThreadCpuSeconds() - cpu_start}};
+  outcome.costs = CostsJson(*ep.method, training.cpu_end - cpu_start, &test);
   // draw the snapshots
   DrawSnapshots(cell, ep, options, recorders, &outcome);
   return outcome;

@@ -8,6 +8,7 @@
 
 #include "common/config_error.h"
 #include "harness/cell.h"
+#include "harness/load_schedule.h"
 
 namespace adb::harness {
 namespace {
@@ -174,7 +175,9 @@ nlohmann::json MethodRegistry::ValidateParams(const MethodInfo& info, const nloh
     throw ConfigError(file, path + ".params", "must be an object, got " + params.dump());
   }
   nlohmann::json out = nlohmann::json::object();
-  for (const ParamSpec& p : info.params) out[p.name] = p.default_value;
+  for (const ParamSpec& p : info.params) {
+    if (!p.optional) out[p.name] = p.default_value;
+  }
   if (params.is_object()) {
     for (const auto& [key, value] : params.items()) {
       const auto spec = std::find_if(info.params.begin(), info.params.end(),
@@ -215,6 +218,86 @@ std::string MethodLabel(const std::string& name, const nlohmann::json& given_par
     label += key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
   }
   return label + "]";
+}
+
+nlohmann::json ToJson(const MethodCosts& costs) {
+  return {{"labeled_data",
+           {{"periods", costs.labeled_periods},
+            {"seconds", costs.labeled_seconds},
+            {"conditions", costs.conditions}}},
+          {"unlabeled_data",
+           {{"periods", costs.unlabeled_periods}, {"seconds", costs.unlabeled_seconds}}},
+          {"labeled", costs.labeled_periods > 0.0},
+          {"online", costs.online},
+          {"privileged", costs.privileged},
+          {"models", costs.models},
+          {"parameters", costs.parameters}};
+}
+
+MethodCosts TrainingDataCosts(const std::vector<TrainingRequest>& phases, long period_steps,
+                              double dt) {
+  MethodCosts c;
+  const double period_s = static_cast<double>(period_steps) * dt;
+  std::vector<std::vector<sim::Payload>> conditions;
+  for (const TrainingRequest& r : phases) {
+    if (r.unlabeled_schedule) {
+      c.unlabeled_periods += r.iterations;
+      c.unlabeled_seconds += r.iterations * period_s;
+      continue;
+    }
+    c.labeled_periods += r.iterations;
+    c.labeled_seconds += r.iterations * period_s;
+    const auto same = [&](const std::vector<sim::Payload>& other) {
+      if (other.size() != r.payloads.size()) return false;
+      for (std::size_t i = 0; i < other.size(); ++i) {
+        const sim::Payload& a = other[i];
+        const sim::Payload& b = r.payloads[i];
+        if (a.link != b.link || a.inertia.mass != b.inertia.mass ||
+            a.inertia.com != b.inertia.com || a.inertia.inertia != b.inertia.inertia) {
+          return false;
+        }
+      }
+      return true;
+    };
+    if (std::none_of(conditions.begin(), conditions.end(), same)) conditions.push_back(r.payloads);
+  }
+  c.conditions = static_cast<int>(conditions.size());
+  return c;
+}
+
+std::string DiscreteContextsApplicability(const nlohmann::json& load) {
+  const std::string type = load.value("type", "");
+  if (!IsContinuousSchedule(type)) return "";
+  return "works on discrete contexts; the " + type + " load schedule has none";
+}
+
+std::vector<nlohmann::json> LoadContexts(const nlohmann::json& load) {
+  const std::string type = load.value("type", "");
+  if (type == "static") return {load.value("payload", nlohmann::json())};
+  if (type == "sudden") {
+    return {load.value("before", nlohmann::json()), load.value("after", nlohmann::json())};
+  }
+  if (type == "random_switch") {
+    const nlohmann::json payloads = load.value("payloads", nlohmann::json::array());
+    return {payloads.begin(), payloads.end()};
+  }
+  return {};
+}
+
+bool SameLoad(const nlohmann::json& a, const nlohmann::json& b) {
+  const auto empty = [](const nlohmann::json& p) {
+    return p.is_null() || (p.is_string() && p.get<std::string>() == "none") ||
+           (p.is_object() && p.contains("mass") && p.at("mass").is_number() &&
+            p.at("mass").get<double>() == 0.0);
+  };
+  if (empty(a) || empty(b)) return empty(a) && empty(b);
+  if (!a.is_object() || !b.is_object()) return a == b;
+  nlohmann::json x = a, y = b;
+  x.erase("name");
+  y.erase("name");
+  x.erase("description");
+  y.erase("description");
+  return x == y;
 }
 
 }  // namespace adb::harness

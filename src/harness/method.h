@@ -168,6 +168,37 @@ struct OfflineEstimate {
   Eigen::MatrixXd values;  // (number of Observe calls) x EstimateSize(EstimatedQuantities())
 };
 
+/// What a method needs and keeps, recorded beside what it achieves (the cell's "costs"; the
+/// harness adds the CPU time of training and test). Each method fills it (Method::Costs);
+/// TrainingDataCosts counts the data of its training phases.
+struct MethodCosts {
+  /// Training data recorded before the test episode: trajectory periods and seconds, labeled
+  /// (each phase under known payloads) and unlabeled (under a draw of the cell's schedule).
+  double labeled_periods = 0.0, labeled_seconds = 0.0;
+  double unlabeled_periods = 0.0, unlabeled_seconds = 0.0;
+  /// Distinct training conditions (payload sets) of the labeled data.
+  int conditions = 0;
+  /// The method learns from the test episode's own samples as they come.
+  bool online = false;
+  /// The method uses what a real controller could not know: the true dynamics or payloads, or
+  /// data of the test condition itself (the bounds).
+  bool privileged = false;
+  /// Learned models the method keeps (one LWPR model, K context models, J eigen-models...).
+  long models = 0;
+  /// Numbers its models and estimators hold (the learned state it adapts or predicts from).
+  long parameters = 0;
+};
+
+/// The costs' JSON object: {"labeled_data": {"periods", "seconds", "conditions"},
+/// "unlabeled_data": {"periods", "seconds"}, "labeled", "online", "privileged", "models",
+/// "parameters"}.
+nlohmann::json ToJson(const MethodCosts& costs);
+
+/// The training data of `phases` (TrainingPhases()) with periods of `period_steps` steps of
+/// `dt` seconds: the labeled and unlabeled periods and seconds, the distinct labeled conditions.
+MethodCosts TrainingDataCosts(const std::vector<TrainingRequest>& phases, long period_steps,
+                              double dt);
+
 /// A learning controller. One instance per cell; not shared between threads.
 class Method {
  public:
@@ -214,6 +245,9 @@ class Method {
   /// and offline context estimates are read through the matching of the last iteration.
   virtual std::vector<std::vector<int>> SeparationHistory() const { return {}; }
 
+  /// What the method needed and keeps (MethodCosts), read once at the end of the episode.
+  virtual MethodCosts Costs() const { return {}; }
+
   /// Method-specific figures for the cell file (e.g. a learner's number of receptive fields),
   /// read once at the end of the episode.
   virtual nlohmann::json Diagnostics() const { return nlohmann::json::object(); }
@@ -249,6 +283,9 @@ struct ParamSpec {
   /// canonical object {"name", "link", "mass", "com", "inertia": [6]}, which the method reads
   /// with AttachCanonicalPayload (load_schedule.h). Two entries of the same payload are an error.
   bool payloads = false;
+  /// Absent from a sweep entry, the parameter stays absent from the canonical parameters (so
+  /// that adding it changes no existing cell's id); the method reads it with a fallback.
+  bool optional = false;
 };
 
 /// Typed parameter specifications: each builds a ParamSpec whose default fixes the JSON kind
@@ -340,10 +377,26 @@ struct MethodInfo {
   /// checks; returns "" or a message naming the key. May be empty.
   std::function<std::string(const nlohmann::json&)> check_all;
   std::function<std::unique_ptr<Method>(const MethodContext&)> make;
-  /// The method works on discrete contexts (MethodContext::contexts): a sweep that pairs it
-  /// with a continuous load schedule is rejected when it is parsed.
-  bool needs_discrete_contexts = false;
+  /// Whether the method applies to a load schedule: "" when it does, else the reason it does
+  /// not (e.g. discrete contexts on a continuously drifting mass). Called when a sweep is parsed
+  /// with the method's validated parameters and the canonical load entry (episode_config.h);
+  /// such a cell is planned and recorded as not applicable, never run. Unset: it applies to
+  /// every load.
+  std::function<std::string(const nlohmann::json& params, const nlohmann::json& load)>
+      applicability = nullptr;
 };
+
+/// The reason a method on discrete contexts does not apply to a continuous load schedule
+/// (continuous, random_static, random_switch_continuous), or "" for a discrete one.
+std::string DiscreteContextsApplicability(const nlohmann::json& load);
+
+/// The contexts of a canonical discrete load schedule (static, sudden, random_switch) as
+/// canonical payload objects, null for "none"; empty for a continuous one.
+std::vector<nlohmann::json> LoadContexts(const nlohmann::json& load);
+
+/// Whether two canonical payload entries are the same load (names aside; null, "none" and a
+/// payload of no mass alike).
+bool SameLoad(const nlohmann::json& a, const nlohmann::json& b);
 
 /// A registry of methods. The built-in one is methods::BuiltinMethods() (methods/builtin.h);
 /// the harness takes a registry as a parameter, so tests can register their own.

@@ -229,9 +229,31 @@ CellOutcome RunOneCell(const CellRunner& runner, const SweepCell& cell) {
 }
 
 json GridEntry(const SweepCell& c) {
-  return json{{"id", c.spec.id},         {"index", c.index},          {"seed", c.seed},
-              {"robot", c.labels.robot}, {"method", c.labels.method}, {"load", c.labels.load},
-              {"noise", c.labels.noise}};
+  json g{{"id", c.spec.id},         {"index", c.index},          {"seed", c.seed},
+         {"robot", c.labels.robot}, {"method", c.labels.method}, {"load", c.labels.load},
+         {"noise", c.labels.noise}};
+  if (!c.not_applicable.empty()) g["not_applicable"] = c.not_applicable;
+  return g;
+}
+
+// the grid in its order, the cells not applicable included (they are planned too)
+json FullGrid(const Sweep& sweep) {
+  std::vector<const SweepCell*> all;
+  for (const SweepCell& c : sweep.cells) all.push_back(&c);
+  for (const SweepCell& c : sweep.not_applicable) all.push_back(&c);
+  std::sort(all.begin(), all.end(),
+            [](const SweepCell* a, const SweepCell* b) { return a->index < b->index; });
+  json grid = json::array();
+  for (const SweepCell* c : all) grid.push_back(GridEntry(*c));
+  return grid;
+}
+
+// a not-applicable cell as sweep.json lists it: its grid entry with the reason
+json NotApplicableEntry(const SweepCell& c) {
+  json g = GridEntry(c);
+  g.erase("not_applicable");
+  g["reason"] = c.not_applicable;
+  return g;
 }
 
 void Tally(const CellDocument& doc, SweepResult* result) {
@@ -399,6 +421,7 @@ CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
   doc.snapshots = outcome.snapshots;
   doc.filmstrip = outcome.filmstrip;
   doc.timing = outcome.timing;
+  doc.costs = outcome.costs;
   doc.meta = run_meta;
   doc.meta["start_time"] = start_time;
   doc.meta["duration_s"] = wall_s;
@@ -443,9 +466,20 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   index.file = sweep.file;
   index.sweep_id = sweep.id;
   index.sweep = sweep.resolved;
-  for (const SweepCell& c : sweep.cells) index.grid.push_back(GridEntry(c));
+  index.grid = FullGrid(sweep);
   index.shard = {{"index", options.shard.index}, {"count", options.shard.count}};
   for (const SweepCell& c : cells) index.cells.push_back(c.spec.id);
+  for (const SweepCell& c : SelectShard(sweep.not_applicable, options.shard)) {
+    index.not_applicable.push_back(NotApplicableEntry(c));
+  }
+  result.not_applicable = static_cast<int>(index.not_applicable.size());
+  if (result.not_applicable > 0 && options.progress != nullptr &&
+      options.progress_mode != ProgressMode::kOff) {
+    std::fprintf(options.progress,
+                 "sweep: %d cells not applicable (the method does not apply to the load): "
+                 "planned, not run\n",
+                 result.not_applicable);
+  }
   index.start_time = NowIso8601();
   index.meta = run_meta;
   WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
@@ -514,8 +548,9 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
     }
     WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
   }
-  WriteFileAtomic(options.out_dir / "summary.json",
-                  Pretty(results::Summarize(done, sweep.name, sweep.id).ToJson()));
+  results::SummaryDocument summary = results::Summarize(done, sweep.name, sweep.id);
+  summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
+  WriteFileAtomic(options.out_dir / "summary.json", Pretty(summary.ToJson()));
   return result;
 }
 
@@ -539,7 +574,8 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   std::map<std::string, Kept> cells;
   std::vector<std::string> order;       // ids in merged grid order
   std::map<std::string, int> position;  // id -> position in `order`
-  json grid = json::array(), merged_from = json::array();
+  json grid = json::array(), merged_from = json::array(), not_applicable = json::array();
+  std::set<std::string> not_applicable_ids;
   std::set<std::string> sweep_ids;
   json first_sweep, first_name;
 
@@ -564,6 +600,11 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     for (const json& g : sweep.grid) {
       const std::string id = g.at("id").get<std::string>();
       if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
+    }
+    for (const json& na : sweep.not_applicable) {
+      if (not_applicable_ids.insert(na.at("id").get<std::string>()).second) {
+        not_applicable.push_back(na);
+      }
     }
     for (results::CellFile& cell : in.cells) {
       const std::string id = cell.doc.id;
@@ -662,8 +703,15 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   index.sweep = one_sweep ? first_sweep : json(nullptr);
   index.grid = grid;
   index.merged_from = merged_from;
+  // cells not applicable in one input and run in another (another build's method) are run ones
+  for (const json& na : not_applicable) {
+    if (cells.count(na.at("id").get<std::string>()) == 0) index.not_applicable.push_back(na);
+  }
+  result.not_applicable = static_cast<int>(index.not_applicable.size());
   WriteFileAtomic(out / "sweep.json", Pretty(index.ToJson()));
-  WriteFileAtomic(out / "summary.json", Pretty(results::Summarize(docs, name, sweep_id).ToJson()));
+  results::SummaryDocument summary = results::Summarize(docs, name, sweep_id);
+  summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
+  WriteFileAtomic(out / "summary.json", Pretty(summary.ToJson()));
   return result;
 }
 

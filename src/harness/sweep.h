@@ -61,6 +61,9 @@ struct SweepResult {
   int ok = 0;        // including resumed ones
   int diverged = 0;  // including resumed ones
   int failed = 0;
+  /// Cells of the shard whose method does not apply to their load: planned, never run, not
+  /// counted in `total` and never failed.
+  int not_applicable = 0;
   /// Sum of the cells' CPU time (timing.cpu_s), including resumed ones [s]: divided by the
   /// number of cores, the wall time the sweep needs on an otherwise idle machine.
   double cpu_s = 0.0;

@@ -214,7 +214,7 @@ void ResolvePayloadParams(const MethodRegistry& registry, const SweepResolvers& 
   if (!resolvers.payload) return;
   const MethodInfo* info = registry.Find(method->at("name").get<std::string>());
   for (const ParamSpec& spec : info->params) {
-    if (!spec.payloads) continue;
+    if (!spec.payloads || !method->at("params").contains(spec.name)) continue;
     json& list = (*method)["params"][spec.name];
     const std::string where = path + ".params." + spec.name;
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -338,17 +338,13 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
     load_labels.push_back(resolvers.label(loads.back()));
   }
   CheckDistinct(loads, load_labels, "loads", file);
+  // the method plug-ins decide which loads they apply to: reason[m][l], "" when it does
+  std::vector<std::vector<std::string>> not_applicable(methods.size());
   for (std::size_t m = 0; m < methods.size(); ++m) {
-    const std::string name = methods[m].at("name").get<std::string>();
-    if (!registry.Find(name)->needs_discrete_contexts) continue;
-    for (std::size_t l = 0; l < loads.size(); ++l) {
-      if (!IsContinuousSchedule(loads[l].value("type", ""))) continue;
-      throw ConfigError(file, Elem("loads", l),
-                        "method '" + name + "' (" + Elem("methods", m) +
-                            ") needs a load schedule with discrete contexts (static, sudden or "
-                            "random_switch), got "
-                            "the continuous schedule '" +
-                            load_labels[l] + "'");
+    const MethodInfo* info = registry.Find(methods[m].at("name").get<std::string>());
+    for (const json& load : loads) {
+      not_applicable[m].push_back(
+          info->applicability ? info->applicability(methods[m].at("params"), load) : "");
     }
   }
 
@@ -391,13 +387,16 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                 json{{"robot", robots[r]}, {"method", methods[m]}, {"load", loads[l]},
                      {"noise", noise[n]},  {"seed", seed},         {"episode", episode}};
             cell.spec.id = ConfigId(cell.spec.config);
-            CheckCell(resolvers, cell.spec.config, file,
-                      {{"robot", Elem("robots", r)},
-                       {"method", Elem("methods", m)},
-                       {"load", Elem("loads", l)},
-                       {"noise", Elem("noise", n)},
-                       {"seed", "seeds"},
-                       {"episode", "episode"}});
+            cell.not_applicable = not_applicable[m][l];
+            if (cell.not_applicable.empty()) {
+              CheckCell(resolvers, cell.spec.config, file,
+                        {{"robot", Elem("robots", r)},
+                         {"method", Elem("methods", m)},
+                         {"load", Elem("loads", l)},
+                         {"noise", Elem("noise", n)},
+                         {"seed", "seeds"},
+                         {"episode", "episode"}});
+            }
             cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
             cell.seed = seed;
             cell.index = index;
@@ -407,7 +406,8 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                                 "cells " + std::to_string(it->second) + " and " +
                                     std::to_string(index) + " have the same id " + cell.spec.id);
             }
-            sweep.cells.push_back(std::move(cell));
+            (cell.not_applicable.empty() ? sweep.cells : sweep.not_applicable)
+                .push_back(std::move(cell));
             ++index;
           }
         }

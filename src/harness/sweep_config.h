@@ -79,6 +79,9 @@ struct SweepCell {
   CellLabels labels;
   std::uint64_t seed = 0;
   int index = 0;  // position in the full grid (robot-major, seed fastest)
+  /// Why the method does not apply to the cell's load (MethodInfo::applicability), or "" when
+  /// it does.
+  std::string not_applicable;
 };
 
 /// A parsed, validated sweep.
@@ -95,8 +98,11 @@ struct Sweep {
   /// The `snapshots` entry as given (null when absent; validated, see snapshots.h). Not part of
   /// any cell's configuration, so it never changes a cell id.
   nlohmann::json snapshots;
-  /// The full grid in its deterministic order.
+  /// The grid's cells to run, in its deterministic order.
   std::vector<SweepCell> cells;
+  /// The grid's cells whose method does not apply to their load (SweepCell::not_applicable):
+  /// planned, in grid order, never run; listed in sweep.json and summary.json.
+  std::vector<SweepCell> not_applicable;
 };
 
 /// 64-bit FNV-1a of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3).

@@ -289,6 +289,16 @@ class AugmentedMethod final : public harness::Method {
 
   int warnings() const override { return warnings_ + models_->rejected(); }
 
+  // the labeled models' data and size, and the filter's mass estimate and variance; the true
+  // mass (context: true) is privileged
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c = models_->Costs();
+    c.online = true;
+    c.privileged = c.privileged || true_context_;
+    c.parameters += 2;
+    return c;
+  }
+
   json Diagnostics() const override {
     return json{{"contexts", models_->Diagnostics()},
                 {"filter_steps", kf_->steps()},

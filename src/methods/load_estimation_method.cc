@@ -254,6 +254,16 @@ class LoadEstimationMethod final : public harness::Method {
 
   int warnings() const override { return warnings_ + (models_ ? models_->rejected() : 0); }
 
+  // the reference models' data and size, and the estimator's p parameters with their square-root
+  // information (p (p + 1) / 2); the analytic regressor knows the arm (privileged)
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c = models_ ? models_->Costs() : harness::MethodCosts{};
+    if (!models_) c.privileged = true;
+    c.online = true;
+    c.parameters += p_ + static_cast<long>(p_) * (p_ + 1) / 2;
+    return c;
+  }
+
   json Diagnostics() const override {
     json d;
     d["link"] = link_name_;

@@ -9,6 +9,7 @@
 
 #include "harness/method.h"
 #include "learn/lwpr_config.h"
+#include "learn/lwpr_model.h"
 
 namespace adb::methods {
 
@@ -24,5 +25,9 @@ learn::LwprConfig MakeLwprIdConfig(const harness::MethodContext& ctx,
 /// "" if the defaults with `overrides` are a valid configuration for a 3-joint or a 7-joint arm,
 /// otherwise the error message (naming the key).
 std::string CheckLwprIdOverrides(const nlohmann::json& overrides);
+
+/// The numbers an LWPR model holds: per receptive field its statistics, centre and metric
+/// (MethodCosts::parameters).
+long LwprStateSize(const learn::LwprModel& model);
 
 }  // namespace adb::methods

@@ -54,6 +54,19 @@ std::string CheckLwprIdOverrides(const json& overrides) {
   return first_error;
 }
 
+long LwprStateSize(const learn::LwprModel& model) {
+  long n = 0;
+  const long n_in = model.n_in();
+  const long metric = model.config.diag_only ? n_in : n_in * n_in;
+  for (const learn::LwprSubModel& sub : model.sub) {
+    for (const learn::LwprField& rf : sub.rfs) {
+      // n_reg, beta0, sum_e2, SSp and the trust flag; the packed statistics; centre; metric
+      n += 5 + static_cast<long>(rf.data.size()) + n_in + metric;
+    }
+  }
+  return n;
+}
+
 namespace {
 
 // the method's parameters, read once from the validated JSON
@@ -100,6 +113,14 @@ class LwprMethod final : public harness::Method {
     }
     learn::Predict(model_, &ws_, x_, predicted);
     return true;
+  }
+
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c;
+    c.online = true;
+    c.models = 1;
+    c.parameters = LwprStateSize(model_);
+    return c;
   }
 
   // non-finite predictions, and non-finite samples the learner skipped

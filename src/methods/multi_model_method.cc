@@ -6,6 +6,7 @@
 // labeled phases, one per context; `em-separation` separates unlabeled data recorded under the
 // cell's switching schedule by hard-assignment EM first.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -58,7 +59,9 @@ class MultiModelMethod : public harness::Method {
         posterior_(k_),
         sigma_floor_(1e-6 * ctx.torque_scale.array().max(1e-3).matrix()),
         pooled_sd_(n_),
-        record_(k_, std::max<long>(ctx.episode_steps, 0)) {
+        record_(k_, std::max<long>(ctx.episode_steps, 0)),
+        period_steps_(ctx.period_steps),
+        dt_(ctx.dt) {
     ResetModels();
     if (true_models_) {
       for (int i = 0; i < k_; ++i) {
@@ -163,6 +166,16 @@ class MultiModelMethod : public harness::Method {
     Eigen::MatrixXd post;
     estimate::Smooth(hmm_, lik, &post);
     return {{"smoothed", estimate::ColumnArgmax(post)}, {"viterbi", estimate::Viterbi(hmm_, lik)}};
+  }
+
+  // the training data of its phases, K models (none learned with the true models)
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c = harness::TrainingDataCosts(TrainingPhases(), period_steps_, dt_);
+    c.online = train_online_ && !true_models_;
+    c.privileged = true_models_;
+    c.models = true_models_ ? 0 : k_;
+    for (const learn::LwprModel& m : models_) c.parameters += LwprStateSize(m);
+    return c;
   }
 
   int warnings() const override {
@@ -292,6 +305,8 @@ class MultiModelMethod : public harness::Method {
   Eigen::VectorXd sigma_floor_;  // smallest standard deviation per joint (nq) [N m]
   Eigen::VectorXd pooled_sd_;    // variance "lwpr_pooled": the pooled bound per joint (nq) [N m]
   Eigen::MatrixXd record_;       // log-likelihoods of the episode's samples (K x steps)
+  long period_steps_;            // control steps of a trajectory period
+  double dt_;                    // control period [s]
   long n_observed_ = 0, n_recorded_ = 0;
   int context_ = 0;
   int warnings_ = 0;
@@ -469,6 +484,48 @@ const harness::EnumNames<EmInitial>& EmInitialNames() {
   return names;
 }
 
+namespace {
+
+// `contexts`: optional, the labeled contexts the method is set up for
+harness::ParamSpec ContextsSpec() {
+  harness::ParamSpec spec = harness::PayloadList(
+      "contexts", {}, 1,
+      "the contexts the models are trained on (payloads, \"none\" the empty one); given, the "
+      "method applies only to a load schedule whose contexts are exactly these (a load none of "
+      "its models was trained on is not applicable); absent, to any discrete schedule, trained "
+      "on its contexts");
+  spec.optional = true;
+  return spec;
+}
+
+// the load's contexts are those of `contexts`, when given
+std::string SameContextsApplicability(const json& params, const json& load) {
+  if (!params.contains("contexts")) return "";
+  const json& trained = params.at("contexts");
+  const std::vector<json> contexts = harness::LoadContexts(load);
+  for (const json& c : contexts) {
+    const bool known = std::any_of(trained.begin(), trained.end(),
+                                   [&](const json& t) { return harness::SameLoad(c, t); });
+    if (!known) {
+      const std::string name = c.is_object() ? c.value("name", "?") : "none";
+      return "has models of its labeled contexts only; the load's context '" + name +
+             "' is not one of them";
+    }
+  }
+  for (const json& t : trained) {
+    const bool used = std::any_of(contexts.begin(), contexts.end(),
+                                  [&](const json& c) { return harness::SameLoad(c, t); });
+    if (!used) {
+      const std::string name = t.is_object() ? t.value("name", "?") : "none";
+      return "estimates the context among the load's contexts, and its labeled context '" + name +
+             "' is not one of them";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
 std::vector<harness::ParamSpec> MultiModelParams::Specs() {
   const MultiModelParams d;
   return {
@@ -496,6 +553,7 @@ std::vector<harness::ParamSpec> MultiModelParams::Specs() {
                     "train the estimated context's model on each sample of the episode"),
       harness::JsonObject("lwpr",
                           "LWPR configuration overriding adaptbench's inverse-dynamics defaults"),
+      ContextsSpec(),
   };
 }
 
@@ -594,7 +652,10 @@ harness::MethodInfo MultiModelMethodInfo() {
       "models' likelihoods (optionally HMM-filtered) picks the feed-forward and the trained model";
   info.params = MultiModelParams::Specs();
   info.check_all = CheckAll<MultiModelParams>;
-  info.needs_discrete_contexts = true;
+  info.applicability = [](const json& params, const json& load) {
+    const std::string discrete = harness::DiscreteContextsApplicability(load);
+    return discrete.empty() ? SameContextsApplicability(params, load) : discrete;
+  };
   info.make = [](const harness::MethodContext& ctx) {
     return std::make_unique<MultiModelMethod>(ctx, MultiModelParams::Parse(ctx.params));
   };
@@ -611,7 +672,16 @@ harness::MethodInfo EmSeparationMethodInfo() {
       "multi-model";
   info.params = EmSeparationParams::Specs();
   info.check_all = CheckAll<EmSeparationParams>;
-  info.needs_discrete_contexts = true;
+  info.applicability = [](const json& params, const json& load) {
+    const std::string discrete = harness::DiscreteContextsApplicability(load);
+    if (!discrete.empty()) return discrete;
+    const std::string type = load.value("type", "");
+    if (type != "random_switch") {
+      return "separates unlabeled data recorded under random switching among contexts; the " +
+             type + " load schedule does not switch among them";
+    }
+    return SameContextsApplicability(params, load);
+  };
   info.make = [](const harness::MethodContext& ctx) {
     return std::make_unique<EmSeparationMethod>(ctx, EmSeparationParams::Parse(ctx.params));
   };

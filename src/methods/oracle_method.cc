@@ -56,6 +56,13 @@ class OracleMethod final : public harness::Method {
     out->tau_fb -= out->tau_ff;
   }
 
+  // the true dynamics: no data, no learned model
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c;
+    c.privileged = true;
+    return c;
+  }
+
   bool Observe(const harness::Sample& s, bool train,
                Eigen::Ref<Eigen::VectorXd> predicted) override {
     if (train) return false;

@@ -17,6 +17,9 @@ class PdMethod final : public harness::Method {
 
   bool Observe(const harness::Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
 
+  // no data, no model: the defaults
+  harness::MethodCosts Costs() const override { return {}; }
+
  private:
   VectorUpTo7d kp_, kd_;
 };

@@ -32,6 +32,17 @@ namespace {
 
 using nlohmann::json;
 
+// the numbers an SPGP model predicts from: the normalisation, and per output the inverse length
+// scales, the scaled pseudo-inputs and the weights of the mean
+long SpgpStateSize(const learn::SpgpModel& m) {
+  long n = static_cast<long>(m.x_mean.size() + m.x_std.size() + m.y_mean.size() + m.y_std.size());
+  for (const learn::SpgpOutputModel& o : m.out) {
+    n += static_cast<long>(o.inv_length_scale.size() + o.scaled_pseudo_inputs.size() +
+                           o.alpha.size());
+  }
+  return n;
+}
+
 enum class EigenModelKind { kSpgp, kTrue };
 const harness::EnumNames<EigenModelKind>& EigenModelKindNames() {
   static const harness::EnumNames<EigenModelKind> names{{"spgp", EigenModelKind::kSpgp},
@@ -372,6 +383,20 @@ class PidmMethod final : public harness::Method {
     if (w_.size() == values.size()) values = w_;
   }
 
+  // the conditions' data, the J eigen-models (none learned when true) and the J weights with
+  // their square-root information
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c =
+        harness::TrainingDataCosts(TrainingPhases(), ctx_.period_steps, ctx_.dt);
+    c.online = true;
+    c.privileged = params_.models == EigenModelKind::kTrue;
+    c.models = static_cast<long>(eidm_.size());
+    for (const learn::SpgpModel& m : eidm_) c.parameters += SpgpStateSize(m);
+    const long J = w_.size();
+    c.parameters += J + J * (J + 1) / 2;
+    return c;
+  }
+
   int warnings() const override { return warnings_; }
 
   json Diagnostics() const override {
@@ -522,6 +547,16 @@ class SpgpTestMethod final : public harness::Method {
     return true;
   }
 
+  // one period of the test condition itself (privileged: the bound), one SPGP model
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c =
+        harness::TrainingDataCosts(TrainingPhases(), ctx_.period_steps, ctx_.dt);
+    c.privileged = true;
+    c.models = model_ ? 1 : 0;
+    if (model_) c.parameters = SpgpStateSize(*model_);
+    return c;
+  }
+
   int warnings() const override { return warnings_; }
 
   json Diagnostics() const override {
@@ -586,7 +621,15 @@ harness::MethodInfo SpgpTestMethodInfo() {
       "condition (the load schedule's last context) itself, under computed-torque control";
   info.params = SpgpTestParams::Specs();
   info.check_all = CheckAll<SpgpTestParams>;
-  info.needs_discrete_contexts = true;
+  info.applicability = [](const json&, const json& load) {
+    const std::string discrete = harness::DiscreteContextsApplicability(load);
+    if (!discrete.empty()) return discrete;
+    if (load.value("type", "") == "random_switch") {
+      return std::string(
+          "learns one test condition (the load's last context); random switching has several");
+    }
+    return std::string();
+  };
   info.make = [](const harness::MethodContext& ctx) {
     return std::make_unique<SpgpTestMethod>(ctx, SpgpTestParams::Parse(ctx.params));
   };

@@ -22,6 +22,7 @@ ReferenceModels::ReferenceModels(const harness::MethodContext& ctx,
       names_(std::move(names)),
       settings_(settings),
       period_steps_(ctx.period_steps),
+      dt_(ctx.dt),
       x_(3 * ctx.arm->nq) {
   if (settings_.training_iterations <= 0) settings_.training_iterations = ctx.training_iterations;
   const int m = size();
@@ -136,6 +137,14 @@ nlohmann::json ReferenceModels::Diagnostics() const {
     out.push_back(r);
   }
   return out;
+}
+
+harness::MethodCosts ReferenceModels::Costs() const {
+  harness::MethodCosts c = harness::TrainingDataCosts(TrainingPhases(), period_steps_, dt_);
+  c.privileged = settings_.true_models;
+  c.models = settings_.true_models ? 0 : size();
+  for (const learn::LwprModel& m : models_) c.parameters += LwprStateSize(m);
+  return c;
 }
 
 }  // namespace adb::methods

@@ -67,6 +67,9 @@ class ReferenceModels {
   int rejected() const;
   /// Per model: {"name", "updates", "fields", "nmse"} (learned), {"name"} (true).
   nlohmann::json Diagnostics() const;
+  /// The training data of the phases and the models' size (MethodCosts; the true models are
+  /// privileged and learned from nothing).
+  harness::MethodCosts Costs() const;
 
  private:
   void Learn(int i, const harness::Sample& s);
@@ -77,6 +80,7 @@ class ReferenceModels {
   std::vector<std::string> names_;
   ReferenceModelSettings settings_;
   long period_steps_;
+  double dt_;
   learn::LwprConfig config_;
   std::vector<learn::LwprModel> models_;
   std::vector<learn::LwprWorkspace> ws_;

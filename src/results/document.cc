@@ -155,6 +155,32 @@ std::vector<std::string> ValidateCell(const json& cell) {
     if (s.contains("t") && !s.at("t").is_array()) problems.push_back("/series/t: must be an array");
   }
   c.Need(cell, "", "timing", IsObject, "an object");
+  if (cell.contains("costs") && !cell.at("costs").is_null()) {
+    const json& k = cell.at("costs");
+    if (!k.is_object()) {
+      problems.push_back("/costs: must be an object or null, got " + Checker::Brief(k));
+    } else {
+      const auto non_negative = [](const json& v) { return v.is_number() && v.get<double>() >= 0; };
+      for (const char* key : {"models", "parameters"}) {
+        c.Need(k, "/costs", key, non_negative, "a non-negative number");
+      }
+      for (const char* key : {"labeled", "online", "privileged"}) {
+        c.Need(
+            k, "/costs", key, [](const json& v) { return v.is_boolean(); }, "a boolean");
+      }
+      if (c.Need(k, "/costs", "labeled_data", IsObject, "an object")) {
+        for (const char* key : {"periods", "seconds", "conditions"}) {
+          c.Need(k.at("labeled_data"), "/costs/labeled_data", key, non_negative,
+                 "a non-negative number");
+        }
+      }
+      if (c.Need(k, "/costs", "cpu", IsObject, "an object")) {
+        for (const char* key : {"training_s", "test_s", "test_steps", "test_per_step_us"}) {
+          c.Need(k.at("cpu"), "/costs/cpu", key, non_negative, "a non-negative number");
+        }
+      }
+    }
+  }
   if (c.Need(cell, "", "meta", IsObject, "an object")) {
     const json& m = cell.at("meta");
     for (const char* k :
@@ -198,6 +224,7 @@ json CellDocument::ToJson() const {
            {"meta", meta}};
   if (!snapshots.empty()) doc["snapshots"] = snapshots;
   if (!filmstrip.empty()) doc["filmstrip"] = filmstrip;
+  if (!costs.is_null()) doc["costs"] = costs;
   return doc;
 }
 
@@ -225,6 +252,7 @@ CellDocument CellDocument::FromJson(const json& doc, const std::string& file) {
     c.filmstrip = doc.at("filmstrip").get<std::string>();
   }
   c.timing = doc.at("timing");
+  c.costs = doc.value("costs", json());
   c.meta = doc.at("meta");
   return c;
 }
@@ -276,14 +304,29 @@ json SummaryDocument::ToJson() const {
                           {"seeds", g.seeds},
                           {"metrics", metrics_json}});
   }
-  return json{
-      {"schema_version", schema_version},
-      {"sweep", sweep},
-      {"sweep_id", sweep_id},
-      {"counts", {{"total", total}, {"ok", ok}, {"diverged", diverged}, {"failed", failed}}},
-      {"failed", briefs(failed_cells)},
-      {"diverged", briefs(diverged_cells)},
-      {"groups", out_groups}};
+  json doc{{"schema_version", schema_version},
+           {"sweep", sweep},
+           {"sweep_id", sweep_id},
+           {"counts", {{"total", total}, {"ok", ok}, {"diverged", diverged}, {"failed", failed}}},
+           {"failed", briefs(failed_cells)},
+           {"diverged", briefs(diverged_cells)},
+           {"groups", out_groups}};
+  if (!not_applicable.empty()) {
+    int cells = 0;
+    json na = json::array();
+    for (const NotApplicableGroup& g : not_applicable) {
+      na.push_back({{"robot", g.labels.robot},
+                    {"method", g.labels.method},
+                    {"load", g.labels.load},
+                    {"noise", g.labels.noise},
+                    {"seeds", g.seeds},
+                    {"reason", g.reason}});
+      cells += static_cast<int>(g.seeds.size());
+    }
+    doc["counts"]["not_applicable"] = cells;
+    doc["not_applicable"] = std::move(na);
+  }
+  return doc;
 }
 
 SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& file) {
@@ -367,6 +410,25 @@ SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& fi
       list->push_back(std::move(brief));
     }
   }
+  if (doc.contains("not_applicable")) {
+    const json& na = doc.at("not_applicable");
+    if (!na.is_array()) throw ConfigError(file, "/not_applicable", "invalid summary: not an array");
+    for (std::size_t i = 0; i < na.size(); ++i) {
+      const json& g = na[i];
+      const std::string p = "/not_applicable/" + std::to_string(i);
+      bool ok = true;
+      for (const char* k : {"robot", "method", "load", "noise", "reason"}) {
+        ok = c.Need(g, p, k, IsString, "a string") && ok;
+      }
+      ok = c.Need(g, p, "seeds", IsArray, "an array") && ok;
+      if (!ok) throw ConfigError(file, problems.front(), "invalid summary");
+      NotApplicableGroup group{LabelsOf(g), g.at("reason").get<std::string>(), {}};
+      for (const json& seed : g.at("seeds")) {
+        if (seed.is_number_unsigned()) group.seeds.push_back(seed.get<std::uint64_t>());
+      }
+      s.not_applicable.push_back(std::move(group));
+    }
+  }
   return s;
 }
 
@@ -382,6 +444,7 @@ json SweepIndex::ToJson() const {
            {"shard", shard},
            {"cells", cells}};
   if (!not_run.empty()) doc["not_run"] = not_run;
+  if (!not_applicable.empty()) doc["not_applicable"] = not_applicable;
   if (start_time) doc["start_time"] = *start_time;
   if (!meta.is_null()) doc["meta"] = meta;
   if (!merged_from.is_null()) doc["merged_from"] = merged_from;
@@ -427,6 +490,23 @@ SweepIndex SweepIndex::FromJson(const json& doc, const std::string& file) {
       }
       s.not_run.push_back(n[i].get<std::string>());
     }
+  }
+  if (doc.contains("not_applicable")) {
+    const json& na = doc.at("not_applicable");
+    if (!na.is_array()) throw ConfigError(file, "/not_applicable", "must be an array");
+    for (std::size_t i = 0; i < na.size(); ++i) {
+      const std::string p = "/not_applicable/" + std::to_string(i);
+      for (const char* k : {"id", "robot", "method", "load", "noise", "reason"}) {
+        if (!na[i].is_object() || !na[i].contains(k) || !na[i].at(k).is_string()) {
+          throw ConfigError(file, p + "/" + k, "missing or not a string");
+        }
+      }
+      if (seen.count(na[i].at("id").get<std::string>()) > 0) {
+        throw ConfigError(file, p + "/id",
+                          "is also a listed cell: a cell not applicable is never run");
+      }
+    }
+    s.not_applicable = na;
   }
   s.shard = doc.value("shard", json());
   if (doc.contains("start_time") && doc.at("start_time").is_string()) {

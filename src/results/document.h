@@ -58,6 +58,9 @@ struct CellDocument {
   nlohmann::json snapshots = nlohmann::json::array();
   std::string filmstrip;  ///< written only when not empty
   nlohmann::json timing = nlohmann::json::object();
+  /// What the method needed and keeps and its CPU time split into training and test; written
+  /// only when not null.
+  nlohmann::json costs;
   nlohmann::json meta = nlohmann::json::object();
 
   /// The document as written to `cells/<id>.json`.
@@ -103,6 +106,14 @@ struct CellBrief {
   std::optional<std::string> error;
 };
 
+/// Cells of one (robot, method, load, noise) group whose method does not apply to the load:
+/// planned, never run; neither failed nor counted in `total`.
+struct NotApplicableGroup {
+  CellLabels labels;
+  std::string reason;
+  std::vector<std::uint64_t> seeds;
+};
+
 /// `summary.json`.
 struct SummaryDocument {
   int schema_version = kSchemaVersion;
@@ -111,6 +122,8 @@ struct SummaryDocument {
   int total = 0, ok = 0, diverged = 0, failed = 0;
   std::vector<CellBrief> failed_cells, diverged_cells;
   std::vector<SummaryGroup> groups;
+  /// The groups whose method does not apply to their load (written only when not empty).
+  std::vector<NotApplicableGroup> not_applicable;
 
   nlohmann::json ToJson() const;
   /// Checks and reads a summary (schema version, groups with string labels, metrics with a mean
@@ -133,6 +146,10 @@ struct SweepIndex {
   /// Of `cells`, those an interrupted run did not reach (written only when not empty): the
   /// run stopped cleanly, their files are not missing but still to run (--resume).
   std::vector<std::string> not_run;
+  /// The grid's cells whose method does not apply to their load, planned and never run (written
+  /// only when not empty): [{"id", "index", "seed", "robot", "method", "load", "noise",
+  /// "reason"}].
+  nlohmann::json not_applicable = nlohmann::json::array();
   std::optional<std::string> start_time;  ///< written only when set
   nlohmann::json meta;                    ///< written only when not null
   nlohmann::json merged_from;             ///< written only when not null

@@ -135,4 +135,23 @@ SummaryDocument Summarize(std::span<const CellDocument> cells, const json& sweep
   return s;
 }
 
+std::vector<NotApplicableGroup> NotApplicableGroups(const nlohmann::json& entries) {
+  std::vector<NotApplicableGroup> out;
+  std::map<std::string, std::size_t> index;
+  for (const nlohmann::json& e : entries) {
+    const CellLabels l{e.at("robot").get<std::string>(), e.at("method").get<std::string>(),
+                       e.at("load").get<std::string>(), e.at("noise").get<std::string>()};
+    const std::string key = l.robot + "\n" + l.method + "\n" + l.load + "\n" + l.noise;
+    auto it = index.find(key);
+    if (it == index.end()) {
+      it = index.emplace(key, out.size()).first;
+      out.push_back({l, e.at("reason").get<std::string>(), {}});
+    }
+    if (e.contains("seed") && e.at("seed").is_number_unsigned()) {
+      out[it->second].seeds.push_back(e.at("seed").get<std::uint64_t>());
+    }
+  }
+  return out;
+}
+
 }  // namespace adb::results

@@ -40,4 +40,8 @@ std::optional<GroupMetric> RatioOverTrials(const std::string& name,
 SummaryDocument Summarize(std::span<const CellDocument> cells, const nlohmann::json& sweep_name,
                           const nlohmann::json& sweep_id);
 
+/// The not-applicable cells of a sweep.json (SweepIndex::not_applicable) grouped by (robot,
+/// method, load, noise) in order of appearance, with their seeds and reason, for the summary.
+std::vector<NotApplicableGroup> NotApplicableGroups(const nlohmann::json& entries);
+
 }  // namespace adb::results

@@ -322,38 +322,55 @@ TEST(SweepConfigTest, BadSweepsNameFileAndPath) {
   EXPECT_EQ(ErrorOf(json::parse("[1, 2]")), "sweep.json: a sweep must be a JSON object, got array");
 }
 
-// a method on discrete contexts cannot run a load schedule without them: the continuous
-// schedules (the random-load ones too) are rejected with the load's path
-TEST(SweepConfigTest, DiscreteContextMethodsRejectEveryContinuousSchedule) {
+// a method on discrete contexts does not apply to a load schedule without them: the cells of the
+// continuous schedules (the random-load ones too) are planned as not applicable, with the
+// method's reason, and never handed to the cell check
+TEST(SweepConfigTest, DiscreteContextMethodsAreNotApplicableToContinuousSchedules) {
   MethodRegistry registry = FakeRegistry();
   MethodInfo mm;
   mm.name = "mm";
   mm.description = "needs contexts";
   mm.make = [](const MethodContext&) -> std::unique_ptr<Method> { return nullptr; };
-  mm.needs_discrete_contexts = true;
+  mm.applicability = [](const json&, const json& load) {
+    return DiscreteContextsApplicability(load);
+  };
   registry.Register(mm);
   for (const char* type : {"continuous", "random_static", "random_switch_continuous"}) {
     SCOPED_TRACE(type);
     json doc = SmallSweepDoc();
     doc["methods"] = {"pd", "mm"};
     doc["loads"] = {"static_1kg", {{"name", "r"}, {"type", type}}};
-    std::string message = "<no error>";
-    try {
-      ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets");
-    } catch (const ConfigError& e) {
-      message = e.what();
+    SweepResolvers resolvers = FakeResolvers();
+    int checked = 0;
+    resolvers.cell = [&](const json& config, const std::string&) {
+      ++checked;
+      EXPECT_FALSE(config["method"]["name"] == "mm" && config["load"]["type"] == type);
+    };
+    const Sweep sweep = ParseSweep(doc, "sweep.json", registry, resolvers, "/assets");
+    // robots 2, noise 2, seeds 3: 12 cells per (method, load)
+    ASSERT_EQ(sweep.not_applicable.size(), 12u);
+    EXPECT_EQ(sweep.cells.size(), 3u * 12);
+    EXPECT_EQ(checked, 3 * 12);
+    for (const SweepCell& c : sweep.not_applicable) {
+      EXPECT_EQ(c.labels.method, "mm");
+      EXPECT_EQ(c.labels.load, "r");
+      EXPECT_EQ(c.not_applicable,
+                std::string("works on discrete contexts; the ") + type + " load schedule has none");
     }
-    EXPECT_EQ(message.rfind("sweep.json: loads[1]: method 'mm' (methods[1]) needs a load schedule "
-                            "with discrete contexts",
-                            0),
-              0u)
-        << message;
+    for (const SweepCell& c : sweep.cells) EXPECT_TRUE(c.not_applicable.empty());
+    // every grid position is either a cell to run or a cell not applicable
+    std::set<int> positions;
+    for (const SweepCell& c : sweep.cells) positions.insert(c.index);
+    for (const SweepCell& c : sweep.not_applicable) positions.insert(c.index);
+    EXPECT_EQ(positions.size(), 48u);
+    EXPECT_EQ(*positions.rbegin(), 47);
   }
-  // the same schedules with methods that do not need contexts parse
+  // the same schedules with methods that apply to every load: all cells run
   json doc = SmallSweepDoc();
   doc["loads"] = {{{"name", "r"}, {"type", "random_static"}}};
-  EXPECT_EQ(ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets").cells.size(),
-            2u * 2 * 1 * 2 * 3);
+  const Sweep sweep = ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets");
+  EXPECT_EQ(sweep.cells.size(), 2u * 2 * 1 * 2 * 3);
+  EXPECT_TRUE(sweep.not_applicable.empty());
 }
 
 TEST(SweepConfigTest, UnsetResolversAreAnError) {

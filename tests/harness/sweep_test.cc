@@ -531,6 +531,65 @@ TEST_F(SweepTest, ShardUnionEqualsTheFullSweepAndMergeRebuildsIt) {
   EXPECT_EQ(merged.at("merged_from").size(), 3u);
 }
 
+// cells whose method does not apply to their load: never handed to the runner, listed with their
+// reason in sweep.json and summary.json by the shard that holds them, not counted as cells or
+// failures, and the merge of the shards lists them all once
+TEST_F(SweepTest, NotApplicableCellsAreListedPerShardAndMerged) {
+  MethodRegistry registry = FakeRegistry();
+  MethodInfo mm;
+  mm.name = "mm";
+  mm.description = "applies to switch_2 only";
+  mm.make = [](const MethodContext&) -> std::unique_ptr<Method> { return nullptr; };
+  mm.applicability = [](const json&, const json& load) {
+    return load.value("name", "") == "switch_2" ? std::string() : std::string("not this load");
+  };
+  registry.Register(mm);
+  json doc = SmallSweepDoc();
+  doc["methods"] = {"pd", "mm"};
+  const Sweep sweep = ParseSweep(doc, "sweep.json", registry, FakeResolvers(), "/assets");
+  ASSERT_EQ(sweep.not_applicable.size(), 12u);  // mm on static_1kg: 2 robots, 2 noise, 3 seeds
+  const CellRunner runner = [](const CellSpec& c) {
+    EXPECT_FALSE(c.config["method"]["name"] == "mm" && c.config["load"]["name"] == "static_1kg");
+    return FakeOutcome(c);
+  };
+  std::vector<fs::path> shards;
+  int listed = 0;
+  for (int i = 0; i < 2; ++i) {
+    SweepOptions o = Options(dir_ / ("na" + std::to_string(i)));
+    o.shard = {i, 2};
+    const SweepResult r = RunSweep(sweep, runner, o);
+    EXPECT_EQ(r.failed, 0);
+    EXPECT_EQ(r.total + r.not_applicable, 24);
+    listed += r.not_applicable;
+    const json index = ReadJsonFile(o.out_dir / "sweep.json");
+    EXPECT_EQ(index.at("grid").size(), 48u);
+    for (const json& na : index.at("not_applicable")) {
+      EXPECT_EQ(na.at("reason"), "not this load");
+      EXPECT_EQ(na.at("index").get<int>() % 2, i);
+      EXPECT_FALSE(fs::exists(o.out_dir / "cells" / (na.at("id").get<std::string>() + ".json")));
+    }
+    const json summary = ReadJsonFile(o.out_dir / "summary.json");
+    EXPECT_EQ(summary.at("counts").at("not_applicable"), r.not_applicable);
+    EXPECT_EQ(summary.at("counts").at("total"), r.total);
+    EXPECT_EQ(summary.at("counts").at("failed"), 0);
+    shards.push_back(o.out_dir);
+  }
+  EXPECT_EQ(listed, 12);
+  const SweepResult m = MergeResults(shards, dir_ / "na_merged");
+  EXPECT_EQ(m.total, 36);
+  EXPECT_EQ(m.failed, 0);
+  EXPECT_EQ(m.not_applicable, 12);
+  const json summary = ReadJsonFile(dir_ / "na_merged" / "summary.json");
+  EXPECT_EQ(summary.at("counts").at("not_applicable"), 12);
+  // one group per (robot, noise): its three seeds
+  ASSERT_EQ(summary.at("not_applicable").size(), 4u);
+  for (const json& g : summary.at("not_applicable")) {
+    EXPECT_EQ(g.at("method"), "mm");
+    EXPECT_EQ(g.at("load"), "static_1kg");
+    EXPECT_EQ(g.at("seeds").size(), 3u);
+  }
+}
+
 TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
   const Sweep sweep = ParseDoc(MixedSweepDoc(false));
   RunSweep(sweep, FakeOutcome, Options(dir_ / "a"));

@@ -1,7 +1,7 @@
 # multi-model and em-separation through real episodes
 adb_add_test(methods_test
   SOURCES multi_model_test.cc method_params_test.cc load_estimation_test.cc augmented_test.cc
-          pidm_test.cc
+          pidm_test.cc compare_all_test.cc
           ${PROJECT_SOURCE_DIR}/tests/learn/alloc_counter.cc
   DEPS adb::harness adb::methods Threads::Threads
   LABELS methods)

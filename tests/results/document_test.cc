@@ -227,5 +227,78 @@ TEST(SweepIndexTest, RoundTripOptionalPartsAndChecks) {
             "i.json: /grid: missing or not an array");
 }
 
+// the costs of a cell: optional, checked when present, kept by a round trip
+TEST(CellDocumentTest, CostsAreOptionalCheckedAndKept) {
+  json c = ValidCell();
+  c["costs"] = json::parse(R"({
+    "labeled_data": {"periods": 3, "seconds": 12, "conditions": 3},
+    "unlabeled_data": {"periods": 0, "seconds": 0},
+    "labeled": true, "online": true, "privileged": false, "models": 3, "parameters": 1200,
+    "cpu": {"training_s": 1.5, "test_s": 2.0, "test_steps": 8000, "test_per_step_us": 250}})");
+  EXPECT_EQ(FirstProblem(c), "");
+  const CellDocument d = CellDocument::FromJson(c, "x.json");
+  EXPECT_EQ(d.costs.at("models"), 3);
+  EXPECT_EQ(d.ToJson(), c);
+  json bad = c;
+  bad["costs"]["cpu"]["test_s"] = -1;
+  EXPECT_EQ(FirstProblem(bad), "/costs/cpu/test_s: must be a non-negative number, got -1");
+  bad = c;
+  bad["costs"].erase("labeled_data");
+  EXPECT_EQ(FirstProblem(bad), "/costs/labeled_data: missing (required)");
+  bad = c;
+  bad["costs"] = "cheap";
+  EXPECT_EQ(FirstProblem(bad), "/costs: must be an object or null, got \"cheap\"");
+  c.erase("costs");
+  EXPECT_FALSE(CellDocument::FromJson(c, "x.json").ToJson().contains("costs"));
+}
+
+// not-applicable groups: written only when there are any, counted apart from the cells
+TEST(SummaryDocumentTest, NotApplicableGroupsRoundTrip) {
+  SummaryDocument s;
+  s.sweep = "compare";
+  s.total = 2;
+  s.ok = 2;
+  EXPECT_FALSE(s.ToJson().contains("not_applicable"));
+  EXPECT_FALSE(s.ToJson().at("counts").contains("not_applicable"));
+  s.not_applicable.push_back({{"arm3", "mm", "drift", "0"}, "no contexts", {1, 2}});
+  const json j = s.ToJson();
+  EXPECT_EQ(j.at("counts").at("not_applicable"), 2);
+  EXPECT_EQ(j.at("counts").at("failed"), 0);
+  EXPECT_EQ(j.at("not_applicable")[0].at("reason"), "no contexts");
+  const SummaryDocument back = SummaryDocument::FromJson(j, "s.json");
+  ASSERT_EQ(back.not_applicable.size(), 1u);
+  EXPECT_EQ(back.not_applicable[0].labels, (CellLabels{"arm3", "mm", "drift", "0"}));
+  EXPECT_EQ(back.not_applicable[0].seeds, (std::vector<std::uint64_t>{1, 2}));
+  EXPECT_EQ(back.ToJson(), j);
+  json bad = j;
+  bad["not_applicable"][0].erase("reason");
+  EXPECT_EQ(ErrorOf([&] { SummaryDocument::FromJson(bad, "s.json"); }),
+            "s.json: /not_applicable/0/reason: missing (required): invalid summary");
+}
+
+TEST(SweepIndexTest, NotApplicableCellsAreNeverListedCells) {
+  SweepIndex s;
+  s.grid = json::array({{{"id", "00000000000000aa"}}, {{"id", "00000000000000bb"}}});
+  s.cells = {"00000000000000aa"};
+  s.not_applicable = json::array({{{"id", "00000000000000bb"},
+                                   {"seed", 1},
+                                   {"robot", "arm3"},
+                                   {"method", "mm"},
+                                   {"load", "drift"},
+                                   {"noise", "0"},
+                                   {"reason", "no contexts"}}});
+  json j = s.ToJson();
+  EXPECT_EQ(SweepIndex::FromJson(j, "i.json").ToJson(), j);
+  j["not_applicable"][0]["id"] = "00000000000000aa";
+  EXPECT_EQ(ErrorOf([&] { SweepIndex::FromJson(j, "i.json"); }),
+            "i.json: /not_applicable/0/id: is also a listed cell: a cell not applicable is never "
+            "run");
+  j["not_applicable"][0].erase("reason");
+  EXPECT_EQ(ErrorOf([&] { SweepIndex::FromJson(j, "i.json"); }),
+            "i.json: /not_applicable/0/reason: missing or not a string");
+  s.not_applicable = json::array();
+  EXPECT_FALSE(s.ToJson().contains("not_applicable"));
+}
+
 }  // namespace
 }  // namespace adb::results
