@@ -175,9 +175,9 @@ TEST(MultiModelTest, PooledLwprVarianceTellsTwoContextsApart) {
   EXPECT_GT(Summary(o, "context_accuracy"), 0.9);
 }
 
-// a method on discrete contexts paired with a continuous schedule is bad input when the
-// sweep is parsed, naming the load and the method
-TEST(MultiModelTest, ContinuousScheduleIsRejectedWhenTheSweepIsParsed) {
+// a method on discrete contexts paired with a continuous schedule is not applicable: those cells
+// are planned with the method's reason, the others run
+TEST(MultiModelTest, ContinuousScheduleIsNotApplicable) {
   const json doc = {
       {"name", "x"},
       {"robots", {"arm3"}},
@@ -185,21 +185,50 @@ TEST(MultiModelTest, ContinuousScheduleIsRejectedWhenTheSweepIsParsed) {
       {"loads", {"switch_2", "drifting_mass"}},
       {"noise", {0}},
       {"seeds", {1u}}};
-  try {
-    harness::ParseSweep(doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(),
-                        test::AssetsDir());
-    ADD_FAILURE() << "no error";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(
-                  "sweep.json: loads[1]: method 'em-separation' (methods[1]) needs a load "
-                  "schedule with discrete contexts"),
-              std::string::npos)
-        << e.what();
+  const harness::Sweep sweep = harness::ParseSweep(
+      doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
+  EXPECT_EQ(sweep.cells.size(), 3u);
+  ASSERT_EQ(sweep.not_applicable.size(), 1u);
+  EXPECT_EQ(sweep.not_applicable[0].labels.load, "drifting_mass");
+  EXPECT_EQ(sweep.not_applicable[0].not_applicable,
+            "works on discrete contexts; the continuous load schedule has none");
+  // em-separation separates switching data: a static load is not applicable either, with its
+  // own reason; multi-model applies to it
+  json other = doc;
+  other["methods"] = {"multi-model",
+                      {{"name", "em-separation"}, {"params", {{"em_iterations", 2}}}}};
+  other["loads"] = {"static_1kg"};
+  const harness::Sweep s2 = harness::ParseSweep(
+      other, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
+  ASSERT_EQ(s2.not_applicable.size(), 1u);
+  EXPECT_EQ(s2.cells.size(), 1u);
+  EXPECT_EQ(s2.not_applicable[0].not_applicable.rfind("separates unlabeled data", 0), 0u)
+      << s2.not_applicable[0].not_applicable;
+}
+
+// given `contexts`, multi-model applies only to a schedule whose contexts are exactly those
+TEST(MultiModelTest, GivenContextsTheLoadMustHaveExactlyThose) {
+  json doc = {
+      {"name", "x"},
+      {"robots", {"arm3"}},
+      {"methods",
+       {{{"name", "multi-model"}, {"params", {{"contexts", {"none", "point_1kg", "point_2kg"}}}}}}},
+      {"loads", {"switch_3", "switch_2", "sudden_1kg"}},
+      {"noise", {0}},
+      {"seeds", {1u}}};
+  const harness::Sweep sweep = harness::ParseSweep(
+      doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
+  ASSERT_EQ(sweep.cells.size(), 1u);
+  EXPECT_EQ(sweep.cells[0].labels.load, "switch_3");
+  ASSERT_EQ(sweep.not_applicable.size(), 2u);
+  for (const harness::SweepCell& c : sweep.not_applicable) {
+    EXPECT_NE(c.not_applicable.find("labeled context"), std::string::npos) << c.not_applicable;
   }
-  json ok = doc;
-  ok["loads"] = {"switch_2"};
-  EXPECT_NO_THROW(harness::ParseSweep(ok, "sweep.json", BuiltinMethods(),
-                                      harness::BuiltinSweepResolvers(), test::AssetsDir()));
+  // absent, the parameter leaves the canonical parameters (and so every cell id) unchanged
+  doc["methods"] = {"multi-model"};
+  const harness::Sweep plain = harness::ParseSweep(
+      doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
+  EXPECT_FALSE(plain.cells[0].spec.config["method"]["params"].contains("contexts"));
 }
 
 TEST(MultiModelTest, BadParametersAreClearErrors) {

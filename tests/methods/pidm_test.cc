@@ -164,7 +164,27 @@ TEST(PidmTest, BadParametersNameTheSweepEntry) {
                "spgp.pseudo_inputs");
   expect_error("pidm", {{"sample_interval", 1.0}}, "static_1kg", "methods[0].params",
                "fewer than spgp.pseudo_inputs");
-  expect_error("spgp-test", json::object(), "drifting_mass", "loads[0]", "discrete contexts");
+}
+
+// spgp-test learns one test condition: a static or sudden load; random switching among several
+// and the continuous schedules are not applicable
+TEST(PidmTest, SpgpTestAppliesToOneTestCondition) {
+  const json doc = {{"name", "x"},
+                    {"robots", {"arm3"}},
+                    {"methods", {"spgp-test"}},
+                    {"loads", {"static_1kg", "sudden_1kg", "switch_3", "drifting_mass"}},
+                    {"noise", {0}},
+                    {"seeds", {1u}}};
+  const harness::Sweep sweep =
+      harness::ParseSweep(doc, "sweep.json", methods::BuiltinMethods(),
+                          harness::BuiltinSweepResolvers(), test::AssetsDir());
+  ASSERT_EQ(sweep.cells.size(), 2u);
+  ASSERT_EQ(sweep.not_applicable.size(), 2u);
+  EXPECT_EQ(sweep.not_applicable[0].labels.load, "switch_3");
+  EXPECT_EQ(sweep.not_applicable[0].not_applicable,
+            "learns one test condition (the load's last context); random switching has several");
+  EXPECT_EQ(sweep.not_applicable[1].not_applicable,
+            "works on discrete contexts; the continuous load schedule has none");
 }
 
 }  // namespace
