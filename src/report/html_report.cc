@@ -972,9 +972,22 @@ struct Builder {
         "(dashed), and beside it the error estimate - truth over all seeds (mean, min-max "
         "band).</p>";
     int charts = 0;
+    // many groups with context series: the lowest noise level only
+    int context_groups = 0;
+    for (const auto& [k, v] : data.cells) {
+      const json& s = v.front()->at("series");
+      if (s.contains("estimated_context") || s.contains("posterior")) ++context_groups;
+    }
+    const bool lowest_only = context_groups > kMaxEstimateGroups && axes.noises.size() > 1;
+    if (lowest_only) {
+      h += "<p class=\"note\">Context estimates at the lowest noise level (" +
+           Esc(axes.noises.front()) + ") only, " + std::to_string(context_groups) +
+           " groups having them; the cell files hold the rest.</p>";
+    }
     for (const std::string& robot : axes.robots) {
       for (const std::string& load : axes.loads) {
         for (const std::string& noise : axes.noises) {
+          if (lowest_only && noise != axes.noises.front()) continue;
           for (const json* c : OnePerMethod(robot, load, noise)) {
             const json& s = c->at("series");
             if (!s.contains("t") || !s.at("t").is_array()) continue;
@@ -1196,14 +1209,35 @@ struct Builder {
   // continuous estimates (series.estimates) of every method that reports them: per group and
   // quantity, the lowest seed's estimate against its truth, and the error estimate - truth
   // over the seeds (mean, min-max band); returns the number of charts
+  // at most this many groups get continuous-estimate charts (two per estimated quantity):
+  // beyond, the lowest noise level only, then the first in sweep order, the rest said
+  static constexpr int kMaxEstimateGroups = 12;
+
   int ContinuousEstimates(std::string* h) {
-    int charts = 0;
+    int charts = 0, n_groups = 0, lowest_groups = 0;
+    for (const auto& [k, v] : data.cells) {
+      if (EstimatingCells(k.robot, k.method, k.load, k.noise).empty()) continue;
+      ++n_groups;
+      if (!axes.noises.empty() && k.noise == axes.noises.front()) ++lowest_groups;
+    }
+    const bool lowest_only = n_groups > kMaxEstimateGroups && axes.noises.size() > 1;
+    const int shown = std::min(lowest_only ? lowest_groups : n_groups, kMaxEstimateGroups);
+    if (shown < n_groups) {
+      *h += "<p class=\"note\">Continuous estimates of " + std::to_string(shown) + " of the " +
+            std::to_string(n_groups) + " groups that have them" +
+            (lowest_only ? " (at the lowest noise level, " + Esc(axes.noises.front()) + ")" : "") +
+            ", so that the page stays light; every cell file holds its estimates "
+            "(<code>series.estimates</code>), linked from the summary.</p>";
+    }
+    int drawn = 0;
     for (const std::string& robot : axes.robots) {
       for (const std::string& load : axes.loads) {
         for (const std::string& noise : axes.noises) {
+          if (lowest_only && noise != axes.noises.front()) continue;
           for (const std::string& method : axes.methods) {
             const std::vector<const json*> cells = EstimatingCells(robot, method, load, noise);
             if (cells.empty()) continue;
+            if (++drawn > kMaxEstimateGroups) return charts;
             const std::string where = robot + ", " + method + ", " + load + ", noise " + noise;
             *h += "<h3>" + Esc(where) + ": continuous estimates</h3>\n<div class=\"charts\">";
             for (const auto& [name, e0] : cells.front()->at("series").at("estimates").items()) {

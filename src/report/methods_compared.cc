@@ -97,7 +97,8 @@ std::string Cell(const std::optional<Stat>& s) {
 std::string CostCells(const Costs* c) {
   if (c == nullptr) return "<td class=\"na\" colspan=\"4\">no costs recorded</td>";
   std::string data = Num(c->labeled_s, "%.3g") + " s";
-  if (c->conditions > 0) data += " <span class=\"n\">" + Num(c->conditions, "%.0f") + " cond.</span>";
+  if (c->conditions > 0)
+    data += " <span class=\"n\">" + Num(c->conditions, "%.0f") + " cond.</span>";
   if (c->unlabeled_s > 0) data += "<br>+ " + Num(c->unlabeled_s, "%.3g") + " s unlabeled";
   if (c->online) data += "<br><span class=\"n\">learns online</span>";
   if (c->privileged) data += "<br><span class=\"n\">privileged</span>";
@@ -106,7 +107,6 @@ std::string CostCells(const Costs* c) {
          "</td><td data-us-per-step=\"" + Exact(c->test_us_per_step) + "\">" +
          Num(c->test_us_per_step, "%.3g") + "</td>";
 }
-
 
 // per robot: the headline metric against the noise level per method and load; the windowed
 // tracking error around a sudden switch (loads with one switch), every method on one chart
@@ -136,7 +136,9 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
       }
     }
     if (d.axes.noises.size() > 1 && !noise.empty()) {
-      json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", MetricAxis(metric)},
+      json y = {{"field", "mean"},
+                {"type", "quantitative"},
+                {"title", MetricAxis(metric)},
                 {"scale", {{"type", "log"}}}};
       json spec = {{"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
                    {"title", robot + ": " + MetricTitle(metric) + " against sensor noise"},
@@ -148,8 +150,10 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                      {"height", 160},
                      {"mark", {{"type", "line"}, {"point", true}, {"tooltip", true}}},
                      {"encoding",
-                      {{"x", {{"field", "noise"}, {"type", "quantitative"},
-                              {"title", "joint-angle noise [rad]"}}},
+                      {{"x",
+                        {{"field", "noise"},
+                         {"type", "quantitative"},
+                         {"title", "joint-angle noise [rad]"}}},
                        {"y", y},
                        {"color", color}}}}}};
       h += page->Chart(spec, "Noise robustness: each method's mean over seeds per noise level.");
@@ -175,7 +179,8 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
         if (cells.empty() || !std::isfinite(at)) continue;
         const json& t = cells.front()->at("series").at("t");
         std::size_t n = t.size();
-        for (const json* c : cells) n = std::min(n, c->at("series").at("tracking_error_rms").size());
+        for (const json* c : cells)
+          n = std::min(n, c->at("series").at("tracking_error_rms").size());
         const std::size_t step = std::max<std::size_t>(1, n / 300);
         for (std::size_t i = 0; i < n; i += step) {
           double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = 0.0;
@@ -199,11 +204,13 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
         }
       }
       if (values.empty()) continue;
-      json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", "RMS tracking error [rad]"},
+      json y = {{"field", "mean"},
+                {"type", "quantitative"},
+                {"title", "RMS tracking error [rad]"},
                 {"scale", {{"type", "log"}}}};
       json band_y = {{"field", "min"}, {"type", "quantitative"}, {"scale", {{"type", "log"}}}};
-      const json x = {{"field", "t"}, {"type", "quantitative"},
-                      {"title", "time since the switch [s]"}};
+      const json x = {
+          {"field", "t"}, {"type", "quantitative"}, {"title", "time since the switch [s]"}};
       const json tip = {{{"field", "method"}, {"type", "nominal"}},
                         {{"field", "t"}, {"type", "quantitative"}, {"format", ".2f"}},
                         {{"field", "mean"}, {"type", "quantitative"}, {"format", ".4g"}},
@@ -217,7 +224,10 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                    {"layer",
                     {{{"mark", {{"type", "area"}, {"opacity", 0.12}, {"tooltip", true}}},
                       {"encoding",
-                       {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", color},
+                       {{"x", x},
+                        {"y", band_y},
+                        {"y2", {{"field", "max"}}},
+                        {"color", color},
                         {"tooltip", tip}}}},
                      {{"mark", {{"type", "line"}, {"strokeWidth", 1.3}, {"tooltip", true}}},
                       {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}}}};
@@ -293,10 +303,9 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
         return lower ? a.headline->mean < b.headline->mean : a.headline->mean > b.headline->mean;
       });
       h += "<h4>" + Esc(robot) + ", " + Esc(load) + "</h4>\n" +
-           TableOpen({Th("rank"), Th("method", true), Th(MetricAxis(metric)),
-                      Th("feedback ratio"), Th("adaptation time [s]"), Th("estimate error", true),
-                      Th("labeled data"), Th("models"), Th("parameters"),
-                      Th("CPU per step [\u00b5s]")},
+           TableOpen({Th("rank"), Th("method", true), Th(MetricAxis(metric)), Th("feedback ratio"),
+                      Th("adaptation time [s]"), Th("estimate error", true), Th("labeled data"),
+                      Th("models"), Th("parameters"), Th("CPU per step [\u00b5s]")},
                      "compared");
       auto row_html = [&](const Row& row, const std::string& rank) {
         const auto c = costs.find({robot, row.method});
@@ -319,10 +328,11 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
       for (const Row& b : bounds) h += row_html(b, "");
       for (const auto& [method, reason] : not_applicable) {
         h += "<tr data-robot=\"" + Esc(robot) + "\" data-method=\"" + Esc(method) +
-             "\" data-load=\"" + Esc(load) + "\" data-not-applicable=\"true\"><td class=\"na\">"
+             "\" data-load=\"" + Esc(load) +
+             "\" data-not-applicable=\"true\"><td class=\"na\">"
              "\u2013</td>" +
-             TdW(Esc(method)) + "<td class=\"na l\" colspan=\"8\">not applicable: " +
-             Esc(reason) + "</td></tr>\n";
+             TdW(Esc(method)) + "<td class=\"na l\" colspan=\"8\">not applicable: " + Esc(reason) +
+             "</td></tr>\n";
       }
       h += kTableClose;
     }
@@ -362,7 +372,9 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
           y_title += " (floor " + Num(*floor, "%.0e") + ")";
         }
         y["title"] = y_title;
-        const json xenc = {{"field", x}, {"type", "quantitative"}, {"title", title},
+        const json xenc = {{"field", x},
+                           {"type", "quantitative"},
+                           {"title", title},
                            {"scale", {{"type", "symlog"}}}};
         const json color = {{"field", "method"},
                             {"type", "nominal"},
@@ -395,18 +407,19 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
               {"color", color},
               {"stroke", color},
               {"shape",
-               {{"condition", {{"test", "datum.bound"}, {"value", "square"}}}, {"value", "circle"}}},
+               {{"condition", {{"test", "datum.bound"}, {"value", "square"}}},
+                {"value", "circle"}}},
               {"fillOpacity",
                {{"condition", {{"test", std::string("datum.") + flag}, {"value", 1}}},
                 {"value", 0.05}}},
               {"tooltip", tip}}}};
-        json spec = {{"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
-                     {"title", robot + ": " + MetricTitle(metric) + " against " +
-                                   (std::string(x) == "labeled_s" ? "training data"
-                                                                  : "compute per step")},
-                     {"data", {{"values", scatter}}},
-                     {"facet", {{"field", "load"}, {"type", "nominal"}, {"sort", d.axes.loads}}},
-                     {"columns", 3}};
+        json spec = {
+            {"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
+            {"title", robot + ": " + MetricTitle(metric) + " against " +
+                          (std::string(x) == "labeled_s" ? "training data" : "compute per step")},
+            {"data", {{"values", scatter}}},
+            {"facet", {{"field", "load"}, {"type", "nominal"}, {"sort", d.axes.loads}}},
+            {"columns", 3}};
         spec["spec"] = {{"width", 260}, {"height", 170}, {"layer", json::array({front, points})}};
         h += page->Chart(spec,
                          "Filled: on the Pareto front of the learned methods (no other is as "
