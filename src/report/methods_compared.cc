@@ -391,7 +391,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
                           {{"field", flag}, {"type", "nominal"}, {"title", "on the Pareto front"}}};
         const json front = {
             {"transform", json::array({{{"filter", std::string("datum.") + flag}}})},
-            {"mark", {{"type", "line"}, {"color", "#888"}, {"strokeDash", {4, 3}}}},
+            {"mark",
+             {{"type", "line"}, {"color", "#888"}, {"strokeDash", {4, 3}}, {"tooltip", true}}},
             {"encoding",
              {{"x", xenc}, {"y", y}, {"order", {{"field", x}, {"type", "quantitative"}}}}}};
         const json points = {

@@ -128,7 +128,7 @@ def check_report(adaptbench, results, out):
     cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
 
     # sections in order
-    want = ["headline", "summary", "papers", "learning", "switches", "noise", "heatmaps", "estimates",
+    want = ["headline", "summary", "papers", "compared", "learning", "switches", "noise", "heatmaps", "estimates",
             "snapshots", "failures", "metadata"]
     check(page.sections == want, f"sections {page.sections}, expected {want}")
     check("cdn" not in page.text.lower() and "<script src" not in page.text,
@@ -180,8 +180,18 @@ def check_report(adaptbench, results, out):
           f"learning curves: {per_section.get('learning', 0)}, expected {expected_learning}")
     check(per_section.get("heatmaps", 0) == expected_heat,
           f"heatmaps: {per_section.get('heatmaps', 0)}, expected {expected_heat}")
-    check(sum(per_section.values()) == expected_learning + expected_heat,
-          f"charts {per_section}, expected {expected_learning + expected_heat} in all")
+    # methods compared: per robot accuracy against training data and against compute, the noise
+    # chart with several noise levels, a chart per load with one switch
+    noises = {c["labels"]["noise"] for c in cells}
+    expected_compared = 0
+    if any("costs" in c for c in cells):
+        expected_compared = len(robots) * (2 + (len(noises) > 1))
+        expected_compared += len({(c["labels"]["robot"], c["labels"]["load"]) for c in cells
+                                  if len(c["metrics"].get("segments", [])) == 2})
+    check(per_section.get("compared", 0) == expected_compared,
+          f"methods compared: {per_section.get('compared', 0)} charts, expected {expected_compared}")
+    check(sum(per_section.values()) == expected_learning + expected_heat + expected_compared,
+          f"charts {per_section}, expected {expected_learning + expected_heat + expected_compared} in all")
 
     # summary tables: one per robot; every mean of summary.json is in its row, exactly
     tables = [t for t in page.tables if "summary" in t["class"].split()]
@@ -246,6 +256,30 @@ def check_report(adaptbench, results, out):
                 for href in c.get("links", []):
                     check(href[1:] in page.ids, f"headline link {href} has no target")
     check(any("headline" in t["class"].split() for t in page.tables), "headline tables")
+
+    # methods compared (the cells record their costs): per robot and load every method present,
+    # the headline metric equal to summary.json's, the learned ranked by it
+    compared = [t for t in page.tables if "compared" in t["class"].split()]
+    check(compared, "a Methods compared table")
+    for t in compared:
+        rows = t["rows"][1:]
+        robot, load = rows[0]["attrs"]["data-robot"], rows[0]["attrs"]["data-load"]
+        methods = {g["method"] for g in summary["groups"] if g["robot"] == robot and g["load"] == load}
+        check({r["attrs"]["data-method"] for r in rows} == methods,
+              f"methods compared {robot} {load}: {[r['attrs']['data-method'] for r in rows]} vs {methods}")
+        metric = "task_space_error" if any(
+            g["robot"] == robot and isinstance(g["metrics"].get("task_space_error", {}).get("mean"), (int, float))
+            for g in summary["groups"]) else "tracking_error"
+        ranked = []
+        for r in rows:
+            a = r["attrs"]
+            g = [g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
+                 (robot, a["data-method"], load, a["data-noise"])]
+            got = float(r["cells"][2]["attrs"]["data-mean"])
+            check(g and close(got, g[0]["metrics"][metric]["mean"]), f"methods compared {a}: {got}")
+            if "data-bound" not in a:
+                ranked.append(got)
+        check(ranked == sorted(ranked), f"methods compared {robot} {load}: not ranked {ranked}")
 
     # downloads: summary.csv has a row per group and metric, cells.csv one per cell
     with open(os.path.join(out, "summary.csv"), newline="") as f:
