@@ -226,18 +226,10 @@ json MethodPanels(json spec, const Axes& axes, const json& y, const json& band_y
       {"sort", axes.methods},
       {"header", {{"labelLimit", kWidth + 40}, {"labelExpr", ShortLabelExpr(axes.methods)}}}};
   spec["columns"] = kPageWidth / (kWidth + kPanelExtra);
-  spec["spec"] = {{"width", kWidth},
-                  {"height", 110},
-                  {"layer",
-                   {{{"mark", {{"type", "area"}, {"opacity", 0.15}, {"tooltip", true}}},
-                     {"encoding",
-                      {{"x", x},
-                       {"y", band_y},
-                       {"y2", {{"field", "max"}}},
-                       {"color", color},
-                       {"tooltip", tip}}}},
-                    {{"mark", {{"type", "line"}, {"point", true}}},
-                     {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}}}};
+  spec["spec"] = {
+      {"width", kWidth},
+      {"height", 110},
+      {"layer", BandLayers(x, y, band_y, color, tip, 0.15, {{"type", "line"}, {"point", true}})}};
   return spec;
 }
 

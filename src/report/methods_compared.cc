@@ -113,14 +113,7 @@ std::string CostCells(const Costs* c) {
 // with its seeds' band
 std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
   std::string h;
-  const json color = {{"field", "method"},
-                      {"type", "nominal"},
-                      {"scale", {{"domain", d.axes.methods}}},
-                      {"legend",
-                       {{"orient", "bottom"},
-                        {"columns", 3},
-                        {"labelLimit", 300},
-                        {"labelExpr", ShortLabelExpr(d.axes.methods)}}}};
+  const json color = MethodColorBelow(d.axes.methods);
   for (const std::string& robot : d.axes.robots) {
     const std::string metric = HeadlineMetric(d, robot);
     if (metric.empty()) continue;
@@ -221,16 +214,8 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                    {"data", {{"values", values}}},
                    {"width", 900},
                    {"height", 260},
-                   {"layer",
-                    {{{"mark", {{"type", "area"}, {"opacity", 0.12}, {"tooltip", true}}},
-                      {"encoding",
-                       {{"x", x},
-                        {"y", band_y},
-                        {"y2", {{"field", "max"}}},
-                        {"color", color},
-                        {"tooltip", tip}}}},
-                     {{"mark", {{"type", "line"}, {"strokeWidth", 1.3}, {"tooltip", true}}},
-                      {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}}}};
+                   {"layer", BandLayers(x, y, band_y, color, tip, 0.12,
+                                        {{"type", "line"}, {"strokeWidth", 1.3}})}};
       h += page->Chart(spec,
                        "The mean over seeds of the windowed RMS tracking error, the band from the "
                        "seeds' minimum to maximum; 0 is the switch.");
@@ -376,14 +361,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
                            {"type", "quantitative"},
                            {"title", title},
                            {"scale", {{"type", "symlog"}}}};
-        const json color = {{"field", "method"},
-                            {"type", "nominal"},
-                            {"scale", {{"domain", d.axes.methods}}},
-                            {"legend",
-                             {{"orient", "bottom"},
-                              {"columns", 3},
-                              {"labelLimit", 300},
-                              {"labelExpr", ShortLabelExpr(d.axes.methods)}}}};
+        const json color = MethodColorBelow(d.axes.methods);
         const json tip = {{{"field", "method"}, {"type", "nominal"}},
                           {{"field", "load"}, {"type", "nominal"}},
                           {{"field", "error"}, {"type", "quantitative"}, {"format", ".4g"}},

@@ -395,6 +395,35 @@ inline std::string ShortLabelExpr(const std::vector<std::string>& labels,
   return m.dump() + "[" + field + "] || " + field;
 }
 
+/// A colour encoding by method in the sweep's order, its legend below the chart with the
+/// short labels (full labels in tooltips).
+inline json MethodColorBelow(const std::vector<std::string>& methods, int columns = 3) {
+  return {{"field", "method"},
+          {"type", "nominal"},
+          {"scale", {{"domain", methods}}},
+          {"legend",
+           {{"orient", "bottom"},
+            {"columns", columns},
+            {"labelLimit", 300},
+            {"labelExpr", ShortLabelExpr(methods)}}}};
+}
+
+/// The two layers of a seed-band chart: the band from field "min" to "max" under `line`, both
+/// coloured by `color`.
+inline json BandLayers(const json& x, const json& y, const json& band_y, const json& color,
+                       const json& tip, double opacity, json line) {
+  line["tooltip"] = true;
+  return json::array({{{"mark", {{"type", "area"}, {"opacity", opacity}, {"tooltip", true}}},
+                       {"encoding",
+                        {{"x", x},
+                         {"y", band_y},
+                         {"y2", {{"field", "max"}}},
+                         {"color", color},
+                         {"tooltip", tip}}}},
+                      {{"mark", std::move(line)},
+                       {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}});
+}
+
 /// The sections written in their own files.
 std::string HeadlineHtml(const ReportData& d, int regressions, int improvements);
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
