@@ -63,36 +63,6 @@ json YScale(const std::string& metric) {
   return {{"zero", false}};
 }
 
-// A log axis spans at most this many decades below its largest value ("floor 1e-07" in its title):
-// an exact zero or a 1e-29 (the oracle's nMSE without noise) would otherwise stretch it and squash
-// every other line. Smaller values are drawn at the floor, which the axis title states; tooltips
-// keep them.
-constexpr int kLogDecades = 6;
-
-// the floor of a log axis over `fields` of `values`, if any value lies below it
-std::optional<double> LogFloor(const json& values, std::initializer_list<const char*> fields) {
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-  for (const json& v : values) {
-    for (const char* f : fields) {
-      if (!v.contains(f) || !v.at(f).is_number()) continue;
-      const double x = v.at(f).get<double>();
-      if (!std::isfinite(x)) continue;
-      hi = std::max(hi, x);
-      if (x > 0) lo = std::min(lo, x);
-    }
-  }
-  if (!(hi > 0)) return std::nullopt;
-  const double floor = std::pow(10.0, std::floor(std::log10(hi)) - kLogDecades);
-  bool below = false;
-  for (const json& v : values) {
-    for (const char* f : fields) {
-      if (v.contains(f) && v.at(f).is_number() && v.at(f).get<double>() < floor) below = true;
-    }
-  }
-  if (!below && lo >= floor) return std::nullopt;
-  return floor;
-}
-
 // the y scale of `metric` over `values`: logarithmic with a floor where the registry says so
 json YScaleOver(const std::string& metric, const json& values,
                 std::initializer_list<const char*> fields, std::string* axis_title) {

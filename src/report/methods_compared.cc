@@ -346,12 +346,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
         std::string y_title = MetricAxis(metric);
         json y = {{"field", "error"}, {"type", "quantitative"}};
         y["scale"] = {{"type", "log"}};
-        if (const auto floor = [&]() -> std::optional<double> {
-              double hi = 0.0;
-              for (const json& p : scatter) hi = std::max(hi, p.at("error").get<double>());
-              if (!(hi > 0)) return std::nullopt;
-              return std::pow(10.0, std::floor(std::log10(hi)) - 6);
-            }()) {
+        if (const auto floor = LogFloor(scatter, {"error"})) {
           y["scale"]["domainMin"] = *floor;
           y["scale"]["clamp"] = true;
           y_title += " (floor " + Num(*floor, "%.0e") + ")";

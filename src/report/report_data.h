@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -422,6 +423,37 @@ inline json BandLayers(const json& x, const json& y, const json& band_y, const j
                          {"tooltip", tip}}}},
                       {{"mark", std::move(line)},
                        {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}});
+}
+
+// A log axis spans at most this many decades below its largest value ("floor 1e-07" in its title):
+// an exact zero or a 1e-29 (the oracle's nMSE without noise) would otherwise stretch it and squash
+// every other line. Smaller values are drawn at the floor, which the axis title states; tooltips
+// keep them.
+inline constexpr int kLogDecades = 6;
+
+// the floor of a log axis over `fields` of `values`, if any value lies below it
+inline std::optional<double> LogFloor(const json& values,
+                                      std::initializer_list<const char*> fields) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const json& v : values) {
+    for (const char* f : fields) {
+      if (!v.contains(f) || !v.at(f).is_number()) continue;
+      const double x = v.at(f).get<double>();
+      if (!std::isfinite(x)) continue;
+      hi = std::max(hi, x);
+      if (x > 0) lo = std::min(lo, x);
+    }
+  }
+  if (!(hi > 0)) return std::nullopt;
+  const double floor = std::pow(10.0, std::floor(std::log10(hi)) - kLogDecades);
+  bool below = false;
+  for (const json& v : values) {
+    for (const char* f : fields) {
+      if (v.contains(f) && v.at(f).is_number() && v.at(f).get<double>() < floor) below = true;
+    }
+  }
+  if (!below && lo >= floor) return std::nullopt;
+  return floor;
 }
 
 /// The sections written in their own files.
