@@ -480,6 +480,38 @@ const std::vector<TrainingRequest>& CellMethod::training_phases() const {
   return state_->ep.requests;
 }
 
+void CheckTrajectory(const nlohmann::json& config, const std::string& file) {
+  const EpisodeConfig c = ParseEpisodeConfig(config, file, "");
+  const RobotSettings& robot = c.robot;
+  const bool eight = robot.trajectory == TrajectoryKind::kFigureEight;
+  const std::string field = eight ? "robot.figure_eight" : "robot.amplitude";
+  const sim::ArmModel arm = sim::ParseArmModel(robot.urdf_xml, robot.urdf);
+  // the trajectory, as the episode builds it (a figure-eight out of reach throws)
+  Trajectory t;
+  try {
+    t = BuildTrajectory(robot, arm, c.episode.dt);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError(file, field, e.what());
+  }
+  // every joint stays within its position limits over the period
+  for (int i = 0; i < arm.nq; ++i) {
+    const sim::JointModel& joint = arm.joints[i];
+    const double lo = t.q_table().row(i).minCoeff(), hi = t.q_table().row(i).maxCoeff();
+    constexpr double kSlack = 1e-9;  // [rad]
+    if (lo >= joint.lower - kSlack && hi <= joint.upper + kSlack) continue;
+    char range[160];
+    std::snprintf(range, sizeof range, "[%.4g, %.4g] rad, beyond its limits [%.4g, %.4g]", lo, hi,
+                  joint.lower, joint.upper);
+    throw ConfigError(file, field,
+                      "the trajectory of robot '" + robot.name + "' takes joint " +
+                          std::to_string(i) + " ('" + joint.name + "') over " + range + " of " +
+                          robot.urdf + " (choose a smaller " +
+                          (eight ? "figure_eight.size" : "amplitude") + " or another q0)");
+  }
+}
+
 void ProbeMethod(const nlohmann::json& config, const std::string& file,
                  const MethodRegistry& registry) {
   Episode ep(ParseEpisodeConfig(config, file, ""));

@@ -50,6 +50,13 @@ class CellMethod {
   std::unique_ptr<State> state_;
 };
 
+/// Builds the desired trajectory of the cell configuration `config` (as its episode would) and
+/// checks that the arm can follow it: a figure-eight the inverse kinematics cannot reach, or a
+/// joint path beyond the URDF's position limits, is an error in the trajectory's field.
+/// @throws ConfigError naming `file` and "robot.figure_eight" (a figure-eight) or
+///         "robot.amplitude" (joint sines), which the sweep parser reports at its robots[i].
+void CheckTrajectory(const nlohmann::json& config, const std::string& file);
+
 /// Makes the method of the cell configuration `config` on its robot, trajectory and load (no
 /// simulation): what the sweep parser runs to find parameters that cannot work on a robot.
 /// @throws ConfigError naming `file` and "method.params" (with the robot) when the method's

@@ -107,7 +107,12 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     if (in.contains("name")) {
       if (!in["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
       label = in["name"].get<std::string>();
-      urdf = sim::ResolveRobotPath(label, assets_dir);
+      try {
+        urdf = sim::ResolveRobotPath(label, assets_dir);
+      } catch (const ConfigError& e) {
+        // name the sweep entry that pointed at the missing robot or file
+        throw ConfigError(file, entry.is_string() ? path : path + ".name", e.what());
+      }
     } else {
       if (!in["urdf"].is_string()) throw ConfigError(file, path + ".urdf", "must be a string");
       urdf = in["urdf"].get<std::string>();
@@ -130,8 +135,15 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
   }
   // the robot travels with the cell as its URDF text, so a cell's id and numbers do not depend
   // on where the file was (shards run from different checkouts agree) but do change with it
-  const std::string xml = ReadTextFile(urdf);
-  const sim::ArmModel arm = sim::ParseArmModel(xml, urdf.string());
+  std::string xml;
+  sim::ArmModel arm;
+  try {
+    xml = ReadTextFile(urdf);
+    arm = sim::ParseArmModel(xml, urdf.string());
+  } catch (const ConfigError& e) {
+    // an unreadable or malformed URDF: its own message, at the sweep entry that named it
+    throw ConfigError(file, in.contains("urdf") ? path + ".urdf" : path, e.what());
+  }
   const int n = arm.nq;
 
   json out;

@@ -20,7 +20,7 @@ SweepResolvers BuiltinSweepResolvers() {
   r.payload = ResolvePayloadEntry;
   r.label = EntryLabel;
   r.cell = [](const nlohmann::json& config, const std::string& file) {
-    ParseEpisodeConfig(config, file);
+    CheckTrajectory(config, file);
   };
   return r;
 }
@@ -30,7 +30,7 @@ SweepResolvers BuiltinSweepResolvers(const MethodRegistry& registry) {
   // one probe per configuration without its seed: the seed changes no parameter's feasibility
   auto probed = std::make_shared<std::set<std::string>>();
   r.cell = [registry = &registry, probed](const nlohmann::json& config, const std::string& file) {
-    ParseEpisodeConfig(config, file);
+    CheckTrajectory(config, file);
     nlohmann::json key = config;
     key.erase("seed");
     if (probed->insert(key.dump()).second) ProbeMethod(config, file, *registry);
