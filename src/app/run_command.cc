@@ -42,7 +42,8 @@ std::string ShellWord(const std::string& s) {
 void PrintHelp() {
   std::printf(
       "usage: adaptbench run --sweep SWEEP.json --out DIR [--jobs N] [--shard i/N]\n"
-      "                      [--resume | --overwrite] [--no-render] [--assets DIR]\n\n"
+      "                      [--resume | --overwrite] [--schedule longest-first|grid]\n"
+      "                      [--no-render] [--assets DIR]\n\n"
       "Runs every cell of the sweep's grid robot x method x load x noise x seed and writes\n"
       "  DIR/cells/<id>.json   one file per cell (assets/schema/cell.schema.json)\n"
       "  DIR/summary.json      mean, std and 95%% CI over seeds per (robot, method, load, noise)\n"
@@ -58,6 +59,9 @@ void PrintHelp() {
       "                 the others; cells of another configuration are moved to DIR/set_aside/\n"
       "  --overwrite    DIR holds an earlier run's results: delete them first (without\n"
       "                 --resume or --overwrite such a DIR is refused)\n"
+      "  --schedule S   longest-first (default): cells start in decreasing order of their\n"
+      "                 expected cost (robot, method, episode length; the costs an earlier run\n"
+      "                 recorded in DIR), so no worker idles at the end; grid: in grid order\n"
       "  --no-render    skip the snapshots the sweep asks for\n"
       "  --assets DIR   robots, loads and payloads (default: $ADB_ASSETS, else the source\n"
       "                 tree's assets/)\n\n"
@@ -120,6 +124,13 @@ int RunSweepCommand(Args args) {
       options.resume = true;
     } else if (a.Is("--overwrite")) {
       options.overwrite = true;
+    } else if (a.Is("--schedule")) {
+      const std::string schedule = a.Value();
+      if (schedule != "longest-first" && schedule != "grid") {
+        throw ConfigError("", "--schedule",
+                          "must be longest-first or grid, got '" + TerminalSafe(schedule) + "'");
+      }
+      options.longest_first = schedule == "longest-first";
     } else if (a.Is("--no-render")) {
       render = false;
     } else if (a.Is("--assets")) {
@@ -150,7 +161,8 @@ int RunSweepCommand(Args args) {
     if (render::RenderingAvailable()) {
       snapshot_settings =
           harness::ParseSnapshotSettings(sweep.snapshots, sweep.file, "snapshots", sweep.cells);
-      for (const harness::SweepCell& c : sweep.cells) {
+      for (std::size_t i = 0; i < sweep.cells.size(); ++i) {
+        const harness::SweepCell c = sweep.cells.Cell(i, false);
         if (harness::SnapshotSelects(snapshot_settings, c)) snapshot_cells.insert(c.spec.id);
       }
       run_options.render = true;
@@ -181,6 +193,11 @@ int RunSweepCommand(Args args) {
       "(cells' CPU time %.1f s)\n",
       TerminalSafe(sweep.name).c_str(), r.total, r.ok, r.diverged, r.failed, r.resumed, wall,
       r.cpu_s);
+  if (r.ran > 0) {
+    std::printf(
+        "parallel efficiency: %.2f (CPU time of the %d cells run %.1f s / (%.1f s x %d jobs))\n",
+        r.parallel_efficiency, r.ran, r.ran_cpu_s, r.wall_s, r.jobs);
+  }
   const std::string dir = TerminalSafe(out_dir);
   if (r.set_aside > 0) {
     std::printf("set aside: %d cell files of another configuration, moved to %s\n", r.set_aside,

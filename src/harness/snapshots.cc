@@ -71,8 +71,7 @@ const SnapshotCamera* SnapshotSettings::CameraFor(const std::string& label) cons
 }
 
 SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file,
-                                       const std::string& path,
-                                       const std::vector<SweepCell>& cells) {
+                                       const std::string& path, const SweepGrid& cells) {
   if (!j.is_object()) {
     throw ConfigError(file, path, std::string("must be an object, got ") + j.type_name());
   }
@@ -82,14 +81,15 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file,
                 file, path);
   std::set<std::string> robots, methods, loads, noise, ids;
   std::set<std::uint64_t> seeds;
-  for (const SweepCell& c : cells) {
-    robots.insert(c.labels.robot);
-    methods.insert(c.labels.method);
-    methods.insert(c.spec.config.at("method").at("name").get<std::string>());
-    loads.insert(c.labels.load);
-    noise.insert(c.labels.noise);
-    ids.insert(c.spec.id);
-    seeds.insert(c.seed);
+  // the labels of the grid's axes; its ids only when asked for (a grid may be large)
+  robots.insert(cells.robot_labels().begin(), cells.robot_labels().end());
+  methods.insert(cells.method_labels().begin(), cells.method_labels().end());
+  for (const json& m : cells.methods()) methods.insert(m.at("name").get<std::string>());
+  loads.insert(cells.load_labels().begin(), cells.load_labels().end());
+  noise.insert(cells.noise_labels().begin(), cells.noise_labels().end());
+  seeds.insert(cells.seeds().begin(), cells.seeds().end());
+  if (j.is_object() && j.contains("cells")) {
+    for (std::size_t i = 0; i < cells.size(); ++i) ids.insert(cells.Id(i));
   }
   SnapshotSettings s;
   const std::string p = path.empty() ? "" : path + ".";
@@ -169,7 +169,7 @@ SnapshotSettings ParseSnapshotSettings(const json& j, const std::string& file,
 }
 
 bool SnapshotSelects(const SnapshotSettings& s, const SweepCell& cell) {
-  const std::string method_name = cell.spec.config.at("method").at("name").get<std::string>();
+  const std::string& method_name = cell.method_name;
   const bool method_ok =
       s.methods.empty() ||
       std::find(s.methods.begin(), s.methods.end(), cell.labels.method) != s.methods.end() ||

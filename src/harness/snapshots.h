@@ -39,6 +39,7 @@
 namespace adb::harness {
 
 struct SweepCell;
+class SweepGrid;
 
 /// A camera placement given in the sweep file; unset parts keep the robot's default.
 struct SnapshotCamera {
@@ -67,8 +68,7 @@ struct SnapshotSettings {
 /// name a label (or id, seed) of some cell of `cells`, the sweep's grid.
 /// @throws std::exception (ConfigError) naming the file and the JSON path of the bad field.
 SnapshotSettings ParseSnapshotSettings(const nlohmann::json& j, const std::string& file,
-                                       const std::string& path,
-                                       const std::vector<SweepCell>& cells);
+                                       const std::string& path, const SweepGrid& cells);
 
 /// Whether `settings` select `cell` for snapshots.
 bool SnapshotSelects(const SnapshotSettings& settings, const SweepCell& cell);

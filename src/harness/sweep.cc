@@ -14,11 +14,14 @@
 #include <exception>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <thread>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 
 #include "common/config_error.h"
@@ -32,6 +35,9 @@
 #endif
 #ifndef ADB_VERSION
 #define ADB_VERSION "unknown"
+#endif
+#ifndef ADB_CONFIGURED_COMMIT
+#define ADB_CONFIGURED_COMMIT "unknown"
 #endif
 
 namespace adb::harness {
@@ -154,11 +160,20 @@ std::string FormatDuration(double s) {
   return buf;
 }
 
-// progress on a stream: counts, elapsed, ETA; one line per cell or one refreshing line
+// progress on a stream: counts, elapsed, ETA; one line per cell or one refreshing line. The ETA
+// is the expected cost of the cells still queued and the rest of the running ones' (schedule.h),
+// scaled by the ratio of the finished cells' wall time to their expected cost, over the workers
 class Progress {
  public:
-  Progress(std::FILE* out, ProgressMode mode, int total, int resumed)
-      : out_(out), total_(total), done_(resumed), to_run_(total - resumed), start_(Clock::now()) {
+  Progress(std::FILE* out, ProgressMode mode, int total, int resumed, double queued_cost, int jobs)
+      : out_(out),
+        total_(total),
+        done_(resumed),
+        to_run_(total - resumed),
+        jobs_(std::max(1, jobs)),
+        queued_cost_(queued_cost),
+        running_(static_cast<std::size_t>(std::max(1, jobs))),
+        start_(Clock::now()) {
     if (mode == ProgressMode::kAuto) {
       mode = (out != nullptr && ::isatty(::fileno(out))) ? ProgressMode::kRefresh
                                                          : ProgressMode::kLines;
@@ -170,14 +185,27 @@ class Progress {
     }
   }
 
-  void CellDone(const SweepCell& cell, CellStatus status, const std::string& error, double wall_s) {
+  // worker `slot` starts a cell expected to cost `cost`
+  void CellStarted(int slot, double cost) {
     const std::lock_guard lock(mu_);
+    queued_cost_ -= cost;
+    running_[static_cast<std::size_t>(slot)] = {Clock::now(), cost, true};
+  }
+
+  void CellDone(int slot, const SweepCell& cell, CellStatus status, const std::string& error,
+                double wall_s) {
+    const std::lock_guard lock(mu_);
+    Running& r = running_[static_cast<std::size_t>(slot)];
+    r.active = false;
+    done_cost_ += r.cost;
+    done_wall_ += wall_s;
     ++done_;
     ++ran_;
     if (status == CellStatus::kFailed) ++failed_;
     if (mode_ == ProgressMode::kOff) return;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    const double eta = elapsed / ran_ * (to_run_ - ran_);
+    const Clock::time_point now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = Eta(now);
     const std::string counts = "[" + std::to_string(done_) + "/" + std::to_string(total_) + "]";
     const std::string times = "failed " + std::to_string(failed_) + " | elapsed " +
                               FormatDuration(elapsed) + " | ETA " + FormatDuration(eta);
@@ -204,10 +232,34 @@ class Progress {
   }
 
  private:
+  struct Running {
+    Clock::time_point start;
+    double cost = 0.0;
+    bool active = false;
+  };
+
+  // the expected wall time left [s]: queued work shared by the workers, and at least the
+  // longest rest of a running cell
+  double Eta(Clock::time_point now) const {
+    const double scale = done_cost_ > 0.0 ? done_wall_ / done_cost_ : 1.0;
+    double running_rest = 0.0, longest_rest = 0.0;
+    for (const Running& r : running_) {
+      if (!r.active) continue;
+      const double rest =
+          std::max(0.0, r.cost * scale - std::chrono::duration<double>(now - r.start).count());
+      running_rest += rest;
+      longest_rest = std::max(longest_rest, rest);
+    }
+    return std::max(longest_rest, (std::max(0.0, queued_cost_) * scale + running_rest) / jobs_);
+  }
+
   std::FILE* out_;
   ProgressMode mode_ = ProgressMode::kOff;
   std::mutex mu_;
-  int total_, done_, to_run_, ran_ = 0, failed_ = 0;
+  int total_, done_, to_run_, jobs_, ran_ = 0, failed_ = 0;
+  double queued_cost_;                    // expected cost of the cells not started [s]
+  double done_cost_ = 0, done_wall_ = 0;  // expected cost and wall time of the finished cells
+  std::vector<Running> running_;          // by worker
   Clock::time_point start_;
 };
 
@@ -228,10 +280,81 @@ CellOutcome RunOneCell(const CellRunner& runner, const SweepCell& cell) {
   }
 }
 
-json GridEntry(const SweepCell& c) {
-  return json{{"id", c.spec.id},         {"index", c.index},          {"seed", c.seed},
-              {"robot", c.labels.robot}, {"method", c.labels.method}, {"load", c.labels.load},
-              {"noise", c.labels.noise}};
+// JSON text of each label of an axis
+std::vector<std::string> Quoted(const std::vector<std::string>& labels) {
+  std::vector<std::string> out;
+  for (const std::string& l : labels) out.push_back(json(l).dump());
+  return out;
+}
+
+// sweep.json: the document of `index` with its grid and cell list written from the grid, one
+// entry a line, so that a grid of a million cells never becomes a JSON tree in memory
+void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const SweepGrid& grid,
+                     Shard shard) {
+  index.grid = json::array();
+  index.cells.clear();
+  json rest = index.ToJson();
+  rest.erase("grid");
+  rest.erase("cells");
+  const std::vector<std::string> robots = Quoted(grid.robot_labels()),
+                                 methods = Quoted(grid.method_labels()),
+                                 loads = Quoted(grid.load_labels()),
+                                 noise = Quoted(grid.noise_labels());
+  const std::size_t n = ShardSize(grid.size(), shard);
+  std::string out;
+  out.reserve(64 + grid.size() * 150 + n * 24);
+  out += "{\n \"grid\": [";
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const SweepGrid::Position p = grid.At(i);
+    out += i == 0 ? "\n  " : ",\n  ";
+    out += "{\"id\": \"" + grid.Id(i) + "\", \"index\": " + std::to_string(i) +
+           ", \"load\": " + loads[p.load] + ", \"method\": " + methods[p.method] +
+           ", \"noise\": " + noise[p.noise] + ", \"robot\": " + robots[p.robot] +
+           ", \"seed\": " + std::to_string(grid.seeds()[p.seed]) + "}";
+  }
+  out += "\n ],\n \"cells\": [";
+  for (std::size_t k = 0; k < n; ++k) {
+    out += k == 0 ? "\n  \"" : ",\n  \"";
+    out += grid.Id(ShardCellIndex(shard, k)) + "\"";
+  }
+  out += "\n ]";
+  for (const auto& [key, value] : rest.items()) {
+    // nested lines one step deeper (a dump holds no raw newline inside a string)
+    std::string text = value.dump(1);
+    std::string indented;
+    indented.reserve(text.size() + text.size() / 8);
+    for (const char c : text) {
+      indented += c;
+      if (c == '\n') indented += ' ';
+    }
+    out += ",\n " + json(key).dump() + ": " + indented;
+  }
+  out += "\n}\n";
+  WriteFileAtomic(path, out);
+}
+
+// the CPU time an earlier run recorded in each readable cell file (timing.cpu_s), by file stem
+std::unordered_map<std::string, double> RecordedCosts(const std::vector<fs::path>& files) {
+  std::unordered_map<std::string, double> out;
+  for (const fs::path& f : files) {
+    try {
+      const json doc = ReadJsonFile(f);
+      const json& cpu = doc.at("timing").at("cpu_s");
+      if (cpu.is_number() && cpu.get<double>() >= 0.0) out[f.stem().string()] = cpu.get<double>();
+    } catch (const std::exception&) {
+      // an unreadable file or one without a cost tells nothing: the estimate stands
+    }
+  }
+  return out;
+}
+
+// the CPU time of a finished cell, its wall time when the runner measured none
+double CellCpuSeconds(const CellOutcome& outcome, double wall_s) {
+  const json& t = outcome.timing;
+  if (t.is_object() && t.contains("cpu_s") && t.at("cpu_s").is_number()) {
+    return t.at("cpu_s").get<double>();
+  }
+  return wall_s;
 }
 
 void Tally(const CellDocument& doc, SweepResult* result) {
@@ -310,12 +433,16 @@ void ClaimOutDir(const fs::path& dir, const SweepOptions& options) {
 
 // With --resume, the cell files of another configuration (not in this sweep's grid) are moved
 // to set_aside/ so that cells/ holds this sweep's alone, for report, merge and compare alike
-int SetAsideForeignCells(const fs::path& dir, const Sweep& sweep, fs::path* where) {
-  std::set<std::string> ids;
-  for (const SweepCell& c : sweep.cells) ids.insert(c.spec.id);
+int SetAsideForeignCells(const fs::path& dir, const SweepGrid& grid, fs::path* where) {
+  const std::vector<fs::path> files = CellFiles(dir / "cells");
+  if (files.empty()) return 0;
+  std::vector<std::string> ids;
+  ids.reserve(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) ids.push_back(grid.Id(i));
+  std::sort(ids.begin(), ids.end());
   int moved = 0;
-  for (const fs::path& f : CellFiles(dir / "cells")) {
-    if (ids.count(f.stem().string()) > 0) continue;
+  for (const fs::path& f : files) {
+    if (std::binary_search(ids.begin(), ids.end(), f.stem().string())) continue;
     *where = dir / "set_aside";
     fs::create_directories(*where);
     fs::rename(f, *where / f.filename());
@@ -370,6 +497,9 @@ json CollectRunMeta() {
                                           " status --porcelain --untracked-files=no 2>/dev/null")) {
       git["dirty"] = !Trim(*status).empty();
     }
+  } else if (const std::string configured = ADB_CONFIGURED_COMMIT; configured != "unknown") {
+    // no source tree to ask: the commit the build was configured at (modified or not unknown)
+    git["commit"] = configured;
   }
   char host[256] = {};
   json host_name = nullptr;
@@ -406,35 +536,69 @@ CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
 }
 
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options) {
+  const Clock::time_point t_run = Clock::now();
   CheckOutDir(options.out_dir);
-  const std::vector<SweepCell> cells = SelectShard(sweep.cells, options.shard);
+  const SweepGrid& grid = sweep.cells;
+  const std::size_t n = ShardSize(grid.size(), options.shard);
   const fs::path cells_dir = options.out_dir / "cells";
   fs::create_directories(cells_dir);
   const DirLock dir_lock(options.out_dir);
   RemoveStaleTemps(options.out_dir);
   RemoveStaleTemps(cells_dir);
+  // what the cells already there cost, read before --overwrite removes them
+  const std::unordered_map<std::string, double> recorded = RecordedCosts(CellFiles(cells_dir));
   ClaimOutDir(options.out_dir, options);
 
   // keep the finished cells of an earlier run of this configuration, set the others aside
   SweepResult result;
-  result.total = static_cast<int>(cells.size());
+  result.total = static_cast<int>(n);
   if (options.resume) {
-    result.set_aside = SetAsideForeignCells(options.out_dir, sweep, &result.set_aside_dir);
+    result.set_aside = SetAsideForeignCells(options.out_dir, grid, &result.set_aside_dir);
   }
-  std::vector<CellDocument> docs(cells.size());
-  std::vector<char> finished(cells.size(), 0);
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  std::set<std::string> present;
+  if (options.resume) {
+    for (const fs::path& f : CellFiles(cells_dir)) present.insert(f.stem().string());
+  }
+  std::vector<std::unique_ptr<CellDocument>> docs(n);
+  std::vector<char> finished(n, 0);
+  std::vector<std::size_t> todo;  // positions in the shard
+  std::vector<CellCost> costs(n);
+  std::vector<double> combination_cost(grid.combinations(), -1.0);
+  const CellCostModel& model = options.cost_model;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = ShardCellIndex(options.shard, k);
+    const std::string id = grid.Id(i);
+    // what the cell is expected to cost: once per configuration but the seed
+    double& estimate = combination_cost[grid.CombinationOf(i)];
+    if (estimate < 0.0) {
+      const json config = grid[grid.CombinationOf(i) * grid.seeds().size()].spec.config;
+      estimate = model ? model(config) : EstimateCellCost(config);
+    }
+    const SweepGrid::Position p = grid.At(i);
+    costs[k].estimate = estimate;
+    costs[k].group = static_cast<int>(p.robot * grid.methods().size() + p.method);
+    if (const auto it = recorded.find(id); it != recorded.end()) costs[k].recorded = it->second;
     std::optional<CellDocument> kept;
-    if (options.resume) kept = ReadFinishedCell(cells_dir / (cells[i].spec.id + ".json"), cells[i]);
+    if (present.count(id) > 0) kept = ReadFinishedCell(cells_dir / (id + ".json"), grid[i]);
     if (kept) {
-      docs[i] = std::move(*kept);
-      finished[i] = 1;
+      docs[k] = std::make_unique<CellDocument>(std::move(*kept));
+      finished[k] = 1;
       ++result.resumed;
     } else {
-      todo.push_back(i);
+      todo.push_back(k);
     }
   }
+  // longest expected first
+  const std::vector<double> expected = ExpectedCosts(costs);
+  std::vector<double> todo_cost(todo.size());
+  double queued_cost = 0.0;
+  for (std::size_t j = 0; j < todo.size(); ++j) {
+    todo_cost[j] = expected[todo[j]];
+    queued_cost += todo_cost[j];
+  }
+  std::vector<std::size_t> order(todo.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (options.longest_first) order = LongestFirst(todo_cost);
 
   // sweep.json: what this directory holds
   const json run_meta = CollectRunMeta();
@@ -443,43 +607,52 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   index.file = sweep.file;
   index.sweep_id = sweep.id;
   index.sweep = sweep.resolved;
-  for (const SweepCell& c : sweep.cells) index.grid.push_back(GridEntry(c));
   index.shard = {{"index", options.shard.index}, {"count", options.shard.count}};
-  for (const SweepCell& c : cells) index.cells.push_back(c.spec.id);
   index.start_time = NowIso8601();
   index.meta = run_meta;
-  WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
+  WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
 
   // the pool: each worker takes the next cell until none is left or a write failed
   int jobs =
       options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
   jobs = std::clamp(jobs, 1, std::max(1, static_cast<int>(todo.size())));
-  Progress progress(options.progress, options.progress_mode, result.total, result.resumed);
+  Progress progress(options.progress, options.progress_mode, result.total, result.resumed,
+                    queued_cost, jobs);
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex error_mu;
   std::exception_ptr error;
+  std::mutex cost_mu;
+  double ran_cpu_s = 0.0;
+  int ran = 0;
   const StopSignals signals(options.handle_signals);
   auto stop_requested = [&] {
     return g_stop_signal.load() != 0 ||
            (options.stop_request != nullptr && options.stop_request->load());
   };
-  auto worker = [&] {
+  auto worker = [&](int slot) {
     while (!stop.load() && !stop_requested()) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      const std::size_t i = todo[k];
-      const SweepCell& cell = cells[i];
+      const std::size_t q = next.fetch_add(1);
+      if (q >= order.size()) return;
+      const std::size_t k = todo[order[q]];
+      const SweepCell cell = grid[ShardCellIndex(options.shard, k)];
       try {
+        progress.CellStarted(slot, todo_cost[order[q]]);
         const std::string start = NowIso8601();
         const Clock::time_point t0 = Clock::now();
         const CellOutcome outcome = RunOneCell(runner, cell);
         const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-        CellDocument doc = MakeCellDocument(cell, outcome, run_meta, start, wall_s);
-        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc.ToJson()));
-        docs[i] = std::move(doc);
-        finished[i] = 1;
-        progress.CellDone(cell, outcome.status, outcome.error, wall_s);
+        auto doc = std::make_unique<CellDocument>(
+            MakeCellDocument(cell, outcome, run_meta, start, wall_s));
+        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc->ToJson()));
+        docs[k] = std::move(doc);
+        finished[k] = 1;
+        {
+          const std::lock_guard lock(cost_mu);
+          ran_cpu_s += CellCpuSeconds(outcome, wall_s);
+          ++ran;
+        }
+        progress.CellDone(slot, cell, outcome.status, outcome.error, wall_s);
       } catch (...) {
         const std::lock_guard lock(error_mu);
         if (!error) error = std::current_exception();
@@ -488,32 +661,42 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
     }
   };
   std::vector<std::jthread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
-  worker();
+  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker, t);
+  worker(0);
   for (std::jthread& t : threads) t.join();
   progress.Finish();
   if (error) std::rethrow_exception(error);
   if (stop_requested()) {
     result.interrupted_by = g_stop_signal.load() != 0 ? g_stop_signal.load() : -1;
   }
+  result.jobs = jobs;
+  result.ran = ran;
+  result.ran_cpu_s = ran_cpu_s;
+  result.wall_s = std::chrono::duration<double>(Clock::now() - t_run).count();
+  if (ran > 0 && result.wall_s > 0.0) {
+    result.parallel_efficiency = ran_cpu_s / (result.wall_s * jobs);
+  }
 
   // the summary over seeds, of the cells that finished
   std::vector<CellDocument> done;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (finished[i]) {
-      done.push_back(std::move(docs[i]));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (finished[k]) {
+      done.push_back(std::move(*docs[k]));
+      docs[k].reset();
     } else {
       ++result.not_run;
+      // sweep.json says which cells are still to run, so that readers tell them from lost ones
+      index.not_run.push_back(grid.Id(ShardCellIndex(options.shard, k)));
     }
   }
   for (const CellDocument& doc : done) Tally(doc, &result);
-  if (result.not_run > 0) {
-    // sweep.json says which cells are still to run, so that readers tell them from lost ones
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (!finished[i]) index.not_run.push_back(cells[i].spec.id);
-    }
-    WriteFileAtomic(options.out_dir / "sweep.json", Pretty(index.ToJson()));
-  }
+  index.run = {{"jobs", jobs},
+               {"cells_run", ran},
+               {"cpu_s", ran_cpu_s},
+               {"wall_s", result.wall_s},
+               {"parallel_efficiency", ran > 0 ? json(result.parallel_efficiency) : json(nullptr)},
+               {"end_time", NowIso8601()}};
+  WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
   WriteFileAtomic(options.out_dir / "summary.json",
                   Pretty(results::Summarize(done, sweep.name, sweep.id).ToJson()));
   return result;

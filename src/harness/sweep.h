@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "harness/cell.h"
+#include "harness/schedule.h"
 #include "harness/sweep_config.h"
 #include "results/document.h"
 
@@ -52,6 +53,11 @@ struct SweepOptions {
   const std::atomic<bool>* stop_request = nullptr;
   std::FILE* progress = stderr;  // where progress goes
   ProgressMode progress_mode = ProgressMode::kAuto;
+  /// The expected CPU time of a cell (schedule.h), asked once per configuration but the seed
+  /// (with the first seed's configuration); unset: EstimateCellCost.
+  CellCostModel cost_model;
+  /// Unset, cells start in grid order instead (the estimates still drive the ETA).
+  bool longest_first = true;
 };
 
 /// What a sweep run did.
@@ -70,6 +76,13 @@ struct SweepResult {
   /// Cell files of another configuration moved out of cells/ by --resume, and where to.
   int set_aside = 0;
   std::filesystem::path set_aside_dir;
+  int jobs = 0;          // worker threads of the run
+  int ran = 0;           // cells this run ran (kept ones aside)
+  double ran_cpu_s = 0;  // their CPU time (timing.cpu_s; their wall time without one) [s]
+  double wall_s = 0;     // from the start of the run to the end of its last cell [s]
+  /// ran_cpu_s / (wall_s × jobs): the share of the workers' time spent computing cells (1 for
+  /// a perfect schedule on an idle machine); 0 when no cell ran.
+  double parallel_efficiency = 0;
   /// 128 + the signal when interrupted (130 SIGINT, 143 SIGTERM), else 0 when every cell
   /// finished (ok or diverged), 1 when some failed.
   int ExitCode() const {
@@ -81,18 +94,20 @@ struct SweepResult {
 
 /// Metadata of this build and host, collected once per run: {"adaptbench_version",
 /// "schema_version", "git": {"commit", "dirty"}, "compiler", "cxx_flags", "build_type", "host",
-/// "cpu"}. Git is asked about the source tree (ADB_SOURCE_DIR) at run time; unknown values are
-/// null.
+/// "cpu"}. Git is asked about the source tree (ADB_SOURCE_DIR) at run time; without one, the
+/// commit is the one the build was configured at (dirty null), if known; unknown values are null.
 nlohmann::json CollectRunMeta();
 
 /// Runs the cells of `options.shard` of `sweep` with `runner` and writes the result directory.
-/// A runner exception marks its cell failed; the sweep goes on. Stale temporary files in the
-/// directory are removed first. With `resume`, a cell whose file is a valid cell document
-/// (results::ReadCellFile) with the cell's id and exactly its configuration, status ok or
-/// diverged, and whose listed snapshot files are all present, is kept (not re-run, not re-drawn);
-/// every other cell is (re)run, except that a cell file of another schema version stops the run
-/// before anything is written (ConfigError, the same message as every reader gives).
-/// The directory is locked (`.adaptbench.lock`, flock) for the life of the run.
+/// Cells start longest-expected-first (schedule.h): the estimate of `options.cost_model`, or
+/// the cost (timing.cpu_s) an earlier run of the same cell recorded in the directory, read
+/// before --overwrite removes it. A runner exception marks its cell failed; the sweep goes on.
+/// Stale temporary files in the directory are removed first. With `resume`, a cell whose file is a
+/// valid cell document (results::ReadCellFile) with the cell's id and exactly its configuration,
+/// status ok or diverged, and whose listed snapshot files are all present, is kept (not re-run, not
+/// re-drawn); every other cell is (re)run, except that a cell file of another schema version stops
+/// the run before anything is written (ConfigError, the same message as every reader gives). The
+/// directory is locked (`.adaptbench.lock`, flock) for the life of the run.
 /// @throws std::exception if the directory or a file cannot be written, or (ConfigError) if
 ///         another run holds the directory's lock.
 SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOptions& options);

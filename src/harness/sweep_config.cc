@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <utility>
 
 #include "common/check.h"
@@ -259,10 +260,17 @@ void CheckCell(const SweepResolvers& resolvers, const json& config, const std::s
   }
 }
 
+// 16 lowercase hex digits
+std::string HexId(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
 }  // namespace
 
-std::uint64_t Fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
+std::uint64_t Fnv1a64(std::string_view bytes, std::uint64_t state) {
+  std::uint64_t h = state;
   for (const char c : bytes) {
     h ^= static_cast<unsigned char>(c);
     h *= 0x100000001b3ULL;
@@ -270,10 +278,84 @@ std::uint64_t Fnv1a64(std::string_view bytes) {
   return h;
 }
 
-std::string ConfigId(const nlohmann::json& config) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, Fnv1a64(config.dump()));
-  return buf;
+std::string ConfigId(const nlohmann::json& config) { return HexId(Fnv1a64(config.dump())); }
+
+SweepGrid::SweepGrid(std::vector<json> robots, std::vector<std::string> robot_labels,
+                     std::vector<json> methods, std::vector<json> loads,
+                     std::vector<std::string> load_labels, std::vector<json> noise,
+                     std::vector<std::string> noise_labels, std::vector<std::uint64_t> seeds,
+                     json episode)
+    : robots_(std::move(robots)),
+      methods_(std::move(methods)),
+      loads_(std::move(loads)),
+      noise_(std::move(noise)),
+      robot_labels_(std::move(robot_labels)),
+      load_labels_(std::move(load_labels)),
+      noise_labels_(std::move(noise_labels)),
+      seeds_(std::move(seeds)),
+      episode_(std::move(episode)) {
+  for (const json& m : methods_) method_labels_.push_back(m.at("label").get<std::string>());
+  const std::size_t nr = robots_.size(), nm = methods_.size(), nl = loads_.size(),
+                    nn = noise_.size();
+  size_ = nr * nm * nl * nn * seeds_.size();
+  // a configuration's compact text, keys sorted: episode, load, method, noise, robot, seed
+  std::vector<std::string> robot_text, method_text, noise_text;
+  for (const json& r : robots_) robot_text.push_back(r.dump());
+  for (const json& m : methods_) method_text.push_back(m.dump());
+  for (const json& n : noise_) noise_text.push_back(n.dump());
+  const std::uint64_t h_episode = Fnv1a64("{\"episode\":" + episode_.dump() + ",\"load\":");
+  id_prefix_.assign(nr * nm * nl * nn, 0);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::uint64_t h_load = Fnv1a64(loads_[l].dump() + ",\"method\":", h_episode);
+    for (std::size_t m = 0; m < nm; ++m) {
+      const std::uint64_t h_method = Fnv1a64(method_text[m] + ",\"noise\":", h_load);
+      for (std::size_t n = 0; n < nn; ++n) {
+        const std::uint64_t h_noise = Fnv1a64(noise_text[n] + ",\"robot\":", h_method);
+        for (std::size_t r = 0; r < nr; ++r) {
+          id_prefix_[((r * nm + m) * nl + l) * nn + n] =
+              Fnv1a64(robot_text[r] + ",\"seed\":", h_noise);
+        }
+      }
+    }
+  }
+}
+
+SweepGrid::Position SweepGrid::At(std::size_t index) const {
+  ADB_THROW_UNLESS_MSG(index < size_, "SweepGrid: cell " + std::to_string(index) +
+                                          " of a grid of " + std::to_string(size_));
+  Position p;
+  p.seed = index % seeds_.size();
+  std::size_t rest = index / seeds_.size();
+  p.noise = rest % noise_.size();
+  rest /= noise_.size();
+  p.load = rest % loads_.size();
+  rest /= loads_.size();
+  p.method = rest % methods_.size();
+  p.robot = rest / methods_.size();
+  return p;
+}
+
+std::string SweepGrid::Id(std::size_t index) const {
+  const Position p = At(index);
+  const std::string tail = std::to_string(seeds_[p.seed]) + "}";
+  return HexId(Fnv1a64(tail, id_prefix_[CombinationOf(index)]));
+}
+
+SweepCell SweepGrid::Cell(std::size_t index, bool with_config) const {
+  const Position p = At(index);
+  SweepCell cell;
+  cell.spec.id = Id(index);
+  if (with_config) {
+    cell.spec.config =
+        json{{"robot", robots_[p.robot]}, {"method", methods_[p.method]}, {"load", loads_[p.load]},
+             {"noise", noise_[p.noise]},  {"seed", seeds_[p.seed]},       {"episode", episode_}};
+  }
+  cell.labels = {robot_labels_[p.robot], method_labels_[p.method], load_labels_[p.load],
+                 noise_labels_[p.noise]};
+  cell.method_name = methods_[p.method].at("name").get<std::string>();
+  cell.seed = seeds_[p.seed];
+  cell.index = static_cast<int>(index);
+  return cell;
 }
 
 Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const MethodRegistry& registry,
@@ -378,40 +460,33 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                         {"snapshots", sweep.snapshots}};
   sweep.id = ConfigId(sweep.resolved);
 
-  // the grid: robot-major, seed fastest
-  std::map<std::string, int> ids;
-  int index = 0;
-  for (std::size_t r = 0; r < robots.size(); ++r) {
-    for (std::size_t m = 0; m < methods.size(); ++m) {
-      for (std::size_t l = 0; l < loads.size(); ++l) {
-        for (std::size_t n = 0; n < noise.size(); ++n) {
-          for (const std::uint64_t seed : seeds) {
-            SweepCell cell;
-            cell.spec.config =
-                json{{"robot", robots[r]}, {"method", methods[m]}, {"load", loads[l]},
-                     {"noise", noise[n]},  {"seed", seed},         {"episode", episode}};
-            cell.spec.id = ConfigId(cell.spec.config);
-            CheckCell(resolvers, cell.spec.config, file,
-                      {{"robot", Elem("robots", r)},
-                       {"method", Elem("methods", m)},
-                       {"load", Elem("loads", l)},
-                       {"noise", Elem("noise", n)},
-                       {"seed", "seeds"},
-                       {"episode", "episode"}});
-            cell.labels = {robot_labels[r], method_labels[m], load_labels[l], noise_labels[n]};
-            cell.seed = seed;
-            cell.index = index;
-            const auto [it, inserted] = ids.emplace(cell.spec.id, index);
-            if (!inserted) {
-              throw ConfigError(file, "",
-                                "cells " + std::to_string(it->second) + " and " +
-                                    std::to_string(index) + " have the same id " + cell.spec.id);
-            }
-            sweep.cells.push_back(std::move(cell));
-            ++index;
-          }
-        }
-      }
+  // the grid: robot-major, seed fastest, generated on demand
+  sweep.cells = SweepGrid(robots, robot_labels, methods, loads, load_labels, noise, noise_labels,
+                          seeds, episode);
+  const SweepGrid& grid = sweep.cells;
+  // each configuration but the seed is checked once, with the first seed (seeds are
+  // non-negative integers, checked above, and change no other field)
+  for (std::size_t k = 0; k < grid.combinations(); ++k) {
+    const SweepCell cell = grid[k * seeds.size()];
+    const SweepGrid::Position p = grid.At(cell.index);
+    CheckCell(resolvers, cell.spec.config, file,
+              {{"robot", Elem("robots", p.robot)},
+               {"method", Elem("methods", p.method)},
+               {"load", Elem("loads", p.load)},
+               {"noise", Elem("noise", p.noise)},
+               {"seed", "seeds"},
+               {"episode", "episode"}});
+  }
+  // distinct configurations hash to distinct ids, but for a collision of the 64-bit hash
+  std::unordered_map<std::uint64_t, std::size_t> ids;
+  ids.reserve(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const std::string id = grid.Id(i);
+    const auto [it, inserted] = ids.emplace(std::stoull(id, nullptr, 16), i);
+    if (!inserted) {
+      throw ConfigError(file, "",
+                        "cells " + std::to_string(it->second) + " and " + std::to_string(i) +
+                            " have the same id " + id);
     }
   }
   if (!sweep.snapshots.is_null())
@@ -441,11 +516,17 @@ Shard ParseShard(const std::string& text) {
   return shard;
 }
 
-std::vector<SweepCell> SelectShard(const std::vector<SweepCell>& cells, Shard shard) {
+std::size_t ShardSize(std::size_t grid_size, Shard shard) {
+  const auto index = static_cast<std::size_t>(shard.index);
+  const auto count = static_cast<std::size_t>(shard.count);
+  return grid_size <= index ? 0 : (grid_size - index + count - 1) / count;
+}
+
+std::vector<SweepCell> SelectShard(const SweepGrid& cells, Shard shard) {
   std::vector<SweepCell> out;
-  for (const SweepCell& c : cells) {
-    if (c.index % shard.count == shard.index) out.push_back(c);
-  }
+  const std::size_t n = ShardSize(cells.size(), shard);
+  out.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) out.push_back(cells[ShardCellIndex(shard, k)]);
   return out;
 }
 

@@ -385,6 +385,7 @@ json SweepIndex::ToJson() const {
   if (start_time) doc["start_time"] = *start_time;
   if (!meta.is_null()) doc["meta"] = meta;
   if (!merged_from.is_null()) doc["merged_from"] = merged_from;
+  if (!run.is_null()) doc["run"] = run;
   return doc;
 }
 
@@ -434,6 +435,7 @@ SweepIndex SweepIndex::FromJson(const json& doc, const std::string& file) {
   }
   s.meta = doc.value("meta", json());
   s.merged_from = doc.value("merged_from", json());
+  s.run = doc.value("run", json());
   return s;
 }
 

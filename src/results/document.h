@@ -136,6 +136,10 @@ struct SweepIndex {
   std::optional<std::string> start_time;  ///< written only when set
   nlohmann::json meta;                    ///< written only when not null
   nlohmann::json merged_from;             ///< written only when not null
+  /// Facts of the run that wrote the directory, written when it ends (only when not null):
+  /// {"jobs", "cells_run", "cpu_s" (of the cells run), "wall_s", "parallel_efficiency"
+  /// (cpu_s / (wall_s × jobs), null when no cell ran), "end_time"}.
+  nlohmann::json run;
 
   nlohmann::json ToJson() const;
   /// Checks the schema version, `grid` (objects with a string id) and `cells` (strings).

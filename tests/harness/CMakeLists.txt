@@ -1,5 +1,5 @@
 adb_add_test(harness_test
-  SOURCES sweep_config_test.cc sweep_test.cc method_params_test.cc
+  SOURCES sweep_config_test.cc sweep_test.cc schedule_test.cc method_params_test.cc
   DEPS adb::harness
   LABELS harness)
 

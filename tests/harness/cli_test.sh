@@ -65,6 +65,19 @@ expect 2 "bad_seeds.json: seeds[2]: duplicate seed 2 (also seeds[1])" \
   "$bin" run --sweep "$sweeps/bad_seeds.json" --out "$out"
 expect 2 "bad_method_param.json: methods[0].params" "$bin" run --sweep "$sweeps/bad_method_param.json" --out "$out"
 expect 2 "bad_malformed.json: malformed JSON at line 3" "$bin" run --sweep "$sweeps/bad_malformed.json" --out "$out"
+# a robot the sweep names that is not there, and trajectories the arm cannot follow: refused at
+# parse time, naming the sweep file and the robot entry's field
+expect 2 "bad_missing_urdf.json: robots[1]: does/not/exist.urdf: no such URDF file" \
+  "$bin" run --sweep "$sweeps/bad_missing_urdf.json" --out "$out"
+expect 2 "bad_missing_urdf_key.json: robots[1].urdf: no such file does/not/exist.urdf" \
+  "$bin" run --sweep "$sweeps/bad_missing_urdf_key.json" --out "$out"
+expect 2 "bad_figure_eight_reach.json: robots[1].figure_eight: figure-eight out of reach for robot 'iiwa14'" \
+  "$bin" run --sweep "$sweeps/bad_figure_eight_reach.json" --out "$out"
+expect 2 "bad_joint_limits.json: robots[1].amplitude: the trajectory of robot 'arm3_wide' takes joint 0" \
+  "$bin" run --sweep "$sweeps/bad_joint_limits.json" --out "$out"
+grep -qF "beyond its limits [-2.6, 2.6]" "$work/stderr" || fail "the joint-limit message lacks the limits: $(cat "$work/stderr")"
+expect 2 "--schedule: must be longest-first or grid, got 'random'" \
+  "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --schedule random
 [[ -e $out ]] && fail "bad input created $out"
 expect 2 "no result directories" "$bin" merge --out "$out"
 expect 2 "nowhere: no such result directory" "$bin" merge "$work/nowhere" --out "$out"
@@ -75,6 +88,15 @@ expect 0 "" "$bin" run --sweep "$sweeps/tiny.json" --out "$work/full" --jobs 2
 grep -qF "summary: $work/full/summary.json" "$work/stdout" || fail "run does not say where the summary is"
 grep -qE "^\[6/6\] " "$work/stderr" || fail "no per-cell progress lines on a non-terminal stderr"
 grep -qxF "report:  adaptbench report $work/full" "$work/stdout" || fail "run does not print the report command"
+[[ $(tail -1 "$work/stdout") == "report:  adaptbench report $work/full" ]] || fail "run does not end with the report command"
+grep -qE "^parallel efficiency: [0-9]+\.[0-9]{2} \(CPU time of the 6 cells run [0-9.]+ s / \([0-9.]+ s x 2 jobs\)\)$" "$work/stdout" ||
+  fail "run does not print its parallel efficiency: $(cat "$work/stdout")"
+python3 - "$work/full/sweep.json" <<'PY' || fail "sweep.json does not record the run's parallel efficiency"
+import json, sys
+run = json.load(open(sys.argv[1]))["run"]
+assert run["jobs"] == 2 and run["cells_run"] == 6, run
+assert abs(run["parallel_efficiency"] - run["cpu_s"] / (run["wall_s"] * run["jobs"])) < 1e-9, run
+PY
 
 # --- the version, and labels that would drive the terminal
 "$bin" --version | grep -qE "^adaptbench [0-9]+\.[0-9]+\.[0-9]+ \((commit [0-9a-f]{12}(, modified)?|unknown commit)\), result schema [0-9]+$" ||

@@ -438,14 +438,15 @@ TEST(ShardTest, ShardsPartitionTheGrid) {
 namespace adb::harness {
 namespace {
 
-TEST(SweepConfigTest, EveryCellIsCheckedAndABadFieldIsNamedAtItsSweepEntry) {
+TEST(SweepConfigTest, EveryConfigurationIsCheckedAndABadFieldIsNamedAtItsSweepEntry) {
   SweepResolvers resolvers = FakeResolvers();
   int checked = 0;
+  std::set<std::uint64_t> seeds_seen;
   // the check refuses the second robot's cells (as a typed configuration would a bad field)
-  resolvers.cell = [&checked](const json& config, const std::string& file) {
+  resolvers.cell = [&](const json& config, const std::string& file) {
     ++checked;
+    seeds_seen.insert(config["seed"].get<std::uint64_t>());
     if (config["robot"]["name"] == "iiwa14") throw ConfigError(file, "robot.kp[1]", "must be >= 0");
-    if (config["seed"] == 99) throw ConfigError(file, "seed", "too large");
   };
   std::string message;
   try {
@@ -454,19 +455,50 @@ TEST(SweepConfigTest, EveryCellIsCheckedAndABadFieldIsNamedAtItsSweepEntry) {
     message = e.what();
   }
   EXPECT_EQ(message, "sweep.json: robots[1].kp[1]: must be >= 0");
-  EXPECT_EQ(checked, 2 * 2 * 2 * 3 + 1);  // the first robot's cells, then the first bad one
-  json doc = SmallSweepDoc();
-  doc["robots"] = json::array({"arm3"});
-  doc["seeds"] = json::parse("[1, 99]");
-  try {
-    ParseSweep(doc, "sweep.json", FakeRegistry(), resolvers, "/assets");
-    message = "<no error>";
-  } catch (const ConfigError& e) {
-    message = e.what();
-  }
-  EXPECT_EQ(message, "sweep.json: seeds: too large");
+  // once per configuration but the seed, with the first seed: the first robot's 2 x 2 x 2
+  // configurations, then the first bad one
+  EXPECT_EQ(checked, 2 * 2 * 2 + 1);
+  EXPECT_EQ(seeds_seen, (std::set<std::uint64_t>{1}));
   // without a check the grid is as before
   EXPECT_EQ(Parse(SmallSweepDoc()).cells.size(), 48u);
+}
+
+TEST(SweepConfigTest, TheGridMakesEachCellAndItsIdOnDemand) {
+  const Sweep s = Parse(SmallSweepDoc());
+  for (std::size_t i = 0; i < s.cells.size(); ++i) {
+    const SweepCell full = s.cells[i];
+    const SweepCell bare = s.cells.Cell(i, false);
+    EXPECT_EQ(full.spec.id, ConfigId(full.spec.config)) << i;
+    EXPECT_EQ(s.cells.Id(i), full.spec.id);
+    EXPECT_EQ(bare.spec.id, full.spec.id);
+    EXPECT_TRUE(bare.spec.config.is_null());
+    EXPECT_EQ(bare.labels.method, full.labels.method);
+    EXPECT_EQ(bare.method_name, full.spec.config.at("method").at("name"));
+    EXPECT_EQ(bare.seed, full.seed);
+    EXPECT_EQ(s.cells.CombinationOf(i), i / 3);
+  }
+  std::size_t n = 0;
+  for (const SweepCell& c : s.cells) EXPECT_EQ(c.index, static_cast<int>(n++));
+  EXPECT_EQ(n, 48u);
+  EXPECT_THROW(s.cells.Cell(48, false), std::exception);
+}
+
+TEST(SweepConfigTest, AMillionCellGridHoldsItsAxesAlone) {
+  json doc = SmallSweepDoc();
+  doc["robots"] = json::array({"arm3"});
+  doc["methods"] = json::array({"pd"});
+  doc["loads"] = json::array({"static_1kg"});
+  doc["noise"] = json::array({0});
+  doc["seeds"] = json{{"first", 7u}, {"count", 1000000u}};
+  const Sweep s = Parse(doc);
+  ASSERT_EQ(s.cells.size(), 1000000u);
+  EXPECT_EQ(s.cells.combinations(), 1u);
+  const SweepCell last = s.cells[999999];
+  EXPECT_EQ(last.seed, 1000006u);
+  EXPECT_EQ(last.spec.id, ConfigId(last.spec.config));
+  EXPECT_EQ(SelectShard(s.cells, {999998, 1000000}).at(0).seed, 1000005u);
+  EXPECT_EQ(ShardSize(s.cells.size(), {3, 7}), 142857u);
+  EXPECT_EQ(ShardCellIndex({3, 7}, 2), 17u);
 }
 
 }  // namespace

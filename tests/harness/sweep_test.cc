@@ -14,7 +14,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <numeric>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -655,6 +657,121 @@ TEST_F(SweepTest, BadInputWritesNothing) {
   EXPECT_EQ(
       RunSweepFile(good, registry, resolvers, "/assets", counting, Options(dir_ / "out")).total, 4);
   EXPECT_EQ(ran.load(), 4);
+}
+
+// a fake cost model: lwpr dearer than pd, iiwa14 than arm3, noise a little dearer
+double FakeCost(const json& config) {
+  double cost = config.at("method").at("name") == "lwpr" ? 10.0 : 1.0;
+  if (config.at("robot").at("name") == "iiwa14") cost *= 3.0;
+  return cost + config.at("noise").at("q").get<double>();
+}
+
+// the ids of the cells in the order the runner was given them
+struct RecordingRunner {
+  std::shared_ptr<std::vector<std::string>> order = std::make_shared<std::vector<std::string>>();
+  std::shared_ptr<std::mutex> mu = std::make_shared<std::mutex>();
+  CellOutcome operator()(const CellSpec& c) const {
+    {
+      const std::lock_guard lock(*mu);
+      order->push_back(c.id);
+    }
+    return FakeOutcome(c);
+  }
+};
+
+TEST_F(SweepTest, CellsStartLongestExpectedFirst) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  std::vector<std::size_t> expected(sweep.cells.size());
+  std::iota(expected.begin(), expected.end(), std::size_t{0});
+  std::stable_sort(expected.begin(), expected.end(), [&](std::size_t a, std::size_t b) {
+    return FakeCost(sweep.cells[a].spec.config) > FakeCost(sweep.cells[b].spec.config);
+  });
+  const RecordingRunner runner;
+  SweepOptions o = Options(dir_ / "out", 1);
+  o.cost_model = FakeCost;
+  RunSweep(sweep, runner, o);
+  ASSERT_EQ(runner.order->size(), 48u);
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ((*runner.order)[k], sweep.cells[expected[k]].spec.id) << k;
+  }
+  // iiwa14 lwpr with noise first, arm3 pd without noise last (in grid order within a cost)
+  EXPECT_EQ((*runner.order)[0], sweep.cells[39].spec.id);
+  EXPECT_EQ(runner.order->back(), sweep.cells[8].spec.id);
+  // the results do not depend on the order: the same files as a run in grid order
+  SweepOptions grid_order = Options(dir_ / "grid", 2);
+  grid_order.cost_model = [](const json&) { return 1.0; };
+  RunSweep(sweep, FakeOutcome, grid_order);
+  EXPECT_EQ(ResultSet(dir_ / "out"), ResultSet(dir_ / "grid"));
+}
+
+TEST_F(SweepTest, CostsRecordedInTheDirectoryOverrideTheEstimate) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  SweepOptions o = Options(dir_ / "out", 1);
+  o.cost_model = FakeCost;
+  RunSweep(sweep, FakeOutcome, o);
+  // an earlier run recorded costs that rise with the grid index, against the model's order
+  for (std::size_t i = 0; i < sweep.cells.size(); ++i) {
+    const fs::path f = dir_ / "out" / "cells" / (sweep.cells[i].spec.id + ".json");
+    json doc = ReadJsonFile(f);
+    doc["timing"]["cpu_s"] = static_cast<double>(i + 1);
+    WriteFileAtomic(f, doc.dump());
+  }
+  const RecordingRunner runner;
+  o.overwrite = true;  // the costs are read before the files are removed
+  RunSweep(sweep, runner, o);
+  ASSERT_EQ(runner.order->size(), 48u);
+  for (std::size_t k = 0; k < 48; ++k) {
+    EXPECT_EQ((*runner.order)[k], sweep.cells[47 - k].spec.id) << k;
+  }
+  // with one cell's cost recorded, the other cells of its robot and method are scaled alike:
+  // arm3 pd (estimated cheapest) recorded 1000 times its estimate goes first
+  for (const SweepCell& c : sweep.cells) {
+    const fs::path f = dir_ / "out" / "cells" / (c.spec.id + ".json");
+    json doc = ReadJsonFile(f);
+    doc["timing"].erase("cpu_s");
+    if (c.index == 0) doc["timing"]["cpu_s"] = 1000.0 * FakeCost(c.spec.config);
+    WriteFileAtomic(f, doc.dump());
+  }
+  const RecordingRunner scaled;
+  RunSweep(sweep, scaled, o);
+  ASSERT_EQ(scaled.order->size(), 48u);
+  for (std::size_t k = 0; k < 12; ++k) {
+    bool arm3_pd = false;
+    for (const SweepCell& d : sweep.cells) {
+      if (d.spec.id == (*scaled.order)[k]) {
+        arm3_pd = d.labels.robot == "arm3" && d.labels.method == "pd";
+      }
+    }
+    EXPECT_TRUE(arm3_pd) << k;
+  }
+}
+
+TEST_F(SweepTest, TheRunRecordsItsParallelEfficiency) {
+  const Sweep sweep = ParseDoc(SmallSweepDoc());
+  // cells that report a CPU time of 0.01 s each
+  const CellRunner runner = [](const CellSpec& c) {
+    CellOutcome out = FakeOutcome(c);
+    out.timing["cpu_s"] = 0.01;
+    return out;
+  };
+  const SweepResult r = RunSweep(sweep, runner, Options(dir_ / "out", 2));
+  EXPECT_EQ(r.jobs, 2);
+  EXPECT_EQ(r.ran, 48);
+  EXPECT_NEAR(r.ran_cpu_s, 0.48, 1e-9);
+  EXPECT_GT(r.wall_s, 0.0);
+  EXPECT_DOUBLE_EQ(r.parallel_efficiency, r.ran_cpu_s / (r.wall_s * 2));
+  const json run = ReadJsonFile(dir_ / "out" / "sweep.json").at("run");
+  EXPECT_EQ(run.at("jobs"), 2);
+  EXPECT_EQ(run.at("cells_run"), 48);
+  EXPECT_DOUBLE_EQ(run.at("cpu_s").get<double>(), r.ran_cpu_s);
+  EXPECT_DOUBLE_EQ(run.at("parallel_efficiency").get<double>(), r.parallel_efficiency);
+  // a resumed run that runs nothing has no efficiency
+  SweepOptions resume = Options(dir_ / "out", 2);
+  resume.resume = true;
+  const SweepResult again = RunSweep(sweep, runner, resume);
+  EXPECT_EQ(again.ran, 0);
+  EXPECT_TRUE(
+      ReadJsonFile(dir_ / "out" / "sweep.json").at("run").at("parallel_efficiency").is_null());
 }
 
 TEST_F(SweepTest, ProgressPrintsOneLinePerCellWhenNotATerminal) {

@@ -1,0 +1,47 @@
+// Tests for harness/schedule.cc.
+
+#include "harness/schedule.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace adb::harness {
+namespace {
+
+using nlohmann::json;
+
+TEST(ScheduleTest, LongestFirstWithTiesInPositionOrder) {
+  EXPECT_EQ(LongestFirst({1.0, 5.0, 3.0, 5.0, 0.5}), (std::vector<std::size_t>{1, 3, 2, 0, 4}));
+  EXPECT_TRUE(LongestFirst({}).empty());
+}
+
+TEST(ScheduleTest, RecordedCostsReplaceTheEstimateAndScaleTheirGroup) {
+  // group 0: one cell recorded at 10x its estimate, so the other is expected at 10x too;
+  // group 1 has no record and keeps its estimates
+  const std::vector<CellCost> cells = {
+      {1.0, 10.0, 0}, {2.0, -1.0, 0}, {3.0, -1.0, 1}, {4.0, -1.0, 1}};
+  EXPECT_EQ(ExpectedCosts(cells), (std::vector<double>{10.0, 20.0, 3.0, 4.0}));
+  EXPECT_EQ(LongestFirst(ExpectedCosts(cells)), (std::vector<std::size_t>{1, 0, 3, 2}));
+  // a recorded cost of zero is a cost, and scales nothing
+  EXPECT_EQ(ExpectedCosts({{1.0, 0.0, 0}, {2.0, -1.0, 0}}), (std::vector<double>{0.0, 2.0}));
+}
+
+TEST(ScheduleTest, TheModelGrowsWithJointsEpisodeAndMethod) {
+  auto config = [](int nq, const char* method, int iterations) {
+    return json{{"robot", {{"nq", nq}, {"period", 4.0}}},
+                {"method", {{"name", method}}},
+                {"episode", {{"iterations", iterations}}}};
+  };
+  EXPECT_GT(EstimateCellCost(config(7, "lwpr", 10)), EstimateCellCost(config(3, "lwpr", 10)));
+  EXPECT_GT(EstimateCellCost(config(7, "lwpr", 10)), EstimateCellCost(config(7, "pd", 10)));
+  EXPECT_DOUBLE_EQ(EstimateCellCost(config(7, "pd", 20)),
+                   2 * EstimateCellCost(config(7, "pd", 10)));
+  // a method not measured counts as the dearest measured one
+  EXPECT_DOUBLE_EQ(EstimateCellCost(config(7, "no_such_method", 10)),
+                   EstimateCellCost(config(7, "lwpr", 10)));
+  EXPECT_GT(EstimateCellCost(json::object()), 0.0);
+}
+
+}  // namespace
+}  // namespace adb::harness
