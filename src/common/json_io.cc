@@ -138,40 +138,78 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
   }
 }
 
-void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  std::string name = ".";
-  name.append(path.filename().string()).append(".tmp.XXXXXX");
-  std::string tmpl = (dir / name).string();
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) {
-    throw std::runtime_error("cannot create a temporary file next to " + path.string() + ": " +
-                             std::strerror(errno));
-  }
-  // write everything, then flush to disk before the rename makes it visible
+namespace {
+
+// all of `text` to `fd`
+void WriteAll(int fd, std::string_view text, const std::filesystem::path& path) {
   std::size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmpl.c_str());
-      throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
+      throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
     }
     written += static_cast<std::size_t>(n);
   }
-  ::fchmod(fd, 0644);
+}
+
+}  // namespace
+
+AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path) : path_(path) {
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  std::string name = ".";
+  name.append(path.filename().string()).append(".tmp.XXXXXX");
+  tmp_ = (dir / name).string();
+  fd_ = ::mkstemp(tmp_.data());
+  if (fd_ < 0) {
+    throw std::runtime_error("cannot create a temporary file next to " + path.string() + ": " +
+                             std::strerror(errno));
+  }
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(tmp_.c_str());
+}
+
+void AtomicFileWriter::Append(std::string_view text) {
+  constexpr std::size_t kBuffer = 1 << 20;
+  if (buffer_.size() + text.size() < kBuffer) {
+    buffer_.append(text);
+    return;
+  }
+  Flush();
+  WriteAll(fd_, text, path_);
+}
+
+void AtomicFileWriter::Flush() {
+  WriteAll(fd_, buffer_, path_);
+  buffer_.clear();
+}
+
+void AtomicFileWriter::Commit() {
+  // write everything, then flush to disk before the rename makes it visible
+  Flush();
+  ::fchmod(fd_, 0644);
+  const int fd = fd_;
+  fd_ = -1;
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const int err = errno;
-    ::unlink(tmpl.c_str());
-    throw std::runtime_error("cannot flush " + path.string() + ": " + std::strerror(err));
+    ::unlink(tmp_.c_str());
+    throw std::runtime_error("cannot flush " + path_.string() + ": " + std::strerror(err));
   }
-  if (::rename(tmpl.c_str(), path.c_str()) != 0) {
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int err = errno;
-    ::unlink(tmpl.c_str());
-    throw std::runtime_error("cannot rename into " + path.string() + ": " + std::strerror(err));
+    ::unlink(tmp_.c_str());
+    throw std::runtime_error("cannot rename into " + path_.string() + ": " + std::strerror(err));
   }
+}
+
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents) {
+  AtomicFileWriter writer(path);
+  writer.Append(contents);
+  writer.Commit();
 }
 
 }  // namespace adb

@@ -25,4 +25,28 @@ std::string ReadTextFile(const std::filesystem::path& path);
 /// @throws std::exception if the file cannot be written.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+/// WriteFileAtomic in pieces, for a file too large to hold in memory: Append() buffers and
+/// writes to a temporary file next to `path`, Commit() flushes it to disk and renames it over
+/// `path`. Destroyed without Commit(), the temporary file is removed and `path` is untouched.
+class AtomicFileWriter {
+ public:
+  /// @throws std::exception if the temporary file cannot be created.
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  /// @throws std::exception if the file cannot be written.
+  void Append(std::string_view text);
+  /// @throws std::exception if the file cannot be written, flushed or renamed.
+  void Commit();
+
+ private:
+  void Flush();
+  std::filesystem::path path_;
+  std::string tmp_;
+  std::string buffer_;
+  int fd_ = -1;
+};
+
 }  // namespace adb

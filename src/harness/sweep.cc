@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cinttypes>
 #include <cmath>
 #include <ctime>
 #include <exception>
@@ -288,7 +289,8 @@ std::vector<std::string> Quoted(const std::vector<std::string>& labels) {
 }
 
 // sweep.json: the document of `index` with its grid and cell list written from the grid, one
-// entry a line, so that a grid of a million cells never becomes a JSON tree in memory
+// entry a line and straight to the file, so that a grid of a million cells is never held in
+// memory, as a JSON tree or as text
 void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const SweepGrid& grid,
                      Shard shard) {
   index.grid = json::array();
@@ -300,37 +302,44 @@ void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const Swee
                                  methods = Quoted(grid.method_labels()),
                                  loads = Quoted(grid.load_labels()),
                                  noise = Quoted(grid.noise_labels());
-  const std::size_t n = ShardSize(grid.size(), shard);
-  std::string out;
-  out.reserve(64 + grid.size() * 150 + n * 24);
-  out += "{\n \"grid\": [";
+  AtomicFileWriter out(path);
+  out.Append("{\n \"grid\": [");
+  std::string line;
+  char buf[96];
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const SweepGrid::Position p = grid.At(i);
-    out += i == 0 ? "\n  " : ",\n  ";
-    out += "{\"id\": \"" + grid.Id(i) + "\", \"index\": " + std::to_string(i) +
-           ", \"load\": " + loads[p.load] + ", \"method\": " + methods[p.method] +
-           ", \"noise\": " + noise[p.noise] + ", \"robot\": " + robots[p.robot] +
-           ", \"seed\": " + std::to_string(grid.seeds()[p.seed]) + "}";
+    line.assign(i == 0 ? "\n  " : ",\n  ");
+    std::snprintf(buf, sizeof buf,
+                  "{\"id\": \"%016" PRIx64 "\", \"index\": %zu, \"load\": ", grid.IdHash(i), i);
+    line.append(buf).append(loads[p.load]);
+    line.append(", \"method\": ").append(methods[p.method]);
+    line.append(", \"noise\": ").append(noise[p.noise]);
+    line.append(", \"robot\": ").append(robots[p.robot]);
+    std::snprintf(buf, sizeof buf, ", \"seed\": %" PRIu64 "}", grid.seeds()[p.seed]);
+    line.append(buf);
+    out.Append(line);
   }
-  out += "\n ],\n \"cells\": [";
+  out.Append("\n ],\n \"cells\": [");
+  const std::size_t n = ShardSize(grid.size(), shard);
   for (std::size_t k = 0; k < n; ++k) {
-    out += k == 0 ? "\n  \"" : ",\n  \"";
-    out += grid.Id(ShardCellIndex(shard, k)) + "\"";
+    std::snprintf(buf, sizeof buf, "%s\"%016" PRIx64 "\"", k == 0 ? "\n  " : ",\n  ",
+                  grid.IdHash(ShardCellIndex(shard, k)));
+    out.Append(buf);
   }
-  out += "\n ]";
+  out.Append("\n ]");
   for (const auto& [key, value] : rest.items()) {
     // nested lines one step deeper (a dump holds no raw newline inside a string)
-    std::string text = value.dump(1);
+    const std::string text = value.dump(1);
     std::string indented;
     indented.reserve(text.size() + text.size() / 8);
     for (const char c : text) {
       indented += c;
       if (c == '\n') indented += ' ';
     }
-    out += ",\n " + json(key).dump() + ": " + indented;
+    out.Append(",\n " + json(key).dump() + ": " + indented);
   }
-  out += "\n}\n";
-  WriteFileAtomic(path, out);
+  out.Append("\n}\n");
+  out.Commit();
 }
 
 // the CPU time an earlier run recorded in each readable cell file (timing.cpu_s), by file stem

@@ -1,11 +1,11 @@
 #include "harness/sweep_config.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cinttypes>
 #include <cstdio>
 #include <map>
 #include <set>
-#include <unordered_map>
 #include <utility>
 
 #include "common/check.h"
@@ -335,11 +335,17 @@ SweepGrid::Position SweepGrid::At(std::size_t index) const {
   return p;
 }
 
-std::string SweepGrid::Id(std::size_t index) const {
-  const Position p = At(index);
-  const std::string tail = std::to_string(seeds_[p.seed]) + "}";
-  return HexId(Fnv1a64(tail, id_prefix_[CombinationOf(index)]));
+std::uint64_t SweepGrid::IdHash(std::size_t index) const {
+  ADB_THROW_UNLESS_MSG(index < size_, "SweepGrid: cell " + std::to_string(index) +
+                                          " of a grid of " + std::to_string(size_));
+  // the seed's digits and the closing brace
+  char tail[24];
+  const int n = std::snprintf(tail, sizeof tail, "%" PRIu64 "}", seeds_[index % seeds_.size()]);
+  return Fnv1a64(std::string_view(tail, static_cast<std::size_t>(n)),
+                 id_prefix_[CombinationOf(index)]);
 }
+
+std::string SweepGrid::Id(std::size_t index) const { return HexId(IdHash(index)); }
 
 SweepCell SweepGrid::Cell(std::size_t index, bool with_config) const {
   const Position p = At(index);
@@ -478,16 +484,15 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
                {"episode", "episode"}});
   }
   // distinct configurations hash to distinct ids, but for a collision of the 64-bit hash
-  std::unordered_map<std::uint64_t, std::size_t> ids;
-  ids.reserve(grid.size());
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    const std::string id = grid.Id(i);
-    const auto [it, inserted] = ids.emplace(std::stoull(id, nullptr, 16), i);
-    if (!inserted) {
-      throw ConfigError(file, "",
-                        "cells " + std::to_string(it->second) + " and " + std::to_string(i) +
-                            " have the same id " + id);
-    }
+  std::vector<std::pair<std::uint64_t, std::size_t>> ids(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) ids[i] = {grid.IdHash(i), i};
+  std::sort(ids.begin(), ids.end());
+  for (std::size_t k = 1; k < ids.size(); ++k) {
+    if (ids[k].first != ids[k - 1].first) continue;
+    throw ConfigError(file, "",
+                      "cells " + std::to_string(ids[k - 1].second) + " and " +
+                          std::to_string(ids[k].second) + " have the same id " +
+                          HexId(ids[k].first));
   }
   if (!sweep.snapshots.is_null())
     ParseSnapshotSettings(sweep.snapshots, file, "snapshots", sweep.cells);

@@ -119,6 +119,8 @@ class SweepGrid {
   SweepCell Cell(std::size_t index, bool with_config) const;
   /// The id of the cell at `index`, without building its configuration.
   std::string Id(std::size_t index) const;
+  /// The same id as a number (FNV-1a 64 of the configuration's compact text).
+  std::uint64_t IdHash(std::size_t index) const;
   Position At(std::size_t index) const;
 
   const std::vector<nlohmann::json>& robots() const { return robots_; }
