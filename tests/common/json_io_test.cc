@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "common/config_error.h"
 
@@ -84,6 +85,32 @@ TEST_F(JsonIoTest, AtomicWriteReplacesAndLeavesNoTemporary) {
   int files = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++files;
   EXPECT_EQ(files, 1);
+}
+
+TEST_F(JsonIoTest, AWriterInPiecesCommitsAllOrNothing) {
+  const fs::path p = dir_ / "big.json";
+  WriteFileAtomic(p, "old");
+  std::string expected;
+  {
+    // pieces below and above the writer's buffer, then no commit: the old file stays
+    AtomicFileWriter w(p);
+    w.Append("abc");
+    w.Append(std::string(3 << 20, 'x'));
+  }
+  EXPECT_EQ(ReadTextFile(p), "old");
+  AtomicFileWriter w(p);
+  for (int i = 0; i < 200000; ++i) {
+    const std::string piece = std::to_string(i) + ",";
+    w.Append(piece);
+    expected += piece;
+  }
+  w.Append(std::string(2 << 20, 'y'));
+  expected += std::string(2 << 20, 'y');
+  w.Commit();
+  EXPECT_EQ(ReadTextFile(p), expected);
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 1);  // no temporary left
 }
 
 TEST_F(JsonIoTest, AtomicWriteIntoMissingDirectoryThrows) {
