@@ -315,16 +315,23 @@ void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const Swee
     line.append(", \"method\": ").append(methods[p.method]);
     line.append(", \"noise\": ").append(noise[p.noise]);
     line.append(", \"robot\": ").append(robots[p.robot]);
-    std::snprintf(buf, sizeof buf, ", \"seed\": %" PRIu64 "}", grid.seeds()[p.seed]);
+    std::snprintf(buf, sizeof buf, ", \"seed\": %" PRIu64, grid.seeds()[p.seed]);
     line.append(buf);
+    if (const std::string& na = grid.NotApplicable(i); !na.empty())
+      line.append(", \"not_applicable\": ").append(json(na).dump());
+    line.append("}");
     out.Append(line);
   }
   out.Append("\n ],\n \"cells\": [");
   const std::size_t n = ShardSize(grid.size(), shard);
+  bool first = true;
   for (std::size_t k = 0; k < n; ++k) {
-    std::snprintf(buf, sizeof buf, "%s\"%016" PRIx64 "\"", k == 0 ? "\n  " : ",\n  ",
-                  grid.IdHash(ShardCellIndex(shard, k)));
+    const std::size_t i = ShardCellIndex(shard, k);
+    if (!grid.NotApplicable(i).empty()) continue;  // planned, listed under not_applicable
+    std::snprintf(buf, sizeof buf, "%s\"%016" PRIx64 "\"", first ? "\n  " : ",\n  ",
+                  grid.IdHash(i));
     out.Append(buf);
+    first = false;
   }
   out.Append("\n ]");
   for (const auto& [key, value] : rest.items()) {
@@ -364,6 +371,13 @@ double CellCpuSeconds(const CellOutcome& outcome, double wall_s) {
     return t.at("cpu_s").get<double>();
   }
   return wall_s;
+}
+
+// a not-applicable cell as sweep.json lists it: its grid entry with the reason
+json NotApplicableEntry(const SweepCell& c) {
+  return {{"id", c.spec.id},         {"index", c.index},          {"seed", c.seed},
+          {"robot", c.labels.robot}, {"method", c.labels.method}, {"load", c.labels.load},
+          {"noise", c.labels.noise}, {"reason", c.not_applicable}};
 }
 
 void Tally(const CellDocument& doc, SweepResult* result) {
@@ -538,6 +552,7 @@ CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome& outcome,
   doc.snapshots = outcome.snapshots;
   doc.filmstrip = outcome.filmstrip;
   doc.timing = outcome.timing;
+  doc.costs = outcome.costs;
   doc.meta = run_meta;
   doc.meta["start_time"] = start_time;
   doc.meta["duration_s"] = wall_s;
@@ -574,8 +589,14 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   std::vector<CellCost> costs(n);
   std::vector<double> combination_cost(grid.combinations(), -1.0);
   const CellCostModel& model = options.cost_model;
+  std::vector<char> not_applicable(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = ShardCellIndex(options.shard, k);
+    if (!grid.NotApplicable(i).empty()) {
+      not_applicable[k] = 1;  // planned, never run (sweep.json and summary.json list it)
+      --result.total;
+      continue;
+    }
     const std::string id = grid.Id(i);
     // what the cell is expected to cost: once per configuration but the seed
     double& estimate = combination_cost[grid.CombinationOf(i)];
@@ -617,6 +638,19 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   index.sweep_id = sweep.id;
   index.sweep = sweep.resolved;
   index.shard = {{"index", options.shard.index}, {"count", options.shard.count}};
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = ShardCellIndex(options.shard, k);
+    if (!grid.NotApplicable(i).empty())
+      index.not_applicable.push_back(NotApplicableEntry(grid.Cell(i, false)));
+  }
+  result.not_applicable = static_cast<int>(index.not_applicable.size());
+  if (result.not_applicable > 0 && options.progress != nullptr &&
+      options.progress_mode != ProgressMode::kOff) {
+    std::fprintf(options.progress,
+                 "sweep: %d cells not applicable (the method does not apply to the load): "
+                 "planned, not run\n",
+                 result.not_applicable);
+  }
   index.start_time = NowIso8601();
   index.meta = run_meta;
   WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
@@ -689,6 +723,7 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   // the summary over seeds, of the cells that finished
   std::vector<CellDocument> done;
   for (std::size_t k = 0; k < n; ++k) {
+    if (not_applicable[k]) continue;
     if (finished[k]) {
       done.push_back(std::move(*docs[k]));
       docs[k].reset();
@@ -706,8 +741,9 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
                {"parallel_efficiency", ran > 0 ? json(result.parallel_efficiency) : json(nullptr)},
                {"end_time", NowIso8601()}};
   WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
-  WriteFileAtomic(options.out_dir / "summary.json",
-                  Pretty(results::Summarize(done, sweep.name, sweep.id).ToJson()));
+  results::SummaryDocument summary = results::Summarize(done, sweep.name, sweep.id);
+  summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
+  WriteFileAtomic(options.out_dir / "summary.json", Pretty(summary.ToJson()));
   return result;
 }
 
@@ -731,7 +767,8 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   std::map<std::string, Kept> cells;
   std::vector<std::string> order;       // ids in merged grid order
   std::map<std::string, int> position;  // id -> position in `order`
-  json grid = json::array(), merged_from = json::array();
+  json grid = json::array(), merged_from = json::array(), not_applicable = json::array();
+  std::set<std::string> not_applicable_ids;
   std::set<std::string> sweep_ids;
   json first_sweep, first_name;
 
@@ -756,6 +793,11 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     for (const json& g : sweep.grid) {
       const std::string id = g.at("id").get<std::string>();
       if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
+    }
+    for (const json& na : sweep.not_applicable) {
+      if (not_applicable_ids.insert(na.at("id").get<std::string>()).second) {
+        not_applicable.push_back(na);
+      }
     }
     for (results::CellFile& cell : in.cells) {
       const std::string id = cell.doc.id;
@@ -854,8 +896,15 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   index.sweep = one_sweep ? first_sweep : json(nullptr);
   index.grid = grid;
   index.merged_from = merged_from;
+  // cells not applicable in one input and run in another (another build's method) are run ones
+  for (const json& na : not_applicable) {
+    if (cells.count(na.at("id").get<std::string>()) == 0) index.not_applicable.push_back(na);
+  }
+  result.not_applicable = static_cast<int>(index.not_applicable.size());
   WriteFileAtomic(out / "sweep.json", Pretty(index.ToJson()));
-  WriteFileAtomic(out / "summary.json", Pretty(results::Summarize(docs, name, sweep_id).ToJson()));
+  results::SummaryDocument summary = results::Summarize(docs, name, sweep_id);
+  summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
+  WriteFileAtomic(out / "summary.json", Pretty(summary.ToJson()));
   return result;
 }
 

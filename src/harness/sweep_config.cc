@@ -215,7 +215,7 @@ void ResolvePayloadParams(const MethodRegistry& registry, const SweepResolvers& 
   if (!resolvers.payload) return;
   const MethodInfo* info = registry.Find(method->at("name").get<std::string>());
   for (const ParamSpec& spec : info->params) {
-    if (!spec.payloads) continue;
+    if (!spec.payloads || !method->at("params").contains(spec.name)) continue;
     json& list = (*method)["params"][spec.name];
     const std::string where = path + ".params." + spec.name;
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -320,6 +320,13 @@ SweepGrid::SweepGrid(std::vector<json> robots, std::vector<std::string> robot_la
   }
 }
 
+const std::string& SweepGrid::NotApplicable(std::size_t index) const {
+  static const std::string kApplies;
+  if (not_applicable_.empty()) return kApplies;
+  const Position p = At(index);
+  return not_applicable_.at(p.method).at(p.load);
+}
+
 SweepGrid::Position SweepGrid::At(std::size_t index) const {
   ADB_THROW_UNLESS_MSG(index < size_, "SweepGrid: cell " + std::to_string(index) +
                                           " of a grid of " + std::to_string(size_));
@@ -361,6 +368,7 @@ SweepCell SweepGrid::Cell(std::size_t index, bool with_config) const {
   cell.method_name = methods_[p.method].at("name").get<std::string>();
   cell.seed = seeds_[p.seed];
   cell.index = static_cast<int>(index);
+  if (!not_applicable_.empty()) cell.not_applicable = not_applicable_[p.method][p.load];
   return cell;
 }
 
@@ -426,17 +434,13 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
     load_labels.push_back(resolvers.label(loads.back()));
   }
   CheckDistinct(loads, load_labels, "loads", file);
+  // the method plug-ins decide which loads they apply to: reason[m][l], "" when it does
+  std::vector<std::vector<std::string>> not_applicable(methods.size());
   for (std::size_t m = 0; m < methods.size(); ++m) {
-    const std::string name = methods[m].at("name").get<std::string>();
-    if (!registry.Find(name)->needs_discrete_contexts) continue;
-    for (std::size_t l = 0; l < loads.size(); ++l) {
-      if (!IsContinuousSchedule(loads[l].value("type", ""))) continue;
-      throw ConfigError(file, Elem("loads", l),
-                        "method '" + name + "' (" + Elem("methods", m) +
-                            ") needs a load schedule with discrete contexts (static, sudden or "
-                            "random_switch), got "
-                            "the continuous schedule '" +
-                            load_labels[l] + "'");
+    const MethodInfo* info = registry.Find(methods[m].at("name").get<std::string>());
+    for (const json& load : loads) {
+      not_applicable[m].push_back(
+          info->applicability ? info->applicability(methods[m].at("params"), load) : "");
     }
   }
 
@@ -469,12 +473,19 @@ Sweep ParseSweep(const nlohmann::json& doc, const std::string& file, const Metho
   // the grid: robot-major, seed fastest, generated on demand
   sweep.cells = SweepGrid(robots, robot_labels, methods, loads, load_labels, noise, noise_labels,
                           seeds, episode);
+  sweep.cells.SetNotApplicable(not_applicable);
   const SweepGrid& grid = sweep.cells;
   // each configuration but the seed is checked once, with the first seed (seeds are
   // non-negative integers, checked above, and change no other field)
   for (std::size_t k = 0; k < grid.combinations(); ++k) {
     const SweepCell cell = grid[k * seeds.size()];
     const SweepGrid::Position p = grid.At(cell.index);
+    if (!cell.not_applicable.empty()) {
+      // planned, never run: listed with its seeds
+      for (std::size_t i = 0; i < seeds.size(); ++i)
+        sweep.not_applicable.push_back(grid.Cell(k * seeds.size() + i, false));
+      continue;
+    }
     CheckCell(resolvers, cell.spec.config, file,
               {{"robot", Elem("robots", p.robot)},
                {"method", Elem("methods", p.method)},

@@ -85,6 +85,9 @@ struct SweepCell {
   std::string method_name;  // the method's registry name (labels.method may be a custom label)
   std::uint64_t seed = 0;
   int index = 0;  // position in the full grid (robot-major, seed fastest)
+  /// Why the method does not apply to the cell's load (MethodInfo::applicability), or "" when
+  /// it does.
+  std::string not_applicable;
 };
 
 /// The grid robot × method × load × noise × seed of a sweep, generated on demand from its axes
@@ -122,6 +125,12 @@ class SweepGrid {
   /// The same id as a number (FNV-1a 64 of the configuration's compact text).
   std::uint64_t IdHash(std::size_t index) const;
   Position At(std::size_t index) const;
+  /// Why the method of the cell at `index` does not apply to its load, "" when it does.
+  const std::string& NotApplicable(std::size_t index) const;
+  /// The reasons per method and load (methods × loads; "" where the method applies).
+  void SetNotApplicable(std::vector<std::vector<std::string>> reasons) {
+    not_applicable_ = std::move(reasons);
+  }
 
   const std::vector<nlohmann::json>& robots() const { return robots_; }
   const std::vector<nlohmann::json>& methods() const { return methods_; }
@@ -161,6 +170,7 @@ class SweepGrid {
   /// Per combination, the FNV-1a state after the configuration's compact text up to its seed
   /// (`{"episode":...,"robot":...,"seed":`): the seed's digits and `}` finish the id.
   std::vector<std::uint64_t> id_prefix_;
+  std::vector<std::vector<std::string>> not_applicable_;
 };
 
 /// A parsed, validated sweep.
@@ -177,8 +187,11 @@ struct Sweep {
   /// The `snapshots` entry as given (null when absent; validated, see snapshots.h). Not part of
   /// any cell's configuration, so it never changes a cell id.
   nlohmann::json snapshots;
-  /// The full grid in its deterministic order.
+  /// The full grid in its deterministic order, the cells whose method does not apply to their
+  /// load included (SweepCell::not_applicable: planned, never run).
   SweepGrid cells;
+  /// Those not-applicable cells, in grid order: listed in sweep.json and summary.json.
+  std::vector<SweepCell> not_applicable;
 };
 
 /// 64-bit FNV-1a of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3); with

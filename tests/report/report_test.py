@@ -11,6 +11,7 @@ WORK_DIR/report/index.html and WORK_DIR/report/expected_charts for the browser t
 Exit 0 when every check passes; each failure is printed.
 """
 import copy
+import csv
 import glob
 import html.parser
 import json
@@ -37,6 +38,7 @@ class PageParser(html.parser.HTMLParser):
     def __init__(self):
         super().__init__()
         self.sections, self.charts, self.tables, self.images = [], [], [], []
+        self.ids = set()
         self.specs_text, self._in_specs, self._cell, self.specs_count = None, False, None, None
 
     def handle_starttag(self, tag, attrs):
@@ -58,6 +60,10 @@ class PageParser(html.parser.HTMLParser):
             self.specs_count = int(a["data-count"])
         elif tag == "img":
             self.images.append(a.get("src"))
+        elif tag == "a" and self._cell is not None and "href" in a:
+            self._cell.setdefault("links", []).append(a["href"])
+        if "id" in a:
+            self.ids.add(a["id"])
 
     def handle_endtag(self, tag):
         if tag == "script":
@@ -122,7 +128,7 @@ def check_report(adaptbench, results, out):
     cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
 
     # sections in order
-    want = ["summary", "papers", "learning", "switches", "noise", "heatmaps", "estimates",
+    want = ["headline", "summary", "papers", "compared", "learning", "switches", "noise", "heatmaps", "estimates",
             "snapshots", "failures", "metadata"]
     check(page.sections == want, f"sections {page.sections}, expected {want}")
     check("cdn" not in page.text.lower() and "<script src" not in page.text,
@@ -174,12 +180,22 @@ def check_report(adaptbench, results, out):
           f"learning curves: {per_section.get('learning', 0)}, expected {expected_learning}")
     check(per_section.get("heatmaps", 0) == expected_heat,
           f"heatmaps: {per_section.get('heatmaps', 0)}, expected {expected_heat}")
-    check(sum(per_section.values()) == expected_learning + expected_heat,
-          f"charts {per_section}, expected {expected_learning + expected_heat} in all")
+    # methods compared: per robot accuracy against training data and against compute, the noise
+    # chart with several noise levels, a chart per load with one switch
+    noises = {c["labels"]["noise"] for c in cells}
+    expected_compared = 0
+    if any("costs" in c for c in cells):
+        expected_compared = len(robots) * (2 + (len(noises) > 1))
+        expected_compared += len({(c["labels"]["robot"], c["labels"]["load"]) for c in cells
+                                  if len(c["metrics"].get("segments", [])) == 2})
+    check(per_section.get("compared", 0) == expected_compared,
+          f"methods compared: {per_section.get('compared', 0)} charts, expected {expected_compared}")
+    check(sum(per_section.values()) == expected_learning + expected_heat + expected_compared,
+          f"charts {per_section}, expected {expected_learning + expected_heat + expected_compared} in all")
 
     # summary tables: one per robot; every mean of summary.json is in its row, exactly
     tables = [t for t in page.tables if "summary" in t["class"].split()]
-    check(len(tables) == len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
+    check(len(tables) >= len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
     shown = {}
     for t in tables:
         for row in t["rows"][1:]:
@@ -199,9 +215,86 @@ def check_report(adaptbench, results, out):
             check(got is not None and close(got, m["mean"]),
                   f"summary table {key} {name}: {got}, summary.json {m['mean']}")
     check(len(shown) == n_means, f"{len(shown)} means in the tables, {n_means} in summary.json")
-    best = sum(1 for t in tables for row in t["rows"] for c in row["cells"]
-               if "best" in c["attrs"].get("class", ""))
-    check(best > 0, "best values are marked")
+    # a star marks the best learned method of a load and noise level, never a bound
+    bounds = {"pd", "oracle"}
+    method_name = {c["labels"]["method"]: c["config"]["method"]["name"] for c in cells}
+    for t in tables:
+        for row in t["rows"][1:]:
+            bound = method_name.get(row["attrs"].get("data-method")) in bounds
+            check(bound == ("data-bound" in row["attrs"]), f"bound tag of {row['attrs']}")
+            for c in row["cells"]:
+                if "best" in c["attrs"].get("class", ""):
+                    check(not bound, f"a bound is starred: {row['attrs']}")
+    # every summary row links each of its cells' files, and the links resolve
+    n_links = 0
+    for t in tables:
+        for row in t["rows"][1:]:
+            for c in row["cells"]:
+                for href in c.get("links", []):
+                    if href.startswith("#"):
+                        check(href[1:] in page.ids, f"summary link {href} has no target")
+                    else:
+                        n_links += 1
+                        check(os.path.isfile(os.path.join(out, href)), f"summary link {href} missing")
+    check(n_links >= len(cells), f"{n_links} cell links for {len(cells)} cells")
+
+    # the headline: per robot, load and noise, the best learned method on the headline metric
+    for t in [t for t in page.tables if "headline" in t["class"].split()]:
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            robot = a["data-robot"]
+            metric = "task_space_error" if any(
+                g["robot"] == robot and isinstance(g["metrics"].get("task_space_error", {}).get("mean"), (int, float))
+                for g in summary["groups"]) else "tracking_error"
+            learned = [(g["metrics"][metric]["mean"], g["method"]) for g in summary["groups"]
+                       if g["robot"] == robot and g["load"] == a["data-load"] and g["noise"] == a["data-noise"]
+                       and method_name.get(g["method"]) not in bounds
+                       and isinstance(g["metrics"].get(metric, {}).get("mean"), (int, float))]
+            if learned:
+                check(a.get("data-best") == min(learned)[1], f"headline {a}: best {min(learned)}")
+            for c in row["cells"]:
+                for href in c.get("links", []):
+                    check(href[1:] in page.ids, f"headline link {href} has no target")
+    check(any("headline" in t["class"].split() for t in page.tables), "headline tables")
+
+    # methods compared (the cells record their costs): per robot and load every method present,
+    # the headline metric equal to summary.json's, the learned ranked by it
+    compared = [t for t in page.tables if "compared" in t["class"].split()]
+    check(compared, "a Methods compared table")
+    for t in compared:
+        rows = t["rows"][1:]
+        robot, load = rows[0]["attrs"]["data-robot"], rows[0]["attrs"]["data-load"]
+        methods = {g["method"] for g in summary["groups"] if g["robot"] == robot and g["load"] == load}
+        check({r["attrs"]["data-method"] for r in rows} == methods,
+              f"methods compared {robot} {load}: {[r['attrs']['data-method'] for r in rows]} vs {methods}")
+        metric = "task_space_error" if any(
+            g["robot"] == robot and isinstance(g["metrics"].get("task_space_error", {}).get("mean"), (int, float))
+            for g in summary["groups"]) else "tracking_error"
+        ranked = []
+        for r in rows:
+            a = r["attrs"]
+            g = [g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
+                 (robot, a["data-method"], load, a["data-noise"])]
+            got = float(r["cells"][2]["attrs"]["data-mean"])
+            check(g and close(got, g[0]["metrics"][metric]["mean"]), f"methods compared {a}: {got}")
+            if "data-bound" not in a:
+                ranked.append(got)
+        check(ranked == sorted(ranked), f"methods compared {robot} {load}: not ranked {ranked}")
+
+    # downloads: summary.csv has a row per group and metric, cells.csv one per cell
+    with open(os.path.join(out, "summary.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    n_metrics = sum(len(g["metrics"]) for g in summary["groups"])
+    check(len(rows) == n_metrics, f"summary.csv: {len(rows)} rows, {n_metrics} group metrics")
+    for row in rows[:50]:
+        g = [g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
+             (row["robot"], row["method"], row["load"], row["noise"])]
+        m = g[0]["metrics"][row["metric"]] if g else None
+        if check(m is not None, f"summary.csv row {row} not in summary.json") and isinstance(m.get("mean"), (int, float)):
+            check(close(float(row["mean"]), m["mean"]), f"summary.csv {row} vs {m}")
+    with open(os.path.join(out, "cells.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    check(sorted(r["id"] for r in rows) == sorted(c["id"] for c in cells), "cells.csv: one row per cell")
 
     # learning-curve data: each mean equals the mean over seeds of the joint-averaged value
     acc = {}
@@ -534,6 +627,48 @@ def check_hostile_labels(adaptbench, results, work):
         f.write(f"{len(page.specs)}\n")
 
 
+def check_paper_figures(adaptbench, results, work):
+    """A front end whose paper_figures.json holds figures for the smoke sweep: one row per
+    figure with the summary's mean, the ratio, the paper's ordering checked (held for pd above
+    lwpr, broken for an oracle the 'paper' puts above pd), and the same rows in paper_figures.md."""
+    src = os.environ.get("ADB_REPORTS_DIR") or os.path.join(os.path.dirname(__file__), "..", "..", "reports")
+    front = os.path.join(work, "front")
+    shutil.rmtree(front, ignore_errors=True)
+    os.makedirs(front)
+    for name in os.listdir(src):
+        if name != "paper_figures.json":
+            os.symlink(os.path.abspath(os.path.join(src, name)), os.path.join(front, name))
+    summary = json.load(open(os.path.join(results, "summary.json")))
+    load = summary["groups"][0]["load"]
+    fig = lambda q, v, m: {"quantity": q, "source": "test", "value": v, "metric": "tracking_error",
+                           "method": {"name": m}, "loads": [load]}
+    json.dump({"sweeps": {"smoke": {"title": "test figures", "figures": [
+        fig("pd error", 0.01, "pd"), fig("lwpr error", 0.001, "lwpr"), fig("oracle error", 0.1, "oracle"),
+        fig("lwpr in a figure", None, "lwpr")]}}}, open(os.path.join(front, "paper_figures.json"), "w"))
+    out = os.path.join(work, "papers")
+    r = run([adaptbench, "report", results, "--out", out], env=dict(os.environ, ADB_REPORTS_DIR=front))
+    if not check(r.returncode == 0, f"paper figures: exit {r.returncode} {r.stderr}"):
+        return
+    page = parse_page(os.path.join(out, "index.html"))
+    rows = [row for t in page.tables if "paper" in t["class"].split() for row in t["rows"][1:]]
+    check(len(rows) == 4, f"paper figures: {len(rows)} rows for 4 figures")
+    robot = summary["groups"][0]["robot"]
+    mean = {g["method"]: g["metrics"]["tracking_error"]["mean"] for g in summary["groups"]
+            if g["robot"] == robot and g["load"] == load and g["noise"] == summary["groups"][0]["noise"]}
+    texts = [[c["text"] for c in row["cells"]] for row in rows]
+    for row, (method, paper) in zip(rows, [("pd", 0.01), ("lwpr", 0.001), ("oracle", 0.1)]):
+        got = [float(c["attrs"]["data-mean"]) for c in row["cells"] if "data-mean" in c["attrs"]]
+        check(got and close(got[0], mean[method]), f"paper figure {method}: {got} vs {mean[method]}")
+    order = [t[4] for t in texts]
+    # pd > lwpr as in the 'paper'; oracle < pd and < lwpr against the paper's order
+    check(order[0].startswith("broken (1 of 2)") and order[1].startswith("broken (1 of 2)") and
+          order[2].startswith("broken (0 of 2)"), f"paper orderings {order}")
+    check("in a figure only" in texts[3][1], f"a figure without a value: {texts[3]}")
+    md = open(os.path.join(out, "paper_figures.md"), encoding="utf-8").read()
+    check(md.count("\n| ") == 5 and "pd error" in md and "broken (0 of 2)" in md,
+          f"paper_figures.md: {md}")
+
+
 def main():
     adaptbench, results, work = sys.argv[1:4]
     shutil.rmtree(work, ignore_errors=True)
@@ -546,6 +681,7 @@ def main():
     check_baseline(adaptbench, results, work)
     check_estimates_and_snapshots(adaptbench, results, work)
     check_hostile_labels(adaptbench, results, work)
+    check_paper_figures(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
     print(f"report_test: {len(FAILURES)} failures")
     return 1 if FAILURES else 0
