@@ -187,8 +187,11 @@ TEST(MultiModelTest, ContinuousScheduleIsNotApplicable) {
       {"seeds", {1u}}};
   const harness::Sweep sweep = harness::ParseSweep(
       doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
-  EXPECT_EQ(sweep.cells.size(), 3u);
+  // the grid plans every cell, the not-applicable one included
+  EXPECT_EQ(sweep.cells.size(), 4u);
   ASSERT_EQ(sweep.not_applicable.size(), 1u);
+  EXPECT_EQ(sweep.cells[sweep.not_applicable[0].index].not_applicable,
+            sweep.not_applicable[0].not_applicable);
   EXPECT_EQ(sweep.not_applicable[0].labels.load, "drifting_mass");
   EXPECT_EQ(sweep.not_applicable[0].not_applicable,
             "works on discrete contexts; the continuous load schedule has none");
@@ -201,7 +204,7 @@ TEST(MultiModelTest, ContinuousScheduleIsNotApplicable) {
   const harness::Sweep s2 = harness::ParseSweep(
       other, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
   ASSERT_EQ(s2.not_applicable.size(), 1u);
-  EXPECT_EQ(s2.cells.size(), 1u);
+  EXPECT_EQ(s2.cells.size(), 2u);
   EXPECT_EQ(s2.not_applicable[0].not_applicable.rfind("separates unlabeled data", 0), 0u)
       << s2.not_applicable[0].not_applicable;
 }
@@ -218,8 +221,9 @@ TEST(MultiModelTest, GivenContextsTheLoadMustHaveExactlyThose) {
       {"seeds", {1u}}};
   const harness::Sweep sweep = harness::ParseSweep(
       doc, "sweep.json", BuiltinMethods(), harness::BuiltinSweepResolvers(), test::AssetsDir());
-  ASSERT_EQ(sweep.cells.size(), 1u);
+  ASSERT_EQ(sweep.cells.size(), 3u);
   EXPECT_EQ(sweep.cells[0].labels.load, "switch_3");
+  EXPECT_EQ(sweep.cells[0].not_applicable, "");
   ASSERT_EQ(sweep.not_applicable.size(), 2u);
   for (const harness::SweepCell& c : sweep.not_applicable) {
     EXPECT_NE(c.not_applicable.find("labeled context"), std::string::npos) << c.not_applicable;

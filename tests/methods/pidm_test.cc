@@ -178,8 +178,10 @@ TEST(PidmTest, SpgpTestAppliesToOneTestCondition) {
   const harness::Sweep sweep =
       harness::ParseSweep(doc, "sweep.json", methods::BuiltinMethods(),
                           harness::BuiltinSweepResolvers(), test::AssetsDir());
-  ASSERT_EQ(sweep.cells.size(), 2u);
+  ASSERT_EQ(sweep.cells.size(), 4u);
   ASSERT_EQ(sweep.not_applicable.size(), 2u);
+  EXPECT_EQ(sweep.cells[0].not_applicable, "");
+  EXPECT_EQ(sweep.cells[1].not_applicable, "");
   EXPECT_EQ(sweep.not_applicable[0].labels.load, "switch_3");
   EXPECT_EQ(sweep.not_applicable[0].not_applicable,
             "learns one test condition (the load's last context); random switching has several");
