@@ -71,7 +71,8 @@ std::set<Combination> ExpectedNotApplicable() {
 void ExpectPlan(const Sweep& sweep, std::size_t noise_levels, std::size_t seeds) {
   const std::size_t per_combination = noise_levels * seeds;
   // 2 robots x 11 methods x 5 loads
-  EXPECT_EQ(sweep.cells.size() + sweep.not_applicable.size(), 2u * 11 * 5 * per_combination);
+  // the grid plans every cell, the not-applicable ones included
+  EXPECT_EQ(sweep.cells.size(), 2u * 11 * 5 * per_combination);
   std::map<std::pair<std::string, std::string>, std::set<std::string>> reasons;
   const std::set<Combination> na = NotApplicable(sweep, &reasons);
   EXPECT_EQ(na, ExpectedNotApplicable());
@@ -87,15 +88,16 @@ void ExpectPlan(const Sweep& sweep, std::size_t noise_levels, std::size_t seeds)
   EXPECT_EQ(*reasons.at({"multi-model", "compare_sudden_novel"}).begin(),
             "has models of its labeled contexts only; the load's context 'novel_box_1.5kg' is "
             "not one of them");
-  // every cell to run is applicable, and grid positions are unique over both lists
+  // a grid cell is not applicable exactly when its (robot, method, load) is, and the listed
+  // ones are the grid's
   std::set<int> positions;
   for (const SweepCell& c : sweep.cells) {
-    EXPECT_TRUE(c.not_applicable.empty());
-    EXPECT_EQ(na.count({c.labels.robot, c.labels.method, c.labels.load}), 0u);
-    positions.insert(c.index);
+    EXPECT_EQ(c.not_applicable.empty(),
+              na.count({c.labels.robot, c.labels.method, c.labels.load}) == 0);
+    if (!c.not_applicable.empty()) positions.insert(c.index);
   }
-  for (const SweepCell& c : sweep.not_applicable) positions.insert(c.index);
-  EXPECT_EQ(positions.size(), sweep.cells.size() + sweep.not_applicable.size());
+  for (const SweepCell& c : sweep.not_applicable) EXPECT_EQ(positions.count(c.index), 1u);
+  EXPECT_EQ(positions.size(), sweep.not_applicable.size());
 }
 
 TEST(CompareAllTest, SweepParsesAndPlansTheNotApplicableCombinations) {
@@ -152,7 +154,7 @@ TEST(CompareAllTest, SmallVersionRunsEndToEndWithCosts) {
   const Sweep sweep =
       harness::ParseSweep(doc, "compare-all-small.json", registry,
                           harness::BuiltinSweepResolvers(registry), test::AssetsDir());
-  ASSERT_EQ(sweep.cells.size(), 9u);
+  ASSERT_EQ(sweep.cells.size(), 10u);  // the grid, the not-applicable cell included
   ASSERT_EQ(sweep.not_applicable.size(), 1u);
   EXPECT_EQ(sweep.not_applicable[0].labels.method, "multi-model");
   EXPECT_EQ(sweep.not_applicable[0].labels.load, "compare_drifting");
