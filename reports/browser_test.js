@@ -3,8 +3,9 @@
 // works offline: every chart drawn (an SVG with data marks), the expected number of charts, no
 // console errors, no page errors and no request beyond file://; at 1280 px no table is wider
 // than its column, every line chart with more than one coloured series has a legend, every
-// link in a table resolves (an id in the page, or a file next to it), and a report page (one
-// with a summary) opens with its headline. Saves a full-page screenshot.
+// link in a table resolves (an id in the page, or a file next to it), a report page (one with a
+// summary) opens with its headline, and the Methods compared tables show every method with the
+// values of summary.csv, ranked. Saves a full-page screenshot.
 //
 //   node reports/browser_test.js PAGE.html EXPECTED_CHARTS|@FILE SCREENSHOT.png
 //
@@ -91,6 +92,19 @@ async function main() {
         links: Array.from(document.querySelectorAll('table a[href]')).map((a) => a.getAttribute('href')),
         ids: Array.from(document.querySelectorAll('[id]')).map((e) => e.id),
         summary: document.getElementById('summary') !== null,
+        // Methods compared: each ranked table's rows as drawn
+        compared: Array.from(document.querySelectorAll('table.compared')).map((t) => ({
+          rows: Array.from(t.querySelectorAll('tbody tr')).map((r) => ({
+            robot: r.dataset.robot, method: r.dataset.method, load: r.dataset.load,
+            noise: r.dataset.noise, bound: r.dataset.bound !== undefined,
+            notApplicable: r.dataset.notApplicable === 'true',
+            shown: r.getBoundingClientRect().height > 0,
+            rank: r.cells.length > 0 ? r.cells[0].textContent.trim() : '',
+            values: Array.from(r.querySelectorAll('td[data-metric]')).map((c) => ({
+              metric: c.dataset.metric, mean: Number(c.dataset.mean),
+              text: c.textContent.trim()})),
+          })),
+        })),
         headline: (() => {
           const h = document.getElementById('headline');
           const first = document.querySelector('main section');
@@ -139,6 +153,7 @@ async function main() {
                       `${result.headline.first}, ${result.headline.rows} rows`);
       }
     }
+    checkCompared(result.compared, path.join(pageDir, 'summary.csv'), failures);
     fs.mkdirSync(path.dirname(path.resolve(shot)), {recursive: true});
     await page.screenshot({path: shot, fullPage: true});
     const marks = result.charts.reduce((s, c) => s + c.marks, 0);
@@ -150,6 +165,67 @@ async function main() {
   }
   for (const f of failures) console.error(`FAIL: ${f}`);
   return failures.length ? 1 : 0;
+}
+
+// The Methods compared tables against summary.csv (written from summary.json beside the page):
+// every method of the robot and load present (or marked not applicable), every value shown equal
+// to the summary's mean, the learned methods ranked 1, 2, ... by the first metric.
+function checkCompared(tables, csvFile, failures) {
+  if (tables.length === 0) return;
+  if (!fs.existsSync(csvFile)) {
+    failures.push(`methods compared: ${csvFile}: no such file`);
+    return;
+  }
+  const lines = fs.readFileSync(csvFile, 'utf8').trim().split('\n');
+  const header = lines[0].split(',');
+  const col = (name) => header.indexOf(name);
+  const mean = new Map();
+  const methods = new Map();  // robot,load -> methods with a group
+  for (const line of lines.slice(1)) {
+    // labels holding commas are quoted: the report's test sweeps have none in these columns
+    const f = line.split(',');
+    const [robot, method, load, noise, metric] =
+        ['robot', 'method', 'load', 'noise', 'metric'].map((k) => f[col(k)]);
+    mean.set([robot, method, load, noise, metric].join('\u0000'), Number(f[col('mean')]));
+    const key = robot + '\u0000' + load;
+    if (!methods.has(key)) methods.set(key, new Set());
+    methods.get(key).add(method);
+  }
+  for (const t of tables) {
+    if (t.rows.length === 0) continue;
+    const {robot, load} = t.rows[0];
+    const where = `methods compared ${robot}, ${load}`;
+    const shown = new Set(t.rows.filter((r) => r.shown).map((r) => r.method));
+    for (const m of methods.get(robot + '\u0000' + load) || []) {
+      if (!shown.has(m)) failures.push(`${where}: method ${m} has a summary group and no row`);
+    }
+    // the ranking metric: the first value column (tracking or task-space error)
+    const ranked = t.rows.find((r) => !r.notApplicable && r.values.length > 0);
+    const by = ranked ? ranked.values[0].metric : undefined;
+    let rank = 0, last = -Infinity;
+    for (const r of t.rows) {
+      if (r.notApplicable) continue;
+      for (const v of r.values) {
+        const want = mean.get([robot, r.method, load, r.noise, v.metric].join('\u0000'));
+        if (want === undefined || Math.abs(v.mean - want) > 1e-12 * Math.max(1, Math.abs(want))) {
+          failures.push(`${where}: ${r.method} ${v.metric} ${v.mean}, summary ${want}`);
+        }
+        if (v.text === '') failures.push(`${where}: ${r.method} ${v.metric} shows nothing`);
+      }
+      if (r.bound) {
+        if (r.rank !== 'bound') failures.push(`${where}: bound ${r.method} ranked '${r.rank}'`);
+        continue;
+      }
+      if (r.rank !== String(++rank)) failures.push(`${where}: ${r.method} rank '${r.rank}', expected ${rank}`);
+      const v = r.values.find((x) => x.metric === by);
+      if (v === undefined) {
+        last = Infinity;  // no value: ranked last
+      } else {
+        if (v.mean < last) failures.push(`${where}: ${r.method} ranked after a worse method`);
+        last = v.mean;
+      }
+    }
+  }
 }
 
 main().then((code) => process.exit(code), (err) => {

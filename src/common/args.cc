@@ -1,5 +1,6 @@
 #include "common/args.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -21,6 +22,12 @@ bool ArgReader::Next() {
   if (const std::size_t eq = arg_.find('='); arg_.rfind("--", 0) == 0 && eq != std::string::npos) {
     inline_value_ = arg_.substr(eq + 1);
     arg_.resize(eq);
+    has_inline_ = true;
+  } else if (arg_.size() > 2 && arg_[0] == '-' && arg_[1] != '-' &&
+             std::isalpha(static_cast<unsigned char>(arg_[1]))) {
+    // a short option with its value attached: -j2
+    inline_value_ = arg_.substr(2);
+    arg_.resize(2);
     has_inline_ = true;
   }
   return true;
@@ -62,6 +69,11 @@ long long ArgReader::Integer(long long lo, long long hi) {
 }
 
 void ArgReader::Unknown() const {
+  if (!IsOption()) {
+    throw ConfigError(
+        "", arg_,
+        "unexpected argument: options are named (see 'adaptbench " + command_ + " --help')");
+  }
   throw ConfigError("", arg_, "unknown option (see 'adaptbench " + command_ + " --help')");
 }
 

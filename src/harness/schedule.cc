@@ -13,9 +13,12 @@ using nlohmann::json;
 // CPU seconds per simulated second of the test episode, by method, on the 3-joint arm (arm3)
 // and the 7-joint arm (iiwa14), of a static or sudden load without sensor noise; and the factors
 // by which random switching and sensor noise multiply it (a learner grows more receptive
-// fields). Measured: timing.cpu_s / (iterations × period) of the cells of
-// assets/sweeps/default.json (10 iterations; training phases included, so a method that trains
-// more costs more per test second), `adaptbench run --jobs 2`, means over seeds and loads.
+// fields). Measured: timing.cpu_s / (iterations × period), means over seeds and loads, with
+// `adaptbench run --jobs 2`: pd, oracle and lwpr on assets/sweeps/default.json (10 iterations),
+// the others on assets/sweeps/compare-all.json (6 iterations, 3 training periods per labeled
+// condition: training phases are included, so a method that trains more costs more per test
+// second; a drifting load costs what a static one does). multi-model and em-separation apply to
+// switching loads alone: their base rates are those of random switching.
 struct MethodRate {
   const char* method;
   double nq3, nq7;                // [CPU s / simulated s]
@@ -26,6 +29,14 @@ constexpr MethodRate kRates[] = {
     {"pd", 0.0035, 0.0056, 1.0, 1.0, 1.0, 1.0},
     {"oracle", 0.0044, 0.0073, 1.0, 1.0, 1.0, 1.0},
     {"lwpr", 0.0061, 0.0169, 1.16, 3.37, 1.11, 1.96},
+    {"multi-model", 0.0191, 0.0618, 1.0, 1.0, 1.08, 2.31},
+    {"em-separation", 0.0595, 0.266, 1.0, 1.0, 1.05, 2.60},
+    {"augmented", 0.0133, 0.0226, 0.95, 0.90, 1.0, 2.2},
+    {"load-est", 0.0420, 0.090, 0.92, 0.86, 1.0, 2.3},
+    {"load-est-unlabeled", 0.0400, 0.083, 0.96, 0.91, 1.04, 2.5},
+    {"adaptive-analytic", 0.0172, 0.0328, 1.0, 1.0, 1.03, 1.03},
+    {"pidm", 0.0215, 0.0485, 1.0, 1.0, 1.02, 1.03},
+    {"spgp-test", 0.0174, 0.050, 1.0, 1.0, 1.0, 1.0},
 };
 
 // linear in the joint count through the two measured arms, never below the smaller value
@@ -72,6 +83,11 @@ double EstimateCellCost(const json& config) {
   }
   const double simulated = Number(episode, "iterations", 20.0) * Number(robot, "period", 4.0);
   return std::max(1e-6, per_s * simulated);
+}
+
+bool HasMeasuredRate(const std::string& method) {
+  return std::any_of(std::begin(kRates), std::end(kRates),
+                     [&](const MethodRate& r) { return method == r.method; });
 }
 
 std::vector<double> ExpectedCosts(const std::vector<CellCost>& cells) {

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 namespace adb::harness {
@@ -25,6 +26,9 @@ using CellCostModel = std::function<double(const nlohmann::json& config)>;
 /// 3- and 7-joint arms; a method not measured counts as the dearest one), times the measured
 /// factors of random switching and of sensor noise. Always > 0.
 double EstimateCellCost(const nlohmann::json& config);
+
+/// Whether the model has measured rates of the method (registry name).
+bool HasMeasuredRate(const std::string& method);
 
 /// What is known of a cell's cost before it runs.
 struct CellCost {

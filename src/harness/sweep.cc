@@ -290,7 +290,8 @@ std::vector<std::string> Quoted(const std::vector<std::string>& labels) {
 
 // sweep.json: the document of `index` with its grid and cell list written from the grid, one
 // entry a line and straight to the file, so that a grid of a million cells is never held in
-// memory, as a JSON tree or as text
+// memory, as a JSON tree or as text. A shard lists its own cells of the grid alone: the tasks of
+// a Slurm array each write 1/N of the grid, not all of it N times.
 void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const SweepGrid& grid,
                      Shard shard) {
   index.grid = json::array();
@@ -306,9 +307,11 @@ void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const Swee
   out.Append("{\n \"grid\": [");
   std::string line;
   char buf[96];
-  for (std::size_t i = 0; i < grid.size(); ++i) {
+  const std::size_t n = ShardSize(grid.size(), shard);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = ShardCellIndex(shard, k);
     const SweepGrid::Position p = grid.At(i);
-    line.assign(i == 0 ? "\n  " : ",\n  ");
+    line.assign(k == 0 ? "\n  " : ",\n  ");
     std::snprintf(buf, sizeof buf,
                   "{\"id\": \"%016" PRIx64 "\", \"index\": %zu, \"load\": ", grid.IdHash(i), i);
     line.append(buf).append(loads[p.load]);
@@ -323,7 +326,6 @@ void WriteSweepIndex(const fs::path& path, results::SweepIndex index, const Swee
     out.Append(line);
   }
   out.Append("\n ],\n \"cells\": [");
-  const std::size_t n = ShardSize(grid.size(), shard);
   bool first = true;
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = ShardCellIndex(shard, k);
@@ -859,6 +861,17 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       grid.push_back({{"id", id}});
     }
     order.push_back(id);
+  }
+  // shards list their own cells of one grid: the union in grid order, as one run would list it
+  if (sweep_ids.size() == 1 && !sweep_ids.begin()->empty() &&
+      std::all_of(grid.begin(), grid.end(),
+                  [](const json& g) { return g.contains("index") && g["index"].is_number(); })) {
+    std::stable_sort(grid.begin(), grid.end(), [](const json& a, const json& b) {
+      return a["index"].get<std::size_t>() < b["index"].get<std::size_t>();
+    });
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      position[grid[i].at("id").get<std::string>()] = static_cast<int>(i);
+    }
   }
   std::sort(order.begin(), order.end(),
             [&](const std::string& a, const std::string& b) { return position[a] < position[b]; });

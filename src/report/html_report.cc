@@ -217,7 +217,8 @@ struct Builder {
   // filled by ComputeBaseline(), shown by the headline and the baseline section
   std::string baseline_html;
   int regressions = 0, improvements = 0;
-  std::string paper_markdown;  // paper_figures.md
+  std::string paper_markdown;     // paper_figures.md
+  std::string compared_markdown;  // methods_compared.md
 
   Builder(const Results& results, const Results* baseline, fs::path reports, std::string href)
       : r(results),
@@ -1974,7 +1975,7 @@ std::string CellsHref(const Results& results, const fs::path& out) {
 
 struct Built {
   Page page;
-  std::string paper_markdown;
+  std::string paper_markdown, compared_markdown;
 };
 
 Built Build(const Results& results, const Results* baseline, const fs::path& reports_dir,
@@ -1989,7 +1990,8 @@ Built Build(const Results& results, const Results* baseline, const fs::path& rep
     b.page.AddSection("baseline", "Comparison with the baseline", b.baseline_html);
   b.PaperFigures();
   if (HasMethodCosts(results)) {
-    b.page.AddSection("compared", "Methods compared", MethodsComparedHtml(b.data, &b.page));
+    b.page.AddSection("compared", "Methods compared",
+                      MethodsComparedHtml(b.data, &b.page, &b.compared_markdown));
   }
   b.LearningCurves();
   b.Switches();
@@ -2000,7 +2002,7 @@ Built Build(const Results& results, const Results* baseline, const fs::path& rep
   b.Snapshots(&snapshot_problems);
   b.Failures(snapshot_problems);
   b.Metadata();
-  return {std::move(b.page), std::move(b.paper_markdown)};
+  return {std::move(b.page), std::move(b.paper_markdown), std::move(b.compared_markdown)};
 }
 
 }  // namespace
@@ -2045,6 +2047,12 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
                                                   "\n\nWritten by `adaptbench report " +
                                                   results.dir.string() + "`.\n\n" +
                                                   built.paper_markdown);
+  }
+  if (!built.compared_markdown.empty()) {
+    WriteFileAtomic(out / "methods_compared.md", "# Methods compared: " + results.sweep_name +
+                                                     "\n\nWritten by `adaptbench report " +
+                                                     results.dir.string() + "`.\n\n" +
+                                                     built.compared_markdown);
   }
   s.index = out / "index.html";
   WriteFileAtomic(s.index, html);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/terminal.h"
 #include "report/report_data.h"
 
 namespace adb::report::internal {
@@ -85,9 +86,12 @@ std::optional<std::pair<std::string, Stat>> EstimateError(const json* group) {
   return std::nullopt;
 }
 
-std::string Cell(const std::optional<Stat>& s) {
+// a metric's mean ± half its interval; the metric and the exact mean as data (checked against
+// summary.json by the tests)
+std::string Cell(const std::optional<Stat>& s, const std::string& metric) {
   if (!s) return "<td class=\"na\">\u2013</td>";
-  return "<td data-mean=\"" + Exact(s->mean) + "\">" + Num(s->mean) +
+  return "<td data-metric=\"" + Esc(metric) + "\" data-mean=\"" + Exact(s->mean) + "\">" +
+         Num(s->mean) +
          (s->has_ci && s->n > 1
               ? "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>"
               : std::string()) +
@@ -233,7 +237,14 @@ bool HasMethodCosts(const Results& r) {
   return false;
 }
 
-std::string MethodsComparedHtml(const ReportData& d, Page* page) {
+// a metric's mean ± half its interval as Markdown text
+std::string MdStat(const std::optional<Stat>& s) {
+  if (!s) return "\u2013";
+  return Num(s->mean) +
+         (s->has_ci && s->n > 1 ? " \u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") : std::string());
+}
+
+std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* markdown) {
   const auto costs = CostsOf(d.r);
   const auto na = NotApplicable(d.r);
   // the ranked tables use the lowest noise level; the noise chart shows the others
@@ -252,6 +263,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
     if (metric.empty()) continue;
     const bool lower = LowerIsBetter(metric);
     h += "<h3>" + Esc(robot) + "</h3>\n";
+    if (markdown != nullptr) *markdown += "### " + EscapeMarkdown(robot) + "\n\n";
     json scatter = json::array();
     for (const std::string& load : d.axes.loads) {
       struct Row {
@@ -292,8 +304,31 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
                       Th("adaptation time [s]"), Th("estimate error", true), Th("labeled data"),
                       Th("models"), Th("parameters"), Th("CPU per step [\u00b5s]")},
                      "compared");
+      std::string md =
+          "#### " + EscapeMarkdown(robot) + ", " + EscapeMarkdown(load) + ", noise " +
+          EscapeMarkdown(noise) + "\n\n| rank | method | " + EscapeMarkdown(MetricAxis(metric)) +
+          " | feedback ratio | adaptation time [s] | estimate error | labeled data [s] "
+          "| models | parameters | CPU per step [\u00b5s] |\n|" +
+          std::string(":-|:-|") + "-:|-:|-:|:-|-:|-:|-:|-:|\n";
       auto row_html = [&](const Row& row, const std::string& rank) {
         const auto c = costs.find({robot, row.method});
+        md += "| " + (rank.empty() ? std::string("bound") : rank) + " | " +
+              EscapeMarkdown(row.method) + " | " + MdStat(row.headline) + " | " + MdStat(row.fb) +
+              " | " + MdStat(row.adapt) + " | " +
+              (row.estimate ? EscapeMarkdown(results::MetricTitle(row.estimate->first)) + " " +
+                                  Num(row.estimate->second.mean)
+                            : std::string("\u2013")) +
+              " | ";
+        if (c == costs.end()) {
+          md += "\u2013 | \u2013 | \u2013 | \u2013 |\n";
+        } else {
+          const Costs& k = c->second;
+          md += Num(k.labeled_s, "%.3g") +
+                (k.unlabeled_s > 0 ? " + " + Num(k.unlabeled_s, "%.3g") + " unlabeled"
+                                   : std::string()) +
+                (k.privileged ? " (privileged)" : "") + " | " + Num(k.models, "%.3g") + " | " +
+                Num(k.parameters, "%.3g") + " | " + Num(k.test_us_per_step, "%.3g") + " |\n";
+        }
         std::string est = "<td class=\"na\">\u2013</td>";
         if (row.estimate) {
           est = "<td class=\"l\">" + Esc(results::MetricTitle(row.estimate->first)) + " " +
@@ -305,7 +340,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
                "><td>" + (rank.empty() ? "bound" : rank) + "</td>" +
                TdW("<a href=\"#" + Anchor("row", {robot, row.method, load, noise}) + "\">" +
                    Esc(row.method) + "</a>") +
-               Cell(row.headline) + Cell(row.fb) + Cell(row.adapt) + est +
+               Cell(row.headline, metric) + Cell(row.fb, "feedback_ratio") +
+               Cell(row.adapt, "adaptation_time") + est +
                CostCells(c == costs.end() ? nullptr : &c->second) + "</tr>\n";
       };
       for (std::size_t i = 0; i < learned.size(); ++i)
@@ -318,8 +354,11 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page) {
              "\u2013</td>" +
              TdW(Esc(method)) + "<td class=\"na l\" colspan=\"8\">not applicable: " + Esc(reason) +
              "</td></tr>\n";
+        md += "| \u2013 | " + EscapeMarkdown(method) +
+              " | not applicable: " + EscapeMarkdown(reason) + " | | | | | | | |\n";
       }
       h += kTableClose;
+      if (markdown != nullptr) *markdown += md + "\n";
     }
     // accuracy against labeled data and against compute, the Pareto front of the learned
     // methods per load (no other is better in both)

@@ -461,7 +461,8 @@ std::string HeadlineHtml(const ReportData& d, int regressions, int improvements)
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
 /// "Methods compared" (methods_compared.cc), when the cells record their methods' costs.
 bool HasMethodCosts(const Results& r);
-std::string MethodsComparedHtml(const ReportData& d, Page* page);
+/// With `markdown`, the ranked tables are appended to it as Markdown (methods_compared.md).
+std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* markdown = nullptr);
 /// summary.csv (one row per group and metric) and cells.csv (one row per cell, its scalars).
 std::string SummaryCsv(const Results& r);
 std::string CellsCsv(const Results& r);

@@ -140,9 +140,11 @@ struct SweepIndex {
   nlohmann::json file;      ///< the sweep file as given; null for a merge
   nlohmann::json sweep_id;  ///< or null
   nlohmann::json sweep;     ///< the resolved sweep; null for a merge of several sweeps
-  nlohmann::json grid = nlohmann::json::array();  ///< [{"id", "index", "seed", labels...}]
-  nlohmann::json shard;                           ///< {"index", "count"} or null
-  std::vector<std::string> cells;                 ///< the ids this directory holds
+  /// The sweep's grid, [{"id", "index", "seed", labels...}]: all of it for a run, a shard's own
+  /// cells for a shard (`index` their position in the whole grid), the union for a merge.
+  nlohmann::json grid = nlohmann::json::array();
+  nlohmann::json shard;            ///< {"index", "count"} or null
+  std::vector<std::string> cells;  ///< the ids this directory holds
   /// Of `cells`, those an interrupted run did not reach (written only when not empty): the
   /// run stopped cleanly, their files are not missing but still to run (--resume).
   std::vector<std::string> not_run;

@@ -74,6 +74,17 @@ TEST(ArgReaderTest, InlineValuesMayContainEqualsAndBeEmpty) {
   EXPECT_FALSE(a.Next());
 }
 
+TEST(ArgReaderTest, ShortOptionsTakeAnAttachedValue) {
+  const std::vector<std::string> args = {"-j2", "-ox.json", "-j", "4"};
+  ArgReader a(args, "cmd");
+  std::vector<std::string> seen;
+  while (a.Next()) {
+    ASSERT_TRUE(a.Is("-j") || a.Is("-o")) << a.arg();
+    seen.push_back(a.arg() + "=" + a.Value());
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"-j=2", "-o=x.json", "-j=4"}));
+}
+
 TEST(ArgReaderTest, MistakesNameTheOption) {
   EXPECT_EQ(ErrorOf({"--out"}, "missing value"), "--out: needs a value");
   EXPECT_EQ(ErrorOf({"--alpha", "x"}, "not a number"), "--alpha: must be a number, got 'x'");
@@ -87,6 +98,18 @@ TEST(ArgReaderTest, MistakesNameTheOption) {
   EXPECT_EQ(ErrorOf({"--bogus", "1"}, "unknown"),
             "--bogus: unknown option (see 'adaptbench cmd --help')");
   EXPECT_EQ(ErrorOf({"--out", "a", "--flag"}, "fine"), "(no error: fine)");
+  // a positional argument where a command takes none
+  const std::vector<std::string> positional = {"sweep.json"};
+  ArgReader a(positional, "cmd");
+  ASSERT_TRUE(a.Next());
+  try {
+    a.Unknown();
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(
+        e.what(),
+        "sweep.json: unexpected argument: options are named (see 'adaptbench cmd --help')");
+  }
 }
 
 }  // namespace

@@ -37,9 +37,12 @@ TEST(ScheduleTest, TheModelGrowsWithJointsEpisodeAndMethod) {
   EXPECT_GT(EstimateCellCost(config(7, "lwpr", 10)), EstimateCellCost(config(7, "pd", 10)));
   EXPECT_DOUBLE_EQ(EstimateCellCost(config(7, "pd", 20)),
                    2 * EstimateCellCost(config(7, "pd", 10)));
-  // a method not measured counts as the dearest measured one
+  // a method not measured counts as the dearest measured one (em-separation on the 7-joint arm)
+  EXPECT_FALSE(HasMeasuredRate("no_such_method"));
   EXPECT_DOUBLE_EQ(EstimateCellCost(config(7, "no_such_method", 10)),
-                   EstimateCellCost(config(7, "lwpr", 10)));
+                   EstimateCellCost(config(7, "em-separation", 10)));
+  EXPECT_GT(EstimateCellCost(config(7, "em-separation", 10)),
+            EstimateCellCost(config(7, "lwpr", 10)));
   EXPECT_GT(EstimateCellCost(json::object()), 0.0);
 }
 

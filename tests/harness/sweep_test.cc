@@ -510,6 +510,9 @@ TEST_F(SweepTest, ShardUnionEqualsTheFullSweepAndMergeRebuildsIt) {
     shards.push_back(o.out_dir);
     const json shard_sweep = ReadJsonFile(o.out_dir / "sweep.json");
     for (const json& id : shard_sweep.at("cells")) listed.insert(id.get<std::string>());
+    // a shard's grid is its own cells, at their positions in the whole grid
+    ASSERT_EQ(shard_sweep.at("grid").size(), 16u);
+    for (const json& g : shard_sweep.at("grid")) EXPECT_EQ(g.at("index").get<int>() % 3, i);
     for (const auto& [id, d] : ResultSet(o.out_dir)) {
       EXPECT_EQ(files.count(id), 0u) << "cell " << id << " in two shards";
       files[id] = d;
@@ -530,6 +533,8 @@ TEST_F(SweepTest, ShardUnionEqualsTheFullSweepAndMergeRebuildsIt) {
   const json merged = ReadJsonFile(dir_ / "merged" / "sweep.json");
   EXPECT_EQ(merged.at("sweep"), sweep.resolved);
   EXPECT_EQ(merged.at("cells"), ReadJsonFile(dir_ / "full" / "sweep.json").at("cells"));
+  // the shards' grids put back together in grid order: the full run's grid
+  EXPECT_EQ(merged.at("grid"), ReadJsonFile(dir_ / "full" / "sweep.json").at("grid"));
   EXPECT_EQ(merged.at("merged_from").size(), 3u);
 }
 
@@ -564,7 +569,7 @@ TEST_F(SweepTest, NotApplicableCellsAreListedPerShardAndMerged) {
     EXPECT_EQ(r.total + r.not_applicable, 24);
     listed += r.not_applicable;
     const json index = ReadJsonFile(o.out_dir / "sweep.json");
-    EXPECT_EQ(index.at("grid").size(), 48u);
+    EXPECT_EQ(index.at("grid").size(), 24u);  // the shard's own cells, those not applicable too
     for (const json& na : index.at("not_applicable")) {
       EXPECT_EQ(na.at("reason"), "not this load");
       EXPECT_EQ(na.at("index").get<int>() % 2, i);

@@ -14,6 +14,7 @@
 #include "common/json_io.h"
 #include "fixture.h"
 #include "harness/episode.h"
+#include "harness/schedule.h"
 #include "harness/sweep.h"
 #include "harness/sweep_config.h"
 #include "methods/builtin.h"
@@ -113,6 +114,14 @@ TEST(CompareAllTest, SweepParsesAndPlansTheNotApplicableCombinations) {
             << m["label"] << " " << key;
       }
     }
+  }
+}
+
+// the scheduler's cost model knows every built-in method (its rates measured on this sweep and
+// the default one), so that no cell is scheduled on a guess
+TEST(CompareAllTest, TheCostModelHasARateForEveryBuiltinMethod) {
+  for (const std::string& name : BuiltinMethods().Names()) {
+    EXPECT_TRUE(harness::HasMeasuredRate(name)) << name;
   }
 }
 

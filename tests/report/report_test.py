@@ -280,6 +280,18 @@ def check_report(adaptbench, results, out):
             if "data-bound" not in a:
                 ranked.append(got)
         check(ranked == sorted(ranked), f"methods compared {robot} {load}: not ranked {ranked}")
+    # the same tables in methods_compared.md beside the page: a heading per table, a row per method
+    if compared:
+        md = open(os.path.join(out, "methods_compared.md"), encoding="utf-8").read()
+        blocks = md.split("\n#### ")[1:]
+        check(len(blocks) == len(compared), f"methods_compared.md: {len(blocks)} tables, page {len(compared)}")
+        for t, b in zip(compared, blocks):
+            rows = t["rows"][1:]
+            head = f"{rows[0]['attrs']['data-robot']}, {rows[0]['attrs']['data-load']}"
+            check(b.startswith(head), f"methods_compared.md: table '{b.splitlines()[0]}', page {head}")
+            md_rows = [l for l in b.splitlines() if l.startswith("| ") and not l.startswith("| rank")]
+            check([l.split(" | ")[1] for l in md_rows] == [r["attrs"]["data-method"] for r in rows],
+                  f"methods_compared.md {head}: {md_rows}")
 
     # downloads: summary.csv has a row per group and metric, cells.csv one per cell
     with open(os.path.join(out, "summary.csv"), newline="") as f:
