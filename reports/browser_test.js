@@ -97,6 +97,7 @@ async function main() {
           rows: Array.from(t.querySelectorAll('tbody tr')).map((r) => ({
             robot: r.dataset.robot, method: r.dataset.method, load: r.dataset.load,
             noise: r.dataset.noise, bound: r.dataset.bound !== undefined,
+            lost: Number(r.dataset.lost || 0),
             notApplicable: r.dataset.notApplicable === 'true',
             shown: r.getBoundingClientRect().height > 0,
             rank: r.cells.length > 0 ? r.cells[0].textContent.trim() : '',
@@ -202,7 +203,8 @@ function checkCompared(tables, csvFile, failures) {
     // the ranking metric: the first value column (tracking or task-space error)
     const ranked = t.rows.find((r) => !r.notApplicable && r.values.length > 0);
     const by = ranked ? ranked.values[0].metric : undefined;
-    let rank = 0, last = -Infinity;
+    // methods that lost seeds (diverged, failed) rank after all that finished every seed
+    let rank = 0, last = -Infinity, lostSeen = false;
     for (const r of t.rows) {
       if (r.notApplicable) continue;
       for (const v of r.values) {
@@ -217,6 +219,12 @@ function checkCompared(tables, csvFile, failures) {
         continue;
       }
       if (r.rank !== String(++rank)) failures.push(`${where}: ${r.method} rank '${r.rank}', expected ${rank}`);
+      if (r.lost > 0 && !lostSeen) {
+        lostSeen = true;
+        last = -Infinity;
+      } else if (r.lost === 0 && lostSeen) {
+        failures.push(`${where}: ${r.method} finished every seed and ranks after one that did not`);
+      }
       const v = r.values.find((x) => x.metric === by);
       if (v === undefined) {
         last = Infinity;  // no value: ranked last

@@ -86,15 +86,20 @@ std::optional<std::pair<std::string, Stat>> EstimateError(const json* group) {
   return std::nullopt;
 }
 
+// half the 95 % interval, 0 when it is rounding noise of identical seeds
+std::string HalfWidth(const Stat& s) {
+  const double half = (s.hi - s.lo) / 2;
+  return Num(half <= 1e-12 * std::abs(s.mean) ? 0.0 : half, "%.2g");
+}
+
 // a metric's mean ± half its interval; the metric and the exact mean as data (checked against
 // summary.json by the tests)
 std::string Cell(const std::optional<Stat>& s, const std::string& metric) {
   if (!s) return "<td class=\"na\">\u2013</td>";
   return "<td data-metric=\"" + Esc(metric) + "\" data-mean=\"" + Exact(s->mean) + "\">" +
          Num(s->mean) +
-         (s->has_ci && s->n > 1
-              ? "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>"
-              : std::string()) +
+         (s->has_ci && s->n > 1 ? "<br><span class=\"ci\">\u00b1 " + HalfWidth(*s) + "</span>"
+                                : std::string()) +
          "</td>";
 }
 
@@ -237,11 +242,17 @@ bool HasMethodCosts(const Results& r) {
   return false;
 }
 
+// "k of n seeds diverged or failed" between `open` and `close`, or "" when none did
+std::string Lost(int lost, int cells, const char* open, const char* close) {
+  if (lost == 0) return "";
+  return open + std::to_string(lost) + " of " + std::to_string(cells) +
+         " seeds diverged or failed" + close;
+}
+
 // a metric's mean ± half its interval as Markdown text
 std::string MdStat(const std::optional<Stat>& s) {
   if (!s) return "\u2013";
-  return Num(s->mean) +
-         (s->has_ci && s->n > 1 ? " \u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") : std::string());
+  return Num(s->mean) + (s->has_ci && s->n > 1 ? " \u00b1 " + HalfWidth(*s) : std::string());
 }
 
 std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* markdown) {
@@ -257,7 +268,9 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       "(the cells' <code>costs</code>): labeled training data [s] and its conditions, the models "
       "and the parameters it holds, and its CPU time per control step in the test [\u00b5s]. "
       "The bounds <code>pd</code> and <code>oracle</code> are listed apart and not ranked; a "
-      "method that does not apply to a load is listed as such, with the reason.</p>";
+      "method that does not apply to a load is listed as such, with the reason. A method that "
+      "diverged or failed on some seeds has its means over the others and ranks below every "
+      "method that finished all of them.</p>";
   for (const std::string& robot : d.axes.robots) {
     const std::string metric = HeadlineMetric(d, robot);
     if (metric.empty()) continue;
@@ -270,6 +283,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         std::string method;
         std::optional<Stat> headline, fb, adapt;
         std::optional<std::pair<std::string, Stat>> estimate;
+        int lost = 0, cells = 0;  // cells diverged or failed, of all the group's cells
       };
       std::vector<Row> learned, bounds;
       std::vector<std::pair<std::string, std::string>> not_applicable;
@@ -283,6 +297,10 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         if (g == d.groups.end()) continue;
         Row row{method, StatOf(g->second, metric), StatOf(g->second, "feedback_ratio"),
                 StatOf(g->second, "adaptation_time"), EstimateError(g->second)};
+        if (const json& n = g->second->value("cells", json::object()); n.is_object()) {
+          row.lost = n.value("diverged", 0) + n.value("failed", 0);
+          row.cells = row.lost + n.value("ok", 0);
+        }
         (d.IsBound(method) ? bounds : learned).push_back(row);
         const auto c = costs.find({robot, method});
         if (row.headline && c != costs.end()) {
@@ -295,7 +313,10 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         }
       }
       if (learned.empty() && bounds.empty()) continue;
+      // a method that diverged or failed on some seeds ranks below every method that finished
+      // them all: its mean is over the seeds it survived
       std::stable_sort(learned.begin(), learned.end(), [&](const Row& a, const Row& b) {
+        if ((a.lost > 0) != (b.lost > 0)) return a.lost == 0;
         if (!a.headline || !b.headline) return a.headline.has_value() && !b.headline;
         return lower ? a.headline->mean < b.headline->mean : a.headline->mean > b.headline->mean;
       });
@@ -313,8 +334,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       auto row_html = [&](const Row& row, const std::string& rank) {
         const auto c = costs.find({robot, row.method});
         md += "| " + (rank.empty() ? std::string("bound") : rank) + " | " +
-              EscapeMarkdown(row.method) + " | " + MdStat(row.headline) + " | " + MdStat(row.fb) +
-              " | " + MdStat(row.adapt) + " | " +
+              EscapeMarkdown(row.method) + Lost(row.lost, row.cells, " (", ")") + " | " +
+              MdStat(row.headline) + " | " + MdStat(row.fb) + " | " + MdStat(row.adapt) + " | " +
               (row.estimate ? EscapeMarkdown(results::MetricTitle(row.estimate->first)) + " " +
                                   Num(row.estimate->second.mean)
                             : std::string("\u2013")) +
@@ -337,9 +358,11 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         return "<tr data-robot=\"" + Esc(robot) + "\" data-method=\"" + Esc(row.method) +
                "\" data-load=\"" + Esc(load) + "\" data-noise=\"" + Esc(noise) + "\"" +
                (rank.empty() ? " data-bound=\"" + d.BoundKind(row.method) + "\"" : std::string()) +
+               (row.lost > 0 ? " data-lost=\"" + std::to_string(row.lost) + "\"" : std::string()) +
                "><td>" + (rank.empty() ? "bound" : rank) + "</td>" +
                TdW("<a href=\"#" + Anchor("row", {robot, row.method, load, noise}) + "\">" +
-                   Esc(row.method) + "</a>") +
+                   Esc(row.method) + "</a>" +
+                   Lost(row.lost, row.cells, "<br><span class=\"n warn\">", "</span>")) +
                Cell(row.headline, metric) + Cell(row.fb, "feedback_ratio") +
                Cell(row.adapt, "adaptation_time") + est +
                CostCells(c == costs.end() ? nullptr : &c->second) + "</tr>\n";

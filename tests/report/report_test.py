@@ -278,7 +278,10 @@ def check_report(adaptbench, results, out):
             got = float(r["cells"][2]["attrs"]["data-mean"])
             check(g and close(got, g[0]["metrics"][metric]["mean"]), f"methods compared {a}: {got}")
             if "data-bound" not in a:
-                ranked.append(got)
+                # methods that lost seeds (diverged, failed) rank after those that finished all
+                lost = g[0]["cells"].get("diverged", 0) + g[0]["cells"].get("failed", 0) if g else 0
+                check(int(a.get("data-lost", 0)) == lost, f"methods compared {a}: lost {lost}")
+                ranked.append((lost > 0, got))
         check(ranked == sorted(ranked), f"methods compared {robot} {load}: not ranked {ranked}")
     # the same tables in methods_compared.md beside the page: a heading per table, a row per method
     if compared:
