@@ -142,6 +142,11 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                 {"type", "quantitative"},
                 {"title", MetricAxis(metric)},
                 {"scale", {{"type", "log"}}}};
+      if (const auto floor = LogFloor(noise, {"mean"})) {
+        y["scale"]["domainMin"] = *floor;
+        y["scale"]["clamp"] = true;
+        y["title"] = MetricAxis(metric) + " (floor " + Num(*floor, "%.0e") + ")";
+      }
       json spec = {{"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
                    {"title", robot + ": " + MetricTitle(metric) + " against sensor noise"},
                    {"data", {{"values", noise}}},
@@ -206,11 +211,16 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
         }
       }
       if (values.empty()) continue;
-      json y = {{"field", "mean"},
-                {"type", "quantitative"},
-                {"title", "RMS tracking error [rad]"},
-                {"scale", {{"type", "log"}}}};
-      json band_y = {{"field", "min"}, {"type", "quantitative"}, {"scale", {{"type", "log"}}}};
+      // a log axis with the page's floor: an exact zero (the first window) would break it
+      json scale = {{"type", "log"}};
+      std::string y_title = "RMS tracking error [rad]";
+      if (const auto floor = LogFloor(values, {"mean", "min", "max"})) {
+        scale["domainMin"] = *floor;
+        scale["clamp"] = true;
+        y_title += " (floor " + Num(*floor, "%.0e") + ")";
+      }
+      json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", y_title}, {"scale", scale}};
+      json band_y = {{"field", "min"}, {"type", "quantitative"}, {"scale", scale}};
       const json x = {
           {"field", "t"}, {"type", "quantitative"}, {"title", "time since the switch [s]"}};
       const json tip = {{{"field", "method"}, {"type", "nominal"}},
