@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Opens an adaptbench page (index.html) from file:// in headless Chromium and checks that it
-// works offline: every chart drawn (an SVG with data marks), the expected number of charts, no
+// works offline: every chart drawn (an SVG with data marks and labelled axes), the expected number of charts, no
 // console errors, no page errors and no request beyond file://; at 1280 px no table is wider
 // than its column, every line chart with more than one coloured series has a legend, every
 // link in a table resolves (an id in the page, or a file next to it), a report page (one with a
@@ -67,6 +67,10 @@ async function main() {
           rendered: el.dataset.rendered === 'true',
           svg: el.querySelectorAll('svg').length,
           marks: el.querySelectorAll('svg g.role-mark > *').length,
+          // axes drawn without a single label: a scale whose domain broke (a zero on a log axis)
+          blankAxes: Array.from(el.querySelectorAll('svg g.role-axis')).filter((a) =>
+            a.querySelector('g.role-axis-domain') !== null &&
+            a.querySelectorAll('g.role-axis-label text').length === 0).length,
         })),
         images: Array.from(document.images).map((img) => ({
           src: img.getAttribute('src'), ok: img.complete && img.naturalWidth > 0})),
@@ -125,6 +129,7 @@ async function main() {
       if (!c.rendered || c.svg === 0 || c.marks === 0) {
         failures.push(`chart ${c.id} not drawn (rendered ${c.rendered}, svg ${c.svg}, marks ${c.marks})`);
       }
+      if (c.blankAxes > 0) failures.push(`chart ${c.id}: ${c.blankAxes} axes without a label`);
     }
     for (const img of result.images) {
       if (!img.ok) failures.push(`image not loaded: ${img.src}`);
