@@ -45,6 +45,7 @@ out=$work/never
 expect 2 "--jobs: must be a positive integer, got '0'" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --jobs 0
 expect 2 "--shard: must be i/N with 0 <= i < N, got '2/2'" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --shard 2/2
 expect 2 "--bogus: unknown option" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --bogus
+expect 2 "tiny.json: unexpected argument: options are named (see 'adaptbench run --help')" "$bin" run "$sweeps/tiny.json" --out "$out"
 expect 2 "--resume: takes no value, got 'yes'" "$bin" run --sweep "$sweeps/tiny.json" --out "$out" --resume=yes
 expect 2 "--out: needs a value" "$bin" merge "$work" --out
 expect 2 "--iterations: expected an integer in [1, 100000], got '0'" "$bin" demo --iterations 0
