@@ -398,10 +398,18 @@ inline std::string ShortLabelExpr(const std::vector<std::string>& labels,
 
 /// A colour encoding by method in the sweep's order, its legend below the chart with the
 /// short labels (full labels in tooltips).
+// the colour scale of the methods: more than ten take the 20-colour scheme, so that no two share
+// a colour
+inline json MethodScale(const std::vector<std::string>& methods) {
+  json scale = {{"domain", methods}};
+  if (methods.size() > 10) scale["scheme"] = "tableau20";
+  return scale;
+}
+
 inline json MethodColorBelow(const std::vector<std::string>& methods, int columns = 3) {
   return {{"field", "method"},
           {"type", "nominal"},
-          {"scale", {{"domain", methods}}},
+          {"scale", MethodScale(methods)},
           {"legend",
            {{"orient", "bottom"},
             {"columns", columns},
@@ -414,15 +422,15 @@ inline json MethodColorBelow(const std::vector<std::string>& methods, int column
 inline json BandLayers(const json& x, const json& y, const json& band_y, const json& color,
                        const json& tip, double opacity, json line) {
   line["tooltip"] = true;
-  return json::array({{{"mark", {{"type", "area"}, {"opacity", opacity}, {"tooltip", true}}},
-                       {"encoding",
-                        {{"x", x},
-                         {"y", band_y},
-                         {"y2", {{"field", "max"}}},
-                         {"color", color},
-                         {"tooltip", tip}}}},
-                      {{"mark", std::move(line)},
-                       {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}}});
+  // the merged legend would take the band's opacity: its symbols are drawn opaque
+  json c = color;
+  if (c.contains("legend") && c["legend"].is_object()) c["legend"]["symbolOpacity"] = 1;
+  return json::array(
+      {{{"mark", {{"type", "area"}, {"opacity", opacity}, {"tooltip", true}}},
+        {"encoding",
+         {{"x", x}, {"y", band_y}, {"y2", {{"field", "max"}}}, {"color", c}, {"tooltip", tip}}}},
+       {{"mark", std::move(line)},
+        {"encoding", {{"x", x}, {"y", y}, {"color", c}, {"tooltip", tip}}}}});
 }
 
 // A log axis spans at most this many decades below its largest value ("floor 1e-07" in its title):
