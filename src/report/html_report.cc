@@ -66,14 +66,8 @@ json YScale(const std::string& metric) {
 // the y scale of `metric` over `values`: logarithmic with a floor where the registry says so
 json YScaleOver(const std::string& metric, const json& values,
                 std::initializer_list<const char*> fields, std::string* axis_title) {
-  json scale = YScale(metric);
-  if (!MetricLogScale(metric)) return scale;
-  if (const auto floor = LogFloor(values, fields)) {
-    scale["domainMin"] = *floor;
-    scale["clamp"] = true;
-    *axis_title += " (floor " + Num(*floor, "%.0e") + ")";
-  }
-  return scale;
+  if (!MetricLogScale(metric)) return YScale(metric);
+  return LogScale(values, fields, axis_title);
 }
 
 json MethodColor(const Axes& axes) {
@@ -628,13 +622,9 @@ struct Builder {
                                        {"title", "switch [s]"},
                                        {"format", ".3f"}}})}}}});
           std::string y_title = "RMS tracking error [rad]";
+          const json scale = LogScale(lines, {"error"}, &y_title);
           json y = Field("error", "quantitative", y_title);
-          y["scale"] = {{"type", "log"}};
-          if (const auto floor = LogFloor(lines, {"error"})) {
-            y["scale"]["domainMin"] = *floor;
-            y["scale"]["clamp"] = true;
-            y["title"] = y_title + " (floor " + Num(*floor, "%.0e") + ")";
-          }
+          y["scale"] = scale;
           layers.push_back(
               {{"data", {{"values", lines}}},
                {"mark",

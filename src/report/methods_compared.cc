@@ -138,15 +138,9 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
       }
     }
     if (d.axes.noises.size() > 1 && !noise.empty()) {
-      json y = {{"field", "mean"},
-                {"type", "quantitative"},
-                {"title", MetricAxis(metric)},
-                {"scale", {{"type", "log"}}}};
-      if (const auto floor = LogFloor(noise, {"mean"})) {
-        y["scale"]["domainMin"] = *floor;
-        y["scale"]["clamp"] = true;
-        y["title"] = MetricAxis(metric) + " (floor " + Num(*floor, "%.0e") + ")";
-      }
+      std::string y_title = MetricAxis(metric);
+      const json scale = LogScale(noise, {"mean"}, &y_title);
+      json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", y_title}, {"scale", scale}};
       json spec = {{"$schema", "https://vega.github.io/schema/vega-lite/v6.json"},
                    {"title", robot + ": " + MetricTitle(metric) + " against sensor noise"},
                    {"data", {{"values", noise}}},
@@ -212,13 +206,8 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
       }
       if (values.empty()) continue;
       // a log axis with the page's floor: an exact zero (the first window) would break it
-      json scale = {{"type", "log"}};
       std::string y_title = "RMS tracking error [rad]";
-      if (const auto floor = LogFloor(values, {"mean", "min", "max"})) {
-        scale["domainMin"] = *floor;
-        scale["clamp"] = true;
-        y_title += " (floor " + Num(*floor, "%.0e") + ")";
-      }
+      const json scale = LogScale(values, {"mean", "min", "max"}, &y_title);
       json y = {{"field", "mean"}, {"type", "quantitative"}, {"title", y_title}, {"scale", scale}};
       json band_y = {{"field", "min"}, {"type", "quantitative"}, {"scale", scale}};
       const json x = {
@@ -416,14 +405,9 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
                 "pareto_data"},
             {"us_per_step", "CPU time per control step in the test [\u00b5s]", "pareto_cpu"}}) {
         std::string y_title = MetricAxis(metric);
-        json y = {{"field", "error"}, {"type", "quantitative"}};
-        y["scale"] = {{"type", "log"}};
-        if (const auto floor = LogFloor(scatter, {"error"})) {
-          y["scale"]["domainMin"] = *floor;
-          y["scale"]["clamp"] = true;
-          y_title += " (floor " + Num(*floor, "%.0e") + ")";
-        }
-        y["title"] = y_title;
+        const json scale = LogScale(scatter, {"error"}, &y_title);
+        json y = {
+            {"field", "error"}, {"type", "quantitative"}, {"title", y_title}, {"scale", scale}};
         const json xenc = {{"field", x},
                            {"type", "quantitative"},
                            {"title", title},

@@ -464,6 +464,19 @@ inline std::optional<double> LogFloor(const json& values,
   return floor;
 }
 
+// a log scale over `fields` of `values` stopping at their LogFloor, which is then appended to
+// the axis `title` ("… (floor 1e-07)")
+inline json LogScale(const json& values, std::initializer_list<const char*> fields,
+                     std::string* title) {
+  json scale = {{"type", "log"}};
+  if (const auto floor = LogFloor(values, fields)) {
+    scale["domainMin"] = *floor;
+    scale["clamp"] = true;
+    *title += " (floor " + Num(*floor, "%.0e") + ")";
+  }
+  return scale;
+}
+
 /// The sections written in their own files.
 std::string HeadlineHtml(const ReportData& d, int regressions, int improvements);
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown);
