@@ -400,10 +400,9 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
     }
     if (!scatter.empty()) {
       for (const auto& [x, title, flag] :
-           {std::tuple<const char*, const char*, const char*>{
-                "labeled_s", "training data the method needed [s] (labeled + unlabeled)",
-                "pareto_data"},
-            {"us_per_step", "CPU time per control step in the test [\u00b5s]", "pareto_cpu"}}) {
+           {std::tuple<const char*, const char*, const char*>{"labeled_s", "training data [s]",
+                                                              "pareto_data"},
+            {"us_per_step", "CPU per test step [\u00b5s]", "pareto_cpu"}}) {
         std::string y_title = MetricAxis(metric);
         const json scale = LogScale(scatter, {"error"}, &y_title);
         json y = {
@@ -411,6 +410,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         const json xenc = {{"field", x},
                            {"type", "quantitative"},
                            {"title", title},
+                           {"axis", {{"format", "~g"}}},
                            {"scale", {{"type", "symlog"}}}};
         const json color = MethodColorBelow(d.axes.methods);
         const json tip = {{{"field", "method"}, {"type", "nominal"}},
@@ -452,9 +452,14 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
             {"columns", 3}};
         spec["spec"] = {{"width", 260}, {"height", 170}, {"layer", json::array({front, points})}};
         h += page->Chart(spec,
-                         "Filled: on the Pareto front of the learned methods (no other is as "
-                         "accurate with less); squares: the bounds; the dashed line joins the "
-                         "front.");
+                         std::string(std::string(x) == "labeled_s"
+                                         ? "Training data: the seconds of labeled and unlabeled "
+                                           "data the method learned from before the test. "
+                                         : "CPU: the method's CPU time per control step of the "
+                                           "test. ") +
+                             "Filled: on the Pareto front of the learned methods (no other is as "
+                             "accurate with less); squares: the bounds; the dashed line joins "
+                             "the front.");
       }
     }
   }
