@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libbullet-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libosmesa6-dev libpng-dev liblbfgspp-dev libnanoflann-dev
-  python3 python3-jsonschema valgrind clang-format
+  python3 python3-jsonschema valgrind clang-format ccache
   chromium
 )
 # the report's front end: node and npm (Debian's, unless the machine has its own)
