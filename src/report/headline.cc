@@ -15,14 +15,11 @@ struct Ranked {
   Stat stat;
 };
 
-// "3.2e-05 ± 1e-06" in a table cell, with the exact mean for scripts and sorting
+// "3.2e-05 ± 1e-06" (or "[lo, hi]", CiText) in a table cell, with the exact mean for scripts and
+// sorting
 std::string StatTd(const Stat& s, const std::string& cls = "") {
   return "<td" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " data-mean=\"" +
-         Exact(s.mean) + "\">" + Num(s.mean) +
-         (s.has_ci && s.n > 1
-              ? "<br><span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>"
-              : std::string()) +
-         "</td>";
+         Exact(s.mean) + "\">" + Num(s.mean) + CiSpan(s, "<br>") + "</td>";
 }
 
 std::string MethodCell(const std::string& robot, const std::string& method, const std::string& load,

@@ -309,9 +309,13 @@ struct Builder {
 
   void SummaryTables() {
     std::string h =
-        "<p>Mean over seeds, with half the 95 % confidence interval of the mean (Student t) "
-        "below it, from <code>summary.json</code>; n is shown where fewer seeds than the row's "
-        "cells have the value. \u2605 marks the best learned method of each load and noise level "
+        "<p>Mean over seeds, with its 95 % confidence interval below it, from "
+        "<code>summary.json</code>: \u00b1 half the interval of the mean (Student t), or "
+        "[low, high] where the interval is not symmetric (on the log scale for positive "
+        "metrics, the logit scale for shares, cut to the metric's domain, a bootstrap; the "
+        "tooltip names it); none with fewer than 3 seeds or identical ones. n is shown where "
+        "fewer seeds than the row's cells have the value, n=1 where every seed gave the same "
+        "value. \u2605 marks the best learned method of each load and noise level "
         "per column (lower is better, except accuracies); <span class=\"bound-tag\">bound"
         "</span> marks <code>pd</code> and <code>oracle</code>, which are never starred. The "
         "cells column links each seed's cell file; \u2197 goes to the row's charts. Click a "
@@ -408,8 +412,7 @@ struct Builder {
             const bool is_best = bound.empty() && count[bk] > 1 && s->mean == best[bk] &&
                                  !all_equal[bk] && m != "adaptation_censored";
             std::string v = Num(s->mean);
-            if (s->has_ci && s->n > 1)
-              v += "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>";
+            v += CiSpan(*s, "<br>");
             if (s->n != ok) v += " <span class=\"n\">n=" + std::to_string(s->n) + "</span>";
             h += std::string("<td") + (is_best ? " class=\"best\"" : "") + " data-metric=\"" +
                  Esc(m) + "\" data-mean=\"" + Exact(s->mean) + "\" data-sort=\"" + Exact(s->mean) +

@@ -86,21 +86,12 @@ std::optional<std::pair<std::string, Stat>> EstimateError(const json* group) {
   return std::nullopt;
 }
 
-// half the 95 % interval, 0 when it is rounding noise of identical seeds
-std::string HalfWidth(const Stat& s) {
-  const double half = (s.hi - s.lo) / 2;
-  return Num(half <= 1e-12 * std::abs(s.mean) ? 0.0 : half, "%.2g");
-}
-
-// a metric's mean ± half its interval; the metric and the exact mean as data (checked against
-// summary.json by the tests)
+// a metric's mean and its interval (CiText; none for identical seeds); the metric and the exact
+// mean as data (checked against summary.json by the tests)
 std::string Cell(const std::optional<Stat>& s, const std::string& metric) {
   if (!s) return "<td class=\"na\">\u2013</td>";
   return "<td data-metric=\"" + Esc(metric) + "\" data-mean=\"" + Exact(s->mean) + "\">" +
-         Num(s->mean) +
-         (s->has_ci && s->n > 1 ? "<br><span class=\"ci\">\u00b1 " + HalfWidth(*s) + "</span>"
-                                : std::string()) +
-         "</td>";
+         Num(s->mean) + CiSpan(*s, "<br>") + "</td>";
 }
 
 std::string CostCells(const Costs* c) {
@@ -248,10 +239,10 @@ std::string Lost(int lost, int cells, const char* open, const char* close) {
          " seeds diverged or failed" + close;
 }
 
-// a metric's mean ± half its interval as Markdown text
+// a metric's mean and its interval (CiText) as Markdown text
 std::string MdStat(const std::optional<Stat>& s) {
   if (!s) return "\u2013";
-  return Num(s->mean) + (s->has_ci && s->n > 1 ? " \u00b1 " + HalfWidth(*s) : std::string());
+  return Num(s->mean) + (CiText(*s).empty() ? std::string() : " " + CiText(*s));
 }
 
 std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* markdown) {

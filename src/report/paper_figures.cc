@@ -132,8 +132,7 @@ std::vector<PaperTable> Tables(const ReportData& d, const json& figures) {
 std::string OursText(const PaperRow& row) {
   if (!row.ours) return "";
   const Stat& s = *row.ours;
-  return Num(s.mean, "%.3g") +
-         (s.has_ci && s.n > 1 ? " \u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") : std::string()) +
+  return Num(s.mean, "%.3g") + (CiText(s).empty() ? std::string() : " " + CiText(s)) +
          " (n=" + std::to_string(s.n) + ")";
 }
 

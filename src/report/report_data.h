@@ -196,6 +196,8 @@ struct Stat {
   double mean = 0.0, lo = 0.0, hi = 0.0;
   int n = 0;
   bool has_ci = false;
+  std::string ci_method;  // "" in a summary written before intervals named their method
+  std::string ci_of;      // what the interval is of: "mean", "geometric_mean", ...
 };
 inline std::optional<Stat> StatOf(const json* group, const std::string& metric) {
   if (group == nullptr || !group->at("metrics").contains(metric)) return std::nullopt;
@@ -209,16 +211,38 @@ inline std::optional<Stat> StatOf(const json* group, const std::string& metric) 
     s.lo = m.at("ci95")[0].get<double>();
     s.hi = m.at("ci95")[1].get<double>();
     s.has_ci = true;
+    if (m.contains("ci_method") && m.at("ci_method").is_string())
+      s.ci_method = m.at("ci_method").get<std::string>();
+    if (m.contains("ci_of") && m.at("ci_of").is_string())
+      s.ci_of = m.at("ci_of").get<std::string>();
   } else {
     s.lo = s.hi = s.mean;
   }
   return s;
 }
 
+// the 95 % interval as the page shows it, "" without one (identical seeds, too few): "± half"
+// for a symmetric interval of the mean (Student t), "[lo, hi]" for one that is not (on the log
+// or logit scale, cut to the metric's domain, a bootstrap)
+inline std::string CiText(const Stat& s) {
+  if (!s.has_ci || s.n <= 1) return "";
+  if (s.ci_method.empty() || s.ci_method == "student_t")
+    return "\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g");
+  return "[" + Num(s.lo, "%.2g") + ", " + Num(s.hi, "%.2g") + "]";
+}
+
+// CiText in a span that names the interval's method and what it is of
+inline std::string CiSpan(const Stat& s, const std::string& before = " ") {
+  const std::string t = CiText(s);
+  if (t.empty()) return "";
+  const std::string of = s.ci_of.empty() ? "mean" : s.ci_of;
+  return before + "<span class=\"ci\" title=\"95 % interval of the " + Esc(of) +
+         (s.ci_method.empty() ? std::string() : " (" + Esc(s.ci_method) + ")") + "\">" + t +
+         "</span>";
+}
+
 inline std::string StatHtml(const Stat& s) {
-  std::string h = Num(s.mean);
-  if (s.has_ci && s.n > 1)
-    h += " <span class=\"ci\">\u00b1 " + Num((s.hi - s.lo) / 2, "%.2g") + "</span>";
+  std::string h = Num(s.mean) + CiSpan(s);
   h += " <span class=\"n\">n=" + std::to_string(s.n) + "</span>";
   return h;
 }

@@ -40,8 +40,8 @@ std::string Line(const std::vector<std::string>& fields) {
 }  // namespace
 
 std::string SummaryCsv(const Results& r) {
-  std::string out = Line(
-      {"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high", "n"});
+  std::string out = Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low",
+                          "ci95_high", "n", "ci_method", "ci_of", "n_seeds", "n_distinct"});
   for (const json& g : r.summary.at("groups")) {
     std::vector<std::string> names;
     for (const auto& [name, m] : g.at("metrics").items()) names.push_back(name);
@@ -50,12 +50,19 @@ std::string SummaryCsv(const Results& r) {
       const json& m = g.at("metrics").at(name);
       if (!m.is_object()) continue;
       const json ci = m.value("ci95", json());
+      const auto text = [&](const char* k) {
+        return m.contains(k) && m.at(k).is_string() ? m.at(k).get<std::string>() : std::string();
+      };
+      const auto count = [&](const char* k) {
+        return m.contains(k) && m.at(k).is_number() ? m.at(k).dump() : std::string();
+      };
       out += Line({g.at("robot").get<std::string>(), g.at("method").get<std::string>(),
                    g.at("load").get<std::string>(), g.at("noise").get<std::string>(), name,
                    CsvNumber(m.value("mean", json())), CsvNumber(m.value("std", json())),
                    ci.is_array() && ci.size() == 2 ? CsvNumber(ci[0]) : "",
                    ci.is_array() && ci.size() == 2 ? CsvNumber(ci[1]) : "",
-                   m.contains("n") && m.at("n").is_number() ? m.at("n").dump() : ""});
+                   m.contains("n") && m.at("n").is_number() ? m.at("n").dump() : "",
+                   text("ci_method"), text("ci_of"), count("n_seeds"), count("n_distinct")});
     }
   }
   return out;

@@ -291,10 +291,25 @@ json SummaryDocument::ToJson() const {
   for (const SummaryGroup& g : groups) {
     json metrics_json = json::object();
     for (const auto& [name, m] : g.metrics) {
-      metrics_json[name] = {{"mean", m.mean ? json(*m.mean) : json(nullptr)},
-                            {"std", m.std},
-                            {"ci95", m.ci95 ? json{m.ci95->first, m.ci95->second} : json(nullptr)},
-                            {"n", m.n}};
+      const auto opt = [](const std::optional<std::string>& v) {
+        return v ? json(*v) : json(nullptr);
+      };
+      json mj = {{"mean", m.mean ? json(*m.mean) : json(nullptr)},
+                 {"std", m.std ? json(*m.std) : json(nullptr)},
+                 {"ci95", m.ci95 ? json{m.ci95->first, m.ci95->second} : json(nullptr)},
+                 {"ci_method", opt(m.ci_method)},
+                 {"n", m.n},
+                 {"n_seeds", m.n_seeds},
+                 {"n_distinct", m.n_distinct}};
+      if (m.ci95) {
+        mj["ci_of"] = opt(m.ci_of);
+      } else {
+        mj["ci_note"] = opt(m.ci_note);
+      }
+      if (m.resamples > 0) {
+        mj["bootstrap"] = {{"resamples", m.resamples}, {"skipped", m.resamples_skipped}};
+      }
+      metrics_json[name] = std::move(mj);
     }
     out_groups.push_back({{"robot", g.labels.robot},
                           {"method", g.labels.method},
@@ -368,8 +383,27 @@ SummaryDocument SummaryDocument::FromJson(const json& doc, const std::string& fi
           if (c.Need(m, mp, "n", IsNonNegativeInteger, "a non-negative integer")) {
             gm.n = m.at("n").get<int>();
           }
-          if (m.is_object() && m.contains("std") && m.at("std").is_number()) {
-            gm.std = m.at("std").get<double>();
+          if (m.is_object() && m.contains("std")) {
+            gm.std =
+                m.at("std").is_number() ? std::optional(m.at("std").get<double>()) : std::nullopt;
+          }
+          // the interval's method and counts (absent in summaries written before they existed)
+          gm.n_seeds = gm.n;
+          gm.n_distinct = gm.n;
+          if (m.is_object()) {
+            for (const auto& [key, field] :
+                 {std::pair{"ci_method", &gm.ci_method}, std::pair{"ci_of", &gm.ci_of},
+                  std::pair{"ci_note", &gm.ci_note}}) {
+              if (m.contains(key) && m.at(key).is_string()) *field = m.at(key).get<std::string>();
+            }
+            for (const auto& [key, field] :
+                 {std::pair{"n_seeds", &gm.n_seeds}, std::pair{"n_distinct", &gm.n_distinct}}) {
+              if (m.contains(key) && IsNonNegativeInteger(m.at(key))) *field = m.at(key).get<int>();
+            }
+            if (m.contains("bootstrap") && m.at("bootstrap").is_object()) {
+              gm.resamples = m.at("bootstrap").value("resamples", 0);
+              gm.resamples_skipped = m.at("bootstrap").value("skipped", 0);
+            }
           }
           if (m.is_object() && m.contains("ci95")) {
             const json& ci = m.at("ci95");

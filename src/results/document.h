@@ -82,12 +82,30 @@ struct CellDocument {
 /// "/labels/robot: must be a string, got 3".
 std::vector<std::string> ValidateCell(const nlohmann::json& cell);
 
-/// The statistics of one metric over the ok cells of a group (the seeds).
+/// The statistics of one metric over the ok cells of a group (the seeds); summary.h says how
+/// they are computed and the rule every interval keeps.
 struct GroupMetric {
   std::optional<double> mean;  ///< null in a hand-written summary is allowed when reading
-  double std = 0.0;
+  /// Sample standard deviation over the seeds (of the bootstrap replicates for a ratio over
+  /// trials); null when not defined (a ratio with too few trials).
+  std::optional<double> std = 0.0;
+  /// The 95 % interval, or null (then ci_note says why).
   std::optional<std::pair<double, double>> ci95;
+  /// The seeds the statistics count: n_seeds, except 1 when every seed gave the same value.
   int n = 0;
+  /// How ci95 was computed: "student_t", "student_t_log", "student_t_logit",
+  /// "student_t_clipped" or "bootstrap_percentile"; null exactly when ci95 is null.
+  std::optional<std::string> ci_method;
+  /// What ci95 is an interval of: "mean", "geometric_mean", "logit_mean" or "ratio"; null when
+  /// ci95 is null.
+  std::optional<std::string> ci_of;
+  /// Why ci95 is null ("identical seeds", "n too small", ...); null when there is an interval.
+  std::optional<std::string> ci_note;
+  int n_seeds = 0;     ///< the ok cells with a value for the metric
+  int n_distinct = 0;  ///< their distinct values (bitwise-equal values count once)
+  /// A bootstrap interval's resamples drawn, and of them those skipped as degenerate (0 and 0
+  /// for other methods).
+  int resamples = 0, resamples_skipped = 0;
 };
 
 /// One (robot, method, load, noise) group of the summary.

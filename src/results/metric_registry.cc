@@ -8,72 +8,77 @@ namespace {
 using D = Direction;
 using S = Scope;
 using G = GroupReduction;
+using Dm = Domain;
 
 // clang-format off
 constexpr std::array kMetrics = {
     MetricInfo{"nmse", false, "nMSE", "", D::kLowerBetter, S::kPerJointPerIteration,
                "the last iteration's value, averaged over joints", G::kMeanStudentT, true,
                "Per joint, mean squared error of the predicted torque over the variance of the "
-               "true torque on held-out samples (every second sample)."},
+               "true torque on held-out samples (every second sample).", Dm::kPositive},
     MetricInfo{"feedback_ratio", false, "feedback ratio", "", D::kLowerBetter,
                S::kPerJointPerIteration, "the last iteration's value, averaged over joints",
                G::kMeanStudentT, false,
-               "Per joint, sum|tau_fb| / sum(|tau_ff| + |tau_fb|) over an iteration."},
+               "Per joint, sum|tau_fb| / sum(|tau_ff| + |tau_fb|) over an iteration.",
+               Dm::kUnitInterval},
     MetricInfo{"tracking_error", false, "tracking error", "rad\u00b2", D::kLowerBetter,
                S::kPerJointPerIteration, "the last iteration's value, averaged over joints",
-               G::kMeanStudentT, true, "Per joint mean squared joint-angle error [rad^2]."},
+               G::kMeanStudentT, true, "Per joint mean squared joint-angle error [rad^2].",
+               Dm::kPositive},
     MetricInfo{"task_space_error", false, "task-space error", "m", D::kLowerBetter,
                S::kPerIteration, "the last iteration's value", G::kMeanStudentT, true,
-               "Mean task-space end-effector error [m] (7-DOF arm)."},
+               "Mean task-space end-effector error [m] (7-DOF arm).", Dm::kPositive},
     MetricInfo{"adaptation_time", false, "adaptation time", "s", D::kLowerBetter, S::kPerSwitch,
                "the mean over the uncensored switches", G::kMeanStudentT, false,
                "Time after a context switch until the windowed RMS tracking error stays below "
-               "1.2 e_inf + delta [s]; censored when it never does."},
+               "1.2 e_inf + delta [s]; censored when it never does.", Dm::kNonNegative},
     MetricInfo{"adaptation_censored", false, "censored adaptations", "", D::kLowerBetter,
                S::kPerSwitch, "the number of censored switches", G::kMeanStudentT, false,
                "Number of switches after which the tracking error never settled (adaptation "
-               "time censored)."},
+               "time censored).", Dm::kNonNegative},
     MetricInfo{"context_accuracy", false, "context accuracy", "", D::kHigherBetter, S::kPerCell,
                "over the test episode's observed samples", G::kMeanStudentT, false,
                "Share of the test episode's observed samples whose online context estimate (after "
                "the sample) is the true context the sample was measured under; discrete load "
-               "schedules and methods that estimate a context, else null."},
+               "schedules and methods that estimate a context, else null.", Dm::kUnitInterval},
     MetricInfo{"context_accuracy_smoothed", false, "context accuracy (smoothed)", "",
                D::kHigherBetter, S::kPerCell, "over the test episode's observed samples",
                G::kMeanStudentT, false,
                "As context_accuracy, for the forward-backward smoothed estimate over the recorded "
-               "episode."},
+               "episode.", Dm::kUnitInterval},
     MetricInfo{"context_accuracy_viterbi", false, "context accuracy (Viterbi)", "",
                D::kHigherBetter, S::kPerCell, "over the test episode's observed samples",
                G::kMeanStudentT, false,
-               "As context_accuracy, for the Viterbi alignment over the recorded episode."},
+               "As context_accuracy, for the Viterbi alignment over the recorded episode.",
+               Dm::kUnitInterval},
     MetricInfo{"context_accuracy_", true, "context accuracy", "", D::kHigherBetter, S::kPerCell,
                "over the test episode's observed samples", G::kMeanStudentT, false,
-               "As context_accuracy, for the named offline estimate over the recorded episode."},
+               "As context_accuracy, for the named offline estimate over the recorded episode.",
+               Dm::kUnitInterval},
     MetricInfo{"separation_accuracy", false, "separation accuracy", "", D::kHigherBetter,
                S::kPerIteration, "the last separation iteration's value", G::kMeanStudentT, false,
                "Share of the unlabeled training samples assigned to the right context after the "
                "last separation (EM) iteration, labels matched to the true contexts by the best "
-               "permutation; null for methods that do not separate."},
+               "permutation; null for methods that do not separate.", Dm::kUnitInterval},
     MetricInfo{"mass_nmse", false, "mass nMSE", "", D::kLowerBetter, S::kPerCell,
                "over the test episode", G::kMeanStudentT, true,
                "Mean squared error of the payload-mass estimate over the test episode over the "
-               "variance of the true mass."},
+               "variance of the true mass.", Dm::kPositive},
     MetricInfo{"mass_nmse_", true, "mass nMSE", "", D::kLowerBetter, S::kPerCell,
                "over the test episode", G::kMeanStudentT, true,
                "As mass_nmse, for the named offline estimate (e.g. smoothed) over the recorded "
-               "episode."},
+               "episode.", Dm::kPositive},
     MetricInfo{"load_param_nmse.", true, "load parameter nMSE", "", D::kLowerBetter,
                S::kPerParameter,
                "the time-averaged squared error after the settling window over the true value's "
                "variance (for a non-stationary schedule the nMSE over the episode's time series)",
                G::kRatioOverTrials, true,
                "nMSE of one estimated inertial parameter of a link with its load: over the trials "
-               "(seeds), sum err^2 / sum (pi - mean pi)^2."},
+               "(seeds), sum err^2 / sum (pi - mean pi)^2.", Dm::kPositive},
     MetricInfo{"estimate_settling_time", false, "estimate settling time", "s", D::kLowerBetter,
                S::kPerSwitch, "the mean over the switches", G::kMeanStudentT, false,
                "Time after a load switch until a continuous estimate stays within its tolerance "
-               "of the truth [s]."},
+               "of the truth [s].", Dm::kNonNegative},
 };
 // clang-format on
 
@@ -89,6 +94,22 @@ const char* ToString(Direction d) {
       return "none";
   }
   return "none";
+}
+
+const char* ToString(Domain d) {
+  switch (d) {
+    case Domain::kUnstated:
+      return "unstated";
+    case Domain::kReal:
+      return "real";
+    case Domain::kNonNegative:
+      return "non-negative";
+    case Domain::kPositive:
+      return "positive";
+    case Domain::kUnitInterval:
+      return "unit interval";
+  }
+  return "unstated";
 }
 
 std::span<const MetricInfo> Metrics() { return kMetrics; }
@@ -127,6 +148,11 @@ std::string MetricAxisTitle(std::string_view name) {
 bool MetricLogScale(std::string_view name) {
   const MetricInfo* m = FindMetric(name);
   return m != nullptr && m->log_scale;
+}
+
+Domain MetricDomain(std::string_view name) {
+  const MetricInfo* m = FindMetric(name);
+  return m != nullptr ? m->domain : Domain::kReal;
 }
 
 std::size_t MetricRank(std::string_view name) {

@@ -32,7 +32,8 @@ enum class Scope {
 
 /// How a group of cells (the seeds of one robot, method, load, noise) reduces the cells' values.
 enum class GroupReduction {
-  /// The mean of the cells' summary scalars with a two-sided 95 % Student t interval.
+  /// The mean of the cells' summary scalars with a two-sided 95 % Student t interval on the scale
+  /// the metric's domain calls for (summary.h, Summarize).
   kMeanStudentT,
   /// A ratio over the trials, Σ err² / Σ (π − π̄)²: each cell stores, under
   /// `metrics.estimates.<metric name>`, `{"sq_error": its time-averaged squared error after the
@@ -40,6 +41,20 @@ enum class GroupReduction {
   /// The interval is a percentile bootstrap over the cells (seeded, reproducible).
   kRatioOverTrials,
 };
+
+/// The values a metric can take: what its interval must stay within (summary.h chooses the
+/// interval per domain). kUnstated is no domain: every entry of the registry states one (a test
+/// checks it).
+enum class Domain {
+  kUnstated,
+  kReal,          ///< any real number
+  kNonNegative,   ///< [0, inf): exact zeros occur (times, counts)
+  kPositive,      ///< (0, inf): errors, nMSE, ratios (a zero is possible only as an exact fit)
+  kUnitInterval,  ///< [0, 1]: shares and accuracies
+};
+
+/// "real", "non-negative", "positive", "unit interval" or "unstated".
+const char* ToString(Domain d);
 
 /// One metric, or a family of metrics sharing a prefix (`context_accuracy_<offline estimate>`,
 /// `load_param_nmse.<param>`).
@@ -54,6 +69,7 @@ struct MetricInfo {
   GroupReduction group_reduction;
   bool log_scale;               ///< plots use a log axis
   std::string_view definition;  ///< one line
+  Domain domain;                ///< the values it can take
 };
 
 /// Every metric, in the order of the report's table columns.
@@ -75,6 +91,9 @@ std::string MetricAxisTitle(std::string_view name);
 
 /// True when plots of `name` use a log scale (false for an unknown metric).
 bool MetricLogScale(std::string_view name);
+
+/// The domain of `name`; kReal for an unknown metric.
+Domain MetricDomain(std::string_view name);
 
 /// The position of `name`'s entry in Metrics(); Metrics().size() for an unknown metric.
 std::size_t MetricRank(std::string_view name);

@@ -1,6 +1,11 @@
 #include "results/summary.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
 #include <tuple>
 #include <vector>
 
@@ -11,12 +16,141 @@ namespace {
 
 using nlohmann::json;
 
-GroupMetric MeanStudentT(const std::vector<double>& values) {
-  const stats::SampleStats s = stats::ComputeStats(values);
-  return GroupMetric{s.mean, s.std, std::make_pair(s.ci_lo, s.ci_hi), s.n};
+// the number of distinct values, bitwise
+int DistinctCount(std::span<const double> values) {
+  std::set<std::uint64_t> bits;
+  for (const double v : values) bits.insert(std::bit_cast<std::uint64_t>(v));
+  return static_cast<int>(bits.size());
+}
+
+// drops the interval of `m` and says why
+void NoInterval(GroupMetric* m, const char* note) {
+  m->ci95.reset();
+  m->ci_method.reset();
+  m->ci_of.reset();
+  m->ci_note = note;
+}
+
+// the value x on the scale an interval of method `method` is computed on, and back
+double OnScale(const std::string& method, double x) {
+  if (method == "student_t_log") return std::log(x);
+  if (method == "student_t_logit") return std::log(x) - std::log1p(-x);
+  return x;
+}
+double FromScale(const std::string& method, double y) {
+  if (method == "student_t_log") return std::exp(y);
+  if (method == "student_t_logit") return 1.0 / (1.0 + std::exp(-y));
+  return y;
 }
 
 }  // namespace
+
+GroupMetric MeanOverSeeds(std::span<const double> values, Domain domain) {
+  GroupMetric m;
+  const stats::SampleStats s = stats::ComputeStats(values);
+  m.n_seeds = static_cast<int>(values.size());
+  m.n_distinct = DistinctCount(values);
+  m.n = m.n_distinct <= 1 ? m.n_distinct : m.n_seeds;
+  m.mean = values.empty() ? std::nullopt : std::optional(s.mean);
+  m.std = s.std;
+  // no interval from identical seeds or too few of them
+  if (m.n_distinct <= 1) {
+    NoInterval(&m, m.n_seeds > 1 ? "identical seeds" : "n too small");
+    return m;
+  }
+  if (m.n_seeds < kMinSeedsForInterval) {
+    NoInterval(&m, "n too small");
+    return m;
+  }
+  const bool positive = std::all_of(values.begin(), values.end(), [](double v) { return v > 0; });
+  const bool inside_unit =
+      std::all_of(values.begin(), values.end(), [](double v) { return v > 0 && v < 1; });
+  // a transformed interval where every value allows it
+  if ((domain == Domain::kPositive || domain == Domain::kNonNegative) && positive) {
+    m.ci95 = stats::StudentTInterval(values, stats::Scale::kLog);
+    m.ci_method = "student_t_log";
+    m.ci_of = "geometric_mean";
+  } else if (domain == Domain::kUnitInterval && inside_unit) {
+    m.ci95 = stats::StudentTInterval(values, stats::Scale::kLogit);
+    m.ci_method = "student_t_logit";
+    m.ci_of = "logit_mean";
+  }
+  if (m.ci95 && std::isfinite(m.ci95->first) && std::isfinite(m.ci95->second)) return m;
+  // else the Student t interval of the mean, cut to the domain
+  if (!std::isfinite(s.ci_lo) || !std::isfinite(s.ci_hi)) {
+    NoInterval(&m, "not finite");  // the values' squares overflow
+    return m;
+  }
+  m.ci95 = std::make_pair(s.ci_lo, s.ci_hi);
+  m.ci_method = "student_t";
+  m.ci_of = "mean";
+  const double floor = domain == Domain::kReal || domain == Domain::kUnstated
+                           ? -std::numeric_limits<double>::infinity()
+                           : 0.0;
+  const double ceiling =
+      domain == Domain::kUnitInterval ? 1.0 : std::numeric_limits<double>::infinity();
+  if (m.ci95->first < floor || m.ci95->second > ceiling) {
+    m.ci95 = std::make_pair(std::max(m.ci95->first, floor), std::min(m.ci95->second, ceiling));
+    m.ci_method = "student_t_clipped";
+  }
+  return m;
+}
+
+std::vector<std::string> BoundProblems(const GroupMetric& m, std::span<const double> values,
+                                       Domain domain) {
+  std::vector<std::string> out;
+  const auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    return std::string(buf);
+  };
+  // 1. an interval, its method and its note agree; n counts distinct seeds
+  if (m.ci95.has_value() != m.ci_method.has_value())
+    out.push_back("ci95 and ci_method disagree on whether there is an interval");
+  if (!m.ci95 && !m.ci_note) out.push_back("no interval and no ci_note");
+  if (m.n_distinct != DistinctCount(values))
+    out.push_back("n_distinct " + std::to_string(m.n_distinct) + " but the values have " +
+                  std::to_string(DistinctCount(values)) + " distinct");
+  if (m.n_distinct == 1 && (m.n != 1 || m.ci95))
+    out.push_back("identical seeds with n " + std::to_string(m.n) + " or an interval");
+  if (!m.ci95) return out;
+  const double lo = m.ci95->first, hi = m.ci95->second;
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo <= hi)) {
+    out.push_back("interval [" + num(lo) + ", " + num(hi) + "] is not finite and ordered");
+    return out;
+  }
+  // 2. the domain
+  const bool bounded_below = domain == Domain::kPositive || domain == Domain::kNonNegative ||
+                             domain == Domain::kUnitInterval;
+  if (bounded_below && lo < 0.0) out.push_back("lower bound " + num(lo) + " below 0");
+  if (domain == Domain::kUnitInterval && hi > 1.0)
+    out.push_back("upper bound " + num(hi) + " above 1");
+  const std::string method = m.ci_method.value_or("");
+  // 4. a ratio over trials
+  if (method == "bootstrap_percentile") {
+    const double cap = static_cast<double>(m.n_seeds) / kTruthSpreadTolerance * m.mean.value_or(0);
+    if (hi > cap * (1 + 1e-12))
+      out.push_back("upper bound " + num(hi) + " beyond n / tolerance x the ratio = " + num(cap));
+    return out;
+  }
+  // 3. within the values widened by their range, on the interval's scale
+  if (values.empty()) return out;
+  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+  for (const double v : values) {
+    y_min = std::min(y_min, OnScale(method, v));
+    y_max = std::max(y_max, OnScale(method, v));
+  }
+  // (compared on the values' scale: a logit bound may round to 0 or 1)
+  const double reach = kBoundRangeFactor * (y_max - y_min);
+  const double slack = 1e-9 * (1.0 + std::abs(y_min) + std::abs(y_max));
+  const double least = FromScale(method, y_min - reach - slack);
+  const double most = FromScale(method, y_max + reach + slack);
+  if (!(lo >= least * (1 - 1e-12) - 1e-300) || !(hi <= most * (1 + 1e-12) + 1e-300)) {
+    out.push_back("interval [" + num(lo) + ", " + num(hi) + "] (" + method +
+                  ") beyond the values widened by " + num(kBoundRangeFactor) + " x their range");
+  }
+  return out;
+}
 
 std::map<std::string, double> CellScalars(const CellDocument& cell) {
   std::map<std::string, double> out;
@@ -47,8 +181,8 @@ std::optional<GroupMetric> RatioOverTrials(const std::string& name,
     sq_error.push_back(components->at("sq_error").get<double>());
     truth.push_back(components->at("truth").get<double>());
   }
-  // Σ err² / Σ (π − π̄)² over the cells `idx` (with repetition)
-  const auto ratio = [&](std::span<const std::size_t> idx) {
+  // Σ err² and Σ (π − π̄)² over the cells `idx` (with repetition)
+  const auto sums = [&](std::span<const std::size_t> idx) {
     double mean = 0.0;
     for (const std::size_t i : idx) mean += truth[i];
     mean /= static_cast<double>(idx.size());
@@ -57,19 +191,41 @@ std::optional<GroupMetric> RatioOverTrials(const std::string& name,
       num += sq_error[i];
       den += (truth[i] - mean) * (truth[i] - mean);
     }
-    return den > 0.0 ? num / den : std::numeric_limits<double>::quiet_NaN();
+    return std::make_pair(num, den);
   };
   std::vector<std::size_t> all(cells.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  const double value = all.empty() ? std::numeric_limits<double>::quiet_NaN() : ratio(all);
-  if (!std::isfinite(value)) return std::nullopt;
+  if (all.empty()) return std::nullopt;
+  const auto [num_all, den_all] = sums(all);
+  if (!(den_all > 0.0) || !std::isfinite(num_all / den_all)) return std::nullopt;
+  GroupMetric m;
+  m.mean = num_all / den_all;
+  m.n = m.n_seeds = static_cast<int>(cells.size());
+  // too few trials for an interval
+  if (m.n_seeds < kMinTrialsForRatio) {
+    m.std.reset();
+    NoInterval(&m, "n too small");
+    return m;
+  }
+  // the bootstrap over resamples with a truth spread
+  const double min_spread = kTruthSpreadTolerance * den_all;
+  const auto ratio = [&](std::span<const std::size_t> idx) {
+    const auto [num, den] = sums(idx);
+    return den >= min_spread ? num / den : std::numeric_limits<double>::quiet_NaN();
+  };
   const stats::BootstrapInterval ci =
       stats::Bootstrap(cells.size(), ratio, kBootstrapResamples, kBootstrapSeed);
-  GroupMetric m;
-  m.mean = value;
+  m.resamples = kBootstrapResamples;
+  m.resamples_skipped = kBootstrapResamples - ci.resamples;
+  if (2 * ci.resamples < kBootstrapResamples) {
+    m.std.reset();
+    NoInterval(&m, "degenerate truth spread");
+    return m;
+  }
   m.std = ci.std;
-  m.ci95 = ci.resamples > 0 ? std::make_pair(ci.lo, ci.hi) : std::make_pair(value, value);
-  m.n = static_cast<int>(cells.size());
+  m.ci95 = std::make_pair(ci.lo, ci.hi);
+  m.ci_method = "bootstrap_percentile";
+  m.ci_of = "ratio";
   return m;
 }
 
@@ -128,7 +284,14 @@ SummaryDocument Summarize(std::span<const CellDocument> cells, const json& sweep
       if (info != nullptr && info->group_reduction == GroupReduction::kRatioOverTrials) {
         m = RatioOverTrials(name, g.cells.at(name));
       }
-      out.metrics[name] = m ? *m : MeanStudentT(values);
+      if (!m) m = MeanOverSeeds(values, info != nullptr ? info->domain : Domain::kReal);
+      // seeds that all gave the same value are one run
+      m->n_distinct = DistinctCount(values);
+      if (m->n_distinct == 1) {
+        m->n = 1;
+        NoInterval(&*m, m->n_seeds > 1 ? "identical seeds" : "n too small");
+      }
+      out.metrics[name] = *m;
     }
     s.groups.push_back(std::move(out));
   }

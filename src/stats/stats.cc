@@ -183,6 +183,44 @@ SampleStats ComputeStats(std::span<const double> values) {
   return s;
 }
 
+std::optional<std::pair<double, double>> StudentTInterval(std::span<const double> values,
+                                                          Scale scale) {
+  if (values.size() < 2) return std::nullopt;
+  // the values on the interval's scale
+  std::vector<double> y;
+  y.reserve(values.size());
+  for (const double x : values) {
+    if (!std::isfinite(x)) return std::nullopt;
+    switch (scale) {
+      case Scale::kLinear:
+        y.push_back(x);
+        break;
+      case Scale::kLog:
+        if (!(x > 0.0)) return std::nullopt;
+        y.push_back(std::log(x));
+        break;
+      case Scale::kLogit:
+        if (!(x > 0.0 && x < 1.0)) return std::nullopt;
+        y.push_back(std::log(x) - std::log1p(-x));
+        break;
+    }
+  }
+  const SampleStats s = ComputeStats(y);
+  // back to the values' scale
+  const auto back = [scale](double v) {
+    switch (scale) {
+      case Scale::kLinear:
+        return v;
+      case Scale::kLog:
+        return std::exp(v);
+      case Scale::kLogit:
+        return 1.0 / (1.0 + std::exp(-v));
+    }
+    return v;
+  };
+  return std::make_pair(back(s.ci_lo), back(s.ci_hi));
+}
+
 double Median(std::span<const double> values) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::vector<double> v(values.begin(), values.end());

@@ -9,7 +9,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
+#include <utility>
 
 namespace adb::stats {
 
@@ -20,6 +22,22 @@ struct SampleStats {
   int n = 0;
 };
 SampleStats ComputeStats(std::span<const double> values);
+
+/// The scale a Student t interval is computed on.
+enum class Scale {
+  kLinear,  ///< the values themselves
+  kLog,     ///< log x, for values > 0
+  kLogit,   ///< log(x / (1 - x)), for values in (0, 1)
+};
+
+/// The two-sided 95 % Student t interval of the mean of the values on `scale`, mapped back:
+/// kLinear mean ± t s / √n (of the mean); kLog exp(mean log x ± t s_log / √n) (of the geometric
+/// mean, always > 0); kLogit logistic(mean logit x ± t s_logit / √n) (of the back-transformed
+/// mean logit, always in (0, 1)); t = StudentT975(n - 1). nullopt for fewer than 2 values or a
+/// value outside the scale's domain (<= 0 for kLog, outside (0, 1) for kLogit; any non-finite
+/// value).
+std::optional<std::pair<double, double>> StudentTInterval(std::span<const double> values,
+                                                          Scale scale);
 
 /// The 0.975 quantile of Student's t distribution with `df` >= 1 degrees of freedom (a table up
 /// to 30, the Cornish-Fisher expansion beyond). Throws std::invalid_argument for df < 1.
@@ -53,8 +71,9 @@ using ResampleStatistic = std::function<double(std::span<const std::size_t> indi
 
 /// Draws `resamples` resamples of n items with replacement (std::mt19937_64 seeded with `seed`,
 /// so the interval is reproducible) and returns the two-sided `level` percentile interval of
-/// `statistic` over them; replicates that are not finite are dropped. All zero when n is 0 or
-/// no replicate is finite.
+/// `statistic` over them; replicates that are not finite are dropped (a statistic rejects a
+/// degenerate resample by returning NaN; `resamples` counts the kept ones). All zero when n is 0
+/// or no replicate is finite.
 BootstrapInterval Bootstrap(std::size_t n, const ResampleStatistic& statistic, int resamples,
                             std::uint64_t seed, double level = 0.95);
 

@@ -181,11 +181,32 @@ TEST(SummaryDocumentTest, RoundTripAndChecks) {
   s.failed = 1;
   s.failed_cells.push_back({"00000000000000aa", {"arm3", "pd", "a", "0"}, 3, "boom"});
   SummaryGroup g{{"arm3", "pd", "a", "0"}, 2, 0, 1, {1, 2, 3}, {}};
-  g.metrics["nmse"] = GroupMetric{0.5, 0.1, std::make_pair(0.4, 0.6), 2};
+  GroupMetric nmse;
+  nmse.mean = 0.5;
+  nmse.std = 0.1;
+  nmse.ci95 = std::make_pair(0.4, 0.6);
+  nmse.n = 2;
+  nmse.ci_method = "student_t_log";
+  nmse.ci_of = "geometric_mean";
+  nmse.n_seeds = 2;
+  nmse.n_distinct = 2;
+  g.metrics["nmse"] = nmse;
+  GroupMetric ratio;
+  ratio.mean = 0.3;
+  ratio.std.reset();
+  ratio.n = 3;
+  ratio.ci_note = "n too small";
+  ratio.n_seeds = ratio.n_distinct = 3;
+  g.metrics["load_param_nmse.m"] = ratio;
   s.groups.push_back(g);
   const json j = s.ToJson();
   EXPECT_EQ(j.at("groups")[0].at("metrics").at("nmse"),
-            json::parse(R"({"mean": 0.5, "std": 0.1, "ci95": [0.4, 0.6], "n": 2})"));
+            json::parse(R"({"mean": 0.5, "std": 0.1, "ci95": [0.4, 0.6],
+                            "ci_method": "student_t_log", "ci_of": "geometric_mean", "n": 2,
+                            "n_seeds": 2, "n_distinct": 2})"));
+  EXPECT_EQ(j.at("groups")[0].at("metrics").at("load_param_nmse.m"),
+            json::parse(R"({"mean": 0.3, "std": null, "ci95": null, "ci_method": null,
+                            "ci_note": "n too small", "n": 3, "n_seeds": 3, "n_distinct": 3})"));
   EXPECT_EQ(j.at("failed")[0].at("error"), "boom");
   EXPECT_EQ(SummaryDocument::FromJson(j, "s.json").ToJson(), j);
 

@@ -42,6 +42,21 @@ TEST(MetricRegistryTest, DirectionsOfTheHarnessMetrics) {
   EXPECT_STREQ(ToString(Direction::kHigherBetter), "higher");
 }
 
+TEST(MetricRegistryTest, EveryMetricStatesItsDomain) {
+  for (const MetricInfo& m : Metrics()) EXPECT_NE(m.domain, Domain::kUnstated) << m.name;
+  // times and counts may be 0; errors and nMSE are positive; shares and accuracies in [0, 1]
+  for (const char* name : {"adaptation_time", "adaptation_censored", "estimate_settling_time"})
+    EXPECT_EQ(MetricDomain(name), Domain::kNonNegative) << name;
+  for (const char* name : {"nmse", "tracking_error", "task_space_error", "mass_nmse",
+                           "mass_nmse_smoothed", "load_param_nmse.m"})
+    EXPECT_EQ(MetricDomain(name), Domain::kPositive) << name;
+  for (const char* name : {"feedback_ratio", "context_accuracy", "context_accuracy_viterbi",
+                           "context_accuracy_online2", "separation_accuracy"})
+    EXPECT_EQ(MetricDomain(name), Domain::kUnitInterval) << name;
+  EXPECT_EQ(MetricDomain("no_such_metric"), Domain::kReal);
+  EXPECT_STREQ(ToString(Domain::kUnitInterval), "unit interval");
+}
+
 TEST(MetricRegistryTest, FamiliesTitlesUnitsAndScales) {
   // an exact entry wins over its family
   EXPECT_EQ(FindMetric("context_accuracy_viterbi")->name, "context_accuracy_viterbi");

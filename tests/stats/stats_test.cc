@@ -174,6 +174,37 @@ TEST(MedianTest, OddEvenAndEmpty) {
   EXPECT_TRUE(std::isnan(Median({})));
 }
 
+TEST(StatsTest, StudentTIntervalOnTheLinearLogAndLogitScales) {
+  const std::vector<double> x = {0.2, 0.4, 0.8};
+  // linear: ComputeStats' interval of the mean
+  const SampleStats s = ComputeStats(x);
+  const auto lin = StudentTInterval(x, Scale::kLinear);
+  ASSERT_TRUE(lin.has_value());
+  EXPECT_EQ(*lin, std::make_pair(s.ci_lo, s.ci_hi));
+  // log: the logs 0.2 * (1, 2, 4) have mean log 0.4 and sd log 2; the geometric mean 0.4
+  const double half = 4.302652730 * std::log(2.0) / std::sqrt(3.0);
+  const auto log = StudentTInterval(x, Scale::kLog);
+  ASSERT_TRUE(log.has_value());
+  EXPECT_NEAR(log->first, 0.4 * std::exp(-half), 1e-12);
+  EXPECT_NEAR(log->second, 0.4 * std::exp(half), 1e-12);
+  EXPECT_LT(s.ci_lo, 0.0);  // where the linear one crosses 0
+  // logit: odds 1/4, 2/3, 4 -> the interval around logistic(mean logit), inside (0, 1)
+  std::vector<double> logits;
+  for (const double v : x) logits.push_back(std::log(v / (1 - v)));
+  const SampleStats l = ComputeStats(logits);
+  const auto logit = StudentTInterval(x, Scale::kLogit);
+  ASSERT_TRUE(logit.has_value());
+  EXPECT_NEAR(logit->first, 1 / (1 + std::exp(-l.ci_lo)), 1e-12);
+  EXPECT_NEAR(logit->second, 1 / (1 + std::exp(-l.ci_hi)), 1e-12);
+  EXPECT_GT(logit->first, 0.0);
+  EXPECT_LT(logit->second, 1.0);
+  // values outside the scale's domain, too few, not finite
+  EXPECT_FALSE(StudentTInterval(std::vector<double>{0.0, 1.0}, Scale::kLog).has_value());
+  EXPECT_FALSE(StudentTInterval(std::vector<double>{0.5, 1.0}, Scale::kLogit).has_value());
+  EXPECT_FALSE(StudentTInterval(std::vector<double>{0.5}, Scale::kLinear).has_value());
+  EXPECT_FALSE(StudentTInterval(std::vector<double>{0.5, NAN}, Scale::kLinear).has_value());
+}
+
 TEST(BootstrapTest, PercentileIntervalOfTheMeanIsReproducibleAndCoversIt) {
   std::vector<double> x;
   for (int i = 0; i < 20; ++i) x.push_back(static_cast<double>(i % 5));  // mean 2, sd ~1.45
