@@ -196,7 +196,7 @@ def check_report(adaptbench, results, out):
     # summary tables: one per robot; every mean of summary.json is in its row, exactly
     tables = [t for t in page.tables if "summary" in t["class"].split()]
     check(len(tables) >= len(robots), f"{len(tables)} summary tables for {len(robots)} robots")
-    shown = {}
+    shown, texts = {}, {}
     for t in tables:
         for row in t["rows"][1:]:
             a = row["attrs"]
@@ -204,6 +204,7 @@ def check_report(adaptbench, results, out):
             for cell in row["cells"]:
                 if "data-mean" in cell["attrs"]:
                     shown[key + (cell["attrs"]["data-metric"],)] = float(cell["attrs"]["data-mean"])
+                    texts[key + (cell["attrs"]["data-metric"],)] = cell["text"]
     n_means = 0
     for g in summary["groups"]:
         key = (g["robot"], g["method"], g["load"], g["noise"])
@@ -214,6 +215,16 @@ def check_report(adaptbench, results, out):
             got = shown.get(key + (name,))
             check(got is not None and close(got, m["mean"]),
                   f"summary table {key} {name}: {got}, summary.json {m['mean']}")
+            # an interval is shown exactly when the summary has one: "±" for student_t, else
+            # "[lo, hi]"; none for identical seeds (n = 1) or too few
+            text = texts.get(key + (name,), "")
+            if m.get("ci95") is None or m.get("n", 0) <= 1:
+                check("\u00b1" not in text and "[" not in text,
+                      f"summary table {key} {name}: '{text}' shows an interval the summary lacks")
+            elif m.get("ci_method") in (None, "student_t"):
+                check("\u00b1" in text, f"summary table {key} {name}: '{text}' lacks ±")
+            else:
+                check("[" in text, f"summary table {key} {name}: '{text}' lacks [lo, hi]")
     check(len(shown) == n_means, f"{len(shown)} means in the tables, {n_means} in summary.json")
     # a star marks the best learned method of a load and noise level, never a bound
     bounds = {"pd", "oracle"}
@@ -300,6 +311,8 @@ def check_report(adaptbench, results, out):
     with open(os.path.join(out, "summary.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     n_metrics = sum(len(g["metrics"]) for g in summary["groups"])
+    for col in ("ci_method", "ci_of", "n_seeds", "n_distinct"):
+        check(not rows or col in rows[0], f"summary.csv lacks the column {col}")
     check(len(rows) == n_metrics, f"summary.csv: {len(rows)} rows, {n_metrics} group metrics")
     for row in rows[:50]:
         g = [g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
@@ -307,6 +320,8 @@ def check_report(adaptbench, results, out):
         m = g[0]["metrics"][row["metric"]] if g else None
         if check(m is not None, f"summary.csv row {row} not in summary.json") and isinstance(m.get("mean"), (int, float)):
             check(close(float(row["mean"]), m["mean"]), f"summary.csv {row} vs {m}")
+            check(row["ci_method"] == (m.get("ci_method") or "") and
+                  row["n_distinct"] == str(m.get("n_distinct", "")), f"summary.csv {row} vs {m}")
     with open(os.path.join(out, "cells.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     check(sorted(r["id"] for r in rows) == sorted(c["id"] for c in cells), "cells.csv: one row per cell")

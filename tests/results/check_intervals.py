@@ -123,6 +123,7 @@ def main():
                 if not (lo >= least * (1 - 1e-12) - 1e-300 and hi <= most * (1 + 1e-12) + 1e-300):
                     problems.append(f"{where}: [{lo:.4g}, {hi:.4g}] ({method}) beyond the seeds "
                                     f"[{min(v):.4g}, {max(v):.4g}] widened by their range")
+                y_lo, y_hi = on_scale(method, lo), on_scale(method, hi)
                 beyond = max((y_hi - max(y)) / r, (min(y) - y_lo) / r) if r > 0 else 0.0
                 text = (f"{where}: mean {m['mean']:.4g}, [{lo:.4g}, {hi:.4g}] ({method}), "
                         f"seeds [{min(v):.4g}, {max(v):.4g}]")
