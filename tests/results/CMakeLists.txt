@@ -2,3 +2,13 @@ adb_add_test(results_test
   SOURCES document_test.cc result_dir_test.cc summary_test.cc metric_registry_test.cc
   DEPS adb::results
   LABELS results)
+
+# the bound rule on paper001-stationary with 2, 3 and 5 seeds through the real CLI (about 20, 30
+# and 55 s with --jobs 2 on the 2-core machine while other builds ran)
+if(TARGET adaptbench)
+  add_test(NAME results_intervals_sweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/intervals_sweep_test.sh
+                   $<TARGET_FILE:adaptbench> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/intervals_sweep_work)
+  set_tests_properties(results_intervals_sweep PROPERTIES LABELS "results;cli" TIMEOUT 900)
+endif()
