@@ -117,7 +117,7 @@ std::string HeadlineHtml(const ReportData& d, int regressions, int improvements)
        count(static_cast<int>(d.r.not_run.size()), "not run", "#failures", "warn") +
        count(ok, "ok", "", "zero") + "</ul>";
   h += "<p>Per robot, load and noise level: the best learned method on the robot's headline "
-       "metric and the next best, mean over seeds \u00b1 half the 95 % confidence interval, beside "
+       "metric and the next best, mean over seeds with its 95 % confidence interval, beside "
        "the bounds \u2014 <code>pd</code> (feedback only: what no model gives) and "
        "<code>oracle</code> (the simulator's true dynamics: what a perfect model gives). Bounds "
        "are never ranked. A method links to its row in the summary; the data download as "

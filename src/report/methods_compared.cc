@@ -254,7 +254,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       "<p>Every method on the same robots, loads and noise: per robot and load a table ranked by "
       "the robot's headline metric at noise " +
       Esc(noise) +
-      " (mean over seeds \u00b1 half the 95 % interval), with what each method needed and keeps "
+      " (mean over seeds with its 95 % interval), with what each method needed and keeps "
       "(the cells' <code>costs</code>): labeled training data [s] and its conditions, the models "
       "and the parameters it holds, and its CPU time per control step in the test [\u00b5s]. "
       "The bounds <code>pd</code> and <code>oracle</code> are listed apart and not ranked; a "

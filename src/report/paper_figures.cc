@@ -218,7 +218,7 @@ std::string MarkdownTable(const PaperTable& t) {
 std::string PaperFiguresHtml(const ReportData& d, const json& figures, std::string* markdown) {
   std::string h =
       "<p>For each replication sweep in these results, the headline numbers the papers report "
-      "beside ours: the matching method's mean over seeds \u00b1 half its 95 % confidence "
+      "beside ours: the matching method's mean over seeds with its 95 % confidence "
       "interval (the summary's value for that group), their ratio, and whether the paper's "
       "ordering holds: among the figures of the same metric and load whose paper values differ, "
       "does ours order them the same way? The simulators differ, so a replication reproduces "

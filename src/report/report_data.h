@@ -235,7 +235,8 @@ inline std::string CiText(const Stat& s) {
 inline std::string CiSpan(const Stat& s, const std::string& before = " ") {
   const std::string t = CiText(s);
   if (t.empty()) return "";
-  const std::string of = s.ci_of.empty() ? "mean" : s.ci_of;
+  std::string of = s.ci_of.empty() ? "mean" : s.ci_of;
+  std::replace(of.begin(), of.end(), '_', ' ');  // "geometric mean"
   return before + "<span class=\"ci\" title=\"95 % interval of the " + Esc(of) +
          (s.ci_method.empty() ? std::string() : " (" + Esc(s.ci_method) + ")") + "\">" + t +
          "</span>";
