@@ -3,8 +3,9 @@ adb_add_test(results_test
   DEPS adb::results
   LABELS results)
 
-# the bound rule on paper001-stationary with 2, 3 and 5 seeds through the real CLI (about 20, 30
-# and 55 s with --jobs 2 on the 2-core machine while other builds ran)
+# the bound rule on paper001-stationary with 2, 3 and 5 seeds through the real CLI (runs of 22-34,
+# 32-52 and 56-60 s with --jobs 2, 161 s for the test, measured on the 2-core machine while other
+# builds ran; expect less on an idle one)
 if(TARGET adaptbench)
   add_test(NAME results_intervals_sweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/intervals_sweep_test.sh
