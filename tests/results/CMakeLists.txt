@@ -5,8 +5,9 @@ adb_add_test(results_test
 
 # the bound rule on paper001-stationary with 2, 3 and 5 seeds through the real CLI (runs of 22-34,
 # 32-52 and 56-60 s with --jobs 2, 161 s for the test, measured on the 2-core machine while other
-# builds ran; expect less on an idle one)
-if(TARGET adaptbench)
+# builds ran; expect less on an idle one); Release only: under the sanitizers it would take most of
+# the CI budget, and the rule is also tested on synthetic groups in results_test
+if(TARGET adaptbench AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME results_intervals_sweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/intervals_sweep_test.sh
                    $<TARGET_FILE:adaptbench> ${PROJECT_SOURCE_DIR}
