@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/check.h"
 #include "estimate/labels.h"
@@ -90,17 +91,39 @@ std::vector<double> WindowedRms(const std::vector<double>& bin_mse, int window_b
   return out;
 }
 
-AdaptationResult AdaptationTime(const std::vector<double>& e, double step, double window,
-                                double factor, double delta) {
-  AdaptationResult r;
-  const double length = e.size() * step;
-  r.time = length;
-  if (e.empty() || length < 4.0 * window) return r;
-  // the settled level: median over the last quarter
+namespace {
+
+// the median over the last quarter of a non-empty series
+double LastQuarterMedian(const std::vector<double>& e) {
   const std::size_t q = e.size() - std::max<std::size_t>(1, e.size() / 4);
   std::vector<double> tail(e.begin() + static_cast<long>(q), e.end());
   std::nth_element(tail.begin(), tail.begin() + static_cast<long>(tail.size() / 2), tail.end());
-  r.e_inf = tail[tail.size() / 2];
+  return tail[tail.size() / 2];
+}
+
+// the index of the last sample at or above `threshold`; -1 when there is none
+long LastAbove(const std::vector<double>& e, double threshold) {
+  for (long k = static_cast<long>(e.size()) - 1; k >= 0; --k) {
+    if (e[k] > threshold) return k;
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::optional<double> SettledLevel(const std::vector<double>& e, double step, double window) {
+  if (e.empty() || static_cast<double>(e.size()) * step < 4.0 * window) return std::nullopt;
+  return LastQuarterMedian(e);
+}
+
+SettlingResult ErrorSettlingTime(const std::vector<double>& e, double step, double window,
+                                 double factor, double delta) {
+  SettlingResult r;
+  const double length = e.size() * step;
+  r.time = length;
+  const std::optional<double> level = SettledLevel(e, step, window);
+  if (!level) return r;
+  r.e_inf = *level;
   const double threshold = factor * r.e_inf + delta;
   // the first time after which the error stays below the threshold
   long last_above = -1;
@@ -112,6 +135,19 @@ AdaptationResult AdaptationTime(const std::vector<double>& e, double step, doubl
   }
   if (last_above == static_cast<long>(e.size()) - 1) return r;  // never settles
   r.time = (last_above + 1) * step;
+  r.censored = false;
+  return r;
+}
+
+AdaptationResult AdaptationTime(const std::vector<double>& e, double step, double e_before,
+                                double factor, double delta) {
+  ADB_THROW_UNLESS(!e.empty());
+  AdaptationResult r;
+  r.threshold = factor * e_before + delta;
+  r.time = static_cast<double>(e.size()) * step;
+  const long last_above = LastAbove(e, r.threshold);
+  if (last_above == static_cast<long>(e.size()) - 1) return r;  // not back in the band
+  r.time = static_cast<double>(last_above + 1) * step;
   r.censored = false;
   return r;
 }
@@ -139,7 +175,10 @@ json SummaryScalars(const json& per_iteration, const json& segments) {
             {"feedback_ratio", nullptr},
             {"tracking_error", nullptr},
             {"task_space_error", nullptr},
-            {"adaptation_time", nullptr}};
+            {"adaptation_time", nullptr},
+            {"adaptation_recovered", nullptr},
+            {"settling_time", nullptr},
+            {"switch_error_ratio", nullptr}};
   if (per_iteration.is_array() && !per_iteration.empty()) {
     const json& last = per_iteration.back();
     for (const char* key : {"nmse", "feedback_ratio", "tracking_error"}) {
@@ -147,21 +186,47 @@ json SummaryScalars(const json& per_iteration, const json& segments) {
     }
     if (last["task_space_error"].is_number()) s["task_space_error"] = last["task_space_error"];
   }
-  double sum = 0.0;
-  int n = 0, censored = 0;
+  double adapt_sum = 0.0, settle_sum = 0.0, log_ratio_sum = 0.0;
+  double censored_at = std::numeric_limits<double>::infinity();
+  int recovered = 0, censored = 0, settled = 0, settle_censored = 0, ratios = 0;
+  const auto number = [](const json& seg, const char* key) -> std::optional<double> {
+    if (!seg.contains(key) || !seg[key].is_number()) return std::nullopt;
+    return seg[key].get<double>();
+  };
   if (segments.is_array()) {
     for (const json& seg : segments) {
-      if (!seg.contains("adaptation_time") || seg["adaptation_time"].is_null()) continue;
-      if (seg.value("censored", false)) {
-        ++censored;
-        continue;
+      if (const auto t = number(seg, "adaptation_time")) {
+        if (seg.value("censored", false)) {
+          ++censored;
+          censored_at = std::min(censored_at, *t);
+        } else {
+          adapt_sum += *t;
+          ++recovered;
+        }
       }
-      sum += seg["adaptation_time"].get<double>();
-      ++n;
+      if (const auto t = number(seg, "settling_time")) {
+        if (seg.value("settling_censored", false)) {
+          ++settle_censored;
+        } else {
+          settle_sum += *t;
+          ++settled;
+        }
+      }
+      if (const auto r = number(seg, "switch_error_ratio"); r && *r > 0.0) {
+        log_ratio_sum += std::log(*r);
+        ++ratios;
+      }
     }
   }
-  if (n > 0) s["adaptation_time"] = sum / n;
+  if (recovered > 0) s["adaptation_time"] = adapt_sum / recovered;
+  if (recovered + censored > 0) {
+    s["adaptation_recovered"] = static_cast<double>(recovered) / (recovered + censored);
+  }
   s["adaptation_censored"] = censored;
+  s["adaptation_censored_at"] = censored > 0 ? json(censored_at) : json(nullptr);
+  if (settled > 0) s["settling_time"] = settle_sum / settled;
+  s["settling_censored"] = settle_censored;
+  if (ratios > 0) s["switch_error_ratio"] = std::exp(log_ratio_sum / ratios);
   return s;
 }
 

@@ -123,6 +123,7 @@ void AdaptationRecorder::Finish(const EpisodeEnd& /*end*/, CellOutcome* outcome)
   const int window_bins = std::max(1, static_cast<int>(std::lround(window_ / kBin)));
   const std::vector<double> rms = WindowedRms(bin_mse_, window_bins);
   json seg_json = json::array();
+  std::optional<double> previous_level;  // the settled error of the segment before
   for (std::size_t s = 0; s < segments_.size(); ++s) {
     const long b0 = segments_[s].first_bin;
     const long b1 =
@@ -133,16 +134,44 @@ void AdaptationRecorder::Finish(const EpisodeEnd& /*end*/, CellOutcome* outcome)
               {"end", end},
               {"context", segments_[s].context},
               {"payload", segments_[s].name}};
-    if (s > 0 && b1 > b0) {
-      const std::vector<double> e(rms.begin() + b0, rms.begin() + b1);
-      const AdaptationResult a = AdaptationTime(e, kBin, window_, factor_, delta_);
+    const std::vector<double> e(rms.begin() + b0, rms.begin() + std::max(b0, b1));
+    // this segment's own settled level, and the one before the switch
+    const std::optional<double> level = SettledLevel(e, kBin, window_);
+    std::optional<double> before;
+    if (s == 0) {
+      j["before"] = nullptr;
+      j["before_reason"] = "first segment";
+    } else if (!previous_level) {
+      j["before"] = nullptr;
+      j["before_reason"] = "previous segment shorter than four windows";
+    } else {
+      before = previous_level;
+      j["before"] = {{"settled_error", *before}, {"context", segments_[s - 1].context}};
+    }
+    j["settled_error"] = level ? json(*level) : json(nullptr);
+    if (s > 0 && !e.empty()) {
+      // today's settling rule, to the segment's own final level
+      const SettlingResult st = ErrorSettlingTime(e, kBin, window_, factor_, delta_);
+      j["settling_time"] = st.time;
+      j["settling_censored"] = st.censored;
+    } else {
+      j["settling_time"] = nullptr;
+      j["settling_censored"] = nullptr;
+    }
+    // recovery to the band of the level before the switch
+    j["adaptation_time"] = nullptr;
+    j["censored"] = nullptr;
+    if (before && static_cast<double>(e.size()) * kBin < window_) {
+      j["adaptation_reason"] = "segment shorter than one window after the switch";
+    } else if (before) {
+      const AdaptationResult a = AdaptationTime(e, kBin, *before, factor_, delta_);
       j["adaptation_time"] = a.time;
       j["censored"] = a.censored;
-      j["settled_error"] = a.e_inf;
-    } else {
-      j["adaptation_time"] = nullptr;
-      j["censored"] = nullptr;
+      j["adaptation_band"] = a.threshold;
     }
+    j["switch_error_ratio"] =
+        before && level && *before > 0.0 ? json(*level / *before) : json(nullptr);
+    previous_level = level;
     seg_json.push_back(j);
   }
   outcome->metrics["segments"] = seg_json;

@@ -307,6 +307,27 @@ struct Builder {
     return h;
   }
 
+  // the recovery of a group whose adaptation time is censored (k < n); nullopt otherwise
+  static std::optional<Recovery> CensoredAdaptation(const json* g) {
+    const auto rec = RecoveryOf(g);
+    if (!rec || !rec->censored()) return std::nullopt;
+    return rec;
+  }
+
+  // a summary table cell of a censored adaptation time: marked, with k of n, never best
+  static std::string CensoredAdaptationCell(const Recovery& rec, const std::optional<Stat>& s) {
+    const double sort = s ? s->mean : rec.censored_at.value_or(0.0);
+    std::string v =
+        "<span class=\"censored-tag\">censored</span> " +
+        Esc(CensoredAdaptationText(rec, s ? std::optional<double>(s->mean) : std::nullopt));
+    return "<td class=\"censored\" data-metric=\"adaptation_time\" data-censored=\"" +
+           std::to_string(rec.k) + " of " + std::to_string(rec.n) + "\"" +
+           (s ? " data-mean=\"" + Exact(s->mean) + "\"" : std::string()) +
+           (rec.censored_at ? " data-censored-at=\"" + Exact(*rec.censored_at) + "\""
+                            : std::string()) +
+           " data-sort=\"" + Exact(rec.k == 0 ? 1e300 : sort) + "\">" + v + "</td>";
+  }
+
   void SummaryTables() {
     std::string h =
         "<p>Mean over seeds, with half the 95 % confidence interval of the mean (Student t) "
@@ -316,7 +337,11 @@ struct Builder {
         "</span> marks <code>pd</code> and <code>oracle</code>, which are never starred. The "
         "cells column links each seed's cell file; \u2197 goes to the row's charts. Click a "
         "column to sort. Download: <a href=\"summary.csv\" download>summary.csv</a>, "
-        "<a href=\"cells.csv\" download>cells.csv</a>.</p>";
+        "<a href=\"cells.csv\" download>cells.csv</a>. An adaptation time is the mean over "
+        "the (seed, switch) pairs whose error returned within the band of its level before the "
+        "switch; where some never did it is marked <span class=\"censored-tag\">censored</span> "
+        "with \u201ck of n recovered\u201d (\u201c&gt; T s\u201d when none did: T the time "
+        "observed after the switch) and is never starred.</p>";
     for (const std::string& robot : axes.robots) {
       const std::vector<std::string> metrics = MetricsOfRobot(r, robot);
       std::vector<GroupKey> keys;
@@ -335,6 +360,8 @@ struct Builder {
         for (const std::string& m : metrics) {
           const auto s = StatOf(groups.at(k), m);
           if (!s) continue;
+          // a censored adaptation time (some switch never recovered) is never a best value
+          if (m == "adaptation_time" && CensoredAdaptation(groups.at(k))) continue;
           const Block bk = std::make_tuple(k.load, k.noise, m);
           count[bk] += 1;
           if (first.count(bk) == 0) {
@@ -400,13 +427,20 @@ struct Builder {
                TdW(method) + TdW(Esc(k.load)) + TdL(Esc(k.noise)) + TdL(cells);
           for (const std::string& m : shown) {
             const auto s = StatOf(&g, m);
+            if (m == "adaptation_time") {
+              if (const auto rec = CensoredAdaptation(&g)) {
+                h += CensoredAdaptationCell(*rec, s);
+                continue;
+              }
+            }
             if (!s) {
               h += "<td class=\"na\" data-metric=\"" + Esc(m) + "\">\u2013</td>";
               continue;
             }
             const Block bk = std::make_tuple(k.load, k.noise, m);
             const bool is_best = bound.empty() && count[bk] > 1 && s->mean == best[bk] &&
-                                 !all_equal[bk] && m != "adaptation_censored";
+                                 !all_equal[bk] && m != "adaptation_censored" &&
+                                 m != "settling_censored";
             std::string v = Num(s->mean);
             if (s->has_ci && s->n > 1)
               v += "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>";
@@ -568,8 +602,13 @@ struct Builder {
     std::string h =
         "<p>The windowed RMS tracking error over the episode for the loads that switch, one "
         "seed (the lowest) per method, at each noise level. Grey rules mark the context "
-        "switches; a method's dots mark where its error settled (switch + adaptation time; a "
-        "hollow dot when censored: the error had not settled by the next switch).</p>";
+        "switches; a method's dots mark where its error was back within the band of its own "
+        "settled level before the switch (switch + adaptation time; the band is 1.2 \u00d7 that "
+        "level + 0.001 rad unless the sweep's episode sets <code>adaptation_factor</code> and "
+        "<code>adaptation_delta</code>). A hollow dot at the end of the segment when censored: "
+        "the error had not returned by the next switch or the end of the episode. A switch "
+        "without a settled level before it (the first, or one after a segment shorter than "
+        "four windows) has no dot.</p>";
     int charts = 0;
     for (const std::string& robot : axes.robots) {
       for (const std::string& load : axes.loads) {
@@ -594,12 +633,14 @@ struct Builder {
               switch_times.insert(*start);
               const auto at = OptNumber(segs[i].value("adaptation_time", json()));
               if (at) {
-                settled.push_back({{"method", method},
-                                   {"t", *start + *at},
-                                   {"adaptation_time", *at},
-                                   {"switch", *start},
-                                   {"payload", segs[i].value("payload", json())},
-                                   {"censored", segs[i].value("censored", json(false)) == true}});
+                settled.push_back(
+                    {{"method", method},
+                     {"t", *start + *at},
+                     {"adaptation_time", *at},
+                     {"switch", *start},
+                     {"payload", segs[i].value("payload", json())},
+                     {"censored", segs[i].value("censored", json(false)) == true},
+                     {"switch_error_ratio", segs[i].value("switch_error_ratio", json())}});
               }
             }
           }
@@ -664,7 +705,11 @@ struct Builder {
                               {"type", "quantitative"},
                               {"title", "adaptation time [s]"},
                               {"format", ".3f"}},
-                             Field("censored", "nominal")})}}}});
+                             Field("censored", "nominal"),
+                             {{"field", "switch_error_ratio"},
+                              {"type", "quantitative"},
+                              {"title", "switch error ratio"},
+                              {"format", ".3g"}}})}}}});
           }
           spec["layer"] = layers;
           spec["width"] = 880;
@@ -684,7 +729,8 @@ struct Builder {
     std::string h =
         "<p>Each metric's mean over seeds against the sensor-noise level (joint-angle noise, "
         "standard deviation [rad]; the noise label when it is not numeric), with its 95 % "
-        "confidence interval; one panel per load.</p>";
+        "confidence interval; one panel per load. Adaptation times are drawn only where every "
+        "switch recovered (the summary tables give the censored ones).</p>";
     int charts = 0;
     for (const std::string& robot : axes.robots) {
       std::set<std::string> robot_noises;
@@ -705,6 +751,8 @@ struct Builder {
           if (k.robot != robot) continue;
           const auto s = StatOf(g, metric);
           if (!s) continue;
+          // a censored adaptation time is no point on a curve of times (the summary says k of n)
+          if (metric == "adaptation_time" && CensoredAdaptation(g)) continue;
           if (axes.noise_value.count(k.noise) == 0) numeric = false;
           values.push_back(
               {{"method", k.method},
@@ -790,12 +838,26 @@ struct Builder {
     for (const std::string& robot : axes.robots) {
       h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
       for (const std::string& metric : MetricsOfRobot(r, robot)) {
-        if (metric == "adaptation_censored") continue;
-        json values = json::array();
+        if (metric == "adaptation_censored" || metric == "settling_censored") continue;
+        json values = json::array(), censored = json::array();
         bool positive = true;
         for (const auto& [k, g] : groups) {
           if (k.robot != robot) continue;
           const auto s = StatOf(g, metric);
+          // a censored adaptation time is drawn grey with its "> T" / "k/n", never coloured
+          if (metric == "adaptation_time") {
+            if (const auto rec = CensoredAdaptation(g)) {
+              censored.push_back(
+                  {{"method", k.method},
+                   {"load", k.load},
+                   {"noise", k.noise},
+                   {"recovered", RecoveredText(*rec)},
+                   {"label", rec->k == 0 && rec->censored_at
+                                 ? "> " + Num(*rec->censored_at, "%.2g")
+                                 : std::to_string(rec->k) + "/" + std::to_string(rec->n)}});
+              continue;
+            }
+          }
           if (!s) continue;
           if (s->mean <= 0) positive = false;
           values.push_back({{"method", k.method},
@@ -807,7 +869,7 @@ struct Builder {
                             {"n", s->n},
                             {"label", Num(s->mean, "%.2g")}});
         }
-        if (values.empty()) continue;
+        if (values.empty() && censored.empty()) continue;
         std::string color_title = MetricAxis(metric);
         json color = Field("mean", "quantitative", "");
         color["scale"] = {{"scheme", LowerIsBetter(metric) ? "yelloworangered" : "blues"}};
@@ -861,21 +923,44 @@ struct Builder {
         spec["facet"] = {
             {"field", "noise"}, {"type", "nominal"}, {"sort", axes.noises}, {"title", "noise"}};
         spec["columns"] = std::max(1, (kPageWidth - 300) / (step * n_loads + 40));
-        spec["spec"] = {
-            {"width", {{"step", step}}},
-            {"height", {{"step", 24}}},
-            {"layer",
-             {{{"mark", {{"type", "rect"}, {"tooltip", true}}},
-               {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
-              {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
-               {"encoding",
-                {{"x", x},
-                 {"y", y},
-                 {"text", {{"field", "label"}}},
-                 {"color",
-                  {{"condition", {{"test", "datum.ink === 'white'"}, {"value", "white"}}},
-                   {"value", "black"}}},
-                 {"tooltip", tip}}}}}}};
+        json layers = {{{"transform", {{{"filter", "!datum.censored"}}}},
+                        {"mark", {{"type", "rect"}, {"tooltip", true}}},
+                        {"encoding", {{"x", x}, {"y", y}, {"color", color}, {"tooltip", tip}}}},
+                       {{"mark", {{"type", "text"}, {"fontSize", 10}, {"tooltip", true}}},
+                        {"encoding",
+                         {{"x", x},
+                          {"y", y},
+                          {"text", {{"field", "label"}}},
+                          {"color",
+                           {{"condition", {{"test", "datum.ink === 'white'"}, {"value", "white"}}},
+                            {"value", "black"}}},
+                          {"tooltip", tip}}}}};
+        if (!censored.empty()) {
+          for (json& c : censored) {
+            c["censored"] = true;
+            c["ink"] = "black";
+            values.push_back(c);
+          }
+          // under the text: a grey, hatched-looking cell that no colour scale reads
+          layers.insert(layers.begin() + 1,
+                        json{{"transform", {{{"filter", "datum.censored"}}}},
+                             {"mark", {{"type", "rect"}, {"color", "#e6e6e6"}, {"tooltip", true}}},
+                             {"encoding",
+                              {{"x", x},
+                               {"y", y},
+                               {"tooltip", Tooltip({Field("method", "nominal"),
+                                                    Field("load", "nominal"),
+                                                    Field("noise", "nominal"),
+                                                    {{"field", "recovered"},
+                                                     {"type", "nominal"},
+                                                     {"title", "censored"}}})}}}});
+          h += "<p class=\"note\">" + Esc(robot) +
+               ", adaptation time: grey cells are censored (some switch's error never returned "
+               "within the band of its level before the switch), labelled &gt; T s when none "
+               "recovered or k/n recovered; they are not coloured and never best.</p>";
+        }
+        spec["data"]["values"] = values;
+        spec["spec"] = {{"width", {{"step", step}}}, {"height", {{"step", 24}}}, {"layer", layers}};
         h += page.Chart(spec);
         ++charts;
       }

@@ -103,6 +103,31 @@ std::string Cell(const std::optional<Stat>& s, const std::string& metric) {
          "</td>";
 }
 
+// the adaptation time with its recovered count: "x (k of n recovered)", marked censored and
+// "> T s" when some (seed, switch) never recovered
+std::string AdaptText(const std::optional<Stat>& s, const std::optional<Recovery>& rec) {
+  if (rec && rec->censored()) {
+    return CensoredAdaptationText(*rec, s ? std::optional<double>(s->mean) : std::nullopt);
+  }
+  if (!s) return "\u2013";
+  return Num(s->mean) + (s->has_ci && s->n > 1 ? " \u00b1 " + HalfWidth(*s) : std::string()) +
+         (rec ? " (" + RecoveredText(*rec) + ")" : std::string());
+}
+
+std::string AdaptCell(const std::optional<Stat>& s, const std::optional<Recovery>& rec) {
+  if (!rec || !rec->censored()) {
+    std::string c = Cell(s, "adaptation_time");
+    if (rec && s) {
+      c.insert(c.size() - 5, "<br><span class=\"n\">" + Esc(RecoveredText(*rec)) + "</span>");
+    }
+    return c;
+  }
+  return "<td class=\"censored\" data-metric=\"adaptation_time\" data-censored=\"" +
+         std::to_string(rec->k) + " of " + std::to_string(rec->n) + "\"" +
+         (s ? " data-mean=\"" + Exact(s->mean) + "\"" : std::string()) +
+         "><span class=\"censored-tag\">censored</span> " + Esc(AdaptText(s, rec)) + "</td>";
+}
+
 std::string CostCells(const Costs* c) {
   if (c == nullptr) return "<td class=\"na\" colspan=\"4\">no costs recorded</td>";
   std::string data = Num(c->labeled_s, "%.3g") + " s";
@@ -282,7 +307,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         std::string method;
         std::optional<Stat> headline, fb, adapt;
         std::optional<std::pair<std::string, Stat>> estimate;
-        int lost = 0, cells = 0;  // cells diverged or failed, of all the group's cells
+        int lost = 0, cells = 0;           // cells diverged or failed, of all the group's cells
+        std::optional<Recovery> recovery;  // of the adaptation time
       };
       std::vector<Row> learned, bounds;
       std::vector<std::pair<std::string, std::string>> not_applicable;
@@ -296,6 +322,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         if (g == d.groups.end()) continue;
         Row row{method, StatOf(g->second, metric), StatOf(g->second, "feedback_ratio"),
                 StatOf(g->second, "adaptation_time"), EstimateError(g->second)};
+        row.recovery = RecoveryOf(g->second);
         if (const json& n = g->second->value("cells", json::object()); n.is_object()) {
           row.lost = n.value("diverged", 0) + n.value("failed", 0);
           row.cells = row.lost + n.value("ok", 0);
@@ -334,7 +361,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         const auto c = costs.find({robot, row.method});
         md += "| " + (rank.empty() ? std::string("bound") : rank) + " | " +
               EscapeMarkdown(row.method) + Lost(row.lost, row.cells, " (", ")") + " | " +
-              MdStat(row.headline) + " | " + MdStat(row.fb) + " | " + MdStat(row.adapt) + " | " +
+              MdStat(row.headline) + " | " + MdStat(row.fb) + " | " +
+              EscapeMarkdown(AdaptText(row.adapt, row.recovery)) + " | " +
               (row.estimate ? EscapeMarkdown(results::MetricTitle(row.estimate->first)) + " " +
                                   Num(row.estimate->second.mean)
                             : std::string("\u2013")) +
@@ -363,7 +391,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
                    Esc(row.method) + "</a>" +
                    Lost(row.lost, row.cells, "<br><span class=\"n warn\">", "</span>")) +
                Cell(row.headline, metric) + Cell(row.fb, "feedback_ratio") +
-               Cell(row.adapt, "adaptation_time") + est +
+               AdaptCell(row.adapt, row.recovery) + est +
                CostCells(c == costs.end() ? nullptr : &c->second) + "</tr>\n";
       };
       for (std::size_t i = 0; i < learned.size(); ++i)

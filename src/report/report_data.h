@@ -223,6 +223,46 @@ inline std::string StatHtml(const Stat& s) {
   return h;
 }
 
+// The recovery of a group's switches (summary metrics adaptation_recovered: k of n (seed,
+// switch) pairs, adaptation_censored_at: T of "> T s"); nullopt when the group has no scored
+// switch. A group is censored when k < n: its adaptation time (the mean over the k recovered
+// pairs, none when k is 0) is shown as censored and never as a best value.
+struct Recovery {
+  int k = 0, n = 0;
+  std::optional<double> censored_at;  // [s]
+  bool censored() const { return k < n; }
+};
+inline std::optional<Recovery> RecoveryOf(const json* group) {
+  if (group == nullptr || !group->at("metrics").contains("adaptation_recovered")) {
+    return std::nullopt;
+  }
+  const json& m = group->at("metrics").at("adaptation_recovered");
+  if (!m.at("mean").is_number() || !m.at("n").is_number_integer()) return std::nullopt;
+  Recovery r;
+  r.n = m.at("n").get<int>();
+  r.k = static_cast<int>(std::lround(m.at("mean").get<double>() * r.n));
+  if (group->at("metrics").contains("adaptation_censored_at")) {
+    const json& c = group->at("metrics").at("adaptation_censored_at");
+    if (c.at("mean").is_number()) r.censored_at = c.at("mean").get<double>();
+  }
+  return r;
+}
+
+// "k of n recovered"
+inline std::string RecoveredText(const Recovery& r) {
+  return std::to_string(r.k) + " of " + std::to_string(r.n) + " recovered";
+}
+
+// A censored adaptation time as text: "> T s (k of n recovered)" when none recovered, else the
+// mean over the recovered "x s (k of n recovered)"; `mean` is the group's adaptation_time.
+inline std::string CensoredAdaptationText(const Recovery& r, std::optional<double> mean) {
+  if (r.k == 0 || !mean) {
+    return "> " + (r.censored_at ? Num(*r.censored_at) : std::string("T")) + " s (" +
+           RecoveredText(r) + ")";
+  }
+  return Num(*mean) + " s (" + RecoveredText(r) + ")";
+}
+
 // metrics with at least one mean in the groups of `robot`
 inline std::vector<std::string> MetricsOfRobot(const Results& r, const std::string& robot) {
   std::set<std::string> names;
@@ -231,7 +271,11 @@ inline std::vector<std::string> MetricsOfRobot(const Results& r, const std::stri
     for (const auto& [name, m] : g.at("metrics").items()) {
       if (m.is_object() && m.contains("mean") && m.at("mean").is_number()) names.insert(name);
     }
+    // a group whose every switch is censored has no mean adaptation time, but shows "> T s"
+    if (RecoveryOf(&g)) names.insert("adaptation_time");
   }
+  // shown inside the adaptation time ("> T s"), not as a column of its own
+  names.erase("adaptation_censored_at");
   std::vector<std::string> v(names.begin(), names.end());
   SortMetrics(&v);
   return v;

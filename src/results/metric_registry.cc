@@ -26,13 +26,40 @@ constexpr std::array kMetrics = {
                S::kPerIteration, "the last iteration's value", G::kMeanStudentT, true,
                "Mean task-space end-effector error [m] (7-DOF arm)."},
     MetricInfo{"adaptation_time", false, "adaptation time", "s", D::kLowerBetter, S::kPerSwitch,
-               "the mean over the uncensored switches", G::kMeanStudentT, false,
-               "Time after a context switch until the windowed RMS tracking error stays below "
-               "1.2 e_inf + delta [s]; censored when it never does."},
+               "the mean over the recovered (uncensored) switches", G::kOverSwitches, false,
+               "Time after a load switch until the windowed RMS tracking error is back within "
+               "1.2 e_before + 0.001 rad of the method's own settled error before the switch "
+               "(median over the previous segment's last quarter) and stays there to the end of "
+               "the segment [s]; censored (> T, T the observed length) when it never returns; "
+               "none for a switch without a settled before. Over seeds: the mean over the "
+               "recovered (seed, switch) pairs, beside adaptation_recovered."},
+    MetricInfo{"adaptation_recovered", false, "recovered switches", "", D::kHigherBetter,
+               S::kPerSwitch, "the share of the switches with a settled before that recovered",
+               G::kOverSwitches, false,
+               "Share k / n of the (seed, switch) pairs with a settled before whose error "
+               "returned within the band of its level before the switch (n: the summary's n)."},
     MetricInfo{"adaptation_censored", false, "censored adaptations", "", D::kLowerBetter,
                S::kPerSwitch, "the number of censored switches", G::kMeanStudentT, false,
-               "Number of switches after which the tracking error never settled (adaptation "
-               "time censored)."},
+               "Number of switches after which the tracking error never returned within the band "
+               "of its level before the switch (adaptation time censored)."},
+    MetricInfo{"adaptation_censored_at", false, "censored after", "s", D::kNone, S::kPerSwitch,
+               "the shortest observed length after a censored switch", G::kOverSwitches, false,
+               "T of the censored switches' \"> T s\": the shortest time observed after a switch "
+               "whose error never returned [s] (over seeds: the shortest over the pairs)."},
+    MetricInfo{"settling_time", false, "settling time", "s", D::kLowerBetter, S::kPerSwitch,
+               "the mean over the uncensored switches", G::kMeanStudentT, false,
+               "Time after a load switch until the windowed RMS tracking error stays below "
+               "1.2 e_inf + 0.001 rad, e_inf the median over the segment's own last quarter [s]: "
+               "settling to whatever level the segment ends at; censored when it never does."},
+    MetricInfo{"settling_censored", false, "censored settlings", "", D::kLowerBetter,
+               S::kPerSwitch, "the number of censored switches", G::kMeanStudentT, false,
+               "Number of switches after which the tracking error never settled to the segment's "
+               "own final level (settling time censored)."},
+    MetricInfo{"switch_error_ratio", false, "switch error ratio", "", D::kLowerBetter,
+               S::kPerSwitch, "the geometric mean over the switches", G::kOverSwitches, true,
+               "Settled windowed RMS tracking error after a load switch (the segment's own last "
+               "quarter) over the settled error before it (the previous segment's): > 1 worse "
+               "after the change. Over seeds: the geometric mean over the (seed, switch) pairs."},
     MetricInfo{"context_accuracy", false, "context accuracy", "", D::kHigherBetter, S::kPerCell,
                "over the test episode's observed samples", G::kMeanStudentT, false,
                "Share of the test episode's observed samples whose online context estimate (after "

@@ -39,6 +39,10 @@ enum class GroupReduction {
   /// settling window, "truth": the true value}`; π̄ is the mean truth over the group's cells.
   /// The interval is a percentile bootstrap over the cells (seeded, reproducible).
   kRatioOverTrials,
+  /// Pooled over the group's (seed, switch) pairs from each cell's `metrics.segments`
+  /// (summary.h, OverSwitches): a mean over the recovered switches, a share of switches, a
+  /// geometric mean of ratios; percentile bootstrap interval over the cells.
+  kOverSwitches,
 };
 
 /// One metric, or a family of metrics sharing a prefix (`context_accuracy_<offline estimate>`,

@@ -32,6 +32,17 @@ inline constexpr std::uint64_t kBootstrapSeed = 0x5eedb007u;
 std::optional<GroupMetric> RatioOverTrials(const std::string& name,
                                            std::span<const CellDocument* const> cells);
 
+/// The kOverSwitches reduction of a group's ok cells, pooled over their (seed, switch) pairs
+/// from each cell's `metrics.segments` (a switch counts when it has an adaptation time, i.e. a
+/// settled "before"): "adaptation_time" the mean over the recovered pairs (n: their number; a
+/// null mean when none recovered), "adaptation_recovered" the recovered share k / n (n: the
+/// pairs), "adaptation_censored_at" the shortest observed length T of a censored pair (every
+/// censored pair is "> T"; n: their number; only when one is censored), "switch_error_ratio" the
+/// geometric mean over the pairs that have one. Intervals: percentile bootstrap over the cells
+/// (the switches of one episode are not independent), none with one cell. Empty when no cell
+/// has a scored switch.
+std::map<std::string, GroupMetric> OverSwitches(std::span<const CellDocument* const> cells);
+
 /// The summary of cell documents (in the order given): counts, the failed and diverged cells,
 /// and per (robot, method, load, noise) group the reduction over seeds (metric_registry.h; the
 /// mean with its Student t interval for an unknown metric) of every metric in the ok cells'

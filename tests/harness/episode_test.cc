@@ -101,11 +101,44 @@ TEST(EpisodeTest, SuddenSwitchRecordsSegmentsAndAdaptationTime) {
   ASSERT_EQ(seg.size(), 2u);
   EXPECT_DOUBLE_EQ(seg[1]["start"].get<double>(), 6.0);
   EXPECT_EQ(seg[1]["payload"], "point_1kg");
-  EXPECT_TRUE(seg[1]["adaptation_time"].is_number());
+  EXPECT_TRUE(seg[1]["settling_time"].is_number());
+  // 6 s before the switch are fewer than four 4 s windows: no settled "before", so no
+  // adaptation time and no error ratio, and the segment says why
+  EXPECT_TRUE(seg[0]["before"].is_null());
+  EXPECT_EQ(seg[0]["before_reason"], "first segment");
+  EXPECT_TRUE(seg[1]["before"].is_null());
+  EXPECT_EQ(seg[1]["before_reason"], "previous segment shorter than four windows");
+  EXPECT_TRUE(seg[1]["adaptation_time"].is_null());
+  EXPECT_TRUE(seg[1]["switch_error_ratio"].is_null());
   // the payload shows in the mass series
   const json& mass = o.series["payload_mass"];
   EXPECT_DOUBLE_EQ(mass.front().get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(mass.back().get<double>(), 1.0);
+}
+
+TEST(EpisodeTest, AdaptationTimeIsRecoveryToTheLevelBeforeTheSwitch) {
+  // arm3 (4 s period): the 1 kg mass 6 periods in, 5 periods after it
+  const json ep = {{"iterations", 11}, {"pd_iterations", 3}};
+  const CellOutcome oracle = RunEpisode(MakeCell("arm3", "oracle", "sudden_1kg_settled", 0, 1, ep),
+                                        methods::BuiltinMethods());
+  const CellOutcome pd =
+      RunEpisode(MakeCell("arm3", "pd", "sudden_1kg_settled", 0, 1, ep), methods::BuiltinMethods());
+  ASSERT_EQ(oracle.status, CellStatus::kOk) << oracle.error;
+  ASSERT_EQ(pd.status, CellStatus::kOk) << pd.error;
+  const json& so = oracle.metrics["segments"][1];
+  const json& sp = pd.metrics["segments"][1];
+  ASSERT_TRUE(so["before"].is_object()) << so.dump();
+  EXPECT_GT(so["before"]["settled_error"].get<double>(), 0.0);
+  // the oracle knows the load at once: back in the band at once
+  EXPECT_EQ(so["censored"], false);
+  EXPECT_LT(so["adaptation_time"].get<double>(), 0.5);
+  // PD after a load is added tracks worse for good: censored at the observed length, not 0
+  EXPECT_EQ(sp["censored"], true) << sp.dump();
+  EXPECT_NEAR(sp["adaptation_time"].get<double>(),
+              sp["end"].get<double>() - sp["start"].get<double>(), 0.011);
+  EXPECT_GT(sp["switch_error_ratio"].get<double>(), 1.2);
+  EXPECT_EQ(pd.metrics["summary"]["adaptation_recovered"], 0.0);
+  EXPECT_TRUE(pd.metrics["summary"]["adaptation_time"].is_null());
 }
 
 TEST(EpisodeTest, SevenDofTaskSpaceErrorIsReported) {

@@ -171,7 +171,11 @@ def check_report(adaptbench, results, out):
         for g in summary["groups"]:
             if g["robot"] == robot:
                 heat |= {k for k, m in g["metrics"].items()
-                         if isinstance(m.get("mean"), (int, float)) and k != "adaptation_censored"}
+                         if isinstance(m.get("mean"), (int, float))
+                         and k not in ("adaptation_censored", "settling_censored", "adaptation_censored_at")}
+                # a group whose every switch is censored still has its (grey) adaptation cell
+                if "adaptation_recovered" in g["metrics"]:
+                    heat.add("adaptation_time")
         expected_heat += len(heat)
     per_section = {}
     for sec, _ in page.charts:
@@ -208,7 +212,8 @@ def check_report(adaptbench, results, out):
     for g in summary["groups"]:
         key = (g["robot"], g["method"], g["load"], g["noise"])
         for name, m in g["metrics"].items():
-            if not isinstance(m.get("mean"), (int, float)):
+            # adaptation_censored_at is the T of a censored adaptation time's "> T s", not a column
+            if not isinstance(m.get("mean"), (int, float)) or name == "adaptation_censored_at":
                 continue
             n_means += 1
             got = shown.get(key + (name,))
@@ -350,6 +355,9 @@ def check_report(adaptbench, results, out):
         spec = page.specs[i]
         robot = spec["title"].split(":")[0]
         for p in spec["data"]["values"]:
+            if p.get("censored"):
+                check("mean" not in p, f"heatmap {spec['title']}: a censored cell is coloured: {p}")
+                continue
             hits = [v for (r_, m_, l_, n_, k), v in means.items()
                     if (r_, m_, l_, n_) == (robot, p["method"], p["load"], p["noise"]) and v == p["mean"]]
             check(hits, f"heatmap {spec['title']}: {p} not in summary.json")
@@ -684,6 +692,105 @@ def check_paper_figures(adaptbench, results, work):
           f"paper_figures.md: {md}")
 
 
+def check_censored_adaptation(adaptbench, results, work):
+    """A copy of the results with switch metrics: a censored adaptation time is shown as censored
+    ("> T s", "k of n recovered") in the summary, heatmaps and Methods compared, never starred
+    and never coloured, even where its mean over the recovered switches is the smallest."""
+    d = os.path.join(work, "censored")
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
+    summary = json.load(open(os.path.join(d, "summary.json")))
+    files = sorted(glob.glob(os.path.join(d, "cells", "*.json")))
+    cells = [json.load(open(f)) for f in files]
+    robot = cells[0]["labels"]["robot"]
+    lwpr = [c for c in cells if c["labels"]["robot"] == robot and c["labels"]["method"] == "lwpr"]
+    group = next(g for g in summary["groups"] if g["robot"] == robot and g["method"] == "lwpr")
+    load, noise = group["load"], group["noise"]
+
+    def metric(mean, n):
+        return {"mean": mean, "std": 0.0, "ci95": None, "n": n}
+
+    # two more learned methods (copies of lwpr's cells): both recovered on every switch
+    for name, t in (("lwpr-b", 3.0), ("lwpr-c", 4.0)):
+        for c in lwpr:
+            c2 = copy.deepcopy(c)
+            c2["labels"]["method"] = name
+            c2["id"] = f"{(int(c['id'], 16) + (1 if name == 'lwpr-b' else 2) * 0x1000):016x}"[-16:]
+            json.dump(c2, open(os.path.join(d, "cells", c2["id"] + ".json"), "w"))
+        g2 = copy.deepcopy(group)
+        g2["method"] = name
+        g2["metrics"]["adaptation_time"] = metric(t, 2)
+        g2["metrics"]["adaptation_recovered"] = metric(1.0, 2)
+        summary["groups"].append(g2)
+    # lwpr: the smallest mean over its recovered switches, but 1 of 2 never recovered
+    group["metrics"]["adaptation_time"] = metric(0.5, 1)
+    group["metrics"]["adaptation_recovered"] = metric(0.5, 2)
+    group["metrics"]["adaptation_censored_at"] = metric(20.0, 1)
+    # on the other robot lwpr never recovered: no mean at all, "> 48 s"
+    other = [g for g in summary["groups"] if g["robot"] != robot and g["method"] == "lwpr"]
+    for g in other:
+        g["metrics"]["adaptation_time"] = metric(None, 0)
+        g["metrics"]["adaptation_recovered"] = metric(0.0, 2)
+        g["metrics"]["adaptation_censored_at"] = metric(48.0, 2)
+    json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
+    out = os.path.join(d, "report")
+    page = check_report(adaptbench, d, out)
+    if page is None:
+        return
+    # the summary tables
+    found = {}
+    for t in [t for t in page.tables if "summary" in t["class"].split()]:
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            for c in row["cells"]:
+                if c["attrs"].get("data-metric") == "adaptation_time":
+                    found[(a["data-robot"], a["data-method"], a["data-load"], a["data-noise"])] = c
+    mine = found.get((robot, "lwpr", load, noise))
+    if check(mine is not None, "the censored adaptation time has a summary cell"):
+        check("best" not in mine["attrs"].get("class", ""), f"a censored adaptation time is starred: {mine}")
+        check("censored" in mine["attrs"].get("class", "") and mine["attrs"].get("data-censored") == "1 of 2",
+              f"censored cell marked: {mine['attrs']}")
+        check("censored" in mine["text"] and "1 of 2 recovered" in mine["text"], f"censored text: {mine['text']!r}")
+    b = found.get((robot, "lwpr-b", load, noise))
+    check(b is not None and "best" in b["attrs"].get("class", ""),
+          f"the best recovered adaptation time is starred instead: {b}")
+    for g in other:
+        c = found.get((g["robot"], "lwpr", g["load"], g["noise"]))
+        if check(c is not None, f"a never-recovered group has its adaptation cell: {g['robot']}"):
+            check("> 48 s (0 of 2 recovered)" in c["text"] and "best" not in c["attrs"].get("class", ""),
+                  f"never recovered shown as censored: {c['text']!r}")
+    # no starred cell anywhere is censored
+    for t in page.tables:
+        for row in t["rows"][1:]:
+            for c in row["cells"]:
+                cls = c["attrs"].get("class", "").split()
+                check(not ("best" in cls and "censored" in cls), f"starred and censored: {row['attrs']}")
+    # the heatmap draws censored cells grey, outside the colour scale
+    heat = [page.specs[i] for sec, i in page.charts
+            if sec == "heatmaps" and page.specs[i]["title"] == f"{robot}: adaptation time"]
+    if check(len(heat) == 1, f"one adaptation-time heatmap for {robot}"):
+        pts = {p["method"]: p for p in heat[0]["data"]["values"] if p["load"] == load and p["noise"] == noise}
+        check(pts.get("lwpr", {}).get("censored") is True and "mean" not in pts.get("lwpr", {}),
+              f"heatmap: lwpr censored and uncoloured: {pts.get('lwpr')}")
+        check(pts.get("lwpr-b", {}).get("mean") == 3.0, f"heatmap: lwpr-b coloured: {pts.get('lwpr-b')}")
+        coloured = [u for u in layers(heat[0]) if "color" in u.get("encoding", {})
+                    and u["encoding"]["color"].get("field") == "mean"]
+        check(coloured and all(u.get("transform") == [{"filter": "!datum.censored"}] for u in coloured),
+              "heatmap: the colour layer leaves censored cells out")
+    # Methods compared: the adaptation column follows, with the recovered count
+    rows = [r for t in page.tables if "compared" in t["class"].split() for r in t["rows"][1:]
+            if r["attrs"].get("data-robot") == robot and r["attrs"].get("data-load") == load]
+    adapt = {r["attrs"]["data-method"]: c for r in rows for c in r["cells"]
+             if c["attrs"].get("data-metric") == "adaptation_time"}
+    if check("lwpr" in adapt, "methods compared: lwpr's adaptation time"):
+        check("censored" in adapt["lwpr"]["attrs"].get("class", "") and "1 of 2 recovered" in adapt["lwpr"]["text"],
+              f"methods compared: censored adaptation {adapt['lwpr']}")
+    if check("lwpr-b" in adapt, "methods compared: lwpr-b's adaptation time"):
+        check("2 of 2 recovered" in adapt["lwpr-b"]["text"], f"methods compared: recovered count {adapt['lwpr-b']}")
+    md = open(os.path.join(out, "methods_compared.md"), encoding="utf-8").read()
+    check("1 of 2 recovered" in md, "methods_compared.md: the recovered count")
+
+
 def main():
     adaptbench, results, work = sys.argv[1:4]
     shutil.rmtree(work, ignore_errors=True)
@@ -695,6 +802,7 @@ def main():
             f.write(f"{len(page.specs)}\n")
     check_baseline(adaptbench, results, work)
     check_estimates_and_snapshots(adaptbench, results, work)
+    check_censored_adaptation(adaptbench, results, work)
     check_hostile_labels(adaptbench, results, work)
     check_paper_figures(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
