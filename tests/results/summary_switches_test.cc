@@ -25,7 +25,7 @@ json Segment(double t, bool censored, std::optional<double> ratio) {
 CellDocument Cell(std::uint64_t seed, std::vector<json> switches,
                   const std::string& status = "ok") {
   CellDocument d;
-  d.id = "c" + std::to_string(seed);
+  d.id = std::to_string(seed);
   d.labels = {"arm3", "m", "switching", "0"};
   d.seed = seed;
   d.status = status;
@@ -71,8 +71,8 @@ TEST(SummarySwitchesTest, PoolsTheRecoveredPairsAndCountsTheCensored) {
   // "> T": the shortest censored length
   EXPECT_DOUBLE_EQ(m.at("adaptation_censored_at").at("mean").get<double>(), 40.0);
   EXPECT_EQ(m.at("adaptation_censored_at").at("n"), 2);
-  // the geometric mean of 4, 16, 1, 1, 2 = 2^(8/5)
-  EXPECT_NEAR(m.at("switch_error_ratio").at("mean").get<double>(), std::pow(2.0, 1.6), 1e-12);
+  // the geometric mean of 4, 16, 1, 1, 2 = 2^(7/5)
+  EXPECT_NEAR(m.at("switch_error_ratio").at("mean").get<double>(), std::pow(2.0, 1.4), 1e-12);
   // intervals by bootstrap over the cells stay in the domain
   const json& ci = m.at("adaptation_time").at("ci95");
   ASSERT_TRUE(ci.is_array());
