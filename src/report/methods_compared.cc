@@ -307,7 +307,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         std::string method;
         std::optional<Stat> headline, fb, adapt;
         std::optional<std::pair<std::string, Stat>> estimate;
-        int lost = 0, cells = 0;           // cells diverged or failed, of all the group's cells
+        int lost = 0, cells = 0;  // cells diverged or failed, of all the group's cells
         std::optional<Recovery> recovery = std::nullopt;  // of the adaptation time
       };
       std::vector<Row> learned, bounds;

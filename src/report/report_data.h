@@ -254,13 +254,15 @@ inline std::string RecoveredText(const Recovery& r) {
 }
 
 // A censored adaptation time as text: "> T s (k of n recovered)" when none recovered, else the
-// mean over the recovered "x s (k of n recovered)"; `mean` is the group's adaptation_time.
+// mean over the recovered "x s (k of n recovered, the rest > T s)"; `mean` is the group's
+// adaptation_time.
 inline std::string CensoredAdaptationText(const Recovery& r, std::optional<double> mean) {
   if (r.k == 0 || !mean) {
     return "> " + (r.censored_at ? Num(*r.censored_at) : std::string("T")) + " s (" +
            RecoveredText(r) + ")";
   }
-  return Num(*mean) + " s (" + RecoveredText(r) + ")";
+  return Num(*mean) + " s (" + RecoveredText(r) +
+         (r.censored_at ? ", the rest > " + Num(*r.censored_at) + " s" : std::string()) + ")";
 }
 
 // metrics with at least one mean in the groups of `robot`
