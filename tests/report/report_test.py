@@ -789,6 +789,8 @@ def check_censored_adaptation(adaptbench, results, work):
         check("2 of 2 recovered" in adapt["lwpr-b"]["text"], f"methods compared: recovered count {adapt['lwpr-b']}")
     md = open(os.path.join(out, "methods_compared.md"), encoding="utf-8").read()
     check("1 of 2 recovered" in md, "methods_compared.md: the recovered count")
+    with open(os.path.join(out, "expected_charts"), "w") as f:
+        f.write(f"{len(page.specs)}\n")
 
 
 def main():
