@@ -25,26 +25,39 @@ void PrintHelp() {
       "       adaptbench compare --bench BASE.json NEW.json [--counter NAME[:higher|:lower]]...\n\n"
       "Compares two result directories of 'adaptbench run' (or 'adaptbench merge'): for every\n"
       "(robot, method, load, noise) group and summary metric, the seeds' values of NEW against\n"
-      "BASE. Cells of the same configuration pair by seed (deterministic simulation) and are\n"
-      "tested per seed: a paired t test of the log ratios new/base, with the ratio's confidence\n"
-      "interval (the same ratio on every seed, e.g. x3, is a consistent change: p = 0); values\n"
-      "that do not pair get a two-sided Mann-Whitney U test. A metric regressed or improved\n"
-      "when p < alpha and the change exceeds min-effect (relative); lower is better for nmse,\n"
+      "BASE, and prints one verdict first: regression, improvement, mixed (some metrics\n"
+      "regressed, others improved), unchanged, identical, or not comparable (no group in\n"
+      "common, every common group of different configurations, an empty side, or a result set\n"
+      "of another schema version).\n\n"
+      "Cells of the same configuration pair by seed (deterministic simulation): a paired\n"
+      "Student t test (n - 1 degrees of freedom) of the per-seed log ratios ln(new/base)\n"
+      "(differences new - base when a value is <= 0); the change is the geometric-mean ratio\n"
+      "exp(mean) - 1, shown with its (1 - alpha) confidence interval. The same ratio on every\n"
+      "seed (e.g. x3) is a consistent change: p = 0. One pair cannot be tested (insufficient\n"
+      "data). Values that do not pair get a two-sided Mann-Whitney U test and the change of the\n"
+      "medians. When every seed of each side has the same value (the seeds are copies of one\n"
+      "run, e.g. noise 0 without variation) the gate reports '1 distinct seed' and runs no\n"
+      "test: equal values are identical, a change is judged by min-effect alone.\n\n"
+      "A metric regressed or improved when the change is at least min-effect (relative; a\n"
+      "change of exactly min-effect counts) and p < alpha; lower is better for nmse,\n"
       "feedback_ratio, tracking_error, task_space_error, adaptation_time, higher for the\n"
       "context and separation accuracies. Equal values on every seed are 'identical'; a change\n"
-      "beyond min-effect the test cannot confirm is listed as 'inconclusive' or 'insufficient\n"
-      "data' (too few values for p < alpha: 3 unpaired seeds per side give at best p = 0.1)\n"
-      "with the reason. Groups whose cells ran different configurations (iterations, episode,\n"
-      "robot, load, method parameters) are listed with the differences and not compared. A cell\n"
-      "finished in BASE that diverged or failed in NEW is a regression. Groups, seeds and\n"
-      "metrics on one side only are listed. The overall verdict is the geometric mean of the\n"
-      "cost ratios (new/base, or base/new when higher is better).\n\n"
+      "of at least min-effect the test cannot confirm is listed as 'inconclusive' or\n"
+      "'insufficient data' (too few values for p < alpha: 3 unpaired seeds per side give at\n"
+      "best p = 0.1) with the reason. Groups whose cells ran different configurations\n"
+      "(iterations, episode, robot, load, method parameters) are listed with the differences\n"
+      "and not compared. A cell finished in BASE that diverged or failed in NEW is a\n"
+      "regression. Groups, seeds and metrics on one side only are listed. The base and new\n"
+      "values shown are means over the seeds, as in the summary tables. The geometric mean of\n"
+      "the cost ratios (new/base, or base/new when higher is better) is printed as a figure;\n"
+      "it does not decide the verdict.\n\n"
       "With --bench, BASE and NEW are Google Benchmark JSON files (--benchmark_format=json\n"
       "--benchmark_repetitions=N): per benchmark, the repetitions' real_time and cpu_time, and\n"
       "every --counter (rates, *_per_second, are higher-better unless :lower is given).\n\n"
       "options:\n"
       "  --alpha A        significance level of the two-sided test (default 0.05)\n"
-      "  --min-effect E   smallest relative change of the medians that counts (default 0.05)\n"
+      "  --min-effect E   smallest relative change that counts (default 0.05; a change of\n"
+      "                   exactly E counts)\n"
       "  --format F       text (default), markdown or json\n"
       "  --all            list every comparison, not only the conclusive ones\n"
       "  --strict         items (groups, seeds, benchmarks) missing in NEW, and groups of\n"
@@ -54,7 +67,16 @@ void PrintHelp() {
       "  --fail-on-effect gate on effect size alone: every change beyond min-effect regresses or\n"
       "                   improves whatever p is (for deterministic sweeps)\n"
       "  --out FILE       also write the report in --format to FILE (atomically)\n\n"
-      "exit status: 0 nothing regressed, 1 something regressed, 2 bad input.\n");
+      "exit status: 0 for improvement, unchanged, identical and not comparable (1 with\n"
+      "--strict when items are missing in NEW or of different configurations), 1 for\n"
+      "regression and mixed, 2 bad input (also a result set of another schema version: the\n"
+      "verdict is then 'not comparable').\n");
+}
+
+std::string Format(const compare::Report& report, const std::string& format, bool all) {
+  if (format == "json") return compare::ToJson(report).dump(1) + "\n";
+  if (format == "markdown") return compare::FormatMarkdown(report, all);
+  return compare::FormatText(report, all);
 }
 
 }  // namespace
@@ -113,18 +135,26 @@ int RunCompareCommand(Args args) {
     const compare::BenchSet next = compare::LoadBenchSet(inputs[1]);
     report = compare::CompareBenchSets(base, next, counters, options);
   } else {
-    const compare::ResultSet base = compare::LoadResultSet(inputs[0]);
-    const compare::ResultSet next = compare::LoadResultSet(inputs[1]);
+    // a result set of another schema version cannot be read: not comparable (exit 2)
+    std::string version_error;
+    compare::ResultSet base, next;
+    try {
+      base = compare::LoadResultSet(inputs[0]);
+      next = compare::LoadResultSet(inputs[1]);
+    } catch (const ConfigError& e) {
+      if (e.path() != "/schema_version") throw;
+      version_error = e.what();
+    }
+    if (!version_error.empty()) {
+      report = compare::NotComparable("results", inputs[0], inputs[1], options, version_error);
+      std::fputs(Format(report, format, all).c_str(), stdout);
+      if (!out_file.empty()) WriteFileAtomic(out_file, Format(report, format, all));
+      std::fprintf(stderr, "adaptbench compare: %s\n", version_error.c_str());
+      return 2;
+    }
     report = compare::CompareResultSets(base, next, options);
   }
-  std::string text;
-  if (format == "json") {
-    text = compare::ToJson(report).dump(1) + "\n";
-  } else if (format == "markdown") {
-    text = compare::FormatMarkdown(report, all);
-  } else {
-    text = compare::FormatText(report, all);
-  }
+  const std::string text = Format(report, format, all);
   std::fputs(text.c_str(), stdout);
   if (!out_file.empty()) WriteFileAtomic(out_file, text);
 

@@ -92,35 +92,43 @@ void ApplyFdr(Report* r) {
   }
 }
 
-// totals, the geometric mean and the overall verdict
+// totals, the geometric mean (a figure) and the one verdict
 void Finish(Report* r) {
   ApplyFdr(r);
   double log_sum = 0.0;
-  int n = 0, identical = 0;
+  int n = 0;
+  stats::Tally tally;
   for (const Item& item : r->items) {
     for (const Comparison& c : item.comparisons) {
       Count(c.verdict, r);
+      tally.Add(c.verdict);
       if (const auto ratio = CostRatio(c)) {
         log_sum += std::log(*ratio);
         ++n;
-        identical += c.verdict == Verdict::kIdentical;
       }
     }
-    for (const StatusChange& s : item.status_changes) Count(s.verdict, r);
+    for (const StatusChange& s : item.status_changes) {
+      Count(s.verdict, r);
+      tally.Add(s.verdict);
+    }
   }
   r->geomean_n = n;
   r->geomean = n > 0 ? std::exp(log_sum / n) : 1.0;
-  const double bound = std::log1p(r->options.min_effect);
-  if (n == 0) {
-    r->overall = Verdict::kInsufficientData;
-  } else if (identical == n) {
-    r->overall = Verdict::kIdentical;
-  } else if (std::log(r->geomean) > bound) {
-    r->overall = Verdict::kRegressed;
-  } else if (std::log(r->geomean) < -bound) {
-    r->overall = Verdict::kImproved;
-  } else {
-    r->overall = Verdict::kUnchanged;
+  r->verdict = stats::DecideSet(tally);
+  // what the verdict leaves out, or why there is none
+  const std::size_t compared = r->items.size() - r->different_config.size();
+  const char* what = r->kind == "bench" ? "benchmark" : "group";
+  if (r->verdict == stats::SetVerdict::kNotComparable) {
+    if (r->items.empty()) {
+      r->verdict_note = std::string("no ") + what + " in common";
+    } else if (compared == 0) {
+      r->verdict_note = "every " + std::string(what) + " in common ran a different configuration";
+    } else {
+      r->verdict_note = "no quantity in common";
+    }
+  } else if (!r->different_config.empty()) {
+    r->verdict_note = std::to_string(r->different_config.size()) +
+                      " groups of different configurations not compared";
   }
 }
 
@@ -205,6 +213,10 @@ Comparison CompareSamples(std::string quantity, Direction direction, std::vector
   c.next = std::move(next);
   c.base_median = stats::Median(c.base);
   c.new_median = stats::Median(c.next);
+  c.base_mean =
+      c.base.empty() ? std::numeric_limits<double>::quiet_NaN() : stats::ComputeStats(c.base).mean;
+  c.new_mean =
+      c.next.empty() ? std::numeric_limits<double>::quiet_NaN() : stats::ComputeStats(c.next).mean;
   // the gate's verdict (stats/gate.h)
   const stats::GateOptions gate{options.alpha, options.min_effect, options.fail_on_effect};
   const stats::Decision d = stats::Decide(c.base, c.next, paired, direction, gate);
@@ -221,6 +233,9 @@ Comparison CompareSamples(std::string quantity, Direction direction, std::vector
   c.beyond_min_effect = d.beyond_min_effect;
   c.verdict = d.verdict;
   c.note = d.note;
+  c.base_distinct = d.base_distinct;
+  c.new_distinct = d.new_distinct;
+  c.one_distinct = d.one_distinct;
   return c;
 }
 
@@ -386,6 +401,19 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
     r.items.push_back(std::move(item));
   }
   Finish(&r);
+  return r;
+}
+
+Report NotComparable(std::string kind, std::string base_label, std::string new_label,
+                     const CompareOptions& options, std::string reason) {
+  Report r;
+  r.kind = std::move(kind);
+  r.base_label = std::move(base_label);
+  r.new_label = std::move(new_label);
+  r.options = options;
+  r.base_meta = r.new_meta = json::object();
+  Finish(&r);
+  r.verdict_note = std::move(reason);
   return r;
 }
 
@@ -589,10 +617,14 @@ std::string Label(const Report& r, bool base) {
 // listed without --all: the changes, and every comparison beyond min effect (with its reason)
 bool Listed(const Comparison& c) { return stats::IsChange(c.verdict) || c.beyond_min_effect; }
 
+// the means over the seeds (repetitions), as the summary tables show them
 std::string Values(const Comparison& c) {
-  return Number(c.base_median) + " -> " + Number(c.new_median) +
+  return "mean " + Number(c.base_mean) + " -> " + Number(c.new_mean) +
          (c.unit.empty() ? "" : " " + c.unit);
 }
+
+// "p 0.012", or "no test" when none ran (one distinct seed)
+std::string PText(double p) { return std::isnan(p) ? "no test" : "p " + Fmt("%.3g", p); }
 
 // "ratio 3 [3, 3]" for a paired comparison on log ratios
 std::string RatioText(const Comparison& c) {
@@ -600,10 +632,23 @@ std::string RatioText(const Comparison& c) {
   return "ratio " + Number(c.ratio) + " [" + Number(c.ratio_lo) + ", " + Number(c.ratio_hi) + "]";
 }
 
-// "2 seeds paired" or "3/3 seeds"
+// "2 seeds paired", "3/3 seeds", "1 distinct seed (3 copies per side)", or with one side's
+// copies "3 seeds paired (base: 1 distinct seed)"
 std::string SampleText(const Comparison& c, const char* unit) {
-  if (c.paired) return std::to_string(c.seeds.size()) + " " + unit + " paired";
-  return std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " " + unit;
+  const std::string singular = std::string(unit).substr(0, std::string(unit).size() - 1);
+  if (c.one_distinct) {
+    return "1 distinct " + singular + " (" +
+           (c.paired
+                ? std::to_string(c.seeds.size()) + " copies per side"
+                : std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " copies") +
+           ")";
+  }
+  std::string s =
+      c.paired ? std::to_string(c.seeds.size()) + " " + unit + " paired"
+               : std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()) + " " + unit;
+  if (c.base.size() >= 2 && c.base_distinct == 1) s += " (base: 1 distinct " + singular + ")";
+  if (c.next.size() >= 2 && c.new_distinct == 1) s += " (new: 1 distinct " + singular + ")";
+  return s;
 }
 
 // how many comparisons had insufficient data or were inconclusive, by reason
@@ -648,17 +693,35 @@ std::string Totals(const Report& r) {
   return s;
 }
 
-std::string Overall(const Report& r) {
-  if (r.geomean_n == 0) {
-    return std::string("overall: insufficient data (no conclusive comparison)");
+// "verdict: regression (12 regressed, 0 improved)"
+std::string VerdictLine(const Report& r) {
+  std::string s = std::string("verdict: ") + stats::SetVerdictName(r.verdict);
+  std::string why;
+  switch (r.verdict) {
+    case stats::SetVerdict::kRegression:
+    case stats::SetVerdict::kImprovement:
+    case stats::SetVerdict::kMixed:
+      why = std::to_string(r.regressed) + " regressed, " + std::to_string(r.improved) + " improved";
+      break;
+    case stats::SetVerdict::kIdentical:
+      why = "all " + std::to_string(r.identical) + " comparisons have the same value on every seed";
+      break;
+    case stats::SetVerdict::kUnchanged:
+      why = "nothing regressed or improved";
+      break;
+    case stats::SetVerdict::kNotComparable:
+      break;
   }
-  if (r.overall == Verdict::kIdentical) {
-    return "overall: identical (all " + std::to_string(r.geomean_n) +
-           " comparisons have the same value on every seed)";
-  }
-  return std::string("overall: ") + ToString(r.overall) + " (geometric-mean cost ratio " +
-         Fmt("%.4f", r.geomean) + " over " + std::to_string(r.geomean_n) +
-         " comparisons; > 1 is worse)";
+  if (!r.verdict_note.empty()) why += (why.empty() ? "" : "; ") + r.verdict_note;
+  return why.empty() ? s : s + " (" + why + ")";
+}
+
+// the geometric-mean cost ratio, a figure
+std::string GeomeanLine(const Report& r) {
+  if (r.geomean_n == 0) return "geometric-mean cost ratio: n/a (no conclusive comparison)";
+  return "geometric-mean cost ratio " + Fmt("%.4f", r.geomean) + " over " +
+         std::to_string(r.geomean_n) + " comparisons (new/base, > 1 is worse; a figure, not the " +
+         "verdict)";
 }
 
 std::string TestsText(const Report& r) {
@@ -674,10 +737,11 @@ std::string TestsText(const Report& r) {
 
 std::string FormatText(const Report& r, bool all) {
   std::ostringstream out;
-  out << "compare " << (r.kind == "bench" ? "benchmarks" : "results")
+  out << VerdictLine(r) << "\n\n"
+      << "compare " << (r.kind == "bench" ? "benchmarks" : "results")
       << "\n  base: " << Label(r, true) << "\n  new:  " << Label(r, false) << "\n  alpha "
       << Number(r.options.alpha) << " (" << TestsText(r) << "), min effect "
-      << Percent(r.options.min_effect).substr(1) << "\n\n";
+      << Percent(r.options.min_effect).substr(1) << " (a change of at least it counts)\n\n";
   const char* unit = r.kind == "bench" ? "repetitions" : "seeds";
   for (const Item& item : r.items) {
     std::vector<std::string> lines;
@@ -689,8 +753,8 @@ std::string FormatText(const Report& r, bool all) {
       if (!all && !Listed(c)) continue;
       const std::string ratio = RatioText(c);
       std::string line = std::string(ToString(c.verdict)) + "  " + c.quantity + " " + Values(c) +
-                         " (" + Percent(c.rel_change) + (ratio.empty() ? "" : ", " + ratio) +
-                         ", p " + Fmt("%.3g", c.p_value) +
+                         " (" + Percent(c.rel_change) + (ratio.empty() ? "" : ", " + ratio) + ", " +
+                         PText(c.p_value) +
                          (r.options.fdr ? ", q " + Fmt("%.3g", c.q_value) : std::string()) + ", " +
                          SampleText(c, unit) + ", " + ToString(c.direction) + " is better)";
       if (!c.note.empty()) line += ": " + c.note;
@@ -722,8 +786,7 @@ std::string FormatText(const Report& r, bool all) {
     out << "identical: " << r.identical << " comparison" << (r.identical == 1 ? "" : "s")
         << " (the same value on every seed)\n";
   }
-  out << "\n" << Totals(r) << "\n" << Overall(r) << "\n";
-  if (r.AnyRegression()) out << "result: REGRESSION\n";
+  out << "\n" << Totals(r) << "\n" << GeomeanLine(r) << "\n" << VerdictLine(r) << "\n";
   return out.str();
 }
 
@@ -735,14 +798,15 @@ std::string FormatMarkdown(const Report& r, bool all) {
     return "`" + s + "`";
   };
   std::ostringstream out;
-  out << "## adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"
+  out << "## " << EscapeMarkdown(VerdictLine(r)) << "\n\n"
+      << "adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"
       << "- base: " << code(Label(r, true)) << "\n- new: " << code(Label(r, false)) << "\n- alpha "
       << Number(r.options.alpha) << " (" << TestsText(r) << "), min effect "
-      << Percent(r.options.min_effect).substr(1) << "\n- **" << Totals(r) << "**\n- " << Overall(r)
-      << "\n\n";
+      << Percent(r.options.min_effect).substr(1) << " (a change of at least it counts)\n- **"
+      << Totals(r) << "**\n- " << GeomeanLine(r) << "\n\n";
   const char* unit = r.kind == "bench" ? "reps" : "seeds";
   out << "| " << (r.kind == "bench" ? "benchmark" : "group")
-      << " | quantity | verdict | base | new | change | p | " << unit << " |\n"
+      << " | quantity | verdict | base mean | new mean | change | p | " << unit << " |\n"
       << "|---|---|---|---|---|---|---|---|\n";
   int rows = 0;
   for (const Item& item : r.items) {
@@ -759,16 +823,14 @@ std::string FormatMarkdown(const Report& r, bool all) {
       std::string verdict = ToString(c.verdict);
       if (!c.note.empty()) verdict += ": " + c.note;
       out << "| " << name << " | " << EscapeMarkdown(c.quantity) << " | " << EscapeMarkdown(verdict)
-          << " | " << Number(c.base_median) << " | " << Number(c.new_median) << " | "
+          << " | " << Number(c.base_mean) << " | " << Number(c.new_mean) << " | "
           << Percent(c.rel_change) << (ratio.empty() ? "" : " (" + ratio + ")") << " | "
-          << Fmt("%.3g", c.p_value) << " | "
-          << (c.paired ? std::to_string(c.seeds.size()) + " paired"
-                       : std::to_string(c.base.size()) + "/" + std::to_string(c.next.size()))
-          << " |\n";
+          << (std::isnan(c.p_value) ? std::string("no test") : Fmt("%.3g", c.p_value)) << " | "
+          << EscapeMarkdown(SampleText(c, r.kind == "bench" ? "reps" : "seeds")) << " |\n";
       ++rows;
     }
   }
-  if (rows == 0) out << "| (no change beyond the minimum effect) | | | | | | | |\n";
+  if (rows == 0) out << "| (no change of at least the minimum effect) | | | | | | | |\n";
   out << "\n";
   std::vector<std::string> missing;
   for (const std::string& s : r.only_base) missing.push_back("missing in new: " + s);
@@ -811,9 +873,14 @@ json ToJson(const Report& r) {
                              {"new", c.next},
                              {"base_median", num(c.base_median)},
                              {"new_median", num(c.new_median)},
+                             {"base_mean", num(c.base_mean)},
+                             {"new_mean", num(c.new_mean)},
+                             {"base_distinct", c.base_distinct},
+                             {"new_distinct", c.new_distinct},
+                             {"one_distinct", c.one_distinct},
                              {"rel_change", num(c.rel_change)},
                              {"rel_change_text", Percent(c.rel_change)},
-                             {"p_value", c.p_value},
+                             {"p_value", num(c.p_value)},
                              {"test", c.test_name},
                              {"paired", c.paired},
                              {"seeds", c.seeds},
@@ -823,8 +890,8 @@ json ToJson(const Report& r) {
                              {"beyond_min_effect", c.beyond_min_effect},
                              {"exact", c.test.exact},
                              {"effect", c.test.effect},
-                             {"min_p", c.min_p},
-                             {"q_value", c.q_value},
+                             {"min_p", num(c.min_p)},
+                             {"q_value", num(c.q_value)},
                              {"note", c.note}});
     }
     json status = json::array();
@@ -846,7 +913,9 @@ json ToJson(const Report& r) {
                      {"notes", item.notes},
                      {"config_differences", item.config_differences}});
   }
-  return json{{"kind", r.kind},
+  return json{{"verdict", stats::SetVerdictName(r.verdict)},
+              {"verdict_note", r.verdict_note},
+              {"kind", r.kind},
               {"base", r.base_label},
               {"new", r.new_label},
               {"base_meta", r.base_meta},
@@ -869,9 +938,7 @@ json ToJson(const Report& r) {
                 {"inconclusive", r.inconclusive}}},
               {"different_config", r.different_config},
               {"geomean", r.geomean},
-              {"geomean_n", r.geomean_n},
-              {"overall", ToString(r.overall)},
-              {"regression", r.AnyRegression()}};
+              {"geomean_n", r.geomean_n}};
 }
 
 }  // namespace adb::compare

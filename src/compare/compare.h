@@ -11,21 +11,32 @@
 ///   test of the log ratios new/base, with the ratio's confidence interval; a consistent
 ///   zero-variance change such as x3 on every seed has p = 0), other values by the two-sided
 ///   Mann–Whitney U test;
-/// - *identical* when every pair (or the multisets) are equal, *unchanged* within min_effect,
-///   *regressed* / *improved* (*changed* without a direction) beyond min_effect with p < alpha
-///   (or by effect alone with fail_on_effect), *insufficient data* when the test cannot reach
-///   alpha at all (unpaired: 0.1 with 3 values per side, 0.33 with 2; paired: one pair),
-///   *inconclusive* otherwise; the last two are listed with their reason whenever the change is
-///   beyond min_effect.
+/// - *identical* when every pair (or the multisets) are equal, *unchanged* below min_effect,
+///   *regressed* / *improved* (*changed* without a direction) at least min_effect with
+///   p < alpha (or by effect alone with fail_on_effect), *insufficient data* when the test
+///   cannot reach alpha at all (unpaired: 0.1 with 3 values per side, 0.33 with 2; paired: one
+///   pair), *inconclusive* otherwise; the last two are listed with their reason whenever the
+///   change is at least min_effect;
+/// - when the seeds of each side are copies of one run ("1 distinct seed"), no test: identical
+///   when the two values are equal, else a deterministic change judged by min_effect alone.
 /// Groups whose cells of the same labels and seed ran different configurations (the cells'
 /// resolved `config`, seed aside: iterations, episode, robot, load, method parameters) are not
 /// compared: they are listed with the differences. Cells that finished on one side and diverged
 /// or failed on the other (same labels and seed), and benchmarks that report an error on one
 /// side, are status changes: a regression when the new side is the broken one. Groups, seeds,
-/// metrics and benchmarks present on one side only are listed. The overall verdict is the
-/// geometric mean over the conclusive comparisons of the cost ratio (new / base when lower is
-/// better, base / new when higher is better): regressed when above 1 + min_effect, improved when
-/// below 1 / (1 + min_effect), identical when every one of them is identical.
+/// metrics and benchmarks present on one side only are listed.
+///
+/// One verdict decides the whole comparison (stats::DecideSet over every comparison and status
+/// change): *not comparable* when nothing could be compared (no group or benchmark in common,
+/// every common group of different configurations, an empty side; a result set of another
+/// schema version cannot be read and is refused), *mixed* when some quantity regressed and
+/// another improved, *regression* or *improvement* when only one kind of change happened,
+/// *identical* when every comparison is identical, else *unchanged*. The text (its first line),
+/// the Markdown (its first line), the JSON (`verdict`) and the exit code (1 for regression and
+/// mixed) all follow it. The geometric mean over the conclusive comparisons of the cost ratio
+/// (new / base when lower is better, base / new when higher is better) is reported as a figure
+/// beside it, not a verdict. The base and new values shown are the means over the seeds (or
+/// repetitions), as in the summary tables.
 
 #include <filesystem>
 #include <map>
@@ -60,7 +71,7 @@ const char* ToString(Verdict v);
 
 struct CompareOptions {
   double alpha = 0.05;       // two-sided significance level of the U test
-  double min_effect = 0.05;  // smallest relative change of the medians that counts
+  double min_effect = 0.05;  // smallest relative change that counts (stats::AtLeastMinEffect)
   /// Control the false-discovery rate over all comparisons of a report (Benjamini–Hochberg):
   /// a change counts only when its adjusted p (q) is below alpha. Useful with many comparisons
   /// and many values per side (benchmark repetitions); with 5 seeds per side the smallest p,
@@ -87,12 +98,17 @@ struct Comparison {
   bool paired = false;
   std::string test_name;  // stats::Decision::test
   double base_median = 0.0, new_median = 0.0;
+  double base_mean = 0.0, new_mean = 0.0;  // shown as the base and new values
+  /// stats::Decision: the distinct values of each side, and whether both sides are copies of one
+  /// run (decided without a test, p NaN)
+  int base_distinct = 0, new_distinct = 0;
+  bool one_distinct = false;
   /// stats::Decision::rel_change: paired, the geometric-mean ratio - 1; unpaired,
   /// (new_median - base_median) / |base_median|; +-inf when the base is 0 and the new one not,
   /// 0 when both are 0.
   double rel_change = 0.0;
   double ratio = 0.0, ratio_lo = 0.0, ratio_hi = 0.0;  // new / base and its interval (or NaN)
-  double p_value = 1.0;     // of the test used (paired t or Mann–Whitney)
+  double p_value = 1.0;     // of the test used (paired t or Mann–Whitney); NaN when none ran
   stats::MannWhitney test;  // a = new values, b = base values: effect > 0 when new is larger
   double min_p = 1.0;       // the smallest p the sample sizes allow
   double q_value = 1.0;  // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
@@ -143,12 +159,15 @@ struct Report {
   int improved = 0, regressed = 0, unchanged = 0, insufficient = 0, changed = 0;
   int identical = 0, inconclusive = 0;
   std::vector<std::string> different_config;  // items not compared: different configurations
-  double geomean = 1.0;                       // the geometric-mean cost ratio
-  int geomean_n = 0;                          // comparisons in it
-  Verdict overall = Verdict::kInsufficientData;
+  double geomean = 1.0;  // the geometric-mean cost ratio: a figure, not a verdict
+  int geomean_n = 0;     // comparisons in it
+  /// The one verdict of the comparison (stats::DecideSet).
+  stats::SetVerdict verdict = stats::SetVerdict::kNotComparable;
+  /// Why it is not comparable, or what was left out (e.g. groups of different configurations).
+  std::string verdict_note;
 
-  /// True when any comparison or status change regressed, or the overall verdict did.
-  bool AnyRegression() const { return regressed > 0 || overall == Verdict::kRegressed; }
+  /// True when any comparison or status change regressed (the verdict is regression or mixed).
+  bool AnyRegression() const { return stats::SetVerdictFails(verdict); }
 };
 
 // --- result sets ------------------------------------------------------------------------
@@ -182,6 +201,11 @@ ResultSet LoadResultSet(const std::filesystem::path& dir);
 /// Compares result sets group by group and metric by metric.
 Report CompareResultSets(const ResultSet& base, const ResultSet& next,
                          const CompareOptions& options);
+
+/// A report with nothing compared whose verdict is not comparable for `reason` (e.g. a result
+/// set of another schema version, which cannot be read).
+Report NotComparable(std::string kind, std::string base_label, std::string new_label,
+                     const CompareOptions& options, std::string reason);
 
 // --- Google Benchmark files ---------------------------------------------------------------
 
@@ -223,11 +247,13 @@ Report CompareBenchSets(const BenchSet& base, const BenchSet& next,
 
 // --- output ------------------------------------------------------------------------------
 
-/// Human-readable text: the regressions, improvements and status changes, then the missing
-/// items, the insufficient-data summary and the overall verdict. `all` lists every comparison.
+/// Human-readable text: the verdict (first line, "verdict: regression"), the regressions,
+/// improvements and status changes, then the missing items, the insufficient-data summary, the
+/// totals and the geometric-mean cost ratio. `all` lists every comparison.
 std::string FormatText(const Report& report, bool all);
 
-/// The same as a Markdown document (tables), e.g. for a CI job summary.
+/// The same as a Markdown document (tables), e.g. for a CI job summary; its first line is the
+/// verdict ("## verdict: regression").
 std::string FormatMarkdown(const Report& report, bool all);
 
 /// Everything, as JSON (the format `adaptbench history` reads back).
@@ -236,7 +262,7 @@ nlohmann::json ToJson(const Report& report);
 /// A label made safe for a Markdown table cell (common/terminal.h).
 using adb::EscapeMarkdown;
 
-/// Exit code of `adaptbench compare`: 1 when anything regressed, else 0.
+/// Exit code of `adaptbench compare`: 1 when the verdict is regression or mixed, else 0.
 inline int ExitCode(const Report& report) { return report.AnyRegression() ? 1 : 0; }
 
 }  // namespace adb::compare

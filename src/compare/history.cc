@@ -9,6 +9,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "stats/gate.h"
 #include "stats/stats.h"
 
 namespace adb::compare {
@@ -74,7 +75,8 @@ void Segment(const std::vector<double>& x, int lo, int hi, const ChangePointOpti
   const double before = stats::Median({seg.begin(), seg.begin() + k});
   const double after = stats::Median({seg.begin() + k, seg.end()});
   const bool large =
-      before != 0.0 ? std::abs(after - before) / std::abs(before) > o.min_effect : after != 0.0;
+      before != 0.0 ? stats::AtLeastMinEffect((after - before) / std::abs(before), o.min_effect)
+                    : after != 0.0;
   if (!(p < o.alpha) || !large) return;
   out->push_back(ChangePoint{lo + k, before, after, p});
   Segment(x, lo, lo + k, o, out);

@@ -15,8 +15,9 @@
 /// standardised Mann–Whitney statistic |U - k (n - k) / 2| / sqrt(k (n - k) (n + 1) / 12) of
 /// x[0..k) against x[k..n); the best split is kept when a permutation test of the maximum
 /// score (the series shuffled `permutations` times, a fixed seed) gives p < alpha and the
-/// medians of the two sides differ by more than min_effect (relative), and the search recurses
-/// into both sides. The permutation test accounts for choosing the best of all splits.
+/// medians of the two sides differ by at least min_effect (relative, stats::AtLeastMinEffect), and
+/// the search recurses into both sides. The permutation test accounts for choosing the best of all
+/// splits.
 
 #include <filesystem>
 #include <nlohmann/json.hpp>

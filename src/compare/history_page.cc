@@ -144,9 +144,13 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
   }
   intro +=
       ". Each step is tested against the previous nightly as <code>adaptbench compare</code> "
-      "does (two-sided Mann–Whitney U over seeds or repetitions, alpha " +
+      "does: result metrics of the same configuration pair by seed and get a paired Student t "
+      "test of the per-seed log ratios ln(new / previous) (n &minus; 1 degrees of freedom; the "
+      "same ratio on every seed has p = 0), seeds that are copies of one run (1 distinct seed) "
+      "no test but the minimum effect alone, and values that do not pair (benchmark "
+      "repetitions, other seeds) a two-sided Mann–Whitney U test; alpha " +
       Fmt("%g", m.options.alpha) + ", minimum effect " + Percent(m.options.min_effect).substr(1) +
-      "): <span style=\"color:#d62728\">&#9650; regressed</span>, "
+      " (a change of at least it counts): <span style=\"color:#d62728\">&#9650; regressed</span>, "
       "<span style=\"color:#2ca02c\">&#9660; improved</span>; &#9671; marks a change point "
       "(binary segmentation of the medians with a permutation test of the best split).</p>";
   if (!m.skipped.empty()) {
@@ -192,9 +196,10 @@ void WriteHistoryPage(const HistoryModel& m, const std::filesystem::path& out,
       if (p.verdict != Verdict::kRegressed) continue;
       ++n_reg;
       const HistoryEntry& e = m.entries[p.entry];
-      regressions += "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(s.item) +
-                     "</td><td>" + EscapeHtml(Title(s)) + "</td><td>" + Percent(p.rel_change) +
-                     "</td><td>" + Fmt("%.3g", p.p_value) + "</td></tr>";
+      regressions +=
+          "<tr><td>" + EscapeHtml(e.name) + "</td><td>" + EscapeHtml(s.item) + "</td><td>" +
+          EscapeHtml(Title(s)) + "</td><td>" + Percent(p.rel_change) + "</td><td>" +
+          (std::isnan(p.p_value) ? std::string("no test") : Fmt("%.3g", p.p_value)) + "</td></tr>";
     }
     for (const ChangePoint& c : s.change_points) {
       ++n_cp;

@@ -1741,18 +1741,23 @@ struct Builder {
         "(the finished cells). Cells of the same configuration pair by seed and get a "
         "<b>paired t test of the log ratios</b> this run / baseline, with the 95 % interval of "
         "the ratio (the same ratio on every seed is a consistent change, p = 0); values that do "
-        "not pair get a two-sided <b>Mann\u2013Whitney U test</b>. A change beyond " +
+        "not pair get a two-sided <b>Mann\u2013Whitney U test</b>. When the seeds of each side are "
+        "copies of one run (<i>1 distinct seed</i>) no test runs: equal values are identical, a "
+        "change is judged by the minimum effect alone. A change of at least " +
         Num(100.0 * kBaselineMinEffect, "%.0f") + " % with p &lt; " + Num(kAlpha) +
         " is a <b>regression</b> (red) when it is for the worse, an <b>improvement</b> (green) "
         "for the better; lower is better except for accuracies. Equal values on every seed are "
-        "<i>identical</i>; a change beyond the minimum effect the test cannot confirm is "
-        "<i>inconclusive</i> or <i>insufficient data</i>, with the reason.</p>";
+        "<i>identical</i>; a change of at least the minimum effect the test cannot confirm is "
+        "<i>inconclusive</i> or <i>insufficient data</i>, with the reason. The verdict is the "
+        "one of <code>adaptbench compare</code>: regression, improvement, mixed (both), "
+        "unchanged, identical or not comparable. The values shown are means over the seeds.</p>";
     struct Row {
       int rank = 0;  // 0 regression, 1 improvement, 2 changed, 3 large but unconfirmed, 4 rest
       std::string html;
     };
     std::vector<Row> rows;
     std::map<std::string, int> counts, reasons;
+    stats::Tally tally;  // the verdicts, for the one verdict of compare (stats::DecideSet)
     std::vector<std::string> only_ours, only_base;
     std::vector<std::pair<std::string, std::string>> different;  // group, differences
     std::set<GroupKey> keys;
@@ -1816,6 +1821,7 @@ struct Builder {
         const bool worse = rank(to) < rank(from);
         const std::string verdict = worse ? "regressed" : "improved";
         ++counts[verdict];
+        tally.Add(worse ? stats::Verdict::kRegressed : stats::Verdict::kImproved);
         rows.push_back({worse ? 0 : 1,
                         row_attrs(k, "status", worse ? "regression" : "improvement", verdict, 1.0) +
                             TdL("status of seed " + std::to_string(seed)) + "<td>" + Esc(to) +
@@ -1842,6 +1848,7 @@ struct Builder {
         const stats::Decision& d = sd.decision;
         const std::string verdict = stats::VerdictName(d.verdict);
         ++counts[verdict];
+        tally.Add(d.verdict);
         int rank = 4;
         std::string cls, tag = Esc(verdict);
         if (d.verdict == stats::Verdict::kRegressed) {
@@ -1867,13 +1874,19 @@ struct Builder {
             std::isfinite(d.ratio_lo)
                 ? Num(d.ratio) + " [" + Num(d.ratio_lo) + ", " + Num(d.ratio_hi) + "]"
                 : "\u2013";
-        const std::string n =
-            d.paired ? std::to_string(sd.seeds.size()) + " paired"
-                     : std::to_string(sd.next.size()) + " / " + std::to_string(sd.base.size());
+        std::string n =
+            d.one_distinct ? "1 distinct seed"
+            : d.paired     ? std::to_string(sd.seeds.size()) + " paired"
+                       : std::to_string(sd.next.size()) + " / " + std::to_string(sd.base.size());
+        if (!d.one_distinct && sd.base.size() >= 2 && d.base_distinct == 1)
+          n += ", baseline: 1 distinct seed";
+        if (!d.one_distinct && sd.next.size() >= 2 && d.new_distinct == 1)
+          n += ", this run: 1 distinct seed";
+        const std::string p_text = std::isnan(d.p_value) ? "no test" : Num(d.p_value, "%.3g");
         rows.push_back({rank, row_attrs(k, m, cls, verdict, d.p_value) + TdL(Esc(MetricTitle(m))) +
-                                  "<td>" + Num(stats::Median(sd.next)) + "</td><td>" +
-                                  Num(stats::Median(sd.base)) + "</td><td>" + rel + "</td><td>" +
-                                  ratio + "</td><td>" + Num(d.p_value, "%.3g") +
+                                  "<td>" + Num(stats::ComputeStats(sd.next).mean) + "</td><td>" +
+                                  Num(stats::ComputeStats(sd.base).mean) + "</td><td>" + rel +
+                                  "</td><td>" + ratio + "</td><td>" + p_text +
                                   " <span "
                                   "class=\"n\">" +
                                   Esc(d.test) + ", " + n + "</span></td>" + TdL(tag) + "</tr>\n"});
@@ -1885,6 +1898,20 @@ struct Builder {
     int total = 0, listed = 0;
     for (const auto& [v, n] : counts) total += n;
     for (const Row& row : rows) listed += row.rank <= 3;
+    const stats::SetVerdict set_verdict = stats::DecideSet(tally);
+    std::string verdict_note;
+    if (set_verdict == stats::SetVerdict::kNotComparable) {
+      verdict_note = !different.empty() ? "every group in common ran a different configuration"
+                     : total == 0       ? "no group in common"
+                                        : "";
+    } else if (!different.empty()) {
+      verdict_note =
+          std::to_string(different.size()) + " groups of different configurations not compared";
+    }
+    h += "<p class=\"baseline-verdict\" data-verdict=\"" +
+         std::string(stats::SetVerdictName(set_verdict)) +
+         "\"><b>Verdict: " + stats::SetVerdictName(set_verdict) + "</b>" +
+         (verdict_note.empty() ? std::string() : " (" + Esc(verdict_note) + ")") + ".</p>";
     h += "<p><b>" + std::to_string(counts["regressed"]) + " regressions</b>, " +
          std::to_string(counts["improved"]) + " improvements";
     for (const char* v :
@@ -1900,18 +1927,18 @@ struct Builder {
       h += "</ul>";
     }
     const std::vector<std::string> heads = {
-        Th("robot", true),     Th("method", true),    Th("load", true),   Th("noise", true),
-        Th("metric", true),    Th("this run"),        Th("baseline"),     Th("\u0394 %"),
+        Th("robot", true),     Th("method", true),    Th("load", true),      Th("noise", true),
+        Th("metric", true),    Th("this run (mean)"), Th("baseline (mean)"), Th("\u0394 %"),
         Th("ratio [95 % CI]"), Th("p (test, seeds)"), Th("verdict", true)};
     // the changed rows first; every row behind a toggle
     if (listed > 0) {
       std::string changed;
       for (const Row& row : rows)
         if (row.rank <= 3) changed += row.html;
-      h += "<h3>Changes beyond " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %</h3>" +
+      h += "<h3>Changes of at least " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %</h3>" +
            TableOpen(heads, "sortable baseline-changes") + changed + kTableClose;
     } else {
-      h += "<p>No change beyond " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %.</p>";
+      h += "<p>No change of at least " + Num(100.0 * kBaselineMinEffect, "%.0f") + " %.</p>";
     }
     std::string all;
     for (const Row& row : rows) all += row.html;

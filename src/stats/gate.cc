@@ -12,7 +12,15 @@ namespace {
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kRoundingSpread = 1e-9;  // relative spread of the d_i taken as zero
+constexpr double kRoundingSpread = 1e-9;     // relative spread of the d_i taken as zero
+constexpr double kBoundaryTolerance = 1e-9;  // relative distance to min_effect taken as equal
+
+// the number of distinct values
+int Distinct(std::span<const double> v) {
+  std::vector<double> s(v.begin(), v.end());
+  std::sort(s.begin(), s.end());
+  return static_cast<int>(std::unique(s.begin(), s.end()) - s.begin());
+}
 
 std::string Num(double x) {
   char buf[64];
@@ -25,6 +33,8 @@ void CheckFinite(std::span<const double> v, const char* who) {
     if (!std::isfinite(x)) throw std::invalid_argument(std::string(who) + ": non-finite value");
   }
 }
+
+constexpr const char* kOneDistinct = "deterministic (1 distinct seed)";
 
 // (new - base) / |base|, +-inf for a zero base, 0 when both are 0
 double Relative(double next, double base) {
@@ -95,6 +105,68 @@ bool IsChange(Verdict v) {
   return v == Verdict::kImproved || v == Verdict::kRegressed || v == Verdict::kChanged;
 }
 
+bool AtLeastMinEffect(double rel_change, double min_effect) {
+  if (std::isnan(rel_change) || rel_change == 0.0) return false;
+  return std::abs(rel_change) >= min_effect * (1.0 - kBoundaryTolerance);
+}
+
+const char* SetVerdictName(SetVerdict v) {
+  switch (v) {
+    case SetVerdict::kRegression:
+      return "regression";
+    case SetVerdict::kImprovement:
+      return "improvement";
+    case SetVerdict::kMixed:
+      return "mixed";
+    case SetVerdict::kUnchanged:
+      return "unchanged";
+    case SetVerdict::kIdentical:
+      return "identical";
+    case SetVerdict::kNotComparable:
+      return "not comparable";
+  }
+  return "unknown";
+}
+
+bool SetVerdictFails(SetVerdict v) {
+  return v == SetVerdict::kRegression || v == SetVerdict::kMixed;
+}
+
+void Tally::Add(Verdict v) {
+  switch (v) {
+    case Verdict::kImproved:
+      ++improved;
+      break;
+    case Verdict::kRegressed:
+      ++regressed;
+      break;
+    case Verdict::kUnchanged:
+      ++unchanged;
+      break;
+    case Verdict::kInsufficientData:
+      ++insufficient;
+      break;
+    case Verdict::kChanged:
+      ++changed;
+      break;
+    case Verdict::kIdentical:
+      ++identical;
+      break;
+    case Verdict::kInconclusive:
+      ++inconclusive;
+      break;
+  }
+}
+
+SetVerdict DecideSet(const Tally& t) {
+  if (t.Total() == 0) return SetVerdict::kNotComparable;
+  if (t.regressed > 0 && t.improved > 0) return SetVerdict::kMixed;
+  if (t.regressed > 0) return SetVerdict::kRegression;
+  if (t.improved > 0) return SetVerdict::kImprovement;
+  if (t.identical == t.Total()) return SetVerdict::kIdentical;
+  return SetVerdict::kUnchanged;
+}
+
 PairedTest PairedTTest(std::span<const double> base, std::span<const double> next, double alpha) {
   if (base.size() != next.size()) {
     throw std::invalid_argument("PairedTTest: " + std::to_string(base.size()) + " base vs " +
@@ -155,6 +227,11 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
   d.mann_whitney = MannWhitneyU(next, base);
   const double base_median = Median(base), new_median = Median(next);
   if (base_median > 0.0 && new_median > 0.0) d.ratio = new_median / base_median;
+  d.base_distinct = Distinct(base);
+  d.new_distinct = Distinct(next);
+  // the seeds of each side are copies of one run: no sample to test
+  d.one_distinct =
+      base.size() >= 2 && next.size() >= 2 && d.base_distinct == 1 && d.new_distinct == 1;
 
   // identical values: paired, every pair; unpaired, the same multiset
   bool identical = false;
@@ -167,13 +244,29 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
     identical = a == b;
   }
   if (identical) {
-    d.test = paired ? "paired" : "Mann-Whitney U";
+    d.test = d.one_distinct ? kOneDistinct : paired ? "paired" : "Mann-Whitney U";
     d.verdict = Verdict::kIdentical;
     d.rel_change = 0.0;
     d.ratio = d.ratio_lo = d.ratio_hi = 1.0;
-    d.p_value = 1.0;
-    d.min_p = paired ? (base.size() >= 2 ? 0.0 : 1.0)
-                     : MinimumPValue(static_cast<int>(next.size()), static_cast<int>(base.size()));
+    d.p_value = d.one_distinct ? kNaN : 1.0;
+    d.min_p = d.one_distinct ? kNaN
+              : paired
+                  ? (base.size() >= 2 ? 0.0 : 1.0)
+                  : MinimumPValue(static_cast<int>(next.size()), static_cast<int>(base.size()));
+    return d;
+  }
+
+  // one distinct seed per side: the deterministic comparison of the two values, by min_effect
+  if (d.one_distinct) {
+    d.test = kOneDistinct;
+    d.rel_change = Relative(next[0], base[0]);
+    // the ratio of the two values, without an interval (there is no sample)
+    d.ratio = base[0] > 0.0 && next[0] > 0.0 ? next[0] / base[0] : kNaN;
+    d.p_value = d.min_p = kNaN;
+    d.beyond_min_effect = AtLeastMinEffect(d.rel_change, options.min_effect);
+    d.verdict = d.beyond_min_effect ? ChangeVerdict(d.rel_change, direction) : Verdict::kUnchanged;
+    if (d.beyond_min_effect)
+      d.note = "1 distinct seed: a deterministic change, by min-effect alone";
     return d;
   }
 
@@ -218,7 +311,7 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
   }
 
   // the verdict
-  d.beyond_min_effect = std::abs(d.rel_change) > options.min_effect;
+  d.beyond_min_effect = AtLeastMinEffect(d.rel_change, options.min_effect);
   if (!d.beyond_min_effect) {
     d.verdict = Verdict::kUnchanged;
     return d;

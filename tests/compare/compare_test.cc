@@ -158,7 +158,11 @@ TEST(CompareTest, PlantedRegressionAndImprovementAreFoundNoiseIsNot) {
   const std::string text = FormatText(r, false);
   EXPECT_NE(text.find("regressed  nmse"), std::string::npos) << text;
   EXPECT_NE(text.find("improved  context_accuracy"), std::string::npos) << text;
-  EXPECT_NE(text.find("result: REGRESSION"), std::string::npos) << text;
+  // one regression and one improvement: mixed, which fails like a regression
+  EXPECT_EQ(r.verdict, stats::SetVerdict::kMixed);
+  EXPECT_EQ(text.rfind("verdict: mixed (1 regressed, 1 improved)\n", 0), 0u) << text;
+  EXPECT_EQ(FormatMarkdown(r, false).rfind("## verdict: mixed", 0), 0u);
+  EXPECT_EQ(ToJson(r).at("verdict"), "mixed");
 }
 
 TEST(CompareTest, PowerAndFalseAlarmRateOverRepeatedTrials) {
@@ -200,7 +204,7 @@ std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed, 
     flagged += r.regressed + r.improved;
     comparisons +=
         r.regressed + r.improved + r.unchanged + r.insufficient + r.identical + r.inconclusive;
-    EXPECT_NE(r.overall, Verdict::kRegressed);
+    EXPECT_EQ(ExitCode(r), r.regressed > 0 ? 1 : 0);
   }
   return {static_cast<double>(flagged) / comparisons, static_cast<double>(runs_flagged) / trials};
 }
@@ -293,7 +297,10 @@ TEST(CompareTest, StatusChangesAndMissingItemsAreReported) {
   EXPECT_NE(text.find("missing in base: arm3 lwpr l9 0"), std::string::npos) << text;
   EXPECT_NE(text.find("missing in new: seed 5"), std::string::npos) << text;
   const nlohmann::json j = ToJson(r);
-  EXPECT_EQ(j.at("regression"), true);
+  // a divergence (regressed) and a repaired cell (improved): mixed
+  EXPECT_EQ(j.at("verdict"), "mixed");
+  EXPECT_FALSE(j.contains("overall"));
+  EXPECT_FALSE(j.contains("regression"));
   EXPECT_EQ(j.at("only_base").size(), 1u);
 }
 
@@ -322,7 +329,7 @@ TEST(CompareTest, DeterministicSweepsPairBySeed) {
     // the same set: identical, exit 0
     const Report same = CompareResultSets(base, base, {});
     EXPECT_EQ(same.identical, 8);
-    EXPECT_EQ(same.overall, Verdict::kIdentical);
+    EXPECT_EQ(same.verdict, stats::SetVerdict::kIdentical);
     EXPECT_EQ(ExitCode(same), 0);
     EXPECT_NE(FormatText(same, false).find("8 identical"), std::string::npos);
     // x3 on group 0's nmse: a regression with 2 or 3 seeds, p 0, ratio 3
@@ -360,6 +367,117 @@ TEST(CompareTest, DifferentConfigurationsAreReportedNotCompared) {
             std::string::npos)
       << text;
   EXPECT_EQ(ToJson(r).at("different_config").size(), 3u);
+  // nothing was compared: not comparable, exit 0 (1 only with --strict, compare_command.cc)
+  EXPECT_EQ(r.verdict, stats::SetVerdict::kNotComparable);
+  EXPECT_EQ(text.rfind("verdict: not comparable (every group in common ran a different "
+                       "configuration)\n",
+                       0),
+            0u)
+      << text;
+  EXPECT_EQ(ToJson(r).at("verdict"), "not comparable");
+}
+
+TEST(CompareTest, OneVerdictInTextMarkdownJsonAndExitCode) {
+  std::mt19937_64 rng(11);
+  const ResultSet base = MakeSet(rng, 6, 5, 0.02, [](int, const char*) { return 1.0; });
+  // a 1.3x planted regression of one group's nmse (the rest the same cells): regression
+  ResultSet planted = base;
+  for (CellRecord& c : planted.cells)
+    if (c.load == "l3") c.scalars["nmse"] *= 1.3;
+  const Report r = CompareResultSets(base, planted, {});
+  EXPECT_EQ(r.regressed, 1);
+  EXPECT_EQ(r.verdict, stats::SetVerdict::kRegression);
+  EXPECT_EQ(ExitCode(r), 1);
+  const std::string text = FormatText(r, false), md = FormatMarkdown(r, false);
+  EXPECT_EQ(text.rfind("verdict: regression (1 regressed, 0 improved)\n", 0), 0u) << text;
+  EXPECT_EQ(md.rfind("## verdict: regression (1 regressed, 0 improved)\n", 0), 0u) << md;
+  EXPECT_EQ(text.find("unchanged (geometric"), std::string::npos) << text;
+  EXPECT_NE(text.find("geometric-mean cost ratio"), std::string::npos) << text;
+  EXPECT_EQ(md.find("overall"), std::string::npos) << md;
+  const nlohmann::json j = ToJson(r);
+  EXPECT_EQ(j.at("verdict"), "regression");
+  EXPECT_FALSE(j.contains("overall"));
+  // the values shown are the means over the seeds, labelled so
+  const Comparison* c = Find(r, "arm3 lwpr l3 0", "nmse");
+  ASSERT_NE(c, nullptr);
+  double mean = 0.0;
+  for (const double v : c->next) mean += v / static_cast<double>(c->next.size());
+  EXPECT_NEAR(c->new_mean, mean, 1e-15);
+  EXPECT_NE(text.find("nmse mean "), std::string::npos) << text;
+  char shown[64];
+  std::snprintf(shown, sizeof shown, "-> %.4g", mean);
+  EXPECT_NE(text.find(shown), std::string::npos) << shown << "\n" << text;
+  EXPECT_NE(md.find("| base mean | new mean |"), std::string::npos) << md;
+  EXPECT_EQ(j.at("items")[3].at("comparisons")[1].at("new_mean"), c->new_mean);
+  // the set against itself: identical, exit 0
+  const Report same = CompareResultSets(base, base, {});
+  EXPECT_EQ(same.verdict, stats::SetVerdict::kIdentical);
+  EXPECT_EQ(ExitCode(same), 0);
+  EXPECT_EQ(FormatText(same, false).rfind("verdict: identical", 0), 0u);
+  EXPECT_EQ(FormatMarkdown(same, false).rfind("## verdict: identical", 0), 0u);
+  EXPECT_EQ(ToJson(same).at("verdict"), "identical");
+  // the plant the other way: improvement, exit 0
+  const Report better = CompareResultSets(planted, base, {});
+  EXPECT_EQ(better.verdict, stats::SetVerdict::kImprovement);
+  EXPECT_EQ(ExitCode(better), 0);
+  EXPECT_EQ(FormatText(better, false).rfind("verdict: improvement", 0), 0u);
+  // +2 % everywhere (significant, within the minimum effect): unchanged, exit 0
+  ResultSet small = base;
+  for (CellRecord& c2 : small.cells) c2.scalars["nmse"] *= 1.02;
+  const Report unchanged = CompareResultSets(base, small, {});
+  EXPECT_EQ(unchanged.verdict, stats::SetVerdict::kUnchanged);
+  EXPECT_EQ(ExitCode(unchanged), 0);
+  // no group in common: not comparable
+  ResultSet other = base;
+  for (CellRecord& c2 : other.cells) c2.robot = "iiwa14";
+  const Report none = CompareResultSets(base, other, {});
+  EXPECT_EQ(none.verdict, stats::SetVerdict::kNotComparable);
+  EXPECT_EQ(ExitCode(none), 0);
+  EXPECT_EQ(FormatText(none, false).rfind("verdict: not comparable (no group in common)", 0), 0u)
+      << FormatText(none, false);
+  EXPECT_EQ(ToJson(none).at("verdict"), "not comparable");
+  const Report unread = NotComparable("results", "a", "b", {}, "a: /schema_version: 0");
+  EXPECT_EQ(unread.verdict, stats::SetVerdict::kNotComparable);
+  EXPECT_EQ(FormatText(unread, false).rfind("verdict: not comparable (a: /schema_version: 0)", 0),
+            0u);
+}
+
+TEST(CompareTest, SeedsThatAreCopiesSayOneDistinctSeed) {
+  // every seed of each side the same value (copies of one run): no "3 seeds paired", no p
+  ResultSet base;
+  base.dir = "copies";
+  for (int s = 1; s <= 3; ++s) {
+    CellRecord c = Proto();
+    c.load = "static_1kg";
+    c.seed = static_cast<std::uint64_t>(s);
+    c.config = {{"episode", {{"iterations", 10}}}, {"seed", s}};
+    c.scalars = {{"tracking_error", 0.0067}, {"nmse", 0.02}};
+    base.cells.push_back(c);
+  }
+  ResultSet next = base;
+  for (CellRecord& c : next.cells) c.scalars["tracking_error"] *= 1.3;
+  const Report r = CompareResultSets(base, next, {});
+  const Comparison* c = Find(r, "arm3 lwpr static_1kg 0", "tracking_error");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->one_distinct);
+  EXPECT_EQ(c->verdict, Verdict::kRegressed);
+  EXPECT_TRUE(std::isnan(c->p_value));
+  EXPECT_EQ(r.verdict, stats::SetVerdict::kRegression);
+  const std::string text = FormatText(r, true);
+  EXPECT_NE(text.find("1 distinct seed (3 copies per side)"), std::string::npos) << text;
+  EXPECT_EQ(text.find("seeds paired"), std::string::npos) << text;
+  EXPECT_EQ(text.find("p nan"), std::string::npos) << text;
+  EXPECT_NE(text.find("no test"), std::string::npos) << text;
+  EXPECT_NE(FormatMarkdown(r, true).find("1 distinct seed"), std::string::npos);
+  const nlohmann::json j = ToJson(r).at("items")[0].at("comparisons");
+  for (const nlohmann::json& cj : j) {
+    EXPECT_TRUE(cj.at("p_value").is_null()) << cj.dump();
+    EXPECT_EQ(cj.at("one_distinct"), true);
+  }
+  // the copies against themselves: identical
+  const Report same = CompareResultSets(base, base, {});
+  EXPECT_EQ(same.verdict, stats::SetVerdict::kIdentical);
+  EXPECT_NE(FormatText(same, true).find("1 distinct seed"), std::string::npos);
 }
 
 TEST(CompareTest, ChangesBeyondTheMinimumEffectAreListedWithTheReason) {

@@ -1,5 +1,7 @@
 // Tests for stats/gate.cc: the regression gate's verdicts (paired by seed and unpaired), the
-// paired t test against a hand computation, the pairing by seed and the configuration check.
+// paired t test against a hand computation, the pairing by seed and the configuration check,
+// the minimum effect's exact boundary, seeds that are copies (1 distinct seed) and the one
+// verdict of a whole comparison.
 // (Built into compare_test, tests/compare/CMakeLists.txt.)
 
 #include "stats/gate.h"
@@ -153,6 +155,115 @@ TEST(GateTest, ConfigDifferencesNameThePathsAndIgnoreTheSeed) {
   EXPECT_EQ(d[1], "method.params.k: missing -> 3");
   EXPECT_EQ(d[2], "robot.urdf_xml: differs");
   EXPECT_TRUE(ConfigDifferences(nullptr, nullptr).empty());
+}
+
+TEST(GateTest, AChangeOfExactlyTheMinimumEffectCounts) {
+  // the boundary itself, a rounding below it, and clearly below it
+  EXPECT_TRUE(AtLeastMinEffect(0.1, 0.1));
+  EXPECT_TRUE(AtLeastMinEffect(-0.1, 0.1));
+  EXPECT_TRUE(AtLeastMinEffect(std::nextafter(0.1, 0.0), 0.1));
+  EXPECT_TRUE(AtLeastMinEffect(0.1 * (1.0 - 1e-12), 0.1));
+  EXPECT_FALSE(AtLeastMinEffect(0.1 * (1.0 - 1e-6), 0.1));
+  EXPECT_FALSE(AtLeastMinEffect(0.0999, 0.1));
+  EXPECT_FALSE(AtLeastMinEffect(0.0, 0.0));  // no change never counts, even with min effect 0
+  EXPECT_TRUE(AtLeastMinEffect(1e-300, 0.0));
+  EXPECT_FALSE(AtLeastMinEffect(std::nan(""), 0.1));
+  // ratio exactly 1.1 on every seed with --min-effect 0.1: paired (through logarithms, p 0),
+  // unpaired (medians) and one distinct seed all count it; 0.1 + 1e-6 does not
+  const std::vector<double> base{1.0, 2.0, 4.0, 8.0, 16.0};
+  std::vector<double> next;
+  for (const double v : base) next.push_back(1.1 * v);
+  const std::vector<double> copies{3.0, 3.0, 3.0}, copies_next{3.3, 3.3, 3.3};
+  const GateOptions at{0.05, 0.1, false}, above{0.05, 0.1 + 1e-6, false};
+  for (const bool paired : {true, false}) {
+    const Decision d = Decide(base, next, paired, kLower, at);
+    EXPECT_TRUE(d.beyond_min_effect) << paired << " " << d.rel_change;
+    // unpaired, the overlapping samples cannot be confirmed: listed as inconclusive, not unchanged
+    EXPECT_EQ(d.verdict, paired ? Verdict::kRegressed : Verdict::kInconclusive) << d.note;
+    EXPECT_EQ(Decide(base, next, paired, kLower, above).verdict, Verdict::kUnchanged);
+    EXPECT_FALSE(Decide(base, next, paired, kLower, above).beyond_min_effect);
+    const Decision c = Decide(copies, copies_next, paired, kLower, at);
+    EXPECT_TRUE(c.one_distinct);
+    EXPECT_EQ(c.verdict, Verdict::kRegressed);
+    EXPECT_EQ(Decide(copies, copies_next, paired, kLower, above).verdict, Verdict::kUnchanged);
+    // down by exactly 10 %: an improvement of exactly the minimum effect
+    std::vector<double> down;
+    for (const double v : base) down.push_back(0.9 * v);
+    EXPECT_EQ(Decide(base, down, paired, kLower, at).verdict,
+              paired ? Verdict::kImproved : Verdict::kInconclusive);
+  }
+}
+
+TEST(GateTest, SeedsThatAreCopiesAreOneDistinctSeedDecidedWithoutATest) {
+  const std::vector<double> base{0.01, 0.01, 0.01};
+  const std::vector<double> same{0.01, 0.01, 0.01};
+  const std::vector<double> worse{0.013, 0.013, 0.013}, slightly{0.0102, 0.0102, 0.0102};
+  // equal copies: identical, no p-value claimed
+  const Decision id = Decide(base, same, true, kLower, {});
+  EXPECT_EQ(id.verdict, Verdict::kIdentical);
+  EXPECT_TRUE(id.one_distinct);
+  EXPECT_TRUE(std::isnan(id.p_value));
+  EXPECT_EQ(id.test, "deterministic (1 distinct seed)");
+  // x1.3 on the copies: a deterministic regression by min-effect alone, labelled so
+  const Decision d = Decide(base, worse, true, kLower, {});
+  EXPECT_TRUE(d.one_distinct);
+  EXPECT_EQ(d.base_distinct, 1);
+  EXPECT_EQ(d.new_distinct, 1);
+  EXPECT_EQ(d.verdict, Verdict::kRegressed);
+  EXPECT_EQ(d.test, "deterministic (1 distinct seed)");
+  EXPECT_TRUE(std::isnan(d.p_value));
+  EXPECT_TRUE(std::isnan(d.min_p));
+  EXPECT_TRUE(std::isnan(d.ratio_lo));  // no interval from one run
+  EXPECT_NEAR(d.ratio, 1.3, 1e-12);
+  EXPECT_NEAR(d.rel_change, 0.3, 1e-12);
+  EXPECT_NE(d.note.find("1 distinct seed"), std::string::npos) << d.note;
+  EXPECT_EQ(Decide(worse, base, true, kLower, {}).verdict, Verdict::kImproved);
+  // the same unpaired (otherwise 3 vs 3 cannot reach alpha: insufficient data)
+  EXPECT_EQ(Decide(base, worse, false, kLower, {}).verdict, Verdict::kRegressed);
+  // +2 % on the copies: within the minimum effect, unchanged
+  const Decision small = Decide(base, slightly, true, kLower, {});
+  EXPECT_TRUE(small.one_distinct);
+  EXPECT_EQ(small.verdict, Verdict::kUnchanged);
+  // one side of copies, the other spread: a sample, tested as usual, its copies counted
+  const Decision half = Decide(base, std::vector<double>{0.013, 0.0131, 0.0129}, true, kLower, {});
+  EXPECT_FALSE(half.one_distinct);
+  EXPECT_EQ(half.base_distinct, 1);
+  EXPECT_EQ(half.new_distinct, 3);
+  EXPECT_EQ(half.test, "paired t (log ratio)");
+  EXPECT_FALSE(std::isnan(half.p_value));
+  // one seed per side is one pair (insufficient data), not "1 distinct seed" of copies
+  const Decision one =
+      Decide(std::vector<double>{0.01}, std::vector<double>{0.013}, true, kLower, {});
+  EXPECT_FALSE(one.one_distinct);
+  EXPECT_EQ(one.verdict, Verdict::kInsufficientData);
+}
+
+TEST(GateTest, OneVerdictOfAWholeComparison) {
+  Tally t;
+  EXPECT_EQ(DecideSet(t), SetVerdict::kNotComparable);
+  t.Add(Verdict::kIdentical);
+  EXPECT_EQ(DecideSet(t), SetVerdict::kIdentical);
+  t.Add(Verdict::kUnchanged);
+  EXPECT_EQ(DecideSet(t), SetVerdict::kUnchanged);
+  t.Add(Verdict::kInconclusive);
+  t.Add(Verdict::kInsufficientData);
+  t.Add(Verdict::kChanged);
+  EXPECT_EQ(DecideSet(t), SetVerdict::kUnchanged);
+  Tally r = t, i = t;
+  r.Add(Verdict::kRegressed);
+  EXPECT_EQ(DecideSet(r), SetVerdict::kRegression);
+  i.Add(Verdict::kImproved);
+  EXPECT_EQ(DecideSet(i), SetVerdict::kImprovement);
+  r.Add(Verdict::kImproved);
+  EXPECT_EQ(DecideSet(r), SetVerdict::kMixed);
+  EXPECT_EQ(r.Total(), 7);
+  EXPECT_TRUE(SetVerdictFails(SetVerdict::kRegression));
+  EXPECT_TRUE(SetVerdictFails(SetVerdict::kMixed));
+  for (const SetVerdict v : {SetVerdict::kImprovement, SetVerdict::kUnchanged,
+                             SetVerdict::kIdentical, SetVerdict::kNotComparable})
+    EXPECT_FALSE(SetVerdictFails(v)) << SetVerdictName(v);
+  EXPECT_STREQ(SetVerdictName(SetVerdict::kNotComparable), "not comparable");
+  EXPECT_STREQ(SetVerdictName(SetVerdict::kMixed), "mixed");
 }
 
 TEST(GateTest, VerdictNames) {
