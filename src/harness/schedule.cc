@@ -19,24 +19,32 @@ using nlohmann::json;
 // condition: training phases are included, so a method that trains more costs more per test
 // second; a drifting load costs what a static one does). multi-model and em-separation apply to
 // switching loads alone: their base rates are those of random switching.
+// Random switching with a least dwell of a trajectory period or more ("settled": the default
+// sweep's switch_3_settled dwells 4 periods) switches seldom, and a learner grows few receptive
+// fields more than under a static load: lwpr on iiwa14 costs x1.09 its static rate there
+// (measured on assets/sweeps/default.json, 12 iterations, --jobs 2: timing.cpu_s 0.0184 against
+// 0.0169 per simulated second), not the x3.37 of unrestricted switching. With the x3.37 the
+// longest-first sweep starts with those cells, finishes them at 2.5x less than expected of the
+// rest, and the ETA scaled by them read half the remaining time.
 struct MethodRate {
   const char* method;
   double nq3, nq7;                // [CPU s / simulated s]
   double switching3, switching7;  // factor of a random_switch load
   double noisy3, noisy7;          // factor of sensor noise
+  double settled3, settled7;      // factor of a random_switch load with a dwell >= 1 period
 };
 constexpr MethodRate kRates[] = {
-    {"pd", 0.0035, 0.0056, 1.0, 1.0, 1.0, 1.0},
-    {"oracle", 0.0044, 0.0073, 1.0, 1.0, 1.0, 1.0},
-    {"lwpr", 0.0061, 0.0169, 1.16, 3.37, 1.11, 1.96},
-    {"multi-model", 0.0191, 0.0618, 1.0, 1.0, 1.08, 2.31},
-    {"em-separation", 0.0595, 0.266, 1.0, 1.0, 1.05, 2.60},
-    {"augmented", 0.0133, 0.0226, 0.95, 0.90, 1.0, 2.2},
-    {"load-est", 0.0420, 0.090, 0.92, 0.86, 1.0, 2.3},
-    {"load-est-unlabeled", 0.0400, 0.083, 0.96, 0.91, 1.04, 2.5},
-    {"adaptive-analytic", 0.0172, 0.0328, 1.0, 1.0, 1.03, 1.03},
-    {"pidm", 0.0215, 0.0485, 1.0, 1.0, 1.02, 1.03},
-    {"spgp-test", 0.0174, 0.050, 1.0, 1.0, 1.0, 1.0},
+    {"pd", 0.0035, 0.0056, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0},
+    {"oracle", 0.0044, 0.0073, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0},
+    {"lwpr", 0.0061, 0.0169, 1.16, 3.37, 1.11, 1.96, 1.0, 1.09},
+    {"multi-model", 0.0191, 0.0618, 1.0, 1.0, 1.08, 2.31, 1.0, 1.0},
+    {"em-separation", 0.0595, 0.266, 1.0, 1.0, 1.05, 2.60, 1.0, 1.0},
+    {"augmented", 0.0133, 0.0226, 0.95, 0.90, 1.0, 2.2, 0.95, 0.90},
+    {"load-est", 0.0420, 0.090, 0.92, 0.86, 1.0, 2.3, 0.92, 0.86},
+    {"load-est-unlabeled", 0.0400, 0.083, 0.96, 0.91, 1.04, 2.5, 0.96, 0.91},
+    {"adaptive-analytic", 0.0172, 0.0328, 1.0, 1.0, 1.03, 1.03, 1.0, 1.0},
+    {"pidm", 0.0215, 0.0485, 1.0, 1.0, 1.02, 1.03, 1.0, 1.0},
+    {"spgp-test", 0.0174, 0.050, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0},
 };
 
 // linear in the joint count through the two measured arms, never below the smaller value
@@ -74,7 +82,11 @@ double EstimateCellCost(const json& config) {
   double per_s = InJoints(nq, rate->nq3, rate->nq7);
   const json& load = config.contains("load") ? config.at("load") : json();
   if (load.is_object() && load.value("type", "") == "random_switch") {
-    per_s *= InJoints(nq, rate->switching3, rate->switching7);
+    // a least dwell of a trajectory period or more: seldom switching
+    const bool settled = Number(load, "min_dwell_periods", 0.0) >= 1.0 ||
+                         Number(load, "min_dwell", 0.0) >= Number(robot, "period", 4.0);
+    per_s *= settled ? InJoints(nq, rate->settled3, rate->settled7)
+                     : InJoints(nq, rate->switching3, rate->switching7);
   }
   const json& noise = config.contains("noise") ? config.at("noise") : json();
   if (Number(noise, "q", 0.0) > 0.0 || Number(noise, "qd", 0.0) > 0.0 ||

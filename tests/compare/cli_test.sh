@@ -52,12 +52,16 @@ $make_results "$work/three_c" --seeds 3 --first-seed 4 --noise-seed 6 --scale "a
 $make_results "$work/other_config" --seeds 6 --noise-seed 1 --iterations 2
 
 expect 0 "0 regressed, 0 improved, 0 unchanged, 0 insufficient data, 12 identical" "$bin" compare "$work/base" "$work/base"
-grep -qF "overall: identical" "$work/stdout" || fail "a set against itself is not identical: $(cat "$work/stdout")"
+[[ $(head -1 "$work/stdout") == "verdict: identical (all 12 comparisons have the same value on every seed)" ]] ||
+  fail "a set against itself is not identical: $(cat "$work/stdout")"
 expect 0 "0 regressed" "$bin" compare "$work/base" "$work/noise"
-expect 1 "regressed  nmse 0.09645 -> 0.1484 (+53.9%, ratio 1.539 [1.391, 1.704]" "$bin" compare "$work/base" "$work/regressed"
+expect 1 "regressed  nmse mean 0.09691 -> 0.1493 (+53.9%, ratio 1.539 [1.391, 1.704]" "$bin" compare "$work/base" "$work/regressed"
 grep -qF "arm3 lwpr sudden_1kg 0" "$work/stdout" || fail "the regressed group is not named"
 grep -qF "1 regressed, 0 improved" "$work/stdout" || fail "not exactly one regression: $(cat "$work/stdout")"
-grep -qF "result: REGRESSION" "$work/stdout" || fail "no REGRESSION line"
+[[ $(head -1 "$work/stdout") == "verdict: regression (1 regressed, 0 improved)" ]] ||
+  fail "the first line is not the verdict: $(head -1 "$work/stdout")"
+[[ $(tail -1 "$work/stdout") == "verdict: regression (1 regressed, 0 improved)" ]] ||
+  fail "the last line is not the verdict: $(tail -1 "$work/stdout")"
 expect 0 "0 regressed, 2 improved" "$bin" compare "$work/base" "$work/improved"
 grep -qF "improved  tracking_error" "$work/stdout" || fail "the tracking_error improvement is not listed"
 grep -qF "improved  context_accuracy" "$work/stdout" || fail "the context_accuracy improvement is not listed"
@@ -90,13 +94,81 @@ expect 1 "" "$bin" compare "$work/base" "$work/regressed" --format json --out "$
 python3 - "$work/report.json" <<'EOF' || fail "the JSON report is wrong"
 import json, sys
 r = json.load(open(sys.argv[1]))
-assert r["regression"] is True and r["counts"]["regressed"] == 1, r["counts"]
+assert r["verdict"] == "regression" and r["counts"]["regressed"] == 1, r["counts"]
+assert "overall" not in r and "regression" not in r, sorted(r)
 bad = [c for i in r["items"] for c in i["comparisons"] if c["verdict"] == "regressed"]
 assert len(bad) == 1 and bad[0]["quantity"] == "nmse" and bad[0]["direction"] == "lower", bad
 assert bad[0]["p_value"] < 0.05 and bad[0]["rel_change"] > 0.3 and len(bad[0]["base"]) == 6
 EOF
 cmp -s "$work/report.json" "$work/stdout" || fail "--out differs from stdout"
 expect 1 "| arm3 lwpr sudden_1kg 0 | nmse | regressed |" "$bin" compare "$work/base" "$work/regressed" --format markdown
+
+# --- one verdict in text, markdown and JSON, and the exit code
+# check_verdict CODE VERDICT_LINE BASE NEW [OPTIONS...]: every format exits CODE, the text's and
+# the markdown's first lines are the verdict line, the JSON's verdict field its verdict
+check_verdict() {
+  local code=$1 line=$2
+  shift 2
+  local verdict=${line#verdict: }
+  verdict=${verdict%% (*}
+  expect "$code" "" "$bin" compare "$@"
+  [[ $(head -1 "$work/stdout") == "$line" ]] || fail "compare $*: first line $(head -1 "$work/stdout"), expected $line"
+  ! grep -q "overall" "$work/stdout" || fail "compare $*: a second verdict ('overall'): $(cat "$work/stdout")"
+  expect "$code" "" "$bin" compare "$@" --format markdown
+  [[ $(head -1 "$work/stdout") == "## $line" ]] || fail "compare $* markdown: first line $(head -1 "$work/stdout")"
+  ! grep -q "overall" "$work/stdout" || fail "compare $* markdown: a second verdict: $(cat "$work/stdout")"
+  expect "$code" "" "$bin" compare "$@" --format json
+  python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["verdict"] == sys.argv[2] and "overall" not in r, (r["verdict"], sys.argv[2])' \
+    "$work/stdout" "$verdict" || fail "compare $* json: verdict is not $verdict"
+}
+# a 1.3x plant in one method (lwpr's nmse and tracking_error, the same noise otherwise)
+plant=()
+for g in "arm3 lwpr static_1kg 0" "arm3 lwpr sudden_1kg 0"; do
+  plant+=(--scale "$g:nmse:1.3" --scale "$g:tracking_error:1.3")
+done
+$make_results "$work/plant13" --seeds 6 --noise-seed 1 "${plant[@]}"
+check_verdict 1 "verdict: regression (4 regressed, 0 improved)" "$work/base" "$work/plant13"
+expect 1 "| arm3 lwpr static_1kg 0 | nmse | regressed: the same ratio on every seed |" \
+  "$bin" compare "$work/base" "$work/plant13" --format markdown
+grep -qF "| group | quantity | verdict | base mean | new mean |" "$work/stdout" || fail "the columns are not labelled means"
+check_verdict 0 "verdict: improvement (0 regressed, 4 improved)" "$work/plant13" "$work/base"
+# a result set against itself
+check_verdict 0 "verdict: identical (all 12 comparisons have the same value on every seed)" "$work/base" "$work/base"
+# mixed: lwpr's nmse worse, pd's tracking_error better; fails like a regression
+$make_results "$work/mixed" --seeds 6 --noise-seed 1 --scale "arm3 lwpr sudden_1kg 0:nmse:1.3" \
+  --scale "arm3 pd static_1kg 0:tracking_error:0.7"
+check_verdict 1 "verdict: mixed (1 regressed, 1 improved)" "$work/base" "$work/mixed"
+# unchanged: pure noise below the minimum effect
+check_verdict 0 "verdict: unchanged (nothing regressed or improved)" "$work/base" "$work/noise"
+# not comparable: every group of another configuration, or nothing in common
+check_verdict 0 "verdict: not comparable (every group in common ran a different configuration)" \
+  "$work/base" "$work/other_config"
+expect 1 "" "$bin" compare "$work/base" "$work/other_config" --strict
+$make_results "$work/empty" --seeds 6 --drop "arm3 pd static_1kg 0" --drop "arm3 pd sudden_1kg 0" \
+  --drop "arm3 lwpr static_1kg 0" --drop "arm3 lwpr sudden_1kg 0"
+check_verdict 0 "verdict: not comparable (no group in common)" "$work/base" "$work/empty"
+# the seeds are copies (no noise, no variation): 1 distinct seed, no test, min-effect alone
+$make_results "$work/copies" --seeds 3 --cv 0
+$make_results "$work/copies13" --seeds 3 --cv 0 --scale "arm3 lwpr static_1kg 0:tracking_error:1.3"
+$make_results "$work/copies102" --seeds 3 --cv 0 --scale "arm3 lwpr static_1kg 0:tracking_error:1.02"
+check_verdict 1 "verdict: regression (1 regressed, 0 improved)" "$work/copies" "$work/copies13"
+expect 1 "regressed  tracking_error mean 0.0001 -> 0.00013 (+30.0%, no test, 1 distinct seed (3 copies per side), lower is better): 1 distinct seed: a deterministic change, by min-effect alone" \
+  "$bin" compare "$work/copies" "$work/copies13"
+! grep -qF "seeds paired" "$work/stdout" || fail "copies claimed as paired seeds: $(cat "$work/stdout")"
+check_verdict 0 "verdict: unchanged (nothing regressed or improved)" "$work/copies" "$work/copies102"
+check_verdict 0 "verdict: identical (all 12 comparisons have the same value on every seed)" "$work/copies" "$work/copies"
+expect 0 "identical  nmse mean 0.1 -> 0.1 (+0.0%, ratio 1 [1, 1], no test, 1 distinct seed (3 copies per side)" \
+  "$bin" compare "$work/copies" "$work/copies" --all
+# a change of exactly --min-effect counts (ratio 1.1 on every seed: paired through logarithms,
+# and on copies); just above it, not
+$make_results "$work/plus10" --seeds 6 --noise-seed 1 --scale "arm3 lwpr sudden_1kg 0:nmse:1.1"
+$make_results "$work/copies110" --seeds 3 --cv 0 --scale "arm3 lwpr sudden_1kg 0:nmse:1.1"
+for pair in "base plus10" "copies copies110"; do
+  read -r a b <<<"$pair"
+  check_verdict 1 "verdict: regression (1 regressed, 0 improved)" "$work/$a" "$work/$b" --min-effect 0.1
+  expect 1 "regressed  nmse" "$bin" compare "$work/$a" "$work/$b" --min-effect 0.1
+  check_verdict 0 "verdict: unchanged (nothing regressed or improved)" "$work/$a" "$work/$b" --min-effect 0.100001
+done
 
 # --- bad input: exit 2, the file and the field named
 expect 2 "no such result directory" "$bin" compare "$work/base" "$work/nowhere"
@@ -124,6 +196,11 @@ d["schema_version"] = 99
 json.dump(d, open(sys.argv[2], "w"))
 EOF
 expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 1)" "$bin" compare "$work/base" "$work/broken"
+[[ $(head -1 "$work/stdout") == "verdict: not comparable ("*"/schema_version: 99 is not supported"*")" ]] ||
+  fail "another schema version is not 'not comparable': $(head -1 "$work/stdout")"
+expect 2 "" "$bin" compare "$work/base" "$work/broken" --format json
+python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["verdict"] == "not comparable"' "$work/stdout" ||
+  fail "another schema version: the JSON verdict is not 'not comparable'"
 expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 1)" "$bin" report "$work/broken" --out "$work/broken_report"
 [[ ! -e $work/broken_report/index.html ]] || fail "a report was written for another schema version"
 rm "$work/broken/summary.json"

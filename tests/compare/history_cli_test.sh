@@ -41,6 +41,11 @@ first = m["series"][0]["points"][0]
 assert first["verdict"] == "insufficient data", first
 PY
 grep -qF "20260105T030000Z_050505050505" "$work/page/index.html" || fail "the page does not list the nightlies"
+# the page describes the test that runs: paired t on per-seed log ratios, U test otherwise
+grep -qF "paired Student t test of the per-seed log ratios" "$work/page/index.html" ||
+  fail "the page does not name the paired t test"
+grep -qF "1 distinct seed" "$work/page/index.html" || fail "the page does not say how copies of seeds are decided"
+"$bin" history --help | grep -qF "paired t test of the per-seed log ratios" || fail "history --help does not name the paired test"
 grep -qF '"commit":"0505050' "$work/page/index.html" || fail "the charts' data lack the commit"
 
 # bad input

@@ -46,5 +46,28 @@ TEST(ScheduleTest, TheModelGrowsWithJointsEpisodeAndMethod) {
   EXPECT_GT(EstimateCellCost(json::object()), 0.0);
 }
 
+TEST(ScheduleTest, SettledRandomSwitchingCostsAboutWhatAStaticLoadDoes) {
+  // lwpr on the 7-joint arm: unrestricted random switching x3.37, a least dwell of a period or
+  // more (the default sweep's switch_3_settled) x1.09 of the static rate
+  auto config = [](const json& load) {
+    return json{{"robot", {{"nq", 7}, {"period", 4.0}}},
+                {"method", {{"name", "lwpr"}}},
+                {"episode", {{"iterations", 10}}},
+                {"load", load}};
+  };
+  const double stat = EstimateCellCost(config({{"type", "static"}}));
+  const double fast = EstimateCellCost(config({{"type", "random_switch"}, {"min_dwell", 0.0}}));
+  const double settled = EstimateCellCost(
+      config({{"type", "random_switch"}, {"min_dwell", 0.0}, {"min_dwell_periods", 4.0}}));
+  const double settled_s =
+      EstimateCellCost(config({{"type", "random_switch"}, {"min_dwell", 4.0}}));
+  EXPECT_NEAR(fast / stat, 3.37, 1e-12);
+  EXPECT_NEAR(settled / stat, 1.09, 1e-12);
+  EXPECT_DOUBLE_EQ(settled_s, settled);
+  // a dwell below one period is still unrestricted switching
+  EXPECT_DOUBLE_EQ(
+      EstimateCellCost(config({{"type", "random_switch"}, {"min_dwell_periods", 0.5}})), fast);
+}
+
 }  // namespace
 }  // namespace adb::harness

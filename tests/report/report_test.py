@@ -411,6 +411,10 @@ def check_baseline(adaptbench, results, work):
         check(all(row["attrs"].get("data-verdict") == "identical" for row in rows),
               f"a run compared with itself is identical: {set(r['attrs'].get('data-verdict') for r in rows)}")
         check(not baseline_rows(page, "baseline-changes"), "no changed rows against itself")
+        html = open(os.path.join(out, "index.html"), encoding="utf-8").read()
+        check('class="baseline-verdict" data-verdict="identical"' in html,
+              "the baseline section's verdict against itself is compare's 'identical'")
+        check("this run (mean)" in page.text, "the baseline columns say they hold means")
     # five seeds each, 3x worse baseline on every seed (same configuration: pairs by seed): ours is
     # an improvement; reversed, a regression; the paired test's p is 0 (the same ratio every seed)
     (better, worse), proto = make_baseline_pair(results, work)
@@ -426,6 +430,9 @@ def check_baseline(adaptbench, results, work):
         if rows:
             p = float(rows[0]["attrs"]["data-p"])
             check(p == 0.0, f"paired t p for the same ratio on every seed: {p}")
+        html = open(os.path.join(out, "index.html"), encoding="utf-8").read()
+        check(f'class="baseline-verdict" data-verdict="{want}"' in html,
+              f"the baseline section's verdict is compare's '{want}'")
         changed = baseline_rows(page, "baseline-changes")
         check(len(changed) == 1 and changed[0]["attrs"].get("data-metric") == "tracking_error",
               f"only the changed row is listed first: {[r['attrs'] for r in changed]}")
