@@ -265,8 +265,7 @@ Decision Decide(std::span<const double> base, std::span<const double> next, bool
     d.p_value = d.min_p = kNaN;
     d.beyond_min_effect = AtLeastMinEffect(d.rel_change, options.min_effect);
     d.verdict = d.beyond_min_effect ? ChangeVerdict(d.rel_change, direction) : Verdict::kUnchanged;
-    if (d.beyond_min_effect)
-      d.note = "1 distinct seed: a deterministic change, by min-effect alone";
+    if (d.beyond_min_effect) d.note = "a deterministic change, by min-effect alone";
     return d;
   }
 

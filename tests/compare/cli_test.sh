@@ -152,7 +152,7 @@ $make_results "$work/copies" --seeds 3 --cv 0
 $make_results "$work/copies13" --seeds 3 --cv 0 --scale "arm3 lwpr static_1kg 0:tracking_error:1.3"
 $make_results "$work/copies102" --seeds 3 --cv 0 --scale "arm3 lwpr static_1kg 0:tracking_error:1.02"
 check_verdict 1 "verdict: regression (1 regressed, 0 improved)" "$work/copies" "$work/copies13"
-expect 1 "regressed  tracking_error mean 0.0001 -> 0.00013 (+30.0%, no test, 1 distinct seed (3 copies per side), lower is better): 1 distinct seed: a deterministic change, by min-effect alone" \
+expect 1 "regressed  tracking_error mean 0.0001 -> 0.00013 (+30.0%, no test, 1 distinct seed (3 copies per side), lower is better): a deterministic change, by min-effect alone" \
   "$bin" compare "$work/copies" "$work/copies13"
 ! grep -qF "seeds paired" "$work/stdout" || fail "copies claimed as paired seeds: $(cat "$work/stdout")"
 check_verdict 0 "verdict: unchanged (nothing regressed or improved)" "$work/copies" "$work/copies102"

@@ -216,7 +216,7 @@ TEST(GateTest, SeedsThatAreCopiesAreOneDistinctSeedDecidedWithoutATest) {
   EXPECT_TRUE(std::isnan(d.ratio_lo));  // no interval from one run
   EXPECT_NEAR(d.ratio, 1.3, 1e-12);
   EXPECT_NEAR(d.rel_change, 0.3, 1e-12);
-  EXPECT_NE(d.note.find("1 distinct seed"), std::string::npos) << d.note;
+  EXPECT_EQ(d.note, "a deterministic change, by min-effect alone");
   EXPECT_EQ(Decide(worse, base, true, kLower, {}).verdict, Verdict::kImproved);
   // the same unpaired (otherwise 3 vs 3 cannot reach alpha: insufficient data)
   EXPECT_EQ(Decide(base, worse, false, kLower, {}).verdict, Verdict::kRegressed);
