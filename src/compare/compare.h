@@ -77,8 +77,8 @@ struct CompareOptions {
   /// and many values per side (benchmark repetitions); with 5 seeds per side the smallest p,
   /// 0.0079, rarely survives it.
   bool fdr = false;
-  /// Decide by effect size alone: every change beyond min_effect regresses or improves whatever
-  /// p is (deterministic sweeps: a paired change is never noise).
+  /// Decide by effect size alone: every change of at least min_effect regresses or improves
+  /// whatever p is (deterministic sweeps: a paired change is never noise).
   bool fail_on_effect = false;
 };
 
@@ -114,7 +114,7 @@ struct Comparison {
   double q_value = 1.0;  // the Benjamini–Hochberg adjusted p (with CompareOptions::fdr; else p)
   bool beyond_min_effect = false;
   Verdict verdict = Verdict::kInsufficientData;
-  std::string note;  // why, when the change is beyond min_effect but not a verdict of change
+  std::string note;  // why, when the change is at least min_effect but not a verdict of change
 };
 
 /// Compares two samples of one quantity (values must be finite) by the gate (stats::Decide);

@@ -114,7 +114,7 @@ SetVerdict DecideSet(const Tally& tally);
 struct GateOptions {
   double alpha = 0.05;       ///< two-sided significance level
   double min_effect = 0.05;  ///< smallest relative change that counts
-  /// Decide by the effect alone: a change beyond min_effect is a regression or improvement
+  /// Decide by the effect alone: a change of at least min_effect is a regression or improvement
   /// whatever p is (deterministic sweeps, where any paired difference is real).
   bool fail_on_effect = false;
 };
