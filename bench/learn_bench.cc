@@ -200,7 +200,7 @@ Dataset MakeIiwa21Data(std::uint64_t seed) {
   std::vector<long> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0L);
   Rng split(seed, "iiwa21_split");
-  std::shuffle(order.begin(), order.end(), split.engine());
+  Shuffle(order.begin(), order.end(), &split);
   Dataset d{Eigen::MatrixXd(3 * kJ, n), Eigen::MatrixXd(kJ, n)};
   for (long k = 0; k < n; ++k) {
     d.x.col(k) = all.x.col(order[static_cast<std::size_t>(k)]);
@@ -288,7 +288,7 @@ int RunCallgrindWorkload(const std::string& spec, bool scan_bound, const std::st
   std::iota(order.begin(), order.end(), 0L);
   Rng rng(1, "order");
   for (int e = 0; e < epochs; ++e) {
-    std::shuffle(order.begin(), order.end(), rng.engine());
+    Shuffle(order.begin(), order.end(), &rng);
     for (long i : order) Update(cfg, &model, &ws, train.x.col(i), train.y.col(i));
   }
   std::vector<int> fields_before;

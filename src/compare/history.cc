@@ -4,11 +4,11 @@
 #include <cmath>
 #include <map>
 #include <numeric>
-#include <random>
 #include <tuple>
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "common/rng.h"
 #include "stats/stats.h"
 
 namespace adb::compare {
@@ -63,11 +63,11 @@ void Segment(const std::vector<double>& x, int lo, int hi, const ChangePointOpti
   const auto [score, k] = BestSplit(r, o.min_size);
   if (k == 0 || score <= 0.0) return;
   // the permutation distribution of the best score
-  std::mt19937_64 rng(o.seed * 1000003u + static_cast<std::uint64_t>(lo) * 7919u +
-                      static_cast<std::uint64_t>(hi));
+  Rng rng(o.seed * 1000003u + static_cast<std::uint64_t>(lo) * 7919u +
+          static_cast<std::uint64_t>(hi));
   int at_least = 0;
   for (int b = 0; b < o.permutations; ++b) {
-    std::shuffle(r.begin(), r.end(), rng);
+    Shuffle(r.begin(), r.end(), &rng);
     if (BestSplit(r, o.min_size).first >= score - 1e-9) ++at_least;
   }
   const double p = (1.0 + at_least) / (1.0 + o.permutations);

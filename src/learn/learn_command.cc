@@ -242,7 +242,7 @@ nlohmann::json RunLwpr(const Options& o, const Table& train, const Table& test) 
   long updates = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (long e = 0; e < o.epochs; ++e) {
-    std::shuffle(order.begin(), order.end(), rng.engine());
+    Shuffle(order.begin(), order.end(), &rng);
     for (long i : order) {
       Update(cfg, &model, &ws, train.x.col(i), train.y.col(i));
       ++updates;

@@ -5,10 +5,11 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "common/rng.h"
 
 namespace adb::stats {
 namespace {
@@ -195,13 +196,12 @@ BootstrapInterval Bootstrap(std::size_t n, const ResampleStatistic& statistic, i
                             std::uint64_t seed, double level) {
   BootstrapInterval out;
   if (n == 0 || resamples <= 0) return out;
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  Rng rng(seed);
   std::vector<std::size_t> indices(n);
   std::vector<double> replicates;
   replicates.reserve(static_cast<std::size_t>(resamples));
   for (int r = 0; r < resamples; ++r) {
-    for (std::size_t& i : indices) i = pick(rng);
+    for (std::size_t& i : indices) i = static_cast<std::size_t>(rng.Index(n));
     const double x = statistic(indices);
     if (std::isfinite(x)) replicates.push_back(x);
   }
