@@ -19,6 +19,7 @@
 #include "harness/metrics.h"
 #include "harness/recorders.h"
 #include "harness/trajectory.h"
+#include "harness/variation.h"
 #include "sim/bullet_plant.h"
 #include "sim/dynamics.h"
 #include "sim/sensors.h"
@@ -48,18 +49,22 @@ std::string ExactText(double v) {
   return buf;
 }
 
-// The figure-eight is a pure function of the robot, its pose, the eight's geometry and dt, and
-// its inverse kinematics costs far more than the rest of a cell's set-up (a sweep's parse makes
-// each method once per configuration, every cell of a robot has the same trajectory), so each
-// distinct one is solved once per process and copied out: the same numbers either way.
-Trajectory FigureEight(const RobotSettings& robot, const sim::ArmModel& arm, double dt) {
+// The figure-eight is a pure function of the robot, its pose, the eight's geometry (with a
+// seed's variation) and dt, and its inverse kinematics costs far more than the rest of a cell's
+// set-up (a sweep's parse makes each method once per configuration, every cell of a robot and
+// seed has the same trajectory), so each distinct one is solved once per process and copied
+// out: the same numbers either way.
+Trajectory FigureEight(const RobotSettings& robot, const sim::ArmModel& arm, double dt,
+                       const TrajectoryVariation& variation) {
   const Eigen::Vector3d* center = robot.figure_eight_center ? &*robot.figure_eight_center : nullptr;
+  const double width = robot.figure_eight_width * variation.eight_width_scale;
+  const double height = robot.figure_eight_height * variation.eight_height_scale;
   std::string key = robot.urdf + '\n' + robot.urdf_xml + '\n';
   for (Eigen::Index i = 0; i < robot.q0.size(); ++i) key += ExactText(robot.q0[i]);
   if (center != nullptr) {
     for (int i = 0; i < 3; ++i) key += ExactText((*center)[i]);
   }
-  key += ExactText(robot.figure_eight_width) + ExactText(robot.figure_eight_height) +
+  key += ExactText(width) + ExactText(height) + ExactText(variation.eight_phase) +
          ExactText(robot.period) + ExactText(dt);
   static std::mutex mutex;
   static std::map<std::string, std::shared_ptr<const Trajectory>> solved;
@@ -68,18 +73,21 @@ Trajectory FigureEight(const RobotSettings& robot, const sim::ArmModel& arm, dou
     const auto it = solved.find(key);
     if (it != solved.end()) return *it->second;
   }
-  auto t = std::make_shared<const Trajectory>(
-      Trajectory::FigureEight(arm, robot.q0, center, robot.figure_eight_width,
-                              robot.figure_eight_height, robot.period, dt));
+  auto t = std::make_shared<const Trajectory>(Trajectory::FigureEight(
+      arm, robot.q0, center, width, height, robot.period, dt, variation.eight_phase));
   const std::lock_guard<std::mutex> lock(mutex);
   if (solved.size() >= 16) solved.clear();  // a bound on the memory kept (about 1 MB each)
   solved.emplace(std::move(key), t);
   return *t;
 }
 
-Trajectory BuildTrajectory(const RobotSettings& robot, const sim::ArmModel& arm, double dt) {
-  if (robot.trajectory == TrajectoryKind::kFigureEight) return FigureEight(robot, arm, dt);
-  return Trajectory::JointSines(robot.q0, robot.amplitude, robot.period, dt);
+// The robot's trajectory under a seed's variation draws.
+Trajectory BuildTrajectory(const RobotSettings& robot, const sim::ArmModel& arm, double dt,
+                           const TrajectoryVariation& variation) {
+  if (robot.trajectory == TrajectoryKind::kFigureEight)
+    return FigureEight(robot, arm, dt, variation);
+  const Eigen::VectorXd amplitude = robot.amplitude.cwiseProduct(variation.amplitude_scale);
+  return Trajectory::JointSines(robot.q0, amplitude, robot.period, dt, &variation.phase);
 }
 
 // Everything the stages share: built once, in this order.
@@ -87,7 +95,8 @@ struct Episode {
   explicit Episode(EpisodeConfig c)
       : config(std::move(c)),
         arm(sim::ParseArmModel(config.robot.urdf_xml, config.robot.urdf)),
-        trajectory(BuildTrajectory(config.robot, arm, config.episode.dt)),
+        variation(config.episode.variation, arm.nq, config.seed),
+        trajectory(BuildTrajectory(config.robot, arm, config.episode.dt, variation.trajectory())),
         schedule(config.load.canonical, arm, config.seed),
         dyn(arm) {}
 
@@ -96,6 +105,7 @@ struct Episode {
 
   const EpisodeConfig config;
   const sim::ArmModel arm;
+  Variation variation;  // the seed's draws: trajectory, start states
   const Trajectory trajectory;
   LoadSchedule schedule;  // the test episode's true load
   sim::DynamicsData dyn;  // nominal arm: torque scale, task-space error
@@ -239,6 +249,7 @@ TrainingResult RunTrainingPhases(Episode* ep) {
   const double dt = ep->config.episode.dt;
   const long period_steps = ep->period_steps();
   TrainingResult training;
+  Eigen::VectorXd q_offset, qd_offset;
   for (std::size_t r = 0; r < ep->requests.size() && !training.diverged; ++r) {
     const TrainingRequest& request = ep->requests[r];
     TrainingSet set;
@@ -252,7 +263,8 @@ TrainingResult RunTrainingPhases(Episode* ep) {
     } else {
       ep->step->SetPayloads(request.payloads);
     }
-    ep->step->Reset();
+    ep->variation.NextTrainingStart(&q_offset, &qd_offset);
+    ep->step->Reset(q_offset, qd_offset);
     const long steps = request.iterations * period_steps;
     set.samples.reserve(static_cast<std::size_t>(std::max<long>(0, steps - 1)));
     if (unlabeled) training.separation_truth.reserve(training.separation_truth.size() + steps);
@@ -387,7 +399,7 @@ TestResult RunTestEpisode(Episode* ep, Recorders* recorders) {
   const long period_steps = ep->period_steps();
   const long total_steps = ep->test_steps();
   TestObserver observer(ep, recorders);
-  ep->step->Reset();
+  ep->step->Reset(ep->variation.test_q_offset(), ep->variation.test_qd_offset());
   TestResult test;
   test.steps_run = total_steps;
   bool loaded = false;
@@ -505,29 +517,40 @@ void CheckTrajectory(const nlohmann::json& config, const std::string& file) {
   const bool eight = robot.trajectory == TrajectoryKind::kFigureEight;
   const std::string field = eight ? "robot.figure_eight" : "robot.amplitude";
   const sim::ArmModel arm = sim::ParseArmModel(robot.urdf_xml, robot.urdf);
-  // the trajectory, as the episode builds it (a figure-eight out of reach throws)
+  // the largest trajectory the declared variation allows, as the episode builds it (a
+  // figure-eight out of reach throws); any seed's lies within it, its start within
+  // +-initial_q of it
+  const VariationSettings& variation = c.episode.variation;
   Trajectory t;
   try {
-    t = BuildTrajectory(robot, arm, c.episode.dt);
+    t = BuildTrajectory(robot, arm, c.episode.dt, Variation::WorstCase(variation, arm.nq));
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {
     throw ConfigError(file, field, e.what());
   }
   // every joint stays within its position limits over the period
+  char varied[200] = "";
+  if (!variation.off()) {
+    std::snprintf(varied, sizeof varied,
+                  " with episode.variation's largest draws (amplitude x %.4g, start +-%.4g rad)",
+                  1.0 + variation.amplitude, variation.initial_q);
+  }
   for (int i = 0; i < arm.nq; ++i) {
     const sim::JointModel& joint = arm.joints[i];
-    const double lo = t.q_table().row(i).minCoeff(), hi = t.q_table().row(i).maxCoeff();
+    const double lo = t.q_table().row(i).minCoeff() - variation.initial_q;
+    const double hi = t.q_table().row(i).maxCoeff() + variation.initial_q;
     constexpr double kSlack = 1e-9;  // [rad]
     if (lo >= joint.lower - kSlack && hi <= joint.upper + kSlack) continue;
     char range[160];
     std::snprintf(range, sizeof range, "[%.4g, %.4g] rad, beyond its limits [%.4g, %.4g]", lo, hi,
                   joint.lower, joint.upper);
-    throw ConfigError(file, field,
-                      "the trajectory of robot '" + robot.name + "' takes joint " +
-                          std::to_string(i) + " ('" + joint.name + "') over " + range + " of " +
-                          robot.urdf + " (choose a smaller " +
-                          (eight ? "figure_eight.size" : "amplitude") + " or another q0)");
+    throw ConfigError(
+        file, field,
+        "the trajectory of robot '" + robot.name + "' takes joint " + std::to_string(i) + " ('" +
+            joint.name + "') over " + range + " of " + robot.urdf + varied + " (choose a smaller " +
+            (eight ? "figure_eight.size" : "amplitude") +
+            (variation.off() ? "" : ", a smaller episode.variation") + " or another q0)");
   }
 }
 

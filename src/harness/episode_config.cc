@@ -553,6 +553,65 @@ json ResolveNoiseEntry(const json& entry, const std::string& file, const std::st
   return out;
 }
 
+namespace {
+
+// the variation of a repeated experiment, by default: small against the arms' ranges (the
+// sines' amplitudes are 0.15-0.6 rad), so the papers' orderings stand
+constexpr double kDefaultInitialQ = 0.01;   // [rad]
+constexpr double kDefaultInitialQd = 0.01;  // [rad/s]
+constexpr double kDefaultPhase = 0.1;       // [rad], 1.6 % of a period
+constexpr double kDefaultAmplitude = 0.03;  // a fraction of the amplitude
+// beyond these it is another experiment, not a repetition
+constexpr double kMaxInitialQ = 0.1;   // [rad]
+constexpr double kMaxInitialQd = 0.5;  // [rad/s]
+constexpr double kMaxPhase = std::numbers::pi;
+constexpr double kMaxAmplitude = 0.5;
+
+json DefaultVariation() {
+  return json{{"initial_q", kDefaultInitialQ},
+              {"initial_qd", kDefaultInitialQd},
+              {"phase", kDefaultPhase},
+              {"amplitude", kDefaultAmplitude}};
+}
+
+// `"variation"`: an object (absent keys take their defaults), true (the defaults), or "off" /
+// false (all zero); canonical: the object with its four bounds
+json ResolveVariation(const json& v, const std::string& file, const std::string& path) {
+  if (v.is_boolean()) {
+    return v.get<bool>()
+               ? DefaultVariation()
+               : json{{"initial_q", 0.0}, {"initial_qd", 0.0}, {"phase", 0.0}, {"amplitude", 0.0}};
+  }
+  if (v.is_string() && v.get<std::string>() == "off") return ResolveVariation(false, file, path);
+  if (!v.is_object()) {
+    throw ConfigError(file, path,
+                      "must be an object {\"initial_q\", \"initial_qd\", \"phase\", "
+                      "\"amplitude\"}, \"off\", true or false, got " +
+                          v.dump());
+  }
+  JsonCheckKeys(v, {"initial_q", "initial_qd", "phase", "amplitude"}, file, path);
+  json out = DefaultVariation();
+  const std::pair<const char*, std::pair<double, const char*>> bounds[] = {
+      {"initial_q", {kMaxInitialQ, " rad"}},
+      {"initial_qd", {kMaxInitialQd, " rad/s"}},
+      {"phase", {kMaxPhase, " rad (pi)"}},
+      {"amplitude", {kMaxAmplitude, " (a fraction of the amplitude)"}}};
+  for (const auto& [key, bound] : bounds) {
+    if (!v.contains(key)) continue;
+    const std::string p = path + "." + key;
+    const double x = JsonNonNegative(v[key], file, p);
+    if (x > bound.first) {
+      throw ConfigError(file, p,
+                        "must be in [0, " + Str(bound.first) + "]" + bound.second +
+                            ": a perturbation of a repeated experiment, got " + v[key].dump());
+    }
+    out[key] = x;
+  }
+  return out;
+}
+
+}  // namespace
+
 json ResolveEpisodeSettings(const json& episode, const std::string& file, const std::string& path) {
   json out = {{"dt", 0.001},
               {"iterations", 20},
@@ -564,7 +623,8 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
               {"divergence_velocity_factor", 3.0},
               {"adaptation_window", nullptr},
               {"adaptation_delta", 0.001},
-              {"adaptation_factor", 1.2}};
+              {"adaptation_factor", 1.2},
+              {"variation", DefaultVariation()}};
   if (episode.is_null()) return out;
   if (!episode.is_object())
     throw ConfigError(file, path, "must be an object, got " + episode.dump());
@@ -592,6 +652,8 @@ json ResolveEpisodeSettings(const json& episode, const std::string& file, const 
       out[key] = v.is_null() ? json(nullptr) : json(JsonPositive(v, file, p));
     } else if (key == "adaptation_delta") {
       out[key] = JsonNonNegative(v, file, p);
+    } else if (key == "variation") {
+      out[key] = ResolveVariation(v, file, p);
     } else {
       out[key] = JsonPositive(v, file, p);
     }

@@ -42,7 +42,11 @@ nlohmann::json ResolveNoiseEntry(const nlohmann::json& entry, const std::string&
                                  const std::string& path);
 
 /// The `episode` object (may be absent: pass null) with defaults filled in; unknown keys and
-/// bad values are errors.
+/// bad values are errors. Its `variation` (what a seed varies besides the noise and schedule
+/// streams: the start state and the trajectory; episode_settings.h) is an object
+/// {"initial_q" [rad], "initial_qd" [rad/s], "phase" [rad], "amplitude" [fraction]} whose absent
+/// keys take the defaults {0.01, 0.01, 0.1, 0.03}, `true` (the defaults), or "off" / false (all
+/// zero); canonical: the object with its four bounds.
 nlohmann::json ResolveEpisodeSettings(const nlohmann::json& episode, const std::string& file,
                                       const std::string& path);
 

@@ -136,7 +136,7 @@ EpisodeSettings ParseEpisode(const json& j, const std::string& file, const std::
   CheckKeys(j,
             {"dt", "iterations", "pd_iterations", "final_gain_scale", "rk4", "training_iterations",
              "series_points", "divergence_velocity_factor", "adaptation_window", "adaptation_delta",
-             "adaptation_factor"},
+             "adaptation_factor", "variation"},
             file, path);
   const json e = ResolveEpisodeSettings(j, file, path);  // the resolver's own checks
   EpisodeSettings s;
@@ -151,6 +151,11 @@ EpisodeSettings ParseEpisode(const json& j, const std::string& file, const std::
   if (!e["adaptation_window"].is_null()) s.adaptation_window = e["adaptation_window"].get<double>();
   s.adaptation_delta = e["adaptation_delta"].get<double>();
   s.adaptation_factor = e["adaptation_factor"].get<double>();
+  const json& v = e["variation"];
+  s.variation.initial_q = v["initial_q"].get<double>();
+  s.variation.initial_qd = v["initial_qd"].get<double>();
+  s.variation.phase = v["phase"].get<double>();
+  s.variation.amplitude = v["amplitude"].get<double>();
   return s;
 }
 

@@ -45,6 +45,20 @@ struct NoiseSettings {
   sim::SensorConfig sensors;
 };
 
+/// What a seed varies besides the noise and schedule streams, as a repeated experiment would:
+/// bounds of uniform draws from the stream Rng(seed, "variation") (variation.h). All zero: the
+/// trajectory and start state of every seed are the nominal ones.
+struct VariationSettings {
+  double initial_q = 0.0;   // start joint angles, each within +-initial_q of the path [rad]
+  double initial_qd = 0.0;  // start joint velocities, within +-initial_qd of the path [rad/s]
+  double phase = 0.0;       // each joint sine (or the figure-eight) shifted by +-phase [rad]
+  double amplitude = 0.0;   // each amplitude (or the eight's width, height) x (1 +- amplitude)
+
+  bool off() const {
+    return initial_q == 0.0 && initial_qd == 0.0 && phase == 0.0 && amplitude == 0.0;
+  }
+};
+
 /// The episode settings (the canonical `episode` object; see ResolveEpisodeSettings).
 struct EpisodeSettings {
   double dt = 0.001;                        // control period [s]
@@ -58,6 +72,7 @@ struct EpisodeSettings {
   std::optional<double> adaptation_window;  // [s]; none: one trajectory period
   double adaptation_delta = 0.001;          // of the adaptation rule [rad]
   double adaptation_factor = 1.2;
+  VariationSettings variation;  // the default is on (ResolveEpisodeSettings)
 
   /// The gain scale of `iteration`: 1 during the PD iterations, then lowered linearly to
   /// `final_gain_scale` in the last one.

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/check.h"
+
 namespace adb::harness {
 
 EpisodeStep::EpisodeStep(const sim::ArmModel& arm, const Trajectory& trajectory,
@@ -40,6 +42,19 @@ void EpisodeStep::SetPayloads(const std::vector<sim::Payload>& payloads) {
 
 void EpisodeStep::Reset() {
   trajectory_.At(0, q_des_, qd_des_, qdd_des_);
+  plant_.Reset(q_des_, qd_des_);
+  sensors_.Reset();
+  tau_prev_.setZero();
+  has_prev_ = false;
+}
+
+void EpisodeStep::Reset(const Eigen::VectorXd& q_offset, const Eigen::VectorXd& qd_offset) {
+  ADB_CHECK_SIZE(q_offset.size(), n_);
+  ADB_CHECK_SIZE(qd_offset.size(), n_);
+  trajectory_.At(0, q_des_, qd_des_, qdd_des_);
+  // the start state (held in the step buffers, which Run overwrites with the desired state)
+  qd_des_ += qd_offset;
+  q_des_ += q_offset;
   plant_.Reset(q_des_, qd_des_);
   sensors_.Reset();
   tau_prev_.setZero();

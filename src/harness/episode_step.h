@@ -66,6 +66,9 @@ class EpisodeStep {
   /// Starts a phase: the plant at the trajectory's start, the sensors without memory, no
   /// previous sample.
   void Reset();
+  /// Reset(), the plant started off the trajectory's start by `q_offset` [rad] and
+  /// `qd_offset` [rad/s] (nq each).
+  void Reset(const Eigen::VectorXd& q_offset, const Eigen::VectorXd& qd_offset);
 
   /// Runs step `k`: measure, control under `command`, saturate at the effort limits, show the
   /// step to `observer`, step the plant, check for divergence. Returns false, with the reason

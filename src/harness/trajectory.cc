@@ -11,8 +11,9 @@
 namespace adb::harness {
 
 Trajectory Trajectory::JointSines(const Eigen::VectorXd& q0, const Eigen::VectorXd& amplitude,
-                                  double period, double dt) {
+                                  double period, double dt, const Eigen::VectorXd* phase) {
   ADB_THROW_UNLESS(q0.size() == amplitude.size() && period > 0.0 && dt > 0.0);
+  ADB_THROW_UNLESS(phase == nullptr || phase->size() == q0.size());
   const int n = static_cast<int>(q0.size());
   const long steps = std::lround(period / dt);
   ADB_THROW_UNLESS_MSG(steps >= 4, "period too short for dt");
@@ -27,8 +28,10 @@ Trajectory Trajectory::JointSines(const Eigen::VectorXd& q0, const Eigen::Vector
     for (int i = 0; i < n; ++i) {
       const double phi = 2.0 * std::numbers::pi * i / n, psi = std::numbers::pi * i / n + 0.5;
       const double a = amplitude[i];
-      const double s1 = std::sin(w * time + phi), c1 = std::cos(w * time + phi);
-      const double s2 = std::sin(2 * w * time + psi), c2 = std::cos(2 * w * time + psi);
+      // the joint's phase shift moves both harmonics by one time shift
+      const double x = phase != nullptr ? w * time + (*phase)[i] : w * time;
+      const double s1 = std::sin(x + phi), c1 = std::cos(x + phi);
+      const double s2 = std::sin(2 * x + psi), c2 = std::cos(2 * x + psi);
       t.q_(i, k) = q0[i] + a * (0.7 * s1 + 0.3 * s2);
       t.qd_(i, k) = a * w * (0.7 * c1 + 0.6 * c2);
       t.qdd_(i, k) = -a * w * w * (0.7 * s1 + 1.2 * s2);
@@ -39,7 +42,7 @@ Trajectory Trajectory::JointSines(const Eigen::VectorXd& q0, const Eigen::Vector
 
 Trajectory Trajectory::FigureEight(const sim::ArmModel& arm, const Eigen::VectorXd& q0,
                                    const Eigen::Vector3d* center, double size_y, double size_z,
-                                   double period, double dt) {
+                                   double period, double dt, double phase) {
   ADB_CHECK_SIZE(q0.size(), arm.nq);
   const int n = arm.nq;
   const long steps = std::lround(period / dt);
@@ -49,9 +52,9 @@ Trajectory Trajectory::FigureEight(const sim::ArmModel& arm, const Eigen::Vector
       center ? *center : Eigen::Vector3d(sim::EndEffectorPose(arm, &dyn, q0).translation());
   const double w = 2.0 * std::numbers::pi / (steps * dt);
   auto path = [&](double time, Eigen::Vector3d* p, Eigen::Vector3d* v) {
-    *p = c + Eigen::Vector3d(0.0, size_y * std::sin(w * time), size_z * std::sin(2 * w * time));
-    *v = Eigen::Vector3d(0.0, size_y * w * std::cos(w * time),
-                         2 * size_z * w * std::cos(2 * w * time));
+    const double x = w * time + phase;
+    *p = c + Eigen::Vector3d(0.0, size_y * std::sin(x), size_z * std::sin(2 * x));
+    *v = Eigen::Vector3d(0.0, size_y * w * std::cos(x), 2 * size_z * w * std::cos(2 * x));
   };
   // closed-loop DLS IK with a null-space pull towards q0, run until the path repeats
   constexpr double kGain = 50.0, kNullGain = 5.0, kDamping = 1e-4;

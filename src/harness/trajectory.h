@@ -16,19 +16,21 @@ namespace adb::harness {
 /// One period of a desired trajectory, sampled every dt; queried by step index (periodic).
 class Trajectory {
  public:
-  /// q_i(t) = q0_i + a_i (0.7 sin(w t + phi_i) + 0.3 sin(2 w t + psi_i)), w = 2 pi / period,
-  /// with per-joint phases phi_i = 2 pi i / nq and psi_i = pi i / nq + 0.5.
+  /// q_i(t) = q0_i + a_i (0.7 sin(w t + phi_i + d_i) + 0.3 sin(2 (w t + d_i) + psi_i)),
+  /// w = 2 pi / period, with per-joint phases phi_i = 2 pi i / nq and psi_i = pi i / nq + 0.5,
+  /// and per-joint phase shifts d_i (`phase`, nq; none: zero), each joint's path shifted in time.
   static Trajectory JointSines(const Eigen::VectorXd& q0, const Eigen::VectorXd& amplitude,
-                               double period, double dt);
+                               double period, double dt, const Eigen::VectorXd* phase = nullptr);
 
-  /// The end effector traces p(t) = c + (0, a sin(w t), b sin(2 w t)) in the base frame's y-z
-  /// plane (c: the end-effector position at q0 unless given). Joint angles follow by
-  /// integrating closed-loop damped-least-squares IK with a null-space pull towards q0 until the
-  /// joint path is periodic; velocities and accelerations are central differences.
+  /// The end effector traces p(t) = c + (0, a sin(w t + d), b sin(2 (w t + d))) in the base
+  /// frame's y-z plane (c: the end-effector position at q0 unless given; d: `phase` [rad]). Joint
+  /// angles follow by integrating closed-loop damped-least-squares IK with a null-space pull
+  /// towards q0 until the joint path is periodic; velocities and accelerations are central
+  /// differences.
   /// @throws std::exception if the IK cannot follow the path (the residual stays above 1 mm).
   static Trajectory FigureEight(const sim::ArmModel& arm, const Eigen::VectorXd& q0,
                                 const Eigen::Vector3d* center, double size_y, double size_z,
-                                double period, double dt);
+                                double period, double dt, double phase = 0.0);
 
   int nq() const { return static_cast<int>(q_.rows()); }
   long period_steps() const { return static_cast<long>(q_.cols()); }

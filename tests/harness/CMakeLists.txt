@@ -26,7 +26,7 @@ endif()
 # the physics half: trajectories, metrics, load schedules, episode settings and real episodes
 adb_add_test(harness_physics_test
   SOURCES trajectory_test.cc metrics_test.cc load_schedule_test.cc episode_config_test.cc episode_test.cc
-          episode_settings_test.cc episode_step_test.cc
+          episode_settings_test.cc episode_step_test.cc variation_test.cc
           ${PROJECT_SOURCE_DIR}/tests/learn/alloc_counter.cc
           snapshots_test.cc
   DEPS adb::harness adb::methods

@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 #include "common/config_error.h"
 #include "fixture.h"
@@ -204,6 +206,47 @@ TEST(EpisodeConfigTest, NoiseAndEpisodeSettings) {
         ResolveEpisodeSettings(json{{"iterations", 2}, {"pd_iterations", 3}}, "s.json", "episode");
       }).find("pd_iterations"),
       std::string::npos);
+}
+
+// episode.variation: on by default, "off" / false / zeros all mean off (one canonical form),
+// absent keys take their defaults, and bad values are ConfigErrors naming file and JSON path
+TEST(EpisodeConfigTest, VariationDefaultsOffAndCanonicalForm) {
+  const json def = ResolveEpisodeSettings(nullptr, "", "episode")["variation"];
+  EXPECT_EQ(def,
+            (json{{"initial_q", 0.01}, {"initial_qd", 0.01}, {"phase", 0.1}, {"amplitude", 0.03}}));
+  EXPECT_EQ(ResolveEpisodeSettings(json::object(), "", "episode")["variation"], def);
+  EXPECT_EQ(ResolveEpisodeSettings(json{{"variation", true}}, "", "episode")["variation"], def);
+  const json zeros = {{"initial_q", 0.0}, {"initial_qd", 0.0}, {"phase", 0.0}, {"amplitude", 0.0}};
+  for (const json& off : {json("off"), json(false), zeros}) {
+    EXPECT_EQ(ResolveEpisodeSettings(json{{"variation", off}}, "", "episode")["variation"], zeros)
+        << off.dump();
+  }
+  const json some = ResolveEpisodeSettings(json{{"variation", {{"phase", 0.05}}}}, "", "episode");
+  EXPECT_DOUBLE_EQ(some["variation"]["phase"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(some["variation"]["amplitude"].get<double>(), 0.03);
+  // the canonical form reads back to itself
+  EXPECT_EQ(ResolveEpisodeSettings(some, "", "episode"), some);
+}
+
+TEST(EpisodeConfigTest, BadVariationValuesNameTheirPath) {
+  const std::pair<json, std::string> bad[] = {
+      {json("on"), "s.json: episode.variation: must be an object"},
+      {json(0.01), "s.json: episode.variation: must be an object"},
+      {json{{"initial_q", 0.01}, {"phase_shift", 0.1}}, "episode.variation.phase_shift"},
+      {json{{"initial_q", -0.01}}, "s.json: episode.variation.initial_q"},
+      {json{{"initial_qd", std::nan("")}}, "s.json: episode.variation.initial_qd"},
+      {json{{"phase", "0.1"}}, "s.json: episode.variation.phase"},
+      {json{{"phase", 4.0}}, "s.json: episode.variation.phase: must be in [0, 3.14159]"},
+      {json{{"amplitude", 0.6}}, "s.json: episode.variation.amplitude: must be in [0, 0.5]"},
+      {json{{"amplitude", -0.03}}, "s.json: episode.variation.amplitude"},
+      {json{{"initial_q", 0.2}}, "s.json: episode.variation.initial_q: must be in [0, 0.1]"},
+  };
+  for (const auto& [v, message] : bad) {
+    const std::string e = ErrorOf([&] {
+      ResolveEpisodeSettings(json{{"variation", v}}, "s.json", "episode");
+    });
+    EXPECT_NE(e.find(message), std::string::npos) << v.dump() << " -> " << e;
+  }
 }
 
 }  // namespace

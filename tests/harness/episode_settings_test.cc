@@ -67,6 +67,10 @@ TEST(EpisodeSettingsTest, ReadsEveryConcernFromTheCanonicalConfiguration) {
   EXPECT_EQ(e.episode.dt, 0.001);
   ASSERT_TRUE(e.episode.adaptation_window.has_value());
   EXPECT_EQ(*e.episode.adaptation_window, 0.5);
+  EXPECT_EQ(e.episode.variation.initial_q, 0.01);  // the default variation
+  EXPECT_EQ(e.episode.variation.initial_qd, 0.01);
+  EXPECT_EQ(e.episode.variation.phase, 0.1);
+  EXPECT_EQ(e.episode.variation.amplitude, 0.03);
   const EpisodeConfig w = ParseEpisodeConfig(Canonical("iiwa14"), "s.json");
   EXPECT_EQ(w.robot.trajectory, TrajectoryKind::kFigureEight);
   EXPECT_EQ(w.robot.nq, 7);
@@ -93,6 +97,9 @@ TEST(EpisodeSettingsTest, BadValuesNameTheirPath) {
   EXPECT_ERROR(c["episode"]["dt"] = 0.5, "episode.dt: must be at most");
   EXPECT_ERROR(c["episode"]["pd_iterations"] = 9, "episode.pd_iterations: ");
   EXPECT_ERROR(c["episode"].erase("rk4"), "episode.rk4: missing");
+  EXPECT_ERROR(c["episode"].erase("variation"), "episode.variation: missing");
+  EXPECT_ERROR(c["episode"]["variation"]["amplitude"] = 0.9, "episode.variation.amplitude: ");
+  EXPECT_ERROR(c["episode"]["variation"]["initial_q"] = -0.1, "episode.variation.initial_q: ");
   EXPECT_ERROR(c["noise"]["qd"] = -0.1, "noise.qd: ");
   EXPECT_ERROR(c["method"]["params"] = 3, "method.params: must be an object");
   EXPECT_ERROR(c["load"].erase("type"), "load.type: missing");

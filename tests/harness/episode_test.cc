@@ -217,8 +217,9 @@ TEST(EpisodeTest, TrainingAndTestStepsGiveTheSameSamplesForTheSameRun) {
     return std::make_unique<RecordingMethod>(ctx, &sets, &observed);
   };
   registry.Register(info);
-  CellSpec c =
-      MakeCell("arm3", "pd", "static_1kg", 0, 1, {{"iterations", 1}, {"pd_iterations", 1}});
+  // the variation off: the training phase and the test episode start from the same state
+  CellSpec c = MakeCell("arm3", "pd", "static_1kg", 0, 1,
+                        {{"iterations", 1}, {"pd_iterations", 1}, {"variation", "off"}});
   c.config["method"] = {{"name", "recording"}, {"params", json::object()}};
   const CellOutcome o = RunEpisode(c, registry);
   ASSERT_EQ(o.status, CellStatus::kOk) << o.error;
