@@ -130,6 +130,27 @@ json.dump(s, open(sys.argv[2], "w"))
 PY
 expect 2 "late.json: loads[0].time: the switch at 1e+06 s is not within the test episode (2 periods of 4 s: 8 s)" \
   "$bin" run --sweep "$work/late.json" --out "$work/late"
+# episode.variation: bad bounds name their path; a variation whose largest draw leaves the joint
+# limits is refused at parse time, though the nominal trajectory fits
+python3 - "$sweeps/tiny.json" "$work" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s.setdefault("episode", {})["variation"] = {"amplitude": 0.7}
+json.dump(s, open(sys.argv[2] + "/wide_variation.json", "w"))
+s["episode"]["variation"] = {"initial_q": "0.01"}  # JSON has no NaN: a string instead
+json.dump(s, open(sys.argv[2] + "/text_variation.json", "w"))
+s["episode"]["variation"] = {"initial_q": 0.1}
+s["robots"] = [{"name": "arm3", "amplitude": [2.7, 0.6, 0.6]}]  # 2.53 of 2.6 rad nominally
+json.dump(s, open(sys.argv[2] + "/limit_variation.json", "w"))
+PY
+expect 2 "wide_variation.json: episode.variation.amplitude: must be in [0, 0.5]" \
+  "$bin" run --sweep "$work/wide_variation.json" --out "$work/wide_variation"
+expect 2 "text_variation.json: episode.variation.initial_q: must be a number" \
+  "$bin" run --sweep "$work/text_variation.json" --out "$work/text_variation"
+expect 2 "limit_variation.json: robots[0].amplitude: the trajectory of robot 'arm3' takes joint 0" \
+  "$bin" run --sweep "$work/limit_variation.json" --out "$work/limit_variation"
+grep -qF "episode.variation's largest draws" "$work/stderr" ||
+  fail "the joint-limit error does not name the variation: $(cat "$work/stderr")"
 # a switch in trajectory periods: refused past the episode, never together with a time; the
 # robot's period makes the seconds (1 period of arm3: the switch at 4 s)
 python3 - "$sweeps/tiny.json" "$work" <<'PY'
