@@ -101,7 +101,8 @@ std::string AdaptText(const std::optional<Stat>& s, const std::optional<Recovery
     return CensoredAdaptationText(*rec, s ? std::optional<double>(s->mean) : std::nullopt);
   }
   if (!s) return "\u2013";
-  return Num(s->mean) + (s->has_ci && s->n > 1 ? " \u00b1 " + HalfWidth(*s) : std::string()) +
+  const std::string ci = CiText(*s);
+  return Num(s->mean) + (ci.empty() ? std::string() : " " + ci) +
          (rec ? " (" + RecoveredText(*rec) + ")" : std::string());
 }
 
