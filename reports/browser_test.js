@@ -101,6 +101,7 @@ async function main() {
           rows: Array.from(t.querySelectorAll('tbody tr')).map((r) => ({
             robot: r.dataset.robot, method: r.dataset.method, load: r.dataset.load,
             noise: r.dataset.noise, bound: r.dataset.bound !== undefined,
+            boundKind: r.dataset.bound || '',
             lost: Number(r.dataset.lost || 0),
             notApplicable: r.dataset.notApplicable === 'true',
             shown: r.getBoundingClientRect().height > 0,
@@ -114,8 +115,13 @@ async function main() {
           const h = document.getElementById('headline');
           const first = document.querySelector('main section');
           return {present: h !== null, first: first !== null && first.id === 'headline',
-                  rows: h ? h.querySelectorAll('table tbody tr').length : 0};
+                  rows: h ? h.querySelectorAll('table tbody tr').length : 0,
+                  best: h ? Array.from(h.querySelectorAll('table tbody tr[data-best]')).map((r) => ({
+                    robot: r.dataset.robot, method: r.dataset.best})) : []};
         })(),
+        // the aggregates across loads: the methods they rank
+        aggregate: Array.from(document.querySelectorAll('table.aggregate tbody tr')).map((r) => ({
+          robot: r.dataset.robot, method: r.dataset.method})),
       };
     });
     if (result.charts.length !== expected) {
@@ -159,7 +165,7 @@ async function main() {
                       `${result.headline.first}, ${result.headline.rows} rows`);
       }
     }
-    checkCompared(result.compared, path.join(pageDir, 'summary.csv'), failures);
+    checkCompared(result, path.join(pageDir, 'summary.csv'), failures);
     fs.mkdirSync(path.dirname(path.resolve(shot)), {recursive: true});
     await page.screenshot({path: shot, fullPage: true});
     const marks = result.charts.reduce((s, c) => s + c.marks, 0);
@@ -175,8 +181,11 @@ async function main() {
 
 // The Methods compared tables against summary.csv (written from summary.json beside the page):
 // every method of the robot and load present (or marked not applicable), every value shown equal
-// to the summary's mean, the learned methods ranked 1, 2, ... by the first metric.
-function checkCompared(tables, csvFile, failures) {
+// to the summary's mean, the learned methods ranked 1, 2, ... by the first metric; the bounds
+// (summary.csv's bound column, decided from the cells' costs) drawn as bounds, never ranked, never
+// the headline's best learned method, never in the aggregates across loads.
+function checkCompared(result, csvFile, failures) {
+  const tables = result.compared;
   if (tables.length === 0) return;
   if (!fs.existsSync(csvFile)) {
     failures.push(`methods compared: ${csvFile}: no such file`);
@@ -186,6 +195,7 @@ function checkCompared(tables, csvFile, failures) {
   const header = lines[0].split(',');
   const col = (name) => header.indexOf(name);
   const mean = new Map();
+  const bound = new Map();  // method -> its bound kind ('' when learned)
   const methods = new Map();  // robot,load -> methods with a group
   for (const line of lines.slice(1)) {
     // labels holding commas are quoted: the report's test sweeps have none in these columns
@@ -193,6 +203,11 @@ function checkCompared(tables, csvFile, failures) {
     const [robot, method, load, noise, metric] =
         ['robot', 'method', 'load', 'noise', 'metric'].map((k) => f[col(k)]);
     mean.set([robot, method, load, noise, metric].join('\u0000'), Number(f[col('mean')]));
+    if (col('bound') < 0) {
+      failures.push(`${csvFile}: no bound column`);
+      return;
+    }
+    bound.set(method, f[col('bound')] || '');
     const key = robot + '\u0000' + load;
     if (!methods.has(key)) methods.set(key, new Set());
     methods.get(key).add(method);
@@ -219,7 +234,11 @@ function checkCompared(tables, csvFile, failures) {
         }
         if (v.text === '') failures.push(`${where}: ${r.method} ${v.metric} shows nothing`);
       }
-      if (r.bound) {
+      const kind = bound.get(r.method) || '';
+      if (r.boundKind !== kind) {
+        failures.push(`${where}: ${r.method} drawn as bound '${r.boundKind}', summary.csv '${kind}'`);
+      }
+      if (r.bound || kind !== '') {
         if (r.rank !== 'bound') failures.push(`${where}: bound ${r.method} ranked '${r.rank}'`);
         continue;
       }
@@ -238,6 +257,12 @@ function checkCompared(tables, csvFile, failures) {
         last = v.mean;
       }
     }
+  }
+  for (const b of result.headline.best) {
+    if (bound.get(b.method)) failures.push(`headline ${b.robot}: best learned method ${b.method} is a bound`);
+  }
+  for (const a of result.aggregate) {
+    if (bound.get(a.method)) failures.push(`aggregates ${a.robot}: bound ${a.method} ranked among the learned`);
   }
 }
 

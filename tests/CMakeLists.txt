@@ -2,7 +2,8 @@ adb_add_test(common_test
   SOURCES common/args_test.cc common/check_test.cc common/json_io_test.cc common/json_fields_test.cc common/rng_test.cc
           common/terminal_test.cc
   DEPS adb::common)
-adb_add_test(stats_test SOURCES stats/stats_test.cc stats/gate_test.cc DEPS adb::stats)
+adb_add_test(stats_test SOURCES stats/stats_test.cc stats/gate_test.cc stats/aggregate_test.cc
+  DEPS adb::stats)
 add_subdirectory(results)
 add_subdirectory(sim)
 add_subdirectory(learn)

@@ -244,6 +244,7 @@ ResultSet LoadResultSet(const fs::path& dir) {
     c.error = doc.error.value_or("");
     if (c.status == "ok") c.scalars = results::CellScalars(doc);
     c.config = doc.config;
+    c.bound = results::CellBound(doc);
     set.cells.push_back(std::move(c));
   }
   set.meta = ResultMeta(in.cells);
@@ -313,6 +314,12 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
     };
     item.base_counts = counts(b);
     item.new_counts = counts(n);
+    // a bound when a cell of either side says so (the one rule of results/bounds.h)
+    results::MethodBound bound;
+    for (const Side* side : {&b, &n}) {
+      for (const auto& [seed, c] : side->by_seed) bound = results::CombineBounds(bound, c->bound);
+    }
+    item.bound = bound.Label();
     // the same configuration on both sides? (the cells of the same seed, else the first cells)
     for (const auto& [seed, bc] : b.by_seed) {
       const auto it = n.by_seed.find(seed);
@@ -700,7 +707,7 @@ std::string FormatText(const Report& r, bool all) {
     for (const std::string& s : item.only_new) lines.push_back("missing in base: " + s);
     for (const std::string& s : item.notes) lines.push_back("note: " + s);
     if (lines.empty()) continue;
-    out << item.name << "\n";
+    out << item.name << (item.bound.empty() ? "" : " [bound: " + item.bound + "]") << "\n";
     for (const std::string& l : lines) out << "  " << l << "\n";
   }
   for (const auto& [diff, names] : ConfigGroups(r)) {
@@ -844,7 +851,8 @@ json ToJson(const Report& r) {
                      {"only_base", item.only_base},
                      {"only_new", item.only_new},
                      {"notes", item.notes},
-                     {"config_differences", item.config_differences}});
+                     {"config_differences", item.config_differences},
+                     {"bound", item.bound.empty() ? json() : json(item.bound)}});
   }
   return json{{"kind", r.kind},
               {"base", r.base_label},

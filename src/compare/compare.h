@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "common/terminal.h"
+#include "results/bounds.h"
 #include "stats/gate.h"
 #include "stats/stats.h"
 
@@ -128,6 +129,9 @@ struct Item {
   /// Same labels and seed, different configurations (stats::ConfigDifferences): the item is
   /// not compared.
   std::vector<std::string> config_differences;
+  /// The group's method is a bound (results/bounds.h, from the cells of either side): its kind
+  /// ("feedback only", "privileged: ..."); "" for a learned method.
+  std::string bound;
 };
 
 /// The outcome of a comparison of two result sets or benchmark files.
@@ -162,6 +166,7 @@ struct CellRecord {
   std::string error;
   std::map<std::string, double> scalars;  // results::CellScalars (ok cells only)
   nlohmann::json config;                  // the resolved configuration (null when unknown)
+  results::MethodBound bound;             // results::CellBound: a bound, not a learned method
 };
 
 /// A result directory written by `adaptbench run` or `adaptbench merge`.

@@ -220,6 +220,13 @@ std::string MethodLabel(const std::string& name, const nlohmann::json& given_par
   return label + "]";
 }
 
+void Privilege(MethodCosts* costs, const std::string& what) {
+  costs->privileged = true;
+  if (what.empty() || costs->privileged_by.find(what) != std::string::npos) return;
+  if (!costs->privileged_by.empty()) costs->privileged_by += "; ";
+  costs->privileged_by += what;
+}
+
 nlohmann::json ToJson(const MethodCosts& costs) {
   return {{"labeled_data",
            {{"periods", costs.labeled_periods},
@@ -230,6 +237,8 @@ nlohmann::json ToJson(const MethodCosts& costs) {
           {"labeled", costs.labeled_periods > 0.0},
           {"online", costs.online},
           {"privileged", costs.privileged},
+          {"privileged_by", costs.privileged ? nlohmann::json(costs.privileged_by) : nullptr},
+          {"feedback_only", costs.feedback_only},
           {"models", costs.models},
           {"parameters", costs.parameters}};
 }

@@ -181,16 +181,25 @@ struct MethodCosts {
   /// The method learns from the test episode's own samples as they come.
   bool online = false;
   /// The method uses what a real controller could not know: the true dynamics or payloads, or
-  /// data of the test condition itself (the bounds).
+  /// data of the test condition itself (the bounds). Set with Privilege().
   bool privileged = false;
+  /// What is privileged, when `privileged` ("true dynamics", "true analytic regressor", ...;
+  /// several joined by "; "), shown beside the bound in the report.
+  std::string privileged_by;
+  /// The method has no model and applies feedback alone (`pd`): the upper bound on error.
+  bool feedback_only = false;
   /// Learned models the method keeps (one LWPR model, K context models, J eigen-models...).
   long models = 0;
   /// Numbers its models and estimators hold (the learned state it adapts or predicts from).
   long parameters = 0;
 };
 
+/// Marks `costs` privileged by `what` (appended to privileged_by, "; " between).
+void Privilege(MethodCosts* costs, const std::string& what);
+
 /// The costs' JSON object: {"labeled_data": {"periods", "seconds", "conditions"},
-/// "unlabeled_data": {"periods", "seconds"}, "labeled", "online", "privileged", "models",
+/// "unlabeled_data": {"periods", "seconds"}, "labeled", "online", "privileged",
+/// "privileged_by" (a string, null when not privileged), "feedback_only", "models",
 /// "parameters"}.
 nlohmann::json ToJson(const MethodCosts& costs);
 

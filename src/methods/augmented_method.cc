@@ -294,7 +294,7 @@ class AugmentedMethod final : public harness::Method {
   harness::MethodCosts Costs() const override {
     harness::MethodCosts c = models_->Costs();
     c.online = true;
-    c.privileged = c.privileged || true_context_;
+    if (true_context_) harness::Privilege(&c, "true payload mass");
     c.parameters += 2;
     return c;
   }

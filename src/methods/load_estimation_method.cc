@@ -258,7 +258,7 @@ class LoadEstimationMethod final : public harness::Method {
   // information (p (p + 1) / 2); the analytic regressor knows the arm (privileged)
   harness::MethodCosts Costs() const override {
     harness::MethodCosts c = models_ ? models_->Costs() : harness::MethodCosts{};
-    if (!models_) c.privileged = true;
+    if (!models_) harness::Privilege(&c, "true analytic regressor");
     c.online = true;
     c.parameters += p_ + static_cast<long>(p_) * (p_ + 1) / 2;
     return c;

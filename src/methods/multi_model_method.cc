@@ -172,7 +172,7 @@ class MultiModelMethod : public harness::Method {
   harness::MethodCosts Costs() const override {
     harness::MethodCosts c = harness::TrainingDataCosts(TrainingPhases(), period_steps_, dt_);
     c.online = train_online_ && !true_models_;
-    c.privileged = true_models_;
+    if (true_models_) harness::Privilege(&c, "true dynamics per context");
     c.models = true_models_ ? 0 : k_;
     for (const learn::LwprModel& m : models_) c.parameters += LwprStateSize(m);
     return c;

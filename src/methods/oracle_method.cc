@@ -59,7 +59,7 @@ class OracleMethod final : public harness::Method {
   // the true dynamics: no data, no learned model
   harness::MethodCosts Costs() const override {
     harness::MethodCosts c;
-    c.privileged = true;
+    harness::Privilege(&c, "true dynamics and payloads");
     return c;
   }
 

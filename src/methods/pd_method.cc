@@ -17,8 +17,12 @@ class PdMethod final : public harness::Method {
 
   bool Observe(const harness::Sample&, bool, Eigen::Ref<Eigen::VectorXd>) override { return false; }
 
-  // no data, no model: the defaults
-  harness::MethodCosts Costs() const override { return {}; }
+  // no data, no model: feedback alone
+  harness::MethodCosts Costs() const override {
+    harness::MethodCosts c;
+    c.feedback_only = true;
+    return c;
+  }
 
  private:
   VectorUpTo7d kp_, kd_;

@@ -389,7 +389,8 @@ class PidmMethod final : public harness::Method {
     harness::MethodCosts c =
         harness::TrainingDataCosts(TrainingPhases(), ctx_.period_steps, ctx_.dt);
     c.online = true;
-    c.privileged = params_.models == EigenModelKind::kTrue;
+    if (params_.models == EigenModelKind::kTrue)
+      harness::Privilege(&c, "true dynamics under the conditions");
     c.models = static_cast<long>(eidm_.size());
     for (const learn::SpgpModel& m : eidm_) c.parameters += SpgpStateSize(m);
     const long J = w_.size();
@@ -551,7 +552,9 @@ class SpgpTestMethod final : public harness::Method {
   harness::MethodCosts Costs() const override {
     harness::MethodCosts c =
         harness::TrainingDataCosts(TrainingPhases(), ctx_.period_steps, ctx_.dt);
-    c.privileged = true;
+    harness::Privilege(&c, params_.recording == Recording::kOracle
+                               ? "data of the test condition, recorded with the true dynamics"
+                               : "data of the test condition");
     c.models = model_ ? 1 : 0;
     if (model_) c.parameters = SpgpStateSize(*model_);
     return c;

@@ -141,7 +141,7 @@ nlohmann::json ReferenceModels::Diagnostics() const {
 
 harness::MethodCosts ReferenceModels::Costs() const {
   harness::MethodCosts c = harness::TrainingDataCosts(TrainingPhases(), period_steps_, dt_);
-  c.privileged = settings_.true_models;
+  if (settings_.true_models) harness::Privilege(&c, "true dynamics under the references");
   c.models = settings_.true_models ? 0 : size();
   for (const learn::LwprModel& m : models_) c.parameters += LwprStateSize(m);
   return c;

@@ -1,6 +1,7 @@
 // The report's headline: per robot, load and noise level, the best learned method on the
-// robot's headline metric beside the `pd` and `oracle` bounds, and the counts a reader acts on
-// (regressions against a baseline, failed, diverged and unfinished cells).
+// robot's headline metric beside the bounds (feedback only and privileged, results/bounds.h), and
+// the counts a reader acts on (regressions against a baseline, failed, diverged and unfinished
+// cells).
 
 #include <string>
 #include <vector>
@@ -30,6 +31,29 @@ std::string MethodCell(const std::string& robot, const std::string& method, cons
   return "<a href=\"#" + Anchor("row", {robot, method, load, noise}) + "\">" + Esc(method) + "</a>";
 }
 
+// a bound's line in the privileged bounds' cell: its name (linked), its mean with the data for
+// scripts, what it knows on hover
+std::string BoundLine(const ReportData& d, const std::string& robot, const Ranked& b,
+                      const std::string& load, const std::string& noise) {
+  return "<div class=\"bound-line\" data-method=\"" + Esc(b.method) + "\" data-mean=\"" +
+         Exact(b.stat.mean) + "\" title=\"" + Esc(d.Bound(b.method).Label()) + "\">" +
+         MethodCell(robot, b.method, load, noise) + " " + Num(b.stat.mean) +
+         (b.stat.has_ci && b.stat.n > 1
+              ? " <span class=\"ci\">\u00b1 " + Num((b.stat.hi - b.stat.lo) / 2, "%.2g") + "</span>"
+              : std::string()) +
+         "</div>";
+}
+
+// the feedback-only bound's cell: its mean, and its name when it is not called pd
+std::string BoundTd(const ReportData& d, const std::string& robot, const Ranked& b,
+                    const std::string& load, const std::string& noise) {
+  if (b.method == "pd") {
+    std::string td = StatTd(b.stat, "bound");
+    return td.insert(3, " data-method=\"pd\"");
+  }
+  return "<td class=\"bound l\">" + BoundLine(d, robot, b, load, noise) + "</td>";
+}
+
 // do the 95 % intervals of two means overlap?
 bool Overlap(const Stat& a, const Stat& b) {
   return a.has_ci && b.has_ci && a.lo <= b.hi && b.lo <= a.hi;
@@ -42,19 +66,28 @@ std::string RobotTable(const ReportData& d, const std::string& robot) {
   std::string rows;
   for (const std::string& load : d.axes.loads) {
     for (const std::string& noise : d.axes.noises) {
-      std::vector<Ranked> learned;
-      std::optional<Stat> pd, oracle;
+      // the learned methods ranked; the bounds apart: the feedback-only one (pd) and every
+      // privileged one, by the cells' costs (results/bounds.h)
+      std::vector<Ranked> learned, privileged;
+      std::optional<Ranked> feedback;
       for (const std::string& method : d.axes.methods) {
         const auto g = d.groups.find({robot, method, load, noise});
         if (g == d.groups.end()) continue;
         const auto s = StatOf(g->second, metric);
         if (!s) continue;
-        const std::string bound = d.BoundKind(method);
-        if (bound == "pd" && !pd) pd = s;
-        if (bound == "oracle" && !oracle) oracle = s;
-        if (bound.empty()) learned.push_back({method, *s});
+        switch (d.Bound(method).kind) {
+          case results::BoundKind::kFeedbackOnly:
+            if (!feedback) feedback = Ranked{method, *s};
+            break;
+          case results::BoundKind::kPrivileged:
+            privileged.push_back({method, *s});
+            break;
+          case results::BoundKind::kNone:
+            learned.push_back({method, *s});
+            break;
+        }
       }
-      if (learned.empty() && !pd && !oracle) continue;
+      if (learned.empty() && !feedback && privileged.empty()) continue;
       std::stable_sort(learned.begin(), learned.end(), [&](const Ranked& a, const Ranked& b) {
         return lower ? a.stat.mean < b.stat.mean : a.stat.mean > b.stat.mean;
       });
@@ -77,8 +110,16 @@ std::string RobotTable(const ReportData& d, const std::string& robot) {
           r += "<td class=\"na l\">\u2013</td><td class=\"na\">\u2013</td>";
         }
       }
-      r += pd ? StatTd(*pd, "bound") : std::string("<td class=\"na\">\u2013</td>");
-      r += oracle ? StatTd(*oracle, "bound") : std::string("<td class=\"na\">\u2013</td>");
+      r += feedback ? BoundTd(d, robot, *feedback, load, noise)
+                    : std::string("<td class=\"na\">\u2013</td>");
+      if (privileged.empty()) {
+        r += "<td class=\"na\">\u2013</td>";
+      } else {
+        std::string cell;
+        for (const Ranked& p : privileged) cell += BoundLine(d, robot, p, load, noise);
+        r += "<td class=\"bound l\" data-bounds=\"" + std::to_string(privileged.size()) + "\">" +
+             cell + "</td>";
+      }
       rows += r + "</tr>\n";
     }
   }
@@ -87,7 +128,7 @@ std::string RobotTable(const ReportData& d, const std::string& robot) {
          (lower ? " (lower is better)" : " (higher is better)") + "</h3>\n" +
          TableOpen({Th("load", true), Th("noise", true), Th("best learned method", true),
                     Th("mean \u00b1 CI"), Th("next best", true), Th("mean \u00b1 CI"),
-                    Th("pd (bound: no model)"), Th("oracle (bound: true model)")},
+                    Th("bound: feedback only"), Th("bounds: privileged", true)},
                    "headline") +
          rows + kTableClose;
 }
@@ -121,9 +162,11 @@ std::string HeadlineHtml(const ReportData& d, int regressions, int improvements)
        count(ok, "ok", "", "zero") + "</ul>";
   h += "<p>Per robot, load and noise level: the best learned method on the robot's headline "
        "metric and the next best, mean over seeds \u00b1 half the 95 % confidence interval, beside "
-       "the bounds \u2014 <code>pd</code> (feedback only: what no model gives) and "
-       "<code>oracle</code> (the simulator's true dynamics: what a perfect model gives). Bounds "
-       "are never ranked. A method links to its row in the summary; the data download as "
+       "the bounds \u2014 the feedback-only one (<code>pd</code>: what no model gives) and every "
+       "privileged method (its cells' <code>costs.privileged</code>: the true dynamics, the true "
+       "regressor or context, or data of the test condition, whatever the method's name; hover "
+       "one for what it knows). Bounds are never ranked or called the best learned method. A "
+       "method links to its row in the summary; the data download as "
        "<a href=\"summary.csv\" download>summary.csv</a> (per group and metric) and "
        "<a href=\"cells.csv\" download>cells.csv</a> (per cell).</p>";
   std::string tables;

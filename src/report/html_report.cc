@@ -285,7 +285,7 @@ struct Builder {
       const auto s = StatOf(g, "nmse");
       if (!s) continue;
       const bool noisy = axes.noise_value.count(k.noise) && axes.noise_value.at(k.noise) > 0;
-      if (data.BoundKind(k.method) == "oracle" && noisy && s->mean > 1e-6) oracle_noise = true;
+      if (data.NameOf(k.method) == "oracle" && noisy && s->mean > 1e-6) oracle_noise = true;
       if (s->mean > 1.0) large_nmse = true;
     }
     std::string h;
@@ -313,7 +313,9 @@ struct Builder {
         "below it, from <code>summary.json</code>; n is shown where fewer seeds than the row's "
         "cells have the value. \u2605 marks the best learned method of each load and noise level "
         "per column (lower is better, except accuracies); <span class=\"bound-tag\">bound"
-        "</span> marks <code>pd</code> and <code>oracle</code>, which are never starred. The "
+        "</span> marks the bounds, which are never starred: the feedback-only <code>pd</code> and "
+        "every privileged method (its cells' <code>costs.privileged</code>: true dynamics, true "
+        "regressor or context, data of the test condition; hover the tag for what). The "
         "cells column links each seed's cell file; \u2197 goes to the row's charts. Click a "
         "column to sort. Download: <a href=\"summary.csv\" download>summary.csv</a>, "
         "<a href=\"cells.csv\" download>cells.csv</a>.</p>";
@@ -384,19 +386,16 @@ struct Builder {
           if (!links.empty()) cells += "<br><span class=\"links\">" + links + "</span>";
           const bool block =
               &k == &keys.front() || k.load != (&k - 1)->load || k.noise != (&k - 1)->noise;
-          const std::string bound = data.BoundKind(k.method);
-          const std::string method =
-              Esc(k.method) +
-              (bound.empty() ? std::string() : " <span class=\"bound-tag\">bound</span>") +
-              " <a class=\"to-charts\" href=\"#" + ChartAnchor(k) +
-              "\" title=\"this row's charts\">\u2197</a>";
+          const bool bound = data.IsBound(k.method);
+          const std::string method = Esc(k.method) + data.BoundTag(k.method) +
+                                     " <a class=\"to-charts\" href=\"#" + ChartAnchor(k) +
+                                     "\" title=\"this row's charts\">\u2197</a>";
           h += std::string("<tr") +
                (part == 0 ? " id=\"" + Anchor("row", {k.robot, k.method, k.load, k.noise}) + "\""
                           : std::string()) +
                (block ? " class=\"block\"" : "") + " data-robot=\"" + Esc(k.robot) +
                "\" data-method=\"" + Esc(k.method) + "\" data-load=\"" + Esc(k.load) +
-               "\" data-noise=\"" + Esc(k.noise) + "\"" +
-               (bound.empty() ? std::string() : " data-bound=\"" + bound + "\"") + ">" +
+               "\" data-noise=\"" + Esc(k.noise) + "\"" + data.BoundAttrs(k.method) + ">" +
                TdW(method) + TdW(Esc(k.load)) + TdL(Esc(k.noise)) + TdL(cells);
           for (const std::string& m : shown) {
             const auto s = StatOf(&g, m);
@@ -405,8 +404,8 @@ struct Builder {
               continue;
             }
             const Block bk = std::make_tuple(k.load, k.noise, m);
-            const bool is_best = bound.empty() && count[bk] > 1 && s->mean == best[bk] &&
-                                 !all_equal[bk] && m != "adaptation_censored";
+            const bool is_best = !bound && count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] &&
+                                 m != "adaptation_censored";
             std::string v = Num(s->mean);
             if (s->has_ci && s->n > 1)
               v += "<br><span class=\"ci\">\u00b1 " + Num((s->hi - s->lo) / 2, "%.2g") + "</span>";
@@ -785,7 +784,9 @@ struct Builder {
   void Heatmaps() {
     std::string h =
         "<p>The mean over seeds per method and load, one panel per noise level; the colour "
-        "scale is logarithmic for errors. Hover a cell for its confidence interval.</p>";
+        "scale is logarithmic for errors. The colour scale spans the learned methods only: the "
+        "bounds (feedback only and privileged, marked \u201c(bound)\u201d) are drawn grey with "
+        "their value, never painted as the best. Hover a cell for its confidence interval.</p>";
     int charts = 0;
     for (const std::string& robot : axes.robots) {
       h += "<h3>" + Esc(robot) + "</h3>\n<div class=\"charts\">";
@@ -805,9 +806,14 @@ struct Builder {
                             {"lo", s->lo},
                             {"hi", s->hi},
                             {"n", s->n},
-                            {"label", Num(s->mean, "%.2g")}});
+                            {"label", Num(s->mean, "%.2g")},
+                            {"bound", data.IsBound(k.method)}});
         }
         if (values.empty()) continue;
+        std::vector<std::string> bound_methods;
+        for (const std::string& m : axes.methods) {
+          if (data.IsBound(m)) bound_methods.push_back(m);
+        }
         std::string color_title = MetricAxis(metric);
         json color = Field("mean", "quantitative", "");
         color["scale"] = {{"scheme", LowerIsBetter(metric) ? "yelloworangered" : "blues"}};
@@ -823,17 +829,29 @@ struct Builder {
           }
         }
         color["title"] = color_title;
-        // the text is white where the colour is dark: both schemes darken towards the top
+        // the text is white where the colour is dark: both schemes darken towards the top; the
+        // scale spans the learned methods' values (the bounds are grey, outside it)
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        double lo_value = lo, hi_value = -lo;
         auto pos = [&](double x) { return log ? std::log10(std::max(x, floor.value_or(x))) : x; };
         for (const json& v : values) {
-          lo = std::min(lo, pos(v.at("mean").get<double>()));
-          hi = std::max(hi, pos(v.at("mean").get<double>()));
+          if (v.at("bound").get<bool>()) continue;
+          const double x = v.at("mean").get<double>();
+          lo = std::min(lo, pos(x));
+          hi = std::max(hi, pos(x));
+          lo_value = std::min(lo_value, floor ? std::max(x, *floor) : x);
+          hi_value = std::max(hi_value, x);
+        }
+        if (lo_value <= hi_value) {
+          color["scale"]["domain"] = {lo_value, hi_value};
+          color["scale"]["clamp"] = true;
+          color["scale"].erase("domainMin");
         }
         for (json& v : values) {
           const double t = hi > lo ? (pos(v.at("mean").get<double>()) - lo) / (hi - lo) : 0.0;
-          v["ink"] = t > 0.55 ? "white" : "black";
+          v["ink"] = !v.at("bound").get<bool>() && t > 0.55 ? "white" : "black";
         }
+        color["condition"] = {{"test", "datum.bound"}, {"value", "#e4e4e4"}};
         json spec = BaseSpec(robot + ": " + MetricTitle(metric), values);
         const json tip = Tooltip(
             {Field("method", "nominal"),
@@ -848,11 +866,15 @@ struct Builder {
                         {"sort", axes.loads},
                         {"title", "load"},
                         {"axis", {{"labelAngle", -30}, {"labelLimit", 160}}}};
-        const json y = {{"field", "method"},
-                        {"type", "nominal"},
-                        {"sort", axes.methods},
-                        {"title", nullptr},
-                        {"axis", {{"labelLimit", 260}}}};
+        json y = {{"field", "method"},
+                  {"type", "nominal"},
+                  {"sort", axes.methods},
+                  {"title", nullptr},
+                  {"axis", {{"labelLimit", 260}}}};
+        if (!bound_methods.empty()) {
+          y["axis"]["labelExpr"] = "indexof(" + json(bound_methods).dump() +
+                                   ", datum.value) >= 0 ? datum.value + ' (bound)' : datum.value";
+        }
         color["legend"] = {{"format", ".2g"}};
         // one panel per noise level, side by side while they fit, wrapped beyond
         const int n_loads = static_cast<int>(std::max<std::size_t>(axes.loads.size(), 1));

@@ -1,8 +1,12 @@
 // "Methods compared": every method of the results on the same robots, loads and noise, ranked
 // per robot and load, with what each needs (the cells' costs: labeled data, models,
-// parameters, CPU time per control step) beside what it achieves; accuracy against labeled data
-// and against compute with the Pareto front; noise robustness; the tracking error around a
-// sudden switch for every method on one chart.
+// parameters, CPU time per control step, total and the method's own share) beside what it
+// achieves; the bounds (results/bounds.h) listed apart, never ranked; the CPU per step per
+// noise level; across loads, the interquartile mean of a normalised score with a stratified
+// bootstrap interval and the probability of improvement between the learned methods
+// (stats/aggregate.h); accuracy against labeled data and against compute with the learned
+// methods' Pareto front; noise robustness; the tracking error around a sudden switch for every
+// method on one chart.
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +17,15 @@
 #include <string>
 #include <vector>
 
+#include "common/rng.h"
 #include "common/terminal.h"
 #include "report/report_data.h"
+#include "stats/aggregate.h"
 
 namespace adb::report::internal {
 namespace {
 
-// a method's costs on a robot: means over its finished cells
+// a group's costs (robot, method, load, noise): means over its finished cells
 struct Costs {
   double labeled_s = 0.0, unlabeled_s = 0.0, conditions = 0.0, models = 0.0, parameters = 0.0;
   double training_cpu_s = 0.0, test_us_per_step = 0.0;
@@ -36,13 +42,12 @@ double Number(const json& j, std::initializer_list<const char*> path) {
   return p->is_number() ? p->get<double>() : 0.0;
 }
 
-std::map<std::pair<std::string, std::string>, Costs> CostsOf(const Results& r) {
-  std::map<std::pair<std::string, std::string>, Costs> out;
+std::map<GroupKey, Costs> CostsOf(const Results& r) {
+  std::map<GroupKey, Costs> out;
   for (const json& c : r.cells) {
     if (c.at("status") == "failed" || !c.contains("costs") || !c.at("costs").is_object()) continue;
     const json& k = c.at("costs");
-    Costs& s = out[{c.at("labels").at("robot").get<std::string>(),
-                    c.at("labels").at("method").get<std::string>()}];
+    Costs& s = out[KeyOfCell(c)];
     s.labeled_s += Number(k, {"labeled_data", "seconds"});
     s.unlabeled_s += Number(k, {"unlabeled_data", "seconds"});
     s.conditions += Number(k, {"labeled_data", "conditions"});
@@ -103,18 +108,303 @@ std::string Cell(const std::optional<Stat>& s, const std::string& metric) {
          "</td>";
 }
 
-std::string CostCells(const Costs* c) {
+// the CPU per control step [us] of a method and its own share: the total less the simulation's
+// and sensors' share, which is the feedback-only bound's (pd's) under the same robot, load and
+// noise; `own` is nullopt without that bound, and `is_sim` marks the bound's own row
+struct Cpu {
+  double total = 0.0;
+  std::optional<double> own;
+  bool is_sim = false;
+};
+
+std::string CpuTd(const Cpu& c) {
+  std::string h = "<td data-us-per-step=\"" + Exact(c.total) + "\"";
+  if (c.own) h += " data-own-us-per-step=\"" + Exact(*c.own) + "\"";
+  h += ">" + Num(c.total, "%.3g");
+  if (c.is_sim) {
+    h += "<br><span class=\"n\">the simulation</span>";
+  } else if (c.own) {
+    h += "<br><span class=\"n\">own " + Num(*c.own, "%.2g") + "</span>";
+  }
+  return h + "</td>";
+}
+
+std::string MdCpu(const Cpu& c) {
+  if (c.is_sim) return Num(c.total, "%.3g") + " (the simulation)";
+  return Num(c.total, "%.3g") + (c.own ? " (own " + Num(*c.own, "%.2g") + ")" : std::string());
+}
+
+std::string CostCells(const Costs* c, const Cpu& cpu) {
   if (c == nullptr) return "<td class=\"na\" colspan=\"4\">no costs recorded</td>";
   std::string data = Num(c->labeled_s, "%.3g") + " s";
   if (c->conditions > 0)
     data += " <span class=\"n\">" + Num(c->conditions, "%.0f") + " cond.</span>";
   if (c->unlabeled_s > 0) data += "<br>+ " + Num(c->unlabeled_s, "%.3g") + " s unlabeled";
   if (c->online) data += "<br><span class=\"n\">learns online</span>";
-  if (c->privileged) data += "<br><span class=\"n\">privileged</span>";
   return "<td data-labeled-s=\"" + Exact(c->labeled_s) + "\">" + data + "</td><td>" +
-         Num(c->models, "%.3g") + "</td><td>" + Num(c->parameters, "%.3g") +
-         "</td><td data-us-per-step=\"" + Exact(c->test_us_per_step) + "\">" +
-         Num(c->test_us_per_step, "%.3g") + "</td>";
+         Num(c->models, "%.3g") + "</td><td>" + Num(c->parameters, "%.3g") + "</td>" + CpuTd(cpu);
+}
+
+// the feedback-only bound of the sweep (pd), the first in the sweep's order; "" when none
+std::string FeedbackBound(const ReportData& d) {
+  for (const std::string& m : d.axes.methods) {
+    if (d.Bound(m).kind == results::BoundKind::kFeedbackOnly) return m;
+  }
+  return "";
+}
+
+// a group's CPU per step with its own share beside the feedback-only bound's
+Cpu CpuOf(const ReportData& d, const std::map<GroupKey, Costs>& costs, const GroupKey& k) {
+  Cpu c;
+  const auto it = costs.find(k);
+  if (it == costs.end()) return c;
+  c.total = it->second.test_us_per_step;
+  const std::string sim = FeedbackBound(d);
+  if (sim.empty()) return c;
+  if (sim == k.method) {
+    c.is_sim = true;
+    c.own = 0.0;
+    return c;
+  }
+  const auto s = costs.find({k.robot, sim, k.load, k.noise});
+  if (s != costs.end()) c.own = c.total - s->second.test_us_per_step;
+  return c;
+}
+
+// per robot: the CPU per control step per method and noise level, the mean over the robot's
+// loads (and their seeds) with the method's own share
+std::string CpuTable(const ReportData& d, const std::map<GroupKey, Costs>& costs,
+                     const std::string& robot, std::string* md) {
+  std::vector<std::string> heads = {Th("method", true)};
+  std::string md_head = "| method |", md_rule = "|:-|";
+  for (const std::string& noise : d.axes.noises) {
+    heads.push_back(Th("noise " + noise));
+    md_head += " noise " + EscapeMarkdown(noise) + " |";
+    md_rule += "-:|";
+  }
+  std::string rows, md_rows;
+  for (const std::string& method : d.axes.methods) {
+    std::string row, md_row;
+    bool any = false;
+    for (const std::string& noise : d.axes.noises) {
+      double total = 0.0, own = 0.0;
+      int n = 0, n_own = 0;
+      bool is_sim = false;
+      for (const std::string& load : d.axes.loads) {
+        const GroupKey k{robot, method, load, noise};
+        if (costs.count(k) == 0) continue;
+        const Cpu c = CpuOf(d, costs, k);
+        total += c.total;
+        ++n;
+        is_sim = c.is_sim;
+        if (c.own) {
+          own += *c.own;
+          ++n_own;
+        }
+      }
+      if (n == 0) {
+        row += "<td class=\"na\">\u2013</td>";
+        md_row += " \u2013 |";
+        continue;
+      }
+      any = true;
+      Cpu mean{total / n, n_own > 0 ? std::optional<double>(own / n_own) : std::nullopt, is_sim};
+      std::string td = CpuTd(mean);
+      row += td.insert(3, " data-noise=\"" + Esc(noise) + "\"");
+      md_row += ' ';
+      md_row += MdCpu(mean);
+      md_row += " |";
+    }
+    if (!any) continue;
+    rows += "<tr data-robot=\"" + Esc(robot) + "\" data-method=\"" + Esc(method) + "\"" +
+            d.BoundAttrs(method) + ">" + TdW(Esc(method) + d.BoundTag(method)) + row + "</tr>\n";
+    md_rows += "| " + EscapeMarkdown(method) + " |" + md_row + "\n";
+  }
+  if (rows.empty()) return "";
+  const std::string sim = FeedbackBound(d);
+  const std::string caption =
+      "CPU time per control step of the test episode [\u00b5s], per noise level: the mean over "
+      "the robot's loads and their seeds (each load's noise level has its own cost: sensor noise "
+      "changes how much a learner updates). Below it the method's own share: the total less " +
+      (sim.empty() ? std::string("the feedback-only bound's (none in these results)")
+                   : "<code>" + Esc(sim) +
+                         "</code>'s under the same load and noise, which is the simulation's "
+                         "and sensors'") +
+      "; a difference of two means, so a light method's share is within the timing noise.";
+  if (md != nullptr) {
+    *md += "CPU per control step [\u00b5s] of " + EscapeMarkdown(robot) +
+           " per noise level (mean over its loads and seeds; own: less " +
+           (sim.empty() ? std::string("nothing") : "`" + sim + "`") +
+           "'s under the same load and noise)\n\n" + md_head + "\n" + md_rule + "\n" + md_rows +
+           "\n";
+  }
+  return "<h4>" + Esc(robot) + ": CPU per control step by noise level</h4>\n<p class=\"note\">" +
+         caption + "</p>\n" + TableOpen(heads, "compared-cpu") + rows + kTableClose;
+}
+
+// the headline metric of a group's finished cells, one value per seed
+std::vector<double> SeedValues(const ReportData& d, const GroupKey& k, const std::string& metric) {
+  std::vector<double> v;
+  const auto it = d.cells.find(k);
+  if (it == d.cells.end()) return v;
+  for (const json* c : it->second) {
+    if (c->at("status") != "ok") continue;
+    const json& s = c->at("metrics").value("summary", json::object());
+    if (s.is_object() && s.contains(metric) && s.at(metric).is_number()) {
+      const double x = s.at(metric).get<double>();
+      if (std::isfinite(x)) v.push_back(x);
+    }
+  }
+  return v;
+}
+
+// "0.42 [0.31, 0.55]" with the exact numbers as data
+std::string EstimateHtml(const stats::AggregateEstimate& e, const char* fmt = "%.3g") {
+  return Num(e.value, fmt) + "<br><span class=\"ci\">[" + Num(e.lo, fmt) + ", " + Num(e.hi, fmt) +
+         "]</span>";
+}
+std::string EstimateMd(const stats::AggregateEstimate& e, const char* fmt = "%.3g") {
+  return Num(e.value, fmt) + " [" + Num(e.lo, fmt) + ", " + Num(e.hi, fmt) + "]";
+}
+
+// Per noise level, across the robot's loads: the learned methods' interquartile mean of the
+// normalised score (the headline metric over the feedback-only bound's mean on the same load and
+// noise) over every (load, seed) run, with a stratified bootstrap interval, and the probability
+// of improvement between each pair; the bounds are left out.
+std::string AggregatesHtml(const ReportData& d, const std::string& robot, const std::string& metric,
+                           std::string* md) {
+  if (!LowerIsBetter(metric)) return "";
+  const std::string sim = FeedbackBound(d);
+  if (sim.empty()) {
+    return "<p class=\"note\">No feedback-only bound (<code>pd</code>) in these results: no "
+           "normalised score, so no aggregate across loads.</p>";
+  }
+  std::string h;
+  for (const std::string& noise : d.axes.noises) {
+    struct Entry {
+      std::string method;
+      stats::Strata runs;
+      int finished = 0, cells = 0, loads = 0;
+      stats::AggregateEstimate iqm;
+    };
+    std::vector<Entry> entries;
+    std::vector<std::string> skipped_loads;
+    for (const std::string& method : d.axes.methods) {
+      if (d.IsBound(method)) continue;
+      Entry e{method, stats::Strata(d.axes.loads.size()), 0, 0, 0, {}};
+      for (std::size_t l = 0; l < d.axes.loads.size(); ++l) {
+        const std::string& load = d.axes.loads[l];
+        const auto cells = d.cells.find({robot, method, load, noise});
+        if (cells == d.cells.end()) continue;
+        const auto norm = StatOf(d.groups.count({robot, sim, load, noise})
+                                     ? d.groups.at({robot, sim, load, noise})
+                                     : nullptr,
+                                 metric);
+        if (!norm || !(norm->mean > 0) || !std::isfinite(norm->mean)) {
+          if (std::find(skipped_loads.begin(), skipped_loads.end(), load) == skipped_loads.end())
+            skipped_loads.push_back(load);
+          continue;
+        }
+        e.cells += static_cast<int>(cells->second.size());
+        for (const double x : SeedValues(d, {robot, method, load, noise}, metric))
+          e.runs[l].push_back(x / norm->mean);
+        e.finished += static_cast<int>(e.runs[l].size());
+        e.loads += e.runs[l].empty() ? 0 : 1;
+      }
+      if (e.finished == 0) continue;
+      e.iqm = stats::IqmWithInterval(
+          e.runs, stats::kAggregateResamples,
+          DeriveSeed(stats::kAggregateSeed, robot + "\n" + noise + "\n" + method));
+      entries.push_back(std::move(e));
+    }
+    if (entries.empty()) continue;
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const Entry& a, const Entry& b) { return a.iqm.value < b.iqm.value; });
+    std::vector<std::string> heads = {Th("method", true), Th("IQM of the score [95 % CI]"),
+                                      Th("runs (loads)")};
+    std::string md_head = "| method | IQM of the score [95 % CI] | runs (loads) |";
+    std::string md_rule = "|:-|-:|-:|";
+    if (entries.size() > 1) {
+      for (const Entry& e : entries) {
+        heads.push_back(Th("P(\u00b7 < " + e.method + ")"));
+        md_head += " P(\u00b7 < " + EscapeMarkdown(e.method) + ") |";
+        md_rule += "-:|";
+      }
+    }
+    std::string rows, md_rows;
+    for (const Entry& a : entries) {
+      std::string row = "<tr data-robot=\"" + Esc(robot) + "\" data-noise=\"" + Esc(noise) +
+                        "\" data-method=\"" + Esc(a.method) + "\"><td class=\"l wrap\">" +
+                        Esc(a.method) + "</td><td data-iqm=\"" + Exact(a.iqm.value) +
+                        "\" data-lo=\"" + Exact(a.iqm.lo) + "\" data-hi=\"" + Exact(a.iqm.hi) +
+                        "\">" + EstimateHtml(a.iqm) + "</td><td>" + std::to_string(a.finished) +
+                        (a.finished < a.cells ? " of " + std::to_string(a.cells) : std::string()) +
+                        " (" + std::to_string(a.loads) + ")</td>";
+      std::string md_row =
+          "| " + EscapeMarkdown(a.method) + " | " + EstimateMd(a.iqm) + " | " +
+          std::to_string(a.finished) +
+          (a.finished < a.cells ? " of " + std::to_string(a.cells) : std::string()) + " (" +
+          std::to_string(a.loads) + ") |";
+      if (entries.size() > 1) {
+        for (const Entry& b : entries) {
+          if (&a == &b) {
+            row += "<td class=\"na\">\u2013</td>";
+            md_row += " \u2013 |";
+            continue;
+          }
+          const stats::AggregateEstimate p = stats::ProbabilityOfImprovementWithInterval(
+              a.runs, b.runs, stats::kAggregateResamples,
+              DeriveSeed(stats::kAggregateSeed,
+                         robot + "\n" + noise + "\n" + a.method + "\n" + b.method));
+          if (!std::isfinite(p.value)) {
+            row += "<td class=\"na\">\u2013</td>";
+            md_row += " \u2013 |";
+            continue;
+          }
+          row += "<td data-vs=\"" + Esc(b.method) + "\" data-p=\"" + Exact(p.value) + "\">" +
+                 EstimateHtml(p, "%.2f") + "</td>";
+          md_row += " " + EstimateMd(p, "%.2f") + " |";
+        }
+      }
+      rows += row + "</tr>\n";
+      md_rows += md_row + "\n";
+    }
+    const std::string what =
+        "Across loads, noise " + Esc(noise) + ": each learned method's score is its " +
+        Esc(MetricTitle(metric)) +
+        " on one (load, seed) run divided by the mean of the "
+        "feedback-only bound <code>" +
+        Esc(sim) +
+        "</code> on that load and noise (1: no better "
+        "than feedback alone; 0: no error), so that loads are comparable. IQM: the interquartile "
+        "mean of the scores of all its runs (the mean of the middle half), with a 95 % "
+        "stratified bootstrap interval (" +
+        std::to_string(stats::kAggregateResamples) +
+        " resamples of the seeds within each load). P(\u00b7 < B): the probability that a run of "
+        "the row's method scores below (better than) a run of B on the same load, averaged over "
+        "the loads, with its bootstrap interval (Agarwal et al. 2021, \u201cDeep RL at the edge "
+        "of the statistical precipice\u201d). Rows by IQM; bounds are left out; runs that "
+        "diverged or failed are not scores (\u201ck of n\u201d)." +
+        (skipped_loads.empty() ? std::string()
+                               : " Left out, without a positive mean of the bound: " +
+                                     [&] {
+                                       std::string l;
+                                       for (const std::string& x : skipped_loads)
+                                         l += (l.empty() ? "" : ", ") + Esc(x);
+                                       return l;
+                                     }() +
+                                     ".");
+    h += "<h4>" + Esc(robot) + ": across loads, noise " + Esc(noise) + "</h4>\n<p class=\"note\">" +
+         what + "</p>\n" + TableOpen(heads, "aggregate") + rows + kTableClose;
+    if (md != nullptr) {
+      *md += "Across loads, " + EscapeMarkdown(robot) + ", noise " + EscapeMarkdown(noise) +
+             ": IQM of " + EscapeMarkdown(MetricTitle(metric)) + " over `" + EscapeMarkdown(sim) +
+             "`'s mean per load (stratified bootstrap 95 % CI); P(\u00b7 < B) averaged over "
+             "loads\n\n" +
+             md_head + "\n" + md_rule + "\n" + md_rows + "\n";
+    }
+  }
+  return h;
 }
 
 // per robot: the headline metric against the noise level per method and load; the windowed
@@ -264,12 +554,17 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       "the robot's headline metric at noise " +
       Esc(noise) +
       " (mean over seeds \u00b1 half the 95 % interval), with what each method needed and keeps "
-      "(the cells' <code>costs</code>): labeled training data [s] and its conditions, the models "
-      "and the parameters it holds, and its CPU time per control step in the test [\u00b5s]. "
-      "The bounds <code>pd</code> and <code>oracle</code> are listed apart and not ranked; a "
-      "method that does not apply to a load is listed as such, with the reason. A method that "
-      "diverged or failed on some seeds has its means over the others and ranks below every "
-      "method that finished all of them.</p>";
+      "(the cells' <code>costs</code>, means over the group's seeds): labeled training data [s] "
+      "and its conditions, the models and the parameters it holds, and its CPU time per control "
+      "step in the test at that load and noise [\u00b5s] with, below it, the method's own share "
+      "(the total less the feedback-only bound's, the simulation's share). The bounds are listed "
+      "apart with their kind and never ranked: the feedback-only <code>pd</code> and every "
+      "privileged method (its cells' <code>costs.privileged</code>: the true dynamics, the true "
+      "regressor or context, or data of the test condition), whatever its name. A method that "
+      "does not apply to a load is listed as such, with the reason. A method that diverged or "
+      "failed on some seeds has its means over the others and ranks below every method that "
+      "finished all of them. After a robot's tables: its CPU per step per noise level, and the "
+      "learned methods' aggregates across loads.</p>";
   for (const std::string& robot : d.axes.robots) {
     const std::string metric = HeadlineMetric(d, robot);
     if (metric.empty()) continue;
@@ -301,7 +596,7 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
           row.cells = row.lost + n.value("ok", 0);
         }
         (d.IsBound(method) ? bounds : learned).push_back(row);
-        const auto c = costs.find({robot, method});
+        const auto c = costs.find({robot, method, load, noise});
         if (row.headline && c != costs.end()) {
           scatter.push_back({{"method", method},
                              {"load", load},
@@ -322,17 +617,20 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       h += "<h4>" + Esc(robot) + ", " + Esc(load) + "</h4>\n" +
            TableOpen({Th("rank"), Th("method", true), Th(MetricAxis(metric)), Th("feedback ratio"),
                       Th("adaptation time [s]"), Th("estimate error", true), Th("labeled data"),
-                      Th("models"), Th("parameters"), Th("CPU per step [\u00b5s]")},
+                      Th("models"), Th("parameters"), Th("CPU per step [\u00b5s]: total, own")},
                      "compared");
       std::string md =
           "#### " + EscapeMarkdown(robot) + ", " + EscapeMarkdown(load) + ", noise " +
           EscapeMarkdown(noise) + "\n\n| rank | method | " + EscapeMarkdown(MetricAxis(metric)) +
           " | feedback ratio | adaptation time [s] | estimate error | labeled data [s] "
-          "| models | parameters | CPU per step [\u00b5s] |\n|" +
+          "| models | parameters | CPU per step [\u00b5s] (own) |\n|" +
           std::string(":-|:-|") + "-:|-:|-:|:-|-:|-:|-:|-:|\n";
       auto row_html = [&](const Row& row, const std::string& rank) {
-        const auto c = costs.find({robot, row.method});
-        md += "| " + (rank.empty() ? std::string("bound") : rank) + " | " +
+        const GroupKey key{robot, row.method, load, noise};
+        const auto c = costs.find(key);
+        const Cpu cpu = CpuOf(d, costs, key);
+        const results::MethodBound bound = d.Bound(row.method);
+        md += "| " + (rank.empty() ? "bound: " + bound.Label() : rank) + " | " +
               EscapeMarkdown(row.method) + Lost(row.lost, row.cells, " (", ")") + " | " +
               MdStat(row.headline) + " | " + MdStat(row.fb) + " | " + MdStat(row.adapt) + " | " +
               (row.estimate ? EscapeMarkdown(results::MetricTitle(row.estimate->first)) + " " +
@@ -346,8 +644,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
           md += Num(k.labeled_s, "%.3g") +
                 (k.unlabeled_s > 0 ? " + " + Num(k.unlabeled_s, "%.3g") + " unlabeled"
                                    : std::string()) +
-                (k.privileged ? " (privileged)" : "") + " | " + Num(k.models, "%.3g") + " | " +
-                Num(k.parameters, "%.3g") + " | " + Num(k.test_us_per_step, "%.3g") + " |\n";
+                " | " + Num(k.models, "%.3g") + " | " + Num(k.parameters, "%.3g") + " | " +
+                MdCpu(cpu) + " |\n";
         }
         std::string est = "<td class=\"na\">\u2013</td>";
         if (row.estimate) {
@@ -356,15 +654,17 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
         }
         return "<tr data-robot=\"" + Esc(robot) + "\" data-method=\"" + Esc(row.method) +
                "\" data-load=\"" + Esc(load) + "\" data-noise=\"" + Esc(noise) + "\"" +
-               (rank.empty() ? " data-bound=\"" + d.BoundKind(row.method) + "\"" : std::string()) +
+               d.BoundAttrs(row.method) +
                (row.lost > 0 ? " data-lost=\"" + std::to_string(row.lost) + "\"" : std::string()) +
                "><td>" + (rank.empty() ? "bound" : rank) + "</td>" +
                TdW("<a href=\"#" + Anchor("row", {robot, row.method, load, noise}) + "\">" +
                    Esc(row.method) + "</a>" +
+                   (bound.is_bound() ? "<br><span class=\"n\">" + Esc(bound.Label()) + "</span>"
+                                     : std::string()) +
                    Lost(row.lost, row.cells, "<br><span class=\"n warn\">", "</span>")) +
                Cell(row.headline, metric) + Cell(row.fb, "feedback_ratio") +
                Cell(row.adapt, "adaptation_time") + est +
-               CostCells(c == costs.end() ? nullptr : &c->second) + "</tr>\n";
+               CostCells(c == costs.end() ? nullptr : &c->second, cpu) + "</tr>\n";
       };
       for (std::size_t i = 0; i < learned.size(); ++i)
         h += row_html(learned[i], std::to_string(i + 1));
@@ -382,6 +682,8 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
       h += kTableClose;
       if (markdown != nullptr) *markdown += md + "\n";
     }
+    h += CpuTable(d, costs, robot, markdown);
+    h += AggregatesHtml(d, robot, metric, markdown);
     // accuracy against labeled data and against compute, the Pareto front of the learned
     // methods per load (no other is better in both)
     for (json& p : scatter) {
@@ -456,10 +758,11 @@ std::string MethodsComparedHtml(const ReportData& d, Page* page, std::string* ma
                                          ? "Training data: the seconds of labeled and unlabeled "
                                            "data the method learned from before the test. "
                                          : "CPU: the method's CPU time per control step of the "
-                                           "test. ") +
+                                           "test (total, simulation included) at noise " +
+                                               Esc(noise) + ". ") +
                              "Filled: on the Pareto front of the learned methods (no other is as "
-                             "accurate with less); squares: the bounds; the dashed line joins "
-                             "the front.");
+                             "accurate with less); squares: the bounds (feedback only and "
+                             "privileged), never on the front; the dashed line joins the front.");
       }
     }
   }

@@ -3,7 +3,8 @@
 /// @file
 /// The report's building blocks shared by its sections (internal to src/report): formatting,
 /// the groups of cells (robot, method, load, noise), the sweep's axes in order, a summary
-/// group's statistics, table markup and the methods that are bounds rather than learners.
+/// group's statistics, table markup and the methods that are bounds rather than learners
+/// (results/bounds.h).
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,7 @@
 
 #include "report/page.h"
 #include "report/results.h"
+#include "results/bounds.h"
 #include "results/metric_registry.h"
 
 namespace adb::report::internal {
@@ -262,6 +264,7 @@ struct ReportData {
   std::map<GroupKey, const json*> groups;
   std::map<GroupKey, std::vector<const json*>> cells;  // the cells of a group, in seed order
   std::map<std::string, std::string> method_name;      // method label -> the method's name
+  std::map<std::string, results::MethodBound> bounds;  // method label -> its bound, if any
   std::string cells_href;                              // a cell file's link is this + id + ".json"
 
   ReportData(const Results& results, const Results* baseline, std::string href)
@@ -269,6 +272,7 @@ struct ReportData {
         base(baseline),
         axes(AxesOf(results)),
         groups(GroupsOf(results)),
+        bounds(results::MethodBounds(results.cells)),
         cells_href(std::move(href)) {
     for (const json& c : results.cells) {
       cells[KeyOfCell(c)].push_back(&c);
@@ -284,18 +288,36 @@ struct ReportData {
     }
   }
 
-  /// `pd` (no model: the upper bound on error) and `oracle` (the true model: the lower bound)
-  /// bound what a learned method can do; they are shown as bounds and never ranked.
-  bool IsBound(const std::string& method_label) const {
+  /// The bound a method label is (results/bounds.h, decided from its cells: privileged or
+  /// feedback only); a label without cells falls back on its name. Bounds are shown apart,
+  /// labelled with their kind, and never ranked, starred or called the best learned method.
+  results::MethodBound Bound(const std::string& method_label) const {
+    const auto b = bounds.find(method_label);
+    if (b != bounds.end()) return b->second;
     const auto it = method_name.find(method_label);
-    const std::string& name = it == method_name.end() ? method_label : it->second;
-    return name == "pd" || name == "oracle";
+    return results::BoundByName(it == method_name.end() ? method_label : it->second);
   }
-  /// "pd" or "oracle" for a bound, else "".
-  std::string BoundKind(const std::string& method_label) const {
-    if (!IsBound(method_label)) return "";
+  bool IsBound(const std::string& method_label) const { return Bound(method_label).is_bound(); }
+  /// The method's name (config.method.name), else the label itself.
+  const std::string& NameOf(const std::string& method_label) const {
     const auto it = method_name.find(method_label);
     return it == method_name.end() ? method_label : it->second;
+  }
+  /// ` data-bound="<kind id>" data-bound-label="<label>"` for a bound's table row, else "".
+  std::string BoundAttrs(const std::string& method_label) const {
+    const results::MethodBound b = Bound(method_label);
+    if (!b.is_bound()) return "";
+    return std::string(" data-bound=\"") + b.Id() + "\" data-bound-label=\"" + Esc(b.Label()) +
+           "\"";
+  }
+  /// The tag beside a bound's name: "bound" with its kind ("feedback only", "privileged: true
+  /// dynamics and payloads"); "" for a learned method.
+  std::string BoundTag(const std::string& method_label) const {
+    const results::MethodBound b = Bound(method_label);
+    if (!b.is_bound()) return "";
+    return " <span class=\"bound-tag\" title=\"" + Esc(b.Label()) + "\">bound: " +
+           Esc(b.kind == results::BoundKind::kFeedbackOnly ? "feedback only" : "privileged") +
+           "</span>";
   }
 
   /// Links to the cell files of a group: one per seed, titled by seed and status.

@@ -1,5 +1,6 @@
-// The report's downloads: summary.csv (one row per group and metric, from summary.json) and
-// cells.csv (one row per cell with its summary scalars), RFC 4180 quoting.
+// The report's downloads: summary.csv (one row per group and metric, from summary.json, with
+// whether the group's method is a bound) and cells.csv (one row per cell with its summary
+// scalars), RFC 4180 quoting.
 
 #include <set>
 #include <string>
@@ -40,9 +41,13 @@ std::string Line(const std::vector<std::string>& fields) {
 }  // namespace
 
 std::string SummaryCsv(const Results& r) {
-  std::string out = Line(
-      {"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high", "n"});
+  std::string out = Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low",
+                          "ci95_high", "n", "bound"});
+  const auto bounds = results::MethodBounds(r.cells);
   for (const json& g : r.summary.at("groups")) {
+    const std::string method = g.at("method").get<std::string>();
+    const auto b = bounds.find(method);
+    const std::string bound = (b != bounds.end() ? b->second : results::BoundByName(method)).Id();
     std::vector<std::string> names;
     for (const auto& [name, m] : g.at("metrics").items()) names.push_back(name);
     SortMetrics(&names);
@@ -55,7 +60,7 @@ std::string SummaryCsv(const Results& r) {
                    CsvNumber(m.value("mean", json())), CsvNumber(m.value("std", json())),
                    ci.is_array() && ci.size() == 2 ? CsvNumber(ci[0]) : "",
                    ci.is_array() && ci.size() == 2 ? CsvNumber(ci[1]) : "",
-                   m.contains("n") && m.at("n").is_number() ? m.at("n").dump() : ""});
+                   m.contains("n") && m.at("n").is_number() ? m.at("n").dump() : "", bound});
     }
   }
   return out;

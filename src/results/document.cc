@@ -168,6 +168,16 @@ std::vector<std::string> ValidateCell(const json& cell) {
         c.Need(
             k, "/costs", key, [](const json& v) { return v.is_boolean(); }, "a boolean");
       }
+      // written since the bounds are decided from the cells (optional in older cells)
+      if (k.contains("privileged_by") && !k.at("privileged_by").is_string() &&
+          !k.at("privileged_by").is_null()) {
+        problems.push_back("/costs/privileged_by: must be a string or null, got " +
+                           Checker::Brief(k.at("privileged_by")));
+      }
+      if (k.contains("feedback_only") && !k.at("feedback_only").is_boolean()) {
+        problems.push_back("/costs/feedback_only: must be a boolean, got " +
+                           Checker::Brief(k.at("feedback_only")));
+      }
       if (c.Need(k, "/costs", "labeled_data", IsObject, "an object")) {
         for (const char* key : {"periods", "seconds", "conditions"}) {
           c.Need(k.at("labeled_data"), "/costs/labeled_data", key, non_negative,

@@ -1,4 +1,5 @@
-// The report's building blocks: anchors, short method labels, the CSV downloads.
+// The report's building blocks: anchors, short method labels, the CSV downloads, the bounds
+// every section reads (and the headline that must never call one the best learned method).
 
 #include "report/report_data.h"
 
@@ -43,6 +44,96 @@ TEST(ReportDataTest, ShortLabelsKeepTheParametersThatDiffer) {
   EXPECT_NE(e.find("augmented[control=feedback,temporal=none]"), std::string::npos);
   EXPECT_EQ(e.find("\"lwpr\""), std::string::npos);
   EXPECT_EQ(ShortLabelExpr({"pd", "lwpr"}), "datum.label");
+}
+
+// one cell and summary group per method: `costs` as the cell records them, `error` its tracking
+// error
+Results BoundsResults() {
+  Results r;
+  r.summary = {{"groups", json::array()}};
+  struct M {
+    std::string label, name;
+    json costs;
+    double error;
+  };
+  const std::vector<M> methods = {
+      {"pd", "pd", {{"privileged", false}, {"feedback_only", true}}, 1e-2},
+      {"oracle",
+       "oracle",
+       {{"privileged", true}, {"privileged_by", "true dynamics and payloads"}},
+       1e-7},
+      {"spgp-test",
+       "spgp-test",
+       {{"privileged", true}, {"privileged_by", "data of the test condition"}},
+       1e-6},
+      {"mm[models=true]",
+       "multi-model",
+       {{"privileged", true}, {"privileged_by", "true dynamics per context"}},
+       1e-5},
+      {"lwpr", "lwpr", {{"privileged", false}, {"feedback_only", false}}, 1e-4},
+      {"pidm", "pidm", {{"privileged", false}, {"feedback_only", false}}, 1e-3}};
+  for (const M& m : methods) {
+    r.cells.push_back(
+        {{"id", m.label},
+         {"seed", 1},
+         {"status", "ok"},
+         {"labels", {{"robot", "arm3"}, {"method", m.label}, {"load", "l"}, {"noise", "0"}}},
+         {"config", {{"method", {{"name", m.name}}}, {"noise", {{"q", 0.0}}}}},
+         {"metrics", {{"summary", {{"tracking_error", m.error}}}}},
+         {"costs", m.costs}});
+    r.summary["groups"].push_back(
+        {{"robot", "arm3"},
+         {"method", m.label},
+         {"load", "l"},
+         {"noise", "0"},
+         {"cells", {{"ok", 1}, {"diverged", 0}, {"failed", 0}}},
+         {"metrics", {{"tracking_error", {{"mean", m.error}, {"n", 1}, {"ci95", nullptr}}}}}});
+  }
+  return r;
+}
+
+TEST(ReportDataTest, BoundsComeFromTheCellsWhateverTheName) {
+  const Results r = BoundsResults();
+  const ReportData d(r, nullptr, "cells/");
+  EXPECT_EQ(d.Bound("pd").kind, results::BoundKind::kFeedbackOnly);
+  EXPECT_EQ(d.Bound("oracle").kind, results::BoundKind::kPrivileged);
+  EXPECT_TRUE(d.IsBound("spgp-test"));
+  EXPECT_TRUE(d.IsBound("mm[models=true]"));
+  EXPECT_FALSE(d.IsBound("lwpr"));
+  EXPECT_FALSE(d.IsBound("pidm"));
+  EXPECT_EQ(d.BoundAttrs("spgp-test"),
+            " data-bound=\"privileged\" data-bound-label=\"privileged: data of the test "
+            "condition\"");
+  EXPECT_EQ(d.BoundAttrs("lwpr"), "");
+  EXPECT_NE(d.BoundTag("pd").find("feedback only"), std::string::npos);
+  // summary.csv says which groups are bounds: its last column
+  const std::string csv = SummaryCsv(r);
+  auto bound_column = [&](const std::string& method) {
+    const std::size_t at = csv.find("\r\narm3," + method + ",");
+    if (at == std::string::npos) return std::string("(no row)");
+    const std::size_t end = csv.find("\r\n", at + 2);
+    const std::string line = csv.substr(at + 2, end - at - 2);
+    return line.substr(line.rfind(',') + 1);
+  };
+  EXPECT_EQ(bound_column("spgp-test"), "privileged") << csv;
+  EXPECT_EQ(bound_column("mm[models=true]"), "privileged");
+  EXPECT_EQ(bound_column("pd"), "feedback-only");
+  EXPECT_EQ(bound_column("lwpr"), "");
+}
+
+// the privileged methods have the smallest errors: the best learned method is still lwpr, the
+// next pidm, and the privileged ones are listed as bounds
+TEST(ReportDataTest, HeadlineNeverCallsABoundTheBestLearnedMethod) {
+  const Results r = BoundsResults();
+  const ReportData d(r, nullptr, "cells/");
+  const std::string h = HeadlineHtml(d, 0, 0);
+  EXPECT_NE(h.find("data-best=\"lwpr\""), std::string::npos) << h;
+  EXPECT_NE(h.find("data-bounds=\"3\""), std::string::npos) << h;
+  for (const char* bound : {"oracle", "spgp-test", "mm[models=true]"}) {
+    EXPECT_NE(h.find(std::string("class=\"bound-line\" data-method=\"") + bound + "\""),
+              std::string::npos)
+        << bound;
+  }
 }
 
 }  // namespace

@@ -118,6 +118,133 @@ def close(a, b):
     return a == b or abs(a - b) <= 1e-12 * max(abs(a), abs(b))
 
 
+def method_bounds(cells):
+    """The bound of each method label, by the rule of src/results/bounds.h restated: privileged
+    when any of its cells' costs say privileged, else feedback only when any says feedback_only
+    (cells without the field: the method named pd; cells without costs: pd, or oracle as
+    privileged), else None (a learned method)."""
+    out = {}
+    for c in cells:
+        label, name = c["labels"]["method"], c["config"]["method"]["name"]
+        k = c.get("costs")
+        if not isinstance(k, dict):
+            b = "feedback-only" if name == "pd" else "privileged" if name == "oracle" else None
+        elif k.get("privileged") is True:
+            b = "privileged"
+        elif "feedback_only" in k:
+            b = "feedback-only" if k["feedback_only"] else None
+        else:
+            b = "feedback-only" if name == "pd" else None
+        have = out.get(label)
+        out[label] = "privileged" if "privileged" in (have, b) else (have or b)
+    return out
+
+
+def headline_metric(summary, robot):
+    return "task_space_error" if any(
+        g["robot"] == robot and isinstance(g["metrics"].get("task_space_error", {}).get("mean"), (int, float))
+        for g in summary["groups"]) else "tracking_error"
+
+
+def iqm(xs):
+    """scipy.stats.trim_mean(xs, 0.25): drop floor(n / 4) at each end."""
+    xs = sorted(xs)
+    cut = len(xs) // 4
+    mid = xs[cut:len(xs) - cut]
+    return sum(mid) / len(mid)
+
+
+def check_bounds(page, summary, cells, where):
+    """No bound (privileged or feedback only, from the cells) is the best learned method, starred,
+    ranked among the learned, on the learned Pareto front or painted on a heatmap's colour scale,
+    in any section; every bound is labelled as one; the aggregates across loads leave them out and
+    match the cells. Returns the number of bound rows seen (so a caller can require some)."""
+    bounds = method_bounds(cells)
+    seen = 0
+    for t in page.tables:
+        cls = t["class"].split()
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            m = a.get("data-method")
+            if m is None or "data-not-applicable" in a:
+                continue
+            b = bounds.get(m)
+            if "summary" in cls or "compared" in cls or "compared-cpu" in cls:
+                check((a.get("data-bound") or None) == b,
+                      f"{where}: {t['class']} row {m}: data-bound {a.get('data-bound')}, cells say {b}")
+                seen += b is not None
+            if "summary" in cls and b is not None:
+                check(not any("best" in c["attrs"].get("class", "").split() for c in row["cells"]),
+                      f"{where}: bound {m} is starred")
+            if "compared" in cls:
+                rank = row["cells"][0]["text"].strip()
+                check((rank == "bound") == (b is not None), f"{where}: {m} ({b}) ranked '{rank}'")
+            if "aggregate" in cls:
+                check(b is None, f"{where}: bound {m} ({b}) in the aggregates across loads")
+        if "headline" in cls:
+            for row in t["rows"][1:]:
+                best = row["attrs"].get("data-best")
+                check(best is None or bounds.get(best) is None,
+                      f"{where}: headline best learned method {best} is a bound ({bounds.get(best)})")
+    # the learned Pareto front and the heatmaps' colour scales leave the bounds out
+    for sec, i in page.charts:
+        spec = page.specs[i]
+        values = spec.get("data", {}).get("values", [])
+        if sec == "compared":
+            for v in values:
+                if "pareto_data" not in v:
+                    continue
+                check(v["bound"] == (bounds.get(v["method"]) is not None),
+                      f"{where}: Pareto chart {v['method']} bound {v['bound']}")
+                if v["bound"]:
+                    check(not v["pareto_data"] and not v["pareto_cpu"],
+                          f"{where}: bound {v['method']} on the learned Pareto front")
+        if sec == "heatmaps":
+            cond = None
+            for unit in layers(spec):
+                color = unit.get("encoding", {}).get("color", {})
+                if color.get("field") == "mean":
+                    cond = color.get("condition")
+                    domain = color.get("scale", {}).get("domain")
+                    learned = [v["mean"] for v in values if not v["bound"]]
+                    if learned and domain:
+                        check(domain[1] == max(learned), f"{where}: heatmap {spec['title']}: domain {domain}")
+            for v in values:
+                check(v["bound"] == (bounds.get(v["method"]) is not None),
+                      f"{where}: heatmap {spec['title']} {v['method']} bound {v['bound']}")
+            if any(v["bound"] for v in values):
+                check(cond is not None and cond.get("test") == "datum.bound",
+                      f"{where}: heatmap {spec['title']} paints the bounds on its colour scale")
+    # the aggregates across loads: the IQM of each learned method's scores (its headline metric
+    # over the feedback-only bound's mean on the load) from the cells, inside its interval
+    groups = {(g["robot"], g["method"], g["load"], g["noise"]): g for g in summary["groups"]}
+    sim = [m for m, b in bounds.items() if b == "feedback-only"]
+    for t in [t for t in page.tables if "aggregate" in t["class"].split()]:
+        for row in t["rows"][1:]:
+            a = row["attrs"]
+            robot, noise, m = a["data-robot"], a["data-noise"], a["data-method"]
+            metric = headline_metric(summary, robot)
+            scores = []
+            for c in cells:
+                l = c["labels"]
+                if (l["robot"], l["method"], l["noise"]) != (robot, m, noise) or c["status"] != "ok":
+                    continue
+                g = groups.get((robot, sim[0], l["load"], noise)) if sim else None
+                x = c["metrics"]["summary"].get(metric)
+                if g is not None and isinstance(x, (int, float)):
+                    scores.append(x / g["metrics"][metric]["mean"])
+            cell = row["cells"][1]["attrs"]
+            if check(scores, f"{where}: aggregate {m} has no scores in the cells"):
+                got, lo, hi = float(cell["data-iqm"]), float(cell["data-lo"]), float(cell["data-hi"])
+                check(abs(got - iqm(scores)) <= 1e-9 * abs(got), f"{where}: IQM {m} {got}, cells {iqm(scores)}")
+                check(lo <= got <= hi, f"{where}: IQM {m} {got} outside its interval [{lo}, {hi}]")
+            for c in row["cells"][3:]:
+                if "data-p" in c["attrs"]:
+                    p = float(c["attrs"]["data-p"])
+                    check(0 <= p <= 1, f"{where}: P({m} < {c['attrs']['data-vs']}) = {p}")
+    return seen
+
+
 def check_report(adaptbench, results, out):
     r = run([adaptbench, "report", results, "--out", out])
     if not check(r.returncode == 0, f"report exit {r.returncode}: {r.stderr}"):
@@ -215,16 +342,13 @@ def check_report(adaptbench, results, out):
             check(got is not None and close(got, m["mean"]),
                   f"summary table {key} {name}: {got}, summary.json {m['mean']}")
     check(len(shown) == n_means, f"{len(shown)} means in the tables, {n_means} in summary.json")
-    # a star marks the best learned method of a load and noise level, never a bound
-    bounds = {"pd", "oracle"}
-    method_name = {c["labels"]["method"]: c["config"]["method"]["name"] for c in cells}
-    for t in tables:
-        for row in t["rows"][1:]:
-            bound = method_name.get(row["attrs"].get("data-method")) in bounds
-            check(bound == ("data-bound" in row["attrs"]), f"bound tag of {row['attrs']}")
-            for c in row["cells"]:
-                if "best" in c["attrs"].get("class", ""):
-                    check(not bound, f"a bound is starred: {row['attrs']}")
+    # bounds (from the cells' costs) are labelled and never best, starred, ranked or on the
+    # front, in every section; the smoke sweep has a privileged method besides pd and oracle
+    bounds = method_bounds(cells)
+    check(any(b == "privileged" and c["config"]["method"]["name"] != "oracle"
+              for m, b in bounds.items() for c in cells if c["labels"]["method"] == m),
+          f"the test results hold a privileged method other than oracle: {bounds}")
+    check_bounds(page, summary, cells, "report")
     # every summary row links each of its cells' files, and the links resolve
     n_links = 0
     for t in tables:
@@ -248,7 +372,7 @@ def check_report(adaptbench, results, out):
                 for g in summary["groups"]) else "tracking_error"
             learned = [(g["metrics"][metric]["mean"], g["method"]) for g in summary["groups"]
                        if g["robot"] == robot and g["load"] == a["data-load"] and g["noise"] == a["data-noise"]
-                       and method_name.get(g["method"]) not in bounds
+                       and bounds.get(g["method"]) is None
                        and isinstance(g["metrics"].get(metric, {}).get("mean"), (int, float))]
             if learned:
                 check(a.get("data-best") == min(learned)[1], f"headline {a}: best {min(learned)}")
@@ -283,6 +407,27 @@ def check_report(adaptbench, results, out):
                 check(int(a.get("data-lost", 0)) == lost, f"methods compared {a}: lost {lost}")
                 ranked.append((lost > 0, got))
         check(ranked == sorted(ranked), f"methods compared {robot} {load}: not ranked {ranked}")
+        # CPU per step of the group (mean over its finished cells) and its own share: less the
+        # feedback-only bound's under the same robot, load and noise
+        def cpu(method, noise):
+            xs = [c["costs"]["cpu"]["test_per_step_us"] for c in cells
+                  if (c["labels"]["robot"], c["labels"]["method"], c["labels"]["load"], c["labels"]["noise"]) ==
+                  (robot, method, load, noise) and c["status"] != "failed" and isinstance(c.get("costs"), dict)]
+            return sum(xs) / len(xs) if xs else None
+        sim = [m for m, b in bounds.items() if b == "feedback-only"]
+        for r in rows:
+            a = r["attrs"]
+            if "data-not-applicable" in a:
+                continue
+            td = [c["attrs"] for c in r["cells"] if "data-us-per-step" in c["attrs"]]
+            want = cpu(a["data-method"], a["data-noise"])
+            if not check(td and want is not None and close(float(td[0]["data-us-per-step"]), want),
+                         f"methods compared {a}: CPU per step {td}, cells {want}"):
+                continue
+            base = cpu(sim[0], a["data-noise"]) if sim else None
+            if base is not None:
+                check(abs(float(td[0]["data-own-us-per-step"]) - (want - base)) <= 1e-9 * max(1.0, want),
+                      f"methods compared {a}: own CPU {td[0].get('data-own-us-per-step')}, {want} - {base}")
     # the same tables in methods_compared.md beside the page: a heading per table, a row per method
     if compared:
         md = open(os.path.join(out, "methods_compared.md"), encoding="utf-8").read()
@@ -292,7 +437,13 @@ def check_report(adaptbench, results, out):
             rows = t["rows"][1:]
             head = f"{rows[0]['attrs']['data-robot']}, {rows[0]['attrs']['data-load']}"
             check(b.startswith(head), f"methods_compared.md: table '{b.splitlines()[0]}', page {head}")
-            md_rows = [l for l in b.splitlines() if l.startswith("| ") and not l.startswith("| rank")]
+            lines = b.splitlines()
+            first = next((i for i, l in enumerate(lines) if l.startswith("| rank")), len(lines))
+            md_rows = []
+            for l in lines[first + 2:]:
+                if not l.startswith("| "):
+                    break
+                md_rows.append(l)
             check([l.split(" | ")[1] for l in md_rows] == [r["attrs"]["data-method"] for r in rows],
                   f"methods_compared.md {head}: {md_rows}")
 
@@ -642,6 +793,37 @@ def check_hostile_labels(adaptbench, results, work):
         f.write(f"{len(page.specs)}\n")
 
 
+def check_privileged_variant(adaptbench, results, work):
+    """A copy of the results whose lwpr cells say they are privileged (as a learned method's
+    variant run with the true models would): lwpr becomes a bound in every section, labelled with
+    what its cells say, although its name is a learned method's."""
+    d = os.path.join(work, "privileged")
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
+    for f in glob.glob(os.path.join(d, "cells", "*.json")):
+        c = json.load(open(f))
+        if c["config"]["method"]["name"] == "lwpr" and isinstance(c.get("costs"), dict):
+            c["costs"]["privileged"] = True
+            c["costs"]["privileged_by"] = "true dynamics per context"
+            json.dump(c, open(f, "w"))
+    out = os.path.join(d, "report")
+    r = run([adaptbench, "report", d, "--out", out])
+    if not check(r.returncode == 0, f"privileged variant: exit {r.returncode} {r.stderr}"):
+        return
+    page = parse_page(os.path.join(out, "index.html"))
+    summary = json.load(open(os.path.join(d, "summary.json")))
+    cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(d, "cells", "*.json")))]
+    check(method_bounds(cells).get("lwpr") == "privileged", "privileged variant: lwpr cells marked")
+    check(check_bounds(page, summary, cells, "privileged variant") > 0, "privileged variant: bound rows seen")
+    labelled = [row for t in page.tables if "summary" in t["class"].split() for row in t["rows"][1:]
+                if row["attrs"].get("data-method") == "lwpr"]
+    check(labelled and all(r_["attrs"].get("data-bound-label") == "privileged: true dynamics per context"
+                           for r_ in labelled), f"privileged variant: lwpr's bound label {labelled[:1]}")
+    with open(os.path.join(out, "summary.csv"), newline="") as f:
+        rows = [r_ for r_ in csv.DictReader(f) if r_["method"] == "lwpr"]
+    check(rows and all(r_["bound"] == "privileged" for r_ in rows), "privileged variant: summary.csv bound column")
+
+
 def check_paper_figures(adaptbench, results, work):
     """A front end whose paper_figures.json holds figures for the smoke sweep: one row per
     figure with the summary's mean, the ratio, the paper's ordering checked (held for pd above
@@ -696,6 +878,7 @@ def main():
     check_baseline(adaptbench, results, work)
     check_estimates_and_snapshots(adaptbench, results, work)
     check_hostile_labels(adaptbench, results, work)
+    check_privileged_variant(adaptbench, results, work)
     check_paper_figures(adaptbench, results, work)
     check_bad_input(adaptbench, results, work)
     print(f"report_test: {len(FAILURES)} failures")
