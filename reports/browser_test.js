@@ -191,7 +191,7 @@ function checkCompared(result, csvFile, failures) {
     failures.push(`methods compared: ${csvFile}: no such file`);
     return;
   }
-  const lines = fs.readFileSync(csvFile, 'utf8').trim().split('\n');
+  const lines = fs.readFileSync(csvFile, 'utf8').trim().split(/\r?\n/);
   const header = lines[0].split(',');
   const col = (name) => header.indexOf(name);
   const mean = new Map();

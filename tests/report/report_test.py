@@ -673,7 +673,9 @@ def check_estimates_and_snapshots(adaptbench, results, work):
     shutil.rmtree(d, ignore_errors=True)
     shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
     files = sorted(glob.glob(os.path.join(d, "cells", "*.json")))
-    victim = next(f for f in files if json.load(open(f))["status"] == "ok")
+    # an lwpr cell (a learned method: the other methods of the smoke sweep are bounds)
+    victim = next(f for f in files if json.load(open(f))["status"] == "ok"
+                  and json.load(open(f))["labels"]["method"] == "lwpr")
     cell = json.load(open(victim))
     t = cell["series"]["t"]
     n = len(t)
