@@ -413,6 +413,12 @@ std::string AggregatesHtml(const ReportData& d, const std::string& robot, const 
 std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
   std::string h;
   const json color = MethodColorBelow(d.axes.methods);
+  // the bounds' lines are dashed: drawn apart from the learned methods'
+  const json dash = {{"field", "kind"},
+                     {"type", "nominal"},
+                     {"scale", {{"domain", {"learned", "bound"}}, {"range", {{1, 0}, {4, 3}}}}},
+                     {"legend", {{"title", nullptr}, {"orient", "bottom"}}}};
+  auto kind = [&](const std::string& method) { return d.IsBound(method) ? "bound" : "learned"; };
   for (const std::string& robot : d.axes.robots) {
     const std::string metric = HeadlineMetric(d, robot);
     if (metric.empty()) continue;
@@ -424,7 +430,8 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                          {"load", k.load},
                          {"noise", d.axes.noise_value.at(k.noise)},
                          {"mean", s->mean},
-                         {"n", s->n}});
+                         {"n", s->n},
+                         {"kind", kind(k.method)}});
       }
     }
     if (d.axes.noises.size() > 1 && !noise.empty()) {
@@ -446,8 +453,11 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                          {"type", "quantitative"},
                          {"title", "joint-angle noise [rad]"}}},
                        {"y", y},
-                       {"color", color}}}}}};
-      h += page->Chart(spec, "Noise robustness: each method's mean over seeds per noise level.");
+                       {"color", color},
+                       {"strokeDash", dash}}}}}};
+      h += page->Chart(spec,
+                       "Noise robustness: each method's mean over seeds per noise level; the "
+                       "bounds dashed.");
     }
     // around a sudden switch: the cells with exactly one switch
     for (const std::string& load : d.axes.loads) {
@@ -491,7 +501,8 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                             {"mean", sum / k},
                             {"min", lo},
                             {"max", hi},
-                            {"seeds", k}});
+                            {"seeds", k},
+                            {"kind", kind(method)}});
         }
       }
       if (values.empty()) continue;
@@ -514,9 +525,10 @@ std::string NoiseAndSwitchCharts(const ReportData& d, Page* page) {
                    {"height", 260},
                    {"layer", BandLayers(x, y, band_y, color, tip, 0.12,
                                         {{"type", "line"}, {"strokeWidth", 1.3}})}};
+      spec["layer"][1]["encoding"]["strokeDash"] = dash;
       h += page->Chart(spec,
                        "The mean over seeds of the windowed RMS tracking error, the band from the "
-                       "seeds' minimum to maximum; 0 is the switch.");
+                       "seeds' minimum to maximum; 0 is the switch; the bounds dashed.");
     }
   }
   return h;

@@ -241,6 +241,14 @@ TEST(CompareAllTest, SmallVersionRunsEndToEndWithCosts) {
       EXPECT_EQ(c["parameters"], 0);
       EXPECT_FALSE(c["online"].get<bool>());
       EXPECT_EQ(c["privileged"].get<bool>(), method == "oracle");
+      // the two bounds say which they are (results/bounds.h reads these)
+      EXPECT_EQ(c["feedback_only"].get<bool>(), method == "pd");
+      EXPECT_EQ(c["privileged_by"].is_string(), method == "oracle");
+    }
+    // what is privileged is said whenever it is, and only then
+    EXPECT_EQ(c["privileged_by"].is_string(), c["privileged"].get<bool>()) << method;
+    if (method != "pd") {
+      EXPECT_FALSE(c["feedback_only"].get<bool>()) << method;
     }
     if (method == "lwpr") {
       EXPECT_EQ(c["models"], 1);
