@@ -179,6 +179,34 @@ async function main() {
   return failures.length ? 1 : 0;
 }
 
+// The fields of one CSV line (RFC 4180: a quoted field may hold commas and doubled quotes).
+function csvFields(line) {
+  const out = [];
+  let cur = '', quoted = false;
+  for (let i = 0; i < line.length; ++i) {
+    const c = line[i];
+    if (quoted) {
+      if (c === '"' && line[i + 1] === '"') {
+        cur += '"';
+        ++i;
+      } else if (c === '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c === '"') {
+      quoted = true;
+    } else if (c === ',') {
+      out.push(cur);
+      cur = '';
+    } else {
+      cur += c;
+    }
+  }
+  out.push(cur);
+  return out;
+}
+
 // The Methods compared tables against summary.csv (written from summary.json beside the page):
 // every method of the robot and load present (or marked not applicable), every value shown equal
 // to the summary's mean, the learned methods ranked 1, 2, ... by the first metric; the bounds
@@ -198,8 +226,7 @@ function checkCompared(result, csvFile, failures) {
   const bound = new Map();  // method -> its bound kind ('' when learned)
   const methods = new Map();  // robot,load -> methods with a group
   for (const line of lines.slice(1)) {
-    // labels holding commas are quoted: the report's test sweeps have none in these columns
-    const f = line.split(',');
+    const f = csvFields(line);
     const [robot, method, load, noise, metric] =
         ['robot', 'method', 'load', 'noise', 'metric'].map((k) => f[col(k)]);
     mean.set([robot, method, load, noise, metric].join('\u0000'), Number(f[col('mean')]));
