@@ -6,7 +6,8 @@ adb_add_test(common_test
 add_test(NAME common_no_std_distributions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/common/no_std_distributions.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(common_no_std_distributions PROPERTIES LABELS common)
-adb_add_test(stats_test SOURCES stats/stats_test.cc stats/gate_test.cc DEPS adb::stats)
+adb_add_test(stats_test SOURCES stats/stats_test.cc stats/gate_test.cc stats/aggregate_test.cc
+  DEPS adb::stats)
 add_subdirectory(results)
 add_subdirectory(sim)
 add_subdirectory(learn)
