@@ -614,13 +614,13 @@ class CompareFilesTest : public ::testing::Test {
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "cells");
-    Write(dir_ / "summary.json", R"({"schema_version": 1, "groups": []})");
+    Write(dir_ / "summary.json", R"({"schema_version": 2, "groups": []})");
   }
   void TearDown() override { fs::remove_all(dir_); }
   static void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
   // a valid cell document but for `labels` and `rest` (status, error, metrics)
   static std::string Cell(const std::string& labels, const std::string& rest) {
-    return R"({"schema_version": 1, "id": "0123456789abcdef", "labels": )" + labels +
+    return R"({"schema_version": 2, "id": "0123456789abcdef", "labels": )" + labels +
            R"(, "seed": 1, "error": null, "series": {}, "timing": {},
               "config": {"robot": {}, "method": {}, "load": {}, "noise": {}, "episode": {}},
               "meta": {"adaptbench_version": "0", "compiler": "c", "cxx_flags": "",
@@ -676,15 +676,15 @@ TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
       << LoadError();
   // another schema version: the message every reader gives
   std::string v99 = Cell(kLabels, R"("status": "ok", "metrics": {"summary": {}})");
-  v99.replace(v99.find("\"schema_version\": 1"), 19, "\"schema_version\": 99");
+  v99.replace(v99.find("\"schema_version\": 2"), 19, "\"schema_version\": 99");
   Write(dir_ / cell, v99);
   EXPECT_NE(LoadError().find("0123456789abcdef.json: /schema_version: 99 is not supported (this "
-                             "adaptbench reads version 1)"),
+                             "adaptbench reads version 2)"),
             std::string::npos)
       << LoadError();
   fs::remove(dir_ / "summary.json");
   EXPECT_NE(LoadError().find("summary.json"), std::string::npos) << LoadError();
-  Write(dir_ / "summary.json", R"({"schema_version": 1, "groups": []})");
+  Write(dir_ / "summary.json", R"({"schema_version": 2, "groups": []})");
   fs::remove_all(dir_ / "cells");
   EXPECT_NE(LoadError().find("cells: missing"), std::string::npos) << LoadError();
   fs::remove_all(dir_);

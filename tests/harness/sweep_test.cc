@@ -342,7 +342,7 @@ TEST_F(SweepTest, ResumeAndMergeRefuseAnotherSchemaVersionWithTheOneMessage) {
   doc["schema_version"] = 99;
   WriteFileAtomic(cell, doc.dump());
   const std::string want =
-      ": /schema_version: 99 is not supported (this adaptbench reads version 1)";
+      ": /schema_version: 99 is not supported (this adaptbench reads version 2)";
   SweepOptions o = Options(dir_ / "out");
   o.resume = true;
   int ran = 0;
@@ -368,7 +368,7 @@ TEST_F(SweepTest, ResumeAndMergeRefuseAnotherSchemaVersionWithTheOneMessage) {
   }
   EXPECT_FALSE(fs::exists(dir_ / "merged"));
   // sweep.json of another version
-  doc["schema_version"] = 1;
+  doc["schema_version"] = kSchemaVersion;
   WriteFileAtomic(cell, doc.dump());
   json index = ReadJsonFile(dir_ / "out" / "sweep.json");
   index["schema_version"] = 99;
@@ -933,7 +933,7 @@ TEST_F(SweepTest, OutputsValidateAgainstTheJsonSchemas) {
       {"error on an ok cell", [](json* d) { (*d)["error"] = "oops"; }},
       {"a string metric", [](json* d) { (*d)["metrics"]["summary"]["nmse"] = "low"; }},
       {"an unknown key", [](json* d) { (*d)["extra"] = 1; }},
-      {"another schema version", [](json* d) { (*d)["schema_version"] = 2; }},
+      {"another schema version", [](json* d) { (*d)["schema_version"] = 1; }},
       {"no meta", [](json* d) { d->erase("meta"); }},
       {"a short id", [](json* d) { (*d)["id"] = "abc"; }},
   };

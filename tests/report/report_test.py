@@ -559,7 +559,7 @@ def make_baseline_pair(results, work):
         g = copy.deepcopy(group)
         mean = sum(values) / len(values)
         g["metrics"]["tracking_error"] = {"mean": mean, "std": 0.0, "ci95": [mean, mean], "n": 5}
-        s = {"schema_version": 1, "sweep": "synthetic", "groups": [g],
+        s = {"schema_version": 2, "sweep": "synthetic", "groups": [g],
              "counts": {"ok": 5, "diverged": 0, "failed": 0, "total": 5}, "failed": [], "diverged": []}
         json.dump(s, open(os.path.join(d, "summary.json"), "w"))
         dirs.append(d)
@@ -658,15 +658,15 @@ def check_bad_input(adaptbench, results, work):
         check(len(listed) == 1 and any(os.path.basename(victim) in c["text"] for c in listed[0]["cells"]),
               "--allow-invalid lists the invalid cell")
 
-    # another schema version among version-1 cells
+    # another schema version among version-2 cells
     cell["status"] = "ok"
-    cell["schema_version"] = 2
+    cell["schema_version"] = 1
     json.dump(cell, open(victim, "w"))
     r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report2")])
     check(r.returncode == 2 and "schema_version" in r.stderr, f"mixed versions: {r.returncode} {r.stderr}")
 
     # malformed JSON
-    open(victim, "w").write("{\"schema_version\": 1,")
+    open(victim, "w").write("{\"schema_version\": 2,")
     r = run([adaptbench, "report", bad, "--out", os.path.join(work, "bad_report3")])
     check(r.returncode == 2 and os.path.basename(victim) in r.stderr, f"malformed: {r.returncode} {r.stderr}")
 

@@ -18,14 +18,14 @@ using nlohmann::json;
 
 json ValidCell() {
   return json::parse(R"({
-    "schema_version": 1, "id": "0123456789abcdef",
+    "schema_version": 2, "id": "0123456789abcdef",
     "labels": {"robot": "arm3", "method": "pd", "load": "static_1kg", "noise": "0"},
     "seed": 1,
     "config": {"robot": {}, "method": {}, "load": {}, "noise": {}, "seed": 1, "episode": {}},
     "status": "ok", "error": null,
     "metrics": {"summary": {"nmse": null, "tracking_error": 0.1}, "per_iteration": [], "segments": []},
     "series": {"t": []}, "timing": {},
-    "meta": {"adaptbench_version": "0.1.0", "schema_version": 1, "git": {"commit": null, "dirty": null},
+    "meta": {"adaptbench_version": "0.1.0", "schema_version": 2, "git": {"commit": null, "dirty": null},
              "compiler": "GNU", "cxx_flags": "", "build_type": "Release", "host": null, "cpu": null,
              "start_time": "2026-01-01T00:00:00Z", "duration_s": 1.0},
     "snapshots": [{"file": "snapshots/0123456789abcdef/00_start.png", "t": 0, "label": "start"}]
@@ -69,9 +69,9 @@ TEST(CellDocumentTest, ProblemsNameTheJsonPath) {
   EXPECT_EQ(FirstProblem(c), "/metrics/summary: missing (required for an ok cell)");
 
   c = ValidCell();
-  c["schema_version"] = 2;
+  c["schema_version"] = 1;
   EXPECT_EQ(FirstProblem(c),
-            "/schema_version: 2 is not supported (this adaptbench reads version 1)");
+            "/schema_version: 1 is not supported (this adaptbench reads version 2)");
 
   c = ValidCell();
   c["status"] = "failed";  // a failed cell carries its error message
@@ -151,7 +151,7 @@ TEST(CellDocumentTest, RealSmokeCellRoundTripsByteForByte) {
 TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
   const std::string want =
       "f.json: /schema_version: 99 is not supported (this adaptbench "
-      "reads version 1)";
+      "reads version 2)";
   json cell = ValidCell();
   cell["schema_version"] = 99;
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(cell, "f.json"); }), want);
@@ -163,11 +163,11 @@ TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
   EXPECT_EQ(ErrorOf([&] {
               CheckSchemaVersion(json{{"schema_version", "1"}}, "f.json");
             }),
-            "f.json: /schema_version: \"1\" is not supported (this adaptbench reads version 1)");
+            "f.json: /schema_version: \"1\" is not supported (this adaptbench reads version 2)");
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(json::object(), "f.json"); }),
             "f.json: /schema_version: missing (required)");
   EXPECT_EQ(ErrorOf([&] {
-              CheckSchemaVersion(json{{"schema_version", 1}}, "f.json");
+              CheckSchemaVersion(json{{"schema_version", 2}}, "f.json");
             }),
             "no error");
 }

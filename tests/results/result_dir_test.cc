@@ -58,7 +58,7 @@ class ResultDirTest : public ::testing::Test {
     index.sweep = {{"name", "tiny"}};
     WriteFileAtomic(dir_ / "sweep.json", index.ToJson().dump(1));
     WriteFileAtomic(dir_ / "summary.json",
-                    json{{"schema_version", 1}, {"groups", json::array()}}.dump());
+                    json{{"schema_version", kSchemaVersion}, {"groups", json::array()}}.dump());
   }
   void TearDown() override { fs::remove_all(dir_); }
   void WriteCell(const CellDocument& d) {
