@@ -856,6 +856,7 @@ struct Builder {
                    {"load", k.load},
                    {"noise", k.noise},
                    {"recovered", RecoveredText(*rec)},
+                   {"bound", data.IsBound(k.method)},
                    {"label", rec->k == 0 && rec->censored_at
                                  ? "> " + Num(*rec->censored_at, "%.2g")
                                  : std::to_string(rec->k) + "/" + std::to_string(rec->n)}});

@@ -206,7 +206,7 @@ def check_bounds(page, summary, cells, where):
                 if color.get("field") == "mean":
                     cond = color.get("condition")
                     domain = color.get("scale", {}).get("domain")
-                    learned = [v["mean"] for v in values if not v["bound"]]
+                    learned = [v["mean"] for v in values if not v["bound"] and not v.get("censored")]
                     if learned and domain:
                         check(domain[1] == max(learned), f"{where}: heatmap {spec['title']}: domain {domain}")
             for v in values:
@@ -703,9 +703,10 @@ def check_estimates_and_snapshots(adaptbench, results, work):
     shutil.rmtree(d, ignore_errors=True)
     shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
     files = sorted(glob.glob(os.path.join(d, "cells", "*.json")))
-    # an lwpr cell (a learned method: the other methods of the smoke sweep are bounds)
+    # an arm3 lwpr cell (a learned method: the other methods of the smoke sweep are bounds)
     victim = next(f for f in files if json.load(open(f))["status"] == "ok"
-                  and json.load(open(f))["labels"]["method"] == "lwpr")
+                  and json.load(open(f))["labels"]["method"] == "lwpr"
+                  and json.load(open(f))["labels"]["robot"] == "arm3")
     cell = json.load(open(victim))
     t = cell["series"]["t"]
     n = len(t)
