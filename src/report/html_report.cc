@@ -441,9 +441,8 @@ struct Builder {
               continue;
             }
             const Block bk = std::make_tuple(k.load, k.noise, m);
-            const bool is_best = !bound && count[bk] > 1 && s->mean == best[bk] &&
-                                 !all_equal[bk] && m != "adaptation_censored" &&
-                                 m != "settling_censored";
+            const bool is_best = !bound && count[bk] > 1 && s->mean == best[bk] && !all_equal[bk] &&
+                                 m != "adaptation_censored" && m != "settling_censored";
             std::string v = Num(s->mean);
             v += CiSpan(*s, "<br>");
             if (s->n != ok) v += " <span class=\"n\">n=" + std::to_string(s->n) + "</span>";

@@ -41,9 +41,9 @@ std::string Line(const std::vector<std::string>& fields) {
 }  // namespace
 
 std::string SummaryCsv(const Results& r) {
-  std::string out = Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low",
-                          "ci95_high", "n", "ci_method", "ci_of", "n_seeds", "n_distinct",
-                          "bound"});
+  std::string out =
+      Line({"robot", "method", "load", "noise", "metric", "mean", "std", "ci95_low", "ci95_high",
+            "n", "ci_method", "ci_of", "n_seeds", "n_distinct", "bound"});
   const auto bounds = results::MethodBounds(r.cells);
   for (const json& g : r.summary.at("groups")) {
     const std::string method = g.at("method").get<std::string>();

@@ -361,9 +361,8 @@ std::map<std::string, GroupMetric> OverSwitches(std::span<const CellDocument* co
     out["adaptation_censored_at"] = m;
   }
   if (ratios > 0) {
-    out["switch_error_ratio"] =
-        with_interval(log_ratio_stat, ratios, [](double x) { return std::exp(x); },
-                      "geometric_mean");
+    out["switch_error_ratio"] = with_interval(
+        log_ratio_stat, ratios, [](double x) { return std::exp(x); }, "geometric_mean");
   }
   return out;
 }
