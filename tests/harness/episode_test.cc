@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "canonical_cell.h"
 #include "fixture.h"
-#include "harness/episode_config.h"
 #include "methods/builtin.h"
 
 namespace adb::harness {
@@ -22,20 +22,7 @@ CellSpec MakeCell(const std::string& robot, const std::string& method, const jso
   } else {
     r["name"] = robot;
   }
-  const json canonical_robot = ResolveRobotEntry(r, "", "robots[0]", test::AssetsDir());
-  const MethodRegistry& reg = methods::BuiltinMethods();
-  CellSpec c;
-  c.id = "test";
-  c.config = {
-      {"robot", canonical_robot},
-      {"method",
-       {{"name", method},
-        {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
-      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
-      {"noise", ResolveNoiseEntry(noise, "", "noise[0]")},
-      {"seed", seed},
-      {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
-  return c;
+  return CanonicalCell(r, method, load, noise, seed, episode);
 }
 
 double Summary(const CellOutcome& o, const char* key) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "canonical_cell.h"
 #include "fixture.h"
 #include "harness/episode.h"
 #include "harness/episode_config.h"
@@ -19,20 +20,7 @@ using nlohmann::json;
 
 CellSpec MakeCell(const std::string& robot, const std::string& method, const std::string& load,
                   const json& episode) {
-  const json canonical_robot = ResolveRobotEntry(robot, "", "robots[0]", test::AssetsDir());
-  const MethodRegistry& reg = methods::BuiltinMethods();
-  CellSpec c;
-  c.id = "0123456789abcdef";
-  c.config = {
-      {"robot", canonical_robot},
-      {"method",
-       {{"name", method},
-        {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
-      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
-      {"noise", ResolveNoiseEntry(0.001, "", "noise[0]")},
-      {"seed", 3},
-      {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
-  return c;
+  return CanonicalCell(robot, method, load, 0.001, 3, episode, "0123456789abcdef");
 }
 
 struct Captured {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <set>
 
+#include "canonical_cell.h"
 #include "common/config_error.h"
 #include "fixture.h"
 #include "harness/episode.h"
@@ -19,23 +20,10 @@ namespace {
 
 using nlohmann::json;
 
-// a canonical cell as the sweep parser makes it
+// a canonical cell at noise 0
 CellSpec MakeCell(const json& robot, const std::string& method, const json& load,
                   std::uint64_t seed, const json& episode) {
-  const json canonical_robot = ResolveRobotEntry(robot, "", "robots[0]", test::AssetsDir());
-  const MethodRegistry& reg = methods::BuiltinMethods();
-  CellSpec c;
-  c.id = "test";
-  c.config = {
-      {"robot", canonical_robot},
-      {"method",
-       {{"name", method},
-        {"params", reg.ValidateParams(*reg.Find(method), json::object(), "", "")}}},
-      {"load", ResolveLoadEntry(load, "", "loads[0]", test::AssetsDir(), {canonical_robot})},
-      {"noise", ResolveNoiseEntry(0, "", "noise[0]")},
-      {"seed", seed},
-      {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
-  return c;
+  return CanonicalCell(robot, method, load, 0, seed, episode);
 }
 
 double TrackingError(const CellOutcome& o) {
