@@ -28,10 +28,8 @@ inline CellSpec CanonicalCell(const nlohmann::json& robot, const std::string& me
       {"robot", canonical_robot},
       {"method",
        {{"name", method},
-        {"params",
-         reg.ValidateParams(*reg.Find(method), nlohmann::json::object(), "", "")}}},
-      {"load",
-       ResolveLoadEntry(load, "", "loads[0]", adb::test::AssetsDir(), {canonical_robot})},
+        {"params", reg.ValidateParams(*reg.Find(method), nlohmann::json::object(), "", "")}}},
+      {"load", ResolveLoadEntry(load, "", "loads[0]", adb::test::AssetsDir(), {canonical_robot})},
       {"noise", ResolveNoiseEntry(noise, "", "noise[0]")},
       {"seed", seed},
       {"episode", ResolveEpisodeSettings(episode, "", "episode")}};
