@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/build_info.h"
 #include "estimate/least_squares.h"
 #include "estimate/reference_regressor.h"
 #include "harness/episode.h"
@@ -21,7 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-const char* kAssets = ADB_SOURCE_DIR "/assets";
+const std::string kAssets = std::string(adb::build::SourceDir()) + "/assets";
 
 // a cell of `method` on `robot` under `load`, noise-free
 json MakeConfig(const std::string& method, const json& params,

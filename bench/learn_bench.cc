@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/build_info.h"
 #include "common/rng.h"
 #include "learn/lwpr.h"
 #include "learn/synthetic.h"
@@ -90,7 +91,7 @@ void AddContext() {
 #ifdef ADB_GIT_SHA
   benchmark::AddCustomContext("git_sha", ADB_GIT_SHA);
 #endif
-  benchmark::AddCustomContext("build_type", ADB_BUILD_TYPE);
+  benchmark::AddCustomContext("build_type", std::string(build::BuildType()));
 }
 
 void BM_LwprUpdate(benchmark::State& st) {
@@ -146,7 +147,7 @@ constexpr long kIiwaTest = 4449;
 Dataset MakeIiwa21Data(std::uint64_t seed) {
   using Eigen::VectorXd;
   const sim::ArmModel arm =
-      sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/iiwa14.urdf");
+      sim::LoadArmModel(std::string(build::SourceDir()) + "/assets/robots/iiwa14.urdf");
   sim::DynamicsData dyn(arm);
   constexpr int kJ = 7;
   constexpr int kH = 4;

@@ -3,6 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "common/build_info.h"
 #include "render/renderer.h"
 #include "render/scene.h"
 #include "sim/urdf_loader.h"
@@ -10,7 +11,7 @@
 namespace {
 
 adb::sim::ArmModel Robot(int which) {
-  return adb::sim::LoadArmModel(std::string(ADB_SOURCE_DIR) + "/assets/robots/" +
+  return adb::sim::LoadArmModel(std::string(adb::build::SourceDir()) + "/assets/robots/" +
                                 (which == 0 ? "arm3.urdf" : "iiwa14.urdf"));
 }
 

@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "common/build_info.h"
 #include "common/rng.h"
 #include "sim/bullet_plant.h"
 #include "sim/dynamics.h"
@@ -13,7 +14,7 @@ namespace adb::sim {
 namespace {
 
 ArmModel LoadArm(int dof) {
-  return LoadArmModel(std::string(ADB_SOURCE_DIR) +
+  return LoadArmModel(std::string(build::SourceDir()) +
                       (dof == 3 ? "/assets/robots/arm3.urdf" : "/assets/robots/iiwa14.urdf"));
 }
 

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <utility>
 
+#include "common/build_info.h"
 #include "learn/spgp.h"
 #include "learn/synthetic.h"
 
@@ -47,7 +48,7 @@ void AddContext() {
 #ifdef ADB_GIT_SHA
   benchmark::AddCustomContext("git_sha", ADB_GIT_SHA);
 #endif
-  benchmark::AddCustomContext("build_type", ADB_BUILD_TYPE);
+  benchmark::AddCustomContext("build_type", std::string(build::BuildType()));
 }
 
 constexpr int kTrainIterations = 20;

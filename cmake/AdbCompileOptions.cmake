@@ -17,10 +17,10 @@ endif()
 if(ADB_INIT_NAN)
   target_compile_definitions(adb_options INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)
 endif()
-target_compile_definitions(adb_options INTERFACE
-  ADB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ADB_BUILD_TYPE="$<IF:$<CONFIG:>,${CMAKE_BUILD_TYPE},$<CONFIG>>"
-  ADB_CXX_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+# Paths in debug information and __FILE__ relative to the checkout, so that object files do not
+# depend on where it is (ccache then shares them between clones; ci/build.sh). The build facts
+# that do depend on it are in src/common/build_info.cc alone.
+target_compile_options(adb_options INTERFACE "-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=")
 
 # adb_add_library(<module> SOURCES ... DEPS ...): the library adb_<module>, alias adb::<module>.
 function(adb_add_library name)

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "common/build_info.h"
 #include "common/rng.h"
 #include "sim/arm_model.h"
 #include "sim/payload.h"
@@ -15,7 +16,7 @@
 namespace adb::test {
 
 /// The repository root (tests run with it as working directory too).
-inline std::string SourceDir() { return ADB_SOURCE_DIR; }
+inline std::string SourceDir() { return std::string(build::SourceDir()); }
 inline std::string AssetsDir() { return SourceDir() + "/assets"; }
 inline std::string TestData(const std::string& name) {
   return SourceDir() + "/tests/testdata/" + name;

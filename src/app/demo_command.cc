@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "common/args.h"
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "harness/episode.h"
 #include "harness/episode_config.h"
@@ -66,7 +67,7 @@ int RunDemo(Args args) {
   }
   if (robots.empty()) robots = {"arm3", "iiwa14"};
   if (methods.empty()) methods = {"pd", "oracle", "lwpr"};
-  const std::filesystem::path assets = ADB_SOURCE_DIR "/assets";
+  const std::filesystem::path assets = std::filesystem::path(build::SourceDir()) / "assets";
   const harness::MethodRegistry& registry = methods::BuiltinMethods();
 
   std::printf("%-8s %-7s %-12s %9s %9s %11s %10s %9s\n", "robot", "method", "load", "nmse",

@@ -11,6 +11,7 @@
 
 #include "app/commands.h"
 #include "common/args.h"
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "common/terminal.h"
 #include "harness/episode.h"
@@ -91,7 +92,7 @@ fs::path AssetsDir(const std::string& flag) {
       dir = env;
       origin = "ADB_ASSETS";
     } else {
-      dir = std::string(ADB_SOURCE_DIR) + "/assets";
+      dir = std::string(build::SourceDir()) + "/assets";
       origin = "the source tree";
     }
   }

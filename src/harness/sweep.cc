@@ -25,21 +25,12 @@
 #include <unordered_map>
 #include <utility>
 
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "common/terminal.h"
 #include "results/result_dir.h"
 #include "results/summary.h"
-
-#ifndef ADB_CXX_FLAGS
-#define ADB_CXX_FLAGS ""
-#endif
-#ifndef ADB_VERSION
-#define ADB_VERSION "unknown"
-#endif
-#ifndef ADB_CONFIGURED_COMMIT
-#define ADB_CONFIGURED_COMMIT "unknown"
-#endif
 
 namespace adb::harness {
 namespace {
@@ -514,7 +505,7 @@ class StopSignals {
 }  // namespace
 
 json CollectRunMeta() {
-  const std::string src = ShellQuote(ADB_SOURCE_DIR);
+  const std::string src = ShellQuote(std::string(build::SourceDir()));
   json git = {{"commit", nullptr}, {"dirty", nullptr}};
   if (const auto head = CommandOutput("git -C " + src + " rev-parse HEAD 2>/dev/null")) {
     git["commit"] = Trim(*head);
@@ -522,19 +513,19 @@ json CollectRunMeta() {
                                           " status --porcelain --untracked-files=no 2>/dev/null")) {
       git["dirty"] = !Trim(*status).empty();
     }
-  } else if (const std::string configured = ADB_CONFIGURED_COMMIT; configured != "unknown") {
+  } else if (const std::string configured(build::ConfiguredCommit()); configured != "unknown") {
     // no source tree to ask: the commit the build was configured at (modified or not unknown)
     git["commit"] = configured;
   }
   char host[256] = {};
   json host_name = nullptr;
   if (::gethostname(host, sizeof host - 1) == 0) host_name = std::string(host);
-  return json{{"adaptbench_version", ADB_VERSION},
+  return json{{"adaptbench_version", std::string(build::Version())},
               {"schema_version", kSchemaVersion},
               {"git", git},
-              {"compiler", ADB_CXX_COMPILER},
-              {"cxx_flags", Trim(ADB_CXX_FLAGS)},
-              {"build_type", ADB_BUILD_TYPE},
+              {"compiler", std::string(build::Compiler())},
+              {"cxx_flags", Trim(std::string(build::CxxFlags()))},
+              {"build_type", std::string(build::BuildType())},
               {"host", host_name},
               {"cpu", CpuModel()},
               {"hardware_threads", std::thread::hardware_concurrency()}};
@@ -904,7 +895,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   result.total = static_cast<int>(docs.size());
   const json sweep_id = one_sweep ? json(*sweep_ids.begin()) : json(nullptr);
   const json name = one_sweep ? first_name : json(nullptr);
-  index.adaptbench_version = ADB_VERSION;
+  index.adaptbench_version = std::string(build::Version());
   index.sweep_id = sweep_id;
   index.sweep = one_sweep ? first_sweep : json(nullptr);
   index.grid = grid;

@@ -97,7 +97,7 @@ struct SweepResult {
 
 /// Metadata of this build and host, collected once per run: {"adaptbench_version",
 /// "schema_version", "git": {"commit", "dirty"}, "compiler", "cxx_flags", "build_type", "host",
-/// "cpu"}. Git is asked about the source tree (ADB_SOURCE_DIR) at run time; without one, the
+/// "cpu"}. Git is asked about the source tree (build::SourceDir()) at run time; without one, the
 /// commit is the one the build was configured at (dirty null), if known; unknown values are null.
 nlohmann::json CollectRunMeta();
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 
@@ -70,7 +71,7 @@ std::string Fill(const std::string& tmpl, const std::map<std::string, std::strin
 
 fs::path DefaultReportsDir() {
   if (const char* env = std::getenv("ADB_REPORTS_DIR"); env != nullptr && *env != '\0') return env;
-  return fs::path(ADB_SOURCE_DIR) / "reports";
+  return fs::path(build::SourceDir()) / "reports";
 }
 
 PageAssets LoadPageAssets(const fs::path& reports_dir) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/config_error.h"
+#include "sanitizers.h"
 
 namespace adb::compare {
 namespace {
@@ -210,6 +211,7 @@ std::pair<double, double> NoiseRates(double cv, int trials, std::uint64_t seed, 
 }
 
 TEST(CompareTest, FalseAlarmRateOfWholeNoiseResultSets) {
+  ADB_REPETITION_TEST("CompareTest.PlantedRegressionAndImprovementAreFoundNoiseIsNot");
   // noise well below the minimum effect (2 %): almost never a false alarm, per comparison or
   // per run of 48 comparisons; noise at twice the minimum effect (10 %): at most alpha per
   // comparison, but a run of 48 comparisons then often has one
@@ -229,6 +231,7 @@ TEST(CompareTest, FalseAlarmRateOfWholeNoiseResultSets) {
 }
 
 TEST(CompareTest, FalseDiscoveryRateControlKeepsWholeRunsQuiet) {
+  ADB_REPETITION_TEST("CompareTest.PlantedRegressionAndImprovementAreFoundNoiseIsNot");
   // 10 seeds per side at 10 % noise: per comparison ~alpha, so most runs of 48 comparisons flag
   // something; with the Benjamini–Hochberg adjustment few do, and a planted +40 % is still found
   CompareOptions fdr;
@@ -561,6 +564,7 @@ GateRates MeasureGate(int seeds, double noise, bool paired, std::uint64_t rng_se
 }
 
 TEST(GateSimulationTest, FalseAlarmRateAndPowerOfThePairedGate) {
+  ADB_REPETITION_TEST("CompareTest.PowerAndFalseAlarmRateOverRepeatedTrials");
   std::printf("test     seeds noise  false alarm  per run of 162  power +20%%  +50%%    x3\n");
   for (const double noise : {0.0, 0.02, 0.10}) {
     for (const int seeds : {2, 3, 5}) {

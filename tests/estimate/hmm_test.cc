@@ -10,6 +10,7 @@
 
 #include "fixture.h"
 #include "learn/alloc_counter.h"  // tests/learn
+#include "sanitizers.h"
 
 namespace adb::estimate {
 namespace {
@@ -136,6 +137,7 @@ TEST(HmmTest, StayHmmSpreadsTheRestEvenly) {
 // a million steps of strongly peaked likelihoods: in linear space the product underflows
 // after about 15 steps; in log space the belief stays normalised and follows the truth
 TEST(HmmTest, LogSpaceIsStableOverAMillionSteps) {
+  ADB_REPETITION_TEST("HmmTest.UninformativeStepsAreSkipped");
   const int k = 3;
   const long n = 1000000;
   const HmmModel m = MakeStayHmm(k, 0.999);

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "results/result_dir.h"
@@ -909,7 +910,8 @@ TEST_F(SweepTest, ProgressRefreshesOneLineOnATerminal) {
 
 // runs the schema validator on result directories (stdout and stderr into `log`); its exit status
 int ValidateSchema(const std::vector<fs::path>& dirs, const fs::path& log, bool per_dir = false) {
-  std::string cmd = std::string("python3 ") + ADB_SOURCE_DIR + "/tests/harness/validate_schema.py";
+  std::string cmd = std::string("python3 ") + std::string(build::SourceDir()) +
+                    "/tests/harness/validate_schema.py";
   if (per_dir) cmd += " --per-dir";
   for (const fs::path& d : dirs) cmd += " '" + d.string() + "'";
   cmd += " >'" + log.string() + "' 2>&1";

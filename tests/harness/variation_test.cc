@@ -14,6 +14,7 @@
 #include "harness/episode.h"
 #include "harness/episode_config.h"
 #include "methods/builtin.h"
+#include "sanitizers.h"
 
 namespace adb::harness {
 namespace {
@@ -43,6 +44,7 @@ const json kSwitching = {{"type", "random_switch"},
 
 // the default variation at noise 0: every group (robot, method, load) has distinct seeds
 TEST(VariationTest, SeedsOfEveryNoiseFreeGroupDiffer) {
+  ADB_REPETITION_TEST("VariationTest.OffGivesIdenticalSeedsAndOnIsDeterministic");
   const json episode = {{"iterations", 3}, {"pd_iterations", 1}};
   for (const json& robot : {kArm3, kIiwa}) {
     for (const char* method : {"pd", "oracle", "lwpr"}) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/build_info.h"
 #include "common/config_error.h"
 #include "learn/lwpr.h"
 #include "learn/spgp.h"
@@ -22,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TestData(const std::string& name) {
-  return std::string(ADB_SOURCE_DIR) + "/tests/testdata/learn/" + name;
+  return std::string(build::SourceDir()) + "/tests/testdata/learn/" + name;
 }
 
 class LearnCommandTest : public ::testing::Test {

@@ -11,6 +11,7 @@
 #include "harness/sweep_config.h"
 #include "learn/alloc_counter.h"  // tests/learn
 #include "methods/builtin.h"
+#include "sanitizers.h"
 
 namespace adb::methods {
 namespace {
@@ -122,6 +123,7 @@ TEST(MultiModelTest, EmImprovesOnRandomPerSampleStarts) {
 // at about 0.68 on average: each region of the trajectory breaks the symmetry between the
 // models on its own
 TEST(MultiModelTest, EmSeparatesTwoContextsNear80Percent) {
+  ADB_REPETITION_TEST("MultiModelTest.EmImprovesOnRandomPerSampleStarts");
   const json ep = {{"iterations", 1}, {"pd_iterations", 0}, {"series_points", 100}};
   const json params = {{"em_iterations", 6}, {"collect_iterations", 3}};
   double sum = 0.0;
