@@ -13,6 +13,7 @@
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "compare/compare.h"
+#include "results/result_dir.h"
 
 namespace adb::app {
 namespace {
@@ -130,6 +131,8 @@ int RunCompareCommand(Args args) {
         "", "", "needs exactly two inputs, BASE and NEW, got " + std::to_string(inputs.size()));
   }
   if (!counters.empty() && !bench) throw ConfigError("", "--counter", "only with --bench");
+  // never over a result directory's own files (summary.json, sweep.json, cells/...)
+  if (!out_file.empty()) results::CheckNotResultFile(out_file, "--out");
   compare::ValidateOptions(options);
 
   // load both sides completely before comparing

@@ -9,6 +9,7 @@
 #include "app/commands.h"
 #include "common/args.h"
 #include "common/config_error.h"
+#include "common/terminal.h"
 #include "report/html_report.h"
 #include "report/page.h"
 #include "report/results.h"
@@ -34,12 +35,18 @@ void PrintHelp() {
       "                   the section opens with compare's verdict (regression, improvement,\n"
       "                   mixed, unchanged, identical, not comparable), regressions highlighted\n"
       "  --out DIR        where to write the report\n"
-      "  --allow-invalid  list unreadable, invalid or missing cell files in the report instead\n"
-      "                   of stopping with an error\n"
+      "  --allow-invalid  list unreadable, invalid or missing cell files, and a summary.json\n"
+      "                   that disagrees with the cells, in the report instead of stopping\n"
+      "                   with an error (every number is computed from the readable cells)\n"
       "  --reports DIR    the report front end (default: $ADB_REPORTS_DIR, else the source\n"
       "                   tree's reports/, whose node_modules ci/setup.sh installs)\n\n"
-      "exit status: 0 written, 2 bad input (a missing directory, an invalid cell file, mixed\n"
-      "schema versions, a missing front end).\n");
+      "Every number is computed from the cells; a summary.json that disagrees with them (edited,\n"
+      "copied from another run, a cell deleted) is an error naming the field. Files in cells/\n"
+      "that sweep.json does not list are skipped and named. The report is written into a\n"
+      "temporary directory beside DIR and swapped in whole.\n\n"
+      "exit status: 0 written, 2 bad input (a missing directory, an invalid cell file, a\n"
+      "summary that disagrees with the cells, mixed schema versions, a missing front end, an\n"
+      "--out that is a result directory's own file).\n");
 }
 
 }  // namespace
@@ -82,9 +89,16 @@ int RunReportCommand(Args args) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("report: %s (%d charts, %d snapshots, %.0f KB, %.2f s)\n", s.index.c_str(), s.charts,
               s.snapshots, static_cast<double>(s.bytes) / 1024.0, seconds);
-  if (!results.unreadable.empty()) {
-    std::printf("note: %zu unreadable cell files are listed in the report\n",
-                results.unreadable.size());
+  for (const std::string& f : results.foreign) {
+    std::printf("skipped: %s (no cell of its result directory: sweep.json does not list it)\n",
+                TerminalSafe(f).c_str());
+  }
+  for (const std::string& p : results.summary_problems) {
+    std::printf("note: %s\n", TerminalSafe(p).c_str());
+  }
+  const std::size_t unreadable = results.unreadable.size() - results.foreign.size();
+  if (unreadable > 0) {
+    std::printf("note: %zu unreadable cell files are listed in the report\n", unreadable);
   }
   return 0;
 }

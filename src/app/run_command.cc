@@ -184,6 +184,23 @@ int RunSweepCommand(Args args) {
     o.render = run_options.render && snapshot_cells.count(cell.id) > 0;
     return harness::RunEpisode(cell, registry, o);
   };
+  const std::string dir = TerminalSafe(out_dir);
+  std::string resume = "adaptbench run --sweep " + ShellWord(TerminalSafe(sweep_file)) + " --out " +
+                       ShellWord(dir) + " --resume";
+  if (options.shard.count > 1) {
+    resume += " --shard " + std::to_string(options.shard.index) + "/" +
+              std::to_string(options.shard.count);
+  }
+  // a second signal: the running cells are abandoned, what finished is summarised
+  options.on_abandon = [&](const harness::SweepResult& r) {
+    const char* what = r.interrupted_by == SIGTERM ? "SIGTERM" : "SIGINT";
+    std::fprintf(stderr,
+                 "interrupted by %s twice: %d running cells abandoned; %d of %d cells finished "
+                 "(%d kept from an earlier run), %d not run; the summary covers the finished "
+                 "ones\nsummary: %s/summary.json\nresume:  %s\n",
+                 what, r.abandoned, r.total - r.not_run, r.total, r.resumed, r.not_run, dir.c_str(),
+                 resume.c_str());
+  };
   const auto t0 = std::chrono::steady_clock::now();
   const harness::SweepResult r = harness::RunSweep(sweep, runner, options);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -198,21 +215,23 @@ int RunSweepCommand(Args args) {
         "parallel efficiency: %.2f (CPU time of the %d cells run %.1f s / (%.1f s x %d jobs))\n",
         r.parallel_efficiency, r.ran, r.ran_cpu_s, r.wall_s, r.jobs);
   }
-  const std::string dir = TerminalSafe(out_dir);
-  if (r.set_aside > 0) {
-    std::printf("set aside: %d cell files of another configuration, moved to %s\n", r.set_aside,
+  const int foreign = r.set_aside - static_cast<int>(r.set_aside_mismatched.size());
+  if (foreign > 0) {
+    std::printf("set aside: %d cell files of another configuration, moved to %s\n", foreign,
                 TerminalSafe(r.set_aside_dir.string()).c_str());
+  }
+  if (!r.set_aside_mismatched.empty()) {
+    std::printf(
+        "set aside: %zu cell files whose labels, seed or configuration disagree with their id "
+        "(edited?), moved to %s and run again:",
+        r.set_aside_mismatched.size(), TerminalSafe(r.set_aside_dir.string()).c_str());
+    for (const std::string& id : r.set_aside_mismatched) std::printf(" %s", id.c_str());
+    std::printf("\n");
   }
   std::printf("results: %s/cells/\nsummary: %s/summary.json\n", dir.c_str(), dir.c_str());
   std::printf("report:  adaptbench report %s\n", ShellWord(dir).c_str());
   if (r.interrupted_by != 0) {
     const char* what = r.interrupted_by == SIGTERM ? "SIGTERM" : "SIGINT";
-    std::string resume = "adaptbench run --sweep " + ShellWord(TerminalSafe(sweep_file)) +
-                         " --out " + ShellWord(dir) + " --resume";
-    if (options.shard.count > 1) {
-      resume += " --shard " + std::to_string(options.shard.index) + "/" +
-                std::to_string(options.shard.count);
-    }
     std::fprintf(stderr,
                  "interrupted by %s: %d of %d cells finished (%d kept from an earlier run), %d "
                  "not run; the summary covers the finished ones\nresume:  %s\n",

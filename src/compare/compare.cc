@@ -263,6 +263,7 @@ ResultSet LoadResultSet(const fs::path& dir) {
     set.cells.push_back(std::move(c));
   }
   set.meta = ResultMeta(in.cells);
+  for (const fs::path& f : in.foreign) set.foreign.push_back(f.string());
   return set;
 }
 
@@ -297,6 +298,13 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
   r.options = options;
   r.base_meta = base.meta;
   r.new_meta = next.meta;
+  for (const ResultSet* set : {&base, &next}) {
+    for (const std::string& f : set->foreign) {
+      r.notes.push_back("skipped " + f +
+                        ": no cell of its result directory (sweep.json does not "
+                        "list it)");
+    }
+  }
   if (base.cells.empty()) r.notes.push_back("the base result set has no cells");
   if (next.cells.empty()) r.notes.push_back("the new result set has no cells");
   for (const Key& key : order) {
@@ -398,6 +406,20 @@ Report CompareResultSets(const ResultSet& base, const ResultSet& next,
         item.only_base.push_back(m);
       }
       if (!in_b || !in_n) continue;
+      // a seed finished on both sides with the metric on one side only (null or absent on
+      // the other) is a difference of its own: never averaged away by the seeds in common
+      for (const auto& [seed, v] : bv[m]) {
+        const auto it = n.by_seed.find(seed);
+        if (it != n.by_seed.end() && it->second->status == "ok" && nv[m].count(seed) == 0) {
+          item.only_base.push_back(m + " (seed " + std::to_string(seed) + ")");
+        }
+      }
+      for (const auto& [seed, v] : nv[m]) {
+        const auto it = b.by_seed.find(seed);
+        if (it != b.by_seed.end() && it->second->status == "ok" && bv[m].count(seed) == 0) {
+          item.only_new.push_back(m + " (seed " + std::to_string(seed) + ")");
+        }
+      }
       // paired by seed (same configuration), else unpaired
       stats::SeedDecision sd = stats::DecideBySeed(bv[m], nv[m], true, MetricDirection(m), gate);
       Comparison c = CompareSamples(m, MetricDirection(m), std::move(sd.base), std::move(sd.next),

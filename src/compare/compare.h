@@ -193,14 +193,17 @@ struct ResultSet {
   std::filesystem::path dir;
   std::vector<CellRecord> cells;  // in sweep.json's order where it lists them, then by name
   nlohmann::json meta;            // {"commit", "dirty", "start_time"} from the cells, when known
+  /// Files in cells/ that are no cell of the directory (not listed in sweep.json): skipped.
+  std::vector<std::string> foreign;
 };
 
 /// Reads the result directory DIR (results::ReadResultDir: sweep.json when present,
 /// summary.json, cells/*.json).
 /// @throws std::exception (ConfigError naming the file and the JSON path) for a missing
-///         directory, malformed JSON, an invalid cell or summary, a cell sweep.json lists without
-///         a file, two cells with the same labels and seed, or a document of another schema
-///         version.
+///         directory, malformed JSON, an invalid cell or summary, a summary that disagrees
+///         with the cells, a cell sweep.json lists without a file, two cells with the same
+///         labels and seed, or a document of another schema version. Foreign files in cells/
+///         are skipped (ResultSet::foreign).
 ResultSet LoadResultSet(const std::filesystem::path& dir);
 
 /// Compares result sets group by group and metric by metric.

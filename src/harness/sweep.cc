@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 #include <fstream>
@@ -125,8 +126,12 @@ void RemoveStaleTemps(const fs::path& dir) {
 }
 
 // a cell file kept by --resume: a valid cell document, this id and configuration, finished,
-// and every snapshot it lists still present; a file of another schema version stops the run
-std::optional<CellDocument> ReadFinishedCell(const fs::path& path, const SweepCell& cell) {
+// and every snapshot it lists still present; a file of another schema version stops the run.
+// `*mismatched` tells a cell document that disagrees with its id and configuration (labels,
+// seed, configuration hash: an edited file), to be set aside before the cell runs again.
+std::optional<CellDocument> ReadFinishedCell(const fs::path& path, const SweepCell& cell,
+                                             bool* mismatched) {
+  *mismatched = false;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
   CellDocument doc;
@@ -136,7 +141,13 @@ std::optional<CellDocument> ReadFinishedCell(const fs::path& path, const SweepCe
     if (e.path() == "/schema_version") throw;
     return std::nullopt;
   }
-  if (doc.id != cell.spec.id || doc.config != cell.spec.config) return std::nullopt;
+  const results::CellLabels want{cell.labels.robot, cell.labels.method, cell.labels.load,
+                                 cell.labels.noise};
+  if (doc.id != cell.spec.id || doc.config != cell.spec.config || ConfigId(doc.config) != doc.id ||
+      doc.seed != cell.seed || doc.labels != want) {
+    *mismatched = true;
+    return std::nullopt;
+  }
   if (doc.status != "ok" && doc.status != "diverged") return std::nullopt;
   try {
     for (const std::string& rel : doc.SnapshotFiles(path.string())) {
@@ -476,20 +487,115 @@ int SetAsideForeignCells(const fs::path& dir, const SweepGrid& grid, fs::path* w
   return moved;
 }
 
-// SIGINT / SIGTERM: the first asks the run to stop (and restores the default action, so a
-// second one kills the process: the atomic writes leave no partial file either way)
+// merge's output: not an input, and (without --overwrite) holding no results
+void CheckMergeOut(const std::vector<fs::path>& inputs, const fs::path& out,
+                   const MergeOptions& options) {
+  std::error_code ec;
+  for (const fs::path& in : inputs) {
+    if (fs::exists(out, ec) && fs::equivalent(in, out, ec)) {
+      throw ConfigError("", "--out",
+                        out.string() + " is one of the inputs: merge into a new directory");
+    }
+  }
+  if (!options.overwrite && results::HoldsResults(out)) {
+    throw ConfigError("", "--out",
+                      out.string() + " holds results (" +
+                          std::to_string(CellFiles(out / "cells").size()) +
+                          " cell files): their cells would mix with the merged ones; merge into a "
+                          "new directory, or --overwrite replaces them");
+  }
+}
+
+// --overwrite: the results of a directory removed (cell files, summary, sweep.json)
+void ClearResults(const fs::path& dir) {
+  for (const fs::path& c : CellFiles(dir / "cells")) fs::remove(c);
+  std::error_code ec;
+  fs::remove(dir / "summary.json", ec);
+  fs::remove(dir / "sweep.json", ec);
+}
+
+// The shards of one sweep that no input holds: refused without --partial; with it, the grid
+// entries of their cells (when `plan` expands the sweep and agrees with the inputs' ids).
+void MissingShards(const std::map<int, std::set<int>>& shards, const fs::path& index_file,
+                   const json& resolved, const std::set<std::string>& sweep_ids,
+                   const MergeOptions& options, const json& input_grid, SweepResult* result,
+                   std::vector<json>* missing_grid) {
+  if (sweep_ids.size() != 1 || sweep_ids.begin()->empty() || shards.size() != 1) return;
+  const int count = shards.begin()->first;
+  const std::set<int>& given = shards.begin()->second;
+  std::vector<int> missing;
+  std::string names;
+  for (int i = 0; i < count; ++i) {
+    if (given.count(i) > 0) continue;
+    missing.push_back(i);
+    names += (names.empty() ? "" : ", ") + std::to_string(i) + "/" + std::to_string(count);
+  }
+  if (missing.empty()) return;
+  if (!options.partial) {
+    throw ConfigError(index_file.string(), "/shard",
+                      "the inputs are " + std::to_string(given.size()) + " of the " +
+                          std::to_string(count) + " shards of sweep " + *sweep_ids.begin() +
+                          ": shard " + names +
+                          " missing (their cells would be absent from the summary); merge every "
+                          "shard, or --partial to merge these with the missing cells listed as "
+                          "not run");
+  }
+  result->missing_shards = missing;
+  if (!options.plan || !resolved.is_object()) return;
+  std::optional<Sweep> sweep;
+  try {
+    sweep.emplace(options.plan(resolved));
+  } catch (const std::exception&) {
+    return;  // the sweep no longer expands (another build): the shards are named only
+  }
+  const SweepGrid& grid = sweep->cells;
+  // the expansion must give the inputs' ids at their grid positions
+  for (const json& g : input_grid) {
+    const json& i = g.value("index", json());
+    if (!i.is_number_unsigned() || i.get<std::size_t>() >= grid.size() ||
+        grid.Id(i.get<std::size_t>()) != g.at("id").get<std::string>()) {
+      return;
+    }
+  }
+  for (const int m : missing) {
+    const Shard shard{m, count};
+    for (std::size_t k = 0; k < ShardSize(grid.size(), shard); ++k) {
+      const SweepCell c = grid.Cell(ShardCellIndex(shard, k), false);
+      json g = {{"id", c.spec.id},         {"index", c.index},
+                {"load", c.labels.load},   {"method", c.labels.method},
+                {"noise", c.labels.noise}, {"robot", c.labels.robot},
+                {"seed", c.seed}};
+      if (!c.not_applicable.empty()) g["not_applicable"] = c.not_applicable;
+      missing_grid->push_back(std::move(g));
+    }
+  }
+}
+
+// SIGINT / SIGTERM: the first asks the run to stop (the running cells finish); the second
+// abandons the running cells (the summary of the finished ones is still written) and restores
+// the default action, so that a third kills the process: the atomic writes leave no partial
+// file either way
 std::atomic<int> g_stop_signal{0};
+std::atomic<int> g_abandon_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void OnStopSignal(int sig) {
-  g_stop_signal.store(sig);
-  ::signal(sig, SIG_DFL);
+  if (g_stop_signal.load() == 0) {
+    g_stop_signal.store(sig);
+    return;
+  }
+  g_abandon_signal.store(sig);
+  ::signal(SIGINT, SIG_DFL);
+  ::signal(SIGTERM, SIG_DFL);
 }
+
+const char* SignalName(int sig) { return sig == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
 class StopSignals {
  public:
   explicit StopSignals(bool install) : installed_(install) {
     g_stop_signal.store(0);
+    g_abandon_signal.store(0);
     if (!installed_) return;
     struct sigaction sa {};
     sa.sa_handler = OnStopSignal;
@@ -611,7 +717,19 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
     costs[k].group = static_cast<int>(p.robot * grid.methods().size() + p.method);
     if (const auto it = recorded.find(id); it != recorded.end()) costs[k].recorded = it->second;
     std::optional<CellDocument> kept;
-    if (present.count(id) > 0) kept = ReadFinishedCell(cells_dir / (id + ".json"), grid[i]);
+    if (present.count(id) > 0) {
+      bool mismatched = false;
+      const fs::path file = cells_dir / (id + ".json");
+      kept = ReadFinishedCell(file, grid[i], &mismatched);
+      if (mismatched) {
+        // an edited cell: kept for inspection, out of cells/, and run again
+        result.set_aside_dir = options.out_dir / "set_aside";
+        fs::create_directories(result.set_aside_dir);
+        fs::rename(file, result.set_aside_dir / file.filename());
+        ++result.set_aside;
+        result.set_aside_mismatched.push_back(id);
+      }
+    }
     if (kept) {
       docs[k] = std::make_unique<CellDocument>(std::move(*kept));
       finished[k] = 1;
@@ -667,7 +785,10 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
   std::atomic<bool> stop{false};
   std::mutex error_mu;
   std::exception_ptr error;
-  std::mutex cost_mu;
+  // what the workers record (cell files, docs, counts), and whether a second signal abandoned
+  // the run: then no cell is recorded any more
+  std::mutex state_mu;
+  bool abandoned = false;
   double ran_cpu_s = 0.0;
   int ran = 0;
   const StopSignals signals(options.handle_signals);
@@ -675,10 +796,11 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
     return g_stop_signal.load() != 0 ||
            (options.stop_request != nullptr && options.stop_request->load());
   };
+  std::atomic<int> running{jobs};
   auto worker = [&](int slot) {
     while (!stop.load() && !stop_requested()) {
       const std::size_t q = next.fetch_add(1);
-      if (q >= order.size()) return;
+      if (q >= order.size()) break;
       const std::size_t k = todo[order[q]];
       const SweepCell cell = grid[ShardCellIndex(options.shard, k)];
       try {
@@ -689,11 +811,12 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
         const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
         auto doc = std::make_unique<CellDocument>(
             MakeCellDocument(cell, outcome, run_meta, start, wall_s));
-        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc->ToJson()));
-        docs[k] = std::move(doc);
-        finished[k] = 1;
         {
-          const std::lock_guard lock(cost_mu);
+          const std::lock_guard lock(state_mu);
+          if (abandoned) break;  // the summary is written: the cell stays to run
+          WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc->ToJson()));
+          docs[k] = std::move(doc);
+          finished[k] = 1;
           ran_cpu_s += CellCpuSeconds(outcome, wall_s);
           ++ran;
         }
@@ -704,48 +827,78 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
         stop.store(true);
       }
     }
+    running.fetch_sub(1);
+  };
+  // the summary over seeds of the cells that finished, and sweep.json with the cells not run
+  auto write_results = [&] {
+    result.jobs = jobs;
+    result.ran = ran;
+    result.ran_cpu_s = ran_cpu_s;
+    result.wall_s = std::chrono::duration<double>(Clock::now() - t_run).count();
+    if (ran > 0 && result.wall_s > 0.0) {
+      result.parallel_efficiency = ran_cpu_s / (result.wall_s * jobs);
+    }
+    std::vector<CellDocument> done;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (not_applicable[k]) continue;
+      if (finished[k]) {
+        done.push_back(std::move(*docs[k]));
+        docs[k].reset();
+      } else {
+        ++result.not_run;
+        // sweep.json says which cells are still to run, so that readers tell them from lost
+        // ones
+        index.not_run.push_back(grid.Id(ShardCellIndex(options.shard, k)));
+      }
+    }
+    for (const CellDocument& doc : done) Tally(doc, &result);
+    index.run = {
+        {"jobs", jobs},
+        {"cells_run", ran},
+        {"cpu_s", ran_cpu_s},
+        {"wall_s", result.wall_s},
+        {"parallel_efficiency", ran > 0 ? json(result.parallel_efficiency) : json(nullptr)},
+        {"end_time", NowIso8601()}};
+    if (!result.set_aside_mismatched.empty()) {
+      index.run["set_aside"] = result.set_aside_mismatched;
+    }
+    if (result.interrupted_by != 0) {
+      index.run["interrupted"] = {
+          {"signal",
+           result.interrupted_by > 0 ? json(SignalName(result.interrupted_by)) : json(nullptr)},
+          {"abandoned", result.abandoned}};
+    }
+    WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
+    results::SummaryDocument summary = results::Summarize(done, sweep.name, sweep.id);
+    summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
+    WriteFileAtomic(options.out_dir / "summary.json", Pretty(summary.ToJson()));
   };
   std::vector<std::jthread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker, t);
-  worker(0);
+  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker, t);
+  // a second signal abandons the running cells: what finished is written, then the process ends
+  while (running.load() > 0) {
+    if (g_abandon_signal.load() != 0) {
+      {
+        const std::lock_guard lock(state_mu);
+        abandoned = true;
+      }
+      progress.Finish();
+      result.interrupted_by = g_stop_signal.load();
+      result.abandoned = running.load();
+      write_results();
+      if (options.on_abandon) options.on_abandon(result);
+      std::fflush(nullptr);
+      std::_Exit(128 + result.interrupted_by);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   for (std::jthread& t : threads) t.join();
   progress.Finish();
   if (error) std::rethrow_exception(error);
   if (stop_requested()) {
     result.interrupted_by = g_stop_signal.load() != 0 ? g_stop_signal.load() : -1;
   }
-  result.jobs = jobs;
-  result.ran = ran;
-  result.ran_cpu_s = ran_cpu_s;
-  result.wall_s = std::chrono::duration<double>(Clock::now() - t_run).count();
-  if (ran > 0 && result.wall_s > 0.0) {
-    result.parallel_efficiency = ran_cpu_s / (result.wall_s * jobs);
-  }
-
-  // the summary over seeds, of the cells that finished
-  std::vector<CellDocument> done;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (not_applicable[k]) continue;
-    if (finished[k]) {
-      done.push_back(std::move(*docs[k]));
-      docs[k].reset();
-    } else {
-      ++result.not_run;
-      // sweep.json says which cells are still to run, so that readers tell them from lost ones
-      index.not_run.push_back(grid.Id(ShardCellIndex(options.shard, k)));
-    }
-  }
-  for (const CellDocument& doc : done) Tally(doc, &result);
-  index.run = {{"jobs", jobs},
-               {"cells_run", ran},
-               {"cpu_s", ran_cpu_s},
-               {"wall_s", result.wall_s},
-               {"parallel_efficiency", ran > 0 ? json(result.parallel_efficiency) : json(nullptr)},
-               {"end_time", NowIso8601()}};
-  WriteSweepIndex(options.out_dir / "sweep.json", index, grid, options.shard);
-  results::SummaryDocument summary = results::Summarize(done, sweep.name, sweep.id);
-  summary.not_applicable = results::NotApplicableGroups(index.not_applicable);
-  WriteFileAtomic(options.out_dir / "summary.json", Pretty(summary.ToJson()));
+  write_results();
   return result;
 }
 
@@ -757,9 +910,11 @@ SweepResult RunSweepFile(const fs::path& sweep_file, const MethodRegistry& regis
   return RunSweep(sweep, runner, options);
 }
 
-SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& out) {
+SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& out,
+                         const MergeOptions& options) {
   if (inputs.empty()) throw ConfigError("", "", "merge needs at least one result directory");
   CheckOutDir(out);
+  CheckMergeOut(inputs, out, options);
   struct Kept {
     CellDocument doc;
     std::string text;
@@ -773,6 +928,9 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   std::set<std::string> not_applicable_ids;
   std::set<std::string> sweep_ids;
   json first_sweep, first_name;
+  SweepResult result;
+  std::map<int, std::set<int>> shards;  // shard count -> indices given
+  fs::path first_index;
 
   for (const fs::path& dir : inputs) {
     // the directory's sweep.json and the cells it lists
@@ -792,6 +950,15 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     }
     merged_from.push_back(
         {{"dir", dir.string()}, {"sweep_id", sweep.sweep_id}, {"shard", sweep.shard}});
+    for (fs::path& f : in.foreign) result.foreign.push_back(std::move(f));
+    if (first_index.empty()) first_index = dir / "sweep.json";
+    const json& sh = sweep.shard;
+    if (sh.is_object() && sh.value("count", json()).is_number_integer() &&
+        sh.value("index", json()).is_number_integer()) {
+      shards[sh["count"].get<int>()].insert(sh["index"].get<int>());
+    } else {
+      shards[1].insert(0);
+    }
     for (const json& g : sweep.grid) {
       const std::string id = g.at("id").get<std::string>();
       if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(g);
@@ -838,6 +1005,32 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       }
     }
   }
+  // the cells of one group must have one configuration (but the seed): else their seeds would
+  // average different experiments in one summary group
+  std::map<std::string, const Kept*> by_group;
+  for (const auto& [id, k] : cells) {
+    const results::CellLabels& l = k.doc.labels;
+    const std::string key = l.robot + "\n" + l.method + "\n" + l.load + "\n" + l.noise;
+    const auto [it, inserted] = by_group.emplace(key, &k);
+    if (inserted) continue;
+    json a = it->second->doc.config, b = k.doc.config;
+    if (a.is_object()) a.erase("seed");
+    if (b.is_object()) b.erase("seed");
+    if (a == b) continue;
+    const json patch = json::diff(a, b);
+    const std::string where = patch.empty() ? std::string() : patch[0].value("path", std::string());
+    const json there = where.empty() ? json() : a.value(json::json_pointer(where), json());
+    const json here = where.empty() ? json() : b.value(json::json_pointer(where), json());
+    throw ConfigError(k.file.string(), "/config" + where,
+                      "is " + here.dump() + " here and " + there.dump() + " in " +
+                          it->second->file.string() + ", a cell of the same group (" + l.robot +
+                          ", " + l.method + ", " + l.load + ", " + l.noise +
+                          "): the inputs ran different configurations, which one summary would "
+                          "average; merge only results of one configuration");
+  }
+  // missing shards of one sweep: refused, or with --partial their cells listed as not run
+  std::vector<json> missing_grid;
+  MissingShards(shards, first_index, first_sweep, sweep_ids, options, grid, &result, &missing_grid);
   // two different configurations under the same labels and seed would mix in one summary group
   std::map<std::string, const Kept*> by_labels;
   for (const auto& [id, k] : cells) {
@@ -862,6 +1055,21 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     }
     order.push_back(id);
   }
+  std::vector<std::string> missing_ids;
+  for (json& g : missing_grid) {
+    const std::string id = g.at("id").get<std::string>();
+    if (g.contains("not_applicable")) {
+      if (not_applicable_ids.insert(id).second) {
+        json na = g;
+        na["reason"] = na["not_applicable"];
+        na.erase("not_applicable");
+        not_applicable.push_back(std::move(na));
+      }
+    } else {
+      missing_ids.push_back(id);
+    }
+    if (position.emplace(id, static_cast<int>(grid.size())).second) grid.push_back(std::move(g));
+  }
   // shards list their own cells of one grid: the union in grid order, as one run would list it
   if (sweep_ids.size() == 1 && !sweep_ids.begin()->empty() &&
       std::all_of(grid.begin(), grid.end(),
@@ -883,7 +1091,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   const DirLock dir_lock(out);
   RemoveStaleTemps(out);
   RemoveStaleTemps(cells_dir);
-  SweepResult result;
+  if (options.overwrite) ClearResults(out);
   std::vector<CellDocument> docs;
   results::SweepIndex index;
   for (const std::string& id : order) {
@@ -901,6 +1109,14 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     index.cells.push_back(id);
     Tally(k.doc, &result);
   }
+  // the cells of missing shards (--partial): listed, still to run
+  std::sort(missing_ids.begin(), missing_ids.end(),
+            [&](const std::string& a, const std::string& b) { return position[a] < position[b]; });
+  for (const std::string& id : missing_ids) {
+    index.cells.push_back(id);
+    index.not_run.push_back(id);
+  }
+  result.not_run = static_cast<int>(missing_ids.size());
   result.total = static_cast<int>(docs.size());
   const json sweep_id = one_sweep ? json(*sweep_ids.begin()) : json(nullptr);
   const json name = one_sweep ? first_name : json(nullptr);

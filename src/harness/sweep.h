@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,8 @@ enum class ProgressMode {
   kOff,
 };
 
+struct SweepResult;
+
 struct SweepOptions {
   std::filesystem::path out_dir;  // created if missing
   int jobs = 0;                   // worker threads; 0: std::thread::hardware_concurrency()
@@ -47,8 +50,14 @@ struct SweepOptions {
   /// set; then its cell files and summary are removed first.
   bool overwrite = false;
   /// SIGINT and SIGTERM stop the run cleanly (the command line sets it): no new cell starts,
-  /// the running ones finish, the summary of what finished is written. A second signal kills.
+  /// the running ones finish, the summary of what finished is written. A second signal
+  /// abandons the running cells: the summary of the finished ones and sweep.json (the cells not
+  /// run, run.interrupted) are written, `on_abandon` is called and the process exits with 128 +
+  /// the first signal. A third kills.
   bool handle_signals = false;
+  /// Called with what finished when a second signal abandons the run (to say so and how to
+  /// resume), just before the process exits.
+  std::function<void(const SweepResult&)> on_abandon;
   /// Polled like a signal (for tests): set, the run stops as on SIGINT.
   const std::atomic<bool>* stop_request = nullptr;
   std::FILE* progress = stderr;  // where progress goes
@@ -75,10 +84,19 @@ struct SweepResult {
   double cpu_s = 0.0;
   /// The signal that stopped the run (SIGINT, SIGTERM; -1 for a stop_request), 0 if none.
   int interrupted_by = 0;
-  int not_run = 0;  // cells of the shard left to run when it was interrupted
+  int not_run = 0;    // cells of the shard left to run when it was interrupted
+  int abandoned = 0;  // cells running when a second signal abandoned the run (among not_run)
   /// Cell files of another configuration moved out of cells/ by --resume, and where to.
   int set_aside = 0;
   std::filesystem::path set_aside_dir;
+  /// Of those, the cells of this sweep's grid whose file disagrees with its id and
+  /// configuration (labels, seed, configuration hash): set aside and run again (their ids).
+  std::vector<std::string> set_aside_mismatched;
+  /// Files in cells/ that are no cell of their directory (ResultDir::foreign): skipped.
+  std::vector<std::filesystem::path> foreign;
+  /// merge --partial: the shard indices of the sweep that no input holds (their cells are
+  /// listed as not run).
+  std::vector<int> missing_shards;
   int jobs = 0;          // worker threads of the run
   int ran = 0;           // cells this run ran (kept ones aside)
   double ran_cpu_s = 0;  // their CPU time (timing.cpu_s; their wall time without one) [s]
@@ -128,17 +146,35 @@ results::CellDocument MakeCellDocument(const SweepCell& cell, const CellOutcome&
                                        const nlohmann::json& run_meta,
                                        const std::string& start_time, double wall_s);
 
+/// How MergeResults treats its output and missing shards.
+struct MergeOptions {
+  /// An `out` that holds results is refused unless this is set; then its cell files, summary
+  /// and sweep.json are replaced.
+  bool overwrite = false;
+  /// Shards of one sweep that no input holds are refused unless this is set; then the merged
+  /// grid lists their cells as not run (when `plan` can expand the sweep).
+  bool partial = false;
+  /// Expands a resolved sweep (sweep.json's `sweep`) into its grid, for the cells of missing
+  /// shards; unset, they are named by shard only.
+  std::function<Sweep(const nlohmann::json& resolved)> plan;
+};
+
 /// Combines result directories (each with sweep.json and cells/) into `out`: the union of their
 /// cells with the snapshot files they list (`snapshots/<cell-id>/`), a merged sweep.json and a
 /// fresh summary.json. A cell present in several inputs is kept
 /// once: a finished copy wins over a failed one; two finished copies must agree in status,
-/// metrics and series; two different configurations under the same labels and seed are refused
-/// (they would mix in one summary group).
+/// metrics and series. Refused, as they would mix in one summary group: cells of one (robot,
+/// method, load, noise) group whose configurations (but the seed) differ, e.g. shards run with
+/// different episode settings, named by the first differing field. Shards of one sweep must all
+/// be there (MergeOptions::partial). Files in cells/ that an input's sweep.json does not list are
+/// skipped (SweepResult::foreign).
 /// The inputs are read with results::ReadResultDir (the cells sweep.json lists; summary.json
 /// not required).
 /// @throws std::exception (ConfigError) for a missing or invalid input directory (a document of
-///         another schema version included) or conflicting cells, before anything is written.
+///         another schema version included), conflicting cells, an `out` that holds results
+///         (without overwrite) or is an input, missing shards (without partial), before
+///         anything is written.
 SweepResult MergeResults(const std::vector<std::filesystem::path>& inputs,
-                         const std::filesystem::path& out);
+                         const std::filesystem::path& out, const MergeOptions& options = {});
 
 }  // namespace adb::harness

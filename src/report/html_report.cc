@@ -2,6 +2,10 @@
 
 #include "report/html_report.h"
 
+#include <fcntl.h>
+#include <stdio.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +24,7 @@
 #include "common/json_io.h"
 #include "report/report_data.h"
 #include "results/metric_registry.h"
+#include "results/result_dir.h"
 #include "stats/gate.h"
 #include "stats/stats.h"
 
@@ -2138,15 +2143,70 @@ Page BuildReport(const Results& results, const Results* baseline, const fs::path
   return Build(results, baseline, reports_dir, {}).page;
 }
 
+namespace {
+
+// the report's own temporary siblings: ".<name>.tmp.<pid>" (one being written, or left by a
+// killed report)
+std::string TempPrefix(const fs::path& out) { return "." + out.filename().string() + ".tmp."; }
+
+// An existing `out` must be a report: a directory with index.html (or empty); never a result
+// directory or one of its files
+void CheckReportOut(const fs::path& out) {
+  results::CheckNotResultFile(out, "--out");
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) {
+    throw ConfigError("", "--out", out.string() + " exists and is not a directory");
+  }
+  if (!fs::is_regular_file(out / "index.html", ec) && !fs::is_empty(out, ec)) {
+    throw ConfigError("", "--out",
+                      out.string() +
+                          " holds files but no report (index.html): write the report "
+                          "elsewhere, as it replaces the directory whole");
+  }
+}
+
+// `tmp` (the new report) takes the place of `out` in one step where the system allows it
+// (renameat2 RENAME_EXCHANGE), else by two renames; the old report is removed after
+void SwapIn(const fs::path& tmp, const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) {
+    fs::rename(tmp, out);
+    return;
+  }
+  if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, out.c_str(), RENAME_EXCHANGE) == 0) {
+    fs::remove_all(tmp);  // now the old report
+    return;
+  }
+  const fs::path old = tmp.string() + ".old";
+  fs::rename(out, old);
+  fs::rename(tmp, out);
+  fs::remove_all(old);
+}
+
+}  // namespace
+
 ReportSummary WriteReport(const Results& results, const Results* baseline, const fs::path& out,
                           const fs::path& reports_dir) {
   // everything that can fail on input first, then the files
+  CheckReportOut(out);
   const PageAssets assets = LoadPageAssets(reports_dir);
   const Built built = Build(results, baseline, reports_dir, out);
   const Page& page = built.page;
   const std::string html = page.Render(assets);
   ReportSummary s;
-  fs::create_directories(out);
+  // the whole report is written into a sibling directory and swapped in, so that a report
+  // directory is always one report, even when the writing is killed
+  fs::path final_out = out.lexically_normal();
+  if (final_out.filename().empty()) final_out = final_out.parent_path();
+  const fs::path parent = fs::absolute(final_out).parent_path();
+  fs::create_directories(parent);
+  const std::string prefix = TempPrefix(final_out);
+  for (const fs::directory_entry& e : fs::directory_iterator(parent)) {
+    if (e.path().filename().string().rfind(prefix, 0) == 0) fs::remove_all(e.path());
+  }
+  const fs::path tmp = parent / (prefix + std::to_string(::getpid()));
+  fs::create_directories(tmp);
   for (const json& c : results.cells) {
     std::vector<std::string> files;
     if (c.contains("snapshots")) {
@@ -2161,28 +2221,29 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
         if (part == "..") inside = false;
       }
       if (!inside || !fs::is_regular_file(results.dir / rel)) continue;  // listed in the page
-      fs::create_directories((out / rel).parent_path());
-      if (fs::exists(out / rel) && fs::equivalent(results.dir / rel, out / rel)) continue;
-      fs::copy_file(results.dir / rel, out / rel, fs::copy_options::overwrite_existing);
+      fs::create_directories((tmp / rel).parent_path());
+      if (fs::exists(tmp / rel) && fs::equivalent(results.dir / rel, tmp / rel)) continue;
+      fs::copy_file(results.dir / rel, tmp / rel, fs::copy_options::overwrite_existing);
       ++s.snapshots;
     }
   }
-  WriteFileAtomic(out / "summary.csv", SummaryCsv(results));
-  WriteFileAtomic(out / "cells.csv", CellsCsv(results));
+  WriteFileAtomic(tmp / "summary.csv", SummaryCsv(results));
+  WriteFileAtomic(tmp / "cells.csv", CellsCsv(results));
   if (!built.paper_markdown.empty()) {
-    WriteFileAtomic(out / "paper_figures.md", "# Paper figures: " + results.sweep_name +
+    WriteFileAtomic(tmp / "paper_figures.md", "# Paper figures: " + results.sweep_name +
                                                   "\n\nWritten by `adaptbench report " +
                                                   results.dir.string() + "`.\n\n" +
                                                   built.paper_markdown);
   }
   if (!built.compared_markdown.empty()) {
-    WriteFileAtomic(out / "methods_compared.md", "# Methods compared: " + results.sweep_name +
+    WriteFileAtomic(tmp / "methods_compared.md", "# Methods compared: " + results.sweep_name +
                                                      "\n\nWritten by `adaptbench report " +
                                                      results.dir.string() + "`.\n\n" +
                                                      built.compared_markdown);
   }
-  s.index = out / "index.html";
-  WriteFileAtomic(s.index, html);
+  WriteFileAtomic(tmp / "index.html", html);
+  SwapIn(tmp, final_out);
+  s.index = final_out / "index.html";
   s.charts = page.chart_count();
   s.bytes = html.size();
   return s;

@@ -13,6 +13,7 @@ Results ReadResults(const std::filesystem::path& dir, bool allow_invalid) {
   options.allow_invalid = allow_invalid;
   options.invalid_hint = "; --allow-invalid writes a report that lists such cells";
   options.missing_hint = " (an unfinished run? --allow-invalid writes a report that lists it)";
+  // every number from the cells: a disagreeing summary.json is an error, or listed
   results::ResultDir in = results::ReadResultDir(dir, options);
   Results r;
   r.dir = dir;
@@ -22,6 +23,14 @@ Results ReadResults(const std::filesystem::path& dir, bool allow_invalid) {
   r.sweep_name = std::move(in.sweep_name);
   r.unreadable = std::move(in.unreadable);
   r.not_run = std::move(in.not_run);
+  r.summary_problems = std::move(in.summary_problems);
+  for (const std::filesystem::path& f : in.foreign) {
+    r.foreign.push_back(f.string());
+    // the page names them with the files it could not use
+    r.unreadable.push_back({f.string(),
+                            "foreign: not a cell of this directory (sweep.json does "
+                            "not list it), skipped"});
+  }
   r.cells.reserve(in.cells.size());
   for (const results::CellFile& c : in.cells) r.cells.push_back(c.doc.ToJson());
   if (r.cells.empty() && r.unreadable.empty()) {

@@ -26,18 +26,25 @@ struct Results {
   std::vector<UnreadableCell> unreadable;
   /// Cells an interrupted run did not reach (ids; sweep.json's not_run without a file).
   std::vector<std::string> not_run;
+  /// Files in cells/ that are no cell of the directory (not listed in sweep.json): skipped.
+  std::vector<std::string> foreign;
+  /// Where summary.json disagreed with the cells (allow_invalid only; the numbers are the
+  /// cells').
+  std::vector<std::string> summary_problems;
   int schema_version = 0;
   /// The sweep's name ("default", "paper000-fig6"), or the names of merged sweeps joined by
   /// "+"; empty when unknown.
   std::string sweep_name;
 };
 
-/// Reads the result directory `dir` (summary.json and cells/ required).
+/// Reads the result directory `dir` (summary.json and cells/ required). Every number comes from
+/// the cells: a summary.json that disagrees with them is an error (listed with allow_invalid).
 /// @param allow_invalid  false: any unreadable, invalid or missing cell file is an error; true:
 ///        such cells are listed in Results::unreadable and left out of the rest. A document of
 ///        another schema version is an error either way.
 /// @throws std::exception (ConfigError, exit 2) naming the file and field: a missing directory
-///         or summary.json, a malformed or invalid file (unless allow_invalid for cells).
+///         or summary.json, a malformed or invalid file, a summary that disagrees with the cells
+///         (unless allow_invalid for these two).
 Results ReadResults(const std::filesystem::path& dir, bool allow_invalid);
 
 }  // namespace adb::report

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
+#include <tuple>
+#include <utility>
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "results/summary.h"
 
 namespace adb::results {
 namespace {
@@ -23,7 +27,162 @@ std::string MessageOf(const ConfigError& e) {
 
 bool IsVersionError(const ConfigError& e) { return e.path() == "/schema_version"; }
 
+// a value for a message: short JSON
+std::string Brief(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// the first difference of two JSON values below `path`: (path, "a vs b"), numbers exactly
+std::optional<std::pair<std::string, std::string>> FirstDifference(const json& a, const json& b,
+                                                                   const std::string& path) {
+  if (a.is_number() && b.is_number()) {
+    if (a.get<double>() == b.get<double>()) return std::nullopt;
+  } else if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (const auto& [k, v] : a.items()) keys.insert(k);
+    for (const auto& [k, v] : b.items()) keys.insert(k);
+    for (const std::string& k : keys) {
+      if (!a.contains(k) || !b.contains(k)) {
+        return std::pair{path + "/" + k, a.contains(k)
+                                             ? "is " + Brief(a.at(k)) + ", the cells have none"
+                                             : "is absent, the cells give " + Brief(b.at(k))};
+      }
+      if (auto d = FirstDifference(a.at(k), b.at(k), path + "/" + k)) return d;
+    }
+    return std::nullopt;
+  } else if (a.is_array() && b.is_array()) {
+    if (a.size() != b.size()) {
+      return std::pair{path, "has " + std::to_string(a.size()) + " entries, the cells give " +
+                                 std::to_string(b.size())};
+    }
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (auto d = FirstDifference(a[i], b[i], path + "/" + std::to_string(i))) return d;
+    }
+    return std::nullopt;
+  } else if (a == b) {
+    return std::nullopt;
+  }
+  return std::pair{path, "is " + Brief(a) + ", the cells give " + Brief(b)};
+}
+
+// a summary whose lists are keyed: groups by their labels, cell lists by id, so that the
+// path of a difference names the group ("/groups/arm3 lwpr static_1kg 0/metrics/...")
+json Canonical(json s) {
+  auto key_by = [&](const char* list, auto key) {
+    if (!s.contains(list) || !s[list].is_array()) return;
+    json keyed = json::object();
+    for (json& e : s[list]) {
+      std::string k = key(e);
+      while (keyed.contains(k)) k += "'";  // the same labels twice: kept apart
+      keyed[k] = std::move(e);
+    }
+    s[list] = std::move(keyed);
+  };
+  auto str = [](const json& e, const char* k) {
+    const json v = e.is_object() ? e.value(k, json()) : json();
+    return v.is_string() ? v.get<std::string>() : v.dump();
+  };
+  auto labels = [&](const json& g) {
+    return str(g, "robot") + " " + str(g, "method") + " " + str(g, "load") + " " + str(g, "noise");
+  };
+  auto id = [&](const json& c) { return str(c, "id"); };
+  key_by("groups", labels);
+  key_by("not_applicable", labels);
+  key_by("failed_cells", id);
+  key_by("diverged_cells", id);
+  return s;
+}
+
+// summary.json against what the cells give: an error (or with allow_invalid a problem listed);
+// the summary read is then the derived one
+void CheckSummary(ResultDir* r, const ReadOptions& options) {
+  const std::string file = (r->dir / "summary.json").string();
+  const json sweep_name = r->summary->sweep, sweep_id = r->summary->sweep_id;
+  SummaryDocument derived = DeriveSummary(*r, sweep_name, sweep_id);
+  json derived_json = derived.ToJson();
+  std::optional<std::pair<std::string, std::string>> diff;
+  if (r->index && !r->index->sweep_id.is_null() && r->index->sweep_id != sweep_id) {
+    diff = std::pair{std::string("/sweep_id"),
+                     "is " + Brief(sweep_id) + ", sweep.json says " + Brief(r->index->sweep_id)};
+  }
+  if (!diff) diff = SummaryDifference(r->summary_json, derived_json);
+  if (diff) {
+    const std::string what = diff->second +
+                             " (a summary edited, copied from another run or left by a deleted "
+                             "cell; every number is taken from the cells)";
+    if (!options.allow_invalid) {
+      throw ConfigError(file, diff->first,
+                        "disagrees with the cells: " + what +
+                            "; --allow-invalid reads the cells and lists the disagreement");
+    }
+    r->summary_problems.push_back(file + ": " + diff->first + ": " + what);
+  }
+  r->summary = std::move(derived);
+  r->summary_json = std::move(derived_json);
+}
+
 }  // namespace
+
+SummaryDocument DeriveSummary(ResultDir& dir, const json& sweep_name, const json& sweep_id) {
+  // Summarize takes contiguous documents: copies would double the memory, so the documents
+  // are moved out and back
+  std::vector<CellFile>& cells = dir.cells;
+  std::vector<CellDocument> docs;
+  docs.reserve(cells.size());
+  for (CellFile& c : cells) docs.push_back(std::move(c.doc));
+  SummaryDocument s;
+  try {
+    s = Summarize(docs, sweep_name, sweep_id);
+  } catch (...) {
+    for (std::size_t i = 0; i < cells.size(); ++i) cells[i].doc = std::move(docs[i]);
+    throw;
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) cells[i].doc = std::move(docs[i]);
+  if (dir.index) s.not_applicable = NotApplicableGroups(dir.index->not_applicable);
+  return s;
+}
+
+std::optional<std::pair<std::string, std::string>> SummaryDifference(const json& stored,
+                                                                     const json& derived) {
+  return FirstDifference(Canonical(stored), Canonical(derived), "");
+}
+
+bool HoldsResults(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return false;
+  if (fs::exists(dir / "sweep.json", ec) || fs::exists(dir / "summary.json", ec)) return true;
+  if (!fs::is_directory(dir / "cells", ec)) return false;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir / "cells", ec)) {
+    if (e.path().extension() == ".json") return true;
+  }
+  return false;
+}
+
+void CheckNotResultFile(const fs::path& out, const std::string& option) {
+  std::error_code ec;
+  const fs::path abs = fs::weakly_canonical(fs::absolute(out, ec), ec);
+  if (HoldsResults(abs)) {
+    throw ConfigError("", option, out.string() + " is a result directory: write elsewhere");
+  }
+  static const std::set<std::string> kOwn = {"sweep.json",         "summary.json",
+                                             "results.sqlite",     "results.sqlite-wal",
+                                             "results.sqlite-shm", ".adaptbench.lock"};
+  static const std::set<std::string> kOwnDirs = {"cells", "snapshots", "set_aside"};
+  fs::path child = abs;
+  for (fs::path p = abs.parent_path(); !p.empty(); child = p, p = p.parent_path()) {
+    if (HoldsResults(p)) {
+      const std::string name = child.filename().string();
+      if ((child == abs && kOwn.count(name) > 0) || kOwnDirs.count(name) > 0) {
+        throw ConfigError("", option,
+                          out.string() + " is a file of the result directory " + p.string() +
+                              ": write elsewhere");
+      }
+    }
+    if (p == p.parent_path()) break;
+  }
+}
 
 CellDocument ReadCellFile(const fs::path& file) {
   return CellDocument::FromJson(ReadJsonFile(file), file.string());
@@ -74,17 +233,22 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
     }
   }
   std::vector<fs::path> files;
+  // a file sweep.json does not list (or no <id>.json) is foreign: named, never read
+  for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.') continue;  // a temporary file of an atomic write
+    const bool json_file = e.is_regular_file() && e.path().extension() == ".json";
+    if (!json_file || (r.index && order.count(e.path().stem().string()) == 0)) {
+      r.foreign.push_back(e.path());
+    } else if (!options.listed_only) {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(r.foreign.begin(), r.foreign.end());
   if (options.listed_only) {
     for (const std::string& id : r.index->cells) {
       if (fs::is_regular_file(cells_dir / (id + ".json"), ec)) {
         files.push_back(cells_dir / (id + ".json"));
-      }
-    }
-  } else {
-    for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
-      const std::string name = e.path().filename().string();
-      if (e.is_regular_file() && e.path().extension() == ".json" && name[0] != '.') {
-        files.push_back(e.path());
       }
     }
   }
@@ -143,6 +307,7 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
       r.unreadable.push_back({file, "missing: listed in sweep.json, no file (not run or lost)"});
     }
   }
+  if (r.summary && options.verify_summary) CheckSummary(&r, options);
   return r;
 }
 

@@ -10,6 +10,12 @@ if(TARGET adaptbench)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_test_work)
   set_tests_properties(harness_cli PROPERTIES LABELS "harness;cli" TIMEOUT 600)
 
+  # what merge, report, compare and run --resume refuse or set aside (result integrity)
+  add_test(NAME harness_integrity_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integrity_cli_test.sh $<TARGET_FILE:adaptbench>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/integrity_cli_test_work)
+  set_tests_properties(harness_integrity_cli PROPERTIES LABELS "harness;cli" TIMEOUT 600)
+
   # assets/sweeps/smoke.json through the CLI, and its outputs against assets/schema
   add_test(NAME harness_smoke_run
            COMMAND $<TARGET_FILE:adaptbench> run --sweep ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.json

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/config_error.h"
 #include "common/json_io.h"
@@ -57,8 +58,24 @@ class ResultDirTest : public ::testing::Test {
     for (const std::string& id : index.cells) index.grid.push_back({{"id", id}});
     index.sweep = {{"name", "tiny"}};
     WriteFileAtomic(dir_ / "sweep.json", index.ToJson().dump(1));
-    WriteFileAtomic(dir_ / "summary.json",
-                    json{{"schema_version", kSchemaVersion}, {"groups", json::array()}}.dump());
+    WriteSummary();
+  }
+  // summary.json as a run writes it: what the cells give
+  void WriteSummary() {
+    ReadOptions o;
+    o.require_summary = false;
+    o.verify_summary = false;
+    ResultDir r = ReadResultDir(dir_, o);
+    WriteFileAtomic(dir_ / "summary.json", DeriveSummary(r, nullptr, nullptr).ToJson().dump(1));
+  }
+  // sweep.json lists `ids` as well
+  void List(const std::vector<std::string>& ids) {
+    SweepIndex index = SweepIndex::FromJson(ReadJsonFile(dir_ / "sweep.json"), "sweep.json");
+    for (const std::string& id : ids) {
+      index.cells.push_back(id);
+      index.grid.push_back({{"id", id}});
+    }
+    WriteFileAtomic(dir_ / "sweep.json", index.ToJson().dump(1));
   }
   void TearDown() override { fs::remove_all(dir_); }
   void WriteCell(const CellDocument& d) {
@@ -131,6 +148,7 @@ TEST_F(ResultDirTest, AnotherSchemaVersionIsRefusedEvenWhenInvalidCellsAreAllowe
 }
 
 TEST_F(ResultDirTest, DuplicateLabelsAndSeedOrAForeignIdAreRefused) {
+  List({"000000000000000d", "000000000000000e"});
   CellDocument twin = Cell("000000000000000d", 1);
   WriteCell(twin);
   EXPECT_NE(ErrorOf().find("000000000000000d.json: /seed: has the labels and seed 1 of "),
@@ -149,7 +167,9 @@ TEST_F(ResultDirTest, ListedOnlyAndMissingFiles) {
   ReadOptions o;
   o.listed_only = true;
   EXPECT_EQ(ReadResultDir(dir_, o).cells.size(), 3u);
-  EXPECT_EQ(ReadResultDir(dir_).cells.size(), 4u);
+  // a file sweep.json does not list is foreign, read by no reader
+  EXPECT_EQ(ReadResultDir(dir_).cells.size(), 3u);
+  EXPECT_EQ(ReadResultDir(dir_).foreign.size(), 1u);
   fs::remove(dir_ / "summary.json");
   o.require_summary = false;
   EXPECT_FALSE(ReadResultDir(dir_, o).summary.has_value());
@@ -158,6 +178,76 @@ TEST_F(ResultDirTest, ListedOnlyAndMissingFiles) {
   EXPECT_NE(ErrorOf(o).find("cells: missing"), std::string::npos) << ErrorOf(o);
   fs::remove_all(dir_);
   EXPECT_NE(ErrorOf().find("no such result directory"), std::string::npos) << ErrorOf();
+}
+
+TEST_F(ResultDirTest, ForeignFilesAreNamedAndSkippedByEveryReadingMode) {
+  WriteFileAtomic(dir_ / "cells" / "extra.json", "{\"not\": \"a cell\"}");
+  WriteFileAtomic(dir_ / "cells" / "notes.txt", "mine");
+  WriteCell(Cell("000000000000000d", 1));  // a copied cell: same labels and seed as a
+  for (const bool listed_only : {false, true}) {
+    for (const bool allow_invalid : {false, true}) {
+      ReadOptions o;
+      o.listed_only = listed_only;
+      o.allow_invalid = allow_invalid;
+      const ResultDir r = ReadResultDir(dir_, o);
+      EXPECT_EQ(r.cells.size(), 3u);
+      EXPECT_TRUE(r.unreadable.empty());
+      ASSERT_EQ(r.foreign.size(), 3u);
+      EXPECT_EQ(r.foreign[0], dir_ / "cells" / "000000000000000d.json");
+      EXPECT_EQ(r.foreign[1], dir_ / "cells" / "extra.json");
+      EXPECT_EQ(r.foreign[2], dir_ / "cells" / "notes.txt");
+    }
+  }
+}
+
+TEST_F(ResultDirTest, ASummaryThatDisagreesWithTheCellsIsRefusedOrListed) {
+  const fs::path file = dir_ / "summary.json";
+  const json good = ReadJsonFile(file);
+  EXPECT_EQ(ErrorOf(), "no error");
+  json edited = good;
+  edited["groups"][0]["metrics"]["nmse"]["mean"] = 0.5;
+  WriteFileAtomic(file, edited.dump());
+  const std::string error = ErrorOf();
+  EXPECT_EQ(error.rfind(file.string() +
+                            ": /groups/arm3 pd a 0/metrics/nmse/mean: disagrees with the cells: "
+                            "is 0.5, the cells give 0.2",
+                        0),
+            0u)
+      << error;
+  ReadOptions o;
+  o.allow_invalid = true;
+  const ResultDir r = ReadResultDir(dir_, o);
+  ASSERT_EQ(r.summary_problems.size(), 1u);
+  EXPECT_NE(r.summary_problems[0].find("/groups/arm3 pd a 0/metrics/nmse/mean"), std::string::npos);
+  EXPECT_EQ(r.summary_json, good);  // the numbers are the cells'
+  // a cell gone from the listing and the directory: the counts disagree
+  WriteFileAtomic(file, good.dump());
+  fs::remove(dir_ / "cells" / "000000000000000b.json");
+  SweepIndex index = SweepIndex::FromJson(ReadJsonFile(dir_ / "sweep.json"), "sweep.json");
+  index.cells = {"000000000000000c", "000000000000000a"};
+  WriteFileAtomic(dir_ / "sweep.json", index.ToJson().dump(1));
+  EXPECT_NE(ErrorOf().find("summary.json: /counts/"), std::string::npos) << ErrorOf();
+  o.verify_summary = false;
+  o.allow_invalid = false;
+  EXPECT_EQ(ReadResultDir(dir_, o).summary_json, good);
+}
+
+TEST_F(ResultDirTest, AResultDirectorysOwnFilesAreNoOutput) {
+  auto error = [](const fs::path& p) {
+    try {
+      CheckNotResultFile(p, "--out");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const fs::path& p : {dir_ / "summary.json", dir_ / "sweep.json", dir_ / "cells" / "x.txt",
+                            dir_ / "cells", dir_ / "snapshots" / "a" / "b.png", dir_}) {
+    EXPECT_NE(error(p).find("--out: "), std::string::npos) << p;
+  }
+  EXPECT_EQ(error(dir_ / "compare.md"), "no error");
+  EXPECT_EQ(error(dir_ / "report"), "no error");
+  EXPECT_EQ(error(dir_ / "report" / "summary.json"), "no error");
 }
 
 }  // namespace
