@@ -31,8 +31,9 @@ void PrintHelp() {
       "named. Nothing is written on error.\n\n"
       "  --overwrite  replace the results OUT holds (else refused: old cells would stay beside\n"
       "               the merged ones)\n"
-      "  --partial    merge shards of a sweep although some are missing: their cells are\n"
-      "               listed as not run (else refused, naming the missing shards)\n\n"
+      "  --partial    merge shards of a sweep although some are missing (else refused,\n"
+      "               naming them): their cells are listed as not run when the sweep file\n"
+      "               the shards ran is still there, unchanged\n\n"
       "exit status: 0 merged, 2 bad input (a missing or invalid directory, conflicting cells,\n"
       "different configurations, missing shards, an OUT that holds results).\n");
 }
@@ -62,11 +63,11 @@ int RunMergeCommand(Args args) {
   }
   if (inputs.empty()) throw ConfigError("", "", "no result directories to merge");
   if (out.empty()) throw ConfigError("", "--out", "required: the merged result directory");
-  // the cells of missing shards (--partial) come from the sweep the shards recorded
+  // the cells of missing shards (--partial) come from the sweep file the shards ran
   const harness::MethodRegistry& registry = methods::BuiltinMethods();
-  options.plan = [&](const nlohmann::json& resolved) {
-    return harness::ParseSweep(resolved, "sweep.json", registry,
-                               harness::BuiltinSweepResolvers(registry), AssetsDir(""));
+  options.plan = [&](const std::string& sweep_file) {
+    return harness::LoadSweepFile(sweep_file, registry, harness::BuiltinSweepResolvers(registry),
+                                  AssetsDir(""));
   };
   const harness::SweepResult r = harness::MergeResults(inputs, out, options);
   std::printf("merged %zu directories: %d cells (%d ok, %d diverged, %d failed)\n", inputs.size(),
@@ -77,7 +78,7 @@ int RunMergeCommand(Args args) {
   }
   if (!r.missing_shards.empty()) {
     std::string names;
-    for (const int i : r.missing_shards) names += " " + std::to_string(i);
+    for (const int i : r.missing_shards) names.append(1, ' ').append(std::to_string(i));
     std::printf("partial: shards%s missing; %d cells listed as not run\n", names.c_str(),
                 r.not_run);
   }

@@ -515,9 +515,10 @@ void ClearResults(const fs::path& dir) {
 }
 
 // The shards of one sweep that no input holds: refused without --partial; with it, the grid
-// entries of their cells (when `plan` expands the sweep and agrees with the inputs' ids).
+// entries of their cells (when `plan` expands the shards' sweep file and gives the inputs' ids
+// at their grid positions: the file unchanged).
 void MissingShards(const std::map<int, std::set<int>>& shards, const fs::path& index_file,
-                   const json& resolved, const std::set<std::string>& sweep_ids,
+                   const json& sweep_file, const std::set<std::string>& sweep_ids,
                    const MergeOptions& options, const json& input_grid, SweepResult* result,
                    std::vector<json>* missing_grid) {
   if (sweep_ids.size() != 1 || sweep_ids.begin()->empty() || shards.size() != 1) return;
@@ -541,12 +542,12 @@ void MissingShards(const std::map<int, std::set<int>>& shards, const fs::path& i
                           "not run");
   }
   result->missing_shards = missing;
-  if (!options.plan || !resolved.is_object()) return;
+  if (!options.plan || !sweep_file.is_string()) return;
   std::optional<Sweep> sweep;
   try {
-    sweep.emplace(options.plan(resolved));
+    sweep.emplace(options.plan(sweep_file.get<std::string>()));
   } catch (const std::exception&) {
-    return;  // the sweep no longer expands (another build): the shards are named only
+    return;  // the sweep file is gone or no longer expands: the shards are named only
   }
   const SweepGrid& grid = sweep->cells;
   // the expansion must give the inputs' ids at their grid positions
@@ -931,6 +932,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   SweepResult result;
   std::map<int, std::set<int>> shards;  // shard count -> indices given
   fs::path first_index;
+  json first_file;  // the sweep file the first input ran
 
   for (const fs::path& dir : inputs) {
     // the directory's sweep.json and the cells it lists
@@ -951,7 +953,10 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     merged_from.push_back(
         {{"dir", dir.string()}, {"sweep_id", sweep.sweep_id}, {"shard", sweep.shard}});
     for (fs::path& f : in.foreign) result.foreign.push_back(std::move(f));
-    if (first_index.empty()) first_index = dir / "sweep.json";
+    if (first_index.empty()) {
+      first_index = dir / "sweep.json";
+      first_file = sweep.file;
+    }
     const json& sh = sweep.shard;
     if (sh.is_object() && sh.value("count", json()).is_number_integer() &&
         sh.value("index", json()).is_number_integer()) {
@@ -1030,7 +1035,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   }
   // missing shards of one sweep: refused, or with --partial their cells listed as not run
   std::vector<json> missing_grid;
-  MissingShards(shards, first_index, first_sweep, sweep_ids, options, grid, &result, &missing_grid);
+  MissingShards(shards, first_index, first_file, sweep_ids, options, grid, &result, &missing_grid);
   // two different configurations under the same labels and seed would mix in one summary group
   std::map<std::string, const Kept*> by_labels;
   for (const auto& [id, k] : cells) {

@@ -154,9 +154,10 @@ struct MergeOptions {
   /// Shards of one sweep that no input holds are refused unless this is set; then the merged
   /// grid lists their cells as not run (when `plan` can expand the sweep).
   bool partial = false;
-  /// Expands a resolved sweep (sweep.json's `sweep`) into its grid, for the cells of missing
-  /// shards; unset, they are named by shard only.
-  std::function<Sweep(const nlohmann::json& resolved)> plan;
+  /// Loads the sweep file the shards ran (sweep.json's `file`), for the cells of missing shards
+  /// (used only when it gives the inputs' ids at their grid positions); unset, or when the file
+  /// is gone or changed, the missing shards are named only.
+  std::function<Sweep(const std::string& sweep_file)> plan;
 };
 
 /// Combines result directories (each with sweep.json and cells/) into `out`: the union of their

@@ -117,7 +117,8 @@ void CheckSummary(ResultDir* r, const ReadOptions& options) {
                         "disagrees with the cells: " + what +
                             "; --allow-invalid reads the cells and lists the disagreement");
     }
-    r->summary_problems.push_back(file + ": " + diff->first + ": " + what);
+    r->summary_problems.push_back(file + ": " + diff->first +
+                                  ": disagrees with the cells: " + what);
   }
   r->summary = std::move(derived);
   r->summary_json = std::move(derived_json);

@@ -51,7 +51,7 @@ expect 0 "" "$bin" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/merged"
 cmp -s "$work/merged/summary.json" "$work/full/summary.json" || fail "the merge of 3 shards differs from the full run"
 
 # --- 1. shards of different configurations: refused, naming the field; nothing written
-expect 2 "/config/episode/iterations: is 3 here and 2 in" \
+expect 2 "/config/episode/iterations: is 2 here and 3 in $work/s2_it3/cells/" \
   "$bin" merge "$work/s0" "$work/s1" "$work/s2_it3" --out "$work/mixed"
 grep -qF "the inputs ran different configurations" "$work/stderr" || fail "merge of mixed configurations: $(cat "$work/stderr")"
 [[ -e $work/mixed ]] && fail "a refused merge created its output"
@@ -123,7 +123,6 @@ for f in sorted(glob.glob(sys.argv[1] + "/*.json")):
     if d["labels"]["method"] == "pd":
         d["labels"]["method"] = "oracle"
         json.dump(d, open(f, "w"), indent=1)
-        print(d["id"])
         break
 PY
 expect 0 "" "$bin" run --sweep "$tiny" --out "$work/relabelled" --resume --jobs 1
