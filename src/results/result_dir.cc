@@ -34,22 +34,19 @@ std::string Brief(const json& v) {
   return s;
 }
 
-// the first difference of two JSON values below `path`: (path, "a vs b"), numbers exactly
+// the first difference of stored JSON `a` from derived `b` below `path`: (path, what), numbers
+// exactly, keys `a` lacks skipped
 std::optional<std::pair<std::string, std::string>> FirstDifference(const json& a, const json& b,
                                                                    const std::string& path) {
   if (a.is_number() && b.is_number()) {
     if (a.get<double>() == b.get<double>()) return std::nullopt;
   } else if (a.is_object() && b.is_object()) {
-    std::set<std::string> keys;
-    for (const auto& [k, v] : a.items()) keys.insert(k);
-    for (const auto& [k, v] : b.items()) keys.insert(k);
-    for (const std::string& k : keys) {
-      if (!a.contains(k) || !b.contains(k)) {
-        return std::pair{path + "/" + k, a.contains(k)
-                                             ? "is " + Brief(a.at(k)) + ", the cells have none"
-                                             : "is absent, the cells give " + Brief(b.at(k))};
-      }
-      if (auto d = FirstDifference(a.at(k), b.at(k), path + "/" + k)) return d;
+    // what the stored summary states must be what the cells give; what it leaves out (a
+    // summary of fewer fields) states nothing
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k))
+        return std::pair{path + "/" + k, "is " + Brief(v) + ", the cells have none"};
+      if (auto d = FirstDifference(v, b.at(k), path + "/" + k)) return d;
     }
     return std::nullopt;
   } else if (a.is_array() && b.is_array()) {

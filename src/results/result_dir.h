@@ -87,8 +87,8 @@ SummaryDocument DeriveSummary(ResultDir& dir, const nlohmann::json& sweep_name,
                               const nlohmann::json& sweep_id);
 
 /// The first difference between two summaries (groups matched by their labels, cell lists by
-/// id; numbers exactly): its path ("/groups/<robot method load noise>/metrics/<m>/mean") and
-/// what differs; nullopt when they agree.
+/// id; numbers exactly; a field `stored` leaves out is no difference): its path ("/groups/<robot
+/// method load noise>/metrics/<m>/mean") and what differs; nullopt when they agree.
 std::optional<std::pair<std::string, std::string>> SummaryDifference(const nlohmann::json& stored,
                                                                      const nlohmann::json& derived);
 
