@@ -612,6 +612,7 @@ TEST_F(SweepTest, MergeRejectsConflictsAndPrefersFinishedCopies) {
   doc["error"] = "an earlier failure";
   doc["metrics"] = json::object();
   WriteFileAtomic(cell_b, doc.dump());
+  fs::remove(dir_ / "b" / "summary.json");  // else it disagrees with the edited cell
   for (const auto& inputs : {std::vector<fs::path>{dir_ / "a", dir_ / "b"},
                              std::vector<fs::path>{dir_ / "b", dir_ / "a"}}) {
     fs::remove_all(dir_ / "out");
@@ -652,7 +653,10 @@ TEST_F(SweepTest, MergeRejectsOneCellUnderTwoConfigurations) {
     MergeResults({dir_ / "a", dir_ / "b"}, dir_ / "out");
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("first difference at config/episode/duration"),
+    // one group, two configurations: named by the first differing field
+    EXPECT_NE(std::string(e.what()).find("/config/episode/duration: is "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("the inputs ran different configurations"),
               std::string::npos)
         << e.what();
   }
