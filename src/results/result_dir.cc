@@ -100,7 +100,8 @@ void CheckSummary(ResultDir* r, const ReadOptions& options) {
   SummaryDocument derived = DeriveSummary(*r, sweep_name, sweep_id);
   json derived_json = derived.ToJson();
   std::optional<std::pair<std::string, std::string>> diff;
-  if (r->index && !r->index->sweep_id.is_null() && r->index->sweep_id != sweep_id) {
+  if (r->index && !r->index->sweep_id.is_null() && !sweep_id.is_null() &&
+      r->index->sweep_id != sweep_id) {
     diff = std::pair{std::string("/sweep_id"),
                      "is " + Brief(sweep_id) + ", sweep.json says " + Brief(r->index->sweep_id)};
   }

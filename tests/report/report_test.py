@@ -556,11 +556,10 @@ def make_baseline_pair(results, work):
             c["metrics"]["summary"]["tracking_error"] = v
             values.append(v)
             json.dump(c, open(os.path.join(d, "cells", c["id"] + ".json"), "w"))
-        g = copy.deepcopy(group)
-        mean = sum(values) / len(values)
-        g["metrics"]["tracking_error"] = {"mean": mean, "std": 0.0, "ci95": [mean, mean], "n": 5}
-        s = {"schema_version": 2, "sweep": "synthetic", "groups": [g],
-             "counts": {"ok": 5, "diverged": 0, "failed": 0, "total": 5}, "failed": [], "diverged": []}
+        # a summary that states no group: the report computes every number from the cells (and
+        # refuses a summary whose stated numbers disagree with them)
+        s = {"schema_version": 2, "sweep": "synthetic", "groups": [],
+             "counts": {"ok": 5, "diverged": 0, "failed": 0, "total": 5}}
         json.dump(s, open(os.path.join(d, "summary.json"), "w"))
         dirs.append(d)
     return dirs, proto
@@ -621,6 +620,10 @@ def check_baseline(adaptbench, results, work):
         if c["labels"]["method"] == "lwpr" and c["status"] == "ok" and isinstance(v, (int, float)):
             c["metrics"]["summary"]["tracking_error"] = 3 * v
             json.dump(c, open(f, "w"))
+    # the groups' numbers come from the edited cells (a stale summary.json would be refused)
+    s = json.load(open(os.path.join(planted, "summary.json")))
+    s["groups"] = []
+    json.dump(s, open(os.path.join(planted, "summary.json"), "w"))
     out = os.path.join(work, "cmp_planted")
     r = run([adaptbench, "report", planted, "--baseline", results, "--out", out])
     if check(r.returncode == 0, f"planted x3: exit {r.returncode} {r.stderr}"):
