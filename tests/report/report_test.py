@@ -910,38 +910,58 @@ def check_censored_adaptation(adaptbench, results, work):
     shutil.rmtree(d, ignore_errors=True)
     shutil.copytree(results, d, ignore=shutil.ignore_patterns("report*"))
     summary = json.load(open(os.path.join(d, "summary.json")))
+    index = json.load(open(os.path.join(d, "sweep.json")))
     files = sorted(glob.glob(os.path.join(d, "cells", "*.json")))
-    cells = [json.load(open(f)) for f in files]
-    robot = cells[0]["labels"]["robot"]
-    lwpr = [c for c in cells if c["labels"]["robot"] == robot and c["labels"]["method"] == "lwpr"]
+    cells = {f: json.load(open(f)) for f in files}
+    robot = next(iter(cells.values()))["labels"]["robot"]
+    lwpr = sorted((c for c in cells.values() if c["labels"]["robot"] == robot
+                   and c["labels"]["method"] == "lwpr"), key=lambda c: c["seed"])
     group = next(g for g in summary["groups"] if g["robot"] == robot and g["method"] == "lwpr")
     load, noise = group["load"], group["noise"]
+    check(len(lwpr) == 2 and all(c["labels"]["load"] == load for c in lwpr),
+          "the smoke sweep has two lwpr seeds per robot")
 
-    def metric(mean, n):
-        return {"mean": mean, "std": 0.0, "ci95": None, "n": n}
+    # the cells are what the report reads: each gets one switch after its first segment, with
+    # the adaptation the case needs (a summary.json that states no group makes no claim)
+    def switched(c, t, censored):
+        first = c["metrics"]["segments"][0]
+        seg = copy.deepcopy(first)
+        seg.update({"start": first["end"] / 2, "context": 1, "adaptation_time": t, "censored": censored,
+                    "before": {"context": 0, "settled_error": first.get("settled_error")},
+                    "switch_error_ratio": 1.5, "settling_time": t, "settling_censored": censored})
+        first["end"] = seg["start"]
+        c["metrics"]["segments"] = [first, seg]
+        c["metrics"]["summary"].update({"adaptation_time": t, "adaptation_censored": int(censored),
+                                        "adaptation_censored_at": t if censored else None,
+                                        "adaptation_recovered": 0.0 if censored else 1.0,
+                                        "switch_error_ratio": 1.5})
+        return c
 
+    added = []
     # two more learned methods (copies of lwpr's cells): both recovered on every switch
     for name, t in (("lwpr-b", 3.0), ("lwpr-c", 4.0)):
         for c in lwpr:
-            c2 = copy.deepcopy(c)
+            c2 = switched(copy.deepcopy(c), t, False)
             c2["labels"]["method"] = name
             c2["id"] = f"{(int(c['id'], 16) + (1 if name == 'lwpr-b' else 2) * 0x1000):016x}"[-16:]
-            json.dump(c2, open(os.path.join(d, "cells", c2["id"] + ".json"), "w"))
-        g2 = copy.deepcopy(group)
-        g2["method"] = name
-        g2["metrics"]["adaptation_time"] = metric(t, 2)
-        g2["metrics"]["adaptation_recovered"] = metric(1.0, 2)
-        summary["groups"].append(g2)
+            added.append(c2)
     # lwpr: the smallest mean over its recovered switches, but 1 of 2 never recovered
-    group["metrics"]["adaptation_time"] = metric(0.5, 1)
-    group["metrics"]["adaptation_recovered"] = metric(0.5, 2)
-    group["metrics"]["adaptation_censored_at"] = metric(20.0, 1)
+    switched(lwpr[0], 0.5, False)
+    switched(lwpr[1], 20.0, True)
     # on the other robot lwpr never recovered: no mean at all, "> 48 s"
     other = [g for g in summary["groups"] if g["robot"] != robot and g["method"] == "lwpr"]
-    for g in other:
-        g["metrics"]["adaptation_time"] = metric(None, 0)
-        g["metrics"]["adaptation_recovered"] = metric(0.0, 2)
-        g["metrics"]["adaptation_censored_at"] = metric(48.0, 2)
+    for c in cells.values():
+        if c["labels"]["robot"] != robot and c["labels"]["method"] == "lwpr":
+            switched(c, 48.0, True)
+    for f, c in cells.items():
+        json.dump(c, open(f, "w"))
+    for c in added:
+        json.dump(c, open(os.path.join(d, "cells", c["id"] + ".json"), "w"))
+        index["cells"].append(c["id"])
+    json.dump(index, open(os.path.join(d, "sweep.json"), "w"))
+    summary["groups"] = []
+    for k in ("ok", "total"):
+        summary["counts"][k] += len(added)
     json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
     out = os.path.join(d, "report")
     page = check_report(adaptbench, d, out)
