@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libbullet-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libosmesa6-dev libpng-dev liblbfgspp-dev libnanoflann-dev
+  libosmesa6-dev libpng-dev liblbfgspp-dev libnanoflann-dev libsqlite3-dev zlib1g-dev sqlite3
   python3 python3-jsonschema valgrind clang-format ccache
   chromium
 )

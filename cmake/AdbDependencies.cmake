@@ -5,6 +5,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(Threads REQUIRED)
+# the result store (src/results/store.h) and the series files' coding (series_file.h)
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # Bullet in double precision: one target owns the choice. pkg-config's bullet-float64 adds
 # -DBT_USE_DOUBLE_PRECISION and links the -float64 libraries; mixing the define with the float

@@ -23,6 +23,10 @@ int RunSweepCommand(Args args);
 /// `adaptbench merge DIR... --out OUT`: combines result directories (shards) into one.
 int RunMergeCommand(Args args);
 
+/// `adaptbench index DIR`: rebuilds DIR/results.sqlite from DIR/cells/ (results/store.h). Exit 0
+/// rebuilt, 1 some cell files invalid (left out), 2 bad input.
+int RunIndexCommand(Args args);
+
 /// `adaptbench snapshot --robot NAME --out FILE.png [--q ...] [--payload ...]`: draws one pose
 /// of a robot with the offscreen renderer.
 int RunSnapshotCommand(Args args);

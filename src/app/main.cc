@@ -24,6 +24,8 @@ constexpr Command kCommands[] = {
     {"demo", "simulate both arms briefly and print the figures", adb::app::RunDemo},
     {"run", "run a sweep (robot x method x load x noise x seed)", adb::app::RunSweepCommand},
     {"merge", "combine result directories (shards) into one", adb::app::RunMergeCommand},
+    {"index", "rebuild a result directory's store (results.sqlite) from its cells",
+     adb::app::RunIndexCommand},
     {"compare", "compare two result sets or benchmark files (regression gate)",
      adb::app::RunCompareCommand},
     {"history", "the page of the nightlies' metrics and benchmarks over commits",

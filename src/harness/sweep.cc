@@ -29,6 +29,8 @@
 #include "common/json_io.h"
 #include "common/terminal.h"
 #include "results/result_dir.h"
+#include "results/series_file.h"
+#include "results/store.h"
 #include "results/summary.h"
 
 #ifndef ADB_CXX_FLAGS
@@ -142,6 +144,7 @@ std::optional<CellDocument> ReadFinishedCell(const fs::path& path, const SweepCe
     for (const std::string& rel : doc.SnapshotFiles(path.string())) {
       if (!fs::is_regular_file(path.parent_path().parent_path() / rel, ec)) return std::nullopt;
     }
+    results::CheckSeriesFile(path, doc);
   } catch (const ConfigError&) {
     return std::nullopt;
   }
@@ -452,8 +455,12 @@ void ClaimOutDir(const fs::path& dir, const SweepOptions& options) {
             " cell files): --resume keeps the finished cells of this sweep and runs the rest, "
             "--overwrite deletes them and starts afresh");
   }
-  for (const fs::path& c : cells) fs::remove(c);
+  for (const fs::path& c : cells) {
+    fs::remove(c);
+    fs::remove(fs::path(c).replace_extension(".series"), ec);
+  }
   fs::remove(dir / "summary.json", ec);
+  results::RemoveStore(dir);
 }
 
 // With --resume, the cell files of another configuration (not in this sweep's grid) are moved
@@ -471,6 +478,9 @@ int SetAsideForeignCells(const fs::path& dir, const SweepGrid& grid, fs::path* w
     *where = dir / "set_aside";
     fs::create_directories(*where);
     fs::rename(f, *where / f.filename());
+    const fs::path series = fs::path(f).replace_extension(".series");
+    std::error_code ec;
+    if (fs::exists(series, ec)) fs::rename(series, *where / series.filename());
     ++moved;
   }
   return moved;
@@ -620,6 +630,11 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
       todo.push_back(k);
     }
   }
+  // the result store agrees with cells/ (a killed run may have left a file without its row)
+  results::RepairStore(options.out_dir);
+  results::ResultStore store(options.out_dir);
+  std::mutex store_mu;
+
   // longest expected first
   const std::vector<double> expected = ExpectedCosts(costs);
   std::vector<double> todo_cost(todo.size());
@@ -689,7 +704,12 @@ SweepResult RunSweep(const Sweep& sweep, const CellRunner& runner, const SweepOp
         const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
         auto doc = std::make_unique<CellDocument>(
             MakeCellDocument(cell, outcome, run_meta, start, wall_s));
-        WriteFileAtomic(cells_dir / (cell.spec.id + ".json"), Pretty(doc->ToJson()));
+        // the series file, the cell file, then the cell's row in the store
+        results::WriteCellFiles(cells_dir, doc.get());
+        {
+          const std::lock_guard lock(store_mu);
+          store.Put(*doc);
+        }
         docs[k] = std::move(doc);
         finished[k] = 1;
         {
@@ -755,6 +775,26 @@ SweepResult RunSweepFile(const fs::path& sweep_file, const MethodRegistry& regis
   const Sweep sweep = LoadSweepFile(sweep_file, registry, resolvers, assets_dir);
   CheckOutDir(options.out_dir);
   return RunSweep(sweep, runner, options);
+}
+
+// merge: the merged result store, built from the inputs' stores (their rows copied, the cell
+// files not read again); each input gives the cells the merge kept from it
+template <typename KeptCells>
+void MergeCellStores(const std::vector<fs::path>& inputs, const std::vector<std::string>& order,
+                     const KeptCells& cells, const fs::path& out) {
+  std::vector<results::StoreSource> sources;
+  for (const fs::path& dir : inputs) sources.push_back({dir, {}});
+  results::StoreSource unmatched;  // (none expected) rows made from the documents
+  for (const std::string& id : order) {
+    const auto& k = cells.at(id);
+    const fs::path from = k.file.parent_path().lexically_normal();
+    const auto source = std::find_if(sources.begin(), sources.end(), [&](const auto& s) {
+      return (s.dir / "cells").lexically_normal() == from;
+    });
+    (source != sources.end() ? source->cells : unmatched.cells).push_back(&k.doc);
+  }
+  if (!unmatched.cells.empty()) sources.push_back(std::move(unmatched));
+  results::MergeStores(out, sources);
 }
 
 SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& out) {
@@ -829,7 +869,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
         have = std::move(k);
       } else if (!have_failed && !new_failed &&
                  (have.doc.status != k.doc.status || have.doc.metrics != k.doc.metrics ||
-                  have.doc.series != k.doc.series)) {
+                  !results::SameSeries(have.file, have.doc, k.file, k.doc))) {
         throw ConfigError(k.file.string(), "",
                           "conflicts with " + have.file.string() +
                               ": the same cell with different results (sweeps " +
@@ -896,7 +936,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
       fs::create_directories((out / rel).parent_path());
       WriteFileAtomic(out / rel, ReadTextFile(from / rel));
     }
-    WriteFileAtomic(cells_dir / (id + ".json"), k.text);
+    results::CopyCellFiles(k.file, k.doc, cells_dir);
     docs.push_back(k.doc);
     index.cells.push_back(id);
     Tally(k.doc, &result);
@@ -914,6 +954,7 @@ SweepResult MergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
     if (cells.count(na.at("id").get<std::string>()) == 0) index.not_applicable.push_back(na);
   }
   result.not_applicable = static_cast<int>(index.not_applicable.size());
+  MergeCellStores(inputs, order, cells, out);
   WriteFileAtomic(out / "sweep.json", Pretty(index.ToJson()));
   results::SummaryDocument summary = results::Summarize(docs, name, sweep_id);
   summary.not_applicable = results::NotApplicableGroups(index.not_applicable);

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/config_error.h"
+#include "results/series_file.h"
 
 namespace adb::report {
 
@@ -23,7 +24,17 @@ Results ReadResults(const std::filesystem::path& dir, bool allow_invalid) {
   r.unreadable = std::move(in.unreadable);
   r.not_run = std::move(in.not_run);
   r.cells.reserve(in.cells.size());
-  for (const results::CellFile& c : in.cells) r.cells.push_back(c.doc.ToJson());
+  for (const results::CellFile& c : in.cells) {
+    nlohmann::json cell = c.doc.ToJson();
+    try {
+      cell["series"] = results::LoadSeries(c.file, c.doc);
+    } catch (const ConfigError& e) {
+      if (!allow_invalid) throw;
+      r.unreadable.push_back({c.file.string(), e.what()});
+      continue;
+    }
+    r.cells.push_back(std::move(cell));
+  }
   if (r.cells.empty() && r.unreadable.empty()) {
     throw ConfigError((dir / "cells").string(), "", "no cell files");
   }

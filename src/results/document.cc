@@ -150,7 +150,29 @@ std::vector<std::string> ValidateCell(const json& cell) {
                          Checker::Brief(m.at("estimates")));
     }
   }
-  if (c.Need(cell, "", "series", IsObject, "an object")) {
+  if (cell.contains("series_file")) {
+    const json& f = cell.at("series_file");
+    if (c.Need(cell, "", "series_file", IsObject, "an object")) {
+      if (c.Need(f, "/series_file", "name", IsString, "a string")) {
+        const std::string name = f.at("name").get<std::string>();
+        if (name.empty() || name.find('/') != std::string::npos || name[0] == '.') {
+          problems.push_back("/series_file/name: must be a file name in cells/, got \"" + name +
+                             "\"");
+        }
+      }
+      c.Need(f, "/series_file", "bytes", IsNonNegativeInteger, "a non-negative integer");
+      c.Need(
+          f, "/series_file", "crc32",
+          [](const json& v) {
+            return v.is_string() && v.get<std::string>().size() == 8 &&
+                   v.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos;
+          },
+          "8 lowercase hex digits");
+    }
+    if (cell.contains("series")) {
+      problems.push_back("/series: must be absent when the cell names a series_file");
+    }
+  } else if (c.Need(cell, "", "series", IsObject, "an object")) {
     const json& s = cell.at("series");
     if (s.contains("t") && !s.at("t").is_array()) problems.push_back("/series/t: must be an array");
   }
@@ -229,9 +251,14 @@ json CellDocument::ToJson() const {
            {"status", status},
            {"error", ErrorJson(error)},
            {"metrics", metrics},
-           {"series", series},
            {"timing", timing},
            {"meta", meta}};
+  if (series_file) {
+    doc["series_file"] = {
+        {"name", series_file->name}, {"bytes", series_file->bytes}, {"crc32", series_file->crc32}};
+  } else {
+    doc["series"] = series;
+  }
   if (!snapshots.empty()) doc["snapshots"] = snapshots;
   if (!filmstrip.empty()) doc["filmstrip"] = filmstrip;
   if (!costs.is_null()) doc["costs"] = costs;
@@ -256,7 +283,14 @@ CellDocument CellDocument::FromJson(const json& doc, const std::string& file) {
   c.status = doc.at("status").get<std::string>();
   if (doc.at("error").is_string()) c.error = doc.at("error").get<std::string>();
   c.metrics = doc.at("metrics");
-  c.series = doc.at("series");
+  if (doc.contains("series_file")) {
+    const json& f = doc.at("series_file");
+    c.series_file =
+        SeriesFileRef{f.at("name").get<std::string>(), f.at("bytes").get<std::uint64_t>(),
+                      f.at("crc32").get<std::string>()};
+  } else {
+    c.series = doc.at("series");
+  }
   c.snapshots = doc.value("snapshots", json::array());
   if (doc.contains("filmstrip") && doc.at("filmstrip").is_string()) {
     c.filmstrip = doc.at("filmstrip").get<std::string>();

@@ -36,6 +36,14 @@ struct CellLabels {
   bool operator==(const CellLabels&) const = default;
 };
 
+/// The series file a cell names (series_file.h): "<id>.series" beside the cell's JSON.
+struct SeriesFileRef {
+  std::string name;         ///< the file name, in the cell's directory
+  std::uint64_t bytes = 0;  ///< its size
+  std::string crc32;        ///< CRC-32 of the whole file, 8 lowercase hex digits
+  bool operator==(const SeriesFileRef&) const = default;
+};
+
 /// One cell file. The JSON members are the parts whose layout belongs to their writers (the
 /// episode's metrics and series, the runner's timing, the build's metadata).
 struct CellDocument {
@@ -51,8 +59,11 @@ struct CellDocument {
   /// (metric_registry.h)}, ...}; continuous estimates (harness/recorders.h, EstimateRecorder).
   nlohmann::json metrics = nlohmann::json::object();
   /// Decimated time series; "estimates": {name: {"unit", "estimate", "truth"}} for methods that
-  /// estimate continuous quantities.
+  /// estimate continuous quantities. Inline only in cells written before series files (or by
+  /// hand); empty when `series_file` is set. Read them with LoadSeries (series_file.h).
   nlohmann::json series = nlohmann::json::object();
+  /// The file that holds the series (written as "series_file" instead of "series").
+  std::optional<SeriesFileRef> series_file;
   /// [{"file", "t", "label", "iteration"}], files relative to the result directory; written only
   /// when not empty.
   nlohmann::json snapshots = nlohmann::json::array();

@@ -236,13 +236,16 @@ grep -qF "$finished kept from an earlier run" "$work/stdout" || fail "resume aft
 
 python3 "$src/tests/harness/validate_schema.py" "$work/full" "$work/merged" "$work/resumed" ||
   fail "outputs do not validate against assets/schema"
-python3 - "$work" <<'EOF' || fail "result sets differ"
+python3 - "$work" "$src/tests/results" <<'EOF' || fail "result sets differ"
 import json, pathlib, sys
 work = pathlib.Path(sys.argv[1])
+sys.path.insert(0, sys.argv[2])
+from read_series import load_series
 def cells(d):
     out = {}
     for p in sorted((work / d / "cells").glob("*.json")):
         doc = json.loads(p.read_text())
+        doc["series"] = load_series(p)
         out[doc["id"]] = json.dumps({k: doc[k] for k in ("config", "status", "error", "metrics", "series")},
                                     sort_keys=True)
     return out

@@ -53,8 +53,10 @@ numbers() {
   python3 -c '
 import json, pathlib, sys
 d = pathlib.Path(sys.argv[1])
-print(json.dumps({f.stem: [json.loads(f.read_text())[k] for k in ("status", "metrics", "series")]
-                  for f in sorted((d / "cells").glob("*.json"))}, sort_keys=True))' "$1"
+sys.path.insert(0, sys.argv[2])
+from read_series import load_series
+print(json.dumps({f.stem: [json.loads(f.read_text())[k] for k in ("status", "metrics")] + [load_series(f)]
+                  for f in sorted((d / "cells").glob("*.json"))}, sort_keys=True))' "$1" "$src/tests/results"
 }
 
 # --- a run with snapshots

@@ -22,6 +22,9 @@ import shutil
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "results"))
+from read_series import load_series  # noqa: E402
+
 FAILURES = []
 
 
@@ -708,6 +711,9 @@ def check_estimates_and_snapshots(adaptbench, results, work):
                   and json.load(open(f))["labels"]["method"] == "lwpr"
                   and json.load(open(f))["labels"]["robot"] == "arm3")
     cell = json.load(open(victim))
+    # the series inline (a cell may hold them so, instead of in its series file)
+    cell["series"] = load_series(victim)
+    cell.pop("series_file", None)
     t = cell["series"]["t"]
     n = len(t)
     cell["series"]["context"] = [0 if i < n // 2 else 1 for i in range(n)]

@@ -1,6 +1,6 @@
 adb_add_test(results_test
   SOURCES document_test.cc result_dir_test.cc summary_test.cc metric_registry_test.cc
-          summary_switches_test.cc bounds_test.cc
+          summary_switches_test.cc bounds_test.cc series_file_test.cc store_test.cc
   DEPS adb::results
   LABELS results)
 
@@ -14,4 +14,13 @@ if(TARGET adaptbench AND CMAKE_BUILD_TYPE STREQUAL "Release")
                    $<TARGET_FILE:adaptbench> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/intervals_sweep_work)
   set_tests_properties(results_intervals_sweep PROPERTIES LABELS "results;cli" TIMEOUT 900)
+endif()
+
+# SIGKILL during run at 10 random points of the smoke sweep: the store and the cell files agree
+# after --resume
+if(TARGET adaptbench)
+  add_test(NAME results_store_kill
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/store_kill_test.sh $<TARGET_FILE:adaptbench>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/store_kill_work)
+  set_tests_properties(results_store_kill PROPERTIES LABELS "results;cli" TIMEOUT 600)
 endif()
