@@ -6,7 +6,10 @@
 /// of several result directories into one.
 ///
 /// A result directory holds
-/// - `cells/<id>.json`: one cell (assets/schema/cell.schema.json);
+/// - `cells/<id>.json`: one cell (assets/schema/cell.schema.json), and `cells/<id>.series`, its
+///   time series (results/series_file.h);
+/// - `results.sqlite`: the index of the cells and their scalar metrics (results/store.h), put
+///   after each cell's files, repaired by --resume, built from the inputs' stores by a merge;
 /// - `summary.json`: the aggregate over seeds (assets/schema/summary.schema.json);
 /// - `sweep.json`: the resolved sweep, its grid and which cells this directory holds;
 /// - `snapshots/<id>/`: the pictures of the cells the sweep's `snapshots` select (snapshots.h).

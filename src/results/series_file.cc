@@ -142,8 +142,8 @@ class Encoder {
       PutVarint(v.size(), &tree_);
       std::uint64_t prev = 0;
       for (const json& x : v) {
-        const std::uint64_t u = all_int ? static_cast<std::uint64_t>(x.get<std::int64_t>())
-                                        : x.get<std::uint64_t>();
+        const std::uint64_t u =
+            all_int ? static_cast<std::uint64_t>(x.get<std::int64_t>()) : x.get<std::uint64_t>();
         PutVarint(ZigZag(static_cast<std::int64_t>(u - prev)), &ints_);
         prev = u;
       }
@@ -398,7 +398,8 @@ std::uint64_t CheckHeader(const std::string& bytes, const std::string& file) {
   const std::uint64_t payload = Get64(bytes.data() + 16);
   if (payload != bytes.size() - kSeriesHeaderBytes) {
     throw ConfigError(file, "",
-                      "the header says " + std::to_string(payload) + " payload bytes, the file has " +
+                      "the header says " + std::to_string(payload) +
+                          " payload bytes, the file has " +
                           std::to_string(bytes.size() - kSeriesHeaderBytes) + " (truncated?)");
   }
   if (Get32(bytes.data() + 32) != Crc32(bytes.data() + kSeriesHeaderBytes, payload)) {

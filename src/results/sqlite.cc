@@ -55,9 +55,7 @@ Statement& Statement::Bind(int i, double v) {
   Check(sqlite3_bind_double(stmt_, i, v), "bind");
   return *this;
 }
-Statement& Statement::Bind(int i, std::optional<double> v) {
-  return v ? Bind(i, *v) : BindNull(i);
-}
+Statement& Statement::Bind(int i, std::optional<double> v) { return v ? Bind(i, *v) : BindNull(i); }
 Statement& Statement::BindNull(int i) {
   Check(sqlite3_bind_null(stmt_, i), "bind");
   return *this;

@@ -110,9 +110,9 @@ void RemoveStore(const std::filesystem::path& dir);
 
 /// What a repair or rebuild changed.
 struct StoreRepair {
-  int added = 0;     ///< valid cell files that had no row (or another one): rows put
-  int removed = 0;   ///< rows without a valid cell file: removed
-  int kept = 0;      ///< rows that matched their file
+  int added = 0;    ///< valid cell files that had no row (or another one): rows put
+  int removed = 0;  ///< rows without a valid cell file: removed
+  int kept = 0;     ///< rows that matched their file
   std::vector<UnreadableCell> invalid;  ///< cell files that are not valid (no row kept)
 };
 

@@ -199,7 +199,7 @@ cp -r "$work/full" "$work/edited"
 expect 0 "" "$bin" run --sweep "$work/tiny3.json" --out "$work/edited" --jobs 2 --resume
 grep -qF "set aside: 6 cell files of another configuration, moved to $work/edited/set_aside" \
   "$work/stdout" || fail "resume of an edited sweep did not set the old cells aside: $(cat "$work/stdout")"
-[[ $(ls "$work/edited/cells" | wc -l) -eq 6 ]] || fail "cells/ of the edited sweep: $(ls "$work/edited/cells")"
+[[ $(ls "$work/edited/cells" | grep -c "\.json$") -eq 6 ]] || fail "cells/ of the edited sweep: $(ls "$work/edited/cells")"
 # --- SIGINT: no new cell, the finished ones summarised, exit 130, the resume command printed
 python3 - "$sweeps/tiny.json" "$work/long.json" <<'PY'
 import json, sys
@@ -236,6 +236,24 @@ grep -qF "$finished kept from an earlier run" "$work/stdout" || fail "resume aft
 
 python3 "$src/tests/harness/validate_schema.py" "$work/full" "$work/merged" "$work/resumed" ||
   fail "outputs do not validate against assets/schema"
+for d in full merged resumed s0 s1; do
+  python3 "$src/tests/results/check_store.py" "$work/$d" >/dev/null ||
+    fail "$d: results.sqlite and the cell files disagree"
+done
+# adaptbench index rebuilds the merged store from cells/: the same rows
+cp "$work/merged/results.sqlite" "$work/merged.sqlite"
+expect 0 "" "$bin" index "$work/merged"
+python3 - "$work/merged.sqlite" "$work/merged/results.sqlite" <<'PY' || fail "index: the rebuilt store differs from the merged one"
+import sqlite3, sys
+def rows(f):
+    db = sqlite3.connect(f)
+    return [sorted(db.execute(f"SELECT * FROM {t}"), key=repr)
+            for t in ("cells", "metrics", "iteration_metrics", "segment_metrics")]
+a, b = rows(sys.argv[1]), rows(sys.argv[2])
+assert a == b, [len(x) for x in a] + [len(x) for x in b]
+assert len(a[0]) == 6, len(a[0])
+PY
+expect 2 "no such result directory" "$bin" index "$work/nowhere"
 python3 - "$work" "$src/tests/results" <<'EOF' || fail "result sets differ"
 import json, pathlib, sys
 work = pathlib.Path(sys.argv[1])

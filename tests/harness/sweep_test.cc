@@ -25,6 +25,7 @@
 #include "common/config_error.h"
 #include "common/json_io.h"
 #include "results/result_dir.h"
+#include "results/series_file.h"
 #include "sweep_fakes.h"
 
 namespace adb::harness {
@@ -66,14 +67,16 @@ std::map<std::string, json> ResultSet(const fs::path& dir) {
   std::map<std::string, json> out;
   for (const auto& e : fs::directory_iterator(dir / "cells")) {
     const std::string name = e.path().filename().string();
-    if (name[0] == '.') continue;
+    if (name[0] == '.' || e.path().extension() != ".json") continue;
     const json doc = ReadJsonFile(e.path());
     EXPECT_EQ(name, doc.at("id").get<std::string>() + ".json");
+    const json series =
+        results::LoadSeries(e.path(), results::CellDocument::FromJson(doc, e.path().string()));
     out[doc.at("id")] = {{"config", doc.at("config")},
                          {"status", doc.at("status")},
                          {"error", doc.at("error")},
                          {"metrics", doc.at("metrics")},
-                         {"series", doc.at("series")}};
+                         {"series", series}};
   }
   return out;
 }
@@ -97,7 +100,8 @@ TEST_F(SweepTest, WritesOneCompleteFilePerCell) {
   EXPECT_EQ(r.ExitCode(), 0);
   EXPECT_TRUE(TempFiles(dir_ / "out").empty());
   for (const SweepCell& c : sweep.cells) {
-    const json doc = ReadJsonFile(dir_ / "out" / "cells" / (c.spec.id + ".json"));
+    const fs::path file = dir_ / "out" / "cells" / (c.spec.id + ".json");
+    const json doc = ReadJsonFile(file);
     EXPECT_EQ(doc.at("schema_version"), kSchemaVersion);
     EXPECT_EQ(doc.at("id"), c.spec.id);
     EXPECT_EQ(doc.at("config"), c.spec.config);
@@ -107,7 +111,9 @@ TEST_F(SweepTest, WritesOneCompleteFilePerCell) {
     EXPECT_TRUE(doc.at("error").is_null());
     const CellOutcome expected = FakeOutcome(c.spec);
     EXPECT_EQ(doc.at("metrics"), expected.metrics);
-    EXPECT_EQ(doc.at("series"), expected.series);
+    EXPECT_FALSE(doc.contains("series"));  // in the series file the cell names
+    EXPECT_EQ(results::LoadSeries(file, results::CellDocument::FromJson(doc, file.string())),
+              expected.series);
     EXPECT_EQ(doc.at("timing"), expected.timing);
     const json& meta = doc.at("meta");
     EXPECT_EQ(meta.at("schema_version"), kSchemaVersion);

@@ -46,8 +46,8 @@ json SampleSeries() {
                1e-310,
                0.1};
   s["mixed"] = json::array({1, -2, 3.5, nullptr, true, "x", json::array({1.0, 2.0})});
-  s["unsigned"] = json::array({std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(),
-                               std::uint64_t{5}});
+  s["unsigned"] =
+      json::array({std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(), std::uint64_t{5}});
   s["signed"] = json::array({std::numeric_limits<std::int64_t>::min(), std::int64_t{0},
                              std::numeric_limits<std::int64_t>::max(), std::int64_t{-1}});
   s["estimates"] = {{"mass", {{"unit", "kg"}, {"estimate", t}, {"truth", nullptr}}}};
@@ -159,13 +159,15 @@ class SeriesCellFiles : public ::testing::Test {
     CellDocument d;
     d.id = "00000000000000aa";
     d.labels = {"arm3", "pd", "a", "0"};
-    d.config = {{"robot", json::object()}, {"method", json::object()},
-                {"load", json::object()},  {"noise", json::object()},
+    d.config = {{"robot", json::object()},
+                {"method", json::object()},
+                {"load", json::object()},
+                {"noise", json::object()},
                 {"episode", json::object()}};
     d.metrics = {{"summary", {{"nmse", 0.5}}}};
     d.series = SampleSeries();
-    d.meta = {{"adaptbench_version", "0"}, {"compiler", ""},    {"cxx_flags", ""},
-              {"build_type", ""},          {"start_time", ""},  {"git", json::object()},
+    d.meta = {{"adaptbench_version", "0"}, {"compiler", ""},   {"cxx_flags", ""},
+              {"build_type", ""},          {"start_time", ""}, {"git", json::object()},
               {"host", nullptr},           {"duration_s", 0.0}};
     return d;
   }
@@ -237,7 +239,8 @@ TEST_F(SeriesCellFiles, ACellWithSeriesInlineStillReads) {
   bad.erase("series");
   bad["series_file"] = {{"name", "../x.series"}, {"bytes", 1}, {"crc32", "0000000g"}};
   ASSERT_EQ(ValidateCell(bad).size(), 2u);
-  EXPECT_EQ(ValidateCell(bad)[1], "/series_file/crc32: must be 8 lowercase hex digits, got \"0000000g\"");
+  EXPECT_EQ(ValidateCell(bad)[1],
+            "/series_file/crc32: must be 8 lowercase hex digits, got \"0000000g\"");
 }
 
 }  // namespace

@@ -45,6 +45,22 @@ done
   fail "the final --resume failed: $(cat "$work/stderr")"
 python3 "$check" "$out" || fail "after --resume the store and the cell files disagree"
 python3 "$check" "$work/whole" || fail "the whole run's store and cell files disagree"
+# the window between a cell's files and its row is short: a kill inside it, made by hand (a row
+# deleted), and a cell file lost after its row was put; --resume repairs both
+python3 - "$out" <<'PY'
+import sqlite3, sys
+db = sqlite3.connect(f"{sys.argv[1]}/results.sqlite")
+(victim,) = db.execute("SELECT id FROM cells ORDER BY id LIMIT 1").fetchone()
+for t, col in (("metrics", "cell_id"), ("iteration_metrics", "cell_id"), ("segment_metrics", "cell_id"), ("cells", "id")):
+    db.execute(f"DELETE FROM {t} WHERE {col} = ?", (victim,))
+db.commit()
+PY
+lost=$(ls "$out/cells" | grep -m1 '\.json$')
+rm "$out/cells/$lost"
+python3 "$check" "$out" >/dev/null 2>&1 && fail "check_store.py does not see a missing row or a lost file"
+"$bin" run --sweep "$sweep" --out "$out" --jobs 2 --resume >"$work/stdout" 2>"$work/stderr" ||
+  fail "--resume after a lost row failed: $(cat "$work/stderr")"
+python3 "$check" "$out" || fail "after --resume of a lost row and a lost file the store and the cell files disagree"
 # and the same rows as the run that was never killed (except when and how long)
 python3 - "$work/whole" "$out" <<'PY' || fail "the resumed store differs from the whole run's"
 import sqlite3, sys

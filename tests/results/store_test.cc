@@ -34,15 +34,15 @@ CellDocument Cell(const std::string& id, std::uint64_t seed, const std::string& 
   d.status = status;
   if (status != "ok") d.error = "why";
   // a value whose bits a decimal print would not keep at 15 digits
-  d.metrics = {{"summary", {{"nmse", 0.1 * static_cast<double>(seed) + 1e-17}, {"gone", nullptr}}},
-               {"per_iteration",
-                {{{"iteration", 0}, {"nmse", {0.5, 0.25}}, {"task_space_error", 0.125}}}},
-               {"segments",
-                {{{"start", 0.0}, {"payload", "none"}, {"censored", nullptr}},
-                 {{"start", 48.0},
-                  {"adaptation_time", 1.5},
-                  {"censored", false},
-                  {"before", {{"settled_error", 0.01}}}}}}};
+  d.metrics = {
+      {"summary", {{"nmse", 0.1 * static_cast<double>(seed) + 1e-17}, {"gone", nullptr}}},
+      {"per_iteration", {{{"iteration", 0}, {"nmse", {0.5, 0.25}}, {"task_space_error", 0.125}}}},
+      {"segments",
+       {{{"start", 0.0}, {"payload", "none"}, {"censored", nullptr}},
+        {{"start", 48.0},
+         {"adaptation_time", 1.5},
+         {"censored", false},
+         {"before", {{"settled_error", 0.01}}}}}}};
   d.series = {{"t", {0.0, 0.5}}, {"e", {static_cast<double>(seed), 1.0}}};
   d.timing = {{"cpu_s", 2.5}};
   d.meta = {{"adaptbench_version", "0.1.0"},
@@ -123,10 +123,10 @@ TEST_F(StoreTest, PutWritesTheCellsIdentityAndItsScalarsBitForBit) {
     rows.push_back(std::to_string(seg.Int(0)) + " " + seg.Text(1) + " " +
                    (seg.IsNull(2) ? "null" : std::to_string(seg.Real(2))) + " " + seg.Text(3));
   }
-  EXPECT_EQ(rows, (std::vector<std::string>{
-                      "0 censored null ", "0 payload null none", "0 start 0.000000 ",
-                      "1 adaptation_time 1.500000 ", "1 before.settled_error 0.010000 ",
-                      "1 censored 0.000000 ", "1 start 48.000000 "}));
+  EXPECT_EQ(rows, (std::vector<std::string>{"0 censored null ", "0 payload null none",
+                                            "0 start 0.000000 ", "1 adaptation_time 1.500000 ",
+                                            "1 before.settled_error 0.010000 ",
+                                            "1 censored 0.000000 ", "1 start 48.000000 "}));
   // put again: replaced, not doubled
   s.Put(d);
   Statement count(s.db(), "SELECT count(*) FROM metrics");
@@ -181,8 +181,8 @@ TEST_F(StoreTest, RepairAfterACrashRemovesRowsWithoutAValidFileAndAddsMissingRow
   ASSERT_EQ(r.invalid.size(), 1u);
   EXPECT_NE(r.invalid[0].error.find(series.string()), std::string::npos) << r.invalid[0].error;
   ResultStore s(root_ / "a");
-  EXPECT_EQ(s.Ids(), (std::vector<std::string>{"00000000000000a1", "00000000000000a2",
-                                                "00000000000000a5"}));
+  EXPECT_EQ(s.Ids(),
+            (std::vector<std::string>{"00000000000000a1", "00000000000000a2", "00000000000000a5"}));
   EXPECT_EQ(s.Cell("00000000000000a5")->status, "ok");
   EXPECT_TRUE(SummaryOf(s, "00000000000000a3").empty());
   // a second repair changes nothing
@@ -201,8 +201,8 @@ TEST_F(StoreTest, MergeCopiesTheRowsOfBothStoresWithoutReadingCellFiles) {
   fs::remove_all(root_ / "b" / "cells");
   MergeStores(root_ / "out", {{root_ / "a", {&a[0], &a[1]}}, {root_ / "b", {&b[0]}}});
   ResultStore out(root_ / "out");
-  EXPECT_EQ(out.Ids(), (std::vector<std::string>{"00000000000000a1", "00000000000000a2",
-                                                 "00000000000000b1"}));
+  EXPECT_EQ(out.Ids(),
+            (std::vector<std::string>{"00000000000000a1", "00000000000000a2", "00000000000000b1"}));
   EXPECT_EQ(SummaryOf(out, "00000000000000b1").at("nmse"),
             b[0].metrics["summary"]["nmse"].get<double>());
   Statement it(out.db(), "SELECT count(*) FROM iteration_metrics");
