@@ -542,6 +542,9 @@ def make_baseline_pair(results, work):
     """Two result dirs with one group over five seeds; the second 3x worse in tracking_error."""
     cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
     proto = next(c for c in cells if c["status"] == "ok" and c["metrics"]["summary"].get("tracking_error"))
+    # the copies go to other directories: their series inline
+    proto["series"] = load_series(os.path.join(results, "cells", proto["id"] + ".json"))
+    proto.pop("series_file", None)
     summary = json.load(open(os.path.join(results, "summary.json")))
     group = next(g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
                  tuple(proto["labels"][k] for k in ("robot", "method", "load", "noise")))

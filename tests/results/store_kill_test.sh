@@ -55,7 +55,7 @@ for t, col in (("metrics", "cell_id"), ("iteration_metrics", "cell_id"), ("segme
     db.execute(f"DELETE FROM {t} WHERE {col} = ?", (victim,))
 db.commit()
 PY
-lost=$(ls "$out/cells" | grep -m1 '\.json$')
+lost=$(ls "$out/cells" | grep '\.json$' | sed -n 2p)  # not the cell whose row was deleted
 rm "$out/cells/$lost"
 python3 "$check" "$out" >/dev/null 2>&1 && fail "check_store.py does not see a missing row or a lost file"
 "$bin" run --sweep "$sweep" --out "$out" --jobs 2 --resume >"$work/stdout" 2>"$work/stderr" ||
