@@ -3,7 +3,6 @@
 series identical after decoding (every double bit for bit: repr and type), summary.json equal."""
 import json, struct, sys
 from pathlib import Path
-from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from read_series import load_series
 
