@@ -28,10 +28,10 @@ inline constexpr bool kUnderSanitizers = false;
 
 /// Skips a repetition test under the sanitizers; `covered_by` names the shorter test that runs
 /// the same code there.
-#define ADB_REPETITION_TEST(covered_by)                                                 \
-  do {                                                                                  \
-    if (::adb::test::kUnderSanitizers) {                                                \
+#define ADB_REPETITION_TEST(covered_by)                                               \
+  do {                                                                                \
+    if (::adb::test::kUnderSanitizers) {                                              \
       GTEST_SKIP() << "a repetition test (release build only); under the sanitizers " \
-                   << (covered_by) << " runs the same code";                            \
-    }                                                                                   \
+                   << (covered_by) << " runs the same code";                          \
+    }                                                                                 \
   } while (false)

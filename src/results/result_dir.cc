@@ -232,12 +232,19 @@ ResultDir ReadResultDir(const fs::path& dir, const ReadOptions& options) {
     }
   }
   std::vector<fs::path> files;
-  // a file sweep.json does not list (or no <id>.json) is foreign: named, never read
+  // a file sweep.json does not list (or no <id>.json, no <id>.series) is foreign: named, never
+  // read; a series file is read through its cell
   for (const fs::directory_entry& e : fs::directory_iterator(cells_dir)) {
     const std::string name = e.path().filename().string();
     if (name.empty() || name[0] == '.') continue;  // a temporary file of an atomic write
-    const bool json_file = e.is_regular_file() && e.path().extension() == ".json";
-    if (!json_file || (r.index && order.count(e.path().stem().string()) == 0)) {
+    const bool regular = e.is_regular_file();
+    const bool listed = !r.index || order.count(e.path().stem().string()) > 0;
+    if (regular && e.path().extension() == ".series" && listed &&
+        (r.index || fs::is_regular_file(fs::path(e.path()).replace_extension(".json"), ec))) {
+      continue;
+    }
+    const bool json_file = regular && e.path().extension() == ".json";
+    if (!json_file || !listed) {
       r.foreign.push_back(e.path());
     } else if (!options.listed_only) {
       files.push_back(e.path());

@@ -22,6 +22,9 @@ import shutil
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "results"))
+from read_series import load_series  # noqa: E402
+
 FAILURES = []
 
 
@@ -539,6 +542,9 @@ def make_baseline_pair(results, work):
     """Two result dirs with one group over five seeds; the second 3x worse in tracking_error."""
     cells = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(results, "cells", "*.json")))]
     proto = next(c for c in cells if c["status"] == "ok" and c["metrics"]["summary"].get("tracking_error"))
+    # the copies go to other directories: their series inline
+    proto["series"] = load_series(os.path.join(results, "cells", proto["id"] + ".json"))
+    proto.pop("series_file", None)
     summary = json.load(open(os.path.join(results, "summary.json")))
     group = next(g for g in summary["groups"] if (g["robot"], g["method"], g["load"], g["noise"]) ==
                  tuple(proto["labels"][k] for k in ("robot", "method", "load", "noise")))
@@ -711,6 +717,9 @@ def check_estimates_and_snapshots(adaptbench, results, work):
                   and json.load(open(f))["labels"]["method"] == "lwpr"
                   and json.load(open(f))["labels"]["robot"] == "arm3")
     cell = json.load(open(victim))
+    # the series inline (a cell may hold them so, instead of in its series file)
+    cell["series"] = load_series(victim)
+    cell.pop("series_file", None)
     t = cell["series"]["t"]
     n = len(t)
     cell["series"]["context"] = [0 if i < n // 2 else 1 for i in range(n)]
@@ -942,6 +951,9 @@ def check_censored_adaptation(adaptbench, results, work):
     for name, t in (("lwpr-b", 3.0), ("lwpr-c", 4.0)):
         for c in lwpr:
             c2 = switched(copy.deepcopy(c), t, False)
+            if "series_file" in c2:  # a copy under another id: its series inline
+                c2["series"] = load_series(os.path.join(d, "cells", c["id"] + ".json"))
+                c2.pop("series_file")
             c2["labels"]["method"] = name
             c2["id"] = f"{(int(c['id'], 16) + (1 if name == 'lwpr-b' else 2) * 0x1000):016x}"[-16:]
             added.append(c2)
