@@ -1,6 +1,7 @@
 #include "common/json_fields.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "common/config_error.h"
@@ -30,8 +31,15 @@ int JsonInteger(const nlohmann::json& j, int lo, const std::string& file, const 
   if (!j.is_number_integer() && !j.is_number_unsigned()) {
     throw ConfigError(file, path, "must be an integer, got " + j.dump());
   }
+  // an unsigned beyond long long reads as negative: compare it unsigned
+  if (j.is_number_unsigned() && j.get<unsigned long long>() > 1000000000ULL) {
+    throw ConfigError(file, path, "must be at most 1000000000, got " + j.dump());
+  }
   const long long v = j.get<long long>();
-  if (v < lo || v > 1000000000LL) {
+  if (v > 1000000000LL) {
+    throw ConfigError(file, path, "must be at most 1000000000, got " + j.dump());
+  }
+  if (v < lo) {
     throw ConfigError(file, path, "must be >= " + std::to_string(lo) + ", got " + j.dump());
   }
   return static_cast<int>(v);
@@ -61,6 +69,30 @@ void JsonCheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed
       for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
       throw ConfigError(file, path + "." + key, "unknown key (allowed: " + names + ")");
     }
+  }
+}
+
+void JsonCheckEntryPath(const std::string& entry, const std::string& extension,
+                        const std::string& file, const std::string& path) {
+  const std::string hint =
+      " (give the name of an asset, or a relative path ending in " + extension + " without '..')";
+  for (const char c : entry) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      throw ConfigError(file, path, "a file name must hold no control character" + hint);
+    }
+  }
+  const std::filesystem::path p(entry);
+  if (entry.empty() || p.is_absolute() || entry.front() == '/' || entry.front() == '~') {
+    throw ConfigError(file, path, "'" + entry + "': an absolute path is not allowed" + hint);
+  }
+  for (const auto& part : p) {
+    if (part == "..") {
+      throw ConfigError(file, path, "'" + entry + "': '..' is not allowed" + hint);
+    }
+  }
+  if (entry.size() <= extension.size() ||
+      entry.compare(entry.size() - extension.size(), extension.size(), extension) != 0) {
+    throw ConfigError(file, path, "'" + entry + "': a path must end in " + extension + hint);
   }
 }
 

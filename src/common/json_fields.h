@@ -28,4 +28,11 @@ std::string ExactNumberText(double v);
 void JsonCheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed,
                    const std::string& file, const std::string& path);
 
+/// Checks a file path that a configuration file gives for an entry (a robot's URDF, a payload
+/// or load schedule file): it must end in `extension` (".urdf", ".json"), be relative and hold
+/// no ".." and no control character, so that a configuration reaches no file outside the
+/// directory it is run from (an asset is given by its name instead).
+void JsonCheckEntryPath(const std::string& entry, const std::string& extension,
+                        const std::string& file, const std::string& path);
+
 }  // namespace adb

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -115,12 +116,93 @@ class PathTracker {
   std::vector<Frame> frames_;
 };
 
+// the line (from 1) of byte `offset` of `text`
+std::size_t LineOf(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + offset, '\n'));
+}
+
+// A scan of well-formed JSON text for an object that holds a key twice (which the DOM parser
+// accepts, the last one winning). Throws naming the key path and both lines.
+void CheckNoDuplicateKeys(const std::string& text, const std::string& file) {
+  struct Frame {
+    bool array;
+    std::size_t index;
+    std::string key;                          // the key being read (objects)
+    std::map<std::string, std::size_t> keys;  // key -> byte offset of its first use
+  };
+  std::vector<Frame> frames;
+  auto path = [&frames]() {
+    std::string p;
+    for (const Frame& f : frames) {
+      if (f.array) {
+        p += "[" + std::to_string(f.index) + "]";
+      } else {
+        p += (p.empty() ? "" : ".") + f.key;
+      }
+    }
+    return p;
+  };
+  bool expect_key = false;  // inside an object, before a key
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      // a string: read it raw (escapes kept) up to the closing quote
+      const std::size_t begin = i;
+      std::string raw;
+      for (++i; i < text.size() && text[i] != '"'; ++i) {
+        if (text[i] == '\\' && i + 1 < text.size()) raw += text[i++];
+        raw += text[i];
+      }
+      if (expect_key && !frames.empty() && !frames.back().array) {
+        // decode the key the way the parser does, so "a" and "\u0061" are the same key
+        std::string key = raw;
+        if (raw.find('\\') != std::string::npos) {
+          try {
+            key = nlohmann::json::parse("\"" + raw + "\"").get<std::string>();
+          } catch (const nlohmann::json::exception&) {
+          }
+        }
+        Frame& f = frames.back();
+        f.key = key;
+        const auto [it, fresh] = f.keys.emplace(key, begin);
+        if (!fresh) {
+          throw ConfigError(file, path(),
+                            "duplicate key \"" + key + "\" (line " +
+                                std::to_string(LineOf(text, it->second)) + " and line " +
+                                std::to_string(LineOf(text, begin)) + ")");
+        }
+        expect_key = false;
+      }
+    } else if (c == '{') {
+      frames.push_back({false, 0, "", {}});
+      expect_key = true;
+    } else if (c == '[') {
+      frames.push_back({true, 0, "", {}});
+      expect_key = false;
+    } else if (c == '}' || c == ']') {
+      if (!frames.empty()) frames.pop_back();
+      expect_key = false;
+    } else if (c == ',') {
+      if (!frames.empty()) {
+        if (frames.back().array) {
+          ++frames.back().index;
+        } else {
+          expect_key = true;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
   const std::string text = ReadTextFile(path);
   try {
-    return nlohmann::json::parse(text);
+    nlohmann::json doc = nlohmann::json::parse(text);
+    CheckNoDuplicateKeys(text, path.string());
+    return doc;
   } catch (const nlohmann::json::parse_error& e) {
     // locate the byte offset as line:column for the message
     const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;

@@ -12,7 +12,8 @@ namespace adb {
 
 /// Reads and parses the JSON file at `path`.
 /// @throws std::exception (ConfigError) naming the file when it is missing, unreadable or
-///         malformed (with the byte offset of the parse error).
+///         malformed (with the byte offset of the parse error), or when an object holds a key
+///         twice (with the key's path and both lines: JSON parsers differ on which one wins).
 nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 
 /// Reads the whole file at `path` as text.

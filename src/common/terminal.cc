@@ -4,16 +4,19 @@
 
 namespace adb {
 
-std::string TerminalSafe(std::string_view text) {
+namespace {
+
+// the escaping of TerminalSafe; `lines` keeps line breaks and tabs as they are
+std::string Escape(std::string_view text, bool lines) {
   std::string out;
   out.reserve(text.size());
   char buf[8];
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (c == '\n') {
-      out += "\\n";
+      out += lines ? "\n" : "\\n";
     } else if (c == '\t') {
-      out += "\\t";
+      out += lines ? "\t" : "\\t";
     } else if (c < 0x20 || c == 0x7f) {
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
       out += buf;
@@ -31,12 +34,23 @@ std::string TerminalSafe(std::string_view text) {
   return out;
 }
 
+}  // namespace
+
+std::string TerminalSafe(std::string_view text) { return Escape(text, false); }
+
+std::string TerminalSafeLines(std::string_view text) { return Escape(text, true); }
+
 std::string EscapeMarkdown(std::string_view text) {
   std::string out;
   for (const char ch : text) {
     switch (ch) {
       case '|':
-        out += "\\|";
+      case '\\':
+      case '[':
+      case ']':
+      case '`':
+        out += '\\';
+        out += ch;
         break;
       case '<':
         out += "&lt;";
@@ -55,7 +69,15 @@ std::string EscapeMarkdown(std::string_view text) {
         out += ch;
     }
   }
-  return out;
+  return TerminalSafe(out);
+}
+
+std::string MarkdownCode(std::string_view text) {
+  std::string s(text);
+  for (char& ch : s) {
+    if (ch == '`' || ch == '\n' || ch == '\r') ch = '\'';
+  }
+  return "`" + TerminalSafe(s) + "`";
 }
 
 }  // namespace adb

@@ -14,8 +14,17 @@ namespace adb {
 /// `C2 80`–`C2 9F`) as `\u00NN`. Everything else, other UTF-8 included, is kept.
 std::string TerminalSafe(std::string_view text);
 
-/// `text` made safe for a Markdown table cell: `|` escaped, `<`, `>` and `&` as entities, line
-/// breaks as spaces.
+/// TerminalSafe for text of several lines: the same, but a line break (`\n`) and a tab stay.
+std::string TerminalSafeLines(std::string_view text);
+
+/// `text` made safe for Markdown, inline or in a table cell: `|`, `\\`, `[`, `]` and `` ` ``
+/// escaped with a backslash (so that no link, image or code span is made of a label), `<`,
+/// `>` and `&` as entities (no HTML, no autolink), line breaks as spaces and other control
+/// characters escaped as TerminalSafe does.
 std::string EscapeMarkdown(std::string_view text);
+
+/// `text` as a Markdown code span: backquoted, its own backquotes and line breaks as `'`,
+/// control characters escaped as TerminalSafe does.
+std::string MarkdownCode(std::string_view text);
 
 }  // namespace adb

@@ -799,11 +799,7 @@ std::string FormatText(const Report& r, bool all) {
 
 std::string FormatMarkdown(const Report& r, bool all) {
   // code spans cannot hold backticks or line breaks
-  auto code = [](std::string s) {
-    for (char& ch : s)
-      if (ch == '`' || ch == '\n' || ch == '\r') ch = '\'';
-    return "`" + s + "`";
-  };
+  auto code = [](const std::string& s) { return MarkdownCode(s); };
   std::ostringstream out;
   out << "## " << EscapeMarkdown(VerdictLine(r)) << "\n\n"
       << "adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"

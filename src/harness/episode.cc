@@ -186,6 +186,19 @@ void MakeMethod(const MethodRegistry& registry, Episode* ep) {
   if (info == nullptr) throw std::invalid_argument("unknown method '" + name + "'");
   ep->method = info->make(MakeMethodContext(ep));
   ep->requests = ep->method->TrainingPhases();
+  // the training phases' recordings fit in memory: their periods come from the method's
+  // training_iterations when it has one, else from the episode's
+  const double period_steps = ep->config.robot.period / ep->config.episode.dt;
+  double steps = 0.0;
+  for (const TrainingRequest& r : ep->requests) steps += r.iterations * period_steps;
+  const nlohmann::json& params = ep->config.method.params;
+  const bool own = params.contains("training_iterations") &&
+                   params.at("training_iterations").is_number_integer() &&
+                   params.at("training_iterations").get<long long>() > 0;
+  CheckSteps(steps, steps * kTrainingBytesPerStep,
+             "the method's " + std::to_string(ep->requests.size()) + " training phase(s)",
+             period_steps, "",
+             own ? "method.params.training_iterations" : "episode.training_iterations");
 }
 
 // The plant (with a payload slot on every link any phase loads), the sensors, the step loop.

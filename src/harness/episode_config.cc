@@ -116,6 +116,7 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     } else {
       if (!in["urdf"].is_string()) throw ConfigError(file, path + ".urdf", "must be a string");
       urdf = in["urdf"].get<std::string>();
+      JsonCheckEntryPath(urdf.string(), ".urdf", file, path + ".urdf");
       if (urdf.is_relative() && !fs::exists(urdf) &&
           fs::exists(fs::path(file).parent_path() / urdf)) {
         urdf = fs::path(file).parent_path() / urdf;
@@ -324,6 +325,8 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     fs::path p = name;
     if (name.find('/') == std::string::npos && name.find(".json") == std::string::npos) {
       p = assets_dir / "loads" / (name + ".json");
+    } else {
+      JsonCheckEntryPath(name, ".json", file, path);
     }
     std::error_code ec;
     if (!fs::exists(p, ec)) {

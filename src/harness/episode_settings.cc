@@ -1,5 +1,7 @@
 #include "harness/episode_settings.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <set>
 
@@ -159,7 +161,82 @@ EpisodeSettings ParseEpisode(const json& j, const std::string& file, const std::
   return s;
 }
 
+// a duration `seconds` at `path` counted in control steps: at least one step and at most
+// `limit_s` (the span it divides, named `span`)
+void CheckDuration(double seconds, double dt, double limit_s, const std::string& span,
+                   const std::string& file, const std::string& path) {
+  char buf[256];
+  if (seconds < dt * (1.0 - 1e-9)) {
+    std::snprintf(buf, sizeof buf, "%.6g s is shorter than a control step (episode.dt, %.6g s)",
+                  seconds, dt);
+    throw ConfigError(file, path, buf);
+  }
+  if (seconds > limit_s * (1.0 + 1e-9)) {
+    std::snprintf(buf, sizeof buf, "%.6g s is longer than %s (%.6g s)", seconds, span.c_str(),
+                  limit_s);
+    throw ConfigError(file, path, buf);
+  }
+}
+
+// Bounds the episode's step counts and memory: a trajectory period, the test episode and a
+// default training phase, each refused (with its field) when its control steps exceed what
+// an episode counts or its recordings what the machine holds; and the durations it counts in
+// steps, within the test episode.
+void CheckEpisodeSize(const EpisodeConfig& c, const std::string& file, const std::string& path) {
+  const double period_steps = c.robot.period / c.episode.dt;
+  const double nq = c.robot.nq > 0 ? c.robot.nq : 7;
+  // the trajectory's tables (q, qd, qdd per step), the test episode, a training phase
+  CheckSteps(period_steps, period_steps * 3.0 * nq * 8.0, "a trajectory period", period_steps, file,
+             Join(path, "robot.period"));
+  const double test_steps = c.episode.iterations * period_steps;
+  CheckSteps(test_steps, test_steps * kTestBytesPerStep, "the test episode", period_steps, file,
+             Join(path, "episode.iterations"));
+  const double train_steps = c.episode.training_iterations * period_steps;
+  CheckSteps(train_steps, train_steps * kTrainingBytesPerStep, "a training phase", period_steps,
+             file, Join(path, "episode.training_iterations"));
+  const double end = c.episode.iterations * c.robot.period;
+  const std::string span = "the test episode (episode.iterations x robot.period)";
+  if (c.episode.adaptation_window) {
+    CheckDuration(*c.episode.adaptation_window, c.episode.dt, end, span, file,
+                  Join(path, "episode.adaptation_window"));
+  }
+  const json& load = c.load.canonical;
+  for (const char* key : {"switch_interval", "update_period"}) {
+    if (load.contains(key) && load.at(key).is_number()) {
+      CheckDuration(load.at(key).get<double>(), c.episode.dt, end, span, file,
+                    Join(path, std::string("load.") + key));
+    }
+  }
+}
+
 }  // namespace
+
+double MemoryBudgetBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 64e9;
+  return static_cast<double>(pages) * static_cast<double>(page);
+}
+
+void CheckSteps(double steps, double bytes, const std::string& what, double period_steps,
+                const std::string& file, const std::string& path) {
+  char buf[320];
+  if (!(steps <= kMaxEpisodeSteps)) {
+    std::snprintf(buf, sizeof buf,
+                  "%s of %.4g control steps is more than the %.4g an episode may count (%.4g "
+                  "steps a trajectory period)",
+                  what.c_str(), steps, kMaxEpisodeSteps, period_steps);
+    throw ConfigError(file, path, buf);
+  }
+  const double budget = MemoryBudgetBytes();
+  if (!(bytes <= budget)) {
+    std::snprintf(buf, sizeof buf,
+                  "%s of %.4g control steps needs about %.3g GB to record, more than this "
+                  "machine's memory (%.3g GB)",
+                  what.c_str(), steps, bytes / 1e9, budget / 1e9);
+    throw ConfigError(file, path, buf);
+  }
+}
 
 double EpisodeSettings::GainScale(int iteration) const {
   if (iteration < pd_iterations || iterations - 1 <= pd_iterations) {
@@ -210,6 +287,7 @@ EpisodeConfig ParseEpisodeConfig(const json& config, const std::string& file,
           buf);
     }
   }
+  CheckEpisodeSize(c, file, path);
   return c;
 }
 

@@ -110,4 +110,22 @@ struct EpisodeConfig {
 EpisodeConfig ParseEpisodeConfig(const nlohmann::json& config, const std::string& file,
                                  const std::string& path = "");
 
+/// The most control steps an episode's trajectory period, test episode or training phase may
+/// count (step indices are ints).
+inline constexpr double kMaxEpisodeSteps = 2147483647.0;
+/// Estimated memory an episode records per control step of the test episode (recorders and a
+/// method's per-step state) and of a training phase (the recorded samples) [bytes].
+inline constexpr double kTestBytesPerStep = 128.0;
+inline constexpr double kTrainingBytesPerStep = 320.0;
+
+/// The memory of this machine [bytes] (its physical memory), the bound of what an episode may
+/// record.
+double MemoryBudgetBytes();
+
+/// Refuses `steps` control steps of `what` (e.g. "the test episode") that need `bytes` of
+/// memory: more steps than kMaxEpisodeSteps, or more bytes than MemoryBudgetBytes().
+/// @throws ConfigError naming `file` and `path`, with the steps and the memory.
+void CheckSteps(double steps, double bytes, const std::string& what, double period_steps,
+                const std::string& file, const std::string& path);
+
 }  // namespace adb::harness

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -72,6 +73,29 @@ ParamSpec PositiveNumber(std::string name, double default_value, std::string des
             const double x = v.get<double>();
             return std::isfinite(x) && x > 0.0 ? "" : "must be positive, got " + v.dump();
           }};
+}
+
+int DurationSteps(const std::string& name, double seconds, double dt, long limit_steps,
+                  const std::string& span) {
+  const std::string path = "method.params." + name;
+  const double steps = seconds / dt;
+  char buf[256];
+  if (!(steps >= 1.0 - 1e-9)) {
+    std::snprintf(buf, sizeof buf, "%.6g s is shorter than a control step (episode.dt, %.6g s)",
+                  seconds, dt);
+    throw ConfigError("", path, buf);
+  }
+  if (limit_steps > 0 && !(steps <= static_cast<double>(limit_steps) * (1.0 + 1e-9))) {
+    std::snprintf(buf, sizeof buf, "%.6g s is longer than %s (%.6g s)", seconds, span.c_str(),
+                  static_cast<double>(limit_steps) * dt);
+    throw ConfigError("", path, buf);
+  }
+  const double rounded = std::max(1.0, std::round(steps));
+  if (!(rounded <= std::numeric_limits<int>::max())) {
+    std::snprintf(buf, sizeof buf, "%.6g s is more control steps than an int counts", seconds);
+    throw ConfigError("", path, buf);
+  }
+  return static_cast<int>(rounded);
 }
 
 std::string ToString(const Interval& range) {

@@ -308,6 +308,16 @@ ParamSpec IntAtLeast(std::string name, int default_value, int min, std::string d
 /// A finite number > 0: "must be positive, got <v>".
 ParamSpec PositiveNumber(std::string name, double default_value, std::string description);
 
+/// The control steps of the duration `seconds` [s] that the method parameter `name` gives,
+/// rounded (a time between updates or samples): at least one control step of `dt` and at most
+/// `limit_steps`, the steps of `span` (e.g. "the test episode"; no upper bound when
+/// limit_steps <= 0).
+/// @throws std::exception (ConfigError at "method.params.<name>", which the sweep parser
+///         reports at the method's entry) for a duration shorter than a step or longer than
+///         the span.
+int DurationSteps(const std::string& name, double seconds, double dt, long limit_steps,
+                  const std::string& span);
+
 /// An interval of numbers; an open end excludes its bound.
 struct Interval {
   double lo = 0.0;

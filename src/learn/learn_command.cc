@@ -1,13 +1,17 @@
 #include "learn/learn_command.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -59,12 +63,16 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
   Options o;
   *help = false;
   ArgReader a(args, "learn");
+  std::set<std::string> seen;
   while (a.Next()) {
     if (a.Is("--help", "-h")) {
       *help = true;
       return o;
     }
     if (a.arg().rfind("--", 0) != 0) throw ConfigError("", a.arg(), "unexpected argument");
+    // a flag given twice: which one was meant is unknowable
+    const std::string flag = a.arg().substr(0, a.arg().find('='));
+    if (!seen.insert(flag).second) throw ConfigError("", flag, "given more than once");
     if (a.Is("--train")) {
       o.train = a.Value();
     } else if (a.Is("--test")) {
@@ -73,6 +81,7 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
       o.config = a.Value();
     } else if (a.Is("--save")) {
       o.save = a.Value();
+      if (o.save.empty()) throw ConfigError("", "--save", "must be a file name, got ''");
     } else if (a.Is("--inputs")) {
       o.inputs = static_cast<int>(ParseInteger(a.arg(), a.Value(), 1, 100000));
     } else if (a.Is("--learner")) {
@@ -96,6 +105,21 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
   if (o.train.empty()) throw ConfigError("", "--train", "is required");
   if (o.test.empty()) throw ConfigError("", "--test", "is required");
   if (o.inputs < 0) throw ConfigError("", "--inputs", "is required");
+  if (!o.save.empty()) {
+    // the model is written after training: its directory must exist and be writable now
+    const std::filesystem::path save(o.save);
+    const std::filesystem::path dir = save.has_parent_path() ? save.parent_path() : ".";
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+      throw ConfigError("", "--save", "no directory " + dir.string() + " to write " + o.save);
+    }
+    if (std::filesystem::is_directory(save, ec)) {
+      throw ConfigError("", "--save", o.save + " is a directory, expected a file name");
+    }
+    if (::access(dir.c_str(), W_OK) != 0) {
+      throw ConfigError("", "--save", "cannot write into " + dir.string());
+    }
+  }
   if (o.learner == "spgp" && o.epochs_given) {
     throw ConfigError("", "--epochs",
                       "does not apply to --learner spgp (a batch learner; set \"iterations\" in "
@@ -104,7 +128,11 @@ Options ParseOptions(std::span<const std::string> args, bool* help) {
   return o;
 }
 
-// a finite number spanning the whole cell (surrounding blanks allowed), or nothing
+// the largest magnitude of a data value: the nMSE sums squares of the data
+constexpr double kMaxValue = 1e150;
+
+// a finite decimal number spanning the whole cell (surrounding blanks allowed), or nothing
+// (hexadecimal, inf and nan are not data)
 std::optional<double> ParseCell(const std::string& cell) {
   std::size_t b = 0, e = cell.size();
   while (b < e && (cell[b] == ' ' || cell[b] == '\t')) ++b;
@@ -115,6 +143,7 @@ std::optional<double> ParseCell(const std::string& cell) {
   char* end = nullptr;
   const double v = std::strtod(t.c_str(), &end);
   if (*end != '\0' || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  if (t.find_first_of("xXpP") != std::string::npos) return std::nullopt;
   return v;
 }
 
@@ -174,7 +203,12 @@ Table ReadCsv(const std::string& path, int n_in, int expected_cols) {
     for (std::size_t k = 0; k < cells.size(); ++k) {
       if (!parsed[k]) {
         throw ConfigError(path, where + ", column " + std::to_string(k + 1),
-                          "not a finite number: '" + cells[k] + "'");
+                          "not a finite number: '" + cells[k] + "'" +
+                              " (decimal digits; no hexadecimal, inf or nan)");
+      }
+      if (std::abs(*parsed[k]) > kMaxValue) {
+        throw ConfigError(path, where + ", column " + std::to_string(k + 1),
+                          "'" + cells[k] + "' is beyond +-1e150 (its square would overflow)");
       }
       values.push_back(*parsed[k]);
     }
@@ -323,6 +357,25 @@ nlohmann::json RunSpgp(const Options& o, const Table& train, const Table& test) 
   return out;
 }
 
+// the test file defines every output's nMSE: at least two rows and no constant output
+void CheckTestTargets(const std::string& path, int n_in, const Table& test) {
+  if (test.y.cols() < 2) {
+    throw ConfigError(path, "",
+                      "has " + std::to_string(test.y.cols()) +
+                          " data row; the nMSE (the error over the outputs' variance) needs at "
+                          "least 2");
+  }
+  for (Eigen::Index k = 0; k < test.y.rows(); ++k) {
+    const double lo = test.y.row(k).minCoeff(), hi = test.y.row(k).maxCoeff();
+    if (lo == hi) {
+      throw ConfigError(path, "column " + std::to_string(n_in + k + 1),
+                        "output " + std::to_string(k + 1) +
+                            " is constant over the test rows: its nMSE (the error over its "
+                            "variance) is undefined");
+    }
+  }
+}
+
 }  // namespace
 
 int RunLearnCommand(std::span<const std::string> args) {
@@ -335,6 +388,7 @@ int RunLearnCommand(std::span<const std::string> args) {
   const Table train = ReadCsv(o.train, o.inputs, -1);
   const int n_out = static_cast<int>(train.y.rows());
   const Table test = ReadCsv(o.test, o.inputs, o.inputs + n_out);
+  CheckTestTargets(o.test, o.inputs, test);
   const nlohmann::json out =
       o.learner == "spgp" ? RunSpgp(o, train, test) : RunLwpr(o, train, test);
   std::printf("%s\n", out.dump().c_str());

@@ -63,7 +63,7 @@ struct AugmentedParams {
   ContextSource context = ContextSource::kEstimated;
 
   static std::vector<harness::ParamSpec> Specs() {
-    return {harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
+    return {harness::PayloadList("contexts", {"sphere_0.75kg", "sphere_2.25kg"}, 2,
                                  "labeled contexts: one payload shape at two or more masses"),
             harness::IntAtLeast("training_iterations", 0, 0,
                                 "trajectory periods of training per labeled context; 0: the "

@@ -180,8 +180,13 @@ std::string CheckSpgp(const json& params) {
   return "";
 }
 
-int StepsOf(double interval, double dt) {
-  return std::max(1, static_cast<int>(std::lround(interval / dt)));
+// the control steps between recorded samples: within one recorded phase
+int SampleStride(const harness::MethodContext& ctx, const ModelParams& model) {
+  const int periods =
+      model.training_iterations > 0 ? model.training_iterations : ctx.training_iterations;
+  return harness::DurationSteps("sample_interval", model.sample_interval, ctx.dt,
+                                ctx.period_steps * periods,
+                                "a recorded phase (training_iterations periods)");
 }
 
 // a phase of `iterations` periods recorded every `stride` steps gives at least as many samples
@@ -267,8 +272,9 @@ class PidmMethod final : public harness::Method {
         n_(ctx.arm->nq),
         params_(params),
         control_(ctx, params.model.controller),
-        stride_(StepsOf(params.model.sample_interval, ctx.dt)),
-        update_every_(StepsOf(params.update_interval, ctx.dt)),
+        stride_(SampleStride(ctx, params.model)),
+        update_every_(harness::DurationSteps("update_interval", params.update_interval, ctx.dt,
+                                             ctx.episode_steps, "the test episode")),
         x_(3 * ctx.arm->nq) {
     if (params_.model.training_iterations <= 0) {
       params_.model.training_iterations = ctx.training_iterations;
@@ -490,7 +496,7 @@ class SpgpTestMethod final : public harness::Method {
         n_(ctx.arm->nq),
         params_(params),
         control_(ctx, params.model.controller),
-        stride_(StepsOf(params.model.sample_interval, ctx.dt)),
+        stride_(SampleStride(ctx, params.model)),
         config_(learn::ParseSpgpConfig(params.model.spgp, "", "spgp")),
         dyn_(*ctx.arm),
         x_(3 * ctx.arm->nq) {

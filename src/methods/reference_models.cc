@@ -3,6 +3,7 @@
 #include <limits>
 #include <utility>
 
+#include "common/config_error.h"
 #include "methods/lwpr_id.h"
 
 namespace adb::methods {
@@ -25,6 +26,15 @@ ReferenceModels::ReferenceModels(const harness::MethodContext& ctx,
       dt_(ctx.dt),
       x_(3 * ctx.arm->nq) {
   if (settings_.training_iterations <= 0) settings_.training_iterations = ctx.training_iterations;
+  // an online phase opens with its PD periods: more of them than the phase has is a mistake
+  if (settings_.online && !settings_.true_models &&
+      settings_.pd_iterations > settings_.training_iterations) {
+    throw ConfigError("", "method.params.training_pd_iterations",
+                      std::to_string(settings_.pd_iterations) +
+                          " periods of PD are more than the training phase's " +
+                          std::to_string(settings_.training_iterations) +
+                          " (training_iterations, or the episode's when 0)");
+  }
   const int m = size();
   if (settings_.true_models) {
     for (int i = 0; i < m; ++i) {

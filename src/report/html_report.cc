@@ -18,6 +18,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "common/terminal.h"
 #include "report/report_data.h"
 #include "results/metric_registry.h"
 #include "stats/gate.h"
@@ -2170,16 +2171,17 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
   WriteFileAtomic(out / "summary.csv", SummaryCsv(results));
   WriteFileAtomic(out / "cells.csv", CellsCsv(results));
   if (!built.paper_markdown.empty()) {
-    WriteFileAtomic(out / "paper_figures.md", "# Paper figures: " + results.sweep_name +
-                                                  "\n\nWritten by `adaptbench report " +
-                                                  results.dir.string() + "`.\n\n" +
-                                                  built.paper_markdown);
+    WriteFileAtomic(out / "paper_figures.md",
+                    "# Paper figures: " + EscapeMarkdown(results.sweep_name) + "\n\nWritten by " +
+                        MarkdownCode("adaptbench report " + results.dir.string()) + ".\n\n" +
+                        TerminalSafeLines(built.paper_markdown));
   }
   if (!built.compared_markdown.empty()) {
-    WriteFileAtomic(out / "methods_compared.md", "# Methods compared: " + results.sweep_name +
-                                                     "\n\nWritten by `adaptbench report " +
-                                                     results.dir.string() + "`.\n\n" +
-                                                     built.compared_markdown);
+    WriteFileAtomic(out / "methods_compared.md",
+                    "# Methods compared: " + EscapeMarkdown(results.sweep_name) +
+                        "\n\nWritten by " +
+                        MarkdownCode("adaptbench report " + results.dir.string()) + ".\n\n" +
+                        TerminalSafeLines(built.compared_markdown));
   }
   s.index = out / "index.html";
   WriteFileAtomic(s.index, html);

@@ -1,18 +1,38 @@
 // The report's downloads: summary.csv (one row per group and metric, from summary.json, with
 // whether the group's method is a bound) and cells.csv (one row per cell with its summary
-// scalars), RFC 4180 quoting.
+// scalars), RFC 4180 quoting, spreadsheet-safe (no formulas, no control characters).
 
+#include <cstdlib>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "common/terminal.h"
 #include "report/report_data.h"
 
 namespace adb::report::internal {
 namespace {
 
-// a field quoted when it holds a comma, a quote, a line break or leading/trailing space
-std::string Csv(const std::string& s) {
+// whether `s` is a decimal number as CsvNumber writes it ("-0.5", "1e-07")
+bool IsNumber(const std::string& s) {
+  if (s.empty() || s.find_first_of("xXpPiInN") != std::string::npos) return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
+// A field safe for a spreadsheet: control characters escaped as on a terminal (a label may
+// hold an escape sequence); text that a spreadsheet would read as a formula (a leading `=`,
+// `+`, `-`, `@`, tab or carriage return) prefixed with `'`, numbers kept as they are; then
+// quoted when it holds a comma, a quote, a line break or leading/trailing space.
+std::string Csv(const std::string& field) {
+  std::string s = field;
+  if (!s.empty() && std::string_view("=+-@\t\r").find(s.front()) != std::string_view::npos &&
+      !IsNumber(s)) {
+    s.insert(s.begin(), '\'');
+  }
+  s = TerminalSafe(s);
   const bool quote = s.find_first_of(",\"\r\n") != std::string::npos ||
                      (!s.empty() && (s.front() == ' ' || s.back() == ' '));
   if (!quote) return s;

@@ -4,11 +4,14 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <regex>
 #include <sstream>
 
 #include "common/config_error.h"
+#include "common/json_fields.h"
 #include "common/json_io.h"
 
 namespace adb::sim {
@@ -124,7 +127,42 @@ const urdf::Joint* Lump(const urdf::Link& link, const Isometry3d& X_LF, int movi
 
 }  // namespace
 
+// The numbers of every link's <mass value> and <inertia ixx ...> as the URDF text gives them:
+// urdfdom reads a word it cannot parse ("nan", "heavy") as 0, which would then be reported as a
+// zero mass. Each must be a finite number.
+void CheckInertialNumbers(const std::string& xml, const std::string& source) {
+  static const std::regex tag(R"(<\s*(link|mass|inertia)\b([^>]*)>)");
+  static const std::regex attr(R"(([A-Za-z_]+)\s*=\s*("([^"]*)"|'([^']*)'))");
+  std::string link;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), tag); it != std::sregex_iterator();
+       ++it) {
+    const std::string kind = (*it)[1];
+    const std::string attrs = (*it)[2];
+    for (auto a = std::sregex_iterator(attrs.begin(), attrs.end(), attr);
+         a != std::sregex_iterator(); ++a) {
+      const std::string key = (*a)[1];
+      const std::string value = (*a)[3].matched ? (*a)[3].str() : (*a)[4].str();
+      if (kind == "link") {
+        if (key == "name") link = value;
+        continue;
+      }
+      if (kind == "mass" && key != "value") continue;
+      // a number, all of it, and finite
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      std::string rest(end == nullptr ? "" : end);
+      rest.erase(0, rest.find_first_not_of(" \t\r\n"));
+      if (value.empty() || !rest.empty() || !std::isfinite(v)) {
+        throw ConfigError(
+            source, "link '" + link + "'.inertial." + kind + (kind == "mass" ? "" : "." + key),
+            "must be a finite number, got '" + value + "'");
+      }
+    }
+  }
+}
+
 ArmModel ParseArmModel(const std::string& urdf_xml, const std::string& source) {
+  CheckInertialNumbers(urdf_xml, source);
   // urdfdom reports through console_bridge, a process-wide handler: serialise parsing
   static std::mutex mutex;
   urdf::ModelInterfaceSharedPtr urdf;
@@ -246,6 +284,7 @@ std::filesystem::path ResolveRobotPath(const std::string& entry,
                       "unknown robot: no file " + p.string() + " (give a robot name from " +
                           (assets_dir / "robots").string() + " or a path to a URDF file)");
   }
+  JsonCheckEntryPath(entry, ".urdf", "", "");
   if (!fs::exists(entry, ec)) throw ConfigError(entry, "", "no such URDF file");
   return entry;
 }

@@ -117,5 +117,33 @@ TEST_F(JsonIoTest, AtomicWriteIntoMissingDirectoryThrows) {
   EXPECT_THROW(WriteFileAtomic(dir_ / "no" / "such" / "dir.json", "{}"), std::exception);
 }
 
+TEST_F(JsonIoTest, DuplicateKeyNamesThePathAndBothLines) {
+  const fs::path p = dir_ / "dup.json";
+  std::ofstream(p) << "{\"runs\": [{\"seeds\": [1]},\n  {\"seeds\": [1],\n"
+                      "   \"seeds\": [7]}]}\n";
+  try {
+    ReadJsonFile(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.path(), "runs[1].seeds") << what;
+    EXPECT_NE(what.find("duplicate key"), std::string::npos) << what;
+    EXPECT_NE(what.find("line 2 and line 3"), std::string::npos) << what;
+  }
+}
+
+TEST_F(JsonIoTest, DuplicateKeyIsFoundThroughEscapesAndNotInStrings) {
+  const fs::path escaped = dir_ / "escaped.json";
+  std::ofstream(escaped) << "{\"a\": 1, \"\\u0061\": 2}";
+  EXPECT_THROW(ReadJsonFile(escaped), ConfigError);
+  // the same text as values, in arrays and nested objects, is no duplicate
+  const fs::path fine = dir_ / "fine.json";
+  std::ofstream(fine) << "{\"a\": \"a\", \"b\": [\"a\", {\"a\": \"x,\\\"a\\\":\"}], "
+                         "\"c\": {\"a\": 1}, \"d\": [{\"a\": 1}, {\"a\": 2}]}";
+  const nlohmann::json doc = ReadJsonFile(fine);
+  EXPECT_EQ(doc.at("d").at(1).at("a"), 2);
+}
+
 }  // namespace
 }  // namespace adb

@@ -22,5 +22,18 @@ TEST(TerminalSafeTest, EscapesControlCharactersAndKeepsTheRest) {
   EXPECT_EQ(TerminalSafe(""), "");
 }
 
+TEST(TerminalSafeTest, LinesKeepTheirBreaksAndLoseTheirEscapes) {
+  EXPECT_EQ(TerminalSafeLines("a\x1b[2J\nb\tc\r"), "a\\x1b[2J\nb\tc\\x0d");
+}
+
+TEST(EscapeMarkdownTest, MakesNoLinkImageCodeSpanOrControlCharacter) {
+  // a link (or an image) of a label is not live: its brackets are escaped
+  EXPECT_EQ(EscapeMarkdown("[x](javascript:alert(1))"), "\\[x\\](javascript:alert(1))");
+  EXPECT_EQ(EscapeMarkdown("![i](http://e/x.png)"), "!\\[i\\](http://e/x.png)");
+  EXPECT_EQ(EscapeMarkdown("<javascript:x> a|b `c` \\"), "&lt;javascript:x&gt; a\\|b \\`c\\` \\\\");
+  EXPECT_EQ(EscapeMarkdown("evil\x1b]0;T\a\nnext"), "evil\\x1b]0;T\\x07 next");
+  EXPECT_EQ(MarkdownCode("a`b\x1b[2J"), "`a'b\\x1b[2J`");
+}
+
 }  // namespace
 }  // namespace adb

@@ -10,6 +10,12 @@ if(TARGET adaptbench)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_test_work)
   set_tests_properties(harness_cli PROPERTIES LABELS "harness;cli" TIMEOUT 600)
 
+  # the bad-input corpus (tests/testdata/sweeps/bad_input): exit 2, file and field, nothing written
+  add_test(NAME harness_bad_input_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_cli_test.sh $<TARGET_FILE:adaptbench>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bad_input_work)
+  set_tests_properties(harness_bad_input_cli PROPERTIES LABELS "harness;cli" TIMEOUT 300)
+
   # assets/sweeps/smoke.json through the CLI, and its outputs against assets/schema
   add_test(NAME harness_smoke_run
            COMMAND $<TARGET_FILE:adaptbench> run --sweep ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.json

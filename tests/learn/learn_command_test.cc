@@ -151,6 +151,40 @@ TEST_F(LearnCommandTest, BadFlagsAndConfigAreConfigErrors) {
   EXPECT_NE(e.find("bad_config.json: wgen: unknown key"), std::string::npos) << e;
 }
 
+// Bad input that the command once took: each a clear error before any training
+TEST_F(LearnCommandTest, RefusesInputWhoseResultWouldBeMeaningless) {
+  const std::string good = WriteCsv("good.csv", MakeCrossData(20, 0.1, 6), false);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream((dir_ / name).string()) << text;
+    return (dir_ / name).string();
+  };
+  // a one-row or constant-output test file has no nMSE
+  std::string e =
+      ErrorOf({"--train", good, "--test", write("one.csv", "0.1,0.2,0.3\n"), "--inputs", "2"});
+  EXPECT_NE(e.find("one.csv: has 1 data row"), std::string::npos) << e;
+  e = ErrorOf({"--train", good, "--test", write("flat.csv", "0.1,0.2,1\n0.3,0.4,1\n0.5,0.1,1\n"),
+               "--inputs", "2"});
+  EXPECT_NE(e.find("flat.csv: column 3: output 1 is constant"), std::string::npos) << e;
+  // a value whose square overflows, and hexadecimal
+  e = ErrorOf(
+      {"--train", write("huge.csv", "0.1,0.2,1\n0.3,1e308,2\n"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("huge.csv: line 2, column 2: '1e308' is beyond +-1e150"), std::string::npos)
+      << e;
+  e = ErrorOf(
+      {"--train", write("hex.csv", "0.1,0.2,1\n0.3,0x10,2\n"), "--test", good, "--inputs", "2"});
+  EXPECT_NE(e.find("hex.csv: line 2, column 2: not a finite number: '0x10'"), std::string::npos)
+      << e;
+  // --save: empty, or into a directory that is not there (checked before training)
+  e = ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--save", ""});
+  EXPECT_NE(e.find("--save: must be a file name"), std::string::npos) << e;
+  const std::string nowhere = (dir_ / "no" / "such" / "model.json").string();
+  e = ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--save", nowhere});
+  EXPECT_NE(e.find("--save: no directory"), std::string::npos) << e;
+  // a flag given twice
+  e = ErrorOf({"--train", good, "--test", good, "--inputs", "2", "--inputs", "1"});
+  EXPECT_NE(e.find("--inputs: given more than once"), std::string::npos) << e;
+}
+
 TEST_F(LearnCommandTest, TrainsSpgpAndReportsItsFields) {
   const std::string train = WriteCsv("train.csv", MakeCrossData(200, 0.1, 5), true);
   const std::string test = WriteCsv("test.csv", MakeCrossGrid(), false);

@@ -139,6 +139,27 @@ TEST(AugmentedTest, BadParametersNameTheSweepEntry) {
                    {"com", {0.05, 0, 0}},
                    {"inertia", {{"sphere", 0.04}}}}}}},
                "methods[0].params.contexts[1]", "the same payload as");
+  // more PD periods than the training phase has, and more periods than memory holds
+  expect_error({{"training_pd_iterations", 100}, {"training_iterations", 1}},
+               "methods[0].params.training_pd_iterations",
+               "100 periods of PD are more than the training phase's 1");
+  expect_error({{"training_iterations", 2147483647}}, "methods[0].params.training_iterations",
+               "control steps");
+}
+
+// the documented defaults (paper 000's two spheres) are a valid entry
+TEST(AugmentedTest, TheDefaultsAreValid) {
+  const json doc = {
+      {"name", "x"},  {"robots", {"arm3"}}, {"methods", {"augmented"}}, {"loads", {"static_1kg"}},
+      {"noise", {0}}, {"seeds", {1u}}};
+  const harness::Sweep sweep = harness::ParseSweep(
+      doc, "sweep.json", methods::BuiltinMethods(),
+      harness::BuiltinSweepResolvers(methods::BuiltinMethods()), test::AssetsDir());
+  ASSERT_EQ(sweep.cells.size(), 1u);
+  const json contexts = sweep.cells[0].spec.config.at("method").at("params").at("contexts");
+  ASSERT_EQ(contexts.size(), 2u);
+  EXPECT_EQ(contexts[0].at("name"), "sphere_0.75kg");
+  EXPECT_EQ(contexts[1].at("name"), "sphere_2.25kg");
 }
 
 }  // namespace

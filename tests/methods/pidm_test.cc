@@ -164,6 +164,25 @@ TEST(PidmTest, BadParametersNameTheSweepEntry) {
                "spgp.pseudo_inputs");
   expect_error("pidm", {{"sample_interval", 1.0}}, "static_1kg", "methods[0].params",
                "fewer than spgp.pseudo_inputs");
+  // durations counted in control steps: within a step and the span they divide (3e6 s once
+  // overflowed an int into an update every step)
+  expect_error("pidm", {{"update_interval", 3e6}}, "static_1kg",
+               "methods[0].params.update_interval",
+               "3e+06 s is longer than the test episode (80 s)");
+  expect_error("pidm", {{"update_interval", 1e6}}, "static_1kg",
+               "methods[0].params.update_interval", "is longer than the test episode");
+  expect_error("pidm", {{"update_interval", 1e-4}}, "static_1kg",
+               "methods[0].params.update_interval",
+               "0.0001 s is shorter than a control step (episode.dt, 0.001 s)");
+  expect_error("pidm", {{"sample_interval", 3e6}}, "static_1kg",
+               "methods[0].params.sample_interval", "is longer than a recorded phase");
+  expect_error("spgp-test", {{"sample_interval", 3e6}}, "sudden_1kg",
+               "methods[0].params.sample_interval", "is longer than a recorded phase");
+  expect_error("spgp-test", {{"sample_interval", 1e-5}}, "sudden_1kg",
+               "methods[0].params.sample_interval", "is shorter than a control step");
+  // a count of training periods beyond what the machine could record
+  expect_error("pidm", {{"training_iterations", 2147483647}}, "static_1kg",
+               "methods[0].params.training_iterations", "control steps");
 }
 
 // spgp-test learns one test condition: a static or sudden load; random switching among several

@@ -121,6 +121,30 @@ TEST(ReportDataTest, BoundsComeFromTheCellsWhateverTheName) {
   EXPECT_EQ(bound_column("lwpr"), "");
 }
 
+// Labels that a spreadsheet would run as formulas are quoted with a leading ', numbers (a
+// negative one too) stay numbers, and no control character is written
+TEST(ReportDataTest, CsvCellsAreSpreadsheetSafe) {
+  Results r = BoundsResults();
+  r.cells[0]["labels"]["load"] = "=cmd|' /C calc'!A0";
+  r.cells[0]["labels"]["noise"] = "@SUM(1)\x1b[2J";
+  r.cells[0]["metrics"]["summary"]["tracking_error"] = -0.25;
+  r.cells[1]["labels"]["load"] = "-1";
+  r.cells[1]["labels"]["noise"] = "+1-2";
+  r.cells[2]["labels"]["load"] = "\tx";
+  const std::string cells = CellsCsv(r);
+  EXPECT_NE(cells.find(",'=cmd|' /C calc'!A0,'@SUM(1)\\x1b[2J,"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",-0.25\r\n"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",-1,'+1-2,"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",'\\tx,"), std::string::npos) << cells;
+  EXPECT_EQ(cells.find('\x1b'), std::string::npos);
+  r.summary["groups"][0]["load"] = "+HYPERLINK(\"http://e\")";
+  r.summary["groups"][0]["metrics"]["tracking_error"]["mean"] = -3.5;
+  const std::string summary = SummaryCsv(r);
+  EXPECT_NE(summary.find(",\"'+HYPERLINK(\"\"http://e\"\")\",0,tracking_error,-3.5,"),
+            std::string::npos)
+      << summary;
+}
+
 // the privileged methods have the smallest errors: the best learned method is still lwpr, the
 // next pidm, and the privileged ones are listed as bounds
 TEST(ReportDataTest, HeadlineNeverCallsABoundTheBestLearnedMethod) {
