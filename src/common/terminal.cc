@@ -77,7 +77,10 @@ std::string MarkdownCode(std::string_view text) {
   for (char& ch : s) {
     if (ch == '`' || ch == '\n' || ch == '\r') ch = '\'';
   }
-  return "`" + TerminalSafe(s) + "`";
+  std::string out = "`";
+  out.append(TerminalSafe(s));
+  out.push_back('`');
+  return out;
 }
 
 }  // namespace adb

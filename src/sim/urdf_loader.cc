@@ -131,9 +131,9 @@ const urdf::Joint* Lump(const urdf::Link& link, const Isometry3d& X_LF, int movi
 // urdfdom reads a word it cannot parse ("nan", "heavy") as 0, which would then be reported as a
 // zero mass. Each must be a finite number.
 void CheckInertialNumbers(const std::string& xml, const std::string& source) {
-  static const std::regex tag(R"(<\s*(link|mass|inertia)\b([^>]*)>)");
-  static const std::regex attr(R"(([A-Za-z_]+)\s*=\s*("([^"]*)"|'([^']*)'))");
-  std::string link;
+  static const std::regex tag(R"re(<\s*(link|mass|inertia)\b([^>]*)>)re");
+  static const std::regex attr(R"re(([A-Za-z_]+)\s*=\s*("([^"]*)"|'([^']*)'))re");
+  std::string link_name;
   for (auto it = std::sregex_iterator(xml.begin(), xml.end(), tag); it != std::sregex_iterator();
        ++it) {
     const std::string kind = (*it)[1];
@@ -143,7 +143,7 @@ void CheckInertialNumbers(const std::string& xml, const std::string& source) {
       const std::string key = (*a)[1];
       const std::string value = (*a)[3].matched ? (*a)[3].str() : (*a)[4].str();
       if (kind == "link") {
-        if (key == "name") link = value;
+        if (key == "name") link_name = value;
         continue;
       }
       if (kind == "mass" && key != "value") continue;
@@ -154,7 +154,7 @@ void CheckInertialNumbers(const std::string& xml, const std::string& source) {
       rest.erase(0, rest.find_first_not_of(" \t\r\n"));
       if (value.empty() || !rest.empty() || !std::isfinite(v)) {
         throw ConfigError(
-            source, "link '" + link + "'.inertial." + kind + (kind == "mass" ? "" : "." + key),
+            source, "link '" + link_name + "'.inertial." + kind + (kind == "mass" ? "" : "." + key),
             "must be a finite number, got '" + value + "'");
       }
     }

@@ -42,9 +42,10 @@ expect_bad "$corpus/duplicate_nested_key.json" \
   'loads[0].payload.mass: duplicate key "mass" (line 3 and line 4)'
 
 # --- names resolve inside the assets folder; a path is relative, without '..'
-expect_bad "$corpus/payload_absolute.json" "'/etc/passwd': an absolute path is not allowed"
+expect_bad "$corpus/payload_absolute.json" "loads[0].payload: '/etc/passwd': an absolute path is not allowed"
 expect_bad "$corpus/load_dotdot.json" "loads[0]: '../../../../../../tmp/x.json': '..' is not allowed"
-expect_bad "$corpus/reference_load_path.json" "'/etc/passwd': an absolute path is not allowed"
+expect_bad "$corpus/reference_load_path.json" \
+  "methods[0].params.reference_loads[0]: '/etc/passwd': an absolute path is not allowed"
 expect_bad "$corpus/robot_absolute.json" "robots[0]: '/etc/hostname.urdf': an absolute path is not allowed"
 grep -q "root:" "$work/stderr" && fail "a message echoes a system file"
 
@@ -71,7 +72,7 @@ cat >"$work/nan_mass.json" <<'EOF'
 {"name": "nan", "robots": [{"urdf": "nan_arm.urdf"}], "methods": ["pd"], "loads": ["static_1kg"],
  "noise": [0], "seeds": [1]}
 EOF
-expect_bad "$work/nan_mass.json" "robots[0]: "
+expect_bad "$work/nan_mass.json" "robots[0].urdf: $work/nan_arm.urdf: link 'upper_arm'.inertial.mass"
 grep -qF "inertial.mass: must be a finite number, got 'nan'" "$work/stderr" ||
   fail "the nan mass is not reported as nan: $(cat "$work/stderr")"
 grep -qF "got 0" "$work/stderr" && fail "the nan mass is reported as 0"
