@@ -12,7 +12,6 @@
 #include "common/args.h"
 #include "common/config_error.h"
 #include "common/json_io.h"
-#include "common/terminal.h"
 #include "compare/compare.h"
 
 namespace adb::app {
@@ -80,9 +79,8 @@ void PrintHelp() {
 
 std::string Format(const compare::Report& report, const std::string& format, bool all) {
   if (format == "json") return compare::ToJson(report).dump(1) + "\n";
-  // labels come from sweep files: no control character reaches the terminal or the file
-  if (format == "markdown") return TerminalSafeLines(compare::FormatMarkdown(report, all));
-  return TerminalSafeLines(compare::FormatText(report, all));
+  if (format == "markdown") return compare::FormatMarkdown(report, all);
+  return compare::FormatText(report, all);
 }
 
 }  // namespace

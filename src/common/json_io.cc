@@ -197,11 +197,11 @@ void CheckNoDuplicateKeys(const std::string& text, const std::string& file) {
 
 }  // namespace
 
-nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
+nlohmann::json ReadJsonFile(const std::filesystem::path& path, DuplicateKeys duplicates) {
   const std::string text = ReadTextFile(path);
   try {
     nlohmann::json doc = nlohmann::json::parse(text);
-    CheckNoDuplicateKeys(text, path.string());
+    if (duplicates == DuplicateKeys::kRefuse) CheckNoDuplicateKeys(text, path.string());
     return doc;
   } catch (const nlohmann::json::parse_error& e) {
     // locate the byte offset as line:column for the message

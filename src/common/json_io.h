@@ -10,11 +10,19 @@
 
 namespace adb {
 
+/// What ReadJsonFile does with an object that holds a key twice.
+enum class DuplicateKeys {
+  kRefuse,  // an error: JSON parsers differ on which one wins
+  kLastWins,  // the last one, for files of other tools that write them (Google Benchmark's
+              // --benchmark_context=date=... repeats its own "date")
+};
+
 /// Reads and parses the JSON file at `path`.
 /// @throws std::exception (ConfigError) naming the file when it is missing, unreadable or
 ///         malformed (with the byte offset of the parse error), or when an object holds a key
-///         twice (with the key's path and both lines: JSON parsers differ on which one wins).
-nlohmann::json ReadJsonFile(const std::filesystem::path& path);
+///         twice and `duplicates` is kRefuse (with the key's path and both lines).
+nlohmann::json ReadJsonFile(const std::filesystem::path& path,
+                            DuplicateKeys duplicates = DuplicateKeys::kRefuse);
 
 /// Reads the whole file at `path` as text.
 /// @throws std::exception (ConfigError) naming the file when it is missing or unreadable.

@@ -453,7 +453,8 @@ CounterSpec ParseCounterSpec(const std::string& text) {
 
 BenchSet LoadBenchSet(const fs::path& path) {
   const std::string file = path.string();
-  const json doc = ReadJsonFile(path);
+  // Google Benchmark writes a key of its context twice when --benchmark_context gives it again
+  const json doc = ReadJsonFile(path, DuplicateKeys::kLastWins);
   if (!doc.is_object()) throw ConfigError(file, "", "must be a Google Benchmark JSON object");
   const json& list = Field(doc, "benchmarks", file, "");
   if (!list.is_array()) throw ConfigError(file, "benchmarks", "must be an array");
@@ -794,7 +795,8 @@ std::string FormatText(const Report& r, bool all) {
         << " (the same value on every seed)\n";
   }
   out << "\n" << Totals(r) << "\n" << GeomeanLine(r) << "\n" << VerdictLine(r) << "\n";
-  return out.str();
+  // labels come from sweep files: no control character reaches a terminal or a file
+  return TerminalSafeLines(out.str());
 }
 
 std::string FormatMarkdown(const Report& r, bool all) {
@@ -859,7 +861,8 @@ std::string FormatMarkdown(const Report& r, bool all) {
   }
   if (r.identical > 0) out << "- identical: " << r.identical << " comparisons\n";
   for (const std::string& s : r.notes) out << "- note: " << EscapeMarkdown(s) << "\n";
-  return out.str();
+  // labels come from sweep files: no control character reaches a terminal or a file
+  return TerminalSafeLines(out.str());
 }
 
 json ToJson(const Report& r) {

@@ -192,13 +192,17 @@ void MakeMethod(const MethodRegistry& registry, Episode* ep) {
   double steps = 0.0;
   for (const TrainingRequest& r : ep->requests) steps += r.iterations * period_steps;
   const nlohmann::json& params = ep->config.method.params;
-  const bool own = params.contains("training_iterations") &&
-                   params.at("training_iterations").is_number_integer() &&
-                   params.at("training_iterations").get<long long>() > 0;
+  std::string field = "episode.training_iterations";
+  for (const char* key : {"training_iterations", "collect_iterations"}) {
+    if (params.contains(key) && params.at(key).is_number_integer() &&
+        params.at(key).get<long long>() > 0) {
+      field = std::string("method.params.") + key;
+      break;
+    }
+  }
   CheckSteps(steps, steps * kTrainingBytesPerStep,
              "the method's " + std::to_string(ep->requests.size()) + " training phase(s)",
-             period_steps, "",
-             own ? "method.params.training_iterations" : "episode.training_iterations");
+             period_steps, "", field);
 }
 
 // The plant (with a payload slot on every link any phase loads), the sensors, the step loop.

@@ -16,6 +16,14 @@
 namespace adb::harness {
 namespace {
 
+// A file path an entry of the configuration file `file` gives (a name without a separator or
+// an extension is an asset instead): confined to the tree it is run in (JsonCheckEntryPath).
+// One typed on the command line (no file) may point anywhere.
+void CheckFilePath(const std::string& entry, const std::string& extension,
+                   const std::string& file, const std::string& path) {
+  if (!file.empty()) JsonCheckEntryPath(entry, extension, file, path);
+}
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -52,8 +60,12 @@ json ResolvePayload(const json& p, const std::string& file, const std::string& p
   sim::PayloadSpec spec;
   std::string where_file = file;
   if (p.is_string()) {
+    const std::string name = p.get<std::string>();
+    if (name.find('/') != std::string::npos || name.find(".json") != std::string::npos) {
+      CheckFilePath(name, ".json", file, path);
+    }
     try {
-      spec = sim::LoadPayloadSpec(p.get<std::string>(), assets_dir);
+      spec = sim::LoadPayloadSpec(name, assets_dir);
     } catch (const ConfigError& e) {
       // name the sweep field that pointed at the bad payload
       throw ConfigError(file, path, e.what());
@@ -107,6 +119,9 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     if (in.contains("name")) {
       if (!in["name"].is_string()) throw ConfigError(file, path + ".name", "must be a string");
       label = in["name"].get<std::string>();
+      if (label.find('/') != std::string::npos || label.find(".urdf") != std::string::npos) {
+        CheckFilePath(label, ".urdf", file, entry.is_string() ? path : path + ".name");
+      }
       try {
         urdf = sim::ResolveRobotPath(label, assets_dir);
       } catch (const ConfigError& e) {
@@ -116,7 +131,7 @@ json ResolveRobotEntry(const json& entry, const std::string& file, const std::st
     } else {
       if (!in["urdf"].is_string()) throw ConfigError(file, path + ".urdf", "must be a string");
       urdf = in["urdf"].get<std::string>();
-      JsonCheckEntryPath(urdf.string(), ".urdf", file, path + ".urdf");
+      CheckFilePath(urdf.string(), ".urdf", file, path + ".urdf");
       if (urdf.is_relative() && !fs::exists(urdf) &&
           fs::exists(fs::path(file).parent_path() / urdf)) {
         urdf = fs::path(file).parent_path() / urdf;
@@ -326,7 +341,7 @@ json ResolveLoadEntry(const json& entry, const std::string& file, const std::str
     if (name.find('/') == std::string::npos && name.find(".json") == std::string::npos) {
       p = assets_dir / "loads" / (name + ".json");
     } else {
-      JsonCheckEntryPath(name, ".json", file, path);
+      CheckFilePath(name, ".json", file, path);
     }
     std::error_code ec;
     if (!fs::exists(p, ec)) {

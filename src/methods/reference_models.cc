@@ -26,9 +26,11 @@ ReferenceModels::ReferenceModels(const harness::MethodContext& ctx,
       dt_(ctx.dt),
       x_(3 * ctx.arm->nq) {
   if (settings_.training_iterations <= 0) settings_.training_iterations = ctx.training_iterations;
-  // an online phase opens with its PD periods: more of them than the phase has is a mistake
+  // an online phase opens with its PD periods: more of them than the phase has is a mistake,
+  // but for the default, which a short phase (1 or 2 periods) runs under PD throughout
   if (settings_.online && !settings_.true_models &&
-      settings_.pd_iterations > settings_.training_iterations) {
+      settings_.pd_iterations > settings_.training_iterations &&
+      settings_.pd_iterations != ReferenceModelSettings{}.pd_iterations) {
     throw ConfigError("", "method.params.training_pd_iterations",
                       std::to_string(settings_.pd_iterations) +
                           " periods of PD are more than the training phase's " +

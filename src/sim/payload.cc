@@ -110,8 +110,6 @@ PayloadSpec LoadPayloadSpec(const std::string& entry, const std::filesystem::pat
     if (!fs::exists(p, ec)) {
       throw ConfigError("", "payload '" + entry + "'", "unknown payload: no file " + p.string());
     }
-  } else {
-    JsonCheckEntryPath(entry, ".json", "", "");
   }
   PayloadSpec spec = ParsePayloadSpec(ReadJsonFile(p), p.string(), "payload");
   if (spec.name.empty()) spec.name = p.stem().string();

@@ -284,7 +284,6 @@ std::filesystem::path ResolveRobotPath(const std::string& entry,
                       "unknown robot: no file " + p.string() + " (give a robot name from " +
                           (assets_dir / "robots").string() + " or a path to a URDF file)");
   }
-  JsonCheckEntryPath(entry, ".urdf", "", "");
   if (!fs::exists(entry, ec)) throw ConfigError(entry, "", "no such URDF file");
   return entry;
 }

@@ -31,7 +31,7 @@ TEST(EscapeMarkdownTest, MakesNoLinkImageCodeSpanOrControlCharacter) {
   EXPECT_EQ(EscapeMarkdown("[x](javascript:alert(1))"), "\\[x\\](javascript:alert(1))");
   EXPECT_EQ(EscapeMarkdown("![i](http://e/x.png)"), "!\\[i\\](http://e/x.png)");
   EXPECT_EQ(EscapeMarkdown("<javascript:x> a|b `c` \\"), "&lt;javascript:x&gt; a\\|b \\`c\\` \\\\");
-  EXPECT_EQ(EscapeMarkdown("evil\x1b]0;T\a\nnext"), "evil\\x1b]0;T\\x07 next");
+  EXPECT_EQ(EscapeMarkdown("evil\x1b]0;T\a\nnext"), "evil\\x1b\\]0;T\\x07 next");
   EXPECT_EQ(MarkdownCode("a`b\x1b[2J"), "`a'b\\x1b[2J`");
 }
 

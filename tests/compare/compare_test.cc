@@ -377,6 +377,30 @@ TEST(CompareTest, DifferentConfigurationsAreReportedNotCompared) {
   EXPECT_EQ(ToJson(r).at("verdict"), "not comparable");
 }
 
+// labels from sweep files reach neither the terminal nor a Markdown reader as escapes or links
+TEST(CompareTest, LabelsAreEscapedInTextAndMarkdown) {
+  std::mt19937_64 rng(11);
+  const ResultSet base = MakeSet(rng, 6, 5, 0.02, [](int, const char*) { return 1.0; });
+  ResultSet planted = base;
+  for (CellRecord& c : planted.cells)
+    if (c.load == "l3") c.scalars["nmse"] *= 1.3;
+  ResultSet evil_base = base, evil_new = planted;
+  for (ResultSet* set : {&evil_base, &evil_new}) {
+    for (CellRecord& c : set->cells)
+      if (c.load == "l3") c.load = "[x](javascript:alert(1))\x1b]0;T\a\x1b[2J";
+  }
+  const Report r = CompareResultSets(evil_base, evil_new, {});
+  ASSERT_EQ(r.regressed, 1);
+  const std::string text = FormatText(r, true), md = FormatMarkdown(r, true);
+  EXPECT_EQ(text.find('\x1b'), std::string::npos) << text;
+  EXPECT_EQ(md.find('\x1b'), std::string::npos) << md;
+  EXPECT_EQ(text.find('\a'), std::string::npos) << text;
+  EXPECT_NE(text.find("\\x1b]0;T\\x07\\x1b[2J"), std::string::npos) << text;
+  EXPECT_EQ(md.find("[x](javascript"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\[x\\](javascript:alert(1))\\x1b\\]0;T\\x07\\x1b\\[2J"), std::string::npos)
+      << md;
+}
+
 TEST(CompareTest, OneVerdictInTextMarkdownJsonAndExitCode) {
   std::mt19937_64 rng(11);
   const ResultSet base = MakeSet(rng, 6, 5, 0.02, [](int, const char*) { return 1.0; });

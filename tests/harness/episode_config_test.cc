@@ -40,12 +40,27 @@ TEST(EpisodeConfigTest, RobotDefaultsDeriveFromTheModel) {
   EXPECT_DOUBLE_EQ(w["period"].get<double>(), 8.0);
 }
 
-TEST(EpisodeConfigTest, AnyUrdfPathRuns) {
-  const json r =
-      ResolveRobotEntry(json{{"urdf", test::AssetsDir() + "/robots/arm3.urdf"}, {"period", 2.0}},
-                        "s.json", "robots[0]", test::AssetsDir());
+// a path typed on the command line (no file) may point anywhere; one in a sweep file must stay
+// in the tree it is run in (relative, no '..')
+TEST(EpisodeConfigTest, AnyUrdfPathRunsFromTheCommandLine) {
+  const std::string urdf = test::AssetsDir() + "/robots/arm3.urdf";
+  const json r = ResolveRobotEntry(json{{"urdf", urdf}, {"period", 2.0}}, "", "--robot",
+                                   test::AssetsDir());
   EXPECT_EQ(r["name"], "arm3");
   EXPECT_DOUBLE_EQ(r["period"].get<double>(), 2.0);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveRobotEntry(json{{"urdf", urdf}}, "s.json", "robots[0]", test::AssetsDir());
+            }).find("s.json: robots[0].urdf: '" + urdf + "': an absolute path is not allowed"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolveRobotEntry("../robots/arm3.urdf", "s.json", "robots[1]", test::AssetsDir());
+            }).find("s.json: robots[1]: '../robots/arm3.urdf': '..' is not allowed"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              ResolvePayloadEntry("/etc/passwd", "s.json", "loads[0].payload", test::AssetsDir(),
+                                  {r});
+            }).find("s.json: loads[0].payload: '/etc/passwd': an absolute path is not allowed"),
+            std::string::npos);
 }
 
 TEST(EpisodeConfigTest, BadRobotEntriesNameTheField) {
@@ -178,7 +193,7 @@ TEST(EpisodeConfigTest, RandomLoadsAreValidatedWithTheirPath) {
     f << R"({"type": "random_static", "mass": [0, 1], "com": [1, 0]})";
   }
   EXPECT_NE(ErrorOf([&] {
-              ResolveLoadEntry(bad.string(), "s.json", "loads[0]", a, robots);
+              ResolveLoadEntry(bad.string(), "", "--load", a, robots);
             }).find(bad.string() + ": load.com: must be ordered"),
             std::string::npos);
 }
