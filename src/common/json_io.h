@@ -12,7 +12,7 @@ namespace adb {
 
 /// What ReadJsonFile does with an object that holds a key twice.
 enum class DuplicateKeys {
-  kRefuse,  // an error: JSON parsers differ on which one wins
+  kRefuse,    // an error: JSON parsers differ on which one wins
   kLastWins,  // the last one, for files of other tools that write them (Google Benchmark's
               // --benchmark_context=date=... repeats its own "date")
 };

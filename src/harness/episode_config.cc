@@ -19,8 +19,8 @@ namespace {
 // A file path an entry of the configuration file `file` gives (a name without a separator or
 // an extension is an asset instead): confined to the tree it is run in (JsonCheckEntryPath).
 // One typed on the command line (no file) may point anywhere.
-void CheckFilePath(const std::string& entry, const std::string& extension,
-                   const std::string& file, const std::string& path) {
+void CheckFilePath(const std::string& entry, const std::string& extension, const std::string& file,
+                   const std::string& path) {
   if (!file.empty()) JsonCheckEntryPath(entry, extension, file, path);
 }
 

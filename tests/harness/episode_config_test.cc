@@ -44,8 +44,8 @@ TEST(EpisodeConfigTest, RobotDefaultsDeriveFromTheModel) {
 // in the tree it is run in (relative, no '..')
 TEST(EpisodeConfigTest, AnyUrdfPathRunsFromTheCommandLine) {
   const std::string urdf = test::AssetsDir() + "/robots/arm3.urdf";
-  const json r = ResolveRobotEntry(json{{"urdf", urdf}, {"period", 2.0}}, "", "--robot",
-                                   test::AssetsDir());
+  const json r =
+      ResolveRobotEntry(json{{"urdf", urdf}, {"period", 2.0}}, "", "--robot", test::AssetsDir());
   EXPECT_EQ(r["name"], "arm3");
   EXPECT_DOUBLE_EQ(r["period"].get<double>(), 2.0);
   EXPECT_NE(ErrorOf([&] {
