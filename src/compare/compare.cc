@@ -475,7 +475,8 @@ CounterSpec ParseCounterSpec(const std::string& text) {
 
 BenchSet LoadBenchSet(const fs::path& path) {
   const std::string file = path.string();
-  const json doc = ReadJsonFile(path);
+  // Google Benchmark writes a key of its context twice when --benchmark_context gives it again
+  const json doc = ReadJsonFile(path, DuplicateKeys::kLastWins);
   if (!doc.is_object()) throw ConfigError(file, "", "must be a Google Benchmark JSON object");
   const json& list = Field(doc, "benchmarks", file, "");
   if (!list.is_array()) throw ConfigError(file, "benchmarks", "must be an array");
@@ -816,16 +817,13 @@ std::string FormatText(const Report& r, bool all) {
         << " (the same value on every seed)\n";
   }
   out << "\n" << Totals(r) << "\n" << GeomeanLine(r) << "\n" << VerdictLine(r) << "\n";
-  return out.str();
+  // labels come from sweep files: no control character reaches a terminal or a file
+  return TerminalSafeLines(out.str());
 }
 
 std::string FormatMarkdown(const Report& r, bool all) {
   // code spans cannot hold backticks or line breaks
-  auto code = [](std::string s) {
-    for (char& ch : s)
-      if (ch == '`' || ch == '\n' || ch == '\r') ch = '\'';
-    return "`" + s + "`";
-  };
+  auto code = [](const std::string& s) { return MarkdownCode(s); };
   std::ostringstream out;
   out << "## " << EscapeMarkdown(VerdictLine(r)) << "\n\n"
       << "adaptbench compare (" << (r.kind == "bench" ? "benchmarks" : "results") << ")\n\n"
@@ -885,7 +883,8 @@ std::string FormatMarkdown(const Report& r, bool all) {
   }
   if (r.identical > 0) out << "- identical: " << r.identical << " comparisons\n";
   for (const std::string& s : r.notes) out << "- note: " << EscapeMarkdown(s) << "\n";
-  return out.str();
+  // labels come from sweep files: no control character reaches a terminal or a file
+  return TerminalSafeLines(out.str());
 }
 
 json ToJson(const Report& r) {

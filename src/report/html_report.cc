@@ -22,6 +22,7 @@
 
 #include "common/config_error.h"
 #include "common/json_io.h"
+#include "common/terminal.h"
 #include "report/report_data.h"
 #include "results/metric_registry.h"
 #include "results/result_dir.h"
@@ -2230,16 +2231,17 @@ ReportSummary WriteReport(const Results& results, const Results* baseline, const
   WriteFileAtomic(tmp / "summary.csv", SummaryCsv(results));
   WriteFileAtomic(tmp / "cells.csv", CellsCsv(results));
   if (!built.paper_markdown.empty()) {
-    WriteFileAtomic(tmp / "paper_figures.md", "# Paper figures: " + results.sweep_name +
-                                                  "\n\nWritten by `adaptbench report " +
-                                                  results.dir.string() + "`.\n\n" +
-                                                  built.paper_markdown);
+    WriteFileAtomic(tmp / "paper_figures.md",
+                    "# Paper figures: " + EscapeMarkdown(results.sweep_name) + "\n\nWritten by " +
+                        MarkdownCode("adaptbench report " + results.dir.string()) + ".\n\n" +
+                        TerminalSafeLines(built.paper_markdown));
   }
   if (!built.compared_markdown.empty()) {
-    WriteFileAtomic(tmp / "methods_compared.md", "# Methods compared: " + results.sweep_name +
-                                                     "\n\nWritten by `adaptbench report " +
-                                                     results.dir.string() + "`.\n\n" +
-                                                     built.compared_markdown);
+    WriteFileAtomic(tmp / "methods_compared.md",
+                    "# Methods compared: " + EscapeMarkdown(results.sweep_name) +
+                        "\n\nWritten by " +
+                        MarkdownCode("adaptbench report " + results.dir.string()) + ".\n\n" +
+                        TerminalSafeLines(built.compared_markdown));
   }
   WriteFileAtomic(tmp / "index.html", html);
   SwapIn(tmp, final_out);
