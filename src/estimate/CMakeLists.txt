@@ -5,6 +5,7 @@
 # data side (alignment of conditions by k-d tree, eigen-models by SVD).
 adb_add_library(estimate
   SOURCES hmm.cc labels.cc least_squares.cc reference_regressor.cc identifiability.cc kalman.cc
+          inertia_param.cc consistent_estimator.cc
           pidm.cc
   DEPS adb::common Eigen3::Eigen)
 target_link_libraries(adb_estimate PRIVATE nanoflann::nanoflann)
