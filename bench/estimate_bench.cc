@@ -2,13 +2,15 @@
 // model predictions at the desired state, the regressor, the feed-forward) and Observe (m
 // predictions at the measured state, the regressor, the least-squares or RLS update and the
 // estimate), with reference models trained as in a sweep; beside the analytic baseline and the
-// estimators' core alone; and the step of pidm (paper 002) on the iiwa14.
+// estimators' core alone (the RLS and the consistent update of the iiwa14's hand); and the step
+// of pidm (paper 002) on the iiwa14.
 
 #include <benchmark/benchmark.h>
 
 #include <string>
 #include <vector>
 
+#include "estimate/consistent_estimator.h"
 #include "estimate/least_squares.h"
 #include "estimate/reference_regressor.h"
 #include "harness/episode.h"
@@ -204,6 +206,73 @@ void BM_RegressorAndRlsUpdate(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RegressorAndRlsUpdate)->Arg(3)->Arg(5)->Arg(10);
+
+// one update of the ten inertial parameters of the iiwa14's last link on its analytic
+// regressor (7 rows, precomputed along the sweep trajectory): today's RLS (update and
+// estimate) against the consistent estimator (extended Kalman filter on log-Cholesky
+// coordinates, estimate included)
+struct IiwaRows {
+  IiwaRows() {
+    harness::CellMethod cm(MakeConfig("pd", json::object(), "iiwa14", "compare_random_load"), methods::BuiltinMethods());
+    const sim::ArmModel& arm = cm.arm();
+    sim::DynamicsData dyn(arm);
+    Eigen::VectorXd q(arm.nq), qd(arm.nq), qdd(arm.nq);
+    const long period = cm.trajectory().period_steps();
+    sim::Payload load;
+    load.link = arm.nq - 1;
+    load.inertia.mass = 1.2;
+    load.inertia.com = Eigen::Vector3d(0.05, 0.0, 0.08);
+    load.inertia.inertia = 1.2 * 6e-4 * Eigen::Matrix3d::Identity();
+    truth = sim::LinkInertialParameters(arm, {load}, arm.nq - 1);
+    nominal = sim::LinkInertialParameters(arm, {}, arm.nq - 1);
+    for (int i = 0; i < kRows; ++i) {
+      cm.trajectory().At(i * period / kRows, q, qd, qdd);
+      sim::LinkRegressor(arm, &dyn, arm.nq - 1, q, qd, qdd, &Y[i]);
+      r[i] = Y[i] * truth;
+    }
+  }
+  static constexpr int kRows = 64;
+  MatrixUpTo7x10d Y[kRows];
+  VectorUpTo7d r[kRows];
+  Vector10d truth, nominal;
+};
+
+void BM_InertiaUpdateRls10Iiwa(benchmark::State& st) {
+  const IiwaRows rows;
+  estimate::LeastSquaresOptions options;
+  options.forgetting = 0.995;
+  options.ridge = 1e-6;
+  Eigen::VectorXd scale = rows.nominal.cwiseAbs().cwiseMax(1e-3);
+  estimate::SqrtInformationLeastSquares ls(10, options, rows.nominal, scale);
+  estimate::ParamVector theta(10);
+  int i = 0;
+  for (auto _ : st) {
+    ls.Update(rows.Y[i], rows.r[i]);
+    ls.Estimate(theta);
+    benchmark::DoNotOptimize(theta.data());
+    i = (i + 1) % IiwaRows::kRows;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+void BM_InertiaUpdateConsistent10Iiwa(benchmark::State& st) {
+  const IiwaRows rows;
+  estimate::ConsistentEstimatorOptions options;
+  options.iterations = static_cast<int>(st.range(0));
+  estimate::LogCholeskyVector sd;
+  sd << 1.0, 1.0, 1.0, 1.0, 0.05, 0.05, 0.05, 0.1, 0.1, 0.1;
+  estimate::ConsistentInertiaEstimator est(rows.nominal, sd, options);
+  const VectorUpTo7d sigma = VectorUpTo7d::Constant(rows.Y[0].rows(), 0.1);
+  int i = 0;
+  for (auto _ : st) {
+    est.Update(rows.Y[i], rows.r[i], sigma);
+    benchmark::DoNotOptimize(est.estimate().data());
+    i = (i + 1) % IiwaRows::kRows;
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_InertiaUpdateRls10Iiwa);
+BENCHMARK(BM_InertiaUpdateConsistent10Iiwa)->Arg(1)->Arg(2);
 
 }  // namespace
 }  // namespace adb

@@ -277,6 +277,13 @@ class Method {
   /// Offline estimates of the same quantities over the test episode's observed samples, read
   /// once at its end (none by default).
   virtual std::vector<OfflineEstimate> OfflineEstimates() const { return {}; }
+
+  /// For methods that estimate a body's inertial parameters (a link with its loads): the ten
+  /// parameters the current estimate implies (kInertialParamNames order, those not estimated at
+  /// the values the method assumes) into `pi` (10), for the physical-consistency metric; false
+  /// (the default) when the method estimates no body. Called every step of the test episode
+  /// (after Observe), so it must be cheap and allocation-free.
+  virtual bool ReadLoadBody(Eigen::Ref<Eigen::VectorXd> /*pi*/) const { return false; }
 };
 
 /// A method's parameter: name, default and a check that returns an error message or "".

@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "estimate/inertia_param.h"
 #include "harness/estimate_metrics.h"
 
 namespace adb::harness {
@@ -308,6 +309,8 @@ EstimateRecorder::EstimateRecorder(const sim::ArmModel& arm, const Method& metho
   values_.setZero(m_);
   truth_now_.setConstant(m_, std::numeric_limits<double>::quiet_NaN());
   if (m_ == 0) return;
+  body_.setZero(kNumInertialParams);
+  has_body_ = method.ReadLoadBody(body_);
   const auto n = static_cast<std::size_t>(std::max<long>(0, total_steps));
   t_.reserve(n);
   est_.reserve(n * m_);
@@ -322,6 +325,11 @@ void EstimateRecorder::OnStep(const StepRecord& r) {
   if (r.load_changed || t_.empty()) truth_.Compute(r.schedule->payloads(), truth_now_);
   r.method->ReadEstimates(values_);
   t_.push_back(r.step->t);
+  // whether the body the estimate implies is a physical one
+  if (has_body_ && r.method->ReadLoadBody(body_)) {
+    ++body_steps_;
+    if (estimate::IsPhysicallyConsistent(body_)) ++consistent_steps_;
+  }
   for (int i = 0; i < m_; ++i) {
     est_.push_back(values_[i]);
     tru_.push_back(truth_now_[i]);
@@ -409,6 +417,12 @@ void EstimateRecorder::Finish(const EpisodeEnd& end, CellOutcome* outcome) {
   for (const double s : settling) settle_sum += s;
   summary["estimate_settling_time"] =
       settling.empty() ? json(nullptr) : json(settle_sum / static_cast<double>(settling.size()));
+  if (has_body_) {
+    summary["physically_consistent"] =
+        body_steps_ > 0
+            ? json(static_cast<double>(consistent_steps_) / static_cast<double>(body_steps_))
+            : json(nullptr);
+  }
   json est = {{"quantities", quantities}};
   for (auto& [key, v] : components.items()) est[key] = std::move(v);
   outcome->metrics["estimates"] = std::move(est);

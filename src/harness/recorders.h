@@ -152,7 +152,8 @@ class ContextRecorder final : public EpisodeRecorder {
 ///   "load_param_nmse.<param>": {"sq_error", "truth"} for stationary truths (the components of
 ///   the across-trials nMSE, metric_registry.h)};
 /// - summary scalars `mass_nmse`, `mass_nmse_<offline>`, `load_param_nmse.<param>` and
-///   `estimate_settling_time`.
+///   `estimate_settling_time`, and `physically_consistent` (the share of test steps whose body
+///   estimate, Method::ReadLoadBody, is physically consistent) for methods that estimate a body.
 /// Nothing is written for a method that declares no quantities.
 class EstimateRecorder final : public EpisodeRecorder {
  public:
@@ -174,6 +175,10 @@ class EstimateRecorder final : public EpisodeRecorder {
   Eigen::VectorXd values_, truth_now_;
   // full rate: per step, m_ values each (row-major by step)
   std::vector<double> t_, est_, tru_;
+  // the body the estimate implies (Method::ReadLoadBody), per step: consistent or not
+  bool has_body_ = false;
+  Eigen::VectorXd body_;
+  long body_steps_ = 0, consistent_steps_ = 0;
   // series points
   std::vector<double> series_t_;
   std::vector<std::vector<double>> series_est_, series_tru_;

@@ -45,6 +45,14 @@ const harness::EnumNames<ContextSource>& ContextSourceNames() {
   return names;
 }
 
+// how the filter parameterises the mass: c itself, or u = log c (every estimate positive)
+enum class MassParam { kLinear, kLog };
+const harness::EnumNames<MassParam>& MassParamNames() {
+  static const harness::EnumNames<MassParam> names{{"linear", MassParam::kLinear},
+                                                   {"log", MassParam::kLog}};
+  return names;
+}
+
 enum class ControlMode { kFeedback, kAugmented };
 const harness::EnumNames<ControlMode>& ControlNames() {
   static const harness::EnumNames<ControlMode> names{{"feedback", ControlMode::kFeedback},
@@ -61,9 +69,17 @@ struct AugmentedParams {
   double min_observation_std = 0.01;  // [N m]
   ControlMode control = ControlMode::kAugmented;
   ContextSource context = ContextSource::kEstimated;
+  MassParam mass = MassParam::kLinear;
 
   static std::vector<harness::ParamSpec> Specs() {
-    return {harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
+    // optional, so that no existing cell's id changes
+    harness::ParamSpec mass = harness::OneOf(
+        "mass", MassParam::kLinear, MassParamNames(),
+        "what the filter estimates: the mass (linear), or its logarithm (log: an extended Kalman "
+        "filter, every estimate a positive mass; transition_std and prior_std are then relative, "
+        "the same in kilograms at the labeled masses' midpoint)");
+    mass.optional = true;
+    return {mass,harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
                                  "labeled contexts: one payload shape at two or more masses"),
             harness::IntAtLeast("training_iterations", 0, 0,
                                 "trajectory periods of training per labeled context; 0: the "
@@ -108,6 +124,7 @@ struct AugmentedParams {
     a.min_observation_std = p.at("min_observation_std").get<double>();
     a.control = ControlNames().Parse(p.at("control"));
     a.context = ContextSourceNames().Parse(p.at("context"));
+    a.mass = MassParamNames().Parse(p.value("mass", json("linear")));
     return a;
   }
 };
@@ -172,12 +189,16 @@ class AugmentedMethod final : public harness::Method {
         estimate::ReferenceRegressor::Labeled(masses));
     models_ = std::make_unique<ReferenceModels>(ctx, loads, names, params.models);
     // the filter: prior about the labeled masses' midpoint
+    // (log: in units of the midpoint, u = log c)
+    const double mid = 0.5 * (masses.minCoeff() + masses.maxCoeff());
+    log_mass_ = params.mass == MassParam::kLog;
+    const double unit = log_mass_ ? mid : 1.0;
     estimate::GaussianBelief prior;
-    prior.mean = estimate::ParamVector::Constant(1, 0.5 * (masses.minCoeff() + masses.maxCoeff()));
-    prior.cov = estimate::ParamMatrix::Constant(1, 1, params.prior_std * params.prior_std);
-    kf_ = std::make_unique<estimate::RandomWalkKalman>(
-        prior, Eigen::MatrixXd::Constant(1, 1, params.transition_std * params.transition_std));
-    q_ = params.transition_std * params.transition_std;
+    prior.mean = estimate::ParamVector::Constant(1, log_mass_ ? std::log(mid) : mid);
+    prior.cov = estimate::ParamMatrix::Constant(1, 1, std::pow(params.prior_std / unit, 2));
+    q_ = std::pow(params.transition_std / unit, 2);
+    kf_ = std::make_unique<estimate::RandomWalkKalman>(prior,
+                                                       Eigen::MatrixXd::Constant(1, 1, q_));
     belief_ = prior;
     const int m = models_->size();
     G_.resize(n_, m);
@@ -222,7 +243,7 @@ class AugmentedMethod final : public harness::Method {
     if (train) {
       // y = A + B c + eta, eta's variance from the models' bounds weighted as they enter the
       // augmented model at the current estimate: A + B c = sum_i w_i(c) g_i
-      w_.noalias() = ref_->weights().col(0) + ref_->weights().col(1) * belief_.mean[0];
+      w_.noalias() = ref_->weights().col(0) + ref_->weights().col(1) * Mass(belief_.mean[0]);
       for (int j = 0; j < n_; ++j) {
         double v = 0.0;
         for (int i = 0; i < static_cast<int>(w_.size()); ++i) {
@@ -233,6 +254,12 @@ class AugmentedMethod final : public harness::Method {
       y_ = s.tau;
       a_ = Y_.col(0);
       B_ = Y_.col(1);
+      if (log_mass_) {
+        // linearised at u0: A + B e^u ~ (A + B e^u0 (1 - u0)) + B e^u0 u
+        const double u0 = belief_.mean[0], c0 = std::exp(u0);
+        a_ += B_ * (c0 * (1.0 - u0));
+        B_ *= c0;
+      }
       if (temporal_ == Temporal::kKalman) {
         kf_->Step(y_, a_, B_, r_);
         belief_ = kf_->belief();
@@ -264,7 +291,7 @@ class AugmentedMethod final : public harness::Method {
     return {harness::MassQuantity()};
   }
   void ReadEstimates(Eigen::Ref<Eigen::VectorXd> values) const override {
-    values[0] = belief_.mean[0];
+    values[0] = Mass(belief_.mean[0]);
   }
 
   // the RTS smoother over the filtered beliefs, read per observed sample (when the whole
@@ -282,7 +309,7 @@ class AugmentedMethod final : public harness::Method {
     for (long k = 0; k < observed_; ++k) {
       const long t = step_of_observation_[static_cast<std::size_t>(k)];
       out.values(k, 0) =
-          t >= 0 ? smoothed[static_cast<std::size_t>(t)].mean[0] : kf_->belief().mean[0];
+          Mass(t >= 0 ? smoothed[static_cast<std::size_t>(t)].mean[0] : kf_->belief().mean[0]);
     }
     return {out};
   }
@@ -306,12 +333,15 @@ class AugmentedMethod final : public harness::Method {
   }
 
  private:
-  double ContextValue() const { return true_context_ ? true_mass_ : belief_.mean[0]; }
+  double ContextValue() const { return true_context_ ? true_mass_ : Mass(belief_.mean[0]); }
+  // the mass of a filter state
+  double Mass(double state) const { return log_mass_ ? std::exp(state) : state; }
 
   int n_;
   Temporal temporal_;
   ControlMode control_;
   bool true_context_;
+  bool log_mass_ = false;
   int link_ = 0;
   double true_mass_ = 0.0;
   double min_r_, q_ = 0.0;

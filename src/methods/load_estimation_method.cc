@@ -14,6 +14,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "estimate/consistent_estimator.h"
 #include "estimate/identifiability.h"
 #include "estimate/least_squares.h"
 #include "estimate/reference_regressor.h"
@@ -29,11 +30,31 @@ namespace {
 
 using nlohmann::json;
 
-enum class Estimator { kLs, kRls };
+enum class Estimator { kLs, kRls, kConsistent };
 const harness::EnumNames<Estimator>& EstimatorNames() {
-  static const harness::EnumNames<Estimator> names{{"ls", Estimator::kLs},
-                                                   {"rls", Estimator::kRls}};
+  static const harness::EnumNames<Estimator> names{
+      {"ls", Estimator::kLs}, {"rls", Estimator::kRls}, {"consistent", Estimator::kConsistent}};
   return names;
+}
+
+// the consistent estimator's settings (optional parameters: absent, these defaults)
+struct ConsistentParams {
+  double process_std = 1e-2;                 // share of the prior's standard deviation per update
+  std::vector<double> observation_std{0.1};  // [N m], one for every joint or one per joint
+  double prior_std = 1.0;                    // factor on the prior's standard deviations
+  int iterations = 1;                        // Gauss-Newton iterations per update
+};
+
+// "observation_std": a positive number or a non-empty list of positive numbers [N m]
+std::string CheckObservationStd(const json& v) {
+  auto positive = [](const json& x) {
+    return x.is_number() && x.get<double>() > 0.0 && std::isfinite(x.get<double>());
+  };
+  if (positive(v)) return "";
+  if (v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), positive)) return "";
+  return "must be a positive number or a non-empty list of positive numbers (one per joint) "
+         "[N m], got " +
+         v.dump();
 }
 
 // where the regressor comes from
@@ -56,6 +77,7 @@ struct LoadEstParams {
   double ridge = 1e-6;
   ContextModels models = ContextModels::kLwpr;
   json lwpr = json::object();
+  ConsistentParams consistent;
 
   static LoadEstParams Parse(const json& params, Regressor regressor) {
     LoadEstParams p;
@@ -72,6 +94,19 @@ struct LoadEstParams {
     p.forgetting = params.at("forgetting").get<double>();
     p.ridge = params.at("ridge").get<double>();
     if (regressor != Regressor::kUnlabeled) p.parameters = params.at("parameters");
+    p.consistent.process_std = params.value("process_std", p.consistent.process_std);
+    if (params.contains("observation_std")) {
+      const json& o = params.at("observation_std");
+      p.consistent.observation_std =
+          o.is_array() ? o.get<std::vector<double>>() : std::vector<double>{o.get<double>()};
+    }
+    p.consistent.prior_std = params.value("prior_std", p.consistent.prior_std);
+    p.consistent.iterations = params.value("iterations", p.consistent.iterations);
+    if (p.estimator == Estimator::kConsistent && regressor == Regressor::kUnlabeled) {
+      throw std::invalid_argument(
+          "estimator: \"consistent\" estimates a body's ten inertial parameters; "
+          "load-est-unlabeled estimates a transformed load (use \"ls\" or \"rls\")");
+    }
     return p;
   }
 };
@@ -142,14 +177,38 @@ std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
                    "the moving link whose parameters (with its loads) are estimated; "
                    "empty: the last",
                    {}});
-  specs.push_back(harness::OneOf("estimator", Estimator::kLs, EstimatorNames(),
-                                 "batch least squares (stationary loads) or RLS with forgetting"));
+  specs.push_back(harness::OneOf(
+      "estimator", Estimator::kLs, EstimatorNames(),
+      "batch least squares (stationary loads), RLS with forgetting, or consistent: an extended "
+      "Kalman filter on the log-Cholesky coordinates of the link with its load, every estimate a "
+      "physically consistent body (random walk, prior at the nominal body)"));
   specs.push_back(harness::NumberInRange("forgetting", 0.999, {0.0, 1.0, true, false},
                                          "RLS forgetting factor lambda; memory 1 / (1 - lambda)"));
   specs.push_back(harness::NumberInRange(
       "ridge", 1e-6, {0.0, 1e6, false, false},
       "weight of the prior (the references' mean) in scaled units; keeps unexcited directions"));
   if (regressor != Regressor::kUnlabeled) {
+    // the consistent estimator's settings: optional, so that no existing cell's id changes
+    auto optional = [&](harness::ParamSpec spec) {
+      spec.optional = true;
+      specs.push_back(std::move(spec));
+    };
+    optional(harness::NumberInRange(
+        "process_std", 1e-2, {0.0, 1.0, false, true},
+        "consistent: the random walk's standard deviation per update as a share of the prior's "
+        "(the continuous analogue of forgetting)"));
+    harness::ParamSpec obs{"observation_std", 0.1,
+                           "consistent: the standard deviation of the torque residual per joint "
+                           "[N m], one number for every joint or a list of one per joint",
+                           CheckObservationStd};
+    obs.any_kind = true;
+    optional(obs);
+    optional(harness::PositiveNumber(
+        "prior_std", 1.0,
+        "consistent: factor on the prior's standard deviations about the nominal body (log mass "
+        "2, log size 1, centre of mass max(0.1 m, its distance from the origin))"));
+    optional(harness::IntAtLeast(
+        "iterations", 1, 1, "consistent: Gauss-Newton iterations (linearisations) per update"));
     harness::ParamSpec p{"parameters", "identifiable",
                          "the parameters estimated: those the trajectory identifies (SVD of the "
                          "analytic regressor) and the reference loads differ in, or a list of "
@@ -178,7 +237,7 @@ class LoadEstimationMethod final : public harness::Method {
     ResolveLink(params.link);
     ClassifyOnDesiredTrajectory(ctx.desired_states);
     AttachReferences(params.reference_loads);
-    ChooseParameters(params.parameters);
+    ChooseParameters(params.parameters, params.estimator);
     if (regressor_ == Regressor::kLabeled) BuildLabeledRegressor();
     MakeEstimator(params);
     // the models
@@ -232,8 +291,16 @@ class LoadEstimationMethod final : public harness::Method {
     if (train) {
       r_ = s.tau - Y_.col(0);
       Yp_ = Y_.rightCols(p_);
-      ls_->Update(Yp_, r_);
-      ls_->Estimate(theta_);
+      if (consistent_) {
+        // the ten columns of the body, zero where a parameter is held (pinned)
+        Y10_.setZero();
+        for (int k = 0; k < p_; ++k) Y10_.col(chosen_[k]) = Yp_.col(k);
+        consistent_->Update(Y10_, r_, sigma_);
+        for (int k = 0; k < p_; ++k) theta_[k] = consistent_->estimate()[chosen_[k]];
+      } else {
+        ls_->Update(Yp_, r_);
+        ls_->Estimate(theta_);
+      }
       learned_acc_->Add(Yp_);
       return false;
     }
@@ -252,6 +319,18 @@ class LoadEstimationMethod final : public harness::Method {
 
   void ReadEstimates(Eigen::Ref<Eigen::VectorXd> values) const override { values = theta_; }
 
+  // the body the estimate implies: the held parameters at their assumed values
+  bool ReadLoadBody(Eigen::Ref<Eigen::VectorXd> pi) const override {
+    if (regressor_ == Regressor::kUnlabeled) return false;
+    if (consistent_) {
+      pi = consistent_->estimate();
+      return true;
+    }
+    pi = held_;
+    for (int k = 0; k < p_; ++k) pi[chosen_[k]] = theta_[k];
+    return true;
+  }
+
   int warnings() const override { return warnings_ + (models_ ? models_->rejected() : 0); }
 
   // the reference models' data and size, and the estimator's p parameters with their square-root
@@ -260,7 +339,8 @@ class LoadEstimationMethod final : public harness::Method {
     harness::MethodCosts c = models_ ? models_->Costs() : harness::MethodCosts{};
     if (!models_) harness::Privilege(&c, "true analytic regressor");
     c.online = true;
-    c.parameters += p_ + static_cast<long>(p_) * (p_ + 1) / 2;
+    const long n = consistent_ ? harness::kNumInertialParams : p_;
+    c.parameters += n + n * (n + 1) / 2;
     return c;
   }
 
@@ -282,7 +362,12 @@ class LoadEstimationMethod final : public harness::Method {
           std::vector<double>(ref_->singular_values().data(),
                               ref_->singular_values().data() + ref_->singular_values().size());
     }
-    d["updates"] = ls_->updates();
+    if (consistent_) {
+      d["updates"] = consistent_->updates();
+      d["skipped_rows"] = consistent_->skipped();
+    } else {
+      d["updates"] = ls_->updates();
+    }
     return d;
   }
 
@@ -335,14 +420,19 @@ class LoadEstimationMethod final : public harness::Method {
 
   // the estimated parameters: the unlabeled references' transformed ones, the identifiable ones
   // the references differ in, or the given list
-  void ChooseParameters(const json& parameters) {
+  void ChooseParameters(const json& parameters, Estimator estimator) {
     const int m = static_cast<int>(ref_payloads_.size());
     if (regressor_ == Regressor::kUnlabeled) {
       ref_ = std::make_unique<estimate::ReferenceRegressor>(
           estimate::ReferenceRegressor::Unlabeled(m));
       p_ = m - 1;
     } else {
-      if (parameters.is_string()) {
+      if (parameters.is_string() && estimator == Estimator::kConsistent &&
+          regressor_ == Regressor::kAnalytic) {
+        // the consistent estimator's body: all ten (its prior holds what the trajectory does not
+        // excite)
+        for (int k = 0; k < harness::kNumInertialParams; ++k) chosen_.push_back(k);
+      } else if (parameters.is_string()) {
         // identifiable, and (with references) one in which the references differ: the others
         // stay at the references' common value, inside the load-free part
         for (const int k : analytic_id_.identifiable()) {
@@ -408,11 +498,56 @@ class LoadEstimationMethod final : public harness::Method {
         scale[k] = std::max({spread, 0.1 * std::abs(mean[k]), floor});
       }
     }
+    // the values of the parameters not estimated: the link's own, or the references' common
+    held_ = regressor_ == Regressor::kAnalytic || ref_params_.cols() == 0
+                ? Eigen::VectorXd(own_)
+                : Eigen::VectorXd(ref_params_.rowwise().mean());
+    theta_ = mean;
+    if (params.estimator == Estimator::kConsistent) {
+      MakeConsistentEstimator(params.consistent);
+      return;
+    }
     estimate::LeastSquaresOptions options;
     options.forgetting = params.estimator == Estimator::kRls ? params.forgetting : 1.0;
     options.ridge = params.ridge;
     ls_ = std::make_unique<estimate::SqrtInformationLeastSquares>(p_, options, mean, scale);
-    theta_ = mean;
+  }
+
+  // the consistent estimator on the whole body: its prior the nominal body (the link alone, or
+  // the references' mean, a consistent body as a mean of consistent ones), the parameters not
+  // estimated pinned at their values
+  void MakeConsistentEstimator(const ConsistentParams& cp) {
+    const estimate::InertialVector nominal = held_;
+    estimate::LogCholeskyVector theta0;
+    if (!estimate::LogCholeskyFromParams(nominal, &theta0)) {
+      throw std::invalid_argument("estimator: the nominal body of link '" + link_name_ +
+                                  "' (its prior) is not physically consistent");
+    }
+    // standard deviations: log mass 2 (alpha 1), log size 1, shape as the size, the centre of
+    // mass max(0.1 m, its distance from the origin)
+    const double size = std::exp(theta0.segment<3>(estimate::kLogCholeskyD).mean());
+    const double com = std::max(0.1, theta0.segment<3>(estimate::kLogCholeskyT).norm());
+    estimate::LogCholeskyVector sd;
+    sd << 1.0, 1.0, 1.0, 1.0, size, size, size, com, com, com;
+    estimate::ConsistentEstimatorOptions options;
+    options.process_std = cp.process_std;
+    options.iterations = cp.iterations;
+    consistent_ =
+        std::make_unique<estimate::ConsistentInertiaEstimator>(nominal, cp.prior_std * sd, options);
+    for (int k = 0; k < harness::kNumInertialParams; ++k) {
+      if (std::find(chosen_.begin(), chosen_.end(), k) != chosen_.end()) continue;
+      consistent_->Pin(k, held_[k], 1e-3 * ScaleFloor(k));
+    }
+    if (cp.observation_std.size() != 1 && static_cast<int>(cp.observation_std.size()) != n_) {
+      throw std::invalid_argument("observation_std: " + std::to_string(cp.observation_std.size()) +
+                                  " values for a robot of " + std::to_string(n_) +
+                                  " joints (give one, or one per joint)");
+    }
+    sigma_.resize(n_);
+    for (int j = 0; j < n_; ++j) {
+      sigma_[j] = cp.observation_std[cp.observation_std.size() == 1 ? 0 : j];
+    }
+    for (int k = 0; k < p_; ++k) theta_[k] = consistent_->estimate()[chosen_[k]];
   }
 
   // Y_ = [c^, Y^_S] at x
@@ -487,6 +622,9 @@ class LoadEstimationMethod final : public harness::Method {
   int p_ = 0;
   std::unique_ptr<estimate::ReferenceRegressor> ref_;
   std::unique_ptr<estimate::SqrtInformationLeastSquares> ls_;
+  std::unique_ptr<estimate::ConsistentInertiaEstimator> consistent_;  // estimator: consistent
+  Vector10d held_;      // the values of the parameters not estimated
+  VectorUpTo7d sigma_;  // consistent: observation standard deviation per joint [N m]
   std::unique_ptr<ReferenceModels> models_;  // none for the analytic regressor
   estimate::ParamVector theta_;
   Eigen::VectorXd x_;

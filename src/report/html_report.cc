@@ -1235,6 +1235,26 @@ struct Builder {
             std::to_string(analytic.value("rank", 0)) + ") " +
             values(analytic.at("singular_values")) + "; the method's regressor, lowest seed: " +
             values(first.at("identifiability").at("estimated").at("singular_values")) + ".";
+        // the share of test steps whose body estimate is physically consistent, over the cells
+        {
+          double sum = 0.0;
+          int n = 0;
+          for (const json* c : cells) {
+            const json& sm = c->at("metrics").value("summary", json::object());
+            if (sm.contains("physically_consistent") &&
+                sm.at("physically_consistent").is_number()) {
+              sum += sm.at("physically_consistent").get<double>();
+              ++n;
+            }
+          }
+          if (n > 0) {
+            *h +=
+                " Physically consistent estimates (<code>physically_consistent</code>, the "
+                "share of test steps whose estimated body is a physical one, mean over " +
+                std::to_string(n) + " cells): <span data-metric=\"physically_consistent\">" +
+                Num(sum / n) + "</span>.";
+          }
+        }
         if (first.contains("references") && first.at("references").is_array()) {
           std::string refs;
           for (const json& ref : first.at("references")) {

@@ -107,6 +107,13 @@ constexpr std::array kMetrics = {
                S::kPerSwitch, "the mean over the switches", G::kMeanStudentT, false,
                "Time after a load switch until a continuous estimate stays within its tolerance "
                "of the truth [s].", Dm::kNonNegative},
+    MetricInfo{"physically_consistent", false, "physically consistent", "", D::kHigherBetter,
+               S::kPerCell, "over the test episode's steps", G::kMeanStudentT, false,
+               "Share of the test episode's steps whose estimate of a link's inertial parameters "
+               "(with its load; those not estimated at the values the method assumes) is a "
+               "physically consistent body: positive mass and a positive-definite pseudo-inertia "
+               "(the inertia about the centre of mass positive definite, satisfying the triangle "
+               "inequalities); methods that estimate a body, else null.", Dm::kUnitInterval},
 };
 // clang-format on
 

@@ -60,6 +60,24 @@ TEST(AugmentedTest, TrueModelsFindTheMassOfAStaticLoad) {
   }
 }
 
+// the log-mass filter finds the masses, interpolated and extrapolated (0.25 kg, below both
+// labeled masses, among them), and every one of its estimates is a positive mass
+TEST(AugmentedTest, TheLogMassFilterFindsTheMassAndStaysPositive) {
+  const json ep = {{"iterations", 2}, {"pd_iterations", 1}, {"series_points", 200}};
+  for (const auto& [payload, mass] : std::vector<std::pair<std::string, double>>{
+           {"sphere_0.25kg", 0.25}, {"sphere_1.75kg", 1.75}, {"sphere_3.25kg", 3.25}}) {
+    const harness::CellOutcome o = harness::RunEpisode(
+        AugmentedCell({{"models", "true"}, {"contexts", kContexts}, {"mass", "log"}},
+                      json{{"type", "static"}, {"payload", payload}}, 0.0, ep),
+        methods::BuiltinMethods());
+    ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    const json& m = o.series["estimates"]["mass"];
+    ASSERT_FALSE(m.is_null());
+    EXPECT_NEAR(m["estimate"].back().get<double>(), mass, 1e-3 * mass) << payload;
+    for (const json& v : m["estimate"]) EXPECT_GT(v.get<double>(), 0.0) << payload;
+  }
+}
+
 // a mass step: the filter follows with the lag its random walk implies (a larger transition
 // noise follows faster), and the smoothed estimate is offered offline
 TEST(AugmentedTest, AMassStepIsFollowedFasterWithMoreTransitionNoise) {

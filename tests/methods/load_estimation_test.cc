@@ -208,7 +208,10 @@ TEST(LoadEstimationTest, ControlStepsDoNotAllocate) {
        std::vector<std::pair<std::string, json>>{{"load-est", {{"estimator", "rls"}}},
                                                  {"load-est", {{"estimator", "ls"}}},
                                                  {"load-est-unlabeled", json::object()},
-                                                 {"adaptive-analytic", {{"estimator", "rls"}}}}) {
+                                                 {"adaptive-analytic", {{"estimator", "rls"}}},
+                                                 {"load-est", {{"estimator", "consistent"}}},
+                                                 {"adaptive-analytic",
+                                                  {{"estimator", "consistent"}}}}) {
     harness::CellMethod cm(LoadEstCell(method, params, "paper001_random_load", 0.0, 1, ep).config,
                            methods::BuiltinMethods());
     harness::Method& m = cm.method();
@@ -240,6 +243,61 @@ TEST(LoadEstimationTest, ControlStepsDoNotAllocate) {
     test::StartCountingAllocations();
     for (long k = 1; k < 300; ++k) step(k);
     EXPECT_EQ(test::StopCountingAllocations(), 0) << method << " " << params.dump();
+  }
+}
+
+// The consistent estimator in an episode, noise-free: adaptive-analytic estimates all ten
+// parameters of the hand with its load, every test step's estimate is a physical body, the
+// five non-zero ones are recovered; load-est with the true reference models estimates the five
+// the references differ in (the others pinned) and recovers them as well. RLS reports its share
+// of consistent steps too.
+TEST(LoadEstimationTest, TheConsistentEstimatorStaysPhysicalAndRecoversTheLoad) {
+  const json ep = {{"iterations", 3}, {"pd_iterations", 1}, {"series_points", 50}};
+  {
+    const harness::CellOutcome o =
+        harness::RunEpisode(LoadEstCell("adaptive-analytic", {{"estimator", "consistent"}},
+                                        "paper001_random_load", 0.0, 4, ep),
+                            methods::BuiltinMethods());
+    ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    EXPECT_EQ(o.metrics["method"]["estimated_parameters"].size(), 10u);
+    const json& s = o.metrics["summary"];
+    EXPECT_EQ(s["physically_consistent"].get<double>(), 1.0);
+    for (const char* p : {"m", "mcx", "ixx", "iyy", "izz"}) {
+      EXPECT_LT(s["load_param_nmse." + std::string(p)].get<double>(), 1e-6) << p;
+    }
+    EXPECT_EQ(o.costs["parameters"].get<long>(), 10 + 55);
+  }
+  {
+    const harness::CellOutcome o = harness::RunEpisode(
+        LoadEstCell("load-est", {{"models", "true"}, {"estimator", "consistent"}},
+                    "paper001_random_load", 0.0, 4, ep),
+        methods::BuiltinMethods());
+    ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    EXPECT_EQ(o.metrics["method"]["estimated_parameters"], kFive);
+    const json& s = o.metrics["summary"];
+    EXPECT_EQ(s["physically_consistent"].get<double>(), 1.0);
+    for (const char* p : {"m", "mcx", "ixx", "iyy", "izz"}) {
+      EXPECT_LT(s["load_param_nmse." + std::string(p)].get<double>(), 1e-6) << p;
+    }
+  }
+  {
+    const harness::CellOutcome o = harness::RunEpisode(
+        LoadEstCell("adaptive-analytic", {{"estimator", "rls"}}, "paper001_random_load", 0.0, 4,
+                    ep),
+        methods::BuiltinMethods());
+    ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    const double share = o.metrics["summary"]["physically_consistent"].get<double>();
+    EXPECT_GE(share, 0.0);
+    EXPECT_LE(share, 1.0);
+  }
+  {
+    // a transformed load is no body: no share
+    const harness::CellOutcome o = harness::RunEpisode(
+        LoadEstCell("load-est-unlabeled", {{"models", "true"}}, "paper001_random_load", 0.0, 4,
+                    ep),
+        methods::BuiltinMethods());
+    ASSERT_EQ(o.status, harness::CellStatus::kOk) << o.error;
+    EXPECT_FALSE(o.metrics["summary"].contains("physically_consistent"));
   }
 }
 
@@ -286,6 +344,14 @@ TEST(LoadEstimationTest, BadParametersNameTheSweepEntry) {
                "methods[0].params", "differ in ixx");
   expect_error({{"name", "load-est"}, {"params", {{"reference_loads", {"no_such_load", "b"}}}}},
                "methods[0].params.reference_loads[0]", "no_such_load");
+  expect_error({{"name", "load-est-unlabeled"}, {"params", {{"estimator", "consistent"}}}},
+               "methods[0].params", "transformed load");
+  expect_error({{"name", "adaptive-analytic"},
+                {"params", {{"estimator", "consistent"}, {"observation_std", {0.1, -1.0}}}}},
+               "methods[0].params.observation_std", "positive");
+  expect_error({{"name", "adaptive-analytic"},
+                {"params", {{"estimator", "consistent"}, {"process_std", 1.0}}}},
+               "methods[0].params.process_std", "[0, 1)");
   // and a good one parses
   EXPECT_NO_THROW(parse(json("load-est")));
   EXPECT_NO_THROW(parse(json("adaptive-analytic")));
