@@ -213,7 +213,8 @@ BENCHMARK(BM_RegressorAndRlsUpdate)->Arg(3)->Arg(5)->Arg(10);
 // coordinates, estimate included)
 struct IiwaRows {
   IiwaRows() {
-    harness::CellMethod cm(MakeConfig("pd", json::object(), "iiwa14", "compare_random_load"), methods::BuiltinMethods());
+    harness::CellMethod cm(MakeConfig("pd", json::object(), "iiwa14", "compare_random_load"),
+                           methods::BuiltinMethods());
     const sim::ArmModel& arm = cm.arm();
     sim::DynamicsData dyn(arm);
     Eigen::VectorXd q(arm.nq), qd(arm.nq), qdd(arm.nq);

@@ -32,6 +32,10 @@ ConsistentInertiaEstimator::ConsistentInertiaEstimator(const InertialVector& pri
     throw std::invalid_argument("consistent estimator: max_step must be positive, got " +
                                 std::to_string(options.max_step));
   }
+  if (!(options.noise_memory >= 0.0) || !std::isfinite(options.noise_memory)) {
+    throw std::invalid_argument("consistent estimator: noise_memory must be >= 0, got " +
+                                std::to_string(options.noise_memory));
+  }
   if (!(options.prior_pull >= 0.0 && options.prior_pull < 1.0)) {
     throw std::invalid_argument("consistent estimator: prior_pull must be in [0, 1), got " +
                                 std::to_string(options.prior_pull));
@@ -43,8 +47,9 @@ ConsistentInertiaEstimator::ConsistentInertiaEstimator(const InertialVector& pri
 
 void ConsistentInertiaEstimator::Pin(int k, double value, double std) {
   if (k < 0 || k >= 10 || !(std > 0.0) || !std::isfinite(std) || !std::isfinite(value)) {
-    throw std::invalid_argument("consistent estimator: a pin needs a parameter in 0..9 and a "
-                                "positive standard deviation");
+    throw std::invalid_argument(
+        "consistent estimator: a pin needs a parameter in 0..9 and a "
+        "positive standard deviation");
   }
   for (int i = 0; i < n_pins_; ++i) {
     if (pin_k_[i] == k) {
@@ -63,6 +68,7 @@ void ConsistentInertiaEstimator::Reset() {
   theta_ = theta0_;
   P_ = P0_;
   pi_ = ParamsFromLogCholesky(theta_);
+  nu2_.setZero();
   updates_ = skipped_ = 0;
 }
 
@@ -88,6 +94,13 @@ void ConsistentInertiaEstimator::Update(const Eigen::Ref<const Eigen::MatrixXd>&
     Yv_.row(m) = Y.row(i);
     r_[m] = r[i];
     sigma_[m] = sigma[i];
+    if (options_.noise_memory > 0.0) {
+      // the innovation at the prediction: its running mean square floors the variance
+      const double nu = r[i] - Y.row(i).dot(pi_);
+      const double w = std::max(1.0 / options_.noise_memory, 1.0 / static_cast<double>(updates_));
+      nu2_[i] += w * (nu * nu - nu2_[i]);
+      sigma_[m] = std::max(sigma[i], std::sqrt(nu2_[i]));
+    }
     ++m;
   }
   const int data_rows = m;

@@ -14,11 +14,13 @@
 /// where what the walk adds balances what the data bring) whose covariance relaxes toward the
 /// prior's, 1 - a^2 = q^2 of the way per update, so that a never-excited direction stays at the
 /// prior, N(theta_0, P_0), instead of winding up; b (prior_pull, 0 by default) optionally pulls
-/// the mean back toward the prior as well. The update is the iterated EKF (Gauss-Newton on the step's MAP
-/// objective, `iterations` linearisations), the covariance updated in Joseph form with the
-/// innovation covariance factored by Cholesky; a step is limited to `max_step` in every
-/// coordinate (a trust region). Parameters whose value is known (e.g. those a learned regressor
-/// holds fixed) can be pinned by pseudo-observations of pi.
+/// the mean back toward the prior as well. The update is the iterated EKF (Gauss-Newton on the
+/// step's MAP objective, `iterations` linearisations), the covariance updated in Joseph form with
+/// the innovation covariance factored by Cholesky; a step is limited to `max_step` in every
+/// coordinate (a trust region). Optionally each row's observation variance is floored by its
+/// innovations' running mean square (noise_memory), so that a residual noisier than assumed
+/// (differentiated accelerations, model error) is weighted as it is. Parameters whose value is
+/// known (e.g. those a learned regressor holds fixed) can be pinned by pseudo-observations of pi.
 ///
 /// Fixed maximum sizes (rows <= kMaxUpdateRows): no update allocates.
 
@@ -40,6 +42,10 @@ struct ConsistentEstimatorOptions {
   /// The share of the distance to the prior mean the transition removes per update, in [0, 1):
   /// 0 (the default) leaves the mean a pure random walk, so that exact data are fitted exactly.
   double prior_pull = 0.0;
+  /// The memory, in updates, of each row's innovation variance, which floors that row's
+  /// observation variance (the residual's actual spread: sensor noise, model error); 0 (the
+  /// default) uses the given standard deviations alone.
+  double noise_memory = 0.0;
 };
 
 /// The estimator; one per estimation problem; not thread-safe.
@@ -96,6 +102,8 @@ class ConsistentInertiaEstimator {
   Rows Yv_, H_, Kt_;
   RowVector r_, sigma_, nu_;
   RowSquare S_;
+  // per row of the regressor (joint): the innovations' mean square (noise_memory)
+  Eigen::Matrix<double, kMaxUpdateRows, 1> nu2_;
   Gain PHt_, K_;
   Eigen::LLT<RowSquare> llt_;
   double a_ = 1.0;

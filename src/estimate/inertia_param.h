@@ -33,10 +33,10 @@
 
 namespace adb::estimate {
 
-using InertialVector = Eigen::Matrix<double, 10, 1>;        // pi, the regressor's order
-using LogCholeskyVector = Eigen::Matrix<double, 10, 1>;     // theta
-using InertialJacobian = Eigen::Matrix<double, 10, 10>;     // d pi / d theta
-using PseudoInertia = Eigen::Matrix4d;                      // J
+using InertialVector = Eigen::Matrix<double, 10, 1>;     // pi, the regressor's order
+using LogCholeskyVector = Eigen::Matrix<double, 10, 1>;  // theta
+using InertialJacobian = Eigen::Matrix<double, 10, 10>;  // d pi / d theta
+using PseudoInertia = Eigen::Matrix4d;                   // J
 
 /// Indices into theta.
 inline constexpr int kLogCholeskyAlpha = 0;  // alpha = log(m) / 2

@@ -79,7 +79,8 @@ struct AugmentedParams {
         "filter, every estimate a positive mass; transition_std and prior_std are then relative, "
         "the same in kilograms at the labeled masses' midpoint)");
     mass.optional = true;
-    return {mass,harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
+    return {mass,
+            harness::PayloadList("contexts", {"point_0.5kg", "point_2kg"}, 2,
                                  "labeled contexts: one payload shape at two or more masses"),
             harness::IntAtLeast("training_iterations", 0, 0,
                                 "trajectory periods of training per labeled context; 0: the "
@@ -197,8 +198,7 @@ class AugmentedMethod final : public harness::Method {
     prior.mean = estimate::ParamVector::Constant(1, log_mass_ ? std::log(mid) : mid);
     prior.cov = estimate::ParamMatrix::Constant(1, 1, std::pow(params.prior_std / unit, 2));
     q_ = std::pow(params.transition_std / unit, 2);
-    kf_ = std::make_unique<estimate::RandomWalkKalman>(prior,
-                                                       Eigen::MatrixXd::Constant(1, 1, q_));
+    kf_ = std::make_unique<estimate::RandomWalkKalman>(prior, Eigen::MatrixXd::Constant(1, 1, q_));
     belief_ = prior;
     const int m = models_->size();
     G_.resize(n_, m);

@@ -43,6 +43,7 @@ struct ConsistentParams {
   std::vector<double> observation_std{0.1};  // [N m], one for every joint or one per joint
   double prior_std = 1.0;                    // factor on the prior's standard deviations
   int iterations = 1;                        // Gauss-Newton iterations per update
+  double noise_memory = 1000.0;              // updates; 0: observation_std alone
 };
 
 // "observation_std": a positive number or a non-empty list of positive numbers [N m]
@@ -102,6 +103,7 @@ struct LoadEstParams {
     }
     p.consistent.prior_std = params.value("prior_std", p.consistent.prior_std);
     p.consistent.iterations = params.value("iterations", p.consistent.iterations);
+    p.consistent.noise_memory = params.value("noise_memory", p.consistent.noise_memory);
     if (p.estimator == Estimator::kConsistent && regressor == Regressor::kUnlabeled) {
       throw std::invalid_argument(
           "estimator: \"consistent\" estimates a body's ten inertial parameters; "
@@ -207,6 +209,10 @@ std::vector<harness::ParamSpec> LoadEstSpecs(Regressor regressor) {
         "prior_std", 1.0,
         "consistent: factor on the prior's standard deviations about the nominal body (log mass "
         "2, log size 1, centre of mass max(0.1 m, its distance from the origin))"));
+    optional(harness::NumberInRange(
+        "noise_memory", 1000.0, {0.0, 1e9, false, false},
+        "consistent: the memory in updates of each joint's innovation mean square, which floors "
+        "its observation variance (the residual's actual spread); 0: observation_std alone"));
     optional(harness::IntAtLeast(
         "iterations", 1, 1, "consistent: Gauss-Newton iterations (linearisations) per update"));
     harness::ParamSpec p{"parameters", "identifiable",
@@ -532,6 +538,7 @@ class LoadEstimationMethod final : public harness::Method {
     estimate::ConsistentEstimatorOptions options;
     options.process_std = cp.process_std;
     options.iterations = cp.iterations;
+    options.noise_memory = cp.noise_memory;
     consistent_ =
         std::make_unique<estimate::ConsistentInertiaEstimator>(nominal, cp.prior_std * sd, options);
     for (int k = 0; k < harness::kNumInertialParams; ++k) {

@@ -28,8 +28,9 @@ InertialVector RandomBody(std::mt19937_64* gen) {
   const Eigen::Vector3d s(side(*gen), side(*gen), side(*gen));
   const Eigen::Matrix3d Sc =
       m * R * (s.array().square() / 12.0).matrix().asDiagonal() * R.transpose();
-  const Eigen::Matrix3d Io = Sc.trace() * Eigen::Matrix3d::Identity() - Sc +
-                             m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  const Eigen::Matrix3d Io =
+      Sc.trace() * Eigen::Matrix3d::Identity() - Sc +
+      m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   InertialVector pi;
   pi << m, m * c.x(), m * c.y(), m * c.z(), Io(0, 0), Io(0, 1), Io(0, 2), Io(1, 1), Io(1, 2),
       Io(2, 2);
@@ -70,10 +71,9 @@ TEST(ConsistentEstimatorTest, RecoversARandomConsistentLoadFromExactData) {
       const RowValues r = Y * truth;
       est.Update(Y, r, sigma);
     }
-    EXPECT_LT(ScaledError(est.estimate(), truth), 1e-6)
-        << "trial " << trial << "\n"
-        << est.estimate().transpose() << "\n"
-        << truth.transpose();
+    EXPECT_LT(ScaledError(est.estimate(), truth), 1e-6) << "trial " << trial << "\n"
+                                                        << est.estimate().transpose() << "\n"
+                                                        << truth.transpose();
     EXPECT_EQ(est.skipped(), 0);
   }
 }
@@ -188,9 +188,8 @@ TEST(ConsistentEstimatorTest, PinsHoldKnownParameters) {
     Y.col(3).setZero();
     est.Update(Y, Y * truth, sigma);
   }
-  EXPECT_LT(ScaledError(est.estimate(), truth), 1e-4)
-      << est.estimate().transpose() << "\n"
-      << truth.transpose();
+  EXPECT_LT(ScaledError(est.estimate(), truth), 1e-4) << est.estimate().transpose() << "\n"
+                                                      << truth.transpose();
 }
 
 TEST(ConsistentEstimatorTest, SkipsNonFiniteRows) {

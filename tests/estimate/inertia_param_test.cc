@@ -20,15 +20,14 @@ InertialVector RandomBody(std::mt19937_64* gen) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), mass(0.1, 5.0), side(0.01, 0.3);
   const double m = mass(*gen);
   const Eigen::Vector3d c(0.3 * u(*gen), 0.3 * u(*gen), 0.3 * u(*gen));
-  const Eigen::Quaterniond q =
-      Eigen::Quaterniond(u(*gen), u(*gen), u(*gen), u(*gen)).normalized();
+  const Eigen::Quaterniond q = Eigen::Quaterniond(u(*gen), u(*gen), u(*gen), u(*gen)).normalized();
   Eigen::Vector3d s(side(*gen), side(*gen), side(*gen));
   const Eigen::Matrix3d R = q.toRotationMatrix();
   const Eigen::Matrix3d Sc = m * R * (s.array().square() / 12.0).matrix().asDiagonal() *
                              R.transpose();  // second moment about the COM
   const Eigen::Matrix3d Ic = Sc.trace() * Eigen::Matrix3d::Identity() - Sc;
-  const Eigen::Matrix3d Io = Ic + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() -
-                                       c * c.transpose());
+  const Eigen::Matrix3d Io =
+      Ic + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   InertialVector pi;
   pi << m, m * c.x(), m * c.y(), m * c.z(), Io(0, 0), Io(0, 1), Io(0, 2), Io(1, 1), Io(1, 2),
       Io(2, 2);
@@ -93,8 +92,7 @@ TEST(InertiaParamTest, JacobianMatchesCentralDifferences) {
       LogCholeskyVector tp = theta, tm = theta;
       tp[k] += h;
       tm[k] -= h;
-      const InertialVector fd =
-          (ParamsFromLogCholesky(tp) - ParamsFromLogCholesky(tm)) / (2.0 * h);
+      const InertialVector fd = (ParamsFromLogCholesky(tp) - ParamsFromLogCholesky(tm)) / (2.0 * h);
       EXPECT_LT((fd - D.col(k)).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, D.col(k).norm()))
           << "column " << k << "\n"
           << fd.transpose() << "\n"
@@ -120,8 +118,8 @@ TEST(InertiaParamTest, EveryThetaIsAConsistentBody) {
       const PseudoInertia Jm = PseudoInertiaFromParams(pi) / pi[0];
       const Eigen::SelfAdjointEigenSolver<PseudoInertia> es(Jm);
       const double rounding = spread > 3.0 ? 1e-13 * es.eigenvalues().cwiseAbs().maxCoeff() : 0.0;
-      EXPECT_GT(es.eigenvalues().minCoeff(), -rounding) << "spread " << spread << ": "
-                                                        << theta.transpose();
+      EXPECT_GT(es.eigenvalues().minCoeff(), -rounding)
+          << "spread " << spread << ": " << theta.transpose();
       // the inertia about the centre of mass: its principal moments satisfy the triangle
       // inequalities (up to rounding relative to the largest)
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ic(InertiaAboutCom(pi));
