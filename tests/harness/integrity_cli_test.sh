@@ -78,7 +78,8 @@ expect 2 "holds results (2 cell files)" "$bin" merge "$work/s0" "$work/s1" "$wor
 cmp -s "$work/occupied/summary.json" "$work/s2_it3/summary.json" || fail "a refused merge changed its output"
 expect 2 "is one of the inputs" "$bin" merge "$work/s0" "$work/s1" --out "$work/s1" --overwrite
 expect 0 "" "$bin" merge "$work/s0" "$work/s1" "$work/s2" --out "$work/occupied" --overwrite
-[[ $(ls "$work/occupied/cells" | wc -l) -eq 6 ]] || fail "--overwrite left old cells: $(ls "$work/occupied/cells")"
+[[ $(ls "$work/occupied/cells"/*.json | wc -l) -eq 6 && $(ls "$work/occupied/cells"/*.series | wc -l) -eq 6 ]] ||
+  fail "--overwrite left old cells: $(ls "$work/occupied/cells")"
 cmp -s "$work/occupied/summary.json" "$work/full/summary.json" || fail "merge --overwrite: another summary"
 
 # --- 4. report and compare take every number from the cells
@@ -128,7 +129,7 @@ PY
 expect 0 "" "$bin" run --sweep "$tiny" --out "$work/relabelled" --resume --jobs 1
 stdout_has "5 kept from an earlier run"
 stdout_has "set aside: 1 cell files whose labels, seed or configuration disagree with their id"
-[[ $(ls "$work/relabelled/set_aside" | wc -l) -eq 1 ]] || fail "the edited cell was not set aside"
+[[ $(ls "$work/relabelled/set_aside"/*.json | wc -l) -eq 1 ]] || fail "the edited cell was not set aside"
 cmp -s "$work/relabelled/summary.json" "$work/full/summary.json" || fail "resume after an edited cell: another summary"
 python3 -c "import json,sys; assert len(json.load(open(sys.argv[1]))['run']['set_aside']) == 1" \
   "$work/relabelled/sweep.json" || fail "sweep.json does not record the cell set aside"
@@ -226,7 +227,7 @@ for d in foreign_a foreign_b; do
   cp -r "$work/full" "$work/$d"
   echo '{"not": "a cell"}' >"$work/$d/cells/extra.json"
 done
-cp "$work/full/cells/$(ls "$work/full/cells" | head -1)" "$work/foreign_b/cells/0000000000000000.json"
+cp "$(ls "$work/full/cells"/*.json | head -1)" "$work/foreign_b/cells/0000000000000000.json"
 expect 0 "" "$bin" report "$work/foreign_a" --out "$work/foreign_report"
 stdout_has "skipped: $work/foreign_a/cells/extra.json"
 expect 0 "" "$bin" report "$work/foreign_b" --out "$work/foreign_report" --allow-invalid
@@ -235,7 +236,7 @@ expect 0 "" "$bin" compare "$work/full" "$work/foreign_a"
 stdout_has "skipped $work/foreign_a/cells/extra.json"
 expect 0 "" "$bin" merge "$work/foreign_b" --out "$work/foreign_merged"
 stdout_has "skipped: $work/foreign_b/cells/extra.json"
-[[ $(ls "$work/foreign_merged/cells" | wc -l) -eq 6 ]] || fail "merge took a foreign file"
+[[ $(ls "$work/foreign_merged/cells"/*.json | wc -l) -eq 6 ]] || fail "merge took a foreign file"
 expect 0 "" "$bin" run --sweep "$tiny" --out "$work/foreign_a" --resume --jobs 1
 stdout_has "set aside: 1 cell files of another configuration"
 

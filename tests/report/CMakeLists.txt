@@ -30,8 +30,8 @@ if(TARGET adaptbench)
   adb_add_browser_test(report_estimates_browser PAGE ${_work}/estimates/report/index.html
                        CHARTS @${_work}/estimates/report/expected_charts FIXTURES report_smoke)
   # censored adaptation times: the heatmap's grey layer and every other chart drawn
-  adb_add_browser_test(report_censored_browser PAGE ${_work}/censored/report/index.html
-                       CHARTS @${_work}/censored/report/expected_charts FIXTURES report_smoke)
+  adb_add_browser_test(report_censored_browser PAGE ${_work}/censored-merged/report/index.html
+                       CHARTS @${_work}/censored-merged/report/expected_charts FIXTURES report_smoke)
   # a load label with U+2028, U+2029 and markup leaves every chart drawn
   adb_add_browser_test(report_labels_browser PAGE ${_work}/labels/report/index.html
                        CHARTS @${_work}/labels/report/expected_charts FIXTURES report_smoke)

@@ -324,8 +324,13 @@ def check_report(adaptbench, results, out):
                                   if len(c["metrics"].get("segments", [])) == 2})
     check(per_section.get("compared", 0) == expected_compared,
           f"methods compared: {per_section.get('compared', 0)} charts, expected {expected_compared}")
-    check(sum(per_section.values()) == expected_learning + expected_heat + expected_compared,
-          f"charts {per_section}, expected {expected_learning + expected_heat + expected_compared} in all")
+    # the tracking error around switches: one chart per (robot, load, noise) whose cells switch
+    expected_switches = len({(c["labels"]["robot"], c["labels"]["load"], c["labels"]["noise"]) for c in cells
+                             if len(c["metrics"].get("segments", [])) > 1})
+    check(per_section.get("switches", 0) == expected_switches,
+          f"switch charts: {per_section.get('switches', 0)}, expected {expected_switches}")
+    expected_all = expected_learning + expected_heat + expected_compared + expected_switches
+    check(sum(per_section.values()) == expected_all, f"charts {per_section}, expected {expected_all} in all")
 
     # summary tables: one per robot; every mean of summary.json is in its row, exactly
     tables = [t for t in page.tables if "summary" in t["class"].split()]
@@ -911,6 +916,15 @@ def check_paper_figures(adaptbench, results, work):
           f"paper_figures.md: {md}")
 
 
+def config_id(config):
+    """A cell's id: the 64-bit FNV-1a hash of its configuration's compact JSON (sorted keys), as
+    ConfigId in src/harness/sweep_config.cc computes it."""
+    h = 0xcbf29ce484222325
+    for b in json.dumps(config, sort_keys=True, separators=(",", ":"), ensure_ascii=False).encode():
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
 def check_censored_adaptation(adaptbench, results, work):
     """A copy of the results with switch metrics: a censored adaptation time is shown as censored
     ("> T s", "k of n recovered") in the summary, heatmaps and Methods compared, never starred
@@ -955,7 +969,8 @@ def check_censored_adaptation(adaptbench, results, work):
                 c2["series"] = load_series(os.path.join(d, "cells", c["id"] + ".json"))
                 c2.pop("series_file")
             c2["labels"]["method"] = name
-            c2["id"] = f"{(int(c['id'], 16) + (1 if name == 'lwpr-b' else 2) * 0x1000):016x}"[-16:]
+            c2["config"]["method"]["label"] = name
+            c2["id"] = config_id(c2["config"])
             added.append(c2)
     # lwpr: the smallest mean over its recovered switches, but 1 of 2 never recovered
     switched(lwpr[0], 0.5, False)
@@ -971,10 +986,16 @@ def check_censored_adaptation(adaptbench, results, work):
         json.dump(c, open(os.path.join(d, "cells", c["id"] + ".json"), "w"))
         index["cells"].append(c["id"])
     json.dump(index, open(os.path.join(d, "sweep.json"), "w"))
-    summary["groups"] = []
-    for k in ("ok", "total"):
-        summary["counts"][k] += len(added)
-    json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
+    # the summary of these cells, as the tool computes it: merge them into a new directory
+    os.remove(os.path.join(d, "summary.json"))
+    merged = d + "-merged"
+    shutil.rmtree(merged, ignore_errors=True)
+    r = run([adaptbench, "merge", d, "--out", merged])
+    if not check(r.returncode == 0, f"merge of the edited cells: exit {r.returncode}: {r.stderr}"):
+        return
+    d = merged
+    summary = json.load(open(os.path.join(d, "summary.json")))
+    other = [g for g in summary["groups"] if g["robot"] != robot and g["method"] == "lwpr"]
     out = os.path.join(d, "report")
     page = check_report(adaptbench, d, out)
     if page is None:
