@@ -17,7 +17,7 @@
 namespace adb::results {
 
 /// The version of the cell, summary and sweep.json formats (and of their JSON schemas).
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 /// The problem with a document's "schema_version", or nullopt when it is kSchemaVersion:
 /// "/schema_version: <value> is not supported (this adaptbench reads version 2)", or

@@ -195,13 +195,13 @@ d = json.load(open(sys.argv[1]))
 d["schema_version"] = 99
 json.dump(d, open(sys.argv[2], "w"))
 EOF
-expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 2)" "$bin" compare "$work/base" "$work/broken"
+expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 3)" "$bin" compare "$work/base" "$work/broken"
 [[ $(head -1 "$work/stdout") == "verdict: not comparable ("*"/schema_version: 99 is not supported"*")" ]] ||
   fail "another schema version is not 'not comparable': $(head -1 "$work/stdout")"
 expect 2 "" "$bin" compare "$work/base" "$work/broken" --format json
 python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["verdict"] == "not comparable"' "$work/stdout" ||
   fail "another schema version: the JSON verdict is not 'not comparable'"
-expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 2)" "$bin" report "$work/broken" --out "$work/broken_report"
+expect 2 "$cell: /schema_version: 99 is not supported (this adaptbench reads version 3)" "$bin" report "$work/broken" --out "$work/broken_report"
 [[ ! -e $work/broken_report/index.html ]] || fail "a report was written for another schema version"
 rm "$work/broken/summary.json"
 expect 2 "summary.json" "$bin" compare "$work/base" "$work/broken"

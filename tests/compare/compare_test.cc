@@ -642,13 +642,13 @@ class CompareFilesTest : public ::testing::Test {
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "cells");
-    Write(dir_ / "summary.json", R"({"schema_version": 2, "groups": []})");
+    Write(dir_ / "summary.json", R"({"schema_version": 3, "groups": []})");
   }
   void TearDown() override { fs::remove_all(dir_); }
   static void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
   // a valid cell document but for `labels` and `rest` (status, error, metrics)
   static std::string Cell(const std::string& labels, const std::string& rest) {
-    return R"({"schema_version": 2, "id": "0123456789abcdef", "labels": )" + labels +
+    return R"({"schema_version": 3, "id": "0123456789abcdef", "labels": )" + labels +
            R"(, "seed": 1, "error": null, "series": {}, "timing": {},
               "config": {"robot": {}, "method": {}, "load": {}, "noise": {}, "episode": {}},
               "meta": {"adaptbench_version": "0", "compiler": "c", "cxx_flags": "",
@@ -712,7 +712,7 @@ TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
       << LoadError();
   fs::remove(dir_ / "summary.json");
   EXPECT_NE(LoadError().find("summary.json"), std::string::npos) << LoadError();
-  Write(dir_ / "summary.json", R"({"schema_version": 2, "groups": []})");
+  Write(dir_ / "summary.json", R"({"schema_version": 3, "groups": []})");
   fs::remove_all(dir_ / "cells");
   EXPECT_NE(LoadError().find("cells: missing"), std::string::npos) << LoadError();
   fs::remove_all(dir_);

@@ -60,7 +60,7 @@ def main():
                     summary[metric] = (median * scale.get((name, metric), 1.0)
                                        * math.exp(rng.gauss(0.0, args.cv)))
                 cell_id = hashlib.sha1(f"{name} {seed}".encode()).hexdigest()[:16]
-                doc = {"schema_version": 2, "id": cell_id, "labels": labels, "seed": seed,
+                doc = {"schema_version": 3, "id": cell_id, "labels": labels, "seed": seed,
                        "status": st, "error": None if st == "ok" else "synthetic " + st,
                        "config": {"robot": {"name": labels["robot"]}, "method": {"name": labels["method"]},
                                   "load": {"name": labels["load"]}, "noise": {"name": labels["noise"]},
@@ -73,7 +73,7 @@ def main():
                                 "git": {"commit": "0" * 40, "dirty": False},
                                 "start_time": "2026-01-01T00:00:00.000Z"}}
                 (out / "cells" / f"{cell_id}.json").write_text(json.dumps(doc, indent=1))
-    (out / "summary.json").write_text(json.dumps({"schema_version": 2, "groups": groups}))
+    (out / "summary.json").write_text(json.dumps({"schema_version": 3, "groups": groups}))
 
 
 if __name__ == "__main__":

@@ -569,7 +569,7 @@ def make_baseline_pair(results, work):
             json.dump(c, open(os.path.join(d, "cells", c["id"] + ".json"), "w"))
         # a summary that states no group: the report computes every number from the cells (and
         # refuses a summary whose stated numbers disagree with them)
-        s = {"schema_version": 2, "sweep": "synthetic", "groups": [],
+        s = {"schema_version": 3, "sweep": "synthetic", "groups": [],
              "counts": {"ok": 5, "diverged": 0, "failed": 0, "total": 5}}
         json.dump(s, open(os.path.join(d, "summary.json"), "w"))
         dirs.append(d)

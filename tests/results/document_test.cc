@@ -18,14 +18,14 @@ using nlohmann::json;
 
 json ValidCell() {
   return json::parse(R"({
-    "schema_version": 2, "id": "0123456789abcdef",
+    "schema_version": 3, "id": "0123456789abcdef",
     "labels": {"robot": "arm3", "method": "pd", "load": "static_1kg", "noise": "0"},
     "seed": 1,
     "config": {"robot": {}, "method": {}, "load": {}, "noise": {}, "seed": 1, "episode": {}},
     "status": "ok", "error": null,
     "metrics": {"summary": {"nmse": null, "tracking_error": 0.1}, "per_iteration": [], "segments": []},
     "series": {"t": []}, "timing": {},
-    "meta": {"adaptbench_version": "0.1.0", "schema_version": 2, "git": {"commit": null, "dirty": null},
+    "meta": {"adaptbench_version": "0.1.0", "schema_version": 3, "git": {"commit": null, "dirty": null},
              "compiler": "GNU", "cxx_flags": "", "build_type": "Release", "host": null, "cpu": null,
              "start_time": "2026-01-01T00:00:00Z", "duration_s": 1.0},
     "snapshots": [{"file": "snapshots/0123456789abcdef/00_start.png", "t": 0, "label": "start"}]
