@@ -20,14 +20,14 @@ namespace adb::results {
 inline constexpr int kSchemaVersion = 3;
 
 /// The problem with a document's "schema_version", or nullopt when it is kSchemaVersion:
-/// "/schema_version: <value> is not supported (this adaptbench reads version 2)", or
+/// "/schema_version: <value> is not supported (this adaptbench reads version 3)", or
 /// "/schema_version: missing (required)" when the document has none.
 std::optional<std::string> SchemaVersionProblem(const nlohmann::json& doc);
 
 /// Refuses a document of another schema version, the same way wherever a result file is read
 /// (run --resume, merge, report, compare, history).
 /// @throws ConfigError(file, "/schema_version", "<value> is not supported (this adaptbench reads
-///         version 2)") (exit 2).
+///         version 3)") (exit 2).
 void CheckSchemaVersion(const nlohmann::json& doc, const std::string& file);
 
 /// How a cell is grouped in the summary.

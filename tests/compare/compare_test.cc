@@ -704,10 +704,10 @@ TEST_F(CompareFilesTest, BadCellsNameTheFileAndField) {
       << LoadError();
   // another schema version: the message every reader gives
   std::string v99 = Cell(kLabels, R"("status": "ok", "metrics": {"summary": {}})");
-  v99.replace(v99.find("\"schema_version\": 2"), 19, "\"schema_version\": 99");
+  v99.replace(v99.find("\"schema_version\": 3"), 19, "\"schema_version\": 99");
   Write(dir_ / cell, v99);
   EXPECT_NE(LoadError().find("0123456789abcdef.json: /schema_version: 99 is not supported (this "
-                             "adaptbench reads version 2)"),
+                             "adaptbench reads version 3)"),
             std::string::npos)
       << LoadError();
   fs::remove(dir_ / "summary.json");

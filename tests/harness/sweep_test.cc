@@ -349,7 +349,7 @@ TEST_F(SweepTest, ResumeAndMergeRefuseAnotherSchemaVersionWithTheOneMessage) {
   doc["schema_version"] = 99;
   WriteFileAtomic(cell, doc.dump());
   const std::string want =
-      ": /schema_version: 99 is not supported (this adaptbench reads version 2)";
+      ": /schema_version: 99 is not supported (this adaptbench reads version 3)";
   SweepOptions o = Options(dir_ / "out");
   o.resume = true;
   int ran = 0;

@@ -71,7 +71,7 @@ TEST(CellDocumentTest, ProblemsNameTheJsonPath) {
   c = ValidCell();
   c["schema_version"] = 1;
   EXPECT_EQ(FirstProblem(c),
-            "/schema_version: 1 is not supported (this adaptbench reads version 2)");
+            "/schema_version: 1 is not supported (this adaptbench reads version 3)");
 
   c = ValidCell();
   c["status"] = "failed";  // a failed cell carries its error message
@@ -151,7 +151,7 @@ TEST(CellDocumentTest, RealSmokeCellRoundTripsByteForByte) {
 TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
   const std::string want =
       "f.json: /schema_version: 99 is not supported (this adaptbench "
-      "reads version 2)";
+      "reads version 3)";
   json cell = ValidCell();
   cell["schema_version"] = 99;
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(cell, "f.json"); }), want);
@@ -163,11 +163,11 @@ TEST(SchemaVersionTest, EveryDocumentRefusesAnotherVersionWithTheSameMessage) {
   EXPECT_EQ(ErrorOf([&] {
               CheckSchemaVersion(json{{"schema_version", "1"}}, "f.json");
             }),
-            "f.json: /schema_version: \"1\" is not supported (this adaptbench reads version 2)");
+            "f.json: /schema_version: \"1\" is not supported (this adaptbench reads version 3)");
   EXPECT_EQ(ErrorOf([&] { CheckSchemaVersion(json::object(), "f.json"); }),
             "f.json: /schema_version: missing (required)");
   EXPECT_EQ(ErrorOf([&] {
-              CheckSchemaVersion(json{{"schema_version", 2}}, "f.json");
+              CheckSchemaVersion(json{{"schema_version", 3}}, "f.json");
             }),
             "no error");
 }

@@ -138,13 +138,13 @@ TEST_F(ResultDirTest, AnotherSchemaVersionIsRefusedEvenWhenInvalidCellsAreAllowe
   o.allow_invalid = true;
   EXPECT_EQ(ErrorOf(o), (dir_ / "cells" / "000000000000000b.json").string() +
                             ": /schema_version: 99 is not supported (this adaptbench reads "
-                            "version 2)");
+                            "version 3)");
   WriteCell(Cell("000000000000000b", 2));
   WriteFileAtomic(dir_ / "summary.json",
                   json{{"schema_version", 99}, {"groups", json::array()}}.dump());
   EXPECT_EQ(ErrorOf(), (dir_ / "summary.json").string() +
                            ": /schema_version: 99 is not supported (this adaptbench reads "
-                           "version 2)");
+                           "version 3)");
 }
 
 TEST_F(ResultDirTest, DuplicateLabelsAndSeedOrAForeignIdAreRefused) {
