@@ -23,4 +23,8 @@ if(TARGET adaptbench)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/store_kill_test.sh $<TARGET_FILE:adaptbench>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/store_kill_work)
   set_tests_properties(results_store_kill PROPERTIES LABELS "results;cli" TIMEOUT 600)
+  if(ADB_SANITIZE)
+    # a repetition test (tests/sanitizers.h): 3 kills under the sanitizers, 10 in the release build
+    set_tests_properties(results_store_kill PROPERTIES ENVIRONMENT ADB_STORE_KILLS=3)
+  endif()
 endif()

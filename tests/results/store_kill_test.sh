@@ -10,6 +10,9 @@ bin=$1
 src=$2
 work=$3
 seed=${4:-$(date +%s)}
+# the number of kills (ADB_STORE_KILLS: fewer under the sanitizers, where a run takes ten times
+# as long and each kill runs the same code)
+kills=${ADB_STORE_KILLS:-10}
 out=$work/killed
 rm -rf "$work"
 mkdir -p "$work"
@@ -27,7 +30,8 @@ start=$(date +%s.%N)
 "$bin" run --sweep "$sweep" --out "$work/whole" --jobs 2 >/dev/null 2>&1 || fail "the whole run failed"
 span=$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
 delays=$(python3 -c "import random, sys; r = random.Random(int(sys.argv[1]));
-print(' '.join(f'{r.uniform(0.05, float(sys.argv[2])):.3f}' for _ in range(10)))" "$seed" "$span")
+print(' '.join(f'{r.uniform(0.05, float(sys.argv[2])):.3f}' for _ in range(int(sys.argv[3]))))" \
+  "$seed" "$span" "$kills")
 
 resume=()
 for delay in $delays; do
