@@ -13,12 +13,7 @@ work=$3
 corpus=$src/tests/testdata/sweeps/bad_input
 rm -rf "$work"
 mkdir -p "$work"
-failures=0
-
-fail() {
-  echo "FAIL: $*" >&2
-  failures=$((failures + 1))
-}
+source "$src/tests/cli_lib.sh"
 
 # expect_bad FILE PATTERN: running the sweep FILE exits 2, its stderr holds "FILE: PATTERN"
 # (fixed string) and no result directory is created
